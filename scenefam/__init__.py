@@ -1,0 +1,46 @@
+"""scenefam's familiarity core: preprocessing, SAD, rotation search, familiarity landscapes,
+IDF/RIDF catchments and quiver maps, over plain uint8 arrays (numpy, OpenCV and numba only)."""
+
+from scenefam.backends import BACKENDS, available_backends, resolve_backend
+from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf
+from scenefam.landscape import familiarity_landscape, familiarity_landscape_from_sad, quiver_arrows, quiver_map
+from scenefam.lattice import PITCH_M, Lattice
+from scenefam.rotation import (
+    RotationMatch,
+    angles_for_interval,
+    best_rotation,
+    rotate,
+    rotation_indices,
+    rotation_search,
+    rotations,
+    self_rotation_sad,
+)
+from scenefam.sad import min_sad, sad, sad_all_pairs, sad_matrix, sad_one_to_many
+from scenefam.sensor import (
+    SensorConfig,
+    area_downsample,
+    circular_mask,
+    crop_square,
+    equalize_histogram,
+    polar_from_panorama,
+    preprocess,
+    quantize,
+    sensor_rotations,
+    to_gray,
+    turn_panorama,
+    view_from_panorama,
+    views_from_panoramas,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BACKENDS", "PITCH_M", "CatchmentCurve", "Lattice", "RotationMatch", "SensorConfig",
+    "angles_for_interval", "area_downsample", "available_backends", "best_rotation", "circular_mask",
+    "crop_square", "equalize_histogram", "familiarity_landscape", "familiarity_landscape_from_sad",
+    "fold_slices", "idf", "idf_from_sad", "min_sad", "p50", "polar_from_panorama", "preprocess",
+    "quantize", "quiver_arrows", "quiver_map", "resolve_backend", "ridf", "rotate", "rotation_indices",
+    "rotation_search", "rotations", "sad", "sad_all_pairs", "sad_matrix", "sad_one_to_many",
+    "self_rotation_sad", "sensor_rotations", "to_gray", "turn_panorama", "view_from_panorama",
+    "views_from_panoramas",
+]

@@ -1,0 +1,130 @@
+"""Selection of the SAD kernel backend, in one place.
+
+An explicit choice (argument or ``SCENEFAM_SAD_BACKEND``) that this machine cannot run fails
+with the reason and the valid names; the automatic choice logs what it picked.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import os
+
+import numpy as np
+
+logger = logging.getLogger(__name__)
+
+#: Every backend name, fastest first. ``numpy`` is the naive int32 reference formulation.
+BACKENDS = ("avx512", "avx2", "opencv", "numpy")
+_ENV = "SCENEFAM_SAD_BACKEND"
+# Bytes of the streamed operand kept resident per block: well inside a 1-2 MiB L2.
+_BLOCK_BYTES = 512 * 1024
+
+
+@functools.cache
+def cpu_features() -> frozenset[str]:
+    """The host CPU's feature names as LLVM reports them (empty if llvmlite is missing)."""
+    try:
+        from llvmlite import binding
+    except ImportError:
+        return frozenset()
+    return frozenset(name for name, on in binding.get_host_cpu_features().items() if on)
+
+
+def _unavailable_reason(name: str) -> str | None:
+    """Why backend ``name`` cannot run here, or None if it can."""
+    if name in ("avx512", "avx2"):
+        feature = "avx512bw" if name == "avx512" else "avx2"
+        if feature not in cpu_features():
+            return f"this CPU lacks the {feature} instruction set"
+        try:
+            import numba  # noqa: F401
+        except ImportError:
+            return "numba is not installed"
+    return None
+
+
+def available_backends() -> tuple[str, ...]:
+    """The backends this machine can run, fastest first."""
+    return tuple(name for name in BACKENDS if _unavailable_reason(name) is None)
+
+
+def resolve_backend(backend: str | None = None) -> str:
+    """The backend to use: ``backend`` if given, else ``$SCENEFAM_SAD_BACKEND``, else auto.
+
+    Raises ValueError for an unknown name or one this machine cannot run.
+    """
+    requested = backend if backend is not None else os.environ.get(_ENV, "auto")
+    if requested == "auto":
+        return _auto_backend()
+    if requested not in BACKENDS:
+        source = "backend" if backend is not None else _ENV
+        raise ValueError(f"{source}={requested!r} is not a SAD backend; valid names: auto, {', '.join(BACKENDS)}")
+    reason = _unavailable_reason(requested)
+    if reason is not None:
+        raise ValueError(
+            f"SAD backend {requested!r} cannot run here: {reason}; available: {', '.join(available_backends())}"
+        )
+    return requested
+
+
+@functools.cache
+def _auto_backend() -> str:
+    chosen = available_backends()[0]
+    logger.info("SAD backend: auto picked %r (available: %s)", chosen, ", ".join(available_backends()))
+    return chosen
+
+
+@functools.cache
+def _psadbw_kernel(name: str):
+    from scenefam._psadbw import make_sad_kernel
+
+    # AVX-512 has 32 vector registers, room for a 4 x 4 accumulator tile; AVX2's 16 fit 2 x 4.
+    return make_sad_kernel(64, 4) if name == "avx512" else make_sad_kernel(32, 2)
+
+
+def run_sad(a: np.ndarray, b: np.ndarray, *, symmetric: bool, backend: str) -> np.ndarray:
+    """SAD of every row of ``a`` against every row of ``b``: (m, n) int32.
+
+    ``a`` and ``b`` are C-contiguous 2-D uint8 arrays of equal width; ``symmetric`` promises
+    that ``b`` is ``a``. Inputs are trusted: the public functions in ``scenefam.sad`` check them.
+    """
+    m, n, width = a.shape[0], b.shape[0], a.shape[1]
+    out = np.empty((m, n), dtype=np.int32)
+    if m == 0 or n == 0:
+        return out
+    if backend in ("avx512", "avx2"):
+        lane = 64 if backend == "avx512" else 32
+        if width < lane:
+            # Rows shorter than one register: zero-pad both sides (zeros add nothing to SAD).
+            a = np.pad(a, ((0, 0), (0, lane - width)))
+            b = a if symmetric else np.pad(b, ((0, 0), (0, lane - width)))
+            width = lane
+        block_rows = max(4, (_BLOCK_BYTES // width) // 4 * 4)
+        _psadbw_kernel(backend)(a, b, out, block_rows, symmetric)
+    elif backend == "opencv":
+        _opencv_sad(a, b, out)
+    else:
+        _numpy_sad(a, b, out)
+    return out
+
+
+def _opencv_sad(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    import cv2
+
+    # batchDistance's full-matrix mode (K=0) asserts from Python; asking for all K nearest
+    # of a block returns every distance, sorted, with the indices to scatter them back.
+    block = 1024
+    for j in range(0, b.shape[0], block):
+        part = b[j : j + block]
+        dist, idx = cv2.batchDistance(a, part, cv2.CV_32S, normType=cv2.NORM_L1, K=part.shape[0])
+        np.put_along_axis(out[:, j : j + part.shape[0]], idx, dist, axis=1)
+
+
+def _numpy_sad(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    # Blocks bound the int32 temporary to ~64 MiB.
+    rows = max(1, (1 << 24) // max(1, b.shape[0] * a.shape[1]))
+    b32 = b.astype(np.int32)
+    for i in range(0, a.shape[0], rows):
+        diff = a[i : i + rows, None, :].astype(np.int32) - b32[None, :, :]
+        out[i : i + rows] = np.abs(diff).sum(axis=2)

@@ -1,0 +1,119 @@
+"""Catchment analyses of the paper's Fig 4: the translational image difference function (IDF)
+and the rotational one (RIDF), folded, averaged, and summarised by p50."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from scenefam import _checks
+from scenefam.lattice import Lattice
+from scenefam.rotation import self_rotation_sad
+from scenefam.sad import sad_all_pairs
+
+# North, south, east, west as (d transect, d point).
+_DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1))
+
+
+@dataclasses.dataclass(frozen=True)
+class CatchmentCurve:
+    """A mean rising curve: ``mean[k]`` at ``x[k]`` (metres for IDF, degrees for RIDF),
+    averaged over ``count[k]`` folded curves, each normalised by ``normaliser``."""
+
+    x: np.ndarray
+    mean: np.ndarray
+    count: np.ndarray
+    p50: float
+    normaliser: float
+
+
+def p50(x, curve) -> float:
+    """Where ``curve`` first rises half way from its start to its maximum, linearly
+    interpolated between samples; NaN for a flat curve."""
+    xs = np.asarray(x, dtype=np.float64)
+    ys = np.asarray(curve, dtype=np.float64)
+    if xs.shape != ys.shape or xs.ndim != 1 or xs.size == 0:
+        raise ValueError(f"x and curve must be 1-D of equal length; got {xs.shape} and {ys.shape}")
+    half = ys[0] + 0.5 * (np.nanmax(ys) - ys[0])
+    if not np.nanmax(ys) > ys[0]:
+        return float("nan")
+    k = int(np.flatnonzero(ys >= half)[0])
+    if ys[k] == half:
+        return float(xs[k])
+    return float(xs[k - 1] + (half - ys[k - 1]) * (xs[k] - xs[k - 1]) / (ys[k] - ys[k - 1]))
+
+
+def fold_slices(values, transect_index: int, point_index: int) -> list[np.ndarray]:
+    """The four half-slices through a focal cell of a 2-D (transect, point) grid of values:
+    north, south, east and west, each starting at the focal value and running outward until
+    the grid's edge or a missing (NaN) cell."""
+    grid = np.asarray(values, dtype=np.float64)
+    curves = []
+    for dt, dp in _DIRECTIONS:
+        out = []
+        t, p = transect_index, point_index
+        while 0 <= t < grid.shape[0] and 0 <= p < grid.shape[1] and not np.isnan(grid[t, p]):
+            out.append(grid[t, p])
+            t, p = t + dt, p + dp
+        curves.append(np.asarray(out))
+    return curves
+
+
+def idf_from_sad(matrix, lattice: Lattice) -> CatchmentCurve:
+    """IDF from an all-pairs SAD matrix of a lattice's views (no rotation): every node's row,
+    normalised by the matrix maximum, folded into 4 rising curves, averaged by distance."""
+    sad = np.asarray(matrix)
+    n = len(lattice)
+    if sad.shape != (n, n):
+        raise ValueError(f"matrix has shape {sad.shape}; a lattice of {n} nodes needs ({n}, {n})")
+    table, t0, p0 = lattice.grid()
+    normaliser = float(sad.max())
+    scale = 1.0 / normaliser if normaliser > 0 else 0.0
+    ti, pi = lattice.transects - t0, lattice.points - p0
+    longest = max(table.shape)
+    total = np.zeros(longest)
+    count = np.zeros(longest, np.int64)
+    focal = np.arange(n)
+    for dt, dp in _DIRECTIONS:
+        alive = np.ones(n, bool)
+        for k in range(longest):
+            t, p = ti + k * dt, pi + k * dp
+            alive &= (t >= 0) & (t < table.shape[0]) & (p >= 0) & (p < table.shape[1])
+            other = np.where(alive, table[t.clip(0, table.shape[0] - 1), p.clip(0, table.shape[1] - 1)], -1)
+            alive &= other >= 0
+            if not alive.any():
+                break
+            total[k] += sad[focal[alive], other[alive]].sum() * scale
+            count[k] += int(alive.sum())
+    used = count > 0
+    x = np.arange(longest)[used] * lattice.pitch
+    mean = total[used] / count[used]
+    return CatchmentCurve(x=x, mean=mean, count=count[used], p50=p50(x, mean), normaliser=normaliser)
+
+
+def idf(views, lattice: Lattice, *, backend: str | None = None) -> CatchmentCurve:
+    """IDF of the views taken at a lattice's nodes (views[i] at node i, all facing one way)."""
+    stack = _checks.views("views", views)
+    if stack.shape[0] != len(lattice):
+        raise ValueError(f"views holds {stack.shape[0]} views but the lattice has {len(lattice)} nodes")
+    return idf_from_sad(sad_all_pairs(stack, backend=backend), lattice)
+
+
+def ridf(views, *, geometry: str, interval_deg: float = 1.0) -> CatchmentCurve:
+    """RIDF: each view against itself turned right by 0..360 degrees, normalised by the
+    maximum, folded into a rightward and a leftward curve over 0..180, averaged."""
+    step = _checks.rotation_interval("interval_deg", interval_deg)
+    if abs(180.0 / step - round(180.0 / step)) > 1e-9:
+        raise ValueError(f"interval_deg={interval_deg!r} must divide 180 so the curves fold at 180 degrees")
+    n_steps = round(360.0 / step)
+    raw = self_rotation_sad(views, np.arange(n_steps) * step, geometry=geometry).astype(np.float64)
+    normaliser = float(raw.max())
+    norm = raw / normaliser if normaliser > 0 else raw
+    half = n_steps // 2
+    right = norm[:, : half + 1]
+    left = norm[:, (n_steps - np.arange(half + 1)) % n_steps]
+    mean = np.concatenate([right, left]).mean(axis=0)
+    x = np.arange(half + 1) * step
+    return CatchmentCurve(x=x, mean=mean, count=np.full(half + 1, 2 * raw.shape[0]), p50=p50(x, mean),
+                          normaliser=normaliser)

@@ -1,0 +1,42 @@
+"""Familiarity landscapes (Fig 3) and quiver maps (Figs 5, 7, 9, 10)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from scenefam import _checks
+from scenefam.rotation import RotationMatch, rotation_search
+from scenefam.sad import sad_all_pairs
+
+
+def familiarity_landscape_from_sad(matrix) -> np.ndarray:
+    """Mean SAD of each view against every other view, from an all-pairs matrix."""
+    sad = np.asarray(matrix)
+    if sad.ndim != 2 or sad.shape[0] != sad.shape[1] or sad.shape[0] < 2:
+        raise ValueError(f"matrix must be a square all-pairs SAD matrix of at least 2 views; got {sad.shape}")
+    return (sad.sum(axis=1, dtype=np.float64) - np.diagonal(sad)) / (sad.shape[0] - 1)
+
+
+def familiarity_landscape(views, *, backend: str | None = None) -> np.ndarray:
+    """Fig 3: mean SAD of each view (n, H, W) against all the others, (n,) float64."""
+    return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), backend=backend))
+
+
+def quiver_map(views, memory, *, interval_deg: float = 1.0, geometry: str,
+               backend: str | None = None) -> RotationMatch:
+    """Per node view (all facing north): the best match against the memory over all turns.
+
+    ``bearing_deg`` is then the compass bearing the node's view suggests, ``familiarity``
+    its SAD (lower is more familiar).
+    """
+    return rotation_search(views, memory, interval_deg=interval_deg, geometry=geometry, backend=backend)
+
+
+def quiver_arrows(match: RotationMatch) -> tuple[np.ndarray, np.ndarray]:
+    """East and north arrow components: unit bearing, length 1 for the most familiar node
+    falling to 0 for the least."""
+    fam = np.asarray(match.familiarity, dtype=np.float64)
+    span = fam.max() - fam.min() if fam.size else 0.0
+    length = (fam.max() - fam) / span if span > 0 else np.ones_like(fam)
+    rad = np.radians(match.bearing_deg)
+    return length * np.sin(rad), length * np.cos(rad)

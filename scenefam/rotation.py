@@ -1,0 +1,195 @@
+"""Turning views and searching over rotations.
+
+``rotate(view, +theta)`` is the view after the agent turns right (clockwise seen from above)
+by ``theta`` degrees: what stood at azimuth ``a`` now stands at ``a - theta``. In ``paper``
+mode the pixelated view itself is rotated with nearest-neighbour sampling, as MATLAB's
+``imrotate`` did (polar: about the image centre; cylindrical: a circular column shift).
+Rotations are precomputed as index maps and applied as one gather.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numba
+import numpy as np
+
+from scenefam import _checks
+from scenefam.sad import sad_matrix
+from scenefam.sensor import GEOMETRIES, circular_mask
+
+
+def angles_for_interval(interval_deg) -> np.ndarray:
+    """The rotation angles 0, step, ..., 360 - step for a step that divides 360."""
+    step = _checks.rotation_interval("interval_deg", interval_deg)
+    return np.arange(round(360.0 / step)) * step
+
+
+def rotation_indices(shape: tuple[int, int], angles_deg, *, geometry: str) -> np.ndarray:
+    """Index maps for turning a view of ``shape`` right by each angle: (len(angles), H*W) int32.
+
+    Entry ``[k, p]`` is the flat source pixel of output pixel ``p``, or ``H*W`` where the
+    output pixel takes 0 (outside the polar mask, or sourced from outside it).
+    """
+    _checks.choice("geometry", geometry, GEOMETRIES)
+    angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+    key = (tuple(int(s) for s in shape), geometry, angles.tobytes())
+    return _rotation_indices(*key)
+
+
+@functools.lru_cache(maxsize=64)
+def _rotation_indices(shape, geometry, angle_bytes) -> np.ndarray:
+    height, width = shape
+    angles = np.frombuffer(angle_bytes, dtype=np.float64)
+    n_pixels = height * width
+    if geometry == "cylindrical":
+        shifts = np.rint(angles / 360.0 * width).astype(np.int64)
+        cols = (np.arange(width)[None, :] + shifts[:, None]) % width
+        idx = np.arange(height)[None, :, None] * width + cols[:, None, :]
+        out = idx.reshape(len(angles), n_pixels).astype(np.int32)
+    else:
+        if height != width:
+            raise ValueError(f"polar views must be square; got shape {shape}")
+        size = height
+        mask = circular_mask(size)
+        offset = np.arange(size) + 0.5 - size / 2
+        dx = np.broadcast_to(offset[None, :], (size, size))
+        dy = np.broadcast_to(-offset[:, None], (size, size))
+        cos, sin = _exact_cos_sin(angles)
+        cos, sin = cos[:, None, None], sin[:, None, None]
+        # Output azimuth phi shows source azimuth phi + theta: rotate the offset clockwise.
+        src_dx = dx * cos + dy * sin
+        src_dy = -dx * sin + dy * cos
+        col = np.rint(src_dx + size / 2 - 0.5).astype(np.int64)
+        row = np.rint(size / 2 - 0.5 - src_dy).astype(np.int64)
+        inside = (row >= 0) & (row < size) & (col >= 0) & (col < size)
+        row_c, col_c = row.clip(0, size - 1), col.clip(0, size - 1)
+        valid = inside & mask[row_c, col_c] & mask[None]
+        out = np.where(valid, row_c * size + col_c, n_pixels).reshape(len(angles), n_pixels).astype(np.int32)
+    out.setflags(write=False)
+    return out
+
+
+def _exact_cos_sin(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin in degrees, exact at multiples of 90 so quarter turns are pure permutations."""
+    rad = np.radians(angles)
+    cos, sin = np.cos(rad), np.sin(rad)
+    quarter = np.isclose(np.mod(angles, 90.0), 0.0) | np.isclose(np.mod(angles, 90.0), 90.0)
+    k = np.rint(angles / 90.0).astype(np.int64) % 4
+    cos = np.where(quarter, np.array([1.0, 0.0, -1.0, 0.0])[k], cos)
+    sin = np.where(quarter, np.array([0.0, 1.0, 0.0, -1.0])[k], sin)
+    return cos, sin
+
+
+@numba.njit(parallel=True, nogil=True, cache=True)
+def _gather(flat_views, indices, out):
+    n_views, n_pixels = flat_views.shape
+    n_angles = indices.shape[0]
+    for task in numba.prange(n_views * n_angles):
+        v, k = task // n_angles, task % n_angles
+        src = flat_views[v]
+        row = indices[k]
+        dst = out[v, k]
+        for p in range(n_pixels):
+            s = row[p]
+            dst[p] = src[s] if s < n_pixels else 0
+
+
+def rotations(views, angles_deg, *, geometry: str) -> np.ndarray:
+    """Every view of ``views`` (n, H, W) turned right by every angle: (n, len(angles), H, W)."""
+    stack = _checks.views("views", views)
+    n, height, width = stack.shape
+    indices = rotation_indices((height, width), angles_deg, geometry=geometry)
+    out = np.empty((n, indices.shape[0], height * width), np.uint8)
+    _gather(np.ascontiguousarray(stack.reshape(n, height * width)), indices, out)
+    return out.reshape(n, indices.shape[0], height, width)
+
+
+def rotate(view, angle_deg: float, *, geometry: str) -> np.ndarray:
+    """One view turned right by ``angle_deg`` (paper mode)."""
+    v = _checks.view("view", view)
+    return rotations(v[None], [angle_deg], geometry=geometry)[0, 0]
+
+
+@numba.njit(parallel=True, nogil=True, cache=True)
+def _self_rotation_sad(flat_views, indices, out):
+    n_views, n_pixels = flat_views.shape
+    n_angles = indices.shape[0]
+    for task in numba.prange(n_views * n_angles):
+        v, k = task // n_angles, task % n_angles
+        src = flat_views[v]
+        row = indices[k]
+        total = np.int32(0)
+        for p in range(n_pixels):
+            s = row[p]
+            a = np.int32(src[s]) if s < n_pixels else np.int32(0)
+            d = a - np.int32(src[p])
+            total += d if d >= 0 else -d
+        out[v, k] = total
+
+
+def self_rotation_sad(views, angles_deg, *, geometry: str) -> np.ndarray:
+    """SAD of each view against itself turned right by each angle: (n, len(angles)) int32.
+
+    The RIDF's raw curves; gather and difference are fused so no rotated copy is stored.
+    """
+    stack = _checks.views("views", views)
+    n, height, width = stack.shape
+    indices = rotation_indices((height, width), angles_deg, geometry=geometry)
+    out = np.empty((n, indices.shape[0]), np.int32)
+    _self_rotation_sad(np.ascontiguousarray(stack.reshape(n, height * width)), indices, out)
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class RotationMatch:
+    """Per view: the smallest SAD over rotations and memory, the turn that gives it
+    (degrees, right of the view's own heading) and the memory view matched."""
+
+    familiarity: np.ndarray
+    bearing_deg: np.ndarray
+    memory_index: np.ndarray
+
+
+def best_rotation(rotated, memory, angles_deg, *, backend: str | None = None) -> RotationMatch:
+    """Search stacks of turned views (n, R, H, W) against ``memory`` (M, H, W).
+
+    Ties go to the smallest angle, then the lowest memory index.
+    """
+    stack = np.asarray(rotated)
+    if stack.ndim != 4:
+        raise ValueError(f"rotated must be (n, angles, height, width); got shape {stack.shape}")
+    angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+    if angles.shape[0] != stack.shape[1]:
+        raise ValueError(f"angles_deg has {angles.shape[0]} angles but rotated has {stack.shape[1]} per view")
+    mem = _checks.views("memory", memory)
+    if mem.shape[0] == 0:
+        raise ValueError("memory must hold at least one view; got 0")
+    n, r = stack.shape[:2]
+    matrix = sad_matrix(stack.reshape(n * r, *stack.shape[2:]), mem, backend=backend).reshape(n, r * mem.shape[0])
+    flat = matrix.argmin(axis=1)
+    return RotationMatch(
+        familiarity=matrix[np.arange(n), flat],
+        bearing_deg=angles[flat // mem.shape[0]],
+        memory_index=flat % mem.shape[0],
+    )
+
+
+def rotation_search(views, memory, *, interval_deg=1.0, geometry: str, backend: str | None = None,
+                    chunk: int = 16) -> RotationMatch:
+    """Paper-mode search: turn each of ``views`` through 360 degrees at ``interval_deg`` and
+    find its best match in ``memory`` (in chunks of ``chunk`` views to bound memory use)."""
+    stack = _checks.views("views", views)
+    mem = _checks.views("memory", memory)
+    _checks.same_view_shape("views", stack, "memory", mem)
+    chunk = _checks.integer("chunk", chunk, minimum=1)
+    angles = angles_for_interval(interval_deg)
+    parts = [
+        best_rotation(rotations(stack[i : i + chunk], angles, geometry=geometry), mem, angles, backend=backend)
+        for i in range(0, stack.shape[0], chunk)
+    ]
+    if not parts:
+        empty = np.empty(0, np.int32)
+        return RotationMatch(empty, np.empty(0), np.empty(0, np.intp))
+    return RotationMatch(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in dataclasses.fields(RotationMatch)))

@@ -1,0 +1,63 @@
+"""Sum of absolute differences (SAD) between uint8 views: one pair, one-vs-many, many-vs-many,
+all-vs-all, and the minimum over a memory. Views are 2-D (height, width); stacks are 3-D."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from scenefam import _checks
+from scenefam.backends import resolve_backend, run_sad
+
+
+def _rows(stack: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(stack.reshape(stack.shape[0], stack.shape[1] * stack.shape[2]))
+
+
+def sad(view_a, view_b) -> int:
+    """SAD of two views of the same shape."""
+    a = _checks.view("view_a", view_a)
+    b = _checks.view("view_b", view_b)
+    _checks.same_view_shape("view_a", a, "view_b", b)
+    return int(np.abs(a.astype(np.int32) - b.astype(np.int32)).sum())
+
+
+def sad_matrix(views_a, views_b, *, backend: str | None = None) -> np.ndarray:
+    """SAD of every view of ``views_a`` (m, H, W) against every view of ``views_b`` (n, H, W).
+
+    Returns an (m, n) int32 array. ``backend`` names a kernel (see ``scenefam.backends``).
+    """
+    a = _checks.views("views_a", views_a)
+    b = _checks.views("views_b", views_b)
+    _checks.same_view_shape("views_a", a, "views_b", b)
+    return run_sad(_rows(a), _rows(b), symmetric=False, backend=resolve_backend(backend))
+
+
+def sad_one_to_many(view, views, *, backend: str | None = None) -> np.ndarray:
+    """SAD of one view (H, W) against each of ``views`` (n, H, W): an (n,) int32 array."""
+    v = _checks.view("view", view)
+    stack = _checks.views("views", views)
+    _checks.same_view_shape("view", v, "views", stack)
+    return run_sad(_rows(v[None]), _rows(stack), symmetric=False, backend=resolve_backend(backend))[0]
+
+
+def sad_all_pairs(views, *, backend: str | None = None) -> np.ndarray:
+    """The symmetric (n, n) int32 SAD matrix of ``views`` against themselves (zero diagonal).
+
+    Only one triangle is computed; the other is its mirror.
+    """
+    rows = _rows(_checks.views("views", views))
+    return run_sad(rows, rows, symmetric=True, backend=resolve_backend(backend))
+
+
+def min_sad(views, memory, *, backend: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """For each of ``views``, the smallest SAD against ``memory`` and the index that gives it.
+
+    Returns ``(values, indices)``, both (m,); ties go to the lowest memory index.
+    """
+    stack = _checks.views("views", views)
+    mem = _checks.views("memory", memory)
+    if mem.shape[0] == 0:
+        raise ValueError("memory must hold at least one view; got 0")
+    matrix = sad_matrix(stack, mem, backend=backend)
+    indices = matrix.argmin(axis=1)
+    return matrix[np.arange(matrix.shape[0]), indices], indices

@@ -1,0 +1,1 @@
+"""scenefam's simulation side: rendering worlds, landscape files, agents, experiments, the CLI."""

@@ -1,0 +1,63 @@
+"""The ``scenefam`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+
+
+def _cmd_demo(args) -> int:
+    from sim.demo import run_demo
+
+    results = run_demo(args.output, transects=args.transects, points=args.points, resolution=args.resolution,
+                       levels=args.levels, geometry=args.geometry, interval_deg=args.interval)
+    print(json.dumps(results, indent=2))
+    print(f"wrote {args.output}/: summary.txt results.json nodes.csv catchments.png quiver.png")
+    return 0
+
+
+def _cmd_backends(args) -> int:
+    import scenefam
+    from scenefam.backends import BACKENDS, available_backends
+
+    usable = available_backends()
+    for name in BACKENDS:
+        print(f"{name:8s} {'available' if name in usable else 'unavailable'}")
+    print(f"auto -> {scenefam.resolve_backend('auto')}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="scenefam", description="Navigation by scene familiarity testbed")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log what is chosen automatically")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    demo = sub.add_parser("demo", help="core demonstration on a synthetic ray-cast room (no renderer)")
+    demo.add_argument("-o", "--output", required=True, help="output folder")
+    demo.add_argument("--transects", type=int, default=20)
+    demo.add_argument("--points", type=int, default=22)
+    demo.add_argument("--resolution", type=int, default=40, help="sensor N (views are N x N)")
+    demo.add_argument("--levels", type=int, default=10, help="gray levels L")
+    demo.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar")
+    demo.add_argument("--interval", type=float, default=2.0, help="rotation interval in degrees")
+    demo.set_defaults(func=_cmd_demo)
+
+    backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
+    backends.set_defaults(func=_cmd_backends)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    try:
+        return args.func(args)
+    except (ValueError, TypeError) as exc:
+        print(f"scenefam: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

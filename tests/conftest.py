@@ -1,0 +1,17 @@
+"""Shared test helpers: the naive int32 SAD that every kernel must equal exactly."""
+
+import numpy as np
+import pytest
+
+
+def naive_sad(a, b):
+    """SAD of every view of a (m, ...) against every view of b (n, ...), by int32 broadcasting."""
+    a, b = np.asarray(a), np.asarray(b)
+    a2 = a.reshape(len(a), int(np.prod(a.shape[1:]))).astype(np.int32)
+    b2 = b.reshape(len(b), int(np.prod(b.shape[1:]))).astype(np.int32)
+    return np.abs(a2[:, None, :] - b2[None, :, :]).sum(axis=2)
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
