@@ -1,0 +1,29 @@
+"""The command line: the core demonstration runs end to end and writes its results."""
+
+import json
+
+from sim.cli import main
+
+
+def test_demo_writes_results(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "-o", str(out), "--transects", "6", "--points", "7", "--resolution", "10",
+                 "--interval", "10"]) == 0
+    for name in ("summary.txt", "results.json", "nodes.csv", "catchments.png", "quiver.png"):
+        assert (out / name).stat().st_size > 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["lattice"] == {"transects": 6, "points": 7, "pitch_m": 0.127}
+    assert results["route_nodes"] == 6 and results["idf_p50_m"] > 0
+    assert len((out / "nodes.csv").read_text().splitlines()) == 1 + 42
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary files left
+
+
+def test_bad_arguments_are_reported(tmp_path, capsys):
+    assert main(["demo", "-o", str(tmp_path), "--resolution", "1"]) == 2
+    assert "resolution=1 is out of range" in capsys.readouterr().err
+
+
+def test_backends_lists_the_choice(capsys):
+    assert main(["backends"]) == 0
+    out = capsys.readouterr().out
+    assert "numpy" in out and "auto ->" in out
