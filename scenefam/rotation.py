@@ -83,17 +83,26 @@ def _exact_cos_sin(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(parallel=True, nogil=True, cache=True)
-def _gather(flat_views, indices, out):
-    n_views, n_pixels = flat_views.shape
-    n_angles = indices.shape[0]
-    for task in numba.prange(n_views * n_angles):
-        v, k = task // n_angles, task % n_angles
-        src = flat_views[v]
+def _gather(padded_views, indices, out):
+    # Angle-major so each index row is read once and stays in L1 across all views; the
+    # appended zero pixel of every padded view makes the gather branch-free.
+    n_views = padded_views.shape[0]
+    n_angles, n_pixels = indices.shape
+    for k in numba.prange(n_angles):
         row = indices[k]
-        dst = out[v, k]
-        for p in range(n_pixels):
-            s = row[p]
-            dst[p] = src[s] if s < n_pixels else 0
+        for v in range(n_views):
+            src = padded_views[v]
+            dst = out[v, k]
+            for p in range(n_pixels):
+                dst[p] = src[row[p]]
+
+
+def _padded(stack: np.ndarray) -> np.ndarray:
+    """Flat views with one zero pixel appended: the target of the sentinel index."""
+    n = stack.shape[0]
+    out = np.zeros((n, stack.shape[1] * stack.shape[2] + 1), np.uint8)
+    out[:, :-1] = stack.reshape(n, -1)
+    return out
 
 
 def rotations(views, angles_deg, *, geometry: str) -> np.ndarray:
@@ -102,7 +111,7 @@ def rotations(views, angles_deg, *, geometry: str) -> np.ndarray:
     n, height, width = stack.shape
     indices = rotation_indices((height, width), angles_deg, geometry=geometry)
     out = np.empty((n, indices.shape[0], height * width), np.uint8)
-    _gather(np.ascontiguousarray(stack.reshape(n, height * width)), indices, out)
+    _gather(_padded(stack), indices, out)
     return out.reshape(n, indices.shape[0], height, width)
 
 
@@ -113,18 +122,16 @@ def rotate(view, angle_deg: float, *, geometry: str) -> np.ndarray:
 
 
 @numba.njit(parallel=True, nogil=True, cache=True)
-def _self_rotation_sad(flat_views, indices, out):
-    n_views, n_pixels = flat_views.shape
-    n_angles = indices.shape[0]
+def _self_rotation_sad(padded_views, indices, out):
+    n_views = padded_views.shape[0]
+    n_angles, n_pixels = indices.shape
     for task in numba.prange(n_views * n_angles):
         v, k = task // n_angles, task % n_angles
-        src = flat_views[v]
+        src = padded_views[v]
         row = indices[k]
         total = np.int32(0)
         for p in range(n_pixels):
-            s = row[p]
-            a = np.int32(src[s]) if s < n_pixels else np.int32(0)
-            d = a - np.int32(src[p])
+            d = np.int32(src[row[p]]) - np.int32(src[p])
             total += d if d >= 0 else -d
         out[v, k] = total
 
@@ -138,7 +145,7 @@ def self_rotation_sad(views, angles_deg, *, geometry: str) -> np.ndarray:
     n, height, width = stack.shape
     indices = rotation_indices((height, width), angles_deg, geometry=geometry)
     out = np.empty((n, indices.shape[0]), np.int32)
-    _self_rotation_sad(np.ascontiguousarray(stack.reshape(n, height * width)), indices, out)
+    _self_rotation_sad(_padded(stack), indices, out)
     return out
 
 

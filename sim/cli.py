@@ -34,10 +34,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log what is chosen automatically")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="core demonstration on a synthetic ray-cast room (no renderer)")
+    demo = sub.add_parser("demo", help="core demonstration on a synthetic ray-cast room of the laboratory's size (no renderer)")
     demo.add_argument("-o", "--output", required=True, help="output folder")
-    demo.add_argument("--transects", type=int, default=20)
-    demo.add_argument("--points", type=int, default=22)
+    demo.add_argument("--transects", type=int, default=40)
+    demo.add_argument("--points", type=int, default=45)
     demo.add_argument("--resolution", type=int, default=40, help="sensor N (views are N x N)")
     demo.add_argument("--levels", type=int, default=10, help="gray levels L")
     demo.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar")

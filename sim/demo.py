@@ -13,9 +13,11 @@ from sim.files import save_figure, write_csv, write_json, write_text
 from sim.synthetic import BoxRoom
 
 
-def run_demo(out_dir: str | Path, *, transects: int = 20, points: int = 22, resolution: int = 40,
+def run_demo(out_dir: str | Path, *, transects: int = 40, points: int = 45, resolution: int = 40,
              levels: int = 10, geometry: str = "polar", interval_deg: float = 2.0, seed: int = 0) -> dict:
-    """Survey a box room on a ``transects`` x ``points`` lattice and write the core analyses."""
+    """Survey a panelled box of the laboratory's size (7.3 m x 6.9 m x 2.8 m, grown if the
+    lattice needs more room) on a centred ``transects`` x ``points`` lattice, and write the
+    core analyses."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -25,8 +27,9 @@ def run_demo(out_dir: str | Path, *, transects: int = 20, points: int = 22, reso
     start = time.perf_counter()
     config = scenefam.SensorConfig(resolution=resolution, levels=levels, geometry=geometry)
     pitch = scenefam.PITCH_M
-    room = BoxRoom(width=(points + 1) * pitch, depth=(transects + 1) * pitch, seed=seed)
-    lattice = scenefam.Lattice.rectangle(transects, points, origin=(pitch, pitch))
+    room = BoxRoom(width=max(7.3, (points + 1) * pitch), depth=max(6.9, (transects + 1) * pitch), seed=seed)
+    origin = ((room.width - (points - 1) * pitch) / 2, (room.depth - (transects - 1) * pitch) / 2)
+    lattice = scenefam.Lattice.rectangle(transects, points, origin=origin)
     views = scenefam.views_from_panoramas(room.survey(lattice), config)
 
     landscape = scenefam.familiarity_landscape(views)

@@ -1,0 +1,26 @@
+"""The README's example for users with their own images runs as written."""
+
+import re
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from sim.synthetic import BoxRoom
+import scenefam
+
+
+def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    section = readme.split("## Use the core with your own images", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    folder = tmp_path / "my_images"
+    folder.mkdir()
+    room = BoxRoom(width=2.0, depth=2.0, seed=1)
+    for k, x in enumerate(np.linspace(0.4, 1.6, 5)):
+        polar = scenefam.polar_from_panorama(room.panorama(float(x), 1.0), size=160)
+        cv2.imwrite(str(folder / f"view_{k:02d}.png"), polar)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "most distinctive view: view_" in out and "RIDF p50 = " in out
