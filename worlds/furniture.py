@@ -1,0 +1,375 @@
+"""Parametric furniture: each type turns one spec object into primitive parts.
+
+Parts are built in the object's frame (x to the right seen from the front, y towards the
+front, z up from the base, footprint centred on the origin) and then placed in the world.
+Colour variation (book spines, papers, windows) is drawn from a generator seeded by the
+world seed and the object's name, so a spec always builds the same parts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import zlib
+
+import numpy as np
+
+from worlds.spec import Object
+
+
+@dataclasses.dataclass(frozen=True)
+class Part:
+    """A box (``size`` = full extents) or a cylinder (``size`` = (diameter, diameter, length),
+    its axis along local z), centred at ``center``, turned by compass ``yaw``; coloured by a
+    named material or by an RGB colour."""
+
+    name: str
+    shape: str
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+    yaw: float = 0.0
+    material: str = ""
+    rgb: tuple[float, float, float] | None = None
+    emission: float = 0.0
+    axis: str = "z"  # cylinders: the local axis they run along
+
+    def corners_xy(self) -> np.ndarray:
+        """The footprint's four corners (x, y) in the world."""
+        hx, hy = self.size[0] / 2, self.size[1] / 2
+        if self.shape == "cylinder" and self.axis == "x":
+            hx, hy = self.size[2] / 2, self.size[0] / 2
+        local = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        return local @ _rot(self.yaw).T + np.array(self.center[:2])
+
+    def contains(self, point, margin: float = 0.0) -> bool:
+        """Whether a world point lies inside the part (grown by ``margin``)."""
+        d = np.asarray(point, float) - np.asarray(self.center)
+        lx, ly = _rot(self.yaw).T @ d[:2]
+        lz = d[2]
+        if self.shape == "box":
+            return (abs(lx) <= self.size[0] / 2 + margin and abs(ly) <= self.size[1] / 2 + margin
+                    and abs(lz) <= self.size[2] / 2 + margin)
+        r, half = self.size[0] / 2 + margin, self.size[2] / 2 + margin
+        if self.axis == "x":
+            return abs(lx) <= half and math.hypot(ly, lz) <= r
+        return abs(lz) <= half and math.hypot(lx, ly) <= r
+
+
+def _rot(yaw_deg: float) -> np.ndarray:
+    """Object frame to world, for an object whose front (+y) faces compass bearing yaw."""
+    f = math.radians(yaw_deg)
+    c, s = math.cos(f), math.sin(f)
+    if abs(c) < 1e-15:
+        c = 0.0
+    if abs(s) < 1e-15:
+        s = 0.0
+    return np.array([[c, s], [-s, c]])
+
+
+@dataclasses.dataclass(frozen=True)
+class FurnitureType:
+    size: tuple[float, float, float]
+    mount: str  # floor | wall | ceiling
+    z: float  # default base height (wall mounts); ceiling mounts hang from the ceiling
+    params: dict
+    build: object
+
+
+class _Builder:
+    """Collects parts in the object frame."""
+
+    def __init__(self, obj: Object, size, material: str, seed: int):
+        self.obj, self.w, self.d, self.h = obj, *size
+        self.material = material
+        self.parts: list[tuple] = []
+        self.rng = np.random.default_rng([seed, zlib.crc32(obj.name.encode())])
+
+    def box(self, x0, x1, y0, y1, z0, z1, *, material=None, rgb=None, emission=0.0):
+        self.parts.append(("box", (x0, x1, y0, y1, z0, z1), material if material is not None else self.material,
+                           rgb, emission, "z"))
+
+    def cylinder(self, x, y, z0, z1, diameter, *, material=None, rgb=None, axis="z"):
+        self.parts.append(("cylinder", (x, y, z0, z1, diameter), material if material is not None else self.material,
+                           rgb, 0.0, axis))
+
+    def front(self, thickness=0.0):
+        return self.d / 2 + thickness
+
+
+def _gray(b: _Builder, lo, hi):
+    v = float(b.rng.uniform(lo, hi))
+    return (v, v, v)
+
+
+def _colour(b: _Builder, palette):
+    c = np.asarray(palette[int(b.rng.integers(len(palette)))], float)
+    return tuple(float(x) for x in np.clip(c + b.rng.uniform(-0.06, 0.06, 3), 0, 1))
+
+
+BOOK_COLOURS = [(0.55, 0.1, 0.1), (0.1, 0.2, 0.5), (0.15, 0.4, 0.2), (0.8, 0.7, 0.3), (0.9, 0.9, 0.85),
+                (0.2, 0.2, 0.2), (0.6, 0.35, 0.15), (0.4, 0.1, 0.4), (0.85, 0.45, 0.1), (0.3, 0.6, 0.7)]
+PAPER_COLOURS = [(0.95, 0.95, 0.92), (0.95, 0.9, 0.5), (0.6, 0.8, 0.95), (0.95, 0.7, 0.7), (0.7, 0.9, 0.7)]
+
+
+def _bookshelf(b: _Builder):
+    w, d, h, t = b.w, b.d, b.h, 0.02
+    shelves = int(b.obj.param("shelves", 5))
+    b.box(-w / 2, -w / 2 + t, -d / 2, d / 2, 0, h)
+    b.box(w / 2 - t, w / 2, -d / 2, d / 2, 0, h)
+    b.box(-w / 2, w / 2, -d / 2, -d / 2 + t, 0, h)
+    gap = (h - t) / shelves
+    for k in range(shelves + 1):
+        b.box(-w / 2 + t, w / 2 - t, -d / 2 + t, d / 2, k * gap, k * gap + t)
+    for k in range(shelves):
+        x = -w / 2 + t
+        while x < w / 2 - t - 0.05:
+            bw = float(b.rng.uniform(0.02, 0.06))
+            if b.rng.random() < 0.08:  # an empty gap
+                x += bw * 2
+                continue
+            bh = float(b.rng.uniform(0.55, 0.92)) * (gap - t)
+            x1 = min(x + bw, w / 2 - t)
+            b.box(x, x1, -d / 2 + t, d / 2 - 0.03, k * gap + t, k * gap + t + bh, rgb=_colour(b, BOOK_COLOURS))
+            x = x1 + 0.002
+
+
+def _cabinet_bank(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.02, 0, h)
+    doors = max(1, int(round(b.obj.param("doors", max(1, round(w / 0.5))))))
+    dw = w / doors
+    for k in range(doors):
+        x0 = -w / 2 + k * dw
+        b.box(x0 + 0.01, x0 + dw - 0.01, d / 2 - 0.02, d / 2, 0.08, h - 0.02, rgb=_gray(b, 0.55, 0.7))
+        hx = x0 + (dw - 0.06 if k % 2 == 0 else 0.06)
+        b.box(hx - 0.01, hx + 0.01, d / 2, d / 2 + 0.025, h * 0.45, h * 0.6, rgb=(0.15, 0.15, 0.15))
+
+
+def _countertop(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.05, 0, h - 0.04)
+    b.box(-w / 2, w / 2, -d / 2, d / 2, h - 0.04, h, rgb=(0.12, 0.12, 0.12))
+    drawers = max(1, int(round(w / 0.6)))
+    for k in range(drawers):
+        x0 = -w / 2 + k * w / drawers
+        b.box(x0 + 0.02, x0 + w / drawers - 0.02, d / 2 - 0.05, d / 2 - 0.03, h - 0.25, h - 0.07, rgb=_gray(b, 0.5, 0.7))
+
+
+def _lab_bench(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2 + 0.05, w / 2 - 0.05, -d / 2 + 0.05, d / 2 - 0.05, 0, h - 0.04)
+    b.box(-w / 2, w / 2, -d / 2, d / 2, h - 0.04, h, rgb=(0.1, 0.1, 0.1))
+
+
+def _fume_hood(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, 0.9)
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.1, 0.9, h)
+    b.box(-w / 2 + 0.08, w / 2 - 0.08, d / 2 - 0.1, d / 2 - 0.08, 1.0, h - 0.35, rgb=(0.55, 0.65, 0.7))
+    b.box(-w / 2, w / 2, d / 2 - 0.12, d / 2, h - 0.35, h, rgb=(0.85, 0.85, 0.8))
+    b.box(-0.15, 0.15, -0.15, 0.15, h, h + 0.4, rgb=(0.7, 0.7, 0.7))
+
+
+def _refrigerator(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h)
+    b.box(-w / 2, w / 2, d / 2, d / 2 + 0.005, h * 0.62, h * 0.63, rgb=(0.2, 0.2, 0.2))
+    b.box(w / 2 - 0.08, w / 2 - 0.05, d / 2, d / 2 + 0.04, h * 0.3, h * 0.58, rgb=(0.3, 0.3, 0.3))
+    b.box(w / 2 - 0.08, w / 2 - 0.05, d / 2, d / 2 + 0.04, h * 0.67, h * 0.85, rgb=(0.3, 0.3, 0.3))
+
+
+def _card_catalog(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.02, 0, h)
+    cols, rows = int(b.obj.param("columns", 4)), int(b.obj.param("rows", 6))
+    for i in range(cols):
+        for j in range(rows):
+            x0, z0 = -w / 2 + i * w / cols, 0.1 + j * (h - 0.15) / rows
+            b.box(x0 + 0.01, x0 + w / cols - 0.01, d / 2 - 0.02, d / 2, z0 + 0.01, z0 + (h - 0.15) / rows - 0.01,
+                  rgb=_gray(b, 0.45, 0.6))
+            xc, zc = x0 + w / cols / 2, z0 + (h - 0.15) / rows / 2
+            b.box(xc - 0.015, xc + 0.015, d / 2, d / 2 + 0.015, zc - 0.008, zc + 0.008, rgb=(0.8, 0.75, 0.5))
+
+
+def _chalkboard(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=(0.45, 0.3, 0.15))
+    b.box(-w / 2 + 0.04, w / 2 - 0.04, -d / 2, d / 2 + 0.005, 0.04, h - 0.04)
+    b.box(-w / 2, w / 2, d / 2, d / 2 + 0.06, 0, 0.03, rgb=(0.45, 0.3, 0.15))
+
+
+def _door(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2 - 0.05, w / 2 + 0.05, -d / 2, d / 2, 0, h + 0.05, rgb=_gray(b, 0.3, 0.4))
+    b.box(-w / 2, w / 2, -d / 2, d / 2 + 0.01, 0, h)
+    b.box(w / 2 - 0.12, w / 2 - 0.06, d / 2 + 0.01, d / 2 + 0.06, 0.95, 1.0, rgb=(0.75, 0.7, 0.5))
+    if b.obj.param("window", 0) > 0:
+        b.box(-0.1, 0.1, d / 2 + 0.01, d / 2 + 0.015, 1.3, 1.9, rgb=(0.25, 0.3, 0.35))
+
+
+def _ceiling_light(b: _Builder):
+    b.box(-b.w / 2, b.w / 2, -b.d / 2, b.d / 2, 0, b.h, rgb=(1.0, 1.0, 0.97), emission=0.8)
+
+
+def _pillar(b: _Builder):
+    b.box(-b.w / 2, b.w / 2, -b.d / 2, b.d / 2, 0, b.h)
+
+
+def _poster(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=_colour(b, PAPER_COLOURS))
+    for k in range(int(b.obj.param("stripes", 3))):
+        z0 = float(b.rng.uniform(0.05, 0.8)) * h
+        b.box(-w / 2 + 0.04, w / 2 - 0.04, d / 2, d / 2 + 0.003, z0, min(h - 0.02, z0 + 0.06 * h),
+              rgb=_colour(b, BOOK_COLOURS))
+
+
+def _notice_board(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=(0.6, 0.45, 0.3))
+    for _ in range(int(b.obj.param("papers", max(2, int(w * h * 10))))):
+        pw, ph = float(b.rng.uniform(0.15, 0.25)), float(b.rng.uniform(0.2, 0.3))
+        x0, z0 = float(b.rng.uniform(-w / 2, w / 2 - pw)), float(b.rng.uniform(0, max(0.01, h - ph)))
+        b.box(x0, x0 + pw, d / 2, d / 2 + 0.004, z0, z0 + ph, rgb=_colour(b, PAPER_COLOURS))
+
+
+def _fire_extinguisher(b: _Builder):
+    b.cylinder(0, 0, 0, b.h * 0.85, b.w, rgb=(0.75, 0.05, 0.05))
+    b.cylinder(0, 0, b.h * 0.85, b.h, b.w * 0.4, rgb=(0.1, 0.1, 0.1))
+
+
+def _bench(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, h - 0.05, h)
+    for x in (-w / 2 + 0.1, w / 2 - 0.1):
+        b.box(x - 0.03, x + 0.03, -d / 2 + 0.05, d / 2 - 0.05, 0, h - 0.05, rgb=(0.2, 0.2, 0.2))
+
+
+def _bin(b: _Builder):
+    b.cylinder(0, 0, 0, b.h, b.w)
+
+
+def _pipe(b: _Builder):
+    b.cylinder(0, 0, 0, b.h, b.d, axis="x")
+
+
+def _tree(b: _Builder):
+    trunk = b.h * 0.45
+    b.cylinder(0, 0, 0, trunk, b.w * 0.12, rgb=(0.35, 0.25, 0.15))
+    levels = 3
+    for k in range(levels):
+        s = b.w * (1.0 - 0.25 * k)
+        z0 = trunk + k * (b.h - trunk) / levels
+        b.box(-s / 2, s / 2, -s / 2, s / 2, z0, z0 + (b.h - trunk) / levels, rgb=_colour(b, [(0.15, 0.4, 0.12), (0.25, 0.5, 0.15)]))
+
+
+def _facade(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h)
+    floors, bays = max(1, int(h / 3.2)), max(1, int(w / 2.5))
+    for i in range(bays):
+        for j in range(floors):
+            x0, z0 = -w / 2 + i * w / bays, 0.9 + j * h / floors
+            bright = b.rng.random() < 0.3
+            b.box(x0 + 0.4, x0 + w / bays - 0.4, d / 2, d / 2 + 0.02, z0, min(h - 0.2, z0 + 1.6),
+                  rgb=(0.75, 0.8, 0.85) if bright else (0.15, 0.18, 0.22))
+
+
+def _locker_bank(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.01, 0, h)
+    n = max(1, int(round(w / 0.3)))
+    for k in range(n):
+        x0 = -w / 2 + k * w / n
+        b.box(x0 + 0.005, x0 + w / n - 0.005, d / 2 - 0.01, d / 2, 0.1, h - 0.02)
+        for v in range(3):
+            z = h - 0.15 - v * 0.04
+            b.box(x0 + 0.06, x0 + w / n - 0.06, d / 2, d / 2 + 0.004, z, z + 0.015, rgb=(0.15, 0.15, 0.15))
+        b.box(x0 + w / n - 0.06, x0 + w / n - 0.04, d / 2, d / 2 + 0.02, 1.0, 1.1, rgb=(0.7, 0.7, 0.7))
+
+
+def _window(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=(0.9, 0.9, 0.9))
+    b.box(-w / 2 + 0.05, w / 2 - 0.05, -d / 2, d / 2 + 0.005, 0.05, h - 0.05, rgb=(0.85, 0.92, 1.0), emission=0.6)
+    b.box(-0.02, 0.02, d / 2, d / 2 + 0.01, 0.05, h - 0.05, rgb=(0.9, 0.9, 0.9))
+
+
+def _glass_wall(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=(0.6, 0.7, 0.75))
+    panes = max(1, int(round(w / 1.2)))
+    for k in range(panes + 1):
+        x = -w / 2 + k * w / panes
+        b.box(x - 0.03, x + 0.03, d / 2, d / 2 + 0.02, 0, h, rgb=(0.3, 0.3, 0.32))
+
+
+def _lamp_post(b: _Builder):
+    b.cylinder(0, 0, 0, b.h, 0.1, rgb=(0.2, 0.2, 0.22))
+    b.box(-0.15, 0.15, -0.15, 0.15, b.h, b.h + 0.3, rgb=(0.95, 0.95, 0.85), emission=0.5)
+
+
+def _block(b: _Builder):
+    b.box(-b.w / 2, b.w / 2, -b.d / 2, b.d / 2, 0, b.h)
+
+
+TYPES: dict[str, FurnitureType] = {
+    "bookshelf": FurnitureType((1.0, 0.35, 2.0), "floor", 0.0, {"shelves": (1, 12)}, _bookshelf),
+    "cabinet_bank": FurnitureType((2.0, 0.6, 2.1), "floor", 0.0, {"doors": (1, 40)}, _cabinet_bank),
+    "countertop": FurnitureType((2.0, 0.65, 0.92), "floor", 0.0, {}, _countertop),
+    "lab_bench": FurnitureType((3.0, 1.2, 0.92), "floor", 0.0, {}, _lab_bench),
+    "fume_hood": FurnitureType((1.5, 0.8, 2.3), "floor", 0.0, {}, _fume_hood),
+    "refrigerator": FurnitureType((0.8, 0.75, 1.8), "floor", 0.0, {}, _refrigerator),
+    "card_catalog": FurnitureType((0.8, 0.5, 1.3), "floor", 0.0, {"columns": (1, 12), "rows": (1, 20)}, _card_catalog),
+    "chalkboard": FurnitureType((3.0, 0.03, 1.2), "wall", 0.85, {}, _chalkboard),
+    "door": FurnitureType((0.9, 0.05, 2.1), "wall", 0.0, {"window": (0, 1)}, _door),
+    "ceiling_light": FurnitureType((1.2, 0.3, 0.04), "ceiling", 0.0, {}, _ceiling_light),
+    "pillar": FurnitureType((0.038, 0.032, 1.9), "floor", 0.0, {}, _pillar),
+    "poster": FurnitureType((0.6, 0.01, 0.8), "wall", 1.2, {"stripes": (0, 10)}, _poster),
+    "notice_board": FurnitureType((1.2, 0.02, 0.9), "wall", 1.0, {"papers": (0, 60)}, _notice_board),
+    "fire_extinguisher": FurnitureType((0.16, 0.16, 0.55), "wall", 0.4, {}, _fire_extinguisher),
+    "bench": FurnitureType((1.5, 0.45, 0.45), "floor", 0.0, {}, _bench),
+    "bin": FurnitureType((0.4, 0.4, 0.7), "floor", 0.0, {}, _bin),
+    "pipe": FurnitureType((3.0, 0.1, 0.1), "wall", 2.3, {}, _pipe),
+    "tree": FurnitureType((2.5, 2.5, 6.0), "floor", 0.0, {}, _tree),
+    "building_facade": FurnitureType((20.0, 1.0, 12.0), "floor", 0.0, {}, _facade),
+    "locker_bank": FurnitureType((3.0, 0.4, 1.8), "floor", 0.0, {}, _locker_bank),
+    "window": FurnitureType((1.2, 0.05, 1.2), "wall", 1.0, {}, _window),
+    "glass_wall": FurnitureType((4.0, 0.05, 2.6), "floor", 0.0, {}, _glass_wall),
+    "lamp_post": FurnitureType((0.3, 0.3, 4.0), "floor", 0.0, {}, _lamp_post),
+    "block": FurnitureType((1.0, 1.0, 1.0), "floor", 0.0, {}, _block),
+}
+
+
+def object_size(obj: Object) -> tuple[float, float, float]:
+    return obj.size if obj.size is not None else TYPES[obj.type].size
+
+
+def object_parts(obj: Object, *, material: str, seed: int, ceiling: float) -> list[Part]:
+    """The world-frame parts of one object (``ceiling``: the height of the space it is in)."""
+    kind = TYPES[obj.type]
+    size = object_size(obj)
+    base = obj.z if obj.z is not None else (ceiling - size[2] if kind.mount == "ceiling" else kind.z)
+    builder = _Builder(obj, size, material, seed)
+    kind.build(builder)
+    rot = _rot(obj.facing)
+    parts = []
+    for k, (shape, geom, mat, rgb, emission, axis) in enumerate(builder.parts):
+        if shape == "box":
+            x0, x1, y0, y1, z0, z1 = geom
+            centre_local, extent = ((x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2), (x1 - x0, y1 - y0, z1 - z0)
+        else:
+            x, y, z0, z1, dia = geom
+            centre_local = (x, y, (z0 + z1) / 2) if axis == "z" else (x, y, base_offset_pipe(z0, z1, dia))
+            extent = (dia, dia, z1 - z0) if axis == "z" else (dia, dia, size[0])
+        cx, cy = rot @ np.array(centre_local[:2]) + np.array(obj.position)
+        parts.append(Part(name=f"{obj.name}/{k}", shape=shape,
+                          center=(round(float(cx), 6), round(float(cy), 6), round(base + centre_local[2], 6)),
+                          size=tuple(round(float(v), 6) for v in extent), yaw=obj.facing,
+                          material=mat if rgb is None else "", rgb=rgb, emission=emission, axis=axis))
+    return parts
+
+
+def base_offset_pipe(z0: float, z1: float, diameter: float) -> float:
+    """A horizontal pipe's axis height within its object frame: its radius above the base."""
+    return diameter / 2

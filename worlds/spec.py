@@ -1,0 +1,426 @@
+"""The world spec: a frozen, validated description of a world, read from TOML.
+
+A spec holds spaces (axis-aligned rooms, corridors or outdoor strips with wall openings),
+furniture of parametric types, materials, lights, survey regions on the 0.127 m lattice,
+trajectories, clutter zones with a clutter level in [0, 1], and a seed. Parsing checks every
+key and type; ``worlds.check.check_world`` adds the geometric checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+SIDES = ("north", "south", "east", "west")
+TEXTURES = ("none", "noise", "wood", "stripes", "brick", "concrete", "tiles", "carpet", "paper")
+
+
+class WorldSpecError(ValueError):
+    """A spec problem, naming the file, the field, the value and what is allowed."""
+
+    def __init__(self, source: str, field: str, message: str):
+        super().__init__(f"{source}: {field}: {message}")
+        self.source, self.field = source, field
+
+
+@dataclasses.dataclass(frozen=True)
+class Material:
+    color: tuple[float, float, float]
+    texture: str = "none"
+    texture_size: float = 1.0  # metres per texture repeat
+    contrast: float = 0.35
+    emission: float = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Opening:
+    wall: str
+    start: float  # metres along the wall from its west (north/south walls) or south end
+    width: float
+    top: float
+    bottom: float = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Space:
+    name: str
+    min: tuple[float, float]
+    max: tuple[float, float]
+    height: float
+    wall_material: str
+    floor_material: str
+    ceiling_material: str = ""
+    wall_thickness: float = 0.2
+    walls: tuple[str, ...] = SIDES
+    openings: tuple[Opening, ...] = ()
+    outdoor: bool = False
+
+    def contains(self, x: float, y: float, margin: float = 0.0) -> bool:
+        return (self.min[0] + margin <= x <= self.max[0] - margin) and (self.min[1] + margin <= y <= self.max[1] - margin)
+
+
+@dataclasses.dataclass(frozen=True)
+class Object:
+    type: str
+    name: str
+    position: tuple[float, float]
+    facing: float = 0.0  # compass bearing the object's front faces
+    size: tuple[float, float, float] | None = None  # width, depth, height; None: the type's default
+    z: float | None = None  # base height; None: the type's default (floor, wall or ceiling mount)
+    material: str = ""
+    params: tuple[tuple[str, float], ...] = ()
+    structural: bool = True  # False for clutter; perturbations move only non-structural objects
+
+    def param(self, key: str, default: float) -> float:
+        return dict(self.params).get(key, default)
+
+
+@dataclasses.dataclass(frozen=True)
+class Light:
+    position: tuple[float, float, float]
+    intensity: float = 0.5
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Region:
+    name: str
+    transects: tuple[int, int]  # first, last (inclusive, 1-based)
+    points: tuple[int, int]
+
+
+@dataclasses.dataclass(frozen=True)
+class Survey:
+    origin: tuple[float, float]  # position of (transect 1, point 1)
+    regions: tuple[Region, ...]
+    pitch: float = 0.127
+
+
+@dataclasses.dataclass(frozen=True)
+class Trajectory:
+    name: str
+    waypoints: tuple[tuple[float, float], ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class ClutterZone:
+    space: str
+    side: str
+    start: float
+    stop: float
+    depth: float = 0.6
+
+
+@dataclasses.dataclass(frozen=True)
+class World:
+    name: str
+    spaces: tuple[Space, ...]
+    materials: tuple[tuple[str, Material], ...]
+    description: str = ""
+    seed: int = 0
+    clutter: float = 0.0
+    max_clutter: int = 0
+    camera_height: float = 1.28
+    ambient: float = 0.3
+    sky_color: tuple[float, float, float] = (0.75, 0.85, 0.95)
+    objects: tuple[Object, ...] = ()
+    lights: tuple[Light, ...] = ()
+    survey: Survey | None = None
+    trajectories: tuple[Trajectory, ...] = ()
+    clutter_zones: tuple[ClutterZone, ...] = ()
+    source: str = "<spec>"
+
+    def material(self, name: str) -> Material:
+        return dict(self.materials)[name]
+
+    def space(self, name: str) -> Space:
+        for s in self.spaces:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    def to_dict(self) -> dict:
+        """A plain, JSON-ready dict of the spec (without its source path)."""
+        data = _plain(dataclasses.asdict(self))
+        data.pop("source")
+        return data
+
+    def spec_hash(self) -> str:
+        """SHA-256 of the canonical JSON of the spec: equal specs, equal hashes."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
+
+    def replace(self, **changes) -> "World":
+        return dataclasses.replace(self, **changes)
+
+
+def _plain(value):
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+# ---------------------------------------------------------------- parsing
+
+class _Reader:
+    """Typed access to one TOML table; every key must be consumed or it is reported unknown."""
+
+    def __init__(self, source: str, path: str, table: Any):
+        if not isinstance(table, dict):
+            raise WorldSpecError(source, path or "(top level)", f"must be a table; got {type(table).__name__} {table!r}")
+        self.source, self.path, self.table, self.used = source, path, table, set()
+
+    def field(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def error(self, key: str, message: str) -> WorldSpecError:
+        return WorldSpecError(self.source, self.field(key), message)
+
+    def _get(self, key, default, required):
+        self.used.add(key)
+        if key not in self.table:
+            if required:
+                raise self.error(key, "is required")
+            return default, False
+        return self.table[key], True
+
+    def str(self, key, default=None, *, required=False, choices=None) -> str:
+        value, present = self._get(key, default, required)
+        if present:
+            if not isinstance(value, str):
+                raise self.error(key, f"must be a string; got {value!r}")
+            if choices is not None and value not in choices:
+                raise self.error(key, f"{value!r} is not allowed; choose one of: {', '.join(choices)}")
+        return value
+
+    def bool(self, key, default=False) -> bool:
+        value, present = self._get(key, default, False)
+        if present and not isinstance(value, bool):
+            raise self.error(key, f"must be true or false; got {value!r}")
+        return value
+
+    def int(self, key, default=None, *, required=False, minimum=None) -> int:
+        value, present = self._get(key, default, required)
+        if present:
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise self.error(key, f"must be an integer; got {value!r}")
+            if minimum is not None and value < minimum:
+                raise self.error(key, f"{value} is below the minimum {minimum}")
+        return value
+
+    def float(self, key, default=None, *, required=False, minimum=None, maximum=None, positive=False) -> float:
+        value, present = self._get(key, default, required)
+        if not present:
+            return value
+        value = self._number(key, value)
+        if positive and not value > 0:
+            raise self.error(key, f"{value} must be positive")
+        if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
+            raise self.error(key, f"{value} is out of range; allowed: {minimum}..{maximum}")
+        return value
+
+    def _number(self, key, value) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise self.error(key, f"must be a number; got {value!r}")
+        return float(value)
+
+    def vec(self, key, n, default=None, *, required=False, positive=False, unit=False):
+        value, present = self._get(key, default, required)
+        if not present:
+            return value
+        if not isinstance(value, list) or len(value) != n:
+            raise self.error(key, f"must be a list of {n} numbers; got {value!r}")
+        out = tuple(self._number(key, v) for v in value)
+        if positive and not all(v > 0 for v in out):
+            raise self.error(key, f"{list(out)} must be positive in every component")
+        if unit and not all(0 <= v <= 1 for v in out):
+            raise self.error(key, f"{list(out)} must lie in [0, 1] in every component")
+        return out
+
+    def tables(self, key) -> list["_Reader"]:
+        value, present = self._get(key, [], False)
+        if not present:
+            return []
+        if not isinstance(value, list):
+            raise self.error(key, f"must be an array of tables ([[{key}]]); got {value!r}")
+        return [_Reader(self.source, f"{self.field(key)}[{i}]", item) for i, item in enumerate(value)]
+
+    def table_of(self, key) -> "_Reader | None":
+        value, present = self._get(key, None, False)
+        return _Reader(self.source, self.field(key), value) if present else None
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.table) - self.used)
+        if unknown:
+            raise WorldSpecError(self.source, self.field(unknown[0]), f"unknown key (allowed here: {', '.join(sorted(self.used))})")
+
+
+def _material(r: _Reader) -> Material:
+    m = Material(
+        color=r.vec("color", 3, required=True, unit=True),
+        texture=r.str("texture", "none", choices=TEXTURES),
+        texture_size=r.float("texture_size", 1.0, positive=True),
+        contrast=r.float("contrast", 0.35, minimum=0.0, maximum=1.0),
+        emission=r.float("emission", 0.0, minimum=0.0, maximum=1.0),
+    )
+    r.finish()
+    return m
+
+
+def _opening(r: _Reader) -> Opening:
+    o = Opening(wall=r.str("wall", required=True, choices=SIDES), start=r.float("start", required=True, minimum=0.0),
+                width=r.float("width", required=True, positive=True), top=r.float("top", required=True, positive=True),
+                bottom=r.float("bottom", 0.0, minimum=0.0))
+    r.finish()
+    if o.bottom >= o.top:
+        raise r.error("top", f"{o.top} must be above bottom {o.bottom}")
+    return o
+
+
+def _space(r: _Reader) -> Space:
+    walls = r._get("walls", list(SIDES), False)[0]
+    if not isinstance(walls, list) or any(w not in SIDES for w in walls):
+        raise r.error("walls", f"{walls!r} must be a list of sides from: {', '.join(SIDES)}")
+    s = Space(
+        name=r.str("name", required=True), min=r.vec("min", 2, required=True), max=r.vec("max", 2, required=True),
+        height=r.float("height", required=True, positive=True), wall_material=r.str("wall_material", required=True),
+        floor_material=r.str("floor_material", required=True), ceiling_material=r.str("ceiling_material", ""),
+        wall_thickness=r.float("wall_thickness", 0.2, positive=True), walls=tuple(walls),
+        openings=tuple(_opening(o) for o in r.tables("openings")), outdoor=r.bool("outdoor", False),
+    )
+    r.finish()
+    if not (s.max[0] > s.min[0] and s.max[1] > s.min[1]):
+        raise r.error("max", f"{list(s.max)} must exceed min {list(s.min)} in x and y (a positive size)")
+    if not s.outdoor and not s.ceiling_material:
+        raise r.error("ceiling_material", "is required for an indoor space")
+    return s
+
+
+def _object(r: _Reader, *, name_default: str | None = None) -> Object:
+    params = r.table_of("params")
+    pairs = ()
+    if params is not None:
+        pairs = tuple(sorted((k, params.float(k, required=True)) for k in list(params.table)))
+        params.finish()
+    o = Object(
+        type=r.str("type", required=True), name=r.str("name", name_default, required=name_default is None),
+        position=r.vec("position", 2, required=True), facing=r.float("facing", 0.0, minimum=0.0, maximum=360.0),
+        size=r.vec("size", 3, None, positive=True), z=r.float("z", None, minimum=0.0),
+        material=r.str("material", ""), params=pairs,
+    )
+    r.finish()
+    return o
+
+
+def _repeat(r: _Reader) -> list[Object]:
+    template = r.table_of("object")
+    if template is None:
+        raise r.error("object", "is required (the object to repeat)")
+    step = r.vec("step", 2, required=True)
+    count = r.int("count", required=True, minimum=1)
+    r.finish()
+    base = _object(template)
+    return [dataclasses.replace(base, name=f"{base.name}_{k + 1}",
+                                position=(base.position[0] + k * step[0], base.position[1] + k * step[1]))
+            for k in range(count)]
+
+
+def _light(r: _Reader) -> Light:
+    li = Light(position=r.vec("position", 3, required=True), intensity=r.float("intensity", 0.5, minimum=0.0),
+               color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True))
+    r.finish()
+    return li
+
+
+def _region(r: _Reader) -> Region:
+    def span(key):
+        value = r._get(key, None, True)[0]
+        if (not isinstance(value, list) or len(value) != 2 or any(isinstance(v, bool) or not isinstance(v, int) for v in value)
+                or value[0] < 1 or value[1] < value[0]):
+            raise r.error(key, f"{value!r} must be [first, last]: whole numbers, 1-based, first <= last")
+        return (value[0], value[1])
+
+    g = Region(name=r.str("name", required=True), transects=span("transects"), points=span("points"))
+    r.finish()
+    return g
+
+
+def _survey(r: _Reader) -> Survey:
+    s = Survey(origin=r.vec("origin", 2, required=True), regions=tuple(_region(g) for g in r.tables("regions")),
+               pitch=r.float("pitch", 0.127, positive=True))
+    r.finish()
+    if not s.regions:
+        raise r.error("regions", "must list at least one region ([[survey.regions]])")
+    return s
+
+
+def _trajectory(r: _Reader) -> Trajectory:
+    pts = r._get("waypoints", None, True)[0]
+    if not isinstance(pts, list) or len(pts) < 2 or not all(isinstance(p, list) and len(p) == 2 for p in pts):
+        raise r.error("waypoints", f"must be a list of at least two [x, y] points; got {pts!r}")
+    t = Trajectory(name=r.str("name", required=True),
+                   waypoints=tuple((r._number("waypoints", p[0]), r._number("waypoints", p[1])) for p in pts))
+    r.finish()
+    return t
+
+
+def _zone(r: _Reader) -> ClutterZone:
+    z = ClutterZone(space=r.str("space", required=True), side=r.str("side", required=True, choices=SIDES),
+                    start=r.float("start", required=True), stop=r.float("stop", required=True),
+                    depth=r.float("depth", 0.6, positive=True))
+    r.finish()
+    if z.stop <= z.start:
+        raise r.error("stop", f"{z.stop} must exceed start {z.start}")
+    return z
+
+
+def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
+    """Build a World from a parsed TOML dict; WorldSpecError names any bad field."""
+    r = _Reader(source, "", data)
+    mats = r.table_of("materials")
+    materials = ()
+    if mats is not None:
+        materials = tuple((k, _material(_Reader(source, f"materials.{k}", mats.table[k]))) for k in sorted(mats.table))
+        mats.used.update(mats.table)
+    objects = [_object(o) for o in r.tables("objects")]
+    for rep in r.tables("repeat"):
+        objects.extend(_repeat(rep))
+    clutter = r.table_of("clutter")
+    level, max_objects, zones = 0.0, 0, ()
+    if clutter is not None:
+        level = clutter.float("level", 0.0, minimum=0.0, maximum=1.0)
+        max_objects = clutter.int("max_objects", 0, minimum=0)
+        zones = tuple(_zone(z) for z in clutter.tables("zones"))
+        clutter.finish()
+    survey_table = r.table_of("survey")
+    world = World(
+        name=r.str("name", required=True), description=r.str("description", ""),
+        seed=r.int("seed", 0, minimum=0), camera_height=r.float("camera_height", 1.28, positive=True),
+        ambient=r.float("ambient", 0.3, minimum=0.0, maximum=1.0),
+        sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
+        spaces=tuple(_space(s) for s in r.tables("spaces")), materials=materials, objects=tuple(objects),
+        lights=tuple(_light(li) for li in r.tables("lights")),
+        survey=_survey(survey_table) if survey_table is not None else None,
+        trajectories=tuple(_trajectory(t) for t in r.tables("trajectories")),
+        clutter=level, max_clutter=max_objects, clutter_zones=zones, source=source,
+    )
+    r.finish()
+    if not world.spaces:
+        raise WorldSpecError(source, "spaces", "a world needs at least one space ([[spaces]])")
+    return world
+
+
+def load_world_file(path: str | Path) -> World:
+    """Read and parse a TOML world spec (the structural checks run in ``check_world``)."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise WorldSpecError(str(p), "(syntax)", f"not valid TOML: {exc}") from None
+    return world_from_dict(data, source=str(p))
