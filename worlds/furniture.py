@@ -43,16 +43,20 @@ class Part:
 
     def contains(self, point, margin: float = 0.0) -> bool:
         """Whether a world point lies inside the part (grown by ``margin``)."""
-        d = np.asarray(point, float) - np.asarray(self.center)
-        lx, ly = _rot(self.yaw).T @ d[:2]
-        lz = d[2]
+        return bool(self.contains_many(np.asarray(point, float)[None], margin)[0])
+
+    def contains_many(self, points, margin: float = 0.0) -> np.ndarray:
+        """For (n, 3) world points, whether each lies inside the part (grown by ``margin``)."""
+        d = np.asarray(points, float) - np.asarray(self.center)
+        local = d[:, :2] @ _rot(self.yaw)  # world offsets into the part frame
+        lx, ly, lz = local[:, 0], local[:, 1], d[:, 2]
         if self.shape == "box":
-            return (abs(lx) <= self.size[0] / 2 + margin and abs(ly) <= self.size[1] / 2 + margin
-                    and abs(lz) <= self.size[2] / 2 + margin)
+            return ((np.abs(lx) <= self.size[0] / 2 + margin) & (np.abs(ly) <= self.size[1] / 2 + margin)
+                    & (np.abs(lz) <= self.size[2] / 2 + margin))
         r, half = self.size[0] / 2 + margin, self.size[2] / 2 + margin
         if self.axis == "x":
-            return abs(lx) <= half and math.hypot(ly, lz) <= r
-        return abs(lz) <= half and math.hypot(lx, ly) <= r
+            return (np.abs(lx) <= half) & (np.hypot(ly, lz) <= r)
+        return (np.abs(lz) <= half) & (np.hypot(lx, ly) <= r)
 
 
 def _rot(yaw_deg: float) -> np.ndarray:
@@ -83,17 +87,14 @@ class _Builder:
         self.material = material
         self.parts: list[tuple] = []
         self.rng = np.random.default_rng([seed, zlib.crc32(obj.name.encode())])
+        # Without a named material the body takes a seeded neutral colour.
+        self.body_rgb = None if material else _colour(self, NEUTRAL_COLOURS)
 
-    def box(self, x0, x1, y0, y1, z0, z1, *, material=None, rgb=None, emission=0.0):
-        self.parts.append(("box", (x0, x1, y0, y1, z0, z1), material if material is not None else self.material,
-                           rgb, emission, "z"))
+    def box(self, x0, x1, y0, y1, z0, z1, *, rgb=None, emission=0.0):
+        self.parts.append(("box", (x0, x1, y0, y1, z0, z1), self.material, rgb or self.body_rgb, emission, "z"))
 
-    def cylinder(self, x, y, z0, z1, diameter, *, material=None, rgb=None, axis="z"):
-        self.parts.append(("cylinder", (x, y, z0, z1, diameter), material if material is not None else self.material,
-                           rgb, 0.0, axis))
-
-    def front(self, thickness=0.0):
-        return self.d / 2 + thickness
+    def cylinder(self, x, y, z0, z1, diameter, *, rgb=None, axis="z"):
+        self.parts.append(("cylinder", (x, y, z0, z1, diameter), self.material, rgb or self.body_rgb, 0.0, axis))
 
 
 def _gray(b: _Builder, lo, hi):
@@ -106,6 +107,8 @@ def _colour(b: _Builder, palette):
     return tuple(float(x) for x in np.clip(c + b.rng.uniform(-0.06, 0.06, 3), 0, 1))
 
 
+NEUTRAL_COLOURS = [(0.6, 0.6, 0.6), (0.45, 0.5, 0.55), (0.7, 0.65, 0.55), (0.35, 0.35, 0.4), (0.55, 0.45, 0.35),
+                   (0.2, 0.35, 0.5), (0.6, 0.25, 0.2)]
 BOOK_COLOURS = [(0.55, 0.1, 0.1), (0.1, 0.2, 0.5), (0.15, 0.4, 0.2), (0.8, 0.7, 0.3), (0.9, 0.9, 0.85),
                 (0.2, 0.2, 0.2), (0.6, 0.35, 0.15), (0.4, 0.1, 0.4), (0.85, 0.45, 0.1), (0.3, 0.6, 0.7)]
 PAPER_COLOURS = [(0.95, 0.95, 0.92), (0.95, 0.9, 0.5), (0.6, 0.8, 0.95), (0.95, 0.7, 0.7), (0.7, 0.9, 0.7)]
@@ -360,7 +363,8 @@ def object_parts(obj: Object, *, material: str, seed: int, ceiling: float) -> li
             centre_local, extent = ((x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2), (x1 - x0, y1 - y0, z1 - z0)
         else:
             x, y, z0, z1, dia = geom
-            centre_local = (x, y, (z0 + z1) / 2) if axis == "z" else (x, y, base_offset_pipe(z0, z1, dia))
+            # A horizontal pipe runs along local x at its radius above the base.
+            centre_local = (x, y, (z0 + z1) / 2) if axis == "z" else (x, y, dia / 2)
             extent = (dia, dia, z1 - z0) if axis == "z" else (dia, dia, size[0])
         cx, cy = rot @ np.array(centre_local[:2]) + np.array(obj.position)
         parts.append(Part(name=f"{obj.name}/{k}", shape=shape,
@@ -368,8 +372,3 @@ def object_parts(obj: Object, *, material: str, seed: int, ceiling: float) -> li
                           size=tuple(round(float(v), 6) for v in extent), yaw=obj.facing,
                           material=mat if rgb is None else "", rgb=rgb, emission=emission, axis=axis))
     return parts
-
-
-def base_offset_pipe(z0: float, z1: float, diameter: float) -> float:
-    """A horizontal pipe's axis height within its object frame: its radius above the base."""
-    return diameter / 2

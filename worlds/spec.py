@@ -331,11 +331,14 @@ def _repeat(r: _Reader) -> list[Object]:
             for k in range(count)]
 
 
-def _light(r: _Reader) -> Light:
+def _lights(r: _Reader) -> list[Light]:
+    """One light, or ``count`` of them ``step`` metres apart."""
     li = Light(position=r.vec("position", 3, required=True), intensity=r.float("intensity", 0.5, minimum=0.0),
                color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True))
+    count = r.int("count", 1, minimum=1)
+    step = r.vec("step", 3, (0.0, 0.0, 0.0))
     r.finish()
-    return li
+    return [dataclasses.replace(li, position=tuple(p + k * d for p, d in zip(li.position, step))) for k in range(count)]
 
 
 def _region(r: _Reader) -> Region:
@@ -405,7 +408,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         ambient=r.float("ambient", 0.3, minimum=0.0, maximum=1.0),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
         spaces=tuple(_space(s) for s in r.tables("spaces")), materials=materials, objects=tuple(objects),
-        lights=tuple(_light(li) for li in r.tables("lights")),
+        lights=tuple(light for table in r.tables("lights") for light in _lights(table)),
         survey=_survey(survey_table) if survey_table is not None else None,
         trajectories=tuple(_trajectory(t) for t in r.tables("trajectories")),
         clutter=level, max_clutter=max_objects, clutter_zones=zones, source=source,
@@ -416,11 +419,32 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     return world
 
 
+BUILTIN_DIR = Path(__file__).parent / "builtin"
+
+
+def _read_toml(path: Path, chain: tuple[str, ...] = ()) -> dict:
+    """Parse a spec file, resolving ``extends``: the named spec (a built-in name, or a path
+    relative to this file) supplies every top-level key this file does not set."""
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise WorldSpecError(str(path), "(file)", "no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise WorldSpecError(str(path), "(syntax)", f"not valid TOML: {exc}") from None
+    base_name = data.pop("extends", None)
+    if base_name is None:
+        return data
+    if not isinstance(base_name, str):
+        raise WorldSpecError(str(path), "extends", f"must be a world name or a path; got {base_name!r}")
+    base_path = BUILTIN_DIR / f"{base_name}.toml"
+    if not base_path.exists():
+        base_path = path.parent / base_name
+    if str(base_path) in chain:
+        raise WorldSpecError(str(path), "extends", f"{base_name!r} extends itself through {' -> '.join(chain)}")
+    return {**_read_toml(base_path, chain + (str(base_path),)), **data}
+
+
 def load_world_file(path: str | Path) -> World:
     """Read and parse a TOML world spec (the structural checks run in ``check_world``)."""
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise WorldSpecError(str(p), "(syntax)", f"not valid TOML: {exc}") from None
-    return world_from_dict(data, source=str(p))
+    return world_from_dict(_read_toml(p, (str(p),)), source=str(p))

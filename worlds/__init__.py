@@ -1,0 +1,34 @@
+"""Declarative worlds: TOML specs of rooms, corridors and walkways, their validation, and
+builders to MJCF (MuJoCo) and trimesh. Nothing here imports OpenGL."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from worlds.check import check_world, survey_lattice
+from worlds.model import all_objects, world_parts
+from worlds.perturb import perturb
+from worlds.spec import BUILTIN_DIR, World, WorldSpecError, load_world_file, world_from_dict
+
+
+def builtin_names() -> list[str]:
+    """The names of the built-in worlds, sorted."""
+    return sorted(p.stem for p in BUILTIN_DIR.glob("*.toml"))
+
+
+def load_world(name_or_path: str | Path, *, check: bool = True) -> World:
+    """A built-in world by name, or a spec file by path; checked unless ``check=False``."""
+    text = str(name_or_path)
+    if text in builtin_names():
+        world = load_world_file(BUILTIN_DIR / f"{text}.toml").replace(source=f"worlds/builtin/{text}.toml")
+    elif Path(text).suffix == ".toml" or Path(text).exists():
+        world = load_world_file(text)
+    else:
+        raise ValueError(f"world {text!r} is neither a built-in ({', '.join(builtin_names())}) nor a .toml file")
+    if check:
+        check_world(world)
+    return world
+
+
+__all__ = ["World", "WorldSpecError", "all_objects", "builtin_names", "check_world", "load_world",
+           "load_world_file", "perturb", "survey_lattice", "world_from_dict", "world_parts"]

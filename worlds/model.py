@@ -1,0 +1,80 @@
+"""A world's geometry: the shell of every space (floor, walls cut by openings, ceiling) and the
+parts of every object, clutter included, as one list of primitive parts."""
+
+from __future__ import annotations
+
+from worlds.clutter import clutter_objects
+from worlds.furniture import Part, object_parts
+from worlds.spec import Object, Space, World
+
+FLOOR_THICKNESS = 0.05
+OUTDOOR_APRON = 40.0  # metres of ground beyond an outdoor space's edges
+
+
+def all_objects(world: World) -> list[Object]:
+    """The spec's objects followed by the clutter its level and seed produce."""
+    return list(world.objects) + clutter_objects(world)
+
+
+def space_of(world: World, x: float, y: float) -> Space | None:
+    for space in world.spaces:
+        if space.contains(x, y):
+            return space
+    return None
+
+
+def _wall_parts(space: Space, side: str) -> list[Part]:
+    t, h = space.wall_thickness, space.height
+    (x0, y0), (x1, y1) = space.min, space.max
+    length = (x1 - x0) if side in ("north", "south") else (y1 - y0)
+    cuts = sorted((o.start, o.start + o.width, o.bottom, o.top) for o in space.openings if o.wall == side)
+    pieces = []  # (u0, u1, z0, z1) along the wall
+    u = -t
+    for a, b, bottom, top in cuts:
+        if a > u:
+            pieces.append((u, a, 0.0, h))
+        if top < h:
+            pieces.append((a, b, top, h))
+        if bottom > 0:
+            pieces.append((a, b, 0.0, bottom))
+        u = max(u, b)
+    if u < length + t:
+        pieces.append((u, length + t, 0.0, h))
+    parts = []
+    for k, (u0, u1, z0, z1) in enumerate(pieces):
+        if side in ("north", "south"):
+            cy = y1 + t / 2 if side == "north" else y0 - t / 2
+            centre, size = (x0 + (u0 + u1) / 2, cy, (z0 + z1) / 2), (u1 - u0, t, z1 - z0)
+        else:
+            cx = x1 + t / 2 if side == "east" else x0 - t / 2
+            centre, size = (cx, y0 + (u0 + u1) / 2, (z0 + z1) / 2), (t, u1 - u0, z1 - z0)
+        parts.append(Part(name=f"{space.name}/wall_{side}_{k}", shape="box",
+                          center=tuple(round(v, 6) for v in centre), size=tuple(round(v, 6) for v in size),
+                          material=space.wall_material))
+    return parts
+
+
+def shell_parts(space: Space) -> list[Part]:
+    (x0, y0), (x1, y1) = space.min, space.max
+    grow = OUTDOOR_APRON if space.outdoor else space.wall_thickness
+    floor = Part(name=f"{space.name}/floor", shape="box",
+                 center=((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS / 2),
+                 size=(x1 - x0 + 2 * grow, y1 - y0 + 2 * grow, FLOOR_THICKNESS), material=space.floor_material)
+    if space.outdoor:
+        return [floor]
+    t = space.wall_thickness
+    ceiling = Part(name=f"{space.name}/ceiling", shape="box",
+                   center=((x0 + x1) / 2, (y0 + y1) / 2, space.height + FLOOR_THICKNESS / 2),
+                   size=(x1 - x0 + 2 * t, y1 - y0 + 2 * t, FLOOR_THICKNESS), material=space.ceiling_material)
+    walls = [p for side in space.walls for p in _wall_parts(space, side)]
+    return [floor, ceiling, *walls]
+
+
+def world_parts(world: World) -> list[Part]:
+    """Every primitive of the world, in a fixed order (shells, then objects, then clutter)."""
+    parts = [p for space in world.spaces for p in shell_parts(space)]
+    for obj in all_objects(world):
+        space = space_of(world, *obj.position)
+        ceiling = space.height if space is not None and not space.outdoor else 3.0
+        parts.extend(object_parts(obj, material=obj.material, seed=world.seed, ceiling=ceiling))
+    return parts
