@@ -29,6 +29,33 @@ def _cmd_backends(args) -> int:
     return 0
 
 
+def _cmd_worlds(args) -> int:
+    import worlds
+
+    for name in worlds.builtin_names():
+        w = worlds.load_world(name, check=False)
+        nodes = sum((g.transects[1] - g.transects[0] + 1) * (g.points[1] - g.points[0] + 1)
+                    for g in w.survey.regions) if w.survey else 0
+        print(f"{name:14s} {nodes:5d} nodes  {w.description}")
+    return 0
+
+
+def _cmd_world(args) -> int:
+    import worlds
+
+    world = worlds.load_world(args.name)  # checks it
+    if args.action == "check":
+        print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
+        return 0
+    if args.output is None:
+        raise ValueError("world show needs -o/--output PNG")
+    from worlds.plan import draw_plan
+
+    draw_plan(world, args.output)
+    print(f"wrote {args.output}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="scenefam", description="Navigation by scene familiarity testbed")
     parser.add_argument("-v", "--verbose", action="store_true", help="log what is chosen automatically")
@@ -43,6 +70,14 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar")
     demo.add_argument("--interval", type=float, default=2.0, help="rotation interval in degrees")
     demo.set_defaults(func=_cmd_demo)
+
+    worlds_cmd = sub.add_parser("worlds", help="list the built-in worlds")
+    worlds_cmd.set_defaults(func=_cmd_worlds)
+    world = sub.add_parser("world", help="check a world, or draw its top-down plan")
+    world.add_argument("action", choices=("show", "check"))
+    world.add_argument("name", help="a built-in world name or a .toml spec file")
+    world.add_argument("-o", "--output", help="PNG file for `show`")
+    world.set_defaults(func=_cmd_world)
 
     backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
     backends.set_defaults(func=_cmd_backends)

@@ -117,6 +117,9 @@ def check_world(world: World) -> None:
         length = (s.max[0] - s.min[0]) if z.side in ("north", "south") else (s.max[1] - s.min[1])
         if z.start < 0 or z.stop > length + 1e-9:
             problems.append((f"{f}", f"{z.start}..{z.stop} m leaves the {z.side} side of {s.name!r} (0..{length:.3f} m)"))
+    for i, a in enumerate(world.clutter_areas):
+        if a.space not in {sp.name for sp in world.spaces}:
+            problems.append((f"clutter.areas[{i}].space", f"{a.space!r} is not a space ({', '.join(sp.name for sp in world.spaces)})"))
     for i, tr in enumerate(world.trajectories):
         for k, (x, y) in enumerate(tr.waypoints):
             if not _in_passage(world, x, y):

@@ -117,6 +117,15 @@ class ClutterZone:
 
 
 @dataclasses.dataclass(frozen=True)
+class ClutterArea:
+    """A floor rectangle for low free-standing clutter (kept below the camera)."""
+
+    space: str
+    min: tuple[float, float]
+    max: tuple[float, float]
+
+
+@dataclasses.dataclass(frozen=True)
 class World:
     name: str
     spaces: tuple[Space, ...]
@@ -133,6 +142,7 @@ class World:
     survey: Survey | None = None
     trajectories: tuple[Trajectory, ...] = ()
     clutter_zones: tuple[ClutterZone, ...] = ()
+    clutter_areas: tuple[ClutterArea, ...] = ()
     source: str = "<spec>"
 
     def material(self, name: str) -> Material:
@@ -383,6 +393,15 @@ def _zone(r: _Reader) -> ClutterZone:
     return z
 
 
+def _area(r: _Reader) -> ClutterArea:
+    a = ClutterArea(space=r.str("space", required=True), min=r.vec("min", 2, required=True),
+                    max=r.vec("max", 2, required=True))
+    r.finish()
+    if not (a.max[0] > a.min[0] and a.max[1] > a.min[1]):
+        raise r.error("max", f"{list(a.max)} must exceed min {list(a.min)} in x and y")
+    return a
+
+
 def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     """Build a World from a parsed TOML dict; WorldSpecError names any bad field."""
     r = _Reader(source, "", data)
@@ -395,11 +414,12 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     for rep in r.tables("repeat"):
         objects.extend(_repeat(rep))
     clutter = r.table_of("clutter")
-    level, max_objects, zones = 0.0, 0, ()
+    level, max_objects, zones, areas = 0.0, 0, (), ()
     if clutter is not None:
         level = clutter.float("level", 0.0, minimum=0.0, maximum=1.0)
         max_objects = clutter.int("max_objects", 0, minimum=0)
         zones = tuple(_zone(z) for z in clutter.tables("zones"))
+        areas = tuple(_area(a) for a in clutter.tables("areas"))
         clutter.finish()
     survey_table = r.table_of("survey")
     world = World(
@@ -411,7 +431,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         lights=tuple(light for table in r.tables("lights") for light in _lights(table)),
         survey=_survey(survey_table) if survey_table is not None else None,
         trajectories=tuple(_trajectory(t) for t in r.tables("trajectories")),
-        clutter=level, max_clutter=max_objects, clutter_zones=zones, source=source,
+        clutter=level, max_clutter=max_objects, clutter_zones=zones, clutter_areas=areas, source=source,
     )
     r.finish()
     if not world.spaces:

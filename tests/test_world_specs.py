@@ -1,0 +1,95 @@
+"""Bad world specs fail with messages that name the file, the field, the value and what is allowed."""
+
+import copy
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import worlds
+from worlds.spec import BUILTIN_DIR, WorldSpecError
+
+BASE = tomllib.loads((BUILTIN_DIR / "glc_f2.toml").read_text())
+
+
+def load(tmp_path, edit):
+    data = copy.deepcopy(BASE)
+    edit(data)
+    path = tmp_path / "bad.toml"
+    path.write_text(_dump(data))
+    return worlds.load_world(path)
+
+
+def _dump(data) -> str:
+    """A minimal TOML writer for the test specs (inline tables and arrays only)."""
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            return repr(v)
+        if isinstance(v, str):
+            return '"' + v.replace('"', '\\"') + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
+    return "\n".join(f"{k} = {value(v)}" for k, v in data.items()) + "\n"
+
+
+CASES = [
+    ("unknown key", lambda d: d.update(colour="red"), "bad.toml: colour: unknown key"),
+    ("unknown nested key", lambda d: d["spaces"][0].update(hieght=2.0), "spaces[0].hieght: unknown key"),
+    ("wrong type", lambda d: d["spaces"][0].update(height="tall"), "spaces[0].height: must be a number; got 'tall'"),
+    ("negative size", lambda d: d["repeat"][0]["object"].update(size=[0.9, -0.05, 2.1]),
+     "repeat[0].object.size: [0.9, -0.05, 2.1] must be positive"),
+    ("object outside the shell", lambda d: d["repeat"][0]["object"].update(position=[2.5, 5.0]),
+     "puts its 0.9 x 0.05 m footprint outside every space"),
+    ("node collides with geometry", lambda d: d["repeat"].append(
+        {"count": 1, "step": [0.0, 0.0], "object": {"type": "pillar", "name": "post", "position": [3.0, 1.1],
+                                                     "size": [0.1, 0.1, 2.0]}}),
+     "node (transect 3, point 1) at [3.000, 1.100, 1.28] collides with post_1/0"),
+    ("overlapping regions", lambda d: d["survey"]["regions"].append(
+        {"name": "again", "transects": [5, 6], "points": [100, 120]}), "overlaps region 'centre' at transect 5, point 100"),
+    ("unknown furniture type", lambda d: d["repeat"][0]["object"].update(type="sofa"), "'sofa' is not a furniture type"),
+    ("undefined material", lambda d: d["repeat"][0]["object"].update(material="gold"), "material 'gold' is not defined"),
+    ("clutter level out of range", lambda d: d["clutter"].update(level=1.5), "clutter.level: 1.5 is out of range; allowed: 0.0..1.0"),
+    ("bad wall side", lambda d: d["clutter"]["zones"][0].update(side="up"), "'up' is not allowed; choose one of: north"),
+    ("camera above the ceiling", lambda d: d["spaces"][0].update(height=1.2), "1.28 m is not below space 'corridor'"),
+    ("opening beyond its wall", lambda d: d["spaces"][0].update(
+        openings=[{"wall": "north", "start": 29.5, "width": 1.0, "top": 2.0}]), "the north wall is 30.000 m long"),
+    ("bad region span", lambda d: d["survey"]["regions"][0].update(points=[5, 2]), "must be [first, last]"),
+    ("node outside every space", lambda d: d["survey"].update(origin=[3.0, 5.0]), "is outside every space"),
+    ("too many lights", lambda d: d["lights"][0].update(count=9), "9 lights; at most 8"),
+    ("bad parameter", lambda d: d["repeat"][0]["object"].update(params={"windows": 1.0}),
+     "params.windows: unknown parameter for door (allowed: window)"),
+    ("trajectory outside", lambda d: d["trajectories"][0].update(waypoints=[[1.0, 1.1], [40.0, 1.1]]),
+     "trajectories[0].waypoints[1]: [40.0, 1.1] is outside every space"),
+]
+
+
+@pytest.mark.parametrize("label, edit, words", CASES, ids=[c[0] for c in CASES])
+def test_bad_spec_is_refused_with_a_clear_message(tmp_path, label, edit, words):
+    with pytest.raises(WorldSpecError) as info:
+        load(tmp_path, edit)
+    message = str(info.value)
+    assert words in message, message
+    assert str(tmp_path / "bad.toml") in message
+
+
+def test_unchanged_base_loads(tmp_path):
+    assert load(tmp_path, lambda d: None).name == "glc_f2"
+
+
+def test_syntax_errors_and_missing_files(tmp_path):
+    bad = tmp_path / "broken.toml"
+    bad.write_text("name = 'x\n")
+    with pytest.raises(WorldSpecError, match="broken.toml: \\(syntax\\): not valid TOML"):
+        worlds.load_world(bad)
+    with pytest.raises(ValueError, match="neither a built-in"):
+        worlds.load_world("no_such_world")
+
+
+def test_extends_replaces_top_level_keys(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text('extends = "glc_f2"\nname = "mine"\nseed = 4\n')
+    w = worlds.load_world(path)
+    assert w.name == "mine" and w.seed == 4 and w.spaces == worlds.load_world("glc_f2").spaces

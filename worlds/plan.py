@@ -1,0 +1,61 @@
+"""A top-down plan of a world: walls, furniture footprints, and the survey lattice labelled by
+transect and point (every fifth, and each region's first and last)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from worlds.check import survey_lattice
+from worlds.model import world_parts
+from worlds.spec import World
+
+
+def draw_plan(world: World, path: str | Path, *, dpi: int = 130) -> None:
+    """Write the plan of ``world`` as a PNG (atomically)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Polygon
+
+    from sim.files import save_figure
+
+    parts = world_parts(world)
+    fig, ax = plt.subplots(figsize=(10, 8))
+    # Tall parts first so low ones (the bench, rugs of clutter) stay visible on top.
+    for part in sorted(parts, key=lambda p: -(p.center[2] + p.size[2] / 2)):
+        if part.name.endswith(("/floor", "/ceiling")):
+            continue
+        colour = part.rgb if part.rgb is not None else world.material(part.material).color
+        if "/wall_" in part.name:
+            colour = (0.25, 0.25, 0.25)
+        ax.add_patch(Polygon(part.corners_xy(), closed=True, facecolor=colour, edgecolor="k", linewidth=0.2))
+    for space in world.spaces:
+        (x0, y0), (x1, y1) = space.min, space.max
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "k:", lw=0.6)
+        ax.text(x0 + 0.1, y1 - 0.25, space.name, fontsize=8, style="italic")
+    if world.survey is not None:
+        lattice = survey_lattice(world)
+        xy = lattice.xy
+        ax.plot(xy[:, 0], xy[:, 1], ".", ms=1.5, color="tab:blue")
+        for region in world.survey.regions:
+            sub = survey_lattice(world, [region.name])
+            t_lo, t_hi = region.transects
+            p_lo, p_hi = region.points
+            for t, p, (x, y) in zip(sub.transects, sub.points, sub.xy):
+                if p == p_lo and (t % 5 == 0 or t in (t_lo, t_hi)):
+                    ax.text(x - 0.08, y, f"t{t}", fontsize=5, ha="right", va="center", color="tab:blue")
+                if t == t_lo and (p % 5 == 0 or p in (p_lo, p_hi)):
+                    ax.text(x, y - 0.08, f"p{p}", fontsize=5, ha="center", va="top", color="tab:blue", rotation=90)
+    for traj in world.trajectories:
+        pts = np.asarray(traj.waypoints)
+        ax.plot(pts[:, 0], pts[:, 1], "-", color="tab:red", lw=1, label=f"trajectory {traj.name}")
+    if world.trajectories:
+        ax.legend(loc="upper right", fontsize=7)
+    ax.set(aspect="equal", xlabel="x east (m)", ylabel="y north (m)",
+           title=f"{world.name}: {len(parts)} parts" + (f", {len(survey_lattice(world))} survey nodes" if world.survey else ""))
+    ax.autoscale_view()
+    save_figure(fig, path, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
