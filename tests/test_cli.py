@@ -27,3 +27,21 @@ def test_backends_lists_the_choice(capsys):
     assert main(["backends"]) == 0
     out = capsys.readouterr().out
     assert "numpy" in out and "auto ->" in out
+
+
+def test_worlds_lists_all_builtins(capsys):
+    assert main(["worlds"]) == 0
+    out = capsys.readouterr().out
+    assert len(out.strip().splitlines()) == 14 and "lab_corridor    2816 nodes" in out
+
+
+def test_world_show_draws_a_plan_and_check_reports(tmp_path, capsys):
+    png = tmp_path / "plan.png"
+    assert main(["world", "show", "lab", "-o", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["world", "check", "glc_f2"]) == 0
+    assert "glc_f2: ok" in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\nspaces = 3\n')
+    assert main(["world", "check", str(bad)]) == 2
+    assert "spaces: must be an array of tables" in capsys.readouterr().err

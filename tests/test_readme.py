@@ -4,10 +4,13 @@ import re
 from pathlib import Path
 
 import cv2
+import pytest
 import numpy as np
 
 from sim.synthetic import BoxRoom
 import scenefam
+import worlds
+from worlds.mjcf import to_mjcf
 
 
 def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
@@ -24,3 +27,23 @@ def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
     exec(compile(code, "README.md", "exec"), {})
     out = capsys.readouterr().out
     assert "most distinctive view: view_" in out and "RIDF p50 = " in out
+
+
+def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("mujoco")
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    section = readme.split("## Write your own world", 1)[1].split("\n## ", 1)[0]
+    spec = re.search(r"```toml\n(.*?)```", section, re.S).group(1)
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    (tmp_path / "my_corridor.toml").write_text(spec)
+    monkeypatch.chdir(tmp_path)
+    scope = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert "240 survey nodes" in capsys.readouterr().out
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(*to_mjcf(scope["world"]))
+    assert model.ngeom > 10
+    assert sum(not o.structural for o in worlds.all_objects(scope["busier"])) == 12
+    assert scope["later"].name == "my_corridor_perturbed"
+

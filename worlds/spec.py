@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 SIDES = ("north", "south", "east", "west")
-TEXTURES = ("none", "noise", "wood", "stripes", "brick", "concrete", "tiles", "carpet", "paper")
+TEXTURES = ("none", "noise", "wood", "books", "stripes", "brick", "concrete", "tiles", "carpet", "paper")
 
 
 class WorldSpecError(ValueError):

@@ -53,6 +53,14 @@ def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None
         mortar = ((v * rows) % 1.0 < 0.12) | ((shifted * 4) % 1.0 < 0.06)
         pattern = np.where(mortar, 1.0, 0.25 + 0.35 * rng.random((rows, 4))[row.astype(int) % rows,
                                                                            (shifted * 4).astype(int) % 4])
+    elif kind == "books":
+        # Vertical spines of seeded widths and shades, with dark gaps between them.
+        edges = np.cumsum(rng.uniform(0.02, 0.07, 64))
+        edges = edges[edges < 1.0]
+        spine = np.searchsorted(edges, u[0])
+        shade = rng.uniform(0.1, 1.0, edges.size + 1)[spine]
+        gap = np.isin(np.floor(u[0] * n).astype(int), np.floor(edges * n).astype(int))
+        pattern = np.where(gap, 0.0, shade)[None, :] * np.ones((n, 1))
     elif kind == "tiles":
         pattern = np.where(((u * 4) % 1.0 < 0.04) | ((v * 4) % 1.0 < 0.04), 0.0, 0.6 + 0.2 * _value_noise(rng, n, 16))
     else:  # paper
