@@ -1,0 +1,91 @@
+"""Import and export of the image-database layout of the BoB robotics / navbench tools: a
+folder of PNGs plus ``database_entries.csv`` ("X [mm], Y [mm], Z [mm], Heading [degrees],
+Filename", and "Grid X, Grid Y, Grid Z" for grid databases). Headings are written as they
+are here: compass degrees, 0 along +y, clockwise."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from sim.files import atomic_path, write_text
+from sim.landscape import COLUMNS, Landscape, LandscapeError, write_landscape
+
+ENTRIES = "database_entries.csv"
+ROUTE_HEADER = ["X [mm]", "Y [mm]", "Z [mm]", "Heading [degrees]", "Filename"]
+GRID_HEADER = ROUTE_HEADER + ["Grid X", "Grid Y", "Grid Z"]
+
+
+def export_bob(landscape: Landscape, folder) -> Path:
+    """Write every panorama as a PNG and the entries CSV (grid columns for surveys)."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    nodes = landscape.nodes
+    grid = landscape.kind == "survey"
+    rows = []
+    for i in range(len(landscape)):
+        name = f"image_{i:05d}.png"
+        ok, buf = cv2.imencode(".png", landscape.panoramas[i])
+        if not ok:
+            raise RuntimeError(f"could not encode panorama {i} as PNG")
+        with atomic_path(out / name) as tmp:
+            tmp.write_bytes(buf.tobytes())
+        row = [f"{nodes['x'][i] * 1000:.3f}", f"{nodes['y'][i] * 1000:.3f}", f"{nodes['z'][i] * 1000:.3f}",
+               f"{nodes['heading'][i]:.6f}", name]
+        if grid:
+            row += [str(int(nodes["point"][i]) - 1), str(int(nodes["transect"][i]) - 1), "0"]
+        rows.append(", ".join(row))
+    write_text(out / ENTRIES, "\n".join([", ".join(GRID_HEADER if grid else ROUTE_HEADER), *rows]) + "\n")
+    return out
+
+
+def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
+    """Read a BoB image database into a landscape file (a survey if it has grid columns)."""
+    folder = Path(folder)
+    entries = folder / ENTRIES
+    if not entries.exists():
+        raise LandscapeError(f"{folder}: no {ENTRIES} (not a BoB image database)")
+    with open(entries, newline="") as fh:
+        reader = csv.reader(fh, skipinitialspace=True)
+        header = [h.strip() for h in next(reader)]
+        if header[:5] != ROUTE_HEADER:
+            raise LandscapeError(f"{entries}: header {header} does not start with {ROUTE_HEADER}")
+        rows = [[c.strip() for c in r] for r in reader if r]
+    grid = header[5:8] == GRID_HEADER[5:]
+    images = []
+    for r in rows:
+        img = cv2.imread(str(folder / r[4]), cv2.IMREAD_GRAYSCALE)
+        if img is None:
+            raise LandscapeError(f"{folder / r[4]}: missing or not an image")
+        images.append(img)
+    if len({im.shape for im in images}) > 1:
+        raise LandscapeError(f"{folder}: images differ in size; a landscape needs one size")
+    num = np.array([[float(v) for v in r[:4]] for r in rows]).reshape(-1, 4)
+    n = len(rows)
+    nodes = {"x": num[:, 0] / 1000, "y": num[:, 1] / 1000, "z": num[:, 2] / 1000, "heading": num[:, 3],
+             "time": np.full(n, np.nan), "direction": np.zeros(n, np.int8),
+             "point": np.zeros(n, np.int32), "transect": np.zeros(n, np.int32)}
+    meta = {"world": {}, "world_hash": "", "world_name": folder.name, "renderer": "imported", "gl": "",
+            "camera": {}, "source": f"BoB image database {folder.name}", **(metadata or {})}
+    if grid:
+        gxy = np.array([[int(r[5]), int(r[6])] for r in rows])
+        nodes["point"], nodes["transect"] = gxy[:, 0] + 1, gxy[:, 1] + 1
+        pitch = _grid_pitch(nodes["x"], nodes["point"])
+        first = np.argmin(nodes["point"] + nodes["transect"] * 10**6)
+        origin = [float(nodes["x"][first] - (nodes["point"][first] - 1) * pitch),
+                  float(nodes["y"][first] - (nodes["transect"][first] - 1) * pitch)]
+        meta["lattice"] = {"pitch": pitch, "origin": origin}
+    for c, dtype in COLUMNS.items():
+        nodes[c] = np.asarray(nodes[c], dtype)
+    write_landscape(out_path, np.stack(images), nodes, kind="survey" if grid else "trajectory", metadata=meta)
+    return Path(out_path)
+
+
+def _grid_pitch(x: np.ndarray, point: np.ndarray) -> float:
+    span = point.max() - point.min()
+    if span == 0:
+        return 0.127
+    return float(round((x[np.argmax(point)] - x[np.argmin(point)]) / span, 6))

@@ -1,0 +1,77 @@
+"""The panoramic camera: six 90-degree cube faces resampled to an equirectangular panorama.
+
+Column 0 of the panorama looks along the heading and azimuth grows clockwise; rows run from
+the top of the elevation band down (DESIGN.md). The resampling table depends only on the
+camera's settings, so it is built once and every panorama is one ``cv2.remap``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import cv2
+import numpy as np
+
+# Cube faces in the agent's frame (forward F, right R, up U), as (looks along, image right,
+# image up): front, right, back, left, up, down.
+_F, _R, _U = np.eye(3)
+FACES = (
+    (_F, _R, _U), (_R, -_F, _U), (-_F, -_R, _U), (-_R, _F, _U), (_U, _R, -_F), (-_U, _R, _F),
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class PanoramaCamera:
+    """Cube faces of ``face_size`` pixels, resampled to ``height`` x ``width`` covering
+    elevations ``elevation_deg`` (low, high) in degrees."""
+
+    face_size: int = 128
+    width: int = 512
+    height: int = 128
+    elevation_deg: tuple[float, float] = (-45.0, 45.0)
+
+    def __post_init__(self):
+        for name in ("face_size", "width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 2:
+                raise ValueError(f"{name}={value!r} must be an integer >= 2")
+        lo, hi = self.elevation_deg
+        if not -90.0 <= lo < hi <= 90.0:
+            raise ValueError(f"elevation_deg={self.elevation_deg!r} must be (low, high) within -90..90 with low < high")
+        object.__setattr__(self, "elevation_deg", (float(lo), float(hi)))
+
+    def to_dict(self) -> dict:
+        return {**dataclasses.asdict(self), "elevation_deg": list(self.elevation_deg)}
+
+    def face_axes(self, heading_deg: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """World-frame (forward, right, up) axes of each face for an agent at ``heading_deg``."""
+        h = np.radians(heading_deg)
+        basis = np.array([[np.sin(h), np.cos(h), 0.0], [np.cos(h), -np.sin(h), 0.0], [0.0, 0.0, 1.0]])
+        return [tuple(axis @ basis for axis in face) for face in FACES]
+
+    def panorama_from_faces(self, faces_gray: np.ndarray) -> np.ndarray:
+        """Resample six gray faces (6, S, S) uint8 to the (height, width) uint8 panorama."""
+        if faces_gray.shape != (6, self.face_size, self.face_size):
+            raise ValueError(f"faces must be (6, {self.face_size}, {self.face_size}); got {faces_gray.shape}")
+        map_x, map_y = _remap_table(self.face_size, self.width, self.height, self.elevation_deg)
+        atlas = faces_gray.reshape(6 * self.face_size, self.face_size)
+        return cv2.remap(atlas, map_x, map_y, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+
+@functools.lru_cache(maxsize=8)
+def _remap_table(size: int, width: int, height: int, elevation: tuple[float, float]):
+    lo, hi = elevation
+    az = np.radians(np.arange(width) * 360.0 / width)[None, :]
+    el = np.radians(hi - (np.arange(height) + 0.5) * (hi - lo) / height)[:, None]
+    d = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el) * np.ones_like(az)], axis=-1)
+    forward = np.stack([f for f, _, _ in FACES])
+    face = np.argmax(d @ forward.T, axis=-1)
+    f_ax, r_ax, u_ax = (np.stack([FACES[k][i] for k in range(6)])[face] for i in range(3))
+    depth = np.einsum("hwk,hwk->hw", d, f_ax)
+    x = np.einsum("hwk,hwk->hw", d, r_ax) / depth
+    y = np.einsum("hwk,hwk->hw", d, u_ax) / depth
+    # Clamp inside the face so bilinear sampling never blends two faces of the atlas.
+    col = np.clip((x + 1) / 2 * size - 0.5, 0, size - 1)
+    row = np.clip((1 - y) / 2 * size - 0.5, 0, size - 1) + face * size
+    return col.astype(np.float32), row.astype(np.float32)

@@ -1,0 +1,74 @@
+"""Choice of the OpenGL platform for off-screen rendering, in one place, once per process.
+
+MuJoCo and PyOpenGL fix their platform when first imported, so the choice must precede any
+``import mujoco``. An explicit choice that cannot load fails with the reason and the valid
+names; ``auto`` takes EGL where its libraries exist (a GPU's, or Mesa's software one), else
+OSMesa, and logs what it picked.
+"""
+
+from __future__ import annotations
+
+import ctypes.util
+import logging
+import os
+import sys
+
+logger = logging.getLogger(__name__)
+
+GL_BACKENDS = ("osmesa", "egl")
+_NEEDS = {"osmesa": ("OSMesa",), "egl": ("EGL", "OpenGL")}
+_DEBIAN = {"osmesa": "libosmesa6", "egl": "libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0"}
+_chosen: str | None = None
+
+
+def _missing_libraries(name: str) -> list[str]:
+    return [lib for lib in _NEEDS[name] if ctypes.util.find_library(lib) is None]
+
+
+def _imported_backend() -> str | None:
+    """The platform mujoco's rendering was imported with, if it was imported already."""
+    if "mujoco" not in sys.modules:
+        return None
+    from mujoco.rendering.classic import gl_context
+
+    return gl_context._MUJOCO_GL or "glfw"
+
+
+def configure_gl(gl: str = "auto") -> str:
+    """Select the GL platform for this process and return its name.
+
+    Raises ValueError for an unknown name or one whose libraries are missing, and
+    RuntimeError when mujoco was already imported with another platform.
+    """
+    global _chosen
+    if gl not in ("auto", *GL_BACKENDS):
+        raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
+    if _chosen is not None:
+        if gl not in ("auto", _chosen):
+            raise RuntimeError(f"this process already renders with gl={_chosen!r}; one GL backend per process "
+                               f"(start a new process for gl={gl!r})")
+        return _chosen
+    imported = _imported_backend()
+    if imported is not None:
+        if imported not in GL_BACKENDS or gl not in ("auto", imported):
+            raise RuntimeError(
+                f"mujoco was imported with MUJOCO_GL={imported!r} before scenefam selected gl={gl!r}; set "
+                f"MUJOCO_GL to one of {', '.join(GL_BACKENDS)} before importing mujoco, or import sim first")
+        name = imported
+    elif gl == "auto":
+        usable = [n for n in ("egl", "osmesa") if not _missing_libraries(n)]
+        if not usable:
+            raise ValueError("no off-screen GL backend can load: install Debian's "
+                             f"{_DEBIAN['osmesa']} (osmesa) or {_DEBIAN['egl']} (egl)")
+        name = usable[0]
+        logger.info("GL backend: auto picked %r (usable: %s)", name, ", ".join(usable))
+    else:
+        missing = _missing_libraries(gl)
+        if missing:
+            raise ValueError(f"gl={gl!r} cannot load: library {', '.join('lib' + m for m in missing)} not found "
+                             f"(Debian: apt-get install {_DEBIAN[gl]}); valid names: auto, {', '.join(GL_BACKENDS)}")
+        name = gl
+    os.environ["MUJOCO_GL"] = name
+    os.environ["PYOPENGL_PLATFORM"] = name
+    _chosen = name
+    return name

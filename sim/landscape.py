@@ -1,0 +1,131 @@
+"""Landscape files: one HDF5 file per survey or trajectory.
+
+HDF5 because one self-contained file is easy to move, is read by MATLAB, Python and Julia
+alike, and holds chunked, compressed panoramas with their table and metadata; a survey in
+progress lives beside it in per-chunk files, so the HDF5 file itself is written once, whole,
+under a temporary name and renamed (no half-written file, and byte-identical reruns).
+
+Layout: ``/panoramas`` (n, H, W) uint8, one chunk per panorama; ``/nodes/<column>`` for
+transect, point (0 on trajectories), x, y, z (m), heading (compass degrees), time (s; NaN on
+surveys), direction (0 forward, 1 back); attributes ``format``, ``version``, ``kind``, ``world``
+(the spec as JSON), ``world_hash``, ``renderer``, ``gl``, ``camera`` (JSON), ``versions`` (JSON).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from scenefam.lattice import Lattice
+from sim.files import atomic_path
+
+FORMAT = "scenefam-landscape"
+VERSION = 1
+COLUMNS = {"transect": np.int32, "point": np.int32, "x": np.float64, "y": np.float64, "z": np.float64,
+           "heading": np.float64, "time": np.float64, "direction": np.int8}
+KINDS = ("survey", "trajectory")
+
+
+class LandscapeError(ValueError):
+    """A file that is not a complete scenefam landscape, with what is wrong."""
+
+
+def write_landscape(path, panoramas: np.ndarray, nodes: dict, *, kind: str, metadata: dict) -> None:
+    """Write a landscape file atomically. ``nodes`` maps every column of COLUMNS to an array."""
+    import h5py
+
+    if kind not in KINDS:
+        raise ValueError(f"kind={kind!r} is not allowed; choose one of: {', '.join(KINDS)}")
+    panoramas = np.asarray(panoramas)
+    n = panoramas.shape[0]
+    if panoramas.ndim != 3 or panoramas.dtype != np.uint8:
+        raise ValueError(f"panoramas must be (n, height, width) uint8; got {panoramas.shape} {panoramas.dtype}")
+    missing = set(COLUMNS) - set(nodes)
+    if missing:
+        raise ValueError(f"nodes lacks columns {sorted(missing)}")
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w", track_order=False) as f:
+            f.create_dataset("panoramas", data=panoramas, chunks=(1, *panoramas.shape[1:]), compression="gzip",
+                             compression_opts=4, shuffle=False, track_times=False)
+            group = f.create_group("nodes", track_order=False)
+            for name, dtype in COLUMNS.items():
+                column = np.asarray(nodes[name], dtype=dtype)
+                if column.shape != (n,):
+                    raise ValueError(f"nodes[{name!r}] has shape {column.shape}; expected ({n},)")
+                group.create_dataset(name, data=column, track_times=False)
+            attrs = {"format": FORMAT, "version": VERSION, "kind": kind, "count": n}
+            for key, value in sorted({**metadata, **attrs}.items()):
+                f.attrs[key] = value if isinstance(value, (int, float, str)) else json.dumps(value, sort_keys=True)
+
+
+class Landscape:
+    """An open landscape file: ``panoramas`` is read lazily (an h5py dataset), ``nodes`` and
+    ``metadata`` are loaded. Use as a context manager, or call ``close()``."""
+
+    def __init__(self, path):
+        import h5py
+
+        self.path = Path(path)
+        if not self.path.exists():
+            raise LandscapeError(f"{self.path}: no such file")
+        try:
+            self._file = h5py.File(self.path, "r")
+        except OSError as exc:
+            raise LandscapeError(f"{self.path}: not a readable HDF5 file (truncated, or not a landscape): {exc}") from None
+        try:
+            self._check()
+        except LandscapeError:
+            self._file.close()
+            raise
+
+    def _check(self) -> None:
+        f, where = self._file, self.path
+        if f.attrs.get("format") != FORMAT:
+            raise LandscapeError(f"{where}: not a scenefam landscape (format attribute is {f.attrs.get('format')!r})")
+        if int(f.attrs.get("version", -1)) != VERSION:
+            raise LandscapeError(f"{where}: landscape version {f.attrs.get('version')} is not supported (this is {VERSION})")
+        for name in ["panoramas", *(f"nodes/{c}" for c in COLUMNS)]:
+            if name not in f:
+                raise LandscapeError(f"{where}: dataset {name!r} is missing")
+        n = int(f.attrs["count"])
+        if f["panoramas"].shape[0] != n or any(f[f"nodes/{c}"].shape != (n,) for c in COLUMNS):
+            raise LandscapeError(f"{where}: holds {f['panoramas'].shape[0]} panoramas for {n} nodes (truncated?)")
+        self.kind = str(f.attrs["kind"])
+        self.nodes = {c: f[f"nodes/{c}"][()] for c in COLUMNS}
+        self.metadata = {k: _decode(v) for k, v in f.attrs.items()}
+        self.panoramas = f["panoramas"]
+
+    def __len__(self) -> int:
+        return int(self.metadata["count"])
+
+    def lattice(self) -> Lattice:
+        """The survey lattice of a survey file (its nodes in file order)."""
+        if self.kind != "survey":
+            raise LandscapeError(f"{self.path}: a {self.kind} file has no lattice")
+        grid = self.metadata["lattice"]
+        return Lattice(self.nodes["transect"], self.nodes["point"], pitch=grid["pitch"], origin=tuple(grid["origin"]))
+
+    def close(self) -> None:
+        self._file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _decode(value):
+    if isinstance(value, bytes):
+        value = value.decode()
+    if isinstance(value, str) and value[:1] in ("{", "["):
+        return json.loads(value)
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def open_landscape(path) -> Landscape:
+    return Landscape(path)
