@@ -1,7 +1,14 @@
-"""Shared test helpers: the naive int32 SAD that every kernel must equal exactly."""
+"""Shared test helpers: the naive int32 SAD that every kernel must equal exactly, and the one
+GL platform of the test process (chosen before anything imports mujoco)."""
+
+import os
 
 import numpy as np
 import pytest
+
+from sim.gl import configure_gl
+
+configure_gl(os.environ.get("SCENEFAM_TEST_GL", "auto"))
 
 
 def naive_sad(a, b):

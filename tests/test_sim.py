@@ -1,0 +1,212 @@
+"""Rendering for real: the rotation sign, seamless cube faces, deterministic and resumable
+surveys, GL backends that agree, landscape files and their checks, BoB round trips."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import scenefam
+from sim.bob import export_bob, import_bob
+from sim.camera import PanoramaCamera
+from sim.landscape import LandscapeError, open_landscape, write_landscape
+from sim.live import LiveWorld
+from sim.survey import render_trajectory, survey, trajectory_nodes
+from simworlds import marker_room, textured_room
+
+pytest.importorskip("mujoco")
+SMALL = PanoramaCamera(face_size=48, width=180, height=48)
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_marker_due_east_is_at_azimuth_90_and_turning_east_shifts_by_90():
+    camera = PanoramaCamera(face_size=96, width=360, height=90)
+    with LiveWorld(marker_room(), camera=camera) as live:
+        north = live.panorama(3.0, 3.0, 0.0)
+        east = live.panorama(3.0, 3.0, 90.0)
+        south = live.panorama(3.0, 3.0, 180.0)
+    bright = north[40:50].mean(axis=0)
+    assert abs(int(np.argmax(bright)) - 90) <= 2  # one column per degree
+    assert bright[90] > 200 and np.median(bright) < 120
+    # Facing east, the marker is straight ahead; the whole panorama is the north one turned.
+    assert np.abs(east.astype(int) - np.roll(north, -90, axis=1)).mean() < 0.5
+    assert np.abs(south.astype(int) - np.roll(north, -180, axis=1)).mean() < 0.5
+    assert abs(int(np.argmax(east[40:50].mean(axis=0)) % 360)) <= 2
+
+
+def test_sensor_rotation_of_a_render_matches_rendering_turned():
+    # The core's paper-mode rotate(+90) must match the renderer turned right by 90.
+    camera = PanoramaCamera(face_size=96, width=360, height=90)
+    cfg = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=200)
+    with LiveWorld(marker_room(), camera=camera) as live:
+        north = live.view(3.0, 3.0, 0.0, cfg)
+        east = live.view(3.0, 3.0, 90.0, cfg)
+    assert np.abs(scenefam.rotate(north, 90.0, geometry="polar").astype(int) - east).mean() < 0.1
+
+
+def test_no_brightness_step_at_cube_face_boundaries():
+    camera = PanoramaCamera(face_size=128, width=720, height=120)
+    with LiveWorld(marker_room(), camera=camera) as live:
+        pano = live.panorama(3.0, 3.0, 30.0).astype(float)
+    rows = pano[50:70]  # around the horizon, away from the marker's columns
+    steps = np.abs(np.diff(rows, axis=1, append=rows[:, :1])).mean(axis=0)
+    typical = np.median(steps)
+    # Face boundaries lie at 45, 135, 225 and 315 degrees from the heading (2 columns a degree);
+    # a light that followed each face camera (MuJoCo's headlight) leaves steps of ~14 levels here.
+    for az in (45, 135, 225, 315):
+        step = steps[2 * az - 2 : 2 * az + 2].max()
+        assert step <= typical + 1.5, (az, steps[2 * az - 2 : 2 * az + 2], typical)
+
+
+def run_cli(*args, **kwargs):
+    return subprocess.run([sys.executable, "-m", "sim.cli", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300, **kwargs)
+
+
+def test_survey_is_deterministic_across_processes(tmp_path):
+    world_file = tmp_path / "room.toml"
+    world_file.write_text('extends = "' + str(ROOT / "worlds/builtin/lab.toml") + '"\nname = "lab_part"\n'
+                          '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "p", transects = [20, 21], '
+                          'points = [10, 14] }]\n')
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"s{k}.h5"
+        r = run_cli("survey", str(world_file), "-o", str(out), "--face", "48", "--width", "180", "--height", "48",
+                    "--workers", str(k + 1), "--gl", "osmesa")
+        assert r.returncode == 0, r.stderr
+        outs.append(out.read_bytes())
+    assert outs[0] == outs[1]
+    with open_landscape(tmp_path / "s0.h5") as land:
+        assert land.kind == "survey" and len(land) == 10 and land.panoramas.shape == (10, 48, 180)
+        assert land.metadata["world_name"] == "lab_part" and land.metadata["gl"] == "osmesa"
+        lat = land.lattice()
+        np.testing.assert_allclose(lat.xy[0], [0.856 + 9 * 0.127, 1.008 + 19 * 0.127])
+
+
+def test_osmesa_and_egl_render_the_same_pixels(tmp_path):
+    world = textured_room(2, 3)
+    panos = []
+    for gl in ("osmesa", "egl"):
+        out = survey(world, tmp_path / f"{gl}.h5", camera=SMALL, gl=gl, workers=1, progress=False)
+        with open_landscape(out) as land:
+            panos.append(land.panoramas[()])
+            assert land.metadata["gl"] == gl
+    assert np.abs(panos[0].astype(int) - panos[1]).mean() < 0.5
+
+
+def test_killed_survey_resumes_to_the_same_file(tmp_path):
+    world = textured_room(4, 8)  # 32 nodes: two chunks
+    whole = survey(world, tmp_path / "whole.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
+    spec = tmp_path / "part.toml"
+    spec.write_text('extends = "' + str(ROOT / "worlds/builtin/lab.toml") + '"\n'
+                    '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "part", transects = [18, 21], '
+                    'points = [10, 17] }]\n')
+    out = tmp_path / "resumed.h5"
+    args = [sys.executable, "-m", "sim.cli", "survey", str(spec), "-o", str(out), "--face", "48", "--width", "180",
+            "--height", "48", "--workers", "1", "--gl", "osmesa"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    partial = Path(str(out) + ".partial")
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(partial.glob("chunk_*.npy")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert list(partial.glob("chunk_*.npy")) and not out.exists()  # killed half-way
+    r = run_cli(*args[3:])
+    assert r.returncode == 0, r.stderr
+    assert not partial.exists()
+    # Same panoramas and table; the spec's name differs only by its source, so compare content.
+    with open_landscape(whole) as a, open_landscape(out) as b:
+        np.testing.assert_array_equal(a.panoramas[()], b.panoramas[()])
+        for c in a.nodes:
+            np.testing.assert_array_equal(a.nodes[c], b.nodes[c])
+
+
+def test_rerun_after_completion_and_foreign_partials(tmp_path):
+    world = textured_room(1, 2)
+    out = survey(world, tmp_path / "a.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
+    first = out.read_bytes()
+    survey(world, out, camera=SMALL, gl="osmesa", workers=1, progress=False)
+    assert out.read_bytes() == first
+    (tmp_path / "b.h5.partial").mkdir()
+    (tmp_path / "b.h5.partial" / "job.json").write_text('{"key": "other"}')
+    with pytest.raises(ValueError, match="partial results of a different job"):
+        survey(world, tmp_path / "b.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
+
+
+def test_trajectory_frames_face_the_direction_of_travel(tmp_path):
+    nodes = trajectory_nodes([(1.0, 1.0), (1.0, 3.0), (3.0, 3.0)], camera_height=1.28, speed=0.5, fps=2.0,
+                             both_directions=True)
+    forward = nodes["direction"] == 0
+    assert forward.sum() == 17 and (~forward).sum() == 17  # 4 m at 0.25 m a frame, both ends
+    np.testing.assert_allclose(nodes["heading"][forward][:4], 0.0)
+    np.testing.assert_allclose(nodes["heading"][forward][-3:], 90.0)
+    np.testing.assert_allclose(nodes["heading"][~forward][:4], 270.0)
+    np.testing.assert_allclose(nodes["time"][forward][:3], [0.0, 0.5, 1.0])
+    wobbly = trajectory_nodes([(0, 0), (0, 5)], camera_height=1.28, wobble_deg=3.0)
+    assert 0 < np.abs(((wobbly["heading"] + 180) % 360) - 180).max() <= 3.0
+    out = render_trajectory(marker_room(), [(1.0, 3.0), (2.0, 3.0)], tmp_path / "t.h5", speed=1.0, fps=4.0,
+                            camera=SMALL, gl="osmesa", workers=1, progress=False)
+    with open_landscape(out) as land:
+        assert land.kind == "trajectory" and len(land) == 5
+        with pytest.raises(LandscapeError, match="has no lattice"):
+            land.lattice()
+    with pytest.raises(ValueError, match="zero-length segment"):
+        trajectory_nodes([(0, 0), (0, 0)], camera_height=1.28)
+
+
+def test_bob_export_then_import_round_trips(tmp_path):
+    out = survey(textured_room(2, 3), tmp_path / "s.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
+    with open_landscape(out) as land:
+        folder = export_bob(land, tmp_path / "bob")
+        back = import_bob(folder, tmp_path / "back.h5")
+        with open_landscape(back) as again:
+            np.testing.assert_array_equal(land.panoramas[()], again.panoramas[()])
+            for c in ("transect", "point", "x", "y", "z", "heading"):
+                np.testing.assert_allclose(again.nodes[c], land.nodes[c], atol=1e-9)
+            np.testing.assert_allclose(again.lattice().xy, land.lattice().xy, atol=1e-9)
+    header = (folder / "database_entries.csv").read_text().splitlines()[0]
+    assert header == "X [mm], Y [mm], Z [mm], Heading [degrees], Filename, Grid X, Grid Y, Grid Z"
+
+
+def test_opening_checks_truncated_and_foreign_files(tmp_path):
+    good = tmp_path / "good.h5"
+    nodes = {c: np.zeros(2) for c in ("transect", "point", "x", "y", "z", "heading", "time", "direction")}
+    write_landscape(good, np.zeros((2, 4, 8), np.uint8), nodes, kind="trajectory", metadata={"world": {}})
+    with open_landscape(good) as land:
+        assert len(land) == 2
+    data = good.read_bytes()
+    (tmp_path / "cut.h5").write_bytes(data[: len(data) // 2])
+    with pytest.raises(LandscapeError, match="not a readable HDF5 file"):
+        open_landscape(tmp_path / "cut.h5")
+    import h5py
+
+    with h5py.File(tmp_path / "foreign.h5", "w") as f:
+        f["x"] = np.arange(3)
+    with pytest.raises(LandscapeError, match="not a scenefam landscape"):
+        open_landscape(tmp_path / "foreign.h5")
+    with pytest.raises(LandscapeError, match="no such file"):
+        open_landscape(tmp_path / "missing.h5")
+
+
+def test_gl_choice_errors_name_the_valid_backends():
+    code = ("import sim.gl as g\n"
+            "try:\n g.configure_gl('vulkan')\nexcept ValueError as e: print('A', e)\n"
+            "g.configure_gl('osmesa')\n"
+            "try:\n g.configure_gl('egl')\nexcept RuntimeError as e: print('B', e)\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert "A gl='vulkan' is not a GL backend; valid names: auto, osmesa, egl" in r.stdout
+    assert "B this process already renders with gl='osmesa'" in r.stdout
+
+
+def test_live_view_equals_the_surveyed_panorama(tmp_path):
+    world = textured_room(1, 2)
+    out = survey(world, tmp_path / "s.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
+    with open_landscape(out) as land, LiveWorld(world, camera=SMALL) as live:
+        x, y = land.nodes["x"][1], land.nodes["y"][1]
+        assert np.abs(live.panorama(x, y, 0.0).astype(int) - land.panoramas[1]).mean() < 0.5
