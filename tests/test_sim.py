@@ -210,3 +210,20 @@ def test_live_view_equals_the_surveyed_panorama(tmp_path):
     with open_landscape(out) as land, LiveWorld(world, camera=SMALL) as live:
         x, y = land.nodes["x"][1], land.nodes["y"][1]
         assert np.abs(live.panorama(x, y, 0.0).astype(int) - land.panoramas[1]).mean() < 0.5
+
+
+def test_pyrender_backend_marker_turn_and_shader_cache():
+    pytest.importorskip("pyrender")
+    from sim.render import make_renderer
+
+    camera = PanoramaCamera(face_size=64, width=360, height=60)
+    with make_renderer(marker_room(), backend="pyrender", camera=camera) as r:
+        north = r.panorama(3.0, 3.0, 0.0)
+        cache = r._renderer._renderer._program_cache._program_cache
+        compiled = len(cache)
+        east = r.panorama(3.0, 3.0, 90.0)
+        assert len(cache) == compiled  # programs are reused, not recompiled every frame
+    assert abs(int(np.argmax(north[25:35].mean(axis=0))) - 90) <= 2
+    assert np.abs(east.astype(int) - np.roll(north, -90, axis=1)).mean() < 0.5
+    with pytest.raises(ValueError, match="backend='vray' is not a renderer; valid names: mujoco, pyrender"):
+        make_renderer(marker_room(), backend="vray")
