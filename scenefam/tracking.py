@@ -1,0 +1,232 @@
+"""The scene-familiarity tracking agent (the paper's Methods, "Scene familiarity tracking
+algorithm"), its training routes, threshold and metrics.
+
+The agent is written once against a view source: given where it stands and a compass bearing,
+a source says where one step that way leads (or that it leads nowhere), how familiar the view
+there is and which bearing it suggests, and how far a place is from the route. A landscape
+source answers from a per-node table; ``sim.tracking`` renders live.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Protocol
+
+import numpy as np
+
+from scenefam import _checks
+from scenefam.lattice import Lattice
+from scenefam.rotation import RotationMatch, rotations
+from scenefam.sad import sad_matrix
+
+#: Considered views, in order: front, 45 right, 45 left, 90 right, 90 left.
+OFFSETS = (0.0, 45.0, -45.0, 90.0, -90.0)
+# Lattice steps by compass octant (0 = north, clockwise) as (d transect, d point).
+_OCTANTS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
+FAILURE_MODES = ("oscillation", "loop_back", "budget_exhausted")
+
+
+@dataclasses.dataclass(frozen=True)
+class Route:
+    """A training route on a lattice: node indices in order and each node's bearing (the
+    compass bearing of its segment). A waypoint shared by two segments appears once per
+    segment, with each segment's bearing."""
+
+    nodes: np.ndarray
+    bearings_deg: np.ndarray
+    waypoints: tuple[tuple[int, int], ...]
+
+    def __len__(self) -> int:
+        return int(self.nodes.shape[0])
+
+
+def route_from_waypoints(lattice: Lattice, waypoints) -> Route:
+    """The nodes intersected by the segments between consecutive (transect, point) waypoints,
+    each with its segment's bearing. Every waypoint and every intersected node must exist."""
+    pts = [tuple(int(v) for v in w) for w in waypoints]
+    if len(pts) < 2:
+        raise ValueError(f"waypoints must hold at least two (transect, point) nodes; got {len(pts)}")
+    for t, p in pts:
+        lattice.index(t, p)  # raises naming the node if it is off the lattice
+    table, t0, p0 = lattice.grid()
+    nodes, bearings = [], []
+    for (ta, pa), (tb, pb) in zip(pts, pts[1:]):
+        if (ta, pa) == (tb, pb):
+            raise ValueError(f"waypoint (transect {ta}, point {pa}) repeats; a segment needs two distinct nodes")
+        bearing = float(np.degrees(np.arctan2(pb - pa, tb - ta)) % 360.0)
+        steps = 8 * max(abs(tb - ta), abs(pb - pa))
+        seg = []
+        for s in np.linspace(0.0, 1.0, steps + 1):
+            t, p = int(np.floor(ta + s * (tb - ta) + 0.5)), int(np.floor(pa + s * (pb - pa) + 0.5))
+            k = table[t - t0, p - p0] if 0 <= t - t0 < table.shape[0] and 0 <= p - p0 < table.shape[1] else -1
+            if k < 0:
+                raise ValueError(f"the segment from (transect {ta}, point {pa}) to (transect {tb}, point {pb}) "
+                                 f"crosses (transect {t}, point {p}), which is not on the lattice")
+            if not seg or seg[-1] != k:
+                seg.append(int(k))
+        nodes.extend(seg)
+        bearings.extend([bearing] * len(seg))
+    return Route(np.asarray(nodes, np.int64), np.asarray(bearings), tuple(pts))
+
+
+def route_memory(views, route: Route, *, geometry: str) -> np.ndarray:
+    """The training views: each route node's view (stored facing north) turned to its bearing."""
+    stack = _checks.views("views", views)
+    out = np.empty((len(route), *stack.shape[1:]), np.uint8)
+    for bearing in np.unique(route.bearings_deg):
+        sel = np.flatnonzero(route.bearings_deg == bearing)
+        out[sel] = rotations(stack[route.nodes[sel]], [bearing], geometry=geometry)[:, 0]
+    return out
+
+
+def familiarity_threshold(views, memory, *, divisor: float) -> float:
+    """The SAD a view must beat: mean SAD of the surveyed views against the training views,
+    divided by ``divisor`` (>= 2; higher is stricter)."""
+    if not divisor >= 2:
+        raise ValueError(f"divisor={divisor!r} must be at least 2 (the paper's threshold)")
+    return float(sad_matrix(views, memory).mean(dtype=np.float64) / divisor)
+
+
+class ViewSource(Protocol):
+    """What the agent asks of the world. Positions are opaque to the agent."""
+
+    def step(self, position, bearing_deg: float):
+        """Where one step towards ``bearing_deg`` leads, or None if nowhere."""
+
+    def evaluate(self, position) -> tuple[float, float]:
+        """(smallest SAD over rotations and memory, the compass bearing it suggests)."""
+
+    def route_distance(self, position) -> float:
+        """Metres to the nearest route node."""
+
+    def route_progress(self, position) -> int:
+        """Index along the route of the nearest route node."""
+
+    def at_goal(self, position) -> bool:
+        """Whether the position is within 2 lattice points of the route's end."""
+
+    def key(self, position):
+        """A hashable identity of a position (to detect revisits)."""
+
+
+@dataclasses.dataclass
+class Consideration:
+    view: int  # 1-based, the paper's numbering
+    position: object
+    familiarity: float
+    bearing_deg: float
+
+
+@dataclasses.dataclass
+class TrackStep:
+    position: object
+    heading_deg: float
+    considered: list[Consideration]
+    chosen: int  # index into considered
+    passed: bool  # whether the chosen view beat the threshold
+
+
+@dataclasses.dataclass
+class TrackResult:
+    success: bool
+    T: int  # views considered (the paper's time proxy)
+    D: float  # metres: sum over selected views of the distance to the nearest route node
+    positions: list
+    headings: list[float]
+    steps: list[TrackStep]
+    failure_mode: str | None
+
+    def summary(self) -> dict:
+        return {"success": self.success, "T": self.T, "D": round(self.D, 6), "steps": len(self.steps),
+                "failure_mode": self.failure_mode}
+
+
+def track(source: ViewSource, *, start, heading_deg: float, threshold: float, views: int = 5,
+          max_steps: int = 500) -> TrackResult:
+    """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
+    of the route's end, or ``max_steps`` steps are spent."""
+    views = _checks.integer("views", views, minimum=1, maximum=len(OFFSETS))
+    max_steps = _checks.integer("max_steps", max_steps, minimum=1)
+    position, heading = start, float(heading_deg) % 360.0
+    positions, headings, steps = [position], [heading], []
+    T, D = 0, 0.0
+    success = source.at_goal(position)
+    while not success and len(steps) < max_steps:
+        considered, chosen, passed = [], None, False
+        for k, offset in enumerate(OFFSETS[:views]):
+            target = source.step(position, heading + offset)
+            if target is None:
+                continue
+            familiarity, bearing = source.evaluate(target)
+            T += 1
+            considered.append(Consideration(k + 1, target, float(familiarity), float(bearing)))
+            if familiarity < threshold:
+                chosen, passed = len(considered) - 1, True
+                break
+        if not considered:
+            break  # boxed in: no considered view leads anywhere
+        if chosen is None:
+            chosen = min(range(len(considered)), key=lambda i: considered[i].familiarity)
+        pick = considered[chosen]
+        steps.append(TrackStep(position, heading, considered, chosen, passed))
+        position, heading = pick.position, pick.bearing_deg % 360.0
+        D += source.route_distance(position)
+        positions.append(position)
+        headings.append(heading)
+        success = source.at_goal(position)
+    failure = None if success else _failure_mode(source, positions, len(steps) >= max_steps)
+    return TrackResult(success, T, D, positions, headings, steps, failure)
+
+
+def _failure_mode(source: ViewSource, positions: list, exhausted: bool) -> str:
+    recent = positions[-12:]
+    if len({source.key(p) for p in recent}) <= 3:
+        return "oscillation"
+    progress = [source.route_progress(p) for p in positions]
+    near = [source.route_distance(p) for p in positions]
+    best = int(np.argmax(progress))
+    # Having come along the route, it turned and ran back down it towards the start.
+    if best < len(progress) - 1 and progress[best] - progress[-1] >= 5 and np.median(near[best:]) <= 0.3:
+        return "loop_back"
+    return "budget_exhausted" if exhausted else "oscillation"
+
+
+class LandscapeSource:
+    """Views at lattice nodes, answered from a per-node table (the quiver map): a node's best
+    match depends only on the node, the memory and the sensor, never on the agent, so one
+    table serves every start point and threshold of a sweep."""
+
+    def __init__(self, lattice: Lattice, table: RotationMatch, route: Route):
+        self.lattice, self.table, self.route = lattice, table, route
+        self._grid, self._t0, self._p0 = lattice.grid()
+        xy = lattice.xy
+        route_xy = xy[route.nodes]
+        d = np.hypot(xy[:, None, 0] - route_xy[None, :, 0], xy[:, None, 1] - route_xy[None, :, 1])
+        self._route_distance = d.min(axis=1)
+        self._route_progress = d.argmin(axis=1)
+        end = route.nodes[-1]
+        self._goal = (np.abs(lattice.transects - lattice.transects[end]) <= 2) & (
+            np.abs(lattice.points - lattice.points[end]) <= 2)
+
+    def step(self, node: int, bearing_deg: float):
+        dt, dp = _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
+        t = self.lattice.transects[node] + dt - self._t0
+        p = self.lattice.points[node] + dp - self._p0
+        if 0 <= t < self._grid.shape[0] and 0 <= p < self._grid.shape[1] and self._grid[t, p] >= 0:
+            return int(self._grid[t, p])
+        return None
+
+    def evaluate(self, node: int) -> tuple[float, float]:
+        return float(self.table.familiarity[node]), float(self.table.bearing_deg[node])
+
+    def route_distance(self, node: int) -> float:
+        return float(self._route_distance[node])
+
+    def route_progress(self, node: int) -> int:
+        return int(self._route_progress[node])
+
+    def at_goal(self, node: int) -> bool:
+        return bool(self._goal[node])
+
+    def key(self, node: int):
+        return int(node)

@@ -1,0 +1,130 @@
+"""The tracking agent: routes, threshold, metrics and failure modes by hand, and on a rendered
+world (landscape and live sources, which must agree when the live step is the lattice's)."""
+
+import numpy as np
+import pytest
+
+import scenefam
+from scenefam.rotation import RotationMatch
+from scenefam.tracking import (LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track)
+
+
+def test_route_from_waypoints_nodes_and_bearings():
+    lat = scenefam.Lattice.rectangle(10, 10)
+    route = route_from_waypoints(lat, [(1, 1), (4, 1), (4, 4)])
+    names = [(int(lat.transects[i]), int(lat.points[i])) for i in route.nodes]
+    assert names == [(1, 1), (2, 1), (3, 1), (4, 1), (4, 1), (4, 2), (4, 3), (4, 4)]
+    np.testing.assert_array_equal(route.bearings_deg, [0, 0, 0, 0, 90, 90, 90, 90])
+    diag = route_from_waypoints(lat, [(1, 1), (3, 3)])
+    assert [(int(lat.transects[i]), int(lat.points[i])) for i in diag.nodes] == [(1, 1), (2, 2), (3, 3)]
+    assert diag.bearings_deg[0] == 45.0
+    with pytest.raises(ValueError, match=r"node \(transect 11, point 1\) is not on this lattice"):
+        route_from_waypoints(lat, [(1, 1), (11, 1)])
+    with pytest.raises(ValueError, match="repeats"):
+        route_from_waypoints(lat, [(1, 1), (1, 1)])
+
+
+def test_threshold_is_mean_sad_over_divisor(rng):
+    views = rng.integers(0, 10, (6, 8, 8), dtype=np.uint8)
+    memory = views[:2]
+    ref = np.abs(views[:, None].astype(int) - memory[None].astype(int)).sum(axis=(2, 3)).mean()
+    assert familiarity_threshold(views, memory, divisor=4) == pytest.approx(ref / 4)
+    with pytest.raises(ValueError, match="divisor=1.5 must be at least 2"):
+        familiarity_threshold(views, memory, divisor=1.5)
+
+
+def corridor_table(lat, route_nodes, bearing=0.0):
+    """A hand-made quiver table: route nodes perfectly familiar facing ``bearing``; elsewhere
+    the SAD grows with the distance to the route and the bearing points back towards it."""
+    xy = lat.xy
+    rx = xy[route_nodes, 0].mean()
+    fam = np.where(np.isin(np.arange(len(lat)), route_nodes), 0, 100 + 100 * np.abs(xy[:, 0] - rx) / lat.pitch)
+    bearing = np.where(xy[:, 0] < rx - 1e-9, 90.0, np.where(xy[:, 0] > rx + 1e-9, 270.0, bearing))
+    return RotationMatch(fam.astype(np.int32), bearing, np.zeros(len(lat), np.intp))
+
+
+def test_agent_follows_and_joins_a_route_with_exact_T_and_D():
+    lat = scenefam.Lattice.rectangle(12, 9)
+    route = route_from_waypoints(lat, [(1, 5), (12, 5)])
+    source = LandscapeSource(lat, corridor_table(lat, route.nodes), route)
+    on = track(source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0)
+    assert on.success and on.D == 0.0 and on.failure_mode is None
+    assert [int(lat.transects[n]) for n in on.positions] == list(range(1, 11))  # stops within 2 of the end
+    assert on.T == sum(len(s.considered) for s in on.steps) == 9  # the front view passes each time
+    off = track(source, start=lat.index(1, 3), heading_deg=0.0, threshold=50.0)
+    assert off.success and int(lat.points[off.positions[-1]]) == 5
+    assert off.T == sum(len(s.considered) for s in off.steps) > len(off.steps)
+    assert off.D == pytest.approx(sum(source.route_distance(p) for p in off.positions[1:]))
+
+
+def test_oscillation_is_reported():
+    lat = scenefam.Lattice.rectangle(6, 6)
+    route = route_from_waypoints(lat, [(1, 1), (6, 1)])
+    # Two nodes that each point at the other: the agent shuttles between them.
+    fam = np.full(len(lat), 500, np.int32)
+    bearing = np.zeros(len(lat))
+    a, b = lat.index(3, 4), lat.index(4, 4)
+    fam[[a, b]] = 0
+    bearing[a], bearing[b] = 0.0, 180.0
+    source = LandscapeSource(lat, RotationMatch(fam, bearing, np.zeros(len(lat), np.intp)), route)
+    result = track(source, start=a, heading_deg=0.0, threshold=10.0, max_steps=30)
+    assert not result.success and result.failure_mode == "oscillation"
+    with pytest.raises(ValueError, match="views=6 is out of range"):
+        track(source, start=a, heading_deg=0.0, threshold=10.0, views=6)
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    pytest.importorskip("mujoco")
+    from sim.camera import PanoramaCamera
+    from sim.landscape import open_landscape
+    from sim.survey import survey
+    from simworlds import textured_room
+
+    world = textured_room(10, 12)
+    camera = PanoramaCamera(face_size=48, width=180, height=48)
+    path = survey(world, tmp_path_factory.mktemp("track") / "s.h5", camera=camera, gl="osmesa", workers=2,
+                  progress=False)
+    config = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=120)
+    from sim.tracking import landscape_views
+
+    with open_landscape(path) as land:
+        return world, camera, config, land.lattice(), landscape_views(land, config)
+
+
+def test_rendered_straight_route_is_followed_and_joined(rendered):
+    from sim.tracking import landscape_source
+
+    world, camera, config, lat, views = rendered
+    route = route_from_waypoints(lat, [(18, 15), (27, 15)])
+    memory = route_memory(views, route, geometry="polar")
+    threshold = familiarity_threshold(views, memory, divisor=4)
+    source = landscape_source(lat, views, memory, route, interval_deg=5, geometry="polar")
+    on = track(source, start=lat.index(18, 15), heading_deg=0.0, threshold=threshold, max_steps=40)
+    assert on.success and on.D == 0.0
+    assert on.T == sum(len(s.considered) for s in on.steps)
+    off = track(source, start=lat.index(18, 13), heading_deg=0.0, threshold=threshold, max_steps=40)
+    assert off.success
+    assert any(source.route_distance(p) == 0.0 for p in off.positions[1:-1])  # it joined the route
+    full = scenefam.rotations(memory, [360.0], geometry="polar")[:, 0]
+    again = track(landscape_source(lat, views, full, route, interval_deg=5, geometry="polar"),
+                  start=lat.index(18, 13), heading_deg=0.0, threshold=threshold, max_steps=40)
+    assert again.positions == off.positions and again.T == off.T
+
+
+def test_live_agent_agrees_with_the_landscape_agent(rendered):
+    from sim.live import LiveWorld
+    from sim.tracking import LiveSource, landscape_source
+
+    world, camera, config, lat, views = rendered
+    route = route_from_waypoints(lat, [(18, 12), (26, 16)])
+    memory = route_memory(views, route, geometry="polar")
+    threshold = familiarity_threshold(views, memory, divisor=3)
+    land = track(landscape_source(lat, views, memory, route, interval_deg=5, geometry="polar"),
+                 start=lat.index(19, 14), heading_deg=30.0, threshold=threshold, max_steps=25)
+    with LiveWorld(world, camera=camera) as live:
+        source = LiveSource(live, memory, lat.xy[route.nodes], config=config, interval_deg=5, lattice=lat)
+        start = tuple(lat.xy[lat.index(19, 14)])
+        alive = track(source, start=start, heading_deg=30.0, threshold=threshold, max_steps=25)
+    assert alive.success == land.success and alive.T == land.T
+    np.testing.assert_allclose([p for p in alive.positions], lat.xy[land.positions], atol=1e-6)
