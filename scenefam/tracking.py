@@ -196,17 +196,19 @@ class LandscapeSource:
     match depends only on the node, the memory and the sensor, never on the agent, so one
     table serves every start point and threshold of a sweep."""
 
-    def __init__(self, lattice: Lattice, table: RotationMatch, route: Route):
+    def __init__(self, lattice: Lattice, table: RotationMatch, route: Route, *, route_xy=None):
+        """``route_xy`` (metres) replaces the route nodes' positions for distances and the goal:
+        a free trajectory's own frame positions."""
         self.lattice, self.table, self.route = lattice, table, route
         self._grid, self._t0, self._p0 = lattice.grid()
         xy = lattice.xy
-        route_xy = xy[route.nodes]
+        route_xy = xy[route.nodes] if route_xy is None else np.asarray(route_xy, float)
         d = np.hypot(xy[:, None, 0] - route_xy[None, :, 0], xy[:, None, 1] - route_xy[None, :, 1])
         self._route_distance = d.min(axis=1)
         self._route_progress = d.argmin(axis=1)
-        end = route.nodes[-1]
-        self._goal = (np.abs(lattice.transects - lattice.transects[end]) <= 2) & (
-            np.abs(lattice.points - lattice.points[end]) <= 2)
+        end = route_xy[-1]
+        reach = 2 * lattice.pitch + 1e-6  # within 2 lattice points (Chebyshev) of the end
+        self._goal = (np.abs(xy[:, 0] - end[0]) <= reach) & (np.abs(xy[:, 1] - end[1]) <= reach)
 
     def step(self, node: int, bearing_deg: float):
         dt, dp = _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]

@@ -6,6 +6,7 @@ import argparse
 import json
 import logging
 import sys
+from pathlib import Path
 
 
 def _cmd_demo(args) -> int:
@@ -125,6 +126,69 @@ def _cmd_landscape(args) -> int:
     return 0
 
 
+def _cmd_experiment(args) -> int:
+    from sim.experiments import run_experiment
+
+    record = run_experiment(args.name, args.landscape, args.output, quick=args.quick)
+    print((Path(args.output) / "summary.txt").read_text(), end="")
+    print(f"wrote {args.output}/ (results.json, results.csv, maps) in {record['seconds']} s")
+    return 0
+
+
+def _parse_nodes(text: str, what: str):
+    try:
+        nodes = [tuple(int(v) for v in p.split(",")) for p in text.split(";") if p.strip()]
+    except ValueError:
+        raise ValueError(f"{what} {text!r} must be 'transect,point;transect,point;...'") from None
+    if any(len(n) != 2 for n in nodes):
+        raise ValueError(f"{what} {text!r} must be 'transect,point' pairs")
+    return nodes
+
+
+def _cmd_track(args) -> int:
+    import scenefam
+    from scenefam.tracking import familiarity_threshold, route_from_waypoints, route_memory, track
+    from sim.files import write_json
+    from sim.landscape import open_landscape
+    from sim.maps import run_xy, save_maps
+    from sim.tracking import landscape_source, landscape_views
+
+    waypoints = _parse_nodes(args.route, "--route")
+    (start,) = _parse_nodes(args.start, "--start")
+    if not args.threshold >= 2:
+        raise ValueError(f"--threshold {args.threshold} must be at least 2")
+    scenefam.angles_for_interval(args.interval)  # refuses an interval that does not divide 360
+    config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry)
+    with open_landscape(args.landscape) as land:
+        lattice = land.lattice()
+        route = route_from_waypoints(lattice, waypoints)
+        start_node = lattice.index(*start)
+        views = landscape_views(land, config)
+    memory = route_memory(views, route, geometry=config.geometry)
+    threshold = familiarity_threshold(views, memory, divisor=args.threshold)
+    source = landscape_source(lattice, views, memory, route, interval_deg=args.interval, geometry=config.geometry)
+    heading = float(route.bearings_deg[0]) if args.heading is None else args.heading
+    result = track(source, start=start_node, heading_deg=heading, threshold=threshold, views=args.views,
+                   max_steps=args.max_steps)
+    out = Path(args.output)
+    path_tp = [(int(lattice.transects[n]), int(lattice.points[n])) for n in result.positions]
+    record = {**result.summary(), "threshold_sad": threshold, "sensor": config.to_dict(), "interval_deg": args.interval,
+              "divisor": args.threshold, "views": args.views, "route": waypoints, "start": list(start),
+              "path": path_tp, "headings": [round(h, 3) for h in result.headings],
+              "steps_detail": [[{"view": c.view, "node": [int(lattice.transects[c.position]), int(lattice.points[c.position])],
+                                 "sad": c.familiarity, "bearing": c.bearing_deg} for c in s.considered]
+                               for s in result.steps]}
+    write_json(out / "track.json", record)
+    path_xy, considered = run_xy(lattice, result)
+    save_maps(out / "track_map.png", [{"lattice": lattice, "table": source.table, "route_xy": lattice.xy[route.nodes],
+                                       "runs": [(path_xy, considered, result.success)],
+                                       "title": f"{'success' if result.success else result.failure_mode}: "
+                                                f"T = {result.T}, D = {result.D:.2f} m"}], ncols=1, size=7)
+    print(json.dumps(result.summary()))
+    print(f"wrote {out}/track.json and track_map.png")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="scenefam", description="Navigation by scene familiarity testbed")
     parser.add_argument("-v", "--verbose", action="store_true", help="log what is chosen automatically")
@@ -179,6 +243,29 @@ def build_parser() -> argparse.ArgumentParser:
     land.add_argument("source", help="landscape file (info, export-bob) or BoB folder (import-bob)")
     land.add_argument("target", nargs="?", help="BoB folder (export-bob) or landscape file (import-bob)")
     land.set_defaults(func=_cmd_landscape)
+
+    exp = sub.add_parser("experiment", help="run one of the paper's route experiments on a lab_corridor survey")
+    exp.add_argument("name", choices=("fig5", "fig7", "fig8", "fig9", "fig10"))
+    exp.add_argument("-o", "--output", required=True, help="output folder")
+    exp.add_argument("--landscape", default="runs/lab_corridor.h5",
+                     help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")
+    exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
+    exp.set_defaults(func=_cmd_experiment)
+
+    trk = sub.add_parser("track", help="run the tracking agent once on a survey landscape")
+    trk.add_argument("landscape", help="survey landscape file")
+    trk.add_argument("--route", required=True, help="waypoints 'transect,point;transect,point;...'")
+    trk.add_argument("--start", required=True, help="start node 'transect,point'")
+    trk.add_argument("--heading", type=float, default=None, help="start heading (default: the route's first bearing)")
+    trk.add_argument("--resolution", type=int, default=40)
+    trk.add_argument("--levels", type=int, default=10)
+    trk.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar")
+    trk.add_argument("--interval", type=float, default=1.0, help="rotation interval (degrees, divides 360)")
+    trk.add_argument("--threshold", type=float, default=4.0, help="threshold divisor (>= 2)")
+    trk.add_argument("--views", type=int, default=5, help="considered views: 5, or 3 for the Fig 10 variant")
+    trk.add_argument("--max-steps", type=int, default=500)
+    trk.add_argument("-o", "--output", required=True, help="output folder")
+    trk.set_defaults(func=_cmd_track)
 
     backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
     backends.set_defaults(func=_cmd_backends)

@@ -1,0 +1,66 @@
+"""Run maps in the paper's style: lattice nodes, the training path in blue, agent paths in red,
+considered views as dots, over contour shading of familiarity with quiver arrows."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import scenefam
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def draw_map(ax, lattice: scenefam.Lattice, table: scenefam.RotationMatch, *, route_xy=None, runs=(),
+             title: str = "", arrows: bool = True) -> None:
+    """One map panel. ``runs`` holds (positions_xy, considered_xy, success) per agent run."""
+    xy = lattice.xy
+    fam = np.asarray(table.familiarity, float)
+    ax.tricontourf(xy[:, 0], xy[:, 1], fam, levels=14, cmap="Greys")
+    ax.plot(xy[:, 0], xy[:, 1], ".", ms=1.0, color="0.6")
+    if arrows:
+        east, north = scenefam.quiver_arrows(table)
+        ax.quiver(xy[:, 0], xy[:, 1], east, north, color="tab:red", scale=45, width=0.002, alpha=0.6)
+    if route_xy is not None:
+        r = np.asarray(route_xy)
+        ax.plot(r[:, 0], r[:, 1], "-", color="tab:blue", lw=2.5, label="training path")
+        ax.plot(*r[-1], "o", color="tab:blue", ms=6)
+    for path, considered, success in runs:
+        p = np.asarray(path)
+        if len(considered):
+            c = np.asarray(considered)
+            ax.plot(c[:, 0], c[:, 1], ".", ms=1.5, color="orange")
+        ax.plot(p[:, 0], p[:, 1], "-", color="red" if success else "darkred", lw=1.0, alpha=0.9)
+        ax.plot(*p[0], "^", color="red" if success else "black", ms=4)
+    ax.set(aspect="equal", title=title, xlabel="x east (m)", ylabel="y north (m)")
+
+
+def run_xy(lattice: scenefam.Lattice, result) -> tuple[np.ndarray, np.ndarray]:
+    """The agent's path and every considered view, as (x, y) for a landscape run."""
+    xy = lattice.xy
+    path = xy[np.asarray(result.positions, int)]
+    considered = [xy[c.position] for s in result.steps for c in s.considered]
+    return path, np.asarray(considered).reshape(-1, 2)
+
+
+def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
+    """Draw ``panels`` (dicts of draw_map keywords) in a grid and save the PNG atomically."""
+    from sim.files import save_figure
+
+    plt = _plt()
+    n = len(panels)
+    rows = (n + ncols - 1) // ncols
+    fig, axes = plt.subplots(rows, min(ncols, n), figsize=(size * min(ncols, n), size * rows), squeeze=False)
+    for ax, panel in zip(axes.flat, panels):
+        draw_map(ax, **panel)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=100)
+    plt.close(fig)
