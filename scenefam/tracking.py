@@ -23,7 +23,7 @@ from scenefam.sad import sad_matrix
 OFFSETS = (0.0, 45.0, -45.0, 90.0, -90.0)
 # Lattice steps by compass octant (0 = north, clockwise) as (d transect, d point).
 _OCTANTS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
-FAILURE_MODES = ("oscillation", "loop_back", "budget_exhausted")
+FAILURE_MODES = ("oscillation", "loop_back", "budget_exhausted", "boxed_in")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -151,6 +151,7 @@ def track(source: ViewSource, *, start, heading_deg: float, threshold: float, vi
     positions, headings, steps = [position], [heading], []
     T, D = 0, 0.0
     success = source.at_goal(position)
+    boxed_in = False
     while not success and len(steps) < max_steps:
         considered, chosen, passed = [], None, False
         for k, offset in enumerate(OFFSETS[:views]):
@@ -164,7 +165,8 @@ def track(source: ViewSource, *, start, heading_deg: float, threshold: float, vi
                 chosen, passed = len(considered) - 1, True
                 break
         if not considered:
-            break  # boxed in: no considered view leads anywhere
+            boxed_in = True  # no considered view leads anywhere (an edge, with views 1-3 only)
+            break
         if chosen is None:
             chosen = min(range(len(considered)), key=lambda i: considered[i].familiarity)
         pick = considered[chosen]
@@ -174,7 +176,7 @@ def track(source: ViewSource, *, start, heading_deg: float, threshold: float, vi
         positions.append(position)
         headings.append(heading)
         success = source.at_goal(position)
-    failure = None if success else _failure_mode(source, positions, len(steps) >= max_steps)
+    failure = None if success else "boxed_in" if boxed_in else _failure_mode(source, positions, len(steps) >= max_steps)
     return TrackResult(success, T, D, positions, headings, steps, failure)
 
 

@@ -164,6 +164,7 @@ def fig8(survey: Survey, out: Path, *, resolutions=(10, 20, 40, 80), intervals=(
     route = route_from_waypoints(lat, FIG8_OU)
     start, heading = int(route.nodes[0]), float(route.bearings_deg[0])
     rows, panels = [], []
+    shown = (intervals[0], 4 if 4 in divisors else divisors[0])  # the setting drawn on the maps
     for n in resolutions:
         for interval in intervals:
             views, memory, source = _setup(survey, route, n, interval=interval)
@@ -172,10 +173,10 @@ def fig8(survey: Survey, out: Path, *, resolutions=(10, 20, 40, 80), intervals=(
                 result, (path, considered) = _run(source, lat, start, heading, mean / d, max_steps=4 * len(route) + 100)
                 rows.append((n, interval, d, int(result.success), result.T, round(result.D, 3), len(result.steps),
                              result.failure_mode or ""))
-                if interval == 1 and d == 4:
+                if (interval, d) == shown:
                     panels.append({"lattice": lat, "table": source.table, "route_xy": _route_xy(lat, route),
                                    "runs": [(path, considered, result.success)], "arrows": False,
-                                   "title": f"Fig 8 {n}x{n}, 1 deg, threshold 4: "
+                                   "title": f"Fig 8 {n}x{n}, {interval} deg, threshold {d}: "
                                             f"{'success' if result.success else result.failure_mode}"})
     save_maps(out / "fig8_maps.png", panels)
     write_csv(out / "results.csv", ["resolution", "interval_deg", "threshold", "success", "T", "D_m", "steps",

@@ -128,3 +128,12 @@ def test_live_agent_agrees_with_the_landscape_agent(rendered):
         alive = track(source, start=start, heading_deg=30.0, threshold=threshold, max_steps=25)
     assert alive.success == land.success and alive.T == land.T
     np.testing.assert_allclose([p for p in alive.positions], lat.xy[land.positions], atol=1e-6)
+
+
+def test_boxed_in_at_the_lattice_edge():
+    lat = scenefam.Lattice.rectangle(4, 4)
+    route = route_from_waypoints(lat, [(1, 1), (1, 4)])
+    table = RotationMatch(np.full(len(lat), 500, np.int32), np.zeros(len(lat)), np.zeros(len(lat), np.intp))
+    result = track(LandscapeSource(lat, table, route), start=lat.index(4, 2), heading_deg=0.0, threshold=10.0,
+                   views=3)
+    assert result.failure_mode == "boxed_in" and result.T == 0 and not result.steps

@@ -1,0 +1,76 @@
+"""The route experiments and the track command run end to end (at their quick scale) and
+refuse bad input before any work. The laboratory landscape here is a ray-cast box room at
+the lab_corridor lattice's nodes (no renderer); Fig 10 renders its cart path for real."""
+
+import json
+
+import numpy as np
+import pytest
+
+import worlds
+from sim.cli import main
+from sim.experiments import run_experiment
+from sim.landscape import write_landscape
+from sim.survey import survey_nodes
+from sim.synthetic import BoxRoom
+
+
+@pytest.fixture(scope="module")
+def landscape(tmp_path_factory):
+    world = worlds.load_world("lab_corridor")
+    nodes = survey_nodes(world)
+    room = BoxRoom(width=7.3, depth=10.5, seed=2)
+    panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
+    path = tmp_path_factory.mktemp("exp") / "lab_corridor.h5"
+    write_landscape(path, panoramas, nodes, kind="survey",
+                    metadata={"world": world.to_dict(), "lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}})
+    return path
+
+
+@pytest.mark.parametrize("name", ["fig5", "fig7", "fig8", "fig9"])
+def test_experiment_runs_and_reports(name, landscape, tmp_path):
+    record = run_experiment(name, landscape, tmp_path, quick=True)
+    summary = (tmp_path / "summary.txt").read_text()
+    assert "wall time" in summary and (tmp_path / f"{name}_maps.png").stat().st_size > 0
+    assert json.loads((tmp_path / "results.json").read_text())["experiment"] == name
+    assert len((tmp_path / "results.csv").read_text().splitlines()) > 1
+    if name == "fig7":
+        assert "39/56" in summary and set(record["successes"]) == {10, 20}
+    if name == "fig8":
+        assert record["runs"] == 4 and "paper: none at 4 deg" in summary
+
+
+def test_fig10_renders_its_cart_path_in_a_perturbed_lab(landscape, tmp_path):
+    pytest.importorskip("mujoco")
+    record = run_experiment("fig10", landscape, tmp_path, quick=True, gl="osmesa", workers=1)
+    assert set(record["runs"]) == {10}
+    assert "perturbed lab" in (tmp_path / "summary.txt").read_text()
+    assert (tmp_path / "fig10_trajectory.h5").exists()
+
+
+def test_track_command_writes_a_run(landscape, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["track", str(landscape), "--route", "5,10;20,10", "--start", "5,12", "--resolution", "10",
+                 "--interval", "4", "-o", str(out)]) == 0
+    record = json.loads((out / "track.json").read_text())
+    assert record["T"] == sum(len(s) for s in record["steps_detail"]) and record["path"][0] == [5, 12]
+    assert (out / "track_map.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--threshold", "1.5"], "--threshold 1.5 must be at least 2"),
+    (["--interval", "7"], "interval_deg=7.0 must divide 360"),
+    (["--start", "90,3"], "node (transect 90, point 3) is not on this lattice"),
+    (["--route", "5,10;5,99"], "node (transect 5, point 99) is not on this lattice"),
+    (["--route", "5,10"], "waypoints must hold at least two"),
+])
+def test_track_refuses_bad_input_before_work(landscape, tmp_path, capsys, args, words):
+    base = {"--route": "5,10;20,10", "--start": "5,12", "--threshold": "4", "--interval": "1"}
+    for k, v in zip(args[::2], args[1::2]):
+        base[k] = v
+    argv = ["track", str(landscape), "-o", str(tmp_path / "x"), "--resolution", "10"]
+    for k, v in base.items():
+        argv += [k, v]
+    assert main(argv) == 2
+    assert words in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
