@@ -184,6 +184,13 @@ def _cmd_track(args) -> int:
                                        "runs": [(path_xy, considered, result.success)],
                                        "title": f"{'success' if result.success else result.failure_mode}: "
                                                 f"T = {result.T}, D = {result.D:.2f} m"}], ncols=1, size=7)
+    if args.video:
+        from sim.video import write_run_video
+
+        frames = write_run_video(args.video, lattice=lattice, views=views, memory=memory,
+                                 route_xy=lattice.xy[route.nodes], table=source.table, result=result,
+                                 geometry=config.geometry)
+        print(f"wrote {args.video} ({frames} frames)")
     print(json.dumps(result.summary()))
     print(f"wrote {out}/track.json and track_map.png")
     return 0
@@ -265,6 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
     trk.add_argument("--views", type=int, default=5, help="considered views: 5, or 3 for the Fig 10 variant")
     trk.add_argument("--max-steps", type=int, default=500)
     trk.add_argument("-o", "--output", required=True, help="output folder")
+    trk.add_argument("--video", help="also write the run as an MP4 (map, familiarity monitor, views)")
     trk.set_defaults(func=_cmd_track)
 
     backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")

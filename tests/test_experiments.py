@@ -48,13 +48,18 @@ def test_fig10_renders_its_cart_path_in_a_perturbed_lab(landscape, tmp_path):
     assert (tmp_path / "fig10_trajectory.h5").exists()
 
 
-def test_track_command_writes_a_run(landscape, tmp_path, capsys):
+def test_track_command_writes_a_run_and_its_video(landscape, tmp_path, capsys):
     out = tmp_path / "run"
+    video = tmp_path / "run.mp4"
     assert main(["track", str(landscape), "--route", "5,10;20,10", "--start", "5,12", "--resolution", "10",
-                 "--interval", "4", "-o", str(out)]) == 0
+                 "--interval", "4", "-o", str(out), "--video", str(video)]) == 0
     record = json.loads((out / "track.json").read_text())
     assert record["T"] == sum(len(s) for s in record["steps_detail"]) and record["path"][0] == [5, 12]
     assert (out / "track_map.png").stat().st_size > 0
+    import imageio.v2 as imageio
+
+    with imageio.get_reader(str(video)) as reader:
+        assert reader.count_frames() == len(record["path"])
 
 
 @pytest.mark.parametrize("args, words", [

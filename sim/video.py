@@ -1,0 +1,64 @@
+"""Run videos, as the paper's S1-S12: the map with the path so far, a familiarity monitor (SAD of
+the current view to each memory view), the current view and its best-matching memory view."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import scenefam
+from sim.maps import _plt, draw_map
+
+MAX_FRAMES = 600
+
+
+def _writer(path, fps):
+    try:
+        import imageio.v2 as imageio
+        import imageio_ffmpeg  # noqa: F401
+    except ImportError as exc:
+        raise ImportError(f"run videos need the 'video' extra: bash scripts/setup.sh video ({exc})") from None
+    return imageio.get_writer(str(path), fps=fps, codec="libx264", quality=7, macro_block_size=1)
+
+
+def write_run_video(path, *, lattice: scenefam.Lattice, views, memory, route_xy, table: scenefam.RotationMatch,
+                    result, geometry: str, fps: float = 4.0) -> int:
+    """Write one frame per agent position (at most MAX_FRAMES); returns the frame count."""
+    from sim.files import atomic_path
+
+    plt = _plt()
+    xy = lattice.xy
+    positions = np.asarray(result.positions, int)[:MAX_FRAMES]
+    fig = plt.figure(figsize=(13, 5), dpi=80)
+    grid = fig.add_gridspec(2, 3, width_ratios=[1.6, 1.2, 0.8])
+    ax_map = fig.add_subplot(grid[:, 0])
+    ax_mon = fig.add_subplot(grid[:, 1])
+    ax_cur, ax_best = fig.add_subplot(grid[0, 2]), fig.add_subplot(grid[1, 2])
+    with atomic_path(path) as tmp:
+        writer = _writer(tmp.with_suffix(".mp4"), fps)
+        try:
+            for k, node in enumerate(positions):
+                heading = result.headings[k]
+                current = scenefam.rotate(views[node], heading, geometry=geometry)
+                sads = scenefam.sad_one_to_many(current, memory)
+                best = int(np.argmin(sads))
+                for ax in (ax_map, ax_mon, ax_cur, ax_best):
+                    ax.clear()
+                considered = [xy[c.position] for s in result.steps[:k] for c in s.considered]
+                draw_map(ax_map, lattice, table, route_xy=route_xy, arrows=False,
+                         runs=[(xy[positions[: k + 1]], np.asarray(considered).reshape(-1, 2), result.success)],
+                         title=f"step {k}: T = {sum(len(s.considered) for s in result.steps[:k])}")
+                ax_mon.bar(np.arange(len(sads)), sads, color="tab:blue", width=1.0)
+                ax_mon.bar([best], [sads[best]], color="tab:red", width=1.0)
+                ax_mon.set(title="familiarity monitor: SAD to each memory view", xlabel="memory view",
+                           ylabel="SAD", ylim=(0, max(1, int(sads.max() * 1.05))))
+                ax_cur.imshow(current, cmap="gray", vmin=0, vmax=int(views.max()))
+                ax_cur.set(title=f"current view, heading {heading:.0f} deg", xticks=[], yticks=[])
+                ax_best.imshow(memory[best], cmap="gray", vmin=0, vmax=int(views.max()))
+                ax_best.set(title=f"best match: memory view {best}", xticks=[], yticks=[])
+                fig.canvas.draw()
+                writer.append_data(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+        finally:
+            writer.close()
+        tmp.with_suffix(".mp4").replace(tmp)
+    plt.close(fig)
+    return len(positions)
