@@ -69,6 +69,19 @@ def route_from_waypoints(lattice: Lattice, waypoints) -> Route:
     return Route(np.asarray(nodes, np.int64), np.asarray(bearings), tuple(pts))
 
 
+def route_from_frames(lattice: Lattice, frames_xy, headings_deg) -> Route:
+    """A route from a free trajectory: each frame's nearest lattice node with the frame's own
+    heading (the frames' views, already facing their headings, are the memory)."""
+    xy = np.asarray(frames_xy, dtype=np.float64).reshape(-1, 2)
+    headings = np.asarray(headings_deg, dtype=np.float64).reshape(-1)
+    if len(xy) < 2 or len(headings) != len(xy):
+        raise ValueError(f"need at least two frames with one heading each; got {len(xy)} positions, "
+                         f"{len(headings)} headings")
+    grid = lattice.xy
+    nearest = np.argmin(np.hypot(grid[:, None, 0] - xy[None, :, 0], grid[:, None, 1] - xy[None, :, 1]), axis=0)
+    return Route(nearest.astype(np.int64), headings % 360.0, ())
+
+
 def route_memory(views, route: Route, *, geometry: str) -> np.ndarray:
     """The training views: each route node's view (stored facing north) turned to its bearing."""
     stack = _checks.views("views", views)

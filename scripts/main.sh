@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
-# The main job: set up, then run scenefam's core demonstration into runs/demo.
+# The main job on the built-in laboratory: set up, render the lab_corridor survey (skipped when
+# it is already there, resumed when it was cut short), then the paper's route experiments.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-.venv/bin/scenefam demo -o runs/demo
+bash scripts/setup.sh video
+.venv/bin/scenefam survey lab_corridor -o runs/lab_corridor.h5
+for fig in fig5 fig7 fig8 fig9 fig10; do
+    .venv/bin/scenefam experiment "$fig" --landscape runs/lab_corridor.h5 -o "runs/lab/$fig"
+done
+echo "results: runs/lab/*/summary.txt, results.json, results.csv and maps (PNG)"

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.tracking import (LandscapeSource, Route, familiarity_threshold, route_from_waypoints, route_memory,
-                               track)
+from scenefam.tracking import (LandscapeSource, Route, familiarity_threshold, route_from_frames, route_from_waypoints,
+                               route_memory, track)
 from sim.files import write_csv, write_json, write_text
 from sim.maps import run_xy, save_maps
 
@@ -245,9 +245,8 @@ def fig10(survey: Survey, out: Path, *, world_name: str = "lab", resolutions=(5,
         frame_panos = traj.panoramas[()]
         frame_xy = np.column_stack([traj.nodes["x"], traj.nodes["y"]])
         frame_heading = traj.nodes["heading"]
-    nearest = np.argmin(np.hypot(lat.xy[:, None, 0] - frame_xy[None, :, 0], lat.xy[:, None, 1] - frame_xy[None, :, 1]),
-                        axis=0)
-    route = Route(nearest, frame_heading, ())
+    route = route_from_frames(lat, frame_xy, frame_heading)
+    nearest = route.nodes
     rows, panels, outcome = [], [], {}
     for n in resolutions:
         config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar")

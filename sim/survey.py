@@ -77,6 +77,8 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
     key = hashlib.sha256(json.dumps({"world": world.spec_hash(), "camera": camera.to_dict(), "gl": gl,
                                      "backend": backend, "kind": kind}, sort_keys=True).encode()
                          + poses.tobytes()).hexdigest()
+    if out_path.exists() and _existing_job(out_path) == key:
+        return out_path  # already rendered by the same job: nothing to do
     partial = out_path.with_name(out_path.name + ".partial")
     stamp = partial / "job.json"
     if partial.exists():
@@ -100,11 +102,22 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
     panoramas = np.concatenate([np.load(partial / f"chunk_{i:06d}.npy") for i, _ in chunks])
     gl_name = _gl_used(gl)
     metadata = {"world": world.to_dict(), "world_hash": world.spec_hash(), "world_name": world.name,
-                "renderer": backend, "gl": gl_name, "camera": camera.to_dict(), "versions": _versions(),
+                "renderer": backend, "gl": gl_name, "camera": camera.to_dict(), "versions": _versions(), "job": key,
                 **(extra_metadata or {})}
     write_landscape(out_path, panoramas, nodes, kind=kind, metadata=metadata)
     shutil.rmtree(partial)
     return out_path
+
+
+def _existing_job(path: Path) -> str | None:
+    """The job key a complete landscape file was written by, or None if it is unreadable."""
+    from sim.landscape import LandscapeError, open_landscape
+
+    try:
+        with open_landscape(path) as land:
+            return land.metadata.get("job")
+    except LandscapeError:
+        return None
 
 
 def _gl_used(gl: str) -> str:

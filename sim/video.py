@@ -49,8 +49,8 @@ def write_run_video(path, *, lattice: scenefam.Lattice, views, memory, route_xy,
                          title=f"step {k}: T = {sum(len(s.considered) for s in result.steps[:k])}")
                 ax_mon.bar(np.arange(len(sads)), sads, color="tab:blue", width=1.0)
                 ax_mon.bar([best], [sads[best]], color="tab:red", width=1.0)
-                ax_mon.set(title="familiarity monitor: SAD to each memory view", xlabel="memory view",
-                           ylabel="SAD", ylim=(0, max(1, int(sads.max() * 1.05))))
+                ax_mon.set(title="familiarity monitor", xlabel="memory view",
+                           ylabel="SAD to the current view", ylim=(0, max(1, int(sads.max() * 1.05))))
                 ax_cur.imshow(current, cmap="gray", vmin=0, vmax=int(views.max()))
                 ax_cur.set(title=f"current view, heading {heading:.0f} deg", xticks=[], yticks=[])
                 ax_best.imshow(memory[best], cmap="gray", vmin=0, vmax=int(views.max()))

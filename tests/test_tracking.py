@@ -137,3 +137,14 @@ def test_boxed_in_at_the_lattice_edge():
     result = track(LandscapeSource(lat, table, route), start=lat.index(4, 2), heading_deg=0.0, threshold=10.0,
                    views=3)
     assert result.failure_mode == "boxed_in" and result.T == 0 and not result.steps
+
+
+def test_route_from_frames_takes_nearest_nodes_and_own_headings():
+    from scenefam.tracking import route_from_frames
+
+    lat = scenefam.Lattice.rectangle(5, 5)
+    route = route_from_frames(lat, [(0.01, 0.0), (0.13, 0.12), (0.25, 0.5)], [10.0, 370.0, 45.0])
+    assert [(int(lat.transects[n]), int(lat.points[n])) for n in route.nodes] == [(1, 1), (2, 2), (5, 3)]
+    np.testing.assert_allclose(route.bearings_deg, [10.0, 10.0, 45.0])
+    with pytest.raises(ValueError, match="at least two frames"):
+        route_from_frames(lat, [(0, 0)], [0.0])
