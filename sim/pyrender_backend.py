@@ -5,7 +5,9 @@ OSMesa path; install it with ``scripts/setup.sh pyrender``, which keeps PyOpenGL
 adds pyrender without its pin. Its shader cache keys programs by
 ``OpenGL.contextdata.getContext()``, which under OSMesa is a new pointer object on every call,
 so the cache never hits and every frame recompiles its shaders; a renderer here owns exactly
-one context, so it keys programs by shader names and defines alone.
+one context, so it keys programs by shader names and defines alone. Under EGL, pyrender's
+clean-up terminates the EGL display, which is the one MuJoCo's renderers in the same process
+share; here closing destroys only pyrender's own context.
 
 The world's parts are merged into one mesh (one draw call); pyrender's point lights fall off
 with distance where MuJoCo's here do not, so the two backends agree in geometry, not pixels.
@@ -57,6 +59,15 @@ def _stable_cache(pyrender):
     return ContextStableShaderCache()
 
 
+def _destroy_egl_context_only(platform) -> None:
+    from OpenGL.EGL import eglDestroyContext
+
+    if platform._egl_display is not None and platform._egl_context is not None:
+        eglDestroyContext(platform._egl_display, platform._egl_context)
+    platform._egl_context = None
+    platform._egl_display = None  # left initialised: it is shared with MuJoCo
+
+
 class PyrenderRenderer(Renderer):
     name = "pyrender"
 
@@ -80,6 +91,9 @@ class PyrenderRenderer(Renderer):
                                                                       zfar=200.0))
         self._renderer = pyrender.OffscreenRenderer(camera.face_size, camera.face_size)
         self._renderer._renderer._program_cache = _stable_cache(pyrender)
+        platform = self._renderer._platform
+        if hasattr(platform, "_egl_display"):
+            platform.delete_context = lambda: _destroy_egl_context_only(platform)
         self._out = np.empty((6, camera.face_size, camera.face_size, 3), np.uint8)
 
     def _faces_rgb(self, position, heading_deg):

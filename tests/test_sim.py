@@ -227,3 +227,6 @@ def test_pyrender_backend_marker_turn_and_shader_cache():
     assert np.abs(east.astype(int) - np.roll(north, -90, axis=1)).mean() < 0.5
     with pytest.raises(ValueError, match="backend='vray' is not a renderer; valid names: mujoco, pyrender"):
         make_renderer(marker_room(), backend="vray")
+    # Closing pyrender must leave the GL display MuJoCo shares usable.
+    with LiveWorld(marker_room(), camera=camera) as live:
+        assert live.panorama(3.0, 3.0, 0.0).max() > 200
