@@ -1,0 +1,71 @@
+"""Aliasing analyses of scenes along a path (the paper's Figs 11 and 12): the mean SAD against
+scenes 1..k steps away, its local minima, the aliasing index, and false minima."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from scenefam import _checks
+
+
+@dataclasses.dataclass(frozen=True)
+class NearestCurve:
+    """Mean and SD of SAD between scenes ``offset`` steps apart along a path (offset 0 is 0),
+    with the local minima of the mean (interior offsets lower than both neighbours), and the
+    aliasing index: the lowest local minimum minus the nearest-scene SAD (NaN without minima)."""
+
+    offsets: np.ndarray
+    mean: np.ndarray
+    sd: np.ndarray
+    minima: np.ndarray
+    aliasing_index: float
+
+
+def nearest_curve(matrix, *, nearest: int = 25) -> NearestCurve:
+    """From a path's (n, n) SAD matrix, the curve over offsets 0..``nearest``."""
+    sad = np.asarray(matrix, dtype=np.float64)
+    n = sad.shape[0]
+    if sad.ndim != 2 or sad.shape[1] != n:
+        raise ValueError(f"matrix must be square (n, n); got {sad.shape}")
+    nearest = _checks.integer("nearest", nearest, minimum=1, maximum=max(1, n - 1))
+    offsets = np.arange(nearest + 1)
+    mean, sd = np.zeros(nearest + 1), np.zeros(nearest + 1)
+    for d in offsets[1:]:
+        values = np.concatenate([np.diagonal(sad, d), np.diagonal(sad, -d)])
+        mean[d], sd[d] = values.mean(), values.std()
+    minima = local_minima(mean)
+    index = float(mean[minima].min() - mean[1]) if minima.size else float("nan")
+    return NearestCurve(offsets, mean, sd, minima, index)
+
+
+def local_minima(curve) -> np.ndarray:
+    """Indices of interior samples strictly below both neighbours (offset 0 excluded)."""
+    c = np.asarray(curve, dtype=np.float64)
+    if c.size < 3:
+        return np.empty(0, np.int64)
+    inner = np.arange(1, c.size - 1)
+    return inner[(c[inner] < c[inner - 1]) & (c[inner] < c[inner + 1])]
+
+
+def false_minimum_rate(matrix, *, neighbourhood: int = 1) -> float:
+    """Share of scenes whose best match beyond ``neighbourhood`` steps beats their best true
+    neighbour (a scene at most ``neighbourhood`` steps away)."""
+    sad = np.asarray(matrix, dtype=np.float64)
+    n = sad.shape[0]
+    if n < 2 * neighbourhood + 2:
+        raise ValueError(f"a path of {n} scenes is too short for neighbourhood={neighbourhood}")
+    idx = np.arange(n)
+    gap = np.abs(idx[:, None] - idx[None, :])
+    near = np.where((gap >= 1) & (gap <= neighbourhood), sad, np.inf).min(axis=1)
+    far = np.where(gap > neighbourhood, sad, np.inf).min(axis=1)
+    return float(np.mean(far < near))
+
+
+def neighbour_recall(ranked_nodes, neighbours) -> float:
+    """Share of a focal scene's most similar scenes that are its lattice neighbours."""
+    ranked = list(ranked_nodes)
+    if not ranked:
+        return float("nan")
+    return float(len(set(ranked) & set(neighbours)) / len(ranked))
