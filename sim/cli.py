@@ -251,8 +251,10 @@ def build_parser() -> argparse.ArgumentParser:
     land.add_argument("target", nargs="?", help="BoB folder (export-bob) or landscape file (import-bob)")
     land.set_defaults(func=_cmd_landscape)
 
-    exp = sub.add_parser("experiment", help="run one of the paper's route experiments on a lab_corridor survey")
-    exp.add_argument("name", choices=("fig5", "fig7", "fig8", "fig9", "fig10"))
+    exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter sweep) on a "
+                                            "lab_corridor survey")
+    exp.add_argument("name", choices=("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12",
+                                      "clutter"))
     exp.add_argument("-o", "--output", required=True, help="output folder")
     exp.add_argument("--landscape", default="runs/lab_corridor.h5",
                      help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")

@@ -276,8 +276,18 @@ def survey_camera(survey: Survey) -> dict:
     return {"face_size": 128, "width": survey.panoramas.shape[2], "height": survey.panoramas.shape[1]}
 
 
-EXPERIMENTS = {"fig5": fig5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10}
+from sim import visinfo  # noqa: E402  (it imports this module's Survey lazily)
+
+EXPERIMENTS = {"fig3": visinfo.fig3, "fig4": visinfo.fig4, "fig5": fig5, "fig7": fig7, "fig8": fig8, "fig9": fig9,
+               "fig10": fig10, "fig11": visinfo.fig11, "fig12": visinfo.fig12, "clutter": visinfo.clutter}
+# Experiments that read the whole lab_corridor survey rather than its laboratory part.
+_WHOLE_SURVEY = {"fig9", "fig12"}
 QUICK = {
+    "fig3": {"resolution": 20},
+    "fig4": {"resolutions": (10, 20)},
+    "fig11": {"frames": 12, "settings": ("glc_f2", "brooks_walk")},
+    "fig12": {"frames_per_run": 6, "focal": 3, "settings": ("glc_f2",)},
+    "clutter": {"levels": (0.0, 1.0), "seeds": (0,), "frames": 12, "resolution": 10},
     "fig5": {"resolution": 10},
     "fig7": {"resolutions": (10, 20), "starts": 8},
     "fig8": {"resolutions": (10,), "intervals": (2, 4), "divisors": (2, 4)},
@@ -293,8 +303,10 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, **kwar
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    survey = Survey.load(landscape, max_transect=None if name == "fig9" else 40)
+    survey = Survey.load(landscape, max_transect=None if name in _WHOLE_SURVEY else 40)
     options = {**(QUICK[name] if quick else {}), **kwargs}
+    if name == "fig12":
+        options.setdefault("landscape", Path(landscape))
     result = EXPERIMENTS[name](survey, out, **options)
     seconds = time.perf_counter() - start
     record = {k: v for k, v in result.items() if k != "lines"}
