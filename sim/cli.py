@@ -129,7 +129,10 @@ def _cmd_landscape(args) -> int:
 def _cmd_experiment(args) -> int:
     from sim.experiments import run_experiment
 
-    record = run_experiment(args.name, args.landscape, args.output, quick=args.quick)
+    extra = {"cache": Path(args.cache_dir)} if args.name in ("fig11", "fig12", "clutter") else {}
+    if args.name in ("fig10", "fig11", "fig12", "clutter"):
+        extra.update(gl=args.gl, workers=args.workers)
+    record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
     print(f"wrote {args.output}/ (results.json, results.csv, maps) in {record['seconds']} s")
     return 0
@@ -259,6 +262,9 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--landscape", default="runs/lab_corridor.h5",
                      help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")
     exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
+    exp.add_argument("--cache-dir", default="runs/cache", help="where rendered trajectories and surveys are kept")
+    exp.add_argument("--gl", default="auto", help="GL backend for what the experiment renders")
+    exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     exp.set_defaults(func=_cmd_experiment)
 
     trk = sub.add_parser("track", help="run the tracking agent once on a survey landscape")

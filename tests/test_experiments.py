@@ -79,3 +79,29 @@ def test_track_refuses_bad_input_before_work(landscape, tmp_path, capsys, args, 
     assert main(argv) == 2
     assert words in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("name", ["fig3", "fig4"])
+def test_visual_information_experiments(name, landscape, tmp_path):
+    record = run_experiment(name, landscape, tmp_path, quick=True)
+    summary = (tmp_path / "summary.txt").read_text()
+    assert "paper" in summary and len((tmp_path / "results.csv").read_text().splitlines()) > 1
+    if name == "fig4":
+        assert "7200 and 3600 folded curves" in summary and set(record["idf_p50"]) == {10, 20}
+
+
+@pytest.mark.parametrize("name", ["fig11", "fig12", "clutter"])
+def test_aliasing_experiments_render_their_corridors(name, landscape, tmp_path):
+    pytest.importorskip("mujoco")
+    from sim.camera import PanoramaCamera
+
+    camera = PanoramaCamera(face_size=48, width=180, height=48)
+    record = run_experiment(name, landscape, tmp_path / "out", quick=True, camera=camera, gl="osmesa", workers=1,
+                            cache=tmp_path / "cache")
+    summary = (tmp_path / "out" / "summary.txt").read_text()
+    if name == "fig11":
+        assert set(record["settings"]) == {"glc_f2", "brooks_walk"} and "ranked by aliasing index" in summary
+    if name == "fig12":
+        assert record["scenes"] == 2816 + 12 and "lattice neighbours" in summary
+    if name == "clutter":
+        assert set(record["levels"]) == {0.0, 1.0} and "what it shows" in summary
