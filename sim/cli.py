@@ -138,6 +138,13 @@ def _cmd_experiment(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    from sim.reproduce import reproduce
+
+    reproduce(args.output, quick=args.quick, landscape=args.landscape, gl=args.gl, workers=args.workers)
+    return 0
+
+
 def _parse_nodes(text: str, what: str):
     try:
         nodes = [tuple(int(v) for v in p.split(",")) for p in text.split(";") if p.strip()]
@@ -266,6 +273,14 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--gl", default="auto", help="GL backend for what the experiment renders")
     exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     exp.set_defaults(func=_cmd_experiment)
+
+    rep = sub.add_parser("reproduce", help="every landscape and experiment of the paper, and report.html/report.md")
+    rep.add_argument("-o", "--output", required=True, help="output folder (its cache/ is reused on the next run)")
+    rep.add_argument("--quick", action="store_true", help="reduced scale: a first look in a few minutes")
+    rep.add_argument("--landscape", help="use this lab_corridor survey instead of rendering one")
+    rep.add_argument("--gl", default="auto", help="GL backend: osmesa, egl or auto")
+    rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
+    rep.set_defaults(func=_cmd_reproduce)
 
     trk = sub.add_parser("track", help="run the tracking agent once on a survey landscape")
     trk.add_argument("landscape", help="survey landscape file")

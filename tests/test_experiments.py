@@ -105,3 +105,42 @@ def test_aliasing_experiments_render_their_corridors(name, landscape, tmp_path):
         assert record["scenes"] == 2816 + 12 and "lattice neighbours" in summary
     if name == "clutter":
         assert set(record["levels"]) == {0.0, 1.0} and "what it shows" in summary
+
+
+def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_path):
+    pytest.importorskip("mujoco")
+    import re
+
+    from sim.camera import PanoramaCamera
+    from sim.reproduce import ORDER, reproduce
+
+    camera = PanoramaCamera(face_size=48, width=180, height=48)
+    logs = []
+    first = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1,
+                      log=logs.append)
+    assert all(v.startswith("computed") for v in first["status"].values())
+    report = (tmp_path / "report.md").read_text()
+    for name in ORDER:
+        assert f"## {name}" in report and (tmp_path / name / "results.json").exists()
+    assert (tmp_path / "report.html").read_text().startswith("<!doctype html>")
+    # Every number in the table comes from the result file its row cites.
+    cited = re.findall(r"^\| (\w+) \| [^|]+ \| [^|]+ \| ([^|]+) \| [^|]+ \| `(\w+)/results\.json:([\w./]+)` \|$", report,
+                       re.M)
+    assert len(cited) == len(first["rows"]) > 20
+    for name, ours, src, path in cited:
+        record = json.loads((tmp_path / src / "results.json").read_text())
+        value = record
+        for part in path.split("/"):
+            value = value.get(part) if isinstance(value, dict) else None
+        ours = ours.strip()
+        if value is None:
+            assert ours == "not run at this scale"
+        elif isinstance(value, bool):
+            assert ours == ("yes" if value else "no")
+        elif isinstance(value, float):
+            assert ours == f"{value:.3g}"
+        else:
+            assert ours == str(value)
+    again = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1,
+                      log=logs.append)
+    assert set(again["status"].values()) == {"reused"}
