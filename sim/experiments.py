@@ -238,7 +238,7 @@ def fig10(survey: Survey, out: Path, *, world_name: str = "lab", resolutions=(5,
     path = np.asarray(FIG10_PATH)
     length = float(np.hypot(*np.diff(path, axis=0).T).sum())
     traj_file = out / "fig10_trajectory.h5"
-    cam = camera or PanoramaCamera(**{k: v for k, v in survey_camera(survey).items()})
+    cam = camera or PanoramaCamera(**survey_camera(survey))
     render_trajectory(later, FIG10_PATH, traj_file, speed=length / (frames - 1), fps=1.0, camera=cam, gl=gl,
                       workers=workers, progress=False)
     with open_landscape(traj_file) as traj:
@@ -273,6 +273,7 @@ def fig10(survey: Survey, out: Path, *, world_name: str = "lab", resolutions=(5,
 
 
 def survey_camera(survey: Survey) -> dict:
+    """Camera settings whose panoramas match the survey's (with the default cube face)."""
     return {"face_size": 128, "width": survey.panoramas.shape[2], "height": survey.panoramas.shape[1]}
 
 

@@ -33,7 +33,7 @@ CLAIMS = {
     "fig12": "No aliasing among >25,000 scenes: each focal scene's 8 best matches are its lattice neighbours.",
     "clutter": "(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
 }
-EXPECTED_MINUTES = {False: 16, True: 4}
+EXPECTED_MINUTES = {False: 11, True: 4}
 
 
 def _get(record: dict, path: str):
@@ -55,48 +55,49 @@ def _fmt(value) -> str:
     return str(value)
 
 
-# (experiment, label, path in results.json, the paper's value, claim holds(ours record) -> bool|None)
+# (experiment, label, path in results.json, the paper's value, None or (the paper's qualitative claim,
+# whether it holds in ours: record -> bool))
 ROWS = [
     ("fig3", "mean SAD, middle of the room", "middle_mean", "~1.2e4", None),
     ("fig3", "mean SAD, next to the door (t40 p1)", "door_t40_p1", "~1.7e4",
-     lambda r: r["door_t40_p1"] > r["middle_mean"]),
+     ("higher by the door than mid-room", lambda r: r["door_t40_p1"] > r["middle_mean"])),
     ("fig3", "transects 22-23 above their flanks (ridge)", "ridge_t22_23_minus_flanks", "a ridge",
-     lambda r: r["ridge_t22_23_minus_flanks"] > 0),
+     ("a ridge along t22-23", lambda r: r["ridge_t22_23_minus_flanks"] > 0)),
     ("fig4", "IDF p50 (m), 10x10", "idf_p50/10", "0.86", None),
     ("fig4", "IDF p50 (m), 20x20", "idf_p50/20", "0.56", None),
-    ("fig4", "IDF p50 (m), 80x80", "idf_p50/80", "0.36", lambda r: r["idf_falls"]),
+    ("fig4", "IDF p50 (m), 80x80", "idf_p50/80", "0.36", ("IDF p50 falls as resolution rises", lambda r: r["idf_falls"])),
     ("fig4", "RIDF p50 (deg), 10x10", "ridf_p50/10", "13.3", None),
     ("fig4", "RIDF p50 (deg), 20x20", "ridf_p50/20", "9.4", None),
-    ("fig4", "RIDF p50 (deg), 80x80", "ridf_p50/80", "6.0", lambda r: r["ridf_falls"]),
+    ("fig4", "RIDF p50 (deg), 80x80", "ridf_p50/80", "6.0", ("RIDF p50 falls as resolution rises", lambda r: r["ridf_falls"])),
     ("fig5", "focal t20 p22: of the 9 most familiar, focal or neighbours", "summary/focal/best_9_are_focal_and_neighbours",
-     "the minimum is at the focal scene", lambda r: r["summary"]["focal"]["best_9_are_focal_and_neighbours"] >= 5),
+     "the minimum is at the focal scene", ("the focal scene and its neighbours are the most familiar", lambda r: r["summary"]["focal"]["best_9_are_focal_and_neighbours"] >= 5)),
     ("fig5", "line route: share of on-route arrows within 45 deg", "summary/line/within_45_deg", "a trough along the route",
-     lambda r: r["summary"]["line"]["within_45_deg"] > 0.5),
+     ("arrows point along the route", lambda r: r["summary"]["line"]["within_45_deg"] > 0.5)),
     ("fig7", "successes of 56, 10x10", "successes/10", "39", None),
     ("fig7", "successes of 56, 20x20", "successes/20", "40", None),
     ("fig7", "successes of 56, 40x40", "successes/40", "35", None),
     ("fig7", "successes of 56, 80x80", "successes/80", "34",
-     lambda r: all(v > r["starts"] / 2 for v in r["successes"].values())),
+     ("most starts succeed at every resolution", lambda r: all(v > r["starts"] / 2 for v in r["successes"].values()))),
     ("fig8", "successes, 10x10 (of 20)", "per_resolution/10", "5", None),
     ("fig8", "successes, 20x20 (of 20)", "per_resolution/20", "6", None),
     ("fig8", "successes, 40x40 (of 20)", "per_resolution/40", "4", None),
     ("fig8", "successes, 80x80 (of 20)", "per_resolution/80", "6", None),
-    ("fig8", "successes at a 4 degree interval", "per_interval/4", "0", lambda r: r["per_interval"].get("4", 0) == 0),
+    ("fig8", "successes at a 4 degree interval", "per_interval/4", "0", ("no success at 4 degrees", lambda r: r["per_interval"].get("4", 0) == 0)),
     ("fig9", "success, 10x10", "runs/10/success", "recapitulated", None),
     ("fig9", "success, 40x40", "runs/40/success", "recapitulated",
-     lambda r: all(v["success"] for v in r["runs"].values())),
+     ("recapitulated at every resolution", lambda r: all(v["success"] for v in r["runs"].values()))),
     ("fig10", "success, 10x10 (views 1-3)", "runs/10/success", "recapitulated", None),
     ("fig10", "success, 40x40 (views 1-3)", "runs/40/success", "recapitulated",
-     lambda r: all(v["success"] for v in r["runs"].values())),
-    ("fig11", "local minima, glc_f2", "settings/glc_f2/minima", "present", lambda r: r["settings"]["glc_f2"]["minima"] > 0),
+     ("recapitulated at every resolution", lambda r: all(v["success"] for v in r["runs"].values()))),
+    ("fig11", "local minima, glc_f2", "settings/glc_f2/minima", "present", ("corridors have local minima", lambda r: r["settings"]["glc_f2"]["minima"] > 0)),
     ("fig11", "local minima, brooks_walk (outdoor)", "settings/brooks_walk/minima", "0",
-     lambda r: r["settings"]["brooks_walk"]["minima"] == 0),
+     ("the walkway has none", lambda r: r["settings"]["brooks_walk"]["minima"] == 0)),
     ("fig11", "smallest off-diagonal SAD, glc_f2", "settings/glc_f2/min_offdiagonal", "> 0",
-     lambda r: r["settings"]["glc_f2"]["min_offdiagonal"] > 0),
+     ("no two scenes are identical", lambda r: r["settings"]["glc_f2"]["min_offdiagonal"] > 0)),
     ("fig12", "scenes compared", "scenes", "25,703", None),
     ("fig12", "share of the 8 best matches that are lattice neighbours", "mean_recall", "all",
-     lambda r: r["mean_recall"] == 1.0),
-    ("fig12", "best matches from other settings", "foreign_in_best8", "0", lambda r: r["foreign_in_best8"] == 0),
+     ("the 8 best matches are neighbours", lambda r: r["mean_recall"] == 1.0)),
+    ("fig12", "best matches from other settings", "foreign_in_best8", "0", ("no best match from another setting", lambda r: r["foreign_in_best8"] == 0)),
     ("clutter", "false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)", None),
     ("clutter", "false-minimum rate, clutter 1", "levels/1.0/false_minimum_rate", "(new)", None),
 ]
@@ -169,32 +170,31 @@ def _table(results: dict) -> list[dict]:
     for name, label, path, paper, holds in ROWS:
         record = results[name]
         value = _get(record, path)
-        verdict = None
+        verdict, claim = None, ""
         if holds is not None:
+            claim, check = holds
             try:
-                verdict = bool(holds(_stringkeys(record)))
+                verdict = bool(check(_stringkeys(record)))
             except (KeyError, TypeError):
-                verdict = None
+                verdict = None  # not measured at this scale
         rows.append({"experiment": name, "quantity": label, "paper": paper, "ours": _fmt(value), "value": value,
-                     "source": f"{name}/results.json:{path}", "holds": verdict})
+                     "source": f"{name}/results.json:{path}", "claim": claim, "holds": verdict})
     return rows
 
 
-def _stringkeys(record: dict) -> dict:
-    """results.json keys are strings; the claim checks read them as written there."""
-    def conv(v):
-        if isinstance(v, dict):
-            return {str(k): conv(x) for k, x in v.items()}
-        return v
-    rec = conv(record)
-    for key in ("successes", "per_resolution", "per_interval", "runs"):
-        if key in rec and isinstance(rec[key], dict):
-            rec[key] = {k: v for k, v in rec[key].items()}
-    return rec
+def _stringkeys(value):
+    """Keys as strings, as results.json writes them, for the claim checks."""
+    if isinstance(value, dict):
+        return {str(k): _stringkeys(v) for k, v in value.items()}
+    return value
 
 
-def _verdict(v) -> str:
-    return "-" if v is None else ("holds" if v else "does not hold")
+def _verdict(row: dict) -> str:
+    if not row["claim"]:
+        return "-"
+    if row["holds"] is None:
+        return f"{row['claim']}: not measured at this scale"
+    return f"{row['claim']}: {'holds' if row['holds'] else 'does not hold'}"
 
 
 def _summary(out: Path, name: str) -> str:
@@ -208,7 +208,7 @@ def _markdown(out: Path, results: dict, rows: list[dict], quick: bool) -> str:
              "tuned to match.", "", "## Numbers the paper states, and ours", "",
              "| experiment | quantity | paper | ours | qualitative claim | source |", "|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r['holds'])} | "
+        lines.append(f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r)} | "
                      f"`{r['source']}` |")
     for name in ORDER:
         lines += ["", f"## {name}", "", f"Paper's claim: {CLAIMS[name]}", "", f"![{name}]({name}/{FIGURES[name]})", "",
@@ -220,7 +220,7 @@ def _html(out: Path, results: dict, rows: list[dict], quick: bool) -> str:
     esc = html.escape
     cells = "".join(
         f"<tr><td>{esc(r['experiment'])}</td><td>{esc(r['quantity'])}</td><td>{esc(r['paper'])}</td>"
-        f"<td>{esc(r['ours'])}</td><td>{esc(_verdict(r['holds']))}</td><td><code>{esc(r['source'])}</code></td></tr>"
+        f"<td>{esc(r['ours'])}</td><td>{esc(_verdict(r))}</td><td><code>{esc(r['source'])}</code></td></tr>"
         for r in rows)
     sections = "".join(
         f"<h2>{name}</h2><p><b>Paper's claim:</b> {esc(CLAIMS[name])}</p>"
