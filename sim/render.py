@@ -67,7 +67,10 @@ class MujocoRenderer(Renderer):
     def __init__(self, world: World, camera: PanoramaCamera = PanoramaCamera(), *, gl: str = "auto"):
         super().__init__(world, camera)
         self.gl = configure_gl(gl)
-        import mujoco
+        try:
+            import mujoco
+        except ImportError as exc:
+            raise ImportError(f"the mujoco renderer needs the 'render' extra: bash scripts/setup.sh render ({exc})") from None
 
         xml, assets = to_mjcf(world, offscreen_size=camera.face_size)
         xml = xml.replace("  </worldbody>", '    <camera name="panorama" pos="0 0 0" fovy="90"/>\n  </worldbody>')

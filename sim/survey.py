@@ -30,14 +30,20 @@ _worker = {}
 
 def _init_worker(world: World, camera: PanoramaCamera, gl: str, backend: str, partial: str) -> None:
     os.environ["LP_NUM_THREADS"] = "1"  # one core per worker: the processes are the parallelism
-    from sim.render import make_renderer
+    try:
+        from sim.render import make_renderer
 
-    _worker["renderer"] = make_renderer(world, backend=backend, camera=camera, gl=gl)
+        _worker["renderer"] = make_renderer(world, backend=backend, camera=camera, gl=gl)
+    except Exception as exc:  # a failing initializer makes Pool respawn workers forever: report it instead
+        _worker["error"] = f"{type(exc).__name__}: {exc}"
+        return
     _worker["partial"] = Path(partial)
     atexit.register(_worker["renderer"].close)  # free the GL context before the interpreter tears down
 
 
 def _render_chunk(task) -> int:
+    if "error" in _worker:
+        raise RuntimeError(f"a render worker could not start: {_worker['error']}")
     index, poses = task
     renderer = _worker["renderer"]
     out = np.stack([renderer.panorama(x, y, h, z) for x, y, z, h in poses])

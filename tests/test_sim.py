@@ -230,3 +230,9 @@ def test_pyrender_backend_marker_turn_and_shader_cache():
     # Closing pyrender must leave the GL display MuJoCo shares usable.
     with LiveWorld(marker_room(), camera=camera) as live:
         assert live.panorama(3.0, 3.0, 0.0).max() > 200
+
+
+def test_a_worker_that_cannot_start_fails_the_survey_cleanly(tmp_path):
+    with pytest.raises(RuntimeError, match="a render worker could not start: ValueError: backend='nope'"):
+        survey(textured_room(1, 2), tmp_path / "x.h5", camera=SMALL, gl="osmesa", backend="nope", workers=1,
+               progress=False)
