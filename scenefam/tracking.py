@@ -23,6 +23,11 @@ from scenefam.sad import sad_matrix
 OFFSETS = (0.0, 45.0, -45.0, 90.0, -90.0)
 # Lattice steps by compass octant (0 = north, clockwise) as (d transect, d point).
 _OCTANTS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
+
+
+def octant_step(bearing_deg: float) -> tuple[int, int]:
+    """The lattice step (d transect, d point) nearest a compass bearing: one of 8 neighbours."""
+    return _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
 FAILURE_MODES = ("oscillation", "loop_back", "budget_exhausted", "boxed_in")
 
 
@@ -226,7 +231,7 @@ class LandscapeSource:
         self._goal = (np.abs(xy[:, 0] - end[0]) <= reach) & (np.abs(xy[:, 1] - end[1]) <= reach)
 
     def step(self, node: int, bearing_deg: float):
-        dt, dp = _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
+        dt, dp = octant_step(bearing_deg)
         t = self.lattice.transects[node] + dt - self._t0
         p = self.lattice.points[node] + dp - self._p0
         if 0 <= t < self._grid.shape[0] and 0 <= p < self._grid.shape[1] and self._grid[t, p] >= 0:

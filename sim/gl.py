@@ -25,6 +25,11 @@ def _missing_libraries(name: str) -> list[str]:
     return [lib for lib in _NEEDS[name] if ctypes.util.find_library(lib) is None]
 
 
+def usable_backends() -> list[str]:
+    """The GL backends whose libraries are present, in the order ``auto`` prefers them."""
+    return [n for n in ("egl", "osmesa") if not _missing_libraries(n)]
+
+
 def _imported_backend() -> str | None:
     """The platform mujoco's rendering was imported with, if it was imported already."""
     if "mujoco" not in sys.modules:
@@ -56,7 +61,7 @@ def configure_gl(gl: str = "auto") -> str:
                 f"MUJOCO_GL to one of {', '.join(GL_BACKENDS)} before importing mujoco, or import sim first")
         name = imported
     elif gl == "auto":
-        usable = [n for n in ("egl", "osmesa") if not _missing_libraries(n)]
+        usable = usable_backends()
         if not usable:
             raise ValueError("no off-screen GL backend can load: install Debian's "
                              f"{_DEBIAN['osmesa']} (osmesa) or {_DEBIAN['egl']} (egl)")

@@ -128,11 +128,9 @@ def _existing_job(path: Path) -> str | None:
 
 def _gl_used(gl: str) -> str:
     """The platform the workers used: an explicit name, or what auto resolves to here."""
-    if gl != "auto":
-        return gl
-    from sim.gl import _missing_libraries
+    from sim.gl import usable_backends
 
-    return next(n for n in ("egl", "osmesa") if not _missing_libraries(n))
+    return gl if gl != "auto" else usable_backends()[0]
 
 
 def survey_nodes(world: World, regions: list[str] | None = None) -> dict:

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 import scenefam
-from scenefam.tracking import _OCTANTS, LandscapeSource, Route
+from scenefam.tracking import LandscapeSource, Route, octant_step
 from sim.live import LiveWorld
-from worlds.check import NODE_CLEARANCE, _in_passage
+from worlds.check import NODE_CLEARANCE, in_world
 from worlds.model import world_parts
 
 
@@ -49,13 +49,13 @@ class LiveSource:
     def step(self, position, bearing_deg: float):
         x, y = position
         if self.lattice is not None:
-            dt, dp = _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
+            dt, dp = octant_step(bearing_deg)
             target = (round(x + dp * self.pitch, 9), round(y + dt * self.pitch, 9))
         else:
             b = np.radians(bearing_deg)
             target = (x + self.step_m * np.sin(b), y + self.step_m * np.cos(b))
         point = (*target, self.live.world.camera_height)
-        if not _in_passage(self.live.world, *target) or any(p.contains(point, NODE_CLEARANCE) for p in self._parts):
+        if not in_world(self.live.world, *target) or any(p.contains(point, NODE_CLEARANCE) for p in self._parts):
             return None
         return target
 

@@ -32,7 +32,7 @@ def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
     return Lattice(np.concatenate(ts), np.concatenate(ps), pitch=world.survey.pitch, origin=world.survey.origin)
 
 
-def _in_passage(world: World, x: float, y: float) -> bool:
+def in_world(world: World, x: float, y: float) -> bool:
     """Inside a space, or inside an opening's passage through a wall."""
     for s in world.spaces:
         if s.contains(x, y):
@@ -122,7 +122,7 @@ def check_world(world: World) -> None:
             problems.append((f"clutter.areas[{i}].space", f"{a.space!r} is not a space ({', '.join(sp.name for sp in world.spaces)})"))
     for i, tr in enumerate(world.trajectories):
         for k, (x, y) in enumerate(tr.waypoints):
-            if not _in_passage(world, x, y):
+            if not in_world(world, x, y):
                 problems.append((f"trajectories[{i}].waypoints[{k}]", f"[{x}, {y}] is outside every space"))
     if world.survey is not None and not problems:
         _check_survey(world, problems)
@@ -147,7 +147,7 @@ def _check_survey(world: World, problems: list) -> None:
                 owner[(t, p)] = g.name
     lattice = survey_lattice(world)
     xy = lattice.xy
-    inside = np.array([_in_passage(world, x, y) for x, y in xy])
+    inside = np.array([in_world(world, x, y) for x, y in xy])
     for k in np.flatnonzero(~inside):
         problems.append(("survey", f"node (transect {lattice.transects[k]}, point {lattice.points[k]}) at "
                          f"[{xy[k, 0]:.3f}, {xy[k, 1]:.3f}] is outside every space"))
