@@ -51,7 +51,7 @@ def write(name, title, desc, L, W, H, mats, body, *, ambient=0.3, clutter=0.1, m
                       outdoor='outdoor = true\n' if outdoor else '', oy=round(cy - 2 * 0.127, 3), cy=cy, tl=L - 1.0,
                       lz=(6.0 if outdoor else H - 0.2), li=li, ls=round((L - 4.0) / 6, 3))
     txt += "\n[materials]\n" + "\n".join(f"{k} = {v}" for k, v in mats.items()) + "\n"
-    txt += textwrap.dedent(body).replace("{N}", str(W)).replace("{Wd}", str(round(W - 0.03, 3)))
+    txt += textwrap.dedent(body)
     (BUILTIN / f"{name}.toml").write_text(txt)
 
 WHITE = '{ color = [0.90, 0.90, 0.88], texture = "noise", texture_size = 3.0, contrast = 0.05 }'
