@@ -166,9 +166,11 @@ def fig8(survey: Survey, out: Path, *, resolutions=(10, 20, 40, 80), intervals=(
     rows, panels = [], []
     shown = (intervals[0], 4 if 4 in divisors else divisors[0])  # the setting drawn on the maps
     for n in resolutions:
+        views = survey.views(n)
+        memory = route_memory(views, route, geometry="polar")
+        mean = familiarity_threshold(views, memory, divisor=2) * 2  # the mean SAD: the resolution alone sets it
         for interval in intervals:
-            views, memory, source = _setup(survey, route, n, interval=interval)
-            mean = familiarity_threshold(views, memory, divisor=2) * 2
+            _, _, source = _setup(survey, route, n, interval=interval, memory=memory)
             for d in divisors:
                 result, (path, considered) = _run(source, lat, start, heading, mean / d, max_steps=4 * len(route) + 100)
                 rows.append((n, interval, d, int(result.success), result.T, round(result.D, 3), len(result.steps),
@@ -231,12 +233,11 @@ def fig10(survey: Survey, out: Path, *, world_name: str = "lab", resolutions=(5,
     import worlds
     from sim.camera import PanoramaCamera
     from sim.landscape import open_landscape
-    from sim.survey import render_trajectory
+    from sim.survey import path_length, render_trajectory
 
     lat = survey.lattice
     later = worlds.perturb(worlds.load_world(world_name), moved=4, max_shift=0.3, seed=8)
-    path = np.asarray(FIG10_PATH)
-    length = float(np.hypot(*np.diff(path, axis=0).T).sum())
+    length = path_length(FIG10_PATH)
     traj_file = out / "fig10_trajectory.h5"
     cam = camera or PanoramaCamera(**survey_camera(survey))
     render_trajectory(later, FIG10_PATH, traj_file, speed=length / (frames - 1), fps=1.0, camera=cam, gl=gl,

@@ -149,6 +149,11 @@ def survey(world: World, out_path, *, regions: list[str] | None = None, **kwargs
                         **kwargs)
 
 
+def path_length(waypoints) -> float:
+    """Length in metres of the polyline through ``waypoints`` (x, y)."""
+    return float(np.hypot(*np.diff(np.asarray(waypoints, dtype=np.float64), axis=0).T).sum())
+
+
 def trajectory_nodes(waypoints, *, camera_height: float, speed: float = 0.5, fps: float = 30.0,
                      wobble_deg: float = 0.0, wobble_hz: float = 0.5, both_directions: bool = False,
                      seed: int = 0) -> dict:

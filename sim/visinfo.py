@@ -96,11 +96,10 @@ def fig4(survey, out: Path, *, resolutions=(10, 20, 30, 40, 50, 60, 70, 80), lev
 
 
 def _render_path(world, out_file, *, frames: int, both_directions: bool, camera, gl, workers):
-    from sim.survey import render_trajectory
+    from sim.survey import path_length, render_trajectory
 
     path = world.trajectories[0].waypoints
-    length = float(np.hypot(*np.diff(np.asarray(path), axis=0).T).sum())
-    return render_trajectory(world, path, out_file, speed=length / (frames - 1), fps=1.0,
+    return render_trajectory(world, path, out_file, speed=path_length(path) / (frames - 1), fps=1.0,
                              both_directions=both_directions, camera=camera, gl=gl, workers=workers, progress=False)
 
 

@@ -73,7 +73,7 @@ def check_world(world: World) -> None:
         if not s.outdoor and world.camera_height >= s.height:
             problems.append(("camera_height", f"{world.camera_height} m is not below space {s.name!r}'s ceiling at {s.height} m"))
         for k, o in enumerate(s.openings):
-            length = (s.max[0] - s.min[0]) if o.wall in ("north", "south") else (s.max[1] - s.min[1])
+            length = s.wall_length(o.wall)
             if o.start + o.width > length + 1e-9:
                 problems.append((f"{f}.openings[{k}]", f"spans {o.start}..{o.start + o.width} m but the {o.wall} wall is "
                                  f"{length:.3f} m long"))
@@ -114,7 +114,7 @@ def check_world(world: World) -> None:
         except KeyError:
             problems.append((f"{f}.space", f"{z.space!r} is not a space ({', '.join(sp.name for sp in world.spaces)})"))
             continue
-        length = (s.max[0] - s.min[0]) if z.side in ("north", "south") else (s.max[1] - s.min[1])
+        length = s.wall_length(z.side)
         if z.start < 0 or z.stop > length + 1e-9:
             problems.append((f"{f}", f"{z.start}..{z.stop} m leaves the {z.side} side of {s.name!r} (0..{length:.3f} m)"))
     for i, a in enumerate(world.clutter_areas):

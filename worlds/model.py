@@ -26,7 +26,7 @@ def space_of(world: World, x: float, y: float) -> Space | None:
 def _wall_parts(space: Space, side: str) -> list[Part]:
     t, h = space.wall_thickness, space.height
     (x0, y0), (x1, y1) = space.min, space.max
-    length = (x1 - x0) if side in ("north", "south") else (y1 - y0)
+    length = space.wall_length(side)
     cuts = sorted((o.start, o.start + o.width, o.bottom, o.top) for o in space.openings if o.wall == side)
     pieces = []  # (u0, u1, z0, z1) along the wall
     u = -t

@@ -60,6 +60,10 @@ class Space:
     openings: tuple[Opening, ...] = ()
     outdoor: bool = False
 
+    def wall_length(self, side: str) -> float:
+        """Interior length of a wall: x extent for the north and south walls, y for east and west."""
+        return (self.max[0] - self.min[0]) if side in ("north", "south") else (self.max[1] - self.min[1])
+
     def contains(self, x: float, y: float, margin: float = 0.0) -> bool:
         return (self.min[0] + margin <= x <= self.max[0] - margin) and (self.min[1] + margin <= y <= self.max[1] - margin)
 
