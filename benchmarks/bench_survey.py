@@ -1,8 +1,10 @@
-"""Survey benchmark: our panorama pipeline beside a bare MuJoCo render loop of the same cube
-faces (same process, same nodes), scaling from 1 to 2 worker processes, and the wall time of
-the full 2816-node lab_corridor survey.
+"""Survey benchmark: panoramas per second per process for the unmerged scene (one primitive
+per part, every geom drawn on every face: the formulation before merging) beside the merged
+one (a few meshes, geoms outside each face culled), on lab_corridor and on the densest
+built-in world; then a bare MuJoCo loop over the same faces, scaling from 1 to 2 worker
+processes, and the wall time of the full 2816-node lab_corridor survey.
 
-Run: .venv/bin/python benchmarks/bench_survey.py [--nodes 240] [--skip-full]
+Run: .venv/bin/python benchmarks/bench_survey.py [--nodes 120] [--skip-full] [--gl osmesa]
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-os.environ["LP_NUM_THREADS"] = "1"  # as in every survey worker: one core per process
+os.environ["LP_NUM_THREADS"] = "0"  # as in every survey worker: rasterise in the calling thread
 
 import numpy as np  # noqa: E402
 
@@ -24,70 +26,112 @@ from sim.render import MujocoRenderer  # noqa: E402
 from sim.survey import survey, survey_nodes  # noqa: E402
 
 
-def bare_loop(renderer: MujocoRenderer, poses) -> float:
-    """MuJoCo alone: place the camera, update the scene, render each face into one buffer."""
-    out = np.empty((renderer.camera.face_size, renderer.camera.face_size, 3), np.uint8)
-    start = time.perf_counter()
-    for x, y, z, h in poses:
-        for forward, right, up in renderer.camera.face_axes(h):
-            renderer.data.cam_xpos[renderer._cam] = (x, y, z)
-            renderer.data.cam_xmat[renderer._cam] = np.column_stack([right, up, -forward]).reshape(-1)
-            renderer._renderer.update_scene(renderer.data, camera=renderer._cam)
-            renderer._renderer.render(out=out)
-    return time.perf_counter() - start
+def poses_of(world, count: int) -> np.ndarray:
+    """``count`` survey nodes (or trajectory frames) spread over the world, at their headings."""
+    if world.survey is not None:
+        nodes = survey_nodes(world)
+        xyzh = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]])
+    else:
+        from sim.survey import trajectory_nodes
+
+        path = world.trajectories[0]
+        nodes = trajectory_nodes(path.waypoints, camera_height=world.camera_height)
+        xyzh = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]])
+    return xyzh[np.linspace(0, len(xyzh) - 1, count).astype(int)]
 
 
-def pipeline_loop(renderer: MujocoRenderer, poses) -> float:
+def timed(renderer: MujocoRenderer, poses) -> float:
     start = time.perf_counter()
     for x, y, z, h in poses:
         renderer.panorama(x, y, h, z)
     return time.perf_counter() - start
 
 
+def compare(world, camera, gl: str, count: int, repeats: int) -> dict[str, float]:
+    """Panoramas/s of each form, measured interleaved so drift hits all alike."""
+    poses = poses_of(world, count)
+    forms = {"unmerged": dict(merge=False, cull=False), "unmerged, culled": dict(merge=False, cull=True),
+             "merged, not culled": dict(merge=True, cull=False), "merged (default)": dict(merge=True, cull=True)}
+    renderers = {name: MujocoRenderer(world, camera, gl=gl, **kw) for name, kw in forms.items()}
+    try:
+        for r in renderers.values():
+            timed(r, poses[:5])
+        times = {name: [] for name in forms}
+        for _ in range(repeats):
+            for name, r in renderers.items():
+                times[name].append(timed(r, poses))
+        geoms = {name: r.model.ngeom for name, r in renderers.items()}
+    finally:
+        for r in renderers.values():
+            r.close()
+    rates = {name: count / statistics.median(t) for name, t in times.items()}
+    for name, rate in rates.items():
+        print(f"  {name:20s} {rate:7.1f} panoramas/s  ({geoms[name]} geoms)")
+    print(f"  merged / unmerged: {rates['merged (default)'] / rates['unmerged']:.2f}x")
+    return rates
+
+
+def bare_loop(renderer: MujocoRenderer, poses) -> float:
+    """MuJoCo alone, through mujoco.Renderer: place the camera, update the scene, render and
+    read each face (no culling, no resampling)."""
+    import mujoco
+
+    cam = renderer._cam.fixedcamid
+    with mujoco.Renderer(renderer.model, renderer.camera.face_rows, renderer.camera.face_size) as bare:
+        out = np.empty((renderer.camera.face_rows, renderer.camera.face_size, 3), np.uint8)
+        start = time.perf_counter()
+        for x, y, z, h in poses:
+            for forward, right, up in renderer.camera.face_axes(h):
+                renderer.data.cam_xpos[cam] = (x, y, z)
+                renderer.data.cam_xmat[cam] = np.column_stack([right, up, -forward]).reshape(-1)
+                bare.update_scene(renderer.data, camera=cam)
+                bare.render(out=out)
+        return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--nodes", type=int, default=240, help="nodes for the in-process and scaling runs")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--nodes", type=int, default=120, help="poses per measurement")
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--gl", default="osmesa")
-    parser.add_argument("--skip-full", action="store_true", help="skip the full lab_corridor survey")
+    parser.add_argument("--skip-full", action="store_true", help="skip the survey runs")
     args = parser.parse_args()
 
-    world = worlds.load_world("lab_corridor")
     camera = PanoramaCamera()
-    nodes = survey_nodes(world)
-    pick = np.linspace(0, len(nodes["x"]) - 1, args.nodes).astype(int)
-    poses = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]])[pick]
-    print(f"world lab_corridor ({len(worlds.world_parts(world))} parts), camera {camera.to_dict()}, gl {args.gl}, "
-          f"LP_NUM_THREADS=1, {args.nodes} nodes")
-    with MujocoRenderer(world, camera, gl=args.gl) as renderer:
-        pipeline_loop(renderer, poses[:10])
-        bare, ours = [], []
-        for _ in range(args.repeats):  # interleaved, so drift hits both alike
-            bare.append(bare_loop(renderer, poses))
-            ours.append(pipeline_loop(renderer, poses))
-    tb, to = statistics.median(bare), statistics.median(ours)
-    print(f"bare MuJoCo faces   {args.nodes / tb:7.1f} panoramas/s  ({tb:.2f} s)")
-    print(f"our pipeline        {args.nodes / to:7.1f} panoramas/s  ({to:.2f} s)   overhead {100 * (to / tb - 1):+.1f}%")
+    print(f"camera {camera.to_dict()} ({len(camera.faces)} faces of {camera.face_size}x{camera.face_rows}), "
+          f"gl {args.gl}, LP_NUM_THREADS=0, {args.nodes} poses, median of {args.repeats}")
+    world = worlds.load_world("lab_corridor")
+    print(f"lab_corridor ({len(worlds.world_parts(world))} parts):")
+    compare(world, camera, args.gl, args.nodes, args.repeats)
+    densest = max(worlds.builtin_names(), key=lambda n: len(worlds.world_parts(worlds.load_world(n))))
+    if densest != "lab_corridor":
+        dense = worlds.load_world(densest)
+        print(f"densest built-in, {densest} ({len(worlds.world_parts(dense))} parts):")
+        compare(dense, camera, args.gl, args.nodes, args.repeats)
 
-    subset = world.replace(survey=world.survey)
+    with MujocoRenderer(world, camera, gl=args.gl) as renderer:
+        poses = poses_of(world, args.nodes)
+        bare = statistics.median(bare_loop(renderer, poses) for _ in range(3))
+        ours = statistics.median(timed(renderer, poses) for _ in range(3))
+    print(f"merged lab_corridor: bare mujoco.Renderer loop {args.nodes / bare:.1f} panoramas/s, "
+          f"our pipeline {args.nodes / ours:.1f}/s ({bare / ours:.2f}x)")
+    if args.skip_full:
+        return
     with tempfile.TemporaryDirectory() as tmp:
         times = {}
-        regions = ["lab"]
-        n_lab = 1800
         for workers in (1, 2):
             start = time.perf_counter()
-            survey(subset, Path(tmp) / f"w{workers}.h5", regions=regions, camera=camera, gl=args.gl, workers=workers,
-                   progress=False)
+            survey(world, Path(tmp) / f"w{workers}.h5", regions=["lab"], camera=camera, gl=args.gl,
+                   workers=workers, progress=False)
             times[workers] = time.perf_counter() - start
             print(f"survey lab (1800 nodes), {workers} worker(s): {times[workers]:.1f} s "
-                  f"({n_lab / times[workers]:.1f} panoramas/s, start-up and file included)")
+                  f"({1800 / times[workers]:.1f} panoramas/s, start-up and file included)")
         print(f"scaling 1 -> 2 workers: {times[1] / times[2]:.2f}x")
-        if not args.skip_full:
-            start = time.perf_counter()
-            survey(world, Path(tmp) / "full.h5", camera=camera, gl=args.gl, workers=2, progress=False)
-            full = time.perf_counter() - start
-            size = (Path(tmp) / "full.h5").stat().st_size / 2**20
-            print(f"full lab_corridor survey (2816 nodes, 2 workers): {full:.1f} s, file {size:.0f} MiB")
+        start = time.perf_counter()
+        survey(world, Path(tmp) / "full.h5", camera=camera, gl=args.gl, workers=2, progress=False)
+        full = time.perf_counter() - start
+        size = (Path(tmp) / "full.h5").stat().st_size / 2**20
+        print(f"full lab_corridor survey (2816 nodes, 2 workers): {full:.1f} s, file {size:.0f} MiB")
 
 
 if __name__ == "__main__":

@@ -1,14 +1,20 @@
-"""The panoramic camera: six 90-degree cube faces resampled to an equirectangular panorama.
+"""The panoramic camera: perspective faces resampled to an equirectangular panorama.
 
 Column 0 of the panorama looks along the heading and azimuth grows clockwise; rows run from
-the top of the elevation band down (DESIGN.md). The resampling table depends only on the
+the top of the elevation band down (docs/DESIGN.md). The resampling table depends only on the
 camera's settings, so it is built once and every panorama is one ``cv2.remap``.
+
+A band within +-60 degrees of the horizon is covered by four side faces, 90 degrees wide and
+tall enough to reach the band's edge at their corners (the cube's up and down faces would
+add only slivers there, at the price of two more passes over the whole scene); a wider band
+takes all six faces of a cube.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 
 import cv2
 import numpy as np
@@ -19,6 +25,7 @@ _F, _R, _U = np.eye(3)
 FACES = (
     (_F, _R, _U), (_R, -_F, _U), (-_F, -_R, _U), (-_R, _F, _U), (_U, _R, -_F), (-_U, _R, _F),
 )
+SIDE_FACES_REACH_DEG = 60.0  # bands within this of the horizon need only the four side faces
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,34 +51,56 @@ class PanoramaCamera:
     def to_dict(self) -> dict:
         return {**dataclasses.asdict(self), "elevation_deg": list(self.elevation_deg)}
 
+    @property
+    def faces(self) -> tuple:
+        """The faces rendered, as (looks along, image right, image up) in the agent's frame."""
+        return FACES if max(abs(e) for e in self.elevation_deg) > SIDE_FACES_REACH_DEG else FACES[:4]
+
+    @property
+    def face_rows(self) -> int:
+        """Each face's height in pixels: ``face_size`` for cube faces; for side faces enough
+        rows (and one spare, for bilinear sampling) to reach the band's edge at a corner."""
+        if len(self.faces) == 6:
+            return self.face_size
+        reach = math.tan(math.radians(max(abs(e) for e in self.elevation_deg))) * math.sqrt(2)
+        return 2 * math.ceil(self.face_size / 2 * reach + 1)
+
+    @property
+    def face_fovy_deg(self) -> float:
+        """The faces' vertical field of view (their horizontal one is 90 degrees)."""
+        return math.degrees(2 * math.atan(self.face_rows / self.face_size))
+
     def face_axes(self, heading_deg: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """World-frame (forward, right, up) axes of each face for an agent at ``heading_deg``."""
         h = np.radians(heading_deg)
         basis = np.array([[np.sin(h), np.cos(h), 0.0], [np.cos(h), -np.sin(h), 0.0], [0.0, 0.0, 1.0]])
-        return [tuple(axis @ basis for axis in face) for face in FACES]
+        return [tuple(axis @ basis for axis in face) for face in self.faces]
 
     def panorama_from_faces(self, faces_gray: np.ndarray) -> np.ndarray:
-        """Resample six gray faces (6, S, S) uint8 to the (height, width) uint8 panorama."""
-        if faces_gray.shape != (6, self.face_size, self.face_size):
-            raise ValueError(f"faces must be (6, {self.face_size}, {self.face_size}); got {faces_gray.shape}")
-        map_x, map_y = _remap_table(self.face_size, self.width, self.height, self.elevation_deg)
-        atlas = faces_gray.reshape(6 * self.face_size, self.face_size)
+        """Resample gray faces (faces, face_rows, face_size) uint8 to the (height, width) panorama."""
+        shape = (len(self.faces), self.face_rows, self.face_size)
+        if faces_gray.shape != shape:
+            raise ValueError(f"faces must be {shape}; got {faces_gray.shape}")
+        map_x, map_y = _remap_table(self.face_size, self.face_rows, len(self.faces), self.width, self.height,
+                                    self.elevation_deg)
+        atlas = faces_gray.reshape(shape[0] * shape[1], shape[2])
         return cv2.remap(atlas, map_x, map_y, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
 @functools.lru_cache(maxsize=8)
-def _remap_table(size: int, width: int, height: int, elevation: tuple[float, float]):
+def _remap_table(size: int, rows: int, n_faces: int, width: int, height: int, elevation: tuple[float, float]):
     lo, hi = elevation
     az = np.radians(np.arange(width) * 360.0 / width)[None, :]
     el = np.radians(hi - (np.arange(height) + 0.5) * (hi - lo) / height)[:, None]
     d = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el) * np.ones_like(az)], axis=-1)
-    forward = np.stack([f for f, _, _ in FACES])
+    faces = FACES[:n_faces]
+    forward = np.stack([f for f, _, _ in faces])
     face = np.argmax(d @ forward.T, axis=-1)
-    f_ax, r_ax, u_ax = (np.stack([FACES[k][i] for k in range(6)])[face] for i in range(3))
+    f_ax, r_ax, u_ax = (np.stack([faces[k][i] for k in range(n_faces)])[face] for i in range(3))
     depth = np.einsum("hwk,hwk->hw", d, f_ax)
     x = np.einsum("hwk,hwk->hw", d, r_ax) / depth
-    y = np.einsum("hwk,hwk->hw", d, u_ax) / depth
+    y = np.einsum("hwk,hwk->hw", d, u_ax) / depth * (size / rows)  # -1..1 over the face's height
     # Clamp inside the face so bilinear sampling never blends two faces of the atlas.
     col = np.clip((x + 1) / 2 * size - 0.5, 0, size - 1)
-    row = np.clip((1 - y) / 2 * size - 0.5, 0, size - 1) + face * size
+    row = np.clip((1 - y) / 2 * rows - 0.5, 0, rows - 1) + face * rows
     return col.astype(np.float32), row.astype(np.float32)

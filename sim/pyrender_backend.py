@@ -87,14 +87,15 @@ class PyrenderRenderer(Renderer):
             pose = np.eye(4)
             pose[:3, 3] = light.position
             self.scene.add(pyrender.PointLight(color=light.color, intensity=light.intensity * _LIGHT_SCALE), pose=pose)
-        self._camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=np.pi / 2, aspectRatio=1.0, znear=0.01,
-                                                                      zfar=200.0))
-        self._renderer = pyrender.OffscreenRenderer(camera.face_size, camera.face_size)
+        self._camera_node = self.scene.add(pyrender.PerspectiveCamera(
+            yfov=np.radians(camera.face_fovy_deg), aspectRatio=camera.face_size / camera.face_rows, znear=0.01,
+            zfar=200.0))
+        self._renderer = pyrender.OffscreenRenderer(camera.face_size, camera.face_rows)
         self._renderer._renderer._program_cache = _stable_cache(pyrender)
         platform = self._renderer._platform
         if hasattr(platform, "_egl_display"):
             platform.delete_context = lambda: _destroy_egl_context_only(platform)
-        self._out = np.empty((6, camera.face_size, camera.face_size, 3), np.uint8)
+        self._out = np.empty((len(camera.faces), camera.face_rows, camera.face_size, 3), np.uint8)
 
     def _faces_rgb(self, position, heading_deg):
         for k, (forward, right, up) in enumerate(self.camera.face_axes(heading_deg)):

@@ -14,12 +14,11 @@ import numpy as np
 
 from sim.camera import PanoramaCamera
 from sim.gl import configure_gl
-from worlds.mjcf import to_mjcf
+from worlds.mjcf import CAMERA, to_mjcf
 from worlds.spec import World
 
 RENDERERS = ("mujoco", "pyrender")
-# MuJoCo scales clipping planes by the model extent; fixing the extent makes znear 1 cm.
-_EXTENT = 10.0
+_HIDDEN_GROUP = 5  # a geom group MuJoCo's default visual options do not draw
 
 
 class Renderer(abc.ABC):
@@ -34,16 +33,16 @@ class Renderer(abc.ABC):
 
     @abc.abstractmethod
     def _faces_rgb(self, position: np.ndarray, heading_deg: float) -> np.ndarray:
-        """(6, S, S, 3) uint8 faces in the camera's face order."""
+        """(faces, rows, S, 3) uint8 faces in the camera's face order."""
 
     def faces(self, x: float, y: float, heading_deg: float, z: float | None = None) -> np.ndarray:
-        """The six gray cube faces (6, S, S) at (x, y, z), the camera heading ``heading_deg``."""
+        """The gray faces (faces, rows, S) at (x, y, z), the camera heading ``heading_deg``."""
         if self._closed:
             raise RuntimeError(f"{self.name} renderer is closed")
         pos = np.array([x, y, self.world.camera_height if z is None else z], float)
         rgb = self._faces_rgb(pos, float(heading_deg))
-        s = self.camera.face_size
-        return cv2.cvtColor(rgb.reshape(6 * s, s, 3), cv2.COLOR_RGB2GRAY).reshape(6, s, s)
+        n, rows, s = len(self.camera.faces), self.camera.face_rows, self.camera.face_size
+        return cv2.cvtColor(rgb.reshape(n * rows, s, 3), cv2.COLOR_RGB2GRAY).reshape(n, rows, s)
 
     def panorama(self, x: float, y: float, heading_deg: float, z: float | None = None) -> np.ndarray:
         """The raw equirectangular panorama (height, width) uint8 at a pose."""
@@ -64,39 +63,79 @@ class MujocoRenderer(Renderer):
 
     name = "mujoco"
 
-    def __init__(self, world: World, camera: PanoramaCamera = PanoramaCamera(), *, gl: str = "auto"):
+    def __init__(self, world: World, camera: PanoramaCamera = PanoramaCamera(), *, gl: str = "auto",
+                 merge: bool = True, cull: bool = True):
         super().__init__(world, camera)
+        self.merge, self.cull = merge, cull
         self.gl = configure_gl(gl)
         try:
             import mujoco
         except ImportError as exc:
             raise ImportError(f"the mujoco renderer needs the 'render' extra: bash scripts/setup.sh render ({exc})") from None
 
-        xml, assets = to_mjcf(world, offscreen_size=camera.face_size)
-        xml = xml.replace("  </worldbody>", '    <camera name="panorama" pos="0 0 0" fovy="90"/>\n  </worldbody>')
-        xml = xml.replace("  <visual>", f'  <statistic extent="{_EXTENT}" center="0 0 0"/>\n  <visual>')
-        xml = xml.replace('<quality shadowsize="0"/>', '<quality shadowsize="0" offsamples="0"/>')
-        xml = xml.replace('<map znear="0.01" zfar="200"/>', '<map znear="0.001" zfar="60"/>')
+        n_faces, size, rows = len(camera.faces), camera.face_size, camera.face_rows
+        # The faces are drawn side by side into one buffer and read back together.
+        xml, assets = to_mjcf(world, face=(n_faces * size, rows), fovy_deg=camera.face_fovy_deg, merge=merge)
         self._mujoco = mujoco
         self.model = mujoco.MjModel.from_xml_string(xml, assets)
         self.data = mujoco.MjData(self.model)
         mujoco.mj_forward(self.model, self.data)
-        self._cam = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "panorama")
-        self._renderer = mujoco.Renderer(self.model, camera.face_size, camera.face_size)
-        self._out = np.empty((6, camera.face_size, camera.face_size, 3), np.uint8)
+        self._cam = mujoco.MjvCamera()
+        self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._cam.fixedcamid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA)
+        # Our own loop over MuJoCo's C API rather than mujoco.Renderer, which per image makes
+        # its context current, copies the scene flags, waits for the rasteriser and flips the
+        # image: here once per panorama.
+        from mujoco import gl_context
+
+        self._gl = gl_context.GLContext(n_faces * size, rows)
+        self._gl.make_current()
+        self._context = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_50)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
+        self._scene = mujoco.MjvScene(self.model, maxgeom=max(1000, 2 * self.model.ngeom))
+        self._option = mujoco.MjvOption()
+        self._rects = [mujoco.MjrRect(k * size, 0, size, rows) for k in range(n_faces)]
+        self._buffer_rect = mujoco.MjrRect(0, 0, n_faces * size, rows)
+        # World-frame bounding boxes of the geoms (all static), for culling each face's view.
+        rot = self.data.geom_xmat.reshape(-1, 3, 3)
+        local_centre, local_half = self.model.geom_aabb[:, :3], self.model.geom_aabb[:, 3:]
+        self._centre = self.data.geom_xpos + np.einsum("gij,gj->gi", rot, local_centre)
+        self._half = np.einsum("gij,gj->gi", np.abs(rot), local_half)
+        self._tangents = (1.0, rows / size)
+        self._buffer = np.empty((rows, n_faces * size, 3), np.uint8)
 
     def _faces_rgb(self, position, heading_deg):
+        mujoco = self._mujoco
+        self._gl.make_current()
+        cam = self._cam.fixedcamid
         for k, (forward, right, up) in enumerate(self.camera.face_axes(heading_deg)):
+            if self.cull:
+                # Geoms outside the face's view go to a group the scene leaves out.
+                self.model.geom_group[:] = np.where(self._in_view(position, forward, right, up), 0, _HIDDEN_GROUP)
             # The camera looks along its -z with +y up: columns are its axes in the world.
-            self.data.cam_xpos[self._cam] = position
-            self.data.cam_xmat[self._cam] = np.column_stack([right, up, -forward]).reshape(-1)
-            self._renderer.update_scene(self.data, camera=self._cam)
-            self._renderer.render(out=self._out[k])
-        return self._out
+            self.data.cam_xpos[cam] = position
+            self.data.cam_xmat[cam] = np.column_stack([right, up, -forward]).reshape(-1)
+            mujoco.mjv_updateScene(self.model, self.data, self._option, None, self._cam,
+                                   mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+            mujoco.mjr_render(self._rects[k], self._scene, self._context)
+        mujoco.mjr_readPixels(self._buffer, None, self._buffer_rect, self._context)
+        n, s = len(self.camera.faces), self.camera.face_size
+        # Faces side by side, rows bottom-up as OpenGL reads them: to (faces, rows, S, 3) top-down.
+        return self._buffer[::-1].reshape(self._buffer.shape[0], n, s, 3).transpose(1, 0, 2, 3)
+
+    def _in_view(self, position, forward, right, up) -> np.ndarray:
+        """Whether each geom's bounding box reaches into the face's view (conservatively: a box
+        is left out only when it lies wholly outside one of the four side planes)."""
+        tx, ty = self._tangents
+        normals = np.stack([tx * forward - right, tx * forward + right, ty * forward - up, ty * forward + up])
+        reach = (self._centre - position) @ normals.T + self._half @ np.abs(normals).T
+        return (reach >= 0).all(axis=1)
 
     def close(self) -> None:
         if not self._closed:
-            self._renderer.close()
+            with self._gl.as_current():
+                self._context.free()
+            self._gl.free()
         super().close()
 
 

@@ -29,7 +29,7 @@ _worker = {}
 
 
 def _init_worker(world: World, camera: PanoramaCamera, gl: str, backend: str, partial: str) -> None:
-    os.environ["LP_NUM_THREADS"] = "1"  # one core per worker: the processes are the parallelism
+    os.environ["LP_NUM_THREADS"] = "0"  # rasterise in the calling thread: one core per worker, no hand-off
     try:
         from sim.render import make_renderer
 

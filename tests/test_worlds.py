@@ -20,10 +20,10 @@ def test_fourteen_builtin_worlds():
 def test_builtin_world_builds_everywhere(name):
     mujoco = pytest.importorskip("mujoco")
     world = worlds.load_world(name)  # runs check_world
-    xml, assets = to_mjcf(world)
-    model = mujoco.MjModel.from_xml_string(xml, assets)
     parts = worlds.world_parts(world)
-    assert model.ngeom == len(parts) > 0
+    for merge in (False, True):
+        model = mujoco.MjModel.from_xml_string(*to_mjcf(world, merge=merge))
+        assert (model.ngeom < len(parts)) if merge else (model.ngeom == len(parts) > 0)
     assert 1 <= model.nlight <= 8
     scene = to_trimesh(world)
     assert len(scene.geometry) == len(parts)

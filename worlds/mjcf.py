@@ -1,19 +1,38 @@
-"""World to MJCF: an XML string plus its texture assets, for ``mujoco.MjModel.from_xml_string``.
+"""World to MJCF: an XML string plus its assets, for ``mujoco.MjModel.from_xml_string``.
 
 Every geom is static and collision-free (contype 0): the world is scenery for a camera.
 Lighting is the spec's fixed lights with the ambient share spread over them; the headlight is
 off, because a headlight follows each cube-face camera and leaves brightness seams.
+
+Two forms of the same scene. ``merge=True`` (the default) joins every part into a few meshes:
+one per textured material, and one per emission level for the untextured parts, whose colours
+become texels of a generated palette texture. MuJoCo's classic renderer costs about 5 us per
+geom per cube face on a software rasteriser, so 530 primitives cost far more than their
+triangles do. ``merge=False`` writes one primitive geom per part, for debugging and for the
+tests that hold the two forms to the same pixels. The meshes copy MuJoCo's own tessellation
+of its primitives (``worlds.tessellate``), so per-vertex lighting lands on the same vertices.
 """
 
 from __future__ import annotations
 
 import math
+import struct
 from xml.sax.saxutils import quoteattr
 
+import numpy as np
+
 from worlds.furniture import Part
-from worlds.model import world_parts
-from worlds.textures import png_bytes, texture_image
+from worlds.model import shell_parts, world_parts
 from worlds.spec import World
+from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
+from worlds.textures import png_bytes, texture_image
+
+CAMERA = "panorama"  # the one camera every renderer moves to each cube face
+# MuJoCo scales its clipping planes by the model extent; fixing the extent makes znear 1 mm.
+EXTENT = 10.0
+DEFAULT_RGB = (0.5, 0.5, 0.5)
+# Box edges no longer than this (metres) get one quad; longer ones MuJoCo's grid.
+COARSE_BELOW = 0.5
 
 
 def _f(values) -> str:
@@ -34,26 +53,56 @@ def part_quat(part: Part) -> tuple[float, float, float, float]:
     return yaw
 
 
-def to_mjcf(world: World, *, offscreen_size: int = 512) -> tuple[str, dict[str, bytes]]:
-    """The world as MJCF XML and a dict of texture files (name -> PNG bytes)."""
+def _look(world: World, part: Part, textured: set[str]) -> tuple[str, tuple[float, float, float], float]:
+    """(textured material or "", colour, emission) of a part as MuJoCo shows it."""
+    if part.material:
+        mat = world.material(part.material)
+        return (part.material if part.material in textured else ""), mat.color, mat.emission
+    return "", part.rgb or DEFAULT_RGB, part.emission
+
+
+def msh_bytes(tris: Triangles, origin: np.ndarray, *, texcoords: bool = True) -> bytes:
+    """MuJoCo's binary MSH mesh: a header of four int32 counts, then float32 vertices, normals
+    and (when ``texcoords``) texture coordinates, one per triangle corner, then int32 faces.
+    MuJoCo wants at least four vertices: a lone triangle is written twice."""
+    if len(tris) == 1:
+        tris = Triangles.concatenate([tris, tris])
+    n = len(tris)
+    verts = (tris.vertices - origin).reshape(-1, 3).astype("<f4")
+    normals = tris.normals.reshape(-1, 3).astype("<f4")
+    uv = tris.uv.reshape(-1, 2).astype("<f4") if texcoords else np.zeros((0, 2), "<f4")
+    faces = np.arange(3 * n, dtype="<i4")
+    return (struct.pack("<4i", 3 * n, 3 * n, len(uv), n) + verts.tobytes() + normals.tobytes() + uv.tobytes()
+            + faces.tobytes())
+
+
+def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float = 90.0,
+            merge: bool = True) -> tuple[str, dict[str, bytes]]:
+    """The world as MJCF XML and a dict of asset files (name -> bytes): textures as PNG and, when
+    ``merge``, meshes as MSH. The XML includes the camera ``CAMERA`` with a vertical field of
+    view ``fovy_deg`` and an off-screen buffer of ``face`` (width, height) pixels."""
     assets: dict[str, bytes] = {}
     asset_lines = []
     parts = world_parts(world)
     if any(s.outdoor for s in world.spaces):
         sky = _f(world.sky_color)
         asset_lines.append(f'<texture name="sky" type="skybox" builtin="flat" rgb1="{sky}" rgb2="{sky}" width="16" height="16"/>')
+    textured: dict[str, float] = {}  # textured material -> texrepeat
     for name, mat in world.materials:
         image = texture_image(name, mat, world.seed)
         common = f'specular="0" shininess="0" reflectance="0" emission="{mat.emission:.6g}"'
         if image is None:
             asset_lines.append(f'<material name={quoteattr(name)} rgba="{_f(mat.color)} 1" {common}/>')
-        else:
-            file = f"tex_{name}.png"
-            assets[file] = png_bytes(image)
-            repeat = 1.0 / mat.texture_size
-            asset_lines.append(f'<texture name={quoteattr("tex_" + name)} type="2d" file={quoteattr(file)}/>')
-            asset_lines.append(f'<material name={quoteattr(name)} texture={quoteattr("tex_" + name)} '
-                               f'texrepeat="{repeat:.6g} {repeat:.6g}" texuniform="true" rgba="1 1 1 1" {common}/>')
+            continue
+        file = f"tex_{name}.png"
+        assets[file] = png_bytes(image)
+        textured[name] = 1.0 / mat.texture_size
+        # Merged meshes carry their texture coordinates already scaled.
+        repeat = f'texrepeat="1 1" texuniform="false"' if merge else \
+            f'texrepeat="{textured[name]:.6g} {textured[name]:.6g}" texuniform="true"'
+        asset_lines.append(f'<texture name={quoteattr("tex_" + name)} type="2d" file={quoteattr(file)}/>')
+        asset_lines.append(f'<material name={quoteattr(name)} texture={quoteattr("tex_" + name)} '
+                           f'{repeat} rgba="1 1 1 1" {common}/>')
     body = []
     n_lights = max(1, len(world.lights))
     ambient = world.ambient / n_lights
@@ -62,6 +111,30 @@ def to_mjcf(world: World, *, offscreen_size: int = 512) -> tuple[str, dict[str, 
         body.append(f'<light name="light_{k}" pos="{_f(light.position)}" dir="0 0 -1" directional="false" '
                     f'diffuse="{diffuse}" specular="0 0 0" ambient="{_f([ambient] * 3)}" castshadow="false" '
                     f'attenuation="1 0 0" cutoff="180" exponent="0"/>')
+    if merge:
+        _merged(world, parts, textured, assets, asset_lines, body)
+    else:
+        _primitives(parts, asset_lines, body)
+    body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
+    xml = "\n".join([
+        f"<mujoco model={quoteattr(world.name)}>",
+        '  <compiler angle="radian"/>',
+        f'  <statistic extent="{EXTENT:g}" center="0 0 0"/>',
+        "  <visual>",
+        '    <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>',
+        f'    <global offwidth="{face[0]}" offheight="{face[1]}"/>',
+        f'    <quality shadowsize="0" offsamples="0" numquads="{NUMQUADS}" numslices="{NUMSLICES}" '
+        f'numstacks="{NUMSTACKS}"/>',
+        '    <map znear="0.001" zfar="60"/>',
+        "  </visual>",
+        "  <asset>", *("    " + line for line in asset_lines), "  </asset>",
+        "  <worldbody>", *("    " + line for line in body), "  </worldbody>",
+        "</mujoco>", "",
+    ])
+    return xml, assets
+
+
+def _primitives(parts: list[Part], asset_lines: list[str], body: list[str]) -> None:
     for part in parts:
         if part.shape == "box":
             size = _f(s / 2 for s in part.size)
@@ -70,24 +143,45 @@ def to_mjcf(world: World, *, offscreen_size: int = 512) -> tuple[str, dict[str, 
             size = _f((part.size[0] / 2, part.size[2] / 2))
             kind = "cylinder"
         look = (f'material={quoteattr(part.material)}' if part.material
-                else f'rgba="{_f(part.rgb or (0.5, 0.5, 0.5))} 1"')
+                else f'rgba="{_f(part.rgb or DEFAULT_RGB)} 1"')
         if part.emission and not part.material:
             look += f' material="_emissive_{int(round(part.emission * 100))}"'
         body.append(f'<geom name={quoteattr(part.name)} type="{kind}" pos="{_f(part.center)}" '
                     f'quat="{_f(part_quat(part))}" size="{size}" {look} contype="0" conaffinity="0"/>')
     for level in sorted({int(round(p.emission * 100)) for p in parts if p.emission and not p.material}):
         asset_lines.append(f'<material name="_emissive_{level}" emission="{level / 100:.6g}" specular="0" shininess="0"/>')
-    xml = "\n".join([
-        f"<mujoco model={quoteattr(world.name)}>",
-        '  <compiler angle="radian"/>',
-        "  <visual>",
-        '    <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>',
-        f'    <global offwidth="{offscreen_size}" offheight="{offscreen_size}"/>',
-        '    <quality shadowsize="0"/>',
-        '    <map znear="0.01" zfar="200"/>',
-        "  </visual>",
-        "  <asset>", *("    " + line for line in asset_lines), "  </asset>",
-        "  <worldbody>", *("    " + line for line in body), "  </worldbody>",
-        "</mujoco>", "",
-    ])
-    return xml, assets
+
+
+def _merged(world: World, parts: list[Part], textured: dict[str, float], assets: dict[str, bytes],
+            asset_lines: list[str], body: list[str]) -> None:
+    # Shells (floors, walls, ceilings) are drawn last: the furniture in front of them is then
+    # already in the depth buffer, and the rasteriser skips shading the wall behind it.
+    shells = {p.name for space in world.spaces for p in shell_parts(space)}
+    groups: dict[tuple[bool, str], list[Triangles]] = {}
+    colours: dict[tuple, str] = {}
+    for part in parts:
+        material, colour, emission = _look(world, part, set(textured))
+        if not material:  # one plain material per colour and emission: lit exactly as a primitive
+            look = (tuple(round(c, 6) for c in colour), round(emission, 6))
+            material = colours.setdefault(look, f"_colour_{len(colours)}")
+        tris = part_triangles(part, texrepeat=textured.get(material, 0.0), coarse_below=COARSE_BELOW)
+        groups.setdefault((part.name in shells, material), []).append(tris)
+    for (rgb, emission), name in colours.items():
+        asset_lines.append(f'<material name="{name}" rgba="{_f(rgb)} 1" specular="0" shininess="0" '
+                           f'reflectance="0" emission="{emission:.6g}"/>')
+    for n, (shell, material) in enumerate(sorted(groups, key=lambda key: (key[0], _natural(key[1])))):
+        merged = Triangles.concatenate(groups[(shell, material)])
+        # Vertices relative to the mesh's centre keep float32 precise in large worlds.
+        flat = merged.vertices.reshape(-1, 3)
+        origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
+        name = f"{'shell' if shell else 'objects'}_{n}"
+        assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=material in textured)
+        asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
+        body.append(f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '
+                    f'material={quoteattr(material)} contype="0" conaffinity="0"/>')
+
+
+def _natural(name: str) -> tuple:
+    """Sort key that orders _colour_2 before _colour_10."""
+    head, _, tail = name.rpartition("_")
+    return (head, int(tail)) if tail.isdigit() else (name, -1)

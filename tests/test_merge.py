@@ -1,0 +1,107 @@
+"""The merged scene renders as the per-part primitives do: its meshes copy MuJoCo's own
+tessellation and texture coordinates, each built-in world agrees with its unmerged form within
+a gray level, culling changes no pixel, and the merged MJCF is deterministic."""
+
+import numpy as np
+import pytest
+
+import worlds
+from sim.camera import PanoramaCamera
+from worlds.furniture import Part
+from worlds.mjcf import to_mjcf
+from worlds.spec import world_from_dict
+from worlds.tessellate import part_triangles
+
+mujoco = pytest.importorskip("mujoco")
+from sim.render import MujocoRenderer  # noqa: E402
+from sim.survey import survey_nodes, trajectory_nodes  # noqa: E402
+
+CAMERA = PanoramaCamera(face_size=64, width=256, height=64)
+
+
+def _poses(world, count=3):
+    if world.survey is not None:
+        nodes = survey_nodes(world)
+    else:
+        nodes = trajectory_nodes(world.trajectories[0].waypoints, camera_height=world.camera_height)
+    pick = np.linspace(0, len(nodes["x"]) - 1, count + 2).astype(int)[1:-1]
+    return [(nodes["x"][i], nodes["y"][i], nodes["heading"][i] + 23.0 * k) for k, i in enumerate(pick)]
+
+
+@pytest.mark.parametrize("name", worlds.builtin_names())
+def test_merged_world_agrees_with_its_primitives(name):
+    world = worlds.load_world(name)
+    with MujocoRenderer(world, CAMERA, merge=False) as plain, MujocoRenderer(world, CAMERA) as merged:
+        assert merged.model.ngeom < plain.model.ngeom == len(worlds.world_parts(world))
+        for x, y, heading in _poses(world):
+            a = plain.panorama(x, y, heading).astype(int)
+            b = merged.panorama(x, y, heading).astype(int)
+            diff = np.abs(a - b)
+            assert diff.mean() < 1.0, (name, x, y, diff.mean(), diff.max())
+            assert (diff > 16).mean() < 0.01  # what differs is a few edge pixels, not a surface
+
+
+def _single_part_world(part_spec: dict) -> dict:
+    return {
+        "name": "one_part", "seed": 2, "camera_height": 1.0, "ambient": 0.3,
+        "materials": {"paint": {"color": [0.8, 0.8, 0.8]},
+                      "brick": {"color": [0.7, 0.4, 0.3], "texture": "brick", "texture_size": 0.4},
+                      "wood": {"color": [0.6, 0.4, 0.2], "texture": "wood", "texture_size": 0.7}},
+        "spaces": [{"name": "room", "min": [0.0, 0.0], "max": [6.0, 6.0], "height": 3.0,
+                    "wall_material": "paint", "floor_material": "paint", "ceiling_material": "paint"}],
+        "lights": [{"position": [1.5, 2.0, 2.6]}, {"position": [4.5, 4.0, 2.6], "intensity": 0.5}],
+        "objects": [part_spec],
+    }
+
+
+@pytest.mark.parametrize("obj", [
+    {"type": "block", "name": "crate", "position": [3.0, 4.2], "facing": 30, "size": [1.2, 0.8, 1.5],
+     "material": "brick"},
+    {"type": "block", "name": "slab", "position": [2.2, 4.0], "facing": 200, "size": [2.0, 0.3, 0.9],
+     "material": "wood"},
+    {"type": "bin", "name": "drum", "position": [3.6, 4.4], "size": [0.8, 0.8, 1.6], "material": "brick"},
+    {"type": "pipe", "name": "duct", "position": [2.6, 4.6], "facing": 60, "size": [1.6, 0.6, 0.6],
+     "z": 1.0, "material": "wood"},
+])
+def test_mesh_copies_mujoco_primitive_with_its_texture(obj):
+    # Parts with no edge short enough to be coarsened: the mesh must draw the pixels of
+    # MuJoCo's primitive, texture coordinates and per-vertex lighting included.
+    world = world_from_dict(_single_part_world(obj))
+    assert any(p.material in ("brick", "wood") for p in worlds.world_parts(world))
+    camera = PanoramaCamera(face_size=128, width=512, height=128)
+    with MujocoRenderer(world, camera, merge=False) as plain, MujocoRenderer(world, camera) as merged:
+        a = plain.panorama(3.0, 2.0, 0.0).astype(int)
+        b = merged.panorama(3.0, 2.0, 0.0).astype(int)
+    diff = np.abs(a - b)
+    assert diff.max() <= 1 and diff.mean() < 0.01, (diff.mean(), diff.max())
+
+
+def test_part_triangles_follow_mujoco_box_layout():
+    part = Part(name="b", shape="box", center=(1.0, 2.0, 0.5), size=(0.4, 0.6, 1.0), yaw=90.0)
+    tris = part_triangles(part)
+    corners = tris.vertices.reshape(-1, 3)
+    # A compass yaw of 90 turns the part's x (0.4 m) onto world -y and its y (0.6 m) onto x.
+    assert np.allclose(corners.min(0), [0.7, 1.8, 0.0]) and np.allclose(corners.max(0), [1.3, 2.2, 1.0])
+    # Every normal is a unit vector pointing out of the box.
+    assert np.allclose(np.linalg.norm(tris.normals, axis=-1), 1.0)
+    outward = np.einsum("tvk,tvk->tv", tris.vertices - np.array(part.center), tris.normals)
+    assert (outward > 0).all()
+    coarse = part_triangles(part, coarse_below=0.5)
+    assert len(coarse) < len(tris)
+    assert np.allclose(coarse.vertices.reshape(-1, 3).min(0), corners.min(0))
+
+
+def test_culling_changes_no_pixel():
+    world = worlds.load_world("lab")
+    with MujocoRenderer(world, CAMERA, cull=False) as every, MujocoRenderer(world, CAMERA) as culled:
+        for x, y, heading in _poses(world, 4):
+            assert np.array_equal(every.panorama(x, y, heading), culled.panorama(x, y, heading))
+
+
+def test_merged_mjcf_is_deterministic():
+    world = worlds.load_world("lab_corridor")
+    xml, assets = to_mjcf(world)
+    again = to_mjcf(worlds.load_world("lab_corridor"))
+    assert (xml, assets) == again
+    assert any(name.endswith(".msh") for name in assets)
+    assert to_mjcf(world.replace(seed=world.seed + 1)) != (xml, assets)
