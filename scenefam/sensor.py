@@ -22,6 +22,8 @@ from scenefam import _checks
 
 GEOMETRIES = ("polar", "cylindrical")
 ROTATION_MODES = ("paper", "sensor")
+HISTEQ_MODES = ("masked", "matlab")
+PANORAMA_ELEVATION_DEG = (-45.0, 45.0)  # the band a raw panorama covers unless told otherwise
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,6 +32,10 @@ class SensorConfig:
 
     ``polar_size`` is the side of the full-resolution polar image made from a panorama
     before downsampling (400 divides evenly by the paper's 5, 10, 20, 40, 50, 80 and 100).
+    ``lens`` is how the elevations reach the image (see ``Lens``; a name from ``LENSES`` or a
+    ``Lens``). ``histeq`` is ``"masked"`` (equalise the pixels inside the donut, stretched
+    to 0..255) or ``"matlab"`` (MATLAB's ``histeq`` with its default 64-bin flat target, over
+    the whole square crop as the paper ran it, black corners included).
     """
 
     resolution: int = 100
@@ -38,6 +44,8 @@ class SensorConfig:
     rotation_mode: str = "paper"
     equalize: bool = True
     polar_size: int = 400
+    lens: "Lens | str" = "bloggie"
+    histeq: str = "matlab"
 
     def __post_init__(self):
         _checks.integer("resolution", self.resolution, minimum=2)
@@ -45,9 +53,128 @@ class SensorConfig:
         _checks.choice("geometry", self.geometry, GEOMETRIES)
         _checks.choice("rotation_mode", self.rotation_mode, ROTATION_MODES)
         _checks.integer("polar_size", self.polar_size, minimum=2)
+        _checks.choice("histeq", self.histeq, HISTEQ_MODES)
+        if isinstance(self.lens, str):
+            _checks.choice("lens", self.lens, tuple(LENSES))
+            object.__setattr__(self, "lens", LENSES[self.lens])
+        elif not isinstance(self.lens, Lens):
+            raise TypeError(f"lens must be a Lens or one of {', '.join(map(repr, LENSES))}; got {self.lens!r}")
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        return {**dataclasses.asdict(self), "lens": self.lens.to_dict()}
+
+
+LENS_PROFILES = ("equidistant", "equal_area", "spherical_mirror")
+
+
+@dataclasses.dataclass(frozen=True)
+class Lens:
+    """A panoramic mirror lens as the sensor sees it: the donut image it makes.
+
+    ``elevation_deg`` (low, high) is the band it images (``None``: the whole band of the
+    panorama it is given). Elevation grows outwards: the lowest at the inner edge, the highest
+    at the rim. ``profile`` is how radius maps to elevation: ``equidistant`` (radius linear in
+    elevation), ``equal_area`` (pixel area proportional to solid angle) or
+    ``spherical_mirror`` (the reflection in a convex spherical mirror seen by a pinhole on its
+    axis, ``mirror_distance`` mirror radii from the mirror's centre). ``blind_radius`` is the
+    inner part of the donut, as a fraction of its radius, where the lens images its own mount
+    (black). ``donut_radius`` is the donut's outer radius as a fraction of the square crop's
+    half side (the rest of the crop is black).
+    """
+
+    elevation_deg: tuple[float, float] | None = (-30.0, 30.0)
+    profile: str = "equidistant"
+    blind_radius: float = 0.0
+    donut_radius: float = 1.0
+    mirror_distance: float = 4.0
+
+    def __post_init__(self):
+        _checks.choice("lens.profile", self.profile, LENS_PROFILES)
+        if self.elevation_deg is not None:
+            try:
+                lo, hi = (float(v) for v in self.elevation_deg)
+            except (TypeError, ValueError):
+                raise ValueError(f"lens.elevation_deg={self.elevation_deg!r} must be (low, high) in degrees") from None
+            if not -90.0 <= lo < hi <= 90.0:
+                raise ValueError(f"lens.elevation_deg={self.elevation_deg!r} must be (low, high) within -90..90 "
+                                 "with low < high")
+            object.__setattr__(self, "elevation_deg", (lo, hi))
+        _fraction("lens.blind_radius", self.blind_radius, upper_open=True)
+        _fraction("lens.donut_radius", self.donut_radius, lower_open=True)
+        if not isinstance(self.mirror_distance, (int, float)) or not self.mirror_distance > 1.0:
+            raise ValueError(f"lens.mirror_distance={self.mirror_distance!r} must be a number > 1 (mirror radii)")
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["elevation_deg"] = None if self.elevation_deg is None else list(self.elevation_deg)
+        return d
+
+    def band(self, panorama_elevation_deg=PANORAMA_ELEVATION_DEG) -> tuple[float, float]:
+        """The band imaged, within a panorama covering ``panorama_elevation_deg``."""
+        plo, phi = (float(v) for v in panorama_elevation_deg)
+        if self.elevation_deg is None:
+            return plo, phi
+        lo, hi = self.elevation_deg
+        if lo < plo - 1e-9 or hi > phi + 1e-9:
+            raise ValueError(f"lens.elevation_deg={list(self.elevation_deg)} reaches outside the panorama's band "
+                             f"{[plo, phi]}; render with a wider camera band or narrow the lens")
+        return lo, hi
+
+    def elevation_at(self, rho, panorama_elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+        """Elevation (degrees) seen at donut radius ``rho`` (fraction of the donut radius, from
+        ``blind_radius`` to 1); NaN outside the imaged ring."""
+        lo, hi = self.band(panorama_elevation_deg)
+        rho = np.asarray(rho, np.float64)
+        t = (rho - self.blind_radius) / (1.0 - self.blind_radius)
+        inside = (t >= 0) & (t <= 1)
+        t = np.clip(t, 0.0, 1.0)
+        if self.profile == "equidistant":
+            el = lo + t * (hi - lo)
+        elif self.profile == "equal_area":
+            # Ring area from the inner edge, as a share of the whole ring, equals solid angle.
+            b = self.blind_radius
+            share = (np.clip(rho, b, 1.0) ** 2 - b**2) / (1.0 - b**2)
+            s_lo, s_hi = np.sin(np.radians(lo)), np.sin(np.radians(hi))
+            el = np.degrees(np.arcsin(s_lo + share * (s_hi - s_lo)))
+        else:
+            u = _mirror_profile(float(self.mirror_distance))
+            el = lo + np.interp(t, u[0], u[1]) * (hi - lo)
+        return np.where(inside, el, np.nan)
+
+
+def _fraction(name: str, value, *, lower_open: bool = False, upper_open: bool = False) -> float:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if ok:
+        ok = (value > 0 if lower_open else value >= 0) and (value < 1 if upper_open else value <= 1)
+    if not ok:
+        lo, hi = ("(0" if lower_open else "[0"), ("1)" if upper_open else "1]")
+        raise ValueError(f"{name}={value!r} must be a fraction in {lo}, {hi}")
+    return float(value)
+
+
+@functools.lru_cache(maxsize=8)
+def _mirror_profile(distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """The shape of a convex spherical mirror's mapping: for a mirror of radius 1 seen by a
+    pinhole on its axis ``distance`` from its centre, image radius (0 on the axis, 1 at the
+    mirror's silhouette) against elevation of the reflected ray, rescaled to 0..1. Rays near
+    the axis come back towards the camera (lowest), rays grazing the silhouette leave highest."""
+    a_max = np.arcsin(1.0 / distance) * 0.999
+    a = np.linspace(0.0, a_max, 2001)  # ray angle off the axis at the pinhole
+    d = np.stack([np.sin(a), np.cos(a)])  # camera at the origin, the mirror's centre at (0, distance)
+    t = distance * np.cos(a) - np.sqrt(np.maximum(1.0 - (distance * np.sin(a)) ** 2, 0.0))
+    n = np.stack([t * np.sin(a), t * np.cos(a) - distance])  # unit normal at the hit point
+    r = d - 2 * (d * n).sum(axis=0) * n
+    elevation = np.arctan2(r[1], np.abs(r[0]))
+    radius = np.tan(a) / np.tan(a_max)
+    return radius, (elevation - elevation[0]) / (elevation[-1] - elevation[0])
+
+
+LENSES: dict[str, Lens] = {
+    # The mapping before the lens model: the panorama's whole band, radius linear, no mount.
+    "panorama": Lens(elevation_deg=None),
+    # The paper's Sony Bloggie MHS-PM5K with its 360-degree mirror attachment; see docs/DESIGN.md.
+    "bloggie": Lens(),
+}
 
 
 def to_gray(image) -> np.ndarray:
@@ -100,6 +227,26 @@ def equalize_histogram(image, *, mask=None) -> np.ndarray:
     return np.where(valid, lut[img], 0).astype(np.uint8)
 
 
+def equalize_histogram_matlab(image, *, bins: int = 64) -> np.ndarray:
+    """MATLAB's ``histeq(I)`` for a uint8 image: the transformation to a flat histogram of
+    ``bins`` levels (64 by default) that minimises the difference between the cumulative
+    histograms, as MATLAB computes it, applied to every pixel (the whole image; MATLAB has no
+    mask). Output levels are ``round(255 * k / (bins - 1))``."""
+    img = _checks.view("image", image)
+    bins = _checks.integer("bins", bins, minimum=2, maximum=256)
+    counts = np.bincount(img.ravel(), minlength=256).astype(np.float64)
+    total = float(img.size)
+    cum = np.cumsum(counts)
+    target = np.cumsum(np.full(bins, total / bins))
+    # Half of each level's own count is forgiven, except at the two ends (MATLAB's ``tol``).
+    tol = np.concatenate([[0.0], counts[1:-1] / 2.0, [0.0]])
+    err = target[:, None] - cum[None, :] + tol[None, :]
+    err[err < -total * np.sqrt(np.finfo(float).eps)] = total
+    levels = np.argmin(err, axis=0)
+    lut = np.rint(levels * 255.0 / (bins - 1)).astype(np.uint8)
+    return lut[img]
+
+
 def area_downsample(image, *, size: int) -> np.ndarray:
     """Area-average an image to (size, size) float32 (exact block means for whole ratios)."""
     size = _checks.integer("size", size, minimum=1)
@@ -116,14 +263,18 @@ def quantize(image, *, levels: int) -> np.ndarray:
     return np.clip(np.floor(img * (levels / 256.0)), 0, levels - 1).astype(np.uint8)
 
 
-def preprocess(image, *, resolution: int, levels: int, geometry: str, equalize: bool = True) -> np.ndarray:
+def preprocess(image, *, resolution: int, levels: int, geometry: str, equalize: bool = True,
+               histeq: str = "masked") -> np.ndarray:
     """A camera image already in ``geometry`` (a square donut, or an unwrapped panorama) to a view.
 
     Colour images are converted to gray; a polar image must be square (see ``crop_square``).
+    ``histeq`` is the equalisation (``SensorConfig.histeq``): ``masked`` equalises the pixels
+    inside the inscribed circle of a polar image, ``matlab`` the whole image as MATLAB does.
     """
     resolution = _checks.integer("resolution", resolution, minimum=2)
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
     _checks.choice("geometry", geometry, GEOMETRIES)
+    _checks.choice("histeq", histeq, HISTEQ_MODES)
     img = to_gray(image)
     full_mask = None
     if geometry == "polar":
@@ -131,35 +282,63 @@ def preprocess(image, *, resolution: int, levels: int, geometry: str, equalize: 
             raise ValueError(f"a polar image must be square; got shape {img.shape} (use crop_square)")
         full_mask = circular_mask(img.shape[0])
     if equalize:
-        img = equalize_histogram(img, mask=full_mask)
+        img = equalize_histogram_matlab(img) if histeq == "matlab" else equalize_histogram(img, mask=full_mask)
     view = quantize(area_downsample(img, size=resolution), levels=levels)
     if geometry == "polar":
         view[~circular_mask(resolution)] = 0
     return view
 
 
-def polar_from_panorama(panorama, *, size: int) -> np.ndarray:
-    """Resample a raw panorama into a (size, size) polar image, bilinearly (heading up).
-
-    Pixels outside the inscribed circle are 0.
-    """
+def polar_from_panorama(panorama, *, size: int, lens: "Lens | str" = "panorama",
+                        elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    """Resample a raw panorama covering ``elevation_deg`` into the (size, size) donut image the
+    ``lens`` makes of it, bilinearly, heading up. Pixels the lens does not image (its blind
+    centre, outside its donut) are 0. The default lens lays the panorama's whole band linearly
+    from the centre to the inscribed circle."""
     pano = _checks.view("panorama", panorama)
     size = _checks.integer("size", size, minimum=2)
-    map_col, map_row, outside = _polar_map(size, pano.shape[0], pano.shape[1])
+    lens = _lens(lens)
+    band = tuple(float(v) for v in elevation_deg)
+    map_col, map_row, outside = _polar_map(size, pano.shape[0], pano.shape[1], lens, band)
     out = cv2.remap(pano, map_col, map_row, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
     out[outside] = 0
     return out
 
 
-@functools.lru_cache(maxsize=16)
-def _polar_map(size: int, height: int, width: int):
+def _lens(lens) -> "Lens":
+    if isinstance(lens, Lens):
+        return lens
+    _checks.choice("lens", lens, tuple(LENSES))
+    return LENSES[lens]
+
+
+@functools.lru_cache(maxsize=32)
+def _polar_map(size: int, height: int, width: int, lens: "Lens", band: tuple[float, float]):
     offset = np.arange(size) + 0.5 - size / 2
     dx, dy = offset[None, :], -offset[:, None]
-    rho = np.sqrt(dx**2 + dy**2) / (size / 2)
+    rho = np.sqrt(dx**2 + dy**2) / (size / 2) / lens.donut_radius
     azimuth = np.degrees(np.arctan2(dx, dy))
+    elevation = lens.elevation_at(rho, band)
     col = np.mod(azimuth / 360.0 * width, width).astype(np.float32)
-    row = np.clip((1.0 - rho) * height - 0.5, 0, height - 1).astype(np.float32)
-    return col, row, rho > 1.0
+    outside = np.isnan(elevation)
+    row = (band[1] - np.nan_to_num(elevation, nan=band[0])) / (band[1] - band[0]) * height - 0.5
+    return col, np.clip(row, 0, height - 1).astype(np.float32), outside
+
+
+def band_from_panorama(panorama, *, lens: "Lens | str", elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    """The rows of a raw panorama covering ``elevation_deg`` that fall in the lens's band, as
+    a cylindrical image (rows linear in elevation, the panorama's own row spacing)."""
+    pano = _checks.view("panorama", panorama)
+    plo, phi = (float(v) for v in elevation_deg)
+    lo, hi = _lens(lens).band((plo, phi))
+    if (lo, hi) == (plo, phi):
+        return pano
+    per_row = (phi - plo) / pano.shape[0]
+    rows = max(1, int(round((hi - lo) / per_row)))
+    centres = phi - (hi - (np.arange(rows) + 0.5) * (hi - lo) / rows)  # degrees below the top
+    map_row = np.repeat((centres / per_row - 0.5).astype(np.float32)[:, None], pano.shape[1], axis=1)
+    map_col = np.repeat(np.arange(pano.shape[1], dtype=np.float32)[None, :], rows, axis=0)
+    return cv2.remap(pano, map_col, map_row, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
 def turn_panorama(panorama, turn_deg: float) -> np.ndarray:
@@ -176,28 +355,33 @@ def turn_panorama(panorama, turn_deg: float) -> np.ndarray:
     return np.rint((1 - frac) * left + frac * right).astype(np.uint8)
 
 
-def view_from_panorama(panorama, config: SensorConfig, *, turn_deg: float = 0.0) -> np.ndarray:
-    """The (N, N) view a sensor with ``config`` makes of a raw panorama after turning right by
-    ``turn_deg`` (the full-resolution panorama is turned first, then preprocessed)."""
+def view_from_panorama(panorama, config: SensorConfig, *, turn_deg: float = 0.0,
+                       elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    """The (N, N) view a sensor with ``config`` makes of a raw panorama covering
+    ``elevation_deg`` after turning right by ``turn_deg`` (the full-resolution panorama is
+    turned first, then imaged through the lens and preprocessed)."""
     image = turn_panorama(panorama, turn_deg) if turn_deg else _checks.view("panorama", panorama)
     if config.geometry == "polar":
-        image = polar_from_panorama(image, size=config.polar_size)
-    return preprocess(
-        image, resolution=config.resolution, levels=config.levels, geometry=config.geometry, equalize=config.equalize
-    )
+        image = polar_from_panorama(image, size=config.polar_size, lens=config.lens, elevation_deg=elevation_deg)
+    else:
+        image = band_from_panorama(image, lens=config.lens, elevation_deg=elevation_deg)
+    return preprocess(image, resolution=config.resolution, levels=config.levels, geometry=config.geometry,
+                      equalize=config.equalize, histeq=config.histeq)
 
 
-def views_from_panoramas(panoramas, config: SensorConfig) -> np.ndarray:
-    """A stack of views, one per raw panorama in ``panoramas`` (n, H, W)."""
+def views_from_panoramas(panoramas, config: SensorConfig, *, elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    """A stack of views, one per raw panorama in ``panoramas`` (n, H, W) covering ``elevation_deg``."""
     stack = _checks.views("panoramas", panoramas)
     out = np.empty((stack.shape[0], config.resolution, config.resolution), np.uint8)
     for i, pano in enumerate(stack):
-        out[i] = view_from_panorama(pano, config)
+        out[i] = view_from_panorama(pano, config, elevation_deg=elevation_deg)
     return out
 
 
-def sensor_rotations(panorama, config: SensorConfig, angles_deg) -> np.ndarray:
+def sensor_rotations(panorama, config: SensorConfig, angles_deg, *,
+                     elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """Views of one raw panorama after turning right by each angle (``sensor`` rotation mode):
     (len(angles), N, N), what a turning agent really sees."""
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
-    return np.stack([view_from_panorama(panorama, config, turn_deg=float(a)) for a in angles])
+    return np.stack([view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg)
+                     for a in angles])

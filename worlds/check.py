@@ -91,8 +91,11 @@ def check_world(world: World) -> None:
             continue
         need_material(f"{f}.material", obj.material)
         for key, value in obj.params:
-            if key not in kind.params:
-                allowed = ", ".join(kind.params) or "none"
+            if key == "dressing":
+                if not 0.0 <= value <= 1.0:
+                    problems.append((f"{f}.params.dressing", f"{value} is out of range; allowed: 0..1"))
+            elif key not in kind.params:
+                allowed = ", ".join([*kind.params, "dressing"])
                 problems.append((f"{f}.params.{key}", f"unknown parameter for {obj.type} (allowed: {allowed})"))
             elif not kind.params[key][0] <= value <= kind.params[key][1]:
                 lo, hi = kind.params[key]

@@ -111,6 +111,8 @@ NEUTRAL_COLOURS = [(0.6, 0.6, 0.6), (0.45, 0.5, 0.55), (0.7, 0.65, 0.55), (0.35,
                    (0.2, 0.35, 0.5), (0.6, 0.25, 0.2)]
 BOOK_COLOURS = [(0.55, 0.1, 0.1), (0.1, 0.2, 0.5), (0.15, 0.4, 0.2), (0.8, 0.7, 0.3), (0.9, 0.9, 0.85),
                 (0.2, 0.2, 0.2), (0.6, 0.35, 0.15), (0.4, 0.1, 0.4), (0.85, 0.45, 0.1), (0.3, 0.6, 0.7)]
+SIGN_COLOURS = [(0.1, 0.45, 0.2), (0.1, 0.2, 0.55), (0.7, 0.1, 0.1), (0.2, 0.2, 0.2), (0.85, 0.7, 0.1)]
+CABLE_COLOURS = [(0.1, 0.1, 0.1), (0.8, 0.8, 0.8), (0.2, 0.3, 0.7), (0.8, 0.6, 0.1), (0.3, 0.5, 0.3)]
 PAPER_COLOURS = [(0.95, 0.95, 0.92), (0.95, 0.9, 0.5), (0.6, 0.8, 0.95), (0.95, 0.7, 0.7), (0.7, 0.9, 0.7)]
 
 
@@ -316,6 +318,47 @@ def _block(b: _Builder):
     b.box(-b.w / 2, b.w / 2, -b.d / 2, b.d / 2, 0, b.h)
 
 
+def _clock(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=(0.1, 0.1, 0.1))
+    b.box(-w / 2 + 0.02, w / 2 - 0.02, d / 2, d / 2 + 0.003, 0.02, h - 0.02, rgb=(0.95, 0.95, 0.92))
+    b.box(-0.006, 0.006, d / 2 + 0.003, d / 2 + 0.006, h / 2, h / 2 + 0.4 * h / 2, rgb=(0.05, 0.05, 0.05))
+    b.box(0.0, 0.3 * w, d / 2 + 0.003, d / 2 + 0.006, h / 2 - 0.006, h / 2 + 0.006, rgb=(0.05, 0.05, 0.05))
+
+
+def _switch(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=_gray(b, 0.85, 0.95))
+    b.box(-w / 4, w / 4, d / 2, d / 2 + 0.006, h * 0.3, h * 0.7, rgb=_gray(b, 0.7, 0.8))
+
+
+def _socket(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=_gray(b, 0.85, 0.95))
+    for x in (-w / 5, w / 5):
+        b.box(x - 0.004, x + 0.004, d / 2, d / 2 + 0.002, h * 0.35, h * 0.65, rgb=(0.1, 0.1, 0.1))
+
+
+def _sign(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=_colour(b, SIGN_COLOURS))
+    # A line of lettering: dark blocks of seeded widths.
+    x = -w / 2 + 0.03
+    while x < w / 2 - 0.05:
+        lw = float(b.rng.uniform(0.01, 0.05))
+        b.box(x, x + lw, d / 2, d / 2 + 0.002, h * 0.3, h * 0.7, rgb=(0.95, 0.95, 0.95))
+        x += lw + float(b.rng.uniform(0.008, 0.03))
+
+
+def _cable_tray(b: _Builder):
+    w, d, h = b.w, b.d, b.h
+    b.box(-w / 2, w / 2, -d / 2, d / 2, 0, 0.01, rgb=_gray(b, 0.55, 0.7))
+    b.box(-w / 2, w / 2, d / 2 - 0.01, d / 2, 0, h, rgb=_gray(b, 0.55, 0.7))
+    for k in range(int(b.rng.integers(1, 4))):  # the cables in it
+        z = 0.012 + k * 0.012
+        b.box(-w / 2, w / 2, -d / 2 + 0.01, d / 2 - 0.02, z, z + 0.01, rgb=_colour(b, CABLE_COLOURS))
+
+
 TYPES: dict[str, FurnitureType] = {
     "bookshelf": FurnitureType((1.0, 0.35, 2.0), "floor", 0.0, {"shelves": (1, 12)}, _bookshelf),
     "cabinet_bank": FurnitureType((2.0, 0.6, 2.1), "floor", 0.0, {"doors": (1, 40)}, _cabinet_bank),
@@ -341,6 +384,11 @@ TYPES: dict[str, FurnitureType] = {
     "glass_wall": FurnitureType((4.0, 0.05, 2.6), "floor", 0.0, {}, _glass_wall),
     "lamp_post": FurnitureType((0.3, 0.3, 4.0), "floor", 0.0, {}, _lamp_post),
     "block": FurnitureType((1.0, 1.0, 1.0), "floor", 0.0, {}, _block),
+    "clock": FurnitureType((0.3, 0.04, 0.3), "wall", 2.1, {}, _clock),
+    "switch": FurnitureType((0.08, 0.015, 0.12), "wall", 1.05, {}, _switch),
+    "socket": FurnitureType((0.08, 0.015, 0.08), "wall", 0.3, {}, _socket),
+    "sign": FurnitureType((0.35, 0.01, 0.12), "wall", 2.0, {}, _sign),
+    "cable_tray": FurnitureType((3.0, 0.1, 0.05), "wall", 2.45, {}, _cable_tray),
 }
 
 
@@ -351,10 +399,20 @@ def object_size(obj: Object) -> tuple[float, float, float]:
 def object_parts(obj: Object, *, material: str, seed: int, ceiling: float) -> list[Part]:
     """The world-frame parts of one object (``ceiling``: the height of the space it is in)."""
     kind = TYPES[obj.type]
-    size = object_size(obj)
-    base = obj.z if obj.z is not None else (ceiling - size[2] if kind.mount == "ceiling" else kind.z)
-    builder = _Builder(obj, size, material, seed)
+    builder = _Builder(obj, object_size(obj), material, seed)
     kind.build(builder)
+    return place_parts(obj, builder, base_height(obj, ceiling))
+
+
+def base_height(obj: Object, ceiling: float) -> float:
+    """The height of an object's base: its own ``z``, else its type's mount."""
+    kind = TYPES[obj.type]
+    return obj.z if obj.z is not None else (ceiling - object_size(obj)[2] if kind.mount == "ceiling" else kind.z)
+
+
+def place_parts(obj: Object, builder: "_Builder", base: float, *, prefix: str = "") -> list[Part]:
+    """The builder's parts (in ``obj``'s frame) placed in the world, named ``{obj.name}/{prefix}{k}``."""
+    size = object_size(obj)
     rot = _rot(obj.facing)
     parts = []
     for k, (shape, geom, mat, rgb, emission, axis) in enumerate(builder.parts):
@@ -367,7 +425,7 @@ def object_parts(obj: Object, *, material: str, seed: int, ceiling: float) -> li
             centre_local = (x, y, (z0 + z1) / 2) if axis == "z" else (x, y, dia / 2)
             extent = (dia, dia, z1 - z0) if axis == "z" else (dia, dia, size[0])
         cx, cy = rot @ np.array(centre_local[:2]) + np.array(obj.position)
-        parts.append(Part(name=f"{obj.name}/{k}", shape=shape,
+        parts.append(Part(name=f"{obj.name}/{prefix}{k}", shape=shape,
                           center=(round(float(cx), 6), round(float(cy), 6), round(base + centre_local[2], 6)),
                           size=tuple(round(float(v), 6) for v in extent), yaw=obj.facing,
                           material=mat if rgb is None else "", rgb=rgb, emission=emission, axis=axis))

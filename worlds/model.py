@@ -4,6 +4,7 @@ parts of every object, clutter included, as one list of primitive parts."""
 from __future__ import annotations
 
 from worlds.clutter import clutter_objects
+from worlds.dressing import surface_parts, wall_objects
 from worlds.furniture import Part, object_parts
 from worlds.spec import Object, Space, World
 
@@ -12,8 +13,10 @@ OUTDOOR_APRON = 40.0  # metres of ground beyond an outdoor space's edges
 
 
 def all_objects(world: World) -> list[Object]:
-    """The spec's objects followed by the clutter its level and seed produce."""
-    return list(world.objects) + clutter_objects(world)
+    """The spec's objects, the clutter its level and seed produce, then the wall items of its
+    dressing (which keep clear of everything before them)."""
+    objects = list(world.objects) + clutter_objects(world)
+    return objects + wall_objects(world, objects)
 
 
 def space_of(world: World, x: float, y: float) -> Space | None:
@@ -71,10 +74,12 @@ def shell_parts(space: Space) -> list[Part]:
 
 
 def world_parts(world: World) -> list[Part]:
-    """Every primitive of the world, in a fixed order (shells, then objects, then clutter)."""
+    """Every primitive of the world, in a fixed order (shells, then objects, then clutter and
+    wall dressing; each object followed by what its dressing puts on it)."""
     parts = [p for space in world.spaces for p in shell_parts(space)]
     for obj in all_objects(world):
         space = space_of(world, *obj.position)
         ceiling = space.height if space is not None and not space.outdoor else 3.0
         parts.extend(object_parts(obj, material=obj.material, seed=world.seed, ceiling=ceiling))
+        parts.extend(surface_parts(world, obj, ceiling=ceiling))
     return parts

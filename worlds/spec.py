@@ -35,6 +35,7 @@ class Material:
     texture_size: float = 1.0  # metres per texture repeat
     contrast: float = 0.35
     emission: float = 0.0
+    slope: float = 2.0  # power-spectrum slope of the noise in procedural textures (natural scenes: ~2)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,6 +139,7 @@ class World:
     seed: int = 0
     clutter: float = 0.0
     max_clutter: int = 0
+    dressing: float = 0.0
     camera_height: float = 1.28
     ambient: float = 0.3
     sky_color: tuple[float, float, float] = (0.75, 0.85, 0.95)
@@ -282,6 +284,7 @@ def _material(r: _Reader) -> Material:
         texture_size=r.float("texture_size", 1.0, positive=True),
         contrast=r.float("contrast", 0.35, minimum=0.0, maximum=1.0),
         emission=r.float("emission", 0.0, minimum=0.0, maximum=1.0),
+        slope=r.float("slope", 2.0, minimum=0.0, maximum=4.0),
     )
     r.finish()
     return m
@@ -425,6 +428,11 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         zones = tuple(_zone(z) for z in clutter.tables("zones"))
         areas = tuple(_area(a) for a in clutter.tables("areas"))
         clutter.finish()
+    dressing_table = r.table_of("dressing")
+    dressing = 0.0
+    if dressing_table is not None:
+        dressing = dressing_table.float("level", 0.0, minimum=0.0, maximum=1.0)
+        dressing_table.finish()
     survey_table = r.table_of("survey")
     world = World(
         name=r.str("name", required=True), description=r.str("description", ""),
@@ -435,7 +443,8 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         lights=tuple(light for table in r.tables("lights") for light in _lights(table)),
         survey=_survey(survey_table) if survey_table is not None else None,
         trajectories=tuple(_trajectory(t) for t in r.tables("trajectories")),
-        clutter=level, max_clutter=max_objects, clutter_zones=zones, clutter_areas=areas, source=source,
+        clutter=level, max_clutter=max_objects, clutter_zones=zones, clutter_areas=areas, dressing=dressing,
+        source=source,
     )
     r.finish()
     if not world.spaces:

@@ -12,12 +12,15 @@ from worlds.spec import Material
 TEXTURE_PIXELS = 128
 
 
-def _value_noise(rng, size, cells) -> np.ndarray:
-    """Smooth tileable noise in [0, 1]: a random lattice, upsampled with wrap-around."""
-    grid = rng.random((cells, cells)).astype(np.float32)
-    tiled = np.tile(grid, (3, 3))
-    up = cv2.resize(tiled, (3 * size, 3 * size), interpolation=cv2.INTER_CUBIC)
-    return np.clip(up[size : 2 * size, size : 2 * size], 0, 1)
+def _fractal(rng, size: int, slope: float, *, lowest: int = 1) -> np.ndarray:
+    """Tileable multi-scale noise around 0.5 with a standard deviation of 0.2: a Gaussian
+    field whose power spectrum falls as 1 / f**slope from ``lowest`` cycles per tile up to the
+    texel scale (natural scenes have slopes near 2). Made in the Fourier domain, so it wraps
+    round exactly."""
+    f = np.hypot(np.fft.fftfreq(size)[:, None], np.fft.fftfreq(size)[None, :]) * size  # cycles per tile
+    amplitude = np.where(f >= lowest, np.maximum(f, 1e-9) ** (-slope / 2.0), 0.0)
+    field = np.real(np.fft.ifft2(np.fft.fft2(rng.standard_normal((size, size))) * amplitude))
+    return 0.5 + 0.2 * (field - field.mean()) / max(field.std(), 1e-12)
 
 
 def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None:
@@ -32,17 +35,17 @@ def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None
     rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
     u = np.arange(n)[None, :] / n
     v = np.arange(n)[:, None] / n
+    slope = material.slope
     if kind == "noise":
-        pattern = 0.6 * _value_noise(rng, n, 8) + 0.4 * _value_noise(rng, n, 32)
+        pattern = _fractal(rng, n, slope)
     elif kind == "concrete":
-        pattern = 0.5 * _value_noise(rng, n, 16) + 0.5 * rng.random((n, n))
-        pattern = cv2.GaussianBlur(pattern.astype(np.float32), (3, 3), 0)
+        pattern = 0.6 * _fractal(rng, n, slope) + 0.4 * _fractal(rng, n, 0.5)  # aggregate: a flatter speckle
     elif kind == "carpet":
-        pattern = 0.3 * _value_noise(rng, n, 8) + 0.7 * rng.random((n, n))
+        pattern = 0.4 * _fractal(rng, n, slope) + 0.6 * rng.random((n, n))
     elif kind == "wood":
-        warp = _value_noise(rng, n, 4)
-        pattern = 0.5 + 0.5 * np.sin(2 * np.pi * (8 * u + 1.5 * warp + 0.0 * v))
-        pattern = 0.7 * pattern + 0.3 * _value_noise(rng, n, 32)
+        warp = _fractal(rng, n, slope + 1.0)
+        pattern = 0.5 + 0.5 * np.sin(2 * np.pi * (8 * u + 3.0 * (warp - 0.5) + 0.0 * v))
+        pattern = 0.7 * pattern + 0.3 * _fractal(rng, n, slope, lowest=4)
     elif kind == "stripes":
         k = int(rng.integers(3, 9))
         pattern = (np.floor(u * k * 2) % 2).astype(np.float64) * np.ones((n, 1))
@@ -62,7 +65,7 @@ def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None
         gap = np.isin(np.floor(u[0] * n).astype(int), np.floor(edges * n).astype(int))
         pattern = np.where(gap, 0.0, shade)[None, :] * np.ones((n, 1))
     elif kind == "tiles":
-        pattern = np.where(((u * 4) % 1.0 < 0.04) | ((v * 4) % 1.0 < 0.04), 0.0, 0.6 + 0.2 * _value_noise(rng, n, 16))
+        pattern = np.where(((u * 4) % 1.0 < 0.04) | ((v * 4) % 1.0 < 0.04), 0.0, 0.4 + 0.6 * _fractal(rng, n, slope))
     else:  # paper
         pattern = 0.8 + 0.2 * rng.random((n, n))
     pattern = np.asarray(pattern, np.float64) * np.ones((n, n))
