@@ -16,12 +16,28 @@ from scenefam.rotation import (
     self_rotation_sad,
 )
 from scenefam.sad import min_sad, sad, sad_all_pairs, sad_matrix, sad_one_to_many
+from scenefam.imagestats import (
+    Spectrum,
+    angular_structure,
+    band_shares,
+    mean_and_contrast,
+    panorama_elevation,
+    polar_elevation,
+    power_spectrum,
+)
 from scenefam.sensor import (
+    HISTEQ_MODES,
+    LENS_PROFILES,
+    LENSES,
+    PANORAMA_ELEVATION_DEG,
+    Lens,
     SensorConfig,
     area_downsample,
+    band_from_panorama,
     circular_mask,
     crop_square,
     equalize_histogram,
+    equalize_histogram_matlab,
     polar_from_panorama,
     preprocess,
     quantize,
@@ -35,7 +51,10 @@ from scenefam.sensor import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "BACKENDS", "PITCH_M", "CatchmentCurve", "Lattice", "RotationMatch", "SensorConfig",
+    "BACKENDS", "HISTEQ_MODES", "LENSES", "LENS_PROFILES", "PANORAMA_ELEVATION_DEG", "PITCH_M", "CatchmentCurve",
+    "Lattice", "Lens", "RotationMatch", "SensorConfig", "Spectrum", "angular_structure", "band_from_panorama",
+    "band_shares", "equalize_histogram_matlab", "mean_and_contrast", "panorama_elevation", "polar_elevation",
+    "power_spectrum",
     "angles_for_interval", "area_downsample", "available_backends", "best_rotation", "circular_mask",
     "crop_square", "equalize_histogram", "familiarity_landscape", "familiarity_landscape_from_sad",
     "fold_slices", "idf", "idf_from_sad", "min_sad", "p50", "polar_from_panorama", "preprocess",

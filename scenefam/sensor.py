@@ -172,8 +172,9 @@ def _mirror_profile(distance: float) -> tuple[np.ndarray, np.ndarray]:
 LENSES: dict[str, Lens] = {
     # The mapping before the lens model: the panorama's whole band, radius linear, no mount.
     "panorama": Lens(elevation_deg=None),
-    # The paper's Sony Bloggie MHS-PM5K with its 360-degree mirror attachment; see docs/DESIGN.md.
-    "bloggie": Lens(),
+    # The paper's Sony Bloggie MHS-PM5K with its 360-degree mirror attachment (docs/DESIGN.md):
+    # a convex mirror above the camera, which sees itself at the mirror's centre.
+    "bloggie": Lens(elevation_deg=(-30.0, 30.0), profile="spherical_mirror", blind_radius=0.3),
 }
 
 

@@ -44,6 +44,7 @@ class Survey:
     lattice: scenefam.Lattice
     panoramas: np.ndarray
     world: dict
+    elevation_deg: tuple[float, float] = scenefam.PANORAMA_ELEVATION_DEG
     _views: dict = dataclasses.field(default_factory=dict)
 
     @classmethod
@@ -54,13 +55,13 @@ class Survey:
             lat = land.lattice()
             keep = np.ones(len(lat), bool) if max_transect is None else lat.transects <= max_transect
             sub = scenefam.Lattice(lat.transects[keep], lat.points[keep], pitch=lat.pitch, origin=lat.origin)
-            return cls(sub, land.panoramas[()][keep], land.metadata.get("world", {}))
+            return cls(sub, land.panoramas[()][keep], land.metadata.get("world", {}), land.elevation_deg)
 
     def views(self, resolution: int, levels: int = 10, geometry: str = "polar") -> np.ndarray:
         key = (resolution, levels, geometry)
         if key not in self._views:
             config = scenefam.SensorConfig(resolution=resolution, levels=levels, geometry=geometry)
-            self._views[key] = scenefam.views_from_panoramas(self.panoramas, config)
+            self._views[key] = scenefam.views_from_panoramas(self.panoramas, config, elevation_deg=self.elevation_deg)
         return self._views[key]
 
 
@@ -251,7 +252,7 @@ def fig10(survey: Survey, out: Path, *, world_name: str = "lab", resolutions=(5,
     rows, panels, outcome = [], [], {}
     for n in resolutions:
         config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar")
-        memory = scenefam.views_from_panoramas(frame_panos, config)  # frames at their own headings
+        memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=cam.elevation_deg)  # own headings
         views, memory, source = _setup(survey, route, n, interval=interval, memory=memory, route_xy=frame_xy)
         threshold = familiarity_threshold(views, memory, divisor=divisor)
         result, (agent_path, considered) = _run(source, lat, int(nearest[0]), float(frame_heading[0]), threshold,

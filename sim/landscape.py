@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.lattice import Lattice
+from scenefam.sensor import PANORAMA_ELEVATION_DEG
 from sim.files import atomic_path
 
 FORMAT = "scenefam-landscape"
@@ -99,6 +100,12 @@ class Landscape:
 
     def __len__(self) -> int:
         return int(self.metadata["count"])
+
+    @property
+    def elevation_deg(self) -> tuple[float, float]:
+        """The elevation band the panoramas cover (the camera's), for the sensor's lens."""
+        band = (self.metadata.get("camera") or {}).get("elevation_deg", PANORAMA_ELEVATION_DEG)
+        return (float(band[0]), float(band[1]))
 
     def lattice(self) -> Lattice:
         """The survey lattice of a survey file (its nodes in file order)."""

@@ -26,7 +26,8 @@ class LiveWorld:
 
     def view(self, x: float, y: float, heading_deg: float, config: scenefam.SensorConfig) -> np.ndarray:
         """The N x N view a sensor with ``config`` has at (x, y) facing ``heading_deg``."""
-        return scenefam.view_from_panorama(self.panorama(x, y, heading_deg), config)
+        return scenefam.view_from_panorama(self.panorama(x, y, heading_deg), config,
+                                           elevation_deg=self.camera.elevation_deg)
 
     def close(self) -> None:
         self.renderer.close()

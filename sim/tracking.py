@@ -17,7 +17,7 @@ def landscape_views(land, config: scenefam.SensorConfig) -> np.ndarray:
     out = np.empty((len(land), config.resolution, config.resolution), np.uint8)
     for start in range(0, len(land), 256):
         block = land.panoramas[start : start + 256]
-        out[start : start + len(block)] = scenefam.views_from_panoramas(block, config)
+        out[start : start + len(block)] = scenefam.views_from_panoramas(block, config, elevation_deg=land.elevation_deg)
     return out
 
 

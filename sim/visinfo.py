@@ -112,7 +112,8 @@ def _file_views(path, config, *, direction: int | None = None, block: int = 256)
         index = np.flatnonzero(keep)
         for start in range(0, index.size, block):
             sel = index[start : start + block]
-            yield sel, scenefam.views_from_panoramas(land.panoramas[sel[0] : sel[-1] + 1][sel - sel[0]], config)
+            yield sel, scenefam.views_from_panoramas(land.panoramas[sel[0] : sel[-1] + 1][sel - sel[0]], config,
+                                                     elevation_deg=land.elevation_deg)
 
 
 def _corridor_curves(names, cache: Path, *, frames, camera, gl, workers, clutter=None, seed=None):
@@ -195,7 +196,7 @@ def fig12(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cach
     corridor = np.flatnonzero(lat.transects >= 51)
     interior = [i for i in corridor if len(lat.neighbours(i)) == 8]
     chosen = np.random.default_rng(0).choice(interior, size=min(focal, len(interior)), replace=False)
-    focal_views = scenefam.views_from_panoramas(survey.panoramas[chosen], config)
+    focal_views = scenefam.views_from_panoramas(survey.panoramas[chosen], config, elevation_deg=survey.elevation_deg)
     sources = [("survey", landscape)]
     for name in settings:
         f = _render_path(worlds.load_world(name), cache / f"{name}-all-f{frames_per_run}.h5", frames=frames_per_run,

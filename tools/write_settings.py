@@ -12,6 +12,9 @@ seed = 0
 camera_height = 1.28
 ambient = {ambient}
 
+[dressing]
+level = {clutter}   # as sparse as the corridor's clutter: these settings were chosen for homogeneity
+
 [clutter]
 level = {clutter}
 max_objects = {max_clutter}

@@ -27,6 +27,7 @@ from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
 from worlds.textures import png_bytes, texture_image
 
+SHADOW_MAP = 256  # texels: shadows cost about 12x the render time even at this size (README)
 CAMERA = "panorama"  # the one camera every renderer moves to each cube face
 # MuJoCo scales its clipping planes by the model extent; fixing the extent makes znear 1 mm.
 EXTENT = 10.0
@@ -37,6 +38,15 @@ COARSE_BELOW = 0.5
 
 def _f(values) -> str:
     return " ".join(f"{v:.6g}" for v in values)
+
+
+def _attenuation(falloff: float) -> str:
+    """MuJoCo's light attenuation 1 / (a0 + a1 d + a2 d^2) for a ceiling luminaire: inverse-square
+    far away, capped near the lamp (an extended panel, not a point), and equal to the nominal
+    intensity at ``falloff`` metres; 0 turns fall-off off."""
+    if falloff <= 0:
+        return "1 0 0"
+    return f"0.5 0 {0.5 / falloff**2:.6g}"
 
 
 def part_quat(part: Part) -> tuple[float, float, float, float]:
@@ -106,11 +116,13 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
     body = []
     n_lights = max(1, len(world.lights))
     ambient = world.ambient / n_lights
+    falloff = _attenuation(world.light_falloff)
+    shadow = "true" if world.shadows else "false"
     for k, light in enumerate(world.lights):
         diffuse = _f(c * light.intensity for c in light.color)
         body.append(f'<light name="light_{k}" pos="{_f(light.position)}" dir="0 0 -1" directional="false" '
-                    f'diffuse="{diffuse}" specular="0 0 0" ambient="{_f([ambient] * 3)}" castshadow="false" '
-                    f'attenuation="1 0 0" cutoff="180" exponent="0"/>')
+                    f'diffuse="{diffuse}" specular="0 0 0" ambient="{_f([ambient] * 3)}" castshadow="{shadow}" '
+                    f'attenuation="{falloff}" cutoff="180" exponent="0"/>')
     if merge:
         _merged(world, parts, textured, assets, asset_lines, body)
     else:
@@ -123,7 +135,8 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
         "  <visual>",
         '    <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>',
         f'    <global offwidth="{face[0]}" offheight="{face[1]}"/>',
-        f'    <quality shadowsize="0" offsamples="0" numquads="{NUMQUADS}" numslices="{NUMSLICES}" '
+        f'    <quality shadowsize="{SHADOW_MAP if world.shadows else 0}" offsamples="0" numquads="{NUMQUADS}" '
+        f'numslices="{NUMSLICES}" '
         f'numstacks="{NUMSTACKS}"/>',
         '    <map znear="0.001" zfar="60"/>',
         "  </visual>",

@@ -140,6 +140,8 @@ class World:
     clutter: float = 0.0
     max_clutter: int = 0
     dressing: float = 0.0
+    light_falloff: float = 1.5  # metres at which a light's reach is its nominal intensity; 0: no fall-off
+    shadows: bool = False
     camera_height: float = 1.28
     ambient: float = 0.3
     sky_color: tuple[float, float, float] = (0.75, 0.85, 0.95)
@@ -438,6 +440,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         name=r.str("name", required=True), description=r.str("description", ""),
         seed=r.int("seed", 0, minimum=0), camera_height=r.float("camera_height", 1.28, positive=True),
         ambient=r.float("ambient", 0.3, minimum=0.0, maximum=1.0),
+        light_falloff=r.float("light_falloff", 1.5, minimum=0.0), shadows=r.bool("shadows", False),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
         spaces=tuple(_space(s) for s in r.tables("spaces")), materials=materials, objects=tuple(objects),
         lights=tuple(light for table in r.tables("lights") for light in _lights(table)),
