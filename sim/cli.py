@@ -114,7 +114,20 @@ def _cmd_landscape(args) -> int:
         print(f"wrote {import_bob(args.source, args.target)}")
         return 0
     with open_landscape(args.source) as land:
-        if args.action == "info":
+        if args.action == "stats":
+            import scenefam
+            from sim.stats import format_stats, landscape_stats, write_stats
+
+            config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry,
+                                           lens=args.lens, histeq=args.histeq)
+            stats = landscape_stats(land, config=config, sample=args.sample)
+            print("\n".join(format_stats(stats)))
+            png = Path(args.png) if args.png else (Path(args.json).with_suffix(".png") if args.json else None)
+            write_stats(stats, json_path=Path(args.json) if args.json else None, png_path=png)
+            for path in (args.json, png):
+                if path:
+                    print(f"wrote {path}")
+        elif args.action == "info":
             meta = land.metadata
             print(f"{land.path}: {land.kind}, {len(land)} panoramas {land.panoramas.shape[1:]} of world "
                   f"{meta.get('world_name')!r} (spec {str(meta.get('world_hash'))[:12]}), renderer "
@@ -255,10 +268,20 @@ def build_parser() -> argparse.ArgumentParser:
     traj.add_argument("--both-directions", action="store_true", help="also run back from the end")
     traj.set_defaults(func=_cmd_trajectory)
 
-    land = sub.add_parser("landscape", help="inspect a landscape file; export or import BoB image databases")
-    land.add_argument("action", choices=("info", "export-bob", "import-bob"))
-    land.add_argument("source", help="landscape file (info, export-bob) or BoB folder (import-bob)")
+    land = sub.add_parser("landscape", help="inspect a landscape file, its image statistics; export or import BoB "
+                                            "image databases")
+    land.add_argument("action", choices=("info", "stats", "export-bob", "import-bob"))
+    land.add_argument("source", help="landscape file (info, stats, export-bob) or BoB folder (import-bob)")
     land.add_argument("target", nargs="?", help="BoB folder (export-bob) or landscape file (import-bob)")
+    land.add_argument("--json", help="stats: write the statistics here (and the spectra PNG beside it)")
+    land.add_argument("--png", help="stats: the spectra PNG (default: beside --json)")
+    land.add_argument("--sample", type=int, default=200, help="stats: panoramas to use, spread through the file")
+    land.add_argument("--resolution", type=int, default=80, help="stats: sensor N for the view statistics")
+    land.add_argument("--levels", type=int, default=10, help="stats: gray levels of the views")
+    land.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar", help="stats: view geometry")
+    land.add_argument("--lens", choices=("bloggie", "panorama"), default="bloggie",
+                      help="stats: the sensor's lens (scenefam.LENSES)")
+    land.add_argument("--histeq", choices=("matlab", "masked"), default="matlab", help="stats: equalisation")
     land.set_defaults(func=_cmd_landscape)
 
     exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter sweep) on a "
