@@ -142,8 +142,8 @@ def _cmd_landscape(args) -> int:
 def _cmd_experiment(args) -> int:
     from sim.experiments import run_experiment
 
-    extra = {"cache": Path(args.cache_dir)} if args.name in ("fig11", "fig12", "clutter") else {}
-    if args.name in ("fig10", "fig11", "fig12", "clutter"):
+    extra = {"cache": Path(args.cache_dir)} if args.name in ("fig11", "fig12", "clutter", "scenes") else {}
+    if args.name in ("fig10", "fig11", "fig12", "clutter", "scenes"):
         extra.update(gl=args.gl, workers=args.workers)
     record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
@@ -284,10 +284,10 @@ def build_parser() -> argparse.ArgumentParser:
     land.add_argument("--histeq", choices=("matlab", "masked"), default="matlab", help="stats: equalisation")
     land.set_defaults(func=_cmd_landscape)
 
-    exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter sweep) on a "
-                                            "lab_corridor survey")
+    exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter and scenes "
+                                            "studies) on a lab_corridor survey")
     exp.add_argument("name", choices=("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12",
-                                      "clutter"))
+                                      "clutter", "scenes"))
     exp.add_argument("-o", "--output", required=True, help="output folder")
     exp.add_argument("--landscape", default="runs/lab_corridor.h5",
                      help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")

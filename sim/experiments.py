@@ -279,10 +279,11 @@ def survey_camera(survey: Survey) -> dict:
     return {"face_size": 128, "width": survey.panoramas.shape[2], "height": survey.panoramas.shape[1]}
 
 
-from sim import visinfo  # noqa: E402  (it imports this module's Survey lazily)
+from sim import scenes, visinfo  # noqa: E402  (they import this module's Survey lazily)
 
 EXPERIMENTS = {"fig3": visinfo.fig3, "fig4": visinfo.fig4, "fig5": fig5, "fig7": fig7, "fig8": fig8, "fig9": fig9,
-               "fig10": fig10, "fig11": visinfo.fig11, "fig12": visinfo.fig12, "clutter": visinfo.clutter}
+               "fig10": fig10, "fig11": visinfo.fig11, "fig12": visinfo.fig12, "clutter": visinfo.clutter,
+               "scenes": scenes.scenes}
 # Experiments that read the whole lab_corridor survey rather than its laboratory part.
 _WHOLE_SURVEY = {"fig9", "fig12"}
 QUICK = {
@@ -296,6 +297,8 @@ QUICK = {
     "fig8": {"resolutions": (10,), "intervals": (2, 4), "divisors": (2, 4)},
     "fig9": {"resolutions": (10,)},
     "fig10": {"resolutions": (10,), "frames": 12},
+    "scenes": {"lenses": ("panorama band, masked (before)", "bloggie (default)"), "resolutions": (10, 20),
+               "max_transect": 12},
 }
 
 

@@ -17,10 +17,10 @@ from pathlib import Path
 
 from sim.files import write_json, write_text
 
-ORDER = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter")
+ORDER = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter", "scenes")
 FIGURES = {"fig3": "fig3_landscape.png", "fig4": "fig4_catchments.png", "fig5": "fig5_maps.png", "fig7": "fig7_maps.png",
            "fig8": "fig8_maps.png", "fig9": "fig9_maps.png", "fig10": "fig10_maps.png", "fig11": "fig11_nearest.png",
-           "fig12": "fig12_traces.png", "clutter": "clutter.png"}
+           "fig12": "fig12_traces.png", "clutter": "clutter.png", "scenes": "scenes_catchments.png"}
 CLAIMS = {
     "fig3": "The lab holds abundant visual information: a shallow trough, lowest mid-room, highest by the door (t40 p1), a ridge along transects 22-23.",
     "fig4": "Translational and rotational catchments narrow as sensor resolution rises (p50 falls).",
@@ -32,6 +32,7 @@ CLAIMS = {
     "fig11": "Every corridor shows local minima (aliasing risk); the outdoor walkway shows none; no two scenes are identical.",
     "fig12": "No aliasing among >25,000 scenes: each focal scene's 8 best matches are its lattice neighbours.",
     "clutter": "(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
+    "scenes": "(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
 }
 EXPECTED_MINUTES = {False: 11, True: 4}
 
@@ -100,6 +101,10 @@ ROWS = [
     ("fig12", "best matches from other settings", "foreign_in_best8", "0", ("no best match from another setting", lambda r: r["foreign_in_best8"] == 0)),
     ("clutter", "false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)", None),
     ("clutter", "false-minimum rate, clutter 1", "levels/1.0/false_minimum_rate", "(new)", None),
+    ("scenes", "RIDF p50 80/10 ratio, dressed lab, default lens", "settings/1|bloggie (default)/ridf_ratio", "0.45",
+     None),
+    ("scenes", "IDF p50 80/10 ratio, dressed lab, default lens", "settings/1|bloggie (default)/idf_ratio", "0.42",
+     None),
 ]
 
 
@@ -140,9 +145,9 @@ def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: 
     status = {}
     for name in tqdm(ORDER, desc="experiments", unit="exp"):
         options = dict(experiment_options.get(name, {}))
-        if name in ("fig10", "fig11", "fig12", "clutter"):
+        if name in ("fig10", "fig11", "fig12", "clutter", "scenes"):
             options.update(camera=camera, gl=gl, workers=workers)
-        if name in ("fig11", "fig12", "clutter"):
+        if name in ("fig11", "fig12", "clutter", "scenes"):
             options["cache"] = cache
         key = _job_key(name, quick, {k: v for k, v in options.items() if k != "workers"}, landscape)
         target = out / name

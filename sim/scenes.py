@@ -1,0 +1,99 @@
+"""The scenes experiment (new): how the laboratory's catchments depend on what the room holds and
+on the lens that sees it. The lab is rendered at a few dressing levels; each survey is viewed
+through a few lens settings; IDF and RIDF p50 are plotted against resolution beside the paper's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import scenefam
+from sim.files import write_csv
+from sim.maps import _plt
+
+# (name, lens, histeq): the mapping before the lens model, the default Bloggie model, and
+# the Bloggie model with one thing changed at a time.
+LENS_SETTINGS = {
+    "panorama band, masked (before)": (scenefam.LENSES["panorama"], "masked"),
+    "bloggie (default)": (scenefam.LENSES["bloggie"], "matlab"),
+    "bloggie, masked histeq": (scenefam.LENSES["bloggie"], "masked"),
+    "bloggie, no blind centre": (scenefam.Lens(elevation_deg=(-30.0, 30.0), profile="spherical_mirror"), "matlab"),
+}
+PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9.4, 80: 6.0}}
+
+
+def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS), resolutions=(10, 20, 40, 80),
+           max_transect: int = 40, cache: Path | None = None, camera=None, gl: str = "auto", workers=None) -> dict:
+    """Render the lab (transects 1..``max_transect``) at each dressing level and evaluate each
+    under each lens setting; ``survey`` (the lab_corridor survey) is not used."""
+    import worlds
+    from sim.camera import PanoramaCamera
+    from sim.experiments import Survey
+    from sim.survey import survey as run_survey
+    from worlds.spec import Region
+    from worlds.spec import Survey as SurveySpec
+
+    unknown = [name for name in lenses if name not in LENS_SETTINGS]
+    if unknown:
+        raise ValueError(f"lenses: {unknown} are not lens settings; choose from {list(LENS_SETTINGS)}")
+    cache = cache or out / "cache"
+    camera = camera or PanoramaCamera()
+    base = worlds.load_world("lab")
+    region = SurveySpec(origin=base.survey.origin, pitch=base.survey.pitch,
+                        regions=(Region("lab", (1, max_transect), (1, 45)),))
+    rows, results = [], {}
+    for level in dressings:
+        world = base.replace(dressing=float(level), survey=region)
+        land = run_survey(world, cache / f"lab-dressing-{world.spec_hash()[:10]}.h5", camera=camera, gl=gl,
+                          workers=workers, progress=False)
+        lab = Survey.load(land)
+        for name in lenses:
+            lens, histeq = LENS_SETTINGS[name]
+            idf, ridf = {}, {}
+            for n in resolutions:
+                config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar", lens=lens, histeq=histeq)
+                views = scenefam.views_from_panoramas(lab.panoramas, config, elevation_deg=lab.elevation_deg)
+                idf[n] = round(scenefam.idf(views, lab.lattice).p50, 4)
+                ridf[n] = round(scenefam.ridf(views, geometry="polar").p50, 2)
+                rows.append((level, name, n, idf[n], ridf[n]))
+            results[f"{level:g}|{name}"] = {"dressing": level, "lens": name, "idf_p50": idf, "ridf_p50": ridf,
+                                            **_trend(idf, ridf, resolutions)}
+    write_csv(out / "results.csv", ["dressing", "lens", "resolution", "idf_p50_m", "ridf_p50_deg"], rows)
+    _plot(out / "scenes_catchments.png", results, resolutions)
+    lines = [f"Scenes: the lab at dressing {', '.join(f'{d:g}' for d in dressings)} through {len(lenses)} lens "
+             f"settings; p50 at {', '.join(map(str, resolutions))} px (paper: IDF 0.86 / 0.56 / - / 0.36 m, "
+             "RIDF 13.3 / 9.4 / - / 6.0 deg)"]
+    ratio = f"{resolutions[-1]}/{resolutions[0]}"
+    for r in results.values():
+        lines.append(f"dressing {r['dressing']:g}, {r['lens']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
+                     f" (falls {'yes' if r['idf_falls'] else 'no'}, {ratio} {r['idf_ratio']:.2f}); RIDF "
+                     f"{' / '.join(f'{v:.1f}' for v in r['ridf_p50'].values())} deg (falls "
+                     f"{'yes' if r['ridf_falls'] else 'no'}, {ratio} {r['ridf_ratio']:.2f})")
+    return {"settings": results, "lines": lines}
+
+
+def _trend(idf: dict, ridf: dict, resolutions) -> dict:
+    first, last = resolutions[0], resolutions[-1]
+    falls = lambda d: all(d[a] > d[b] for a, b in zip(resolutions, resolutions[1:]))  # noqa: E731
+    return {"idf_falls": falls(idf), "ridf_falls": falls(ridf), "idf_ratio": idf[last] / idf[first],
+            "ridf_ratio": ridf[last] / ridf[first]}
+
+
+def _plot(path: Path, results: dict, resolutions) -> None:
+    from sim.files import save_figure
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for ax, key, unit in ((axes[0], "idf_p50", "m"), (axes[1], "ridf_p50", "deg")):
+        paper = PAPER[key]
+        ax.plot(list(paper), list(paper.values()), "k-o", lw=2.5, label="paper (real lab)")
+        for r in results.values():
+            style = "-" if r["dressing"] == max(v["dressing"] for v in results.values()) else ":"
+            ax.plot(resolutions, [r[key][n] for n in resolutions], style, marker=".",
+                    label=f"dressing {r['dressing']:g}, {r['lens']}")
+        ax.set(xlabel="sensor resolution N (N x N)", ylabel=f"p50 ({unit})", title=key.replace("_p50", "").upper())
+        ax.set_xscale("log")
+        ax.set_xticks(resolutions, [str(n) for n in resolutions])
+    axes[1].legend(fontsize=6, loc="upper right")
+    save_figure(fig, path, dpi=100)
+    plt.close(fig)
+
