@@ -200,10 +200,17 @@ def crop_square(image) -> np.ndarray:
 
 
 def circular_mask(size: int) -> np.ndarray:
-    """Boolean (size, size): True where a pixel's centre lies within the inscribed circle."""
-    size = _checks.integer("size", size, minimum=1)
+    """Boolean (size, size): True where a pixel's centre lies within the inscribed circle
+    (read-only: one array per size is shared by every caller)."""
+    return _circular_mask(_checks.integer("size", size, minimum=1))
+
+
+@functools.lru_cache(maxsize=32)
+def _circular_mask(size: int) -> np.ndarray:
     centre = np.arange(size) + 0.5 - size / 2
-    return centre[:, None] ** 2 + centre[None, :] ** 2 <= (size / 2) ** 2
+    mask = centre[:, None] ** 2 + centre[None, :] ** 2 <= (size / 2) ** 2
+    mask.flags.writeable = False
+    return mask
 
 
 def equalize_histogram(image, *, mask=None) -> np.ndarray:
@@ -235,7 +242,7 @@ def equalize_histogram_matlab(image, *, bins: int = 64) -> np.ndarray:
     mask). Output levels are ``round(255 * k / (bins - 1))``."""
     img = _checks.view("image", image)
     bins = _checks.integer("bins", bins, minimum=2, maximum=256)
-    counts = np.bincount(img.ravel(), minlength=256).astype(np.float64)
+    counts = cv2.calcHist([np.ascontiguousarray(img)], [0], None, [256], [0, 256]).ravel().astype(np.float64)
     total = float(img.size)
     cum = np.cumsum(counts)
     target = np.cumsum(np.full(bins, total / bins))
@@ -245,7 +252,7 @@ def equalize_histogram_matlab(image, *, bins: int = 64) -> np.ndarray:
     err[err < -total * np.sqrt(np.finfo(float).eps)] = total
     levels = np.argmin(err, axis=0)
     lut = np.rint(levels * 255.0 / (bins - 1)).astype(np.uint8)
-    return lut[img]
+    return cv2.LUT(np.ascontiguousarray(img), lut)
 
 
 def area_downsample(image, *, size: int) -> np.ndarray:

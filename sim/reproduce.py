@@ -101,9 +101,9 @@ ROWS = [
     ("fig12", "best matches from other settings", "foreign_in_best8", "0", ("no best match from another setting", lambda r: r["foreign_in_best8"] == 0)),
     ("clutter", "false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)", None),
     ("clutter", "false-minimum rate, clutter 1", "levels/1.0/false_minimum_rate", "(new)", None),
-    ("scenes", "RIDF p50 80/10 ratio, dressed lab, default lens", "settings/1|bloggie (default)/ridf_ratio", "0.45",
+    ("scenes", "RIDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/ridf_ratio", "0.45",
      None),
-    ("scenes", "IDF p50 80/10 ratio, dressed lab, default lens", "settings/1|bloggie (default)/idf_ratio", "0.42",
+    ("scenes", "IDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/idf_ratio", "0.42",
      None),
 ]
 

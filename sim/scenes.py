@@ -10,13 +10,14 @@ import scenefam
 from sim.files import write_csv
 from sim.maps import _plt
 
-# (name, lens, histeq): the mapping before the lens model, the default Bloggie model, and
-# the Bloggie model with one thing changed at a time.
+# id: (description, lens, histeq): the mapping before the lens model, the default Bloggie
+# model, and the Bloggie model with one thing changed at a time.
 LENS_SETTINGS = {
-    "panorama band, masked (before)": (scenefam.LENSES["panorama"], "masked"),
-    "bloggie (default)": (scenefam.LENSES["bloggie"], "matlab"),
-    "bloggie, masked histeq": (scenefam.LENSES["bloggie"], "masked"),
-    "bloggie, no blind centre": (scenefam.Lens(elevation_deg=(-30.0, 30.0), profile="spherical_mirror"), "matlab"),
+    "before": ("panorama band, masked histeq (before the lens model)", scenefam.LENSES["panorama"], "masked"),
+    "bloggie": ("Bloggie (the default)", scenefam.LENSES["bloggie"], "matlab"),
+    "bloggie_masked": ("Bloggie, masked histeq", scenefam.LENSES["bloggie"], "masked"),
+    "bloggie_no_blind": ("Bloggie without a blind centre",
+                         scenefam.Lens(elevation_deg=(-30.0, 30.0), profile="spherical_mirror"), "matlab"),
 }
 PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9.4, 80: 6.0}}
 
@@ -47,7 +48,7 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
                           workers=workers, progress=False)
         lab = Survey.load(land)
         for name in lenses:
-            lens, histeq = LENS_SETTINGS[name]
+            label, lens, histeq = LENS_SETTINGS[name]
             idf, ridf = {}, {}
             for n in resolutions:
                 config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar", lens=lens, histeq=histeq)
@@ -55,8 +56,9 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
                 idf[n] = round(scenefam.idf(views, lab.lattice).p50, 4)
                 ridf[n] = round(scenefam.ridf(views, geometry="polar").p50, 2)
                 rows.append((level, name, n, idf[n], ridf[n]))
-            results[f"{level:g}|{name}"] = {"dressing": level, "lens": name, "idf_p50": idf, "ridf_p50": ridf,
-                                            **_trend(idf, ridf, resolutions)}
+            results[f"d{level:g}_{name}"] = {"dressing": level, "lens": name, "lens_label": label,
+                                              "sensor": scenefam.SensorConfig(lens=lens, histeq=histeq).to_dict(),
+                                              "idf_p50": idf, "ridf_p50": ridf, **_trend(idf, ridf, resolutions)}
     write_csv(out / "results.csv", ["dressing", "lens", "resolution", "idf_p50_m", "ridf_p50_deg"], rows)
     _plot(out / "scenes_catchments.png", results, resolutions)
     lines = [f"Scenes: the lab at dressing {', '.join(f'{d:g}' for d in dressings)} through {len(lenses)} lens "
@@ -64,7 +66,7 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
              "RIDF 13.3 / 9.4 / - / 6.0 deg)"]
     ratio = f"{resolutions[-1]}/{resolutions[0]}"
     for r in results.values():
-        lines.append(f"dressing {r['dressing']:g}, {r['lens']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
+        lines.append(f"dressing {r['dressing']:g}, {r['lens_label']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
                      f" (falls {'yes' if r['idf_falls'] else 'no'}, {ratio} {r['idf_ratio']:.2f}); RIDF "
                      f"{' / '.join(f'{v:.1f}' for v in r['ridf_p50'].values())} deg (falls "
                      f"{'yes' if r['ridf_falls'] else 'no'}, {ratio} {r['ridf_ratio']:.2f})")
@@ -89,7 +91,7 @@ def _plot(path: Path, results: dict, resolutions) -> None:
         for r in results.values():
             style = "-" if r["dressing"] == max(v["dressing"] for v in results.values()) else ":"
             ax.plot(resolutions, [r[key][n] for n in resolutions], style, marker=".",
-                    label=f"dressing {r['dressing']:g}, {r['lens']}")
+                    label=f"dressing {r['dressing']:g}, {r['lens_label']}")
         ax.set(xlabel="sensor resolution N (N x N)", ylabel=f"p50 ({unit})", title=key.replace("_p50", "").upper())
         ax.set_xscale("log")
         ax.set_xticks(resolutions, [str(n) for n in resolutions])

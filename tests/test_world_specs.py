@@ -60,7 +60,7 @@ CASES = [
     ("node outside every space", lambda d: d["survey"].update(origin=[3.0, 5.0]), "is outside every space"),
     ("too many lights", lambda d: d["lights"][0].update(count=9), "9 lights; at most 8"),
     ("bad parameter", lambda d: d["repeat"][0]["object"].update(params={"windows": 1.0}),
-     "params.windows: unknown parameter for door (allowed: window)"),
+     "params.windows: unknown parameter for door (allowed: window, dressing)"),
     ("trajectory outside", lambda d: d["trajectories"][0].update(waypoints=[[1.0, 1.1], [40.0, 1.1]]),
      "trajectories[0].waypoints[1]: [40.0, 1.1] is outside every space"),
 ]
