@@ -95,6 +95,7 @@ def _plot(path: Path, results: dict, resolutions) -> None:
         ax.set(xlabel="sensor resolution N (N x N)", ylabel=f"p50 ({unit})", title=key.replace("_p50", "").upper())
         ax.set_xscale("log")
         ax.set_xticks(resolutions, [str(n) for n in resolutions])
+        ax.minorticks_off()
     axes[1].legend(fontsize=6, loc="upper right")
     save_figure(fig, path, dpi=100)
     plt.close(fig)
