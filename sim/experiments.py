@@ -297,7 +297,7 @@ QUICK = {
     "fig8": {"resolutions": (10,), "intervals": (2, 4), "divisors": (2, 4)},
     "fig9": {"resolutions": (10,)},
     "fig10": {"resolutions": (10,), "frames": 12},
-    "scenes": {"lenses": ("before", "bloggie"), "resolutions": (10, 20),
+    "scenes": {"lenses": ("before", "bloggie"), "resolutions": (10, 20), "surface_details": (),
                "max_transect": 12},
 }
 

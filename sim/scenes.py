@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 import scenefam
 from sim.files import write_csv
 from sim.maps import _plt
@@ -23,9 +25,12 @@ PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9
 
 
 def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS), resolutions=(10, 20, 40, 80),
-           max_transect: int = 40, cache: Path | None = None, camera=None, gl: str = "auto", workers=None) -> dict:
+           surface_details=(0.3,), max_transect: int = 40, cache: Path | None = None, camera=None, gl: str = "auto",
+           workers=None) -> dict:
     """Render the lab (transects 1..``max_transect``) at each dressing level and evaluate each
-    under each lens setting; ``survey`` (the lab_corridor survey) is not used."""
+    under each lens setting; then the most dressed lab with each of ``surface_details`` (grain
+    on its plain-coloured parts) under the default lens. ``survey`` (the lab_corridor survey)
+    is not used."""
     import worlds
     from sim.camera import PanoramaCamera
     from sim.experiments import Survey
@@ -42,12 +47,15 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
     region = SurveySpec(origin=base.survey.origin, pitch=base.survey.pitch,
                         regions=(Region("lab", (1, max_transect), (1, 45)),))
     rows, results = [], {}
-    for level in dressings:
-        world = base.replace(dressing=float(level), survey=region)
+    cases = [(float(level), 0.0, tuple(lenses)) for level in dressings]
+    cases += [(float(max(dressings)), float(detail), ("bloggie",)) for detail in surface_details]
+    for level, detail, case_lenses in cases:
+        world = base.replace(dressing=level, surface_detail=detail, survey=region)
         land = run_survey(world, cache / f"lab-dressing-{world.spec_hash()[:10]}.h5", camera=camera, gl=gl,
                           workers=workers, progress=False)
         lab = Survey.load(land)
-        for name in lenses:
+        slope = float(np.median([scenefam.power_spectrum(p).slope for p in lab.panoramas[::45]]))
+        for name in case_lenses:
             label, lens, histeq = LENS_SETTINGS[name]
             idf, ridf = {}, {}
             for n in resolutions:
@@ -55,18 +63,23 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
                 views = scenefam.views_from_panoramas(lab.panoramas, config, elevation_deg=lab.elevation_deg)
                 idf[n] = round(scenefam.idf(views, lab.lattice).p50, 4)
                 ridf[n] = round(scenefam.ridf(views, geometry="polar").p50, 2)
-                rows.append((level, name, n, idf[n], ridf[n]))
-            results[f"d{level:g}_{name}"] = {"dressing": level, "lens": name, "lens_label": label,
-                                              "sensor": scenefam.SensorConfig(lens=lens, histeq=histeq).to_dict(),
-                                              "idf_p50": idf, "ridf_p50": ridf, **_trend(idf, ridf, resolutions)}
-    write_csv(out / "results.csv", ["dressing", "lens", "resolution", "idf_p50_m", "ridf_p50_deg"], rows)
+                rows.append((level, detail, name, n, idf[n], ridf[n]))
+            key = f"d{level:g}_{name}" if detail == 0 else f"d{level:g}_detail{detail:g}_{name}"
+            results[key] = {"dressing": level, "surface_detail": detail, "spectrum_slope": round(slope, 3),
+                            "lens": name, "lens_label": label,
+                            "sensor": scenefam.SensorConfig(lens=lens, histeq=histeq).to_dict(),
+                            "idf_p50": idf, "ridf_p50": ridf, **_trend(idf, ridf, resolutions)}
+    write_csv(out / "results.csv", ["dressing", "surface_detail", "lens", "resolution", "idf_p50_m", "ridf_p50_deg"],
+              rows)
     _plot(out / "scenes_catchments.png", results, resolutions)
     lines = [f"Scenes: the lab at dressing {', '.join(f'{d:g}' for d in dressings)} through {len(lenses)} lens "
              f"settings; p50 at {', '.join(map(str, resolutions))} px (paper: IDF 0.86 / 0.56 / - / 0.36 m, "
              "RIDF 13.3 / 9.4 / - / 6.0 deg)"]
     ratio = f"{resolutions[-1]}/{resolutions[0]}"
     for r in results.values():
-        lines.append(f"dressing {r['dressing']:g}, {r['lens_label']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
+        grain = f", surface detail {r['surface_detail']:g}" if r["surface_detail"] else ""
+        lines.append(f"dressing {r['dressing']:g}{grain} (panorama spectrum slope {r['spectrum_slope']:.2f}), "
+                     f"{r['lens_label']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
                      f" (falls {'yes' if r['idf_falls'] else 'no'}, {ratio} {r['idf_ratio']:.2f}); RIDF "
                      f"{' / '.join(f'{v:.1f}' for v in r['ridf_p50'].values())} deg (falls "
                      f"{'yes' if r['ridf_falls'] else 'no'}, {ratio} {r['ridf_ratio']:.2f})")
@@ -91,7 +104,8 @@ def _plot(path: Path, results: dict, resolutions) -> None:
         for r in results.values():
             style = "-" if r["dressing"] == max(v["dressing"] for v in results.values()) else ":"
             ax.plot(resolutions, [r[key][n] for n in resolutions], style, marker=".",
-                    label=f"dressing {r['dressing']:g}, {r['lens_label']}")
+                    label=f"dressing {r['dressing']:g}{', detail ' + format(r['surface_detail'], 'g') if r['surface_detail'] else ''}"
+                          f", {r['lens_label']}")
         ax.set(xlabel="sensor resolution N (N x N)", ylabel=f"p50 ({unit})", title=key.replace("_p50", "").upper())
         ax.set_xscale("log")
         ax.set_xticks(resolutions, [str(n) for n in resolutions])

@@ -105,3 +105,17 @@ def test_merged_mjcf_is_deterministic():
     assert (xml, assets) == again
     assert any(name.endswith(".msh") for name in assets)
     assert to_mjcf(world.replace(seed=world.seed + 1)) != (xml, assets)
+
+
+def test_surface_grain_agrees_merged_and_unmerged():
+    world = worlds.load_world("sec_f2a").replace(surface_detail=0.3)
+    with MujocoRenderer(world, CAMERA, merge=False) as plain, MujocoRenderer(world, CAMERA) as merged:
+        flat = MujocoRenderer(world.replace(surface_detail=0.0), CAMERA)
+        for x, y, heading in _poses(world):
+            a = plain.panorama(x, y, heading).astype(int)
+            b = merged.panorama(x, y, heading).astype(int)
+            assert np.abs(a - b).mean() < 1.0
+            # The grain adds detail: neighbouring pixels differ more than on flat colours.
+            assert np.abs(np.diff(b, axis=1)).mean() > np.abs(np.diff(flat.panorama(x, y, heading).astype(int),
+                                                                          axis=1)).mean()
+        flat.close()

@@ -46,7 +46,9 @@ def test_rotation_sign_matches_turning_the_panorama(rng):
     # must agree in sign: a bright mark east of a north-facing agent is ahead after a right turn.
     pano = np.full((30, 360), 40, np.uint8)
     pano[:, 80:100] = 250
-    cfg = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=200)
+    # The mapping before the lens model keeps the mark's contrast simple to threshold.
+    cfg = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=200, lens="panorama",
+                                histeq="masked")
     north = scenefam.view_from_panorama(pano, cfg)
     turned_sensor = scenefam.view_from_panorama(pano, cfg, turn_deg=90.0)
     turned_paper = scenefam.rotate(north, 90.0, geometry="polar")

@@ -25,7 +25,7 @@ from worlds.furniture import Part
 from worlds.model import shell_parts, world_parts
 from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
-from worlds.textures import png_bytes, texture_image
+from worlds.textures import GRAIN_TILE, grain_image, png_bytes, texture_image
 
 SHADOW_MAP = 256  # texels: shadows cost about 12x the render time even at this size (README)
 CAMERA = "panorama"  # the one camera every renderer moves to each cube face
@@ -102,7 +102,7 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
         image = texture_image(name, mat, world.seed)
         common = f'specular="0" shininess="0" reflectance="0" emission="{mat.emission:.6g}"'
         if image is None:
-            asset_lines.append(f'<material name={quoteattr(name)} rgba="{_f(mat.color)} 1" {common}/>')
+            asset_lines.append(_plain_material(name, mat.color, mat.emission, world.surface_detail, merge=merge))
             continue
         file = f"tex_{name}.png"
         assets[file] = png_bytes(image)
@@ -123,10 +123,14 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
         body.append(f'<light name="light_{k}" pos="{_f(light.position)}" dir="0 0 -1" directional="false" '
                     f'diffuse="{diffuse}" specular="0 0 0" ambient="{_f([ambient] * 3)}" castshadow="{shadow}" '
                     f'attenuation="{falloff}" cutoff="180" exponent="0"/>')
+    grain = world.surface_detail > 0
+    if grain:
+        assets["tex_grain.png"] = png_bytes(grain_image(world.surface_detail, world.seed))
+        asset_lines.append('<texture name="tex_grain" type="2d" file="tex_grain.png"/>')
     if merge:
         _merged(world, parts, textured, assets, asset_lines, body)
     else:
-        _primitives(parts, asset_lines, body)
+        _primitives(world, parts, textured, asset_lines, body)
     body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
     xml = "\n".join([
         f"<mujoco model={quoteattr(world.name)}>",
@@ -147,7 +151,23 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
     return xml, assets
 
 
-def _primitives(parts: list[Part], asset_lines: list[str], body: list[str]) -> None:
+def _plain_material(name: str, rgb, emission: float, grain: float, *, merge: bool) -> str:
+    """A plain-coloured material; with ``grain`` > 0 (and no emission: lamps stay uniform) it
+    carries the surface grain, its colour raised by 1 / (1 - grain) so the mean stays put.
+    Merged meshes bake the grain's repeat into their texture coordinates; primitives take it
+    from ``texuniform``."""
+    common = f'specular="0" shininess="0" reflectance="0" emission="{emission:.6g}"'
+    if grain <= 0 or emission > 0:
+        return f'<material name={quoteattr(name)} rgba="{_f(rgb)} 1" {common}/>'
+    lifted = _f(min(1.0, c / (1.0 - grain)) for c in rgb)
+    repeat = 'texrepeat="1 1" texuniform="false"' if merge else \
+        f'texrepeat="{1 / GRAIN_TILE:.6g} {1 / GRAIN_TILE:.6g}" texuniform="true"'
+    return f'<material name={quoteattr(name)} texture="tex_grain" {repeat} rgba="{lifted} 1" {common}/>'
+
+
+def _primitives(world: World, parts: list[Part], textured: dict[str, float], asset_lines: list[str],
+                body: list[str]) -> None:
+    colours: dict[tuple, str] = {}
     for part in parts:
         if part.shape == "box":
             size = _f(s / 2 for s in part.size)
@@ -155,12 +175,19 @@ def _primitives(parts: list[Part], asset_lines: list[str], body: list[str]) -> N
         else:
             size = _f((part.size[0] / 2, part.size[2] / 2))
             kind = "cylinder"
-        look = (f'material={quoteattr(part.material)}' if part.material
-                else f'rgba="{_f(part.rgb or DEFAULT_RGB)} 1"')
-        if part.emission and not part.material:
-            look += f' material="_emissive_{int(round(part.emission * 100))}"'
+        if part.material:
+            look = f'material={quoteattr(part.material)}'
+        elif world.surface_detail > 0 and not part.emission:  # the grain needs a material per colour
+            rgb = tuple(part.rgb or DEFAULT_RGB)
+            look = f'material="{colours.setdefault(rgb, f"_colour_{len(colours)}")}"'
+        else:
+            look = f'rgba="{_f(part.rgb or DEFAULT_RGB)} 1"'
+            if part.emission:
+                look += f' material="_emissive_{int(round(part.emission * 100))}"'
         body.append(f'<geom name={quoteattr(part.name)} type="{kind}" pos="{_f(part.center)}" '
                     f'quat="{_f(part_quat(part))}" size="{size}" {look} contype="0" conaffinity="0"/>')
+    for rgb, name in colours.items():
+        asset_lines.append(_plain_material(name, rgb, 0.0, world.surface_detail, merge=False))
     for level in sorted({int(round(p.emission * 100)) for p in parts if p.emission and not p.material}):
         asset_lines.append(f'<material name="_emissive_{level}" emission="{level / 100:.6g}" specular="0" shininess="0"/>')
 
@@ -172,23 +199,30 @@ def _merged(world: World, parts: list[Part], textured: dict[str, float], assets:
     shells = {p.name for space in world.spaces for p in shell_parts(space)}
     groups: dict[tuple[bool, str], list[Triangles]] = {}
     colours: dict[tuple, str] = {}
+    emissive: set[str] = set()
+
+    def grained(material: str) -> bool:
+        return world.surface_detail > 0 and material.startswith("_colour_") and material not in emissive
+
     for part in parts:
         material, colour, emission = _look(world, part, set(textured))
         if not material:  # one plain material per colour and emission: lit exactly as a primitive
             look = (tuple(round(c, 6) for c in colour), round(emission, 6))
             material = colours.setdefault(look, f"_colour_{len(colours)}")
-        tris = part_triangles(part, texrepeat=textured.get(material, 0.0), coarse_below=COARSE_BELOW)
+            if emission > 0:
+                emissive.add(material)
+        repeat = textured.get(material, 1.0 / GRAIN_TILE if grained(material) else 0.0)
+        tris = part_triangles(part, texrepeat=repeat, coarse_below=COARSE_BELOW)
         groups.setdefault((part.name in shells, material), []).append(tris)
     for (rgb, emission), name in colours.items():
-        asset_lines.append(f'<material name="{name}" rgba="{_f(rgb)} 1" specular="0" shininess="0" '
-                           f'reflectance="0" emission="{emission:.6g}"/>')
+        asset_lines.append(_plain_material(name, rgb, emission, world.surface_detail, merge=True))
     for n, (shell, material) in enumerate(sorted(groups, key=lambda key: (key[0], _natural(key[1])))):
         merged = Triangles.concatenate(groups[(shell, material)])
         # Vertices relative to the mesh's centre keep float32 precise in large worlds.
         flat = merged.vertices.reshape(-1, 3)
         origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
         name = f"{'shell' if shell else 'objects'}_{n}"
-        assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=material in textured)
+        assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=material in textured or grained(material))
         asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
         body.append(f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '
                     f'material={quoteattr(material)} contype="0" conaffinity="0"/>')

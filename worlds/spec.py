@@ -140,6 +140,7 @@ class World:
     clutter: float = 0.0
     max_clutter: int = 0
     dressing: float = 0.0
+    surface_detail: float = 0.0  # contrast of the fine grain on plain-coloured parts; 0: flat colour
     light_falloff: float = 1.5  # metres at which a light's reach is its nominal intensity; 0: no fall-off
     shadows: bool = False
     camera_height: float = 1.28
@@ -441,6 +442,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         seed=r.int("seed", 0, minimum=0), camera_height=r.float("camera_height", 1.28, positive=True),
         ambient=r.float("ambient", 0.3, minimum=0.0, maximum=1.0),
         light_falloff=r.float("light_falloff", 1.5, minimum=0.0), shadows=r.bool("shadows", False),
+        surface_detail=r.float("surface_detail", 0.0, minimum=0.0, maximum=0.8),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
         spaces=tuple(_space(s) for s in r.tables("spaces")), materials=materials, objects=tuple(objects),
         lights=tuple(light for table in r.tables("lights") for light in _lights(table)),

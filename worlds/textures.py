@@ -74,6 +74,19 @@ def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None
     return np.rint(rgb * 255).astype(np.uint8)
 
 
+GRAIN_TILE = 0.5  # metres per repeat of the surface grain
+
+
+def grain_image(contrast: float, seed: int) -> np.ndarray:
+    """The grain laid over plain-coloured parts: a gray, tileable multi-scale field (power slope
+    2) around ``1 - contrast`` swinging by ``contrast / 2`` per standard deviation, to be
+    multiplied by each part's colour (brightened by 1 / (1 - contrast) to keep its mean)."""
+    rng = np.random.default_rng([seed, 0x6A])
+    field = (_fractal(rng, TEXTURE_PIXELS, 2.0) - 0.5) / 0.2  # zero mean, unit deviation
+    gray = np.clip(1.0 - contrast + 0.5 * contrast * field, 0.0, 1.0)
+    return np.rint(np.repeat(gray[..., None], 3, axis=2) * 255).astype(np.uint8)
+
+
 def png_bytes(image: np.ndarray) -> bytes:
     ok, buf = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
     if not ok:
