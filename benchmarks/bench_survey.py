@@ -1,7 +1,7 @@
 """Survey benchmark: panoramas per second per process for the unmerged scene (one primitive
 per part, every geom drawn on every face: the formulation before merging) beside the merged
 one (a few meshes, geoms outside each face culled), on lab_corridor and on the densest
-built-in world; then a bare MuJoCo loop over the same faces, scaling from 1 to 2 worker
+built-in world (when that is another); then a bare MuJoCo loop over the same faces, scaling from 1 to 2 worker
 processes, and the wall time of the full 2816-node lab_corridor survey.
 
 Run: .venv/bin/python benchmarks/bench_survey.py [--nodes 120] [--skip-full] [--gl osmesa]
@@ -103,11 +103,14 @@ def main() -> None:
     world = worlds.load_world("lab_corridor")
     print(f"lab_corridor ({len(worlds.world_parts(world))} parts):")
     compare(world, camera, args.gl, args.nodes, args.repeats)
-    densest = max(worlds.builtin_names(), key=lambda n: len(worlds.world_parts(worlds.load_world(n))))
-    if densest != "lab_corridor":
-        dense = worlds.load_world(densest)
-        print(f"densest built-in, {densest} ({len(worlds.world_parts(dense))} parts):")
-        compare(dense, camera, args.gl, args.nodes, args.repeats)
+    parts = {n: len(worlds.world_parts(worlds.load_world(n))) for n in worlds.builtin_names()}
+    densest = max(parts, key=parts.get)
+    if parts[densest] > parts["lab_corridor"]:
+        print(f"densest built-in, {densest} ({parts[densest]} parts):")
+        compare(worlds.load_world(densest), camera, args.gl, args.nodes, args.repeats)
+    else:
+        print(f"lab_corridor is the densest built-in ({parts['lab_corridor']} parts; next: "
+              f"{', '.join(f'{n} {k}' for n, k in sorted(parts.items(), key=lambda x: -x[1]) if n != 'lab_corridor'][:3])})")
 
     with MujocoRenderer(world, camera, gl=args.gl) as renderer:
         poses = poses_of(world, args.nodes)
