@@ -110,3 +110,18 @@ def test_noise_texture_has_the_spectrum_it_is_given(slope):
                               seed).astype(float).mean(axis=2)
         slopes.append(power_spectrum(image, fit_range=(0.03, 0.2)).slope)
     assert abs(np.mean(slopes) - slope) < 0.25
+
+
+def test_photographic_texture_builds_and_an_unknown_one_is_refused():
+    mujoco = pytest.importorskip("mujoco")
+    spec = _room()
+    spec["materials"]["poster"] = {"color": [0.9, 0.9, 0.9], "texture": "photo", "image": "photo_coffee"}
+    spec["objects"].append({"type": "block", "name": "board", "position": [3.0, 4.9], "size": [1.0, 0.02, 0.8],
+                            "z": 1.2, "material": "poster"})
+    world = world_from_dict(spec)
+    image = texture_image("poster", world.material("poster"), world.seed)
+    assert image.shape == (128, 128, 3) and image.std() > 10  # the photograph, not a flat colour
+    mujoco.MjModel.from_xml_string(*to_mjcf(world))
+    spec["materials"]["poster"]["image"] = "mona_lisa"
+    with pytest.raises(WorldSpecError, match=r"materials\.poster\.image: 'mona_lisa' is not a photographic"):
+        world_from_dict(spec)

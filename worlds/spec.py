@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 SIDES = ("north", "south", "east", "west")
-TEXTURES = ("none", "noise", "wood", "books", "stripes", "brick", "concrete", "tiles", "carpet", "paper")
+TEXTURES = ("none", "noise", "wood", "books", "stripes", "brick", "concrete", "tiles", "carpet", "paper", "photo")
+ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"  # photographic textures (assets/README.md)
 
 
 class WorldSpecError(ValueError):
@@ -36,6 +37,7 @@ class Material:
     contrast: float = 0.35
     emission: float = 0.0
     slope: float = 2.0  # power-spectrum slope of the noise in procedural textures (natural scenes: ~2)
+    image: str = ""  # texture = "photo": the name of a PNG in assets/
 
 
 @dataclasses.dataclass(frozen=True)
@@ -288,8 +290,15 @@ def _material(r: _Reader) -> Material:
         contrast=r.float("contrast", 0.35, minimum=0.0, maximum=1.0),
         emission=r.float("emission", 0.0, minimum=0.0, maximum=1.0),
         slope=r.float("slope", 2.0, minimum=0.0, maximum=4.0),
+        image=r.str("image", ""),
     )
     r.finish()
+    if m.texture == "photo":
+        names = sorted(p.stem for p in ASSETS_DIR.glob("*.png"))
+        if m.image not in names:
+            raise r.error("image", f"{m.image!r} is not a photographic texture; choose one of: {', '.join(names)}")
+    elif m.image:
+        raise r.error("image", 'is only for texture = "photo"')
     return m
 
 

@@ -64,6 +64,11 @@ def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None
         shade = rng.uniform(0.1, 1.0, edges.size + 1)[spine]
         gap = np.isin(np.floor(u[0] * n).astype(int), np.floor(edges * n).astype(int))
         pattern = np.where(gap, 0.0, shade)[None, :] * np.ones((n, 1))
+    elif kind == "photo":
+        from worlds.spec import ASSETS_DIR
+
+        gray = cv2.imread(str(ASSETS_DIR / f"{material.image}.png"), cv2.IMREAD_GRAYSCALE)
+        pattern = cv2.resize(gray, (n, n), interpolation=cv2.INTER_AREA).astype(np.float64) / 255.0
     elif kind == "tiles":
         pattern = np.where(((u * 4) % 1.0 < 0.04) | ((v * 4) % 1.0 < 0.04), 0.0, 0.4 + 0.6 * _fractal(rng, n, slope))
     else:  # paper
