@@ -34,7 +34,7 @@ CLAIMS = {
     "clutter": "(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
     "scenes": "(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
 }
-EXPECTED_MINUTES = {False: 11, True: 2}
+EXPECTED_MINUTES = {False: 10, True: 2}
 
 
 def _get(record: dict, path: str):
