@@ -4,13 +4,14 @@ Every geom is static and collision-free (contype 0): the world is scenery for a 
 Lighting is the spec's fixed lights with the ambient share spread over them; the headlight is
 off, because a headlight follows each cube-face camera and leaves brightness seams.
 
-Two forms of the same scene. ``merge=True`` (the default) joins every part into a few meshes:
-one per textured material, and one per emission level for the untextured parts, whose colours
-become texels of a generated palette texture. MuJoCo's classic renderer costs about 5 us per
-geom per cube face on a software rasteriser, so 530 primitives cost far more than their
-triangles do. ``merge=False`` writes one primitive geom per part, for debugging and for the
-tests that hold the two forms to the same pixels. The meshes copy MuJoCo's own tessellation
-of its primitives (``worlds.tessellate``), so per-vertex lighting lands on the same vertices.
+Two forms of the same scene. ``merge=True`` (the default) joins the parts into meshes: one
+per textured material and one per plain colour and emission (a palette texture would merge
+further, but fixed-function GL clamps the lit colour before a texture multiplies it, which
+darkens saturated surfaces). On a software rasteriser MuJoCo's classic renderer pays per geom
+and per vertex: the meshes copy its own tessellation of its primitives (``worlds.tessellate``),
+so per-vertex lighting lands on the same vertices, and drop the grid only along short edges.
+``merge=False`` writes one primitive geom per part, for debugging and for the tests that hold
+the two forms to the same pixels.
 """
 
 from __future__ import annotations
