@@ -22,7 +22,6 @@ from scenefam.imagestats import (
     band_shares,
     mean_and_contrast,
     panorama_elevation,
-    polar_elevation,
     power_spectrum,
 )
 from scenefam.sensor import (
@@ -38,6 +37,7 @@ from scenefam.sensor import (
     crop_square,
     equalize_histogram,
     equalize_histogram_matlab,
+    polar_elevation,
     polar_from_panorama,
     preprocess,
     quantize,

@@ -117,18 +117,6 @@ def panorama_elevation(shape, elevation_deg) -> np.ndarray:
     return np.repeat(el[:, None], cols, axis=1)
 
 
-def polar_elevation(size: int, lens, elevation_deg) -> np.ndarray:
-    """Each pixel's elevation (degrees; NaN where the lens images nothing) in a (size, size)
-    donut image made through ``lens`` of a panorama covering ``elevation_deg``."""
-    from scenefam.sensor import _lens
-
-    lens = _lens(lens)
-    size = _checks.integer("size", size, minimum=2)
-    offset = np.arange(size) + 0.5 - size / 2
-    rho = np.hypot(offset[None, :], offset[:, None]) / (size / 2) / lens.donut_radius
-    return lens.elevation_at(rho, elevation_deg)
-
-
 def random_field(shape, slope: float, *, seed: int = 0) -> np.ndarray:
     """A Gaussian random field whose power spectrum falls as 1 / f**slope (zero mean, unit
     variance): a test image of known spectrum."""

@@ -320,13 +320,20 @@ def _lens(lens) -> "Lens":
     return LENSES[lens]
 
 
+def polar_elevation(size: int, lens: "Lens | str", elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    """Each pixel's elevation (degrees; NaN where the lens images nothing) in a (size, size)
+    donut image made through ``lens`` of a panorama covering ``elevation_deg``."""
+    size = _checks.integer("size", size, minimum=2)
+    offset = np.arange(size) + 0.5 - size / 2
+    rho = np.hypot(offset[None, :], offset[:, None]) / (size / 2) / _lens(lens).donut_radius
+    return _lens(lens).elevation_at(rho, elevation_deg)
+
+
 @functools.lru_cache(maxsize=32)
 def _polar_map(size: int, height: int, width: int, lens: "Lens", band: tuple[float, float]):
     offset = np.arange(size) + 0.5 - size / 2
-    dx, dy = offset[None, :], -offset[:, None]
-    rho = np.sqrt(dx**2 + dy**2) / (size / 2) / lens.donut_radius
-    azimuth = np.degrees(np.arctan2(dx, dy))
-    elevation = lens.elevation_at(rho, band)
+    azimuth = np.degrees(np.arctan2(offset[None, :], -offset[:, None]))
+    elevation = polar_elevation(size, lens, band)
     col = np.mod(azimuth / 360.0 * width, width).astype(np.float32)
     outside = np.isnan(elevation)
     row = (band[1] - np.nan_to_num(elevation, nan=band[0])) / (band[1] - band[0]) * height - 0.5

@@ -276,7 +276,8 @@ def fig10(survey: Survey, out: Path, *, world_name: str = "lab", resolutions=(5,
 
 def survey_camera(survey: Survey) -> dict:
     """Camera settings whose panoramas match the survey's (with the default cube face)."""
-    return {"face_size": 128, "width": survey.panoramas.shape[2], "height": survey.panoramas.shape[1]}
+    return {"face_size": 128, "width": survey.panoramas.shape[2], "height": survey.panoramas.shape[1],
+            "elevation_deg": survey.elevation_deg}
 
 
 from sim import scenes, visinfo  # noqa: E402  (they import this module's Survey lazily)

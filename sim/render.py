@@ -66,7 +66,7 @@ class MujocoRenderer(Renderer):
     def __init__(self, world: World, camera: PanoramaCamera = PanoramaCamera(), *, gl: str = "auto",
                  merge: bool = True, cull: bool = True):
         super().__init__(world, camera)
-        self.merge, self.cull = merge, cull
+        self.cull = cull
         self.gl = configure_gl(gl)
         try:
             import mujoco
@@ -75,7 +75,7 @@ class MujocoRenderer(Renderer):
 
         n_faces, size, rows = len(camera.faces), camera.face_size, camera.face_rows
         # The faces are drawn side by side into one buffer and read back together.
-        xml, assets = to_mjcf(world, face=(n_faces * size, rows), fovy_deg=camera.face_fovy_deg, merge=merge)
+        xml, assets = to_mjcf(world, buffer_size=(n_faces * size, rows), fovy_deg=camera.face_fovy_deg, merge=merge)
         self._mujoco = mujoco
         self.model = mujoco.MjModel.from_xml_string(xml, assets)
         self.data = mujoco.MjData(self.model)

@@ -1,6 +1,8 @@
 """Dressing builds, compiles in MuJoCo and is seeded; its amount follows the level; door furniture
 repeats with the doors; bad levels name the field; new textures keep to their spectrum."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -106,7 +108,7 @@ def test_noise_texture_has_the_spectrum_it_is_given(slope):
     material = world.material("paint")
     slopes = []
     for seed in range(6):
-        image = texture_image("paint", material.__class__(**{**material.__dict__, "slope": slope, "contrast": 0.2}),
+        image = texture_image("paint", dataclasses.replace(material, slope=slope, contrast=0.2),
                               seed).astype(float).mean(axis=2)
         slopes.append(power_spectrum(image, fit_range=(0.03, 0.2)).slope)
     assert abs(np.mean(slopes) - slope) < 0.25

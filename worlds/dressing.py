@@ -28,12 +28,10 @@ WALL_DENSITY = 1.6
 CAMERA_CLEARANCE = 0.1
 GLASS = (0.62, 0.72, 0.75)
 
-# (type, surface height as a fraction of the object's height or an absolute height, x/y inset)
-_SURFACES = {
-    "countertop": 1.0, "lab_bench": 1.0, "cabinet_bank": 1.0, "refrigerator": 1.0, "card_catalog": 1.0,
-    "bookshelf": 1.0, "fume_hood": 0.9,  # the hood's work surface, metres
-}
-# (kind, weight, (width, depth, height) ranges in metres)
+# Types that carry items on their top, and those whose work surface is lower (metres).
+_SURFACES = ("countertop", "lab_bench", "cabinet_bank", "refrigerator", "card_catalog", "bookshelf", "fume_hood")
+_WORK_SURFACE = {"fume_hood": 0.9}
+# (kind, weight); sizes are drawn in _item_size
 _SURFACE_ITEMS = (
     ("bottle", 3.0), ("beaker", 2.0), ("flask", 1.5), ("box", 2.5), ("binder", 2.0), ("papers", 2.0),
     ("instrument", 1.0), ("monitor", 0.6),
@@ -63,7 +61,7 @@ def surface_parts(world: World, obj: Object, *, ceiling: float) -> list[Part]:
         return []
     w, d, h = object_size(obj)
     base = base_height(obj, ceiling)
-    top = _SURFACES[obj.type] if obj.type == "fume_hood" else h
+    top = _WORK_SURFACE.get(obj.type, h)
     z = base + top
     limit = ceiling - 0.1 - z if z >= world.camera_height else world.camera_height - CAMERA_CLEARANCE - z
     if limit < 0.03:

@@ -29,7 +29,7 @@ from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_tr
 from worlds.textures import GRAIN_TILE, grain_image, png_bytes, texture_image
 
 SHADOW_MAP = 256  # texels: shadows cost about 12x the render time even at this size (README)
-CAMERA = "panorama"  # the one camera every renderer moves to each cube face
+CAMERA = "panorama"  # the one camera every renderer moves to each face
 # MuJoCo scales its clipping planes by the model extent; fixing the extent makes znear 1 mm.
 EXTENT = 10.0
 DEFAULT_RGB = (0.5, 0.5, 0.5)
@@ -64,7 +64,7 @@ def part_quat(part: Part) -> tuple[float, float, float, float]:
     return yaw
 
 
-def _look(world: World, part: Part, textured: set[str]) -> tuple[str, tuple[float, float, float], float]:
+def _look(world: World, part: Part, textured) -> tuple[str, tuple[float, float, float], float]:
     """(textured material or "", colour, emission) of a part as MuJoCo shows it."""
     if part.material:
         mat = world.material(part.material)
@@ -87,11 +87,11 @@ def msh_bytes(tris: Triangles, origin: np.ndarray, *, texcoords: bool = True) ->
             + faces.tobytes())
 
 
-def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float = 90.0,
+def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg: float = 90.0,
             merge: bool = True) -> tuple[str, dict[str, bytes]]:
     """The world as MJCF XML and a dict of asset files (name -> bytes): textures as PNG and, when
     ``merge``, meshes as MSH. The XML includes the camera ``CAMERA`` with a vertical field of
-    view ``fovy_deg`` and an off-screen buffer of ``face`` (width, height) pixels."""
+    view ``fovy_deg`` and an off-screen buffer of ``buffer_size`` (width, height) pixels."""
     assets: dict[str, bytes] = {}
     asset_lines = []
     parts = world_parts(world)
@@ -131,7 +131,7 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
     if merge:
         _merged(world, parts, textured, assets, asset_lines, body)
     else:
-        _primitives(world, parts, textured, asset_lines, body)
+        _primitives(world, parts, asset_lines, body)
     body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
     xml = "\n".join([
         f"<mujoco model={quoteattr(world.name)}>",
@@ -139,7 +139,7 @@ def to_mjcf(world: World, *, face: tuple[int, int] = (128, 128), fovy_deg: float
         f'  <statistic extent="{EXTENT:g}" center="0 0 0"/>',
         "  <visual>",
         '    <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>',
-        f'    <global offwidth="{face[0]}" offheight="{face[1]}"/>',
+        f'    <global offwidth="{buffer_size[0]}" offheight="{buffer_size[1]}"/>',
         f'    <quality shadowsize="{SHADOW_MAP if world.shadows else 0}" offsamples="0" numquads="{NUMQUADS}" '
         f'numslices="{NUMSLICES}" '
         f'numstacks="{NUMSTACKS}"/>',
@@ -166,8 +166,7 @@ def _plain_material(name: str, rgb, emission: float, grain: float, *, merge: boo
     return f'<material name={quoteattr(name)} texture="tex_grain" {repeat} rgba="{lifted} 1" {common}/>'
 
 
-def _primitives(world: World, parts: list[Part], textured: dict[str, float], asset_lines: list[str],
-                body: list[str]) -> None:
+def _primitives(world: World, parts: list[Part], asset_lines: list[str], body: list[str]) -> None:
     colours: dict[tuple, str] = {}
     for part in parts:
         if part.shape == "box":
@@ -206,7 +205,7 @@ def _merged(world: World, parts: list[Part], textured: dict[str, float], assets:
         return world.surface_detail > 0 and material.startswith("_colour_") and material not in emissive
 
     for part in parts:
-        material, colour, emission = _look(world, part, set(textured))
+        material, colour, emission = _look(world, part, textured)
         if not material:  # one plain material per colour and emission: lit exactly as a primitive
             look = (tuple(round(c, 6) for c in colour), round(emission, 6))
             material = colours.setdefault(look, f"_colour_{len(colours)}")
