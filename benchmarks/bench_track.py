@@ -1,7 +1,8 @@
 """`scenefam track` wall time, as a user meets it: the first call on a landscape (views not yet
-cached beside it), a later call (views cached), 20 starts in one call, and the same 20 starts
-as 20 separate calls (the only way before several starts per call). Every call is a fresh
-process, so start-up (imports, numba compilation) is counted. Each form's runs must agree.
+cached beside it), a call on a new route (views cached, its per-node table not), the same
+route again (both cached), 20 starts in one call, and the same 20 starts as 20 separate calls
+(the only way before several starts per call). Every call is a fresh process, so start-up
+(imports, numba's cached kernels) is counted. Each form's runs must agree.
 
 Run: .venv/bin/python benchmarks/bench_track.py --landscape runs/full4/cache/lab_corridor.h5 [--repeats 3]
 """
@@ -44,11 +45,14 @@ def main() -> None:
     try:
         land = work / "land.h5"
         shutil.copy(args.landscape, land)  # its own .views cache, so the cold call is cold
-        cold, warm, many, separate = [], [], [], []
+        cold, new_route, again, many, separate = [], [], [], [], []
         for k in range(args.repeats):
             shutil.rmtree(work / "land.h5.views", ignore_errors=True)
             cold.append(_call(land, work / f"c{k}", STARTS[:1], args.resolution)[0])
-            warm.append(_call(land, work / f"w{k}", STARTS[:1], args.resolution)[0])
+            for table in (work / "land.h5.views").glob("*-table-*.npz"):
+                table.unlink()
+            new_route.append(_call(land, work / f"n{k}", STARTS[:1], args.resolution)[0])
+            again.append(_call(land, work / f"w{k}", STARTS[:1], args.resolution)[0])
             seconds, runs_many = _call(land, work / f"m{k}", STARTS, args.resolution)
             many.append(seconds)
         runs_separate, total = [], 0.0
@@ -60,9 +64,10 @@ def main() -> None:
         assert runs_separate == runs_many, "one call with 20 starts and 20 calls disagree"
         print(f"scenefam track on {args.landscape.name} at {args.resolution}x{args.resolution}, route {ROUTE} "
               f"(medians of {args.repeats}; 20 separate calls once)")
-        print(f"  1 start, views not cached:   {statistics.median(cold):6.2f} s")
-        print(f"  1 start, views cached:       {statistics.median(warm):6.2f} s  "
-              f"({statistics.median(cold) / statistics.median(warm):.1f}x faster)")
+        print(f"  1 start, nothing cached:     {statistics.median(cold):6.2f} s")
+        print(f"  1 start, new route:          {statistics.median(new_route):6.2f} s  (views cached)")
+        print(f"  1 start, same route again:   {statistics.median(again):6.2f} s  "
+              f"({statistics.median(cold) / statistics.median(again):.1f}x faster than nothing cached)")
         print(f"  20 starts in one call:       {statistics.median(many):6.2f} s")
         print(f"  20 starts as 20 calls:       {separate[0]:6.2f} s  "
               f"({separate[0] / statistics.median(many):.1f}x the one call); runs identical")

@@ -25,9 +25,6 @@ def _make_tile(width: int, rows_a: int, rows_b: int):
     in both operands, so no row needs padding and no read leaves the row. Requires
     ``a.shape[1] >= width``.
     """
-    byte = ir.IntType(8)
-    vec_t = ir.VectorType(byte, width)
-    acc_t = ir.VectorType(ir.IntType(64), width // 8)
     lanes = width // 8
 
     @intrinsic
@@ -35,6 +32,10 @@ def _make_tile(width: int, rows_a: int, rows_b: int):
         sig = types.void(a, b, i0, j0, out)
 
         def codegen(context, builder, signature, args):
+            # LLVM types are made here, not closed over: they gain cached state once used,
+            # which would change how the intrinsic pickles (see the uuid below).
+            vec_t = ir.VectorType(ir.IntType(8), width)
+            acc_t = ir.VectorType(ir.IntType(64), lanes)
             a_ty, b_ty, _, _, out_ty = signature.args
             arr_a = context.make_array(a_ty)(context, builder, args[0])
             arr_b = context.make_array(b_ty)(context, builder, args[1])
@@ -118,11 +119,15 @@ def _make_tile(width: int, rows_a: int, rows_b: int):
 
         return sig, codegen
 
+    # numba keys its on-disk cache by the pickled closure of the kernel, and an intrinsic
+    # pickles as its uuid, random per process unless set: a fixed one lets the cache hit.
+    tile._set_uuid(f"scenefam._psadbw.tile-{width}-{rows_a}x{rows_b}")
     return tile
 
 
 def make_sad_kernel(width: int, rows_a: int = 2):
-    """A parallel kernel ``kernel(a, b, out, symmetric)`` writing SAD(a[i], b[j]) to out[i, j].
+    """A parallel kernel ``kernel(a, b, out, block_rows, symmetric, n_threads)`` writing
+    SAD(a[i], b[j]) to out[i, j], cached on disk by numba.
 
     ``b`` is walked in blocks that stay resident in L2 while every row pair of ``a`` passes
     over them. Work items (block, row pair) are dealt to threads cyclically, which balances
@@ -134,12 +139,13 @@ def make_sad_kernel(width: int, rows_a: int = 2):
     t24, t14 = _make_tile(width, ra, 4), _make_tile(width, 1, 4)
     t21, t11 = _make_tile(width, ra, 1), _make_tile(width, 1, 1)
 
-    @numba.njit(parallel=True, nogil=True)
-    def kernel(a, b, out, block_rows, symmetric):
+    # n_threads comes from the caller: numba.get_num_threads() inside would make the kernel
+    # uncacheable (it is a ctypes pointer, a "dynamic global").
+    @numba.njit(parallel=True, nogil=True, cache=True)
+    def kernel(a, b, out, block_rows, symmetric, n_threads):
         m, n = a.shape[0], b.shape[0]
         n_pairs = (m + ra - 1) // ra
         n_blocks = (n + block_rows - 1) // block_rows
-        n_threads = numba.get_num_threads()
         # Whole blocks per task when there are enough of them, so each block of b is read
         # from memory by one thread only; otherwise split blocks by row pair.
         group = n_pairs if n_blocks >= 4 * n_threads else 1

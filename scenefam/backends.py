@@ -94,6 +94,8 @@ def run_sad(a: np.ndarray, b: np.ndarray, *, symmetric: bool, backend: str) -> n
     if m == 0 or n == 0:
         return out
     if backend in ("avx512", "avx2"):
+        import numba
+
         lane = 64 if backend == "avx512" else 32
         if width < lane:
             # Rows shorter than one register: zero-pad both sides (zeros add nothing to SAD).
@@ -101,7 +103,7 @@ def run_sad(a: np.ndarray, b: np.ndarray, *, symmetric: bool, backend: str) -> n
             b = a if symmetric else np.pad(b, ((0, 0), (0, lane - width)))
             width = lane
         block_rows = max(4, (_BLOCK_BYTES // width) // 4 * 4)
-        _psadbw_kernel(backend)(a, b, out, block_rows, symmetric)
+        _psadbw_kernel(backend)(a, b, out, block_rows, symmetric, numba.get_num_threads())
     elif backend == "opencv":
         _opencv_sad(a, b, out)
     else:

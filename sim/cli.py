@@ -353,11 +353,11 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
 
 def _cmd_track(args) -> int:
     import scenefam
-    from scenefam.tracking import familiarity_threshold, route_from_waypoints, route_memory, track
+    from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
     from sim.files import write_csv, write_json
     from sim.landscape import open_landscape
     from sim.maps import run_xy, save_maps
-    from sim.tracking import landscape_source, landscape_views, same_lattice
+    from sim.tracking import landscape_table, landscape_views, same_lattice
 
     waypoints = _parse_nodes(args.route, "--route")
     starts = [s for text in args.start or () for s in _parse_nodes(text, "--start")]
@@ -398,13 +398,14 @@ def _cmd_track(args) -> int:
             raise ValueError(f"--route: {exc}" + (f". {args.landscape} covers {regions}" if regions else "")) from None
         start_nodes = [lattice.index(*start) for start in starts]
         views = landscape_views(land, config)
-    if args.memory:
-        with open_landscape(args.memory) as trained:
-            same_lattice(lattice, trained.lattice(), args.landscape, args.memory)
-            memory = route_memory(landscape_views(trained, config), route, geometry=config.geometry)
-    else:
-        memory = route_memory(views, route, geometry=config.geometry)
-    source = landscape_source(lattice, views, memory, route, interval_deg=args.interval, geometry=config.geometry)
+        if args.memory:
+            with open_landscape(args.memory) as trained:
+                same_lattice(lattice, trained.lattice(), args.landscape, args.memory)
+                memory = route_memory(landscape_views(trained, config), route, geometry=config.geometry)
+        else:
+            memory = route_memory(views, route, geometry=config.geometry)
+        table = landscape_table(land, views, memory, config=config, interval_deg=args.interval)
+    source = LandscapeSource(lattice, table, route)
     threshold = familiarity_threshold(views, memory, divisor=args.threshold, reference=args.threshold_reference,
                                       familiarity=source.table.familiarity)
     heading = float(route.bearings_deg[0]) if args.heading is None else args.heading

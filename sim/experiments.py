@@ -26,8 +26,11 @@ FIG5_FOCAL = (20, 22)
 FIG5_LINE = [(1, 20), (40, 20)]
 FIG5_TURNS = [(5, 5), (15, 5), (15, 12), (25, 12), (25, 20)]
 FIG7_ROUTE = [(6, 8), (10, 12), (14, 18), (17, 24), (22, 28), (28, 30), (33, 34), (37, 40)]
-FIG8_OU = [(30, 10), (28, 6), (24, 5), (20, 7), (19, 11), (21, 14), (25, 15), (29, 13), (31, 11), (29, 17),
-           (23, 18), (20, 21), (22, 25), (26, 26), (31, 26), (33, 29)]
+# The "ou" in cursive across the lab's width (points 4-42), 98 lattice steps. The paper's
+# routes are long: its Fig 6 route holds about 75 views and its fastest Fig 8 success took
+# T = 160. The same letters at 1/1.6 this size (60 steps) let T = 70 win.
+FIG8_OU = [(27, 12), (24, 5), (17, 4), (11, 7), (9, 13), (12, 18), (19, 20), (25, 17), (28, 13), (25, 23),
+           (16, 25), (11, 29), (14, 36), (20, 37), (28, 37), (32, 42)]
 FIG9_ROUTE = [(30, 5), (36, 10), (42, 8), (46, 7), (50, 7), (53, 10), (55, 15)]
 # Fig 10's pushed cart, in metres: from the fume hood, round the island, to the bookshelf.
 FIG10_PATH = [(6.06, 1.64), (6.06, 5.45), (1.45, 5.45), (1.45, 1.6), (2.25, 1.3)]

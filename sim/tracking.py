@@ -8,6 +8,7 @@ import hashlib
 import json
 import logging
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -25,29 +26,71 @@ def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True) 
     (the render job and versions, or the file's size and time for a file without a job), the
     sensor configuration and the preprocessing code, so they are recomputed when any of those
     changes, and only then. A folder that cannot be written just means no cache."""
+    shape = (len(land), config.resolution, config.resolution)
+
+    def compute():
+        out = np.empty(shape, np.uint8)
+        for start in range(0, len(land), 256):
+            block = land.panoramas[start : start + 256]
+            out[start : start + len(block)] = scenefam.views_from_panoramas(block, config,
+                                                                            elevation_deg=land.elevation_deg)
+        return {"views": out}
+
     target = _views_cache_path(land, config) if cache else None
+    return _cached(target, compute, lambda got: got["views"].shape == shape, land.path)["views"]
+
+
+def landscape_table(land, views, memory, *, config: scenefam.SensorConfig, interval_deg: float,
+                    cache: bool = True) -> scenefam.RotationMatch:
+    """The per-node table (quiver map) of an open landscape's ``views`` (from
+    ``landscape_views(land, config)``) against ``memory``; with ``cache`` kept beside the views,
+    keyed also by the memory's bytes, the interval and the rotation-search code, so a second
+    run on the same route (other starts, thresholds or policies) does not search again."""
+    memory = np.ascontiguousarray(memory)
+
+    def compute():
+        match = scenefam.quiver_map(views, memory, interval_deg=interval_deg, geometry=config.geometry)
+        return {name: getattr(match, name) for name in ("familiarity", "bearing_deg", "memory_index")}
+
+    target = None
+    if cache:
+        blob = json.dumps({"memory": hashlib.sha256(memory.tobytes()).hexdigest(), "shape": memory.shape,
+                           "interval": float(interval_deg), "code": _code_digest("rotation")})
+        views_path = _views_cache_path(land, config)
+        target = views_path.with_name(f"{views_path.stem}-table-{hashlib.sha256(blob.encode()).hexdigest()[:16]}.npz")
+    got = _cached(target, compute, lambda got: got["familiarity"].shape == (len(views),), land.path)
+    return scenefam.RotationMatch(got["familiarity"], got["bearing_deg"], got["memory_index"])
+
+
+def _cached(target: Path | None, compute, valid, source) -> dict:
+    """Arrays from ``target`` (.npy for one array named ``views``, else .npz) if it exists and
+    passes ``valid``, else ``compute()``'s, written there by rename when the folder allows."""
     if target is not None and target.exists():
-        views = np.load(target)
-        if views.shape == (len(land), config.resolution, config.resolution):
-            return views
-    out = np.empty((len(land), config.resolution, config.resolution), np.uint8)
-    for start in range(0, len(land), 256):
-        block = land.panoramas[start : start + 256]
-        out[start : start + len(block)] = scenefam.views_from_panoramas(block, config, elevation_deg=land.elevation_deg)
+        try:
+            with open(target, "rb") as file:  # numpy leaves a file open when a damaged .npz fails
+                got = {"views": np.load(file)} if target.suffix == ".npy" else dict(np.load(file))
+            if valid(got):
+                return got
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+            pass  # a damaged cache entry is recomputed and replaced
+    got = compute()
     if target is not None:
         try:
             target.parent.mkdir(exist_ok=True)
-            tmp = target.with_suffix(f".{os.getpid()}.tmp.npy")
-            np.save(tmp, out)
+            tmp = target.with_name(f"{target.stem}.{os.getpid()}.tmp{target.suffix}")
+            if target.suffix == ".npy":
+                np.save(tmp, got["views"])
+            else:
+                np.savez(tmp, **got)
             os.replace(tmp, target)
         except OSError as exc:
-            logging.getLogger(__name__).info("views not cached beside %s: %s", land.path, exc)
-    return out
+            logging.getLogger(__name__).info("not cached beside %s: %s", source, exc)
+    return got
 
 
-@functools.lru_cache(maxsize=1)
-def _sensor_code() -> str:
-    return hashlib.sha256(Path(scenefam.sensor.__file__).read_bytes()).hexdigest()
+@functools.lru_cache(maxsize=4)
+def _code_digest(module: str) -> str:
+    return hashlib.sha256(Path(getattr(scenefam, module).__file__).read_bytes()).hexdigest()
 
 
 def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
@@ -58,7 +101,7 @@ def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
     else:
         stat = path.stat()
         made = [stat.st_size, stat.st_mtime_ns]
-    blob = json.dumps({"landscape": made, "sensor": config.to_dict(), "code": _sensor_code()}, sort_keys=True,
+    blob = json.dumps({"landscape": made, "sensor": config.to_dict(), "code": _code_digest("sensor")}, sort_keys=True,
                       default=str)
     return path.with_name(path.name + ".views") / f"{hashlib.sha256(blob.encode()).hexdigest()[:24]}.npy"
 

@@ -151,6 +151,35 @@ def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(l
     assert len(list(folder.glob("*.npy"))) == 3 and not np.array_equal(again, first)
 
 
+def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape, tmp_path):
+    import shutil
+
+    from sim.tracking import landscape_table, landscape_views
+
+    copy = tmp_path / "copy.h5"
+    shutil.copy(landscape, copy)
+    folder = tmp_path / "copy.h5.views"
+    config = scenefam.SensorConfig(resolution=10, levels=10)
+    with open_landscape(copy) as land:
+        views = landscape_views(land, config)
+        memory = views[[3, 9, 27]]
+        first = landscape_table(land, views, memory, config=config, interval_deg=5)
+        fresh = scenefam.quiver_map(views, memory, interval_deg=5, geometry=config.geometry)
+        for name in ("familiarity", "bearing_deg", "memory_index"):
+            np.testing.assert_array_equal(getattr(first, name), getattr(fresh, name))
+        (entry,) = folder.glob("*-table-*.npz")
+        stamp = entry.stat().st_mtime_ns
+        again = landscape_table(land, views, memory, config=config, interval_deg=5)
+        np.testing.assert_array_equal(again.bearing_deg, first.bearing_deg)
+        assert entry.stat().st_mtime_ns == stamp  # read, not recomputed
+        landscape_table(land, views, memory, config=config, interval_deg=10)
+        landscape_table(land, views, views[[3, 9, 28]], config=config, interval_deg=5)
+        assert len(list(folder.glob("*-table-*.npz"))) == 3
+        entry.write_bytes(entry.read_bytes()[:100])  # a truncated zip
+        mended = landscape_table(land, views, memory, config=config, interval_deg=5)
+        np.testing.assert_array_equal(mended.familiarity, first.familiarity)
+
+
 def test_track_cli_names_every_segment_off_the_lattice_and_its_regions(landscape, tmp_path, capsys):
     # both crossings of transects 41-50 east of the doorway leave the lattice
     argv = ["track", str(landscape), "--route", "40,30;52,30;52,40;40,40", "--start", "5,12", "--resolution", "10",

@@ -1,5 +1,9 @@
 """Every SAD kernel equals the naive int32 formulation exactly, on every backend this CPU runs."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -145,3 +149,16 @@ def test_auto_prefers_the_widest_instruction_set_available():
     feats = backends.cpu_features()
     expected = "avx512" if "avx512bw" in feats else "avx2" if "avx2" in feats else "opencv"
     assert backends.available_backends()[0] == expected
+
+
+@pytest.mark.parametrize("backend", [b for b in ("avx512", "avx2") if b in backends.available_backends()])
+def test_psadbw_kernel_is_loaded_from_numba_cache_by_a_second_process(backend, tmp_path):
+    # The kernel's compile is most of a `scenefam track` start-up; numba must find it on disk.
+    script = ("import numpy as np, scenefam; from scenefam import backends\n"
+              "a = np.arange(3 * 8 * 9, dtype=np.uint8).reshape(3, 8, 9)\n"
+              f"scenefam.sad_matrix(a, a[::-1].copy(), backend={backend!r})\n"
+              f"print(sum(backends._psadbw_kernel({backend!r}).stats.cache_hits.values()))\n")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    hits = [subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+            .stdout.split()[-1] for _ in range(2)]
+    assert hits == ["0", "1"]
