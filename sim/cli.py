@@ -622,12 +622,41 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--elevation", default="-45,45", help="the camera's elevation band 'low,high' in degrees")
     run.set_defaults(func=_cmd_run)
 
+    swp = sub.add_parser("sweep", help="a study over worlds, clutter, seeds, sensor and tracker settings, routes and "
+                                       "starts, on Dask (a LocalCluster, or a scheduler); resumable",
+                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    swp.add_argument("sweep", help="a built-in sweep name (clutter-study) or a sweep .toml spec file")
+    swp.add_argument("-o", "--output", required=True, help="folder for landscapes, cells and the results table")
+    swp.add_argument("--scheduler", default=None,
+                     help="a Dask scheduler address (tcp://HOST:8786); 'serial' runs in this process without Dask; "
+                          "default: a LocalCluster with --workers processes")
+    swp.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: the cores)")
+    swp.add_argument("--quick", action="store_true", help="the spec's [quick] settings")
+    swp.add_argument("--gl", default="auto", help="GL backend for the surveys: osmesa, egl or auto")
+    swp.set_defaults(func=_cmd_sweep)
+
     backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
     backends.set_defaults(func=_cmd_backends)
     for command in sub.choices.values():  # -v after the command too; SUPPRESS keeps a -v given before it
         command.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
                              help="log what is chosen automatically")
     return parser
+
+
+def _cmd_sweep(args) -> int:
+    from sim.sweep import run_sweep
+    from sim.sweepspec import load_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers} must be at least 1")
+    if args.workers is not None and args.scheduler is not None:
+        raise ValueError("--workers sizes the LocalCluster; with --scheduler the workers are the scheduler's")
+    sweep = load_sweep(args.sweep, quick=args.quick)
+    _check_output("-o", args.output, folder=True)
+    done = run_sweep(sweep, args.output, scheduler=args.scheduler, workers=args.workers, gl=args.gl)
+    print(f"sweep {sweep.name}: {done['computed']} cells computed, {done['cells'] - done['computed']} reused; "
+          f"{done['rows']} rows; wrote {args.output}/" + ", ".join(done["files"]))
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

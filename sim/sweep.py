@@ -1,0 +1,365 @@
+"""The sweep engine: a sweep's surveys and evaluations as Dask tasks (a LocalCluster, any Dask
+scheduler, or this process alone), each cell written once and atomically, one tidy table out.
+
+Cells: a *landscape* per (world, clutter, dressing, seed), rendered by one task into
+``DIR/landscapes/``; an *evaluation* per (landscape, resolution, gray levels), one task that
+loads the views once and runs every route's aliasing measures and every interval, threshold,
+policy and start against the shared per-node tables, written to ``DIR/cells/KEY.json``. A
+rerun skips every cell whose file exists and computes nothing; a cell whose inputs changed has
+another key and is redone.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from sim.files import save_figure, write_csv, write_json, write_text
+from sim.sweepspec import Sweep, survey_world
+
+logger = logging.getLogger(__name__)
+
+COLUMNS = ("sweep", "kind", "world", "clutter", "dressing", "seed", "resolution", "levels", "route", "interval_deg",
+           "divisor", "views", "heading_policy", "edge_policy", "start_transect", "start_point", "success", "T", "D_m",
+           "steps", "end_distance_m", "failure_mode", "route_nodes", "aliasing_index", "false_minimum_rate",
+           "nearest_curve")
+SERIAL = "serial"  # --scheduler value: run every task in this process, no Dask
+_CODE_FILES = ("scenefam/sensor.py", "scenefam/rotation.py", "scenefam/tracking.py", "scenefam/aliasing.py",
+               "sim/sweep.py")
+
+
+def _code_version() -> str:
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for name in _CODE_FILES:
+        digest.update((root / name).read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def landscape_cells(sweep: Sweep) -> list[dict]:
+    """One entry per (world, clutter, dressing, seed): the world to render and its file name."""
+    import worlds
+
+    cells = []
+    for name in sweep.worlds:
+        base = survey_world(worlds.load_world(name), sweep.region)
+        for clutter in sweep.clutter:
+            for dressing in sweep.dressing:
+                for seed in sweep.seeds:
+                    world = base.replace(seed=seed, **({} if clutter is None else {"clutter": clutter}),
+                                         **({} if dressing is None else {"dressing": dressing}))
+                    key = world.spec_hash()[:16]
+                    cells.append({"world": name, "clutter": world.clutter, "dressing": world.dressing, "seed": seed,
+                                  "spec": world, "file": f"{world.name}-{key}.h5", "key": key})
+    return cells
+
+
+def evaluation_cells(sweep: Sweep) -> list[dict]:
+    """One entry per (landscape, resolution, levels), keyed by everything its rows depend on."""
+    inner = {k: getattr(sweep, k) for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies",
+                                            "max_steps")}
+    inner["routes"] = sweep.to_dict()["routes"]
+    code = _code_version()
+    cells = []
+    for land in landscape_cells(sweep):
+        for n in sweep.resolutions:
+            for levels in sweep.levels:
+                blob = json.dumps({"landscape": land["key"], "resolution": n, "levels": levels, "inner": inner,
+                                   "code": code}, sort_keys=True)
+                cells.append({"landscape": land, "resolution": n, "levels": levels,
+                              "key": hashlib.sha256(blob.encode()).hexdigest()[:20]})
+    return cells
+
+
+def render_landscape(world, path: str, *, gl: str = "auto") -> str:
+    """Task: survey ``world`` into ``path`` (resumable, atomic; a finished file is reused)."""
+    import multiprocessing
+
+    from sim.survey import survey
+
+    if multiprocessing.current_process().daemon:
+        raise RuntimeError("this Dask worker is a daemon process and cannot start a render process: start workers "
+                           "with DASK_DISTRIBUTED__WORKER__DAEMON=False (dask worker ADDRESS --nthreads 1)")
+    survey(world, path, gl=gl, workers=1, progress=False)
+    return path
+
+
+def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str) -> int:
+    """Task: every row of one evaluation cell, written to ``cells_dir/KEY.json``; returns the rows' count."""
+    import scenefam
+    from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
+    from sim.landscape import open_landscape
+    from sim.tracking import landscape_table, landscape_views
+
+    if _in_dask_worker():
+        import numba
+
+        numba.set_num_threads(1)  # one core per task: the cluster, not numba, spreads the work
+    land_cell = cell["landscape"]
+    base = {"sweep": sweep.name, "world": land_cell["world"], "clutter": land_cell["clutter"],
+            "dressing": land_cell["dressing"], "seed": land_cell["seed"], "resolution": cell["resolution"],
+            "levels": cell["levels"]}
+    config = scenefam.SensorConfig(resolution=cell["resolution"], levels=cell["levels"])
+    rows = []
+    with open_landscape(landscape_path) as land:
+        lattice = land.lattice()
+        views = landscape_views(land, config)
+        for spec_route in sweep.routes:
+            route = route_from_waypoints(lattice, list(spec_route.waypoints))
+            memory = route_memory(views, route, geometry=config.geometry)
+            along = scenefam.sad_all_pairs(memory)
+            curve = scenefam.nearest_curve(along, nearest=min(25, len(route) - 1))
+            rows.append({**base, "kind": "route", "route": spec_route.name, "route_nodes": len(route),
+                         "aliasing_index": None if math.isnan(curve.aliasing_index) else curve.aliasing_index,
+                         "false_minimum_rate": scenefam.false_minimum_rate(along) if len(route) >= 4 else None,
+                         "nearest_curve": json.dumps([round(float(v), 3) for v in curve.mean])})
+            heading = float(route.bearings_deg[0])
+            for interval in sweep.intervals:
+                table = landscape_table(land, views, memory, config=config, interval_deg=interval)
+                source = LandscapeSource(lattice, table, route)
+                for divisor in sweep.divisors:
+                    threshold = familiarity_threshold(views, memory, divisor=divisor)
+                    for n_views in sweep.views:
+                        for hp in sweep.heading_policies:
+                            for ep in sweep.edge_policies:
+                                for start in spec_route.starts:
+                                    result = track(source, start=lattice.index(*start), heading_deg=heading,
+                                                   threshold=threshold, views=n_views, max_steps=sweep.max_steps,
+                                                   heading_policy=hp, edge_policy=ep)
+                                    rows.append({**base, "kind": "run", "route": spec_route.name,
+                                                 "route_nodes": len(route), "interval_deg": interval,
+                                                 "divisor": divisor, "views": n_views, "heading_policy": hp,
+                                                 "edge_policy": ep, "start_transect": start[0],
+                                                 "start_point": start[1], "success": bool(result.success),
+                                                 "T": result.T, "D_m": round(result.D, 4), "steps": len(result.steps),
+                                                 "end_distance_m": round(result.end_distance, 4),
+                                                 "failure_mode": result.failure_mode or ""})
+    rows = [{c: row.get(c) for c in COLUMNS} for row in rows]
+    write_json(Path(cells_dir) / f"{cell['key']}.json", {"key": cell["key"], "rows": rows})
+    return len(rows)
+
+
+def _in_dask_worker() -> bool:
+    try:
+        from distributed import get_worker
+
+        get_worker()
+        return True
+    except (ImportError, ValueError):
+        return False
+
+
+def run_sweep(sweep: Sweep, out_dir, *, scheduler: str | None = None, workers: int | None = None, gl: str = "auto",
+              progress: bool = True, log=print) -> dict:
+    """Run what is missing of ``sweep`` into ``out_dir`` and write the table and plots.
+
+    ``scheduler``: None for a Dask LocalCluster sized to the machine (``workers`` processes),
+    a Dask scheduler's address (``tcp://host:8786``), or ``"serial"`` for this process alone.
+    Returns a summary: cells done before, cells computed, the rows and the files written.
+    """
+    out = Path(out_dir)
+    land_dir, cells_dir = out / "landscapes", out / "cells"
+    cells_dir.mkdir(parents=True, exist_ok=True)
+    land_dir.mkdir(parents=True, exist_ok=True)
+    write_json(out / "sweep.json", sweep.to_dict())
+    cells = evaluation_cells(sweep)
+    todo = [c for c in cells if not _cell_done(cells_dir, c["key"])]
+    if not todo:
+        log(f"sweep {sweep.name}: all {len(cells)} cells already done in {out}; nothing to compute")
+    else:
+        log(f"sweep {sweep.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
+        if scheduler == SERIAL:
+            _run_serial(todo, sweep, land_dir, cells_dir, gl, progress)
+        else:
+            _run_dask(todo, sweep, land_dir, cells_dir, gl, progress, scheduler, workers, log)
+    rows = [row for c in cells for row in json.loads((cells_dir / f"{c['key']}.json").read_text())["rows"]]
+    files = write_results(out, sweep, rows)
+    return {"cells": len(cells), "computed": len(todo), "rows": len(rows), "files": files}
+
+
+def _cell_done(cells_dir: Path, key: str) -> bool:
+    path = cells_dir / f"{key}.json"
+    if not path.exists():
+        return False
+    try:
+        return json.loads(path.read_text()).get("key") == key
+    except (OSError, ValueError):
+        return False
+
+
+def _run_serial(todo, sweep, land_dir, cells_dir, gl, progress) -> None:
+    from tqdm import tqdm
+
+    rendered = {}
+    for cell in tqdm(todo, desc=f"sweep {sweep.name}", unit="cell", disable=not progress):
+        land = cell["landscape"]
+        if land["key"] not in rendered:
+            rendered[land["key"]] = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl)
+        evaluate_cell(rendered[land["key"]], cell, sweep, str(cells_dir))
+
+
+def _run_dask(todo, sweep, land_dir, cells_dir, gl, progress, scheduler, workers, log) -> None:
+    try:
+        import dask
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ImportError("sweeps on Dask need the 'sweep' extra: pip install 'scenefam[sweep]' "
+                          "(or run with --scheduler serial)") from None
+    from tqdm import tqdm
+
+    if not logger.isEnabledFor(logging.INFO):  # Dask's INFO chatter only with -v
+        logging.getLogger("distributed").setLevel(logging.WARNING)
+    cluster = None
+    if scheduler is None:
+        n = workers or os.cpu_count() or 1
+        # Render tasks start a render process of their own, which a daemonic worker may not.
+        with dask.config.set({"distributed.worker.daemon": False}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=_dashboard(),
+                                   silence_logs=logging.WARNING)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        if _dashboard() is not None:
+            log(f"Dask dashboard: {client.dashboard_link}")
+        renders, futures = {}, []
+        for cell in todo:
+            land = cell["landscape"]
+            if land["key"] not in renders:
+                renders[land["key"]] = client.submit(render_landscape, land["spec"], str(land_dir / land["file"]),
+                                                     gl=gl, key=f"render-{land['key']}", pure=False)
+            futures.append(client.submit(evaluate_cell, renders[land["key"]], cell, sweep, str(cells_dir),
+                                         key=f"evaluate-{cell['key']}", pure=False))
+        bar = tqdm(total=len(futures), desc=f"sweep {sweep.name}", unit="cell", disable=not progress)
+        try:
+            for future in as_completed(futures):
+                future.result()  # raises the task's own error, with its traceback
+                bar.update(1)
+        finally:
+            bar.close()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _dashboard() -> str | None:
+    try:
+        import bokeh  # noqa: F401  (Dask's dashboard needs it)
+    except ImportError:
+        return None
+    return ":0"
+
+
+def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:
+    """results.parquet and results.csv (one row per run or per route measure), summary.json and plots."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from sim.files import atomic_path
+
+    table = pa.Table.from_pylist(rows, schema=_schema())
+    with atomic_path(out / "results.parquet") as tmp:
+        pq.write_table(table, tmp)
+    write_csv(out / "results.csv", list(COLUMNS), [["" if r[c] is None else r[c] for c in COLUMNS] for r in rows])
+    summary = summarise(rows)
+    write_json(out / "summary.json", {"sweep": sweep.name, "groups": summary})
+    write_text(out / "summary.txt", _summary_text(sweep, summary))
+    plot_summary(out / "sweep.png", sweep, summary)
+    return ["results.parquet", "results.csv", "summary.json", "summary.txt", "sweep.png"]
+
+
+def _schema():
+    import pyarrow as pa
+
+    types = {"clutter": pa.float64(), "dressing": pa.float64(), "seed": pa.int64(), "resolution": pa.int64(),
+             "levels": pa.int64(), "interval_deg": pa.int64(), "divisor": pa.float64(), "views": pa.int64(),
+             "start_transect": pa.int64(), "start_point": pa.int64(), "success": pa.bool_(), "T": pa.int64(),
+             "D_m": pa.float64(), "steps": pa.int64(), "end_distance_m": pa.float64(), "route_nodes": pa.int64(),
+             "aliasing_index": pa.float64(), "false_minimum_rate": pa.float64()}
+    return pa.schema([(c, types.get(c, pa.string())) for c in COLUMNS])
+
+
+def summarise(rows: list[dict]) -> list[dict]:
+    """Per (world, resolution, clutter): success rate with a 95% Wilson interval over every run
+    (seeds, starts, settings), and the aliasing index and false-minimum rate over seeds and
+    routes with a 95% normal interval of their mean."""
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["world"], r["resolution"], r["clutter"]), []).append(r)
+    out = []
+    for (world, n, clutter), members in sorted(groups.items()):
+        runs = [r for r in members if r["kind"] == "run"]
+        wins = sum(r["success"] for r in runs)
+        lo, hi = _wilson(wins, len(runs))
+        entry = {"world": world, "resolution": n, "clutter": clutter, "runs": len(runs), "successes": wins,
+                 "success_rate": wins / len(runs) if runs else None, "success_ci95": [lo, hi]}
+        for measure in ("aliasing_index", "false_minimum_rate"):
+            values = [r[measure] for r in members if r["kind"] == "route" and r[measure] is not None]
+            mean = float(np.mean(values)) if values else None
+            half = float(1.96 * np.std(values, ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
+            entry[measure] = mean
+            entry[f"{measure}_ci95"] = [mean - half, mean + half] if values else None
+            entry[f"{measure}_n"] = len(values)
+        out.append(entry)
+    return out
+
+
+def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float | None, float | None]:
+    if n == 0:
+        return None, None
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _summary_text(sweep: Sweep, summary: list[dict]) -> str:
+    lines = [f"sweep {sweep.name}: {sweep.description}".rstrip(": "), "",
+             "world  resolution  clutter  success (95% CI)  aliasing index  false-minimum rate"]
+    for g in summary:
+        rate = "-" if g["success_rate"] is None else (f"{g['successes']}/{g['runs']} "
+                                                      f"({g['success_ci95'][0]:.2f}-{g['success_ci95'][1]:.2f})")
+        ai = "-" if g["aliasing_index"] is None else f"{g['aliasing_index']:.0f} (n={g['aliasing_index_n']})"
+        fm = "-" if g["false_minimum_rate"] is None else f"{g['false_minimum_rate']:.3f}"
+        lines.append(f"{g['world']}  {g['resolution']}  {g['clutter']:.2f}  {rate}  {ai}  {fm}")
+    return "\n".join(lines) + "\n"
+
+
+def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
+    """Success, aliasing index and false-minimum rate against clutter, a line per world and
+    resolution, with their 95% intervals."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    lines: dict = {}
+    for g in summary:
+        lines.setdefault((g["world"], g["resolution"]), []).append(g)
+    for (world, n), members in lines.items():
+        members = sorted(members, key=lambda g: g["clutter"])
+        x = [g["clutter"] for g in members]
+        label = f"{world} {n}x{n}"
+        for ax, key in zip(axes, ("success_rate", "aliasing_index", "false_minimum_rate")):
+            y = np.array([np.nan if g[key] is None else g[key] for g in members], float)
+            ci = [g["success_ci95"] if key == "success_rate" else g[f"{key}_ci95"] for g in members]
+            lo = np.array([np.nan if c is None or c[0] is None else c[0] for c in ci], float)
+            hi = np.array([np.nan if c is None or c[1] is None else c[1] for c in ci], float)
+            ax.plot(x, y, "o-", label=label)
+            ax.fill_between(x, lo, hi, alpha=0.2)
+    axes[0].set(title="recapitulation success (95% CI)", xlabel="clutter", ylim=(-0.02, 1.02))
+    axes[1].set(title="aliasing index along the routes (95% CI)", xlabel="clutter")
+    axes[2].set(title="false-minimum rate along the routes (95% CI)", xlabel="clutter")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"sweep {sweep.name}")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

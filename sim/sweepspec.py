@@ -1,0 +1,288 @@
+"""Sweep specs: the axes of a study (worlds x clutter x seeds x sensor x tracker settings x
+routes x starts) read from TOML, checked before any work, with the file, field and value in
+every error. The engine that runs them is ``sim.sweep``."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import json
+import math
+import tomllib
+from pathlib import Path
+
+BUILTIN_DIR = Path(__file__).resolve().parent / "sweeps"
+MAX_CELLS = 100_000  # tracking runs in one sweep: beyond it a typo is likelier than a study
+
+# axis name -> (what each value must be, default when the spec leaves the axis out)
+AXES = {
+    "worlds": ("a built-in world name or a .toml spec path", None),
+    "clutter": ("a clutter level from 0 to 1", None),
+    "dressing": ("a dressing level from 0 to 1", None),
+    "seeds": ("a whole number >= 0", (0,)),
+    "resolutions": ("a sensor side in pixels, 2 to the polar image's side", (20,)),
+    "levels": ("a number of gray levels, 2 to 256", (10,)),
+    "intervals": ("a rotation interval in whole degrees that divides 360", (2,)),
+    "divisors": ("a threshold divisor >= 2", (4,)),
+    "views": ("a number of considered views, 1 to 5", (5,)),
+    "heading_policies": ("one of the tracker's heading policies", ("best_bearing",)),
+    "edge_policies": ("one of the tracker's edge policies", ("stop",)),
+}
+TOP_KEYS = ("name", "description", "max_steps", "axes", "region", "routes", "quick")
+
+
+class SweepSpecError(ValueError):
+    """A sweep spec problem, naming the file, the field, the value and what is allowed."""
+
+    def __init__(self, source: str, field: str, message: str):
+        super().__init__(f"{source}: {field}: {message}")
+        self.source, self.field = source, field
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepRoute:
+    name: str
+    waypoints: tuple[tuple[int, int], ...]  # (transect, point)
+    starts: tuple[tuple[int, int], ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep:
+    """A checked sweep. ``clutter`` and ``dressing`` hold None for "the world's own level"."""
+
+    name: str
+    description: str
+    source: str
+    worlds: tuple[str, ...]
+    clutter: tuple[float | None, ...]
+    dressing: tuple[float | None, ...]
+    seeds: tuple[int, ...]
+    resolutions: tuple[int, ...]
+    levels: tuple[int, ...]
+    intervals: tuple[int, ...]
+    divisors: tuple[float, ...]
+    views: tuple[int, ...]
+    heading_policies: tuple[str, ...]
+    edge_policies: tuple[str, ...]
+    routes: tuple[SweepRoute, ...]
+    region: tuple[tuple[int, int], tuple[int, int]] | None  # (transects, points) cut from each world's survey
+    max_steps: int = 400
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    def digest(self) -> str:
+        record = {k: v for k, v in self.to_dict().items() if k not in ("source", "description")}
+        return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
+
+    def n_runs(self) -> int:
+        starts = sum(len(r.starts) for r in self.routes)
+        return math.prod(len(getattr(self, a)) for a in AXES) * starts
+
+
+def builtin_sweeps() -> tuple[str, ...]:
+    return tuple(sorted(p.stem for p in BUILTIN_DIR.glob("*.toml")))
+
+
+def load_sweep(name_or_path, *, quick: bool = False) -> Sweep:
+    """A built-in sweep by name or a spec file by path; ``quick`` applies its ``[quick]`` table."""
+    text = str(name_or_path)
+    if text in builtin_sweeps():
+        path, source = BUILTIN_DIR / f"{text}.toml", f"sim/sweeps/{text}.toml"
+    else:
+        path, source = Path(text), text
+        if not path.is_file():
+            close = difflib.get_close_matches(text, builtin_sweeps(), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise SweepSpecError(text, "sweep", f"neither a built-in sweep ({', '.join(builtin_sweeps())}) nor a "
+                                 f"file{hint}")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise SweepSpecError(source, "file", f"not valid UTF-8 TOML: {exc}") from None
+    return sweep_from_dict(data, source=source, quick=quick)
+
+
+def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False) -> Sweep:
+    """Check a parsed sweep spec (every axis value, the routes against each world's lattice)."""
+    _known(source, "", data, TOP_KEYS)
+    axes = dict(_table(source, "axes", data.get("axes", {})))
+    region = data.get("region")
+    if quick and "quick" in data:
+        q = _table(source, "quick", data["quick"])
+        _known(source, "quick.", q, ("axes", "region", "max_steps"))
+        axes.update(_table(source, "quick.axes", q.get("axes", {})))
+        region = q.get("region", region)
+        data = {**data, "max_steps": q.get("max_steps", data.get("max_steps", 400))}
+    _known(source, "axes.", axes, tuple(AXES))
+    if "worlds" not in axes:
+        raise SweepSpecError(source, "axes.worlds", "is missing; name at least one world")
+    values = {name: _axis(source, name, axes.get(name, default)) for name, (_, default) in AXES.items()}
+    name = data.get("name", Path(source).stem)
+    if not isinstance(name, str) or not name:
+        raise SweepSpecError(source, "name", f"{name!r} must be a non-empty string")
+    max_steps = data.get("max_steps", 400)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise SweepSpecError(source, "max_steps", f"{max_steps!r} must be a whole number >= 1")
+    sweep = Sweep(name=name, description=str(data.get("description", "")), source=source,
+                  routes=_routes(source, data.get("routes")), region=_region(source, region), max_steps=max_steps,
+                  **values)
+    if sweep.n_runs() > MAX_CELLS:
+        raise SweepSpecError(source, "axes", f"asks for {sweep.n_runs():,} tracking runs, above the limit "
+                             f"{MAX_CELLS:,} (sim.sweepspec.MAX_CELLS); split the study")
+    _check_worlds(sweep)
+    return sweep
+
+
+def _known(source, prefix, table: dict, allowed) -> None:
+    for key in table:
+        if key not in allowed:
+            close = difflib.get_close_matches(key, allowed, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise SweepSpecError(source, f"{prefix}{key}", f"unknown key; allowed: {', '.join(allowed)}{hint}")
+
+
+def _table(source, field, value) -> dict:
+    if not isinstance(value, dict):
+        raise SweepSpecError(source, field, f"must be a table; got {value!r}")
+    return value
+
+
+def _axis(source, name, values) -> tuple:
+    field = f"axes.{name}"
+    if values is None:
+        return (None,)
+    if not isinstance(values, (list, tuple)) or not values:
+        raise SweepSpecError(source, field, f"{values!r} must be a non-empty list of values, each {AXES[name][0]}")
+    if len(set(map(repr, values))) != len(values):
+        raise SweepSpecError(source, field, f"{list(values)!r} repeats a value")
+    return tuple(_value(source, f"{field}[{k}]", name, v) for k, v in enumerate(values))
+
+
+def _value(source, field, axis, v):
+    from scenefam import SensorConfig
+    from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES
+
+    def bad(allowed):
+        return SweepSpecError(source, field, f"{v!r} is not allowed; each value must be {allowed}")
+
+    number = isinstance(v, (int, float)) and not isinstance(v, bool)
+    whole = isinstance(v, int) and not isinstance(v, bool)
+    if axis == "worlds":
+        if not isinstance(v, str) or not v:
+            raise bad(AXES[axis][0])
+        return v
+    if axis in ("clutter", "dressing"):
+        if not number or not 0 <= v <= 1:
+            raise bad(AXES[axis][0])
+        return float(v)
+    if axis == "seeds":
+        if not whole or v < 0:
+            raise bad(AXES[axis][0])
+        return v
+    if axis == "resolutions":
+        if not whole or not 2 <= v <= SensorConfig.polar_size:
+            raise bad(f"a whole number of pixels from 2 to {SensorConfig.polar_size}")
+        return v
+    if axis == "levels":
+        if not whole or not 2 <= v <= 256:
+            raise bad(AXES[axis][0])
+        return v
+    if axis == "intervals":
+        if not whole or v < 1 or 360 % v:
+            raise bad(AXES[axis][0] + " (1, 2, 3, 4, 5, 6, 8, 9, 10, ...)")
+        return v
+    if axis == "divisors":
+        if not number or not v >= 2:
+            raise bad(AXES[axis][0])
+        return float(v)
+    if axis == "views":
+        if not whole or not 1 <= v <= 5:
+            raise bad(AXES[axis][0])
+        return v
+    allowed = HEADING_POLICIES if axis == "heading_policies" else EDGE_POLICIES
+    if v not in allowed:
+        raise bad(f"one of {', '.join(allowed)}")
+    return v
+
+
+def _node(source, field, value) -> tuple[int, int]:
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or not all(isinstance(x, int) and not isinstance(x, bool) for x in value)):
+        raise SweepSpecError(source, field, f"{value!r} must be [transect, point], two whole numbers")
+    return int(value[0]), int(value[1])
+
+
+def _routes(source, routes) -> tuple[SweepRoute, ...]:
+    if not isinstance(routes, list) or not routes:
+        raise SweepSpecError(source, "routes", "give at least one [[routes]] entry with name, waypoints and starts")
+    out, names = [], set()
+    for k, r in enumerate(routes):
+        field = f"routes[{k}]"
+        _known(source, f"{field}.", _table(source, field, r), ("name", "waypoints", "starts"))
+        name = r.get("name")
+        if not isinstance(name, str) or not name or name in names:
+            raise SweepSpecError(source, f"{field}.name", f"{name!r} must be a non-empty name used once")
+        names.add(name)
+        waypoints = r.get("waypoints")
+        if not isinstance(waypoints, list) or len(waypoints) < 2:
+            raise SweepSpecError(source, f"{field}.waypoints", f"{waypoints!r} must list at least two [transect, point]")
+        starts = r.get("starts")
+        if not isinstance(starts, list) or not starts:
+            raise SweepSpecError(source, f"{field}.starts", f"{starts!r} must list at least one [transect, point]")
+        out.append(SweepRoute(name, tuple(_node(source, f"{field}.waypoints[{j}]", w) for j, w in enumerate(waypoints)),
+                              tuple(_node(source, f"{field}.starts[{j}]", s) for j, s in enumerate(starts))))
+    return tuple(out)
+
+
+def _region(source, region):
+    if region is None:
+        return None
+    _known(source, "region.", _table(source, "region", region), ("transects", "points"))
+    spans = []
+    for key in ("transects", "points"):
+        span = region.get(key)
+        if (not isinstance(span, list) or len(span) != 2 or not all(isinstance(x, int) and not isinstance(x, bool)
+                                                                     for x in span) or not 1 <= span[0] <= span[1]):
+            raise SweepSpecError(source, f"region.{key}", f"{span!r} must be [first, last], whole numbers, "
+                                 "1 <= first <= last")
+        spans.append((span[0], span[1]))
+    return tuple(spans)
+
+
+def _check_worlds(sweep: Sweep) -> None:
+    """Every world loads, has the region, and holds every route and start on its lattice."""
+    import worlds
+    from scenefam.tracking import route_from_waypoints
+
+    for k, name in enumerate(sweep.worlds):
+        field = f"axes.worlds[{k}]"
+        try:
+            world = survey_world(worlds.load_world(name), sweep.region)
+            lattice = worlds.survey_lattice(world)
+        except (ValueError, OSError) as exc:
+            raise SweepSpecError(sweep.source, field, f"{name!r}: {exc}") from None
+        for j, route in enumerate(sweep.routes):
+            try:
+                route_from_waypoints(lattice, list(route.waypoints))
+            except ValueError as exc:
+                raise SweepSpecError(sweep.source, f"routes[{j}].waypoints", f"on {name}: {exc}") from None
+            for i, start in enumerate(route.starts):
+                try:
+                    lattice.index(*start)
+                except (KeyError, ValueError):
+                    raise SweepSpecError(sweep.source, f"routes[{j}].starts[{i}]", f"{list(start)} is not a survey node "
+                                         f"of {name}{' in the region' if sweep.region else ''}") from None
+
+
+def survey_world(world, region):
+    """``world`` with its survey cut to ``region`` (transects, points), if one is given."""
+    if region is None:
+        return world
+    from worlds.spec import Region, Survey
+
+    if world.survey is None:
+        raise ValueError(f"world {world.name!r} has no survey lattice")
+    return world.replace(survey=Survey(origin=world.survey.origin, pitch=world.survey.pitch,
+                                       regions=(Region("sweep", region[0], region[1]),)))

@@ -1,0 +1,157 @@
+"""Sweeps: the same table from this process, a LocalCluster and a real Dask scheduler with two
+workers (one of them killed mid-sweep), a rerun that computes nothing, and bad specs refused
+before any work with the file, the field and the value."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from sim.cli import main
+from sim.sweep import SERIAL, evaluation_cells, run_sweep
+from sim.sweepspec import SweepSpecError, load_sweep, sweep_from_dict
+
+TINY = """
+name = "tiny"
+[axes]
+worlds = ["lab"]
+clutter = [0.0, 0.5, 1.0]
+seeds = [0, 1]
+resolutions = [10]
+divisors = [3, 4]
+[region]
+transects = [18, 23]
+points = [10, 19]
+[[routes]]
+name = "bend"
+waypoints = [[18, 10], [23, 15], [20, 19]]
+starts = [[19, 12], [22, 11]]
+"""
+
+
+@pytest.fixture(scope="module")
+def spec_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sweep") / "tiny.toml"
+    path.write_text(TINY)
+    return path
+
+
+@pytest.fixture(scope="module")
+def serial(spec_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    run_sweep(load_sweep(spec_file), out, scheduler=SERIAL, progress=False, log=lambda _: None)
+    return out
+
+
+def test_serial_table_holds_every_run_and_route_measure(serial, spec_file):
+    sweep = load_sweep(spec_file)
+    rows = (serial / "results.csv").read_text().splitlines()
+    landscapes = 3 * 2
+    assert len(rows) - 1 == landscapes * (1 + 2 * 2)  # per landscape: one route row, 2 divisors x 2 starts
+    assert len(list((serial / "cells").glob("*.json"))) == len(evaluation_cells(sweep)) == landscapes
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(serial / "results.parquet")
+    assert table.num_rows == len(rows) - 1
+    assert set(table.column("clutter").to_pylist()) == {0.0, 0.5, 1.0}
+    assert (serial / "sweep.png").stat().st_size > 0
+
+
+def test_rerun_computes_nothing_and_says_so(serial, spec_file, capsys):
+    stamps = {p: p.stat().st_mtime_ns for p in (serial / "cells").glob("*.json")}
+    assert main(["sweep", str(spec_file), "-o", str(serial), "--scheduler", SERIAL]) == 0
+    out = capsys.readouterr().out
+    assert "nothing to compute" in out and "0 cells computed" in out
+    assert {p: p.stat().st_mtime_ns for p in (serial / "cells").glob("*.json")} == stamps
+
+
+def test_local_cluster_gives_the_serial_table(serial, spec_file, tmp_path):
+    run_sweep(load_sweep(spec_file), tmp_path, workers=2, progress=False, log=lambda _: None)
+    assert (tmp_path / "results.csv").read_bytes() == (serial / "results.csv").read_bytes()
+
+
+def _dask(*args, env, cwd):
+    dask = Path(sys.executable).with_name("dask")
+    return subprocess.Popen([str(dask), *args], env=env, cwd=cwd, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def test_scheduler_with_two_workers_survives_a_killed_worker(serial, spec_file, tmp_path):
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    address_file = tmp_path / "scheduler.json"
+    procs = [_dask("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
+                   str(address_file), env=env, cwd=tmp_path)]
+    try:
+        deadline = time.monotonic() + 60
+        while not address_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        address = json.loads(address_file.read_text())["address"]
+        for k in range(2):
+            procs.append(_dask("worker", address, "--nthreads", "1", "--no-dashboard", "--name", f"w{k}",
+                               "--local-directory", str(tmp_path / f"w{k}"), env=env, cwd=tmp_path))
+        out = tmp_path / "out"
+        done = {}
+        runner = threading.Thread(target=lambda: done.update(run_sweep(
+            load_sweep(spec_file), out, scheduler=address, progress=False, log=lambda _: None)))
+        runner.start()
+        while not list((out / "cells").glob("*.json")) and runner.is_alive():
+            time.sleep(0.1)
+        os.killpg(procs[1].pid, signal.SIGKILL)  # a worker and its render process, mid-sweep
+        runner.join(300)
+        assert not runner.is_alive() and done, "the sweep did not finish on the remaining worker"
+        assert done["computed"] == done["cells"] == 6
+        assert (out / "results.csv").read_bytes() == (serial / "results.csv").read_bytes()
+        assert len(list((out / "cells").glob("*.json"))) == 6
+    finally:
+        for proc in procs:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            proc.wait()
+
+
+BAD = [
+    ({"axes": {"worlds": ["lab"], "clutterr": [0.5]}}, "axes.clutterr", "did you mean 'clutter'"),
+    ({"axes": {"worlds": ["lab"], "seeds": []}}, "axes.seeds", "non-empty list"),
+    ({"axes": {"worlds": ["no_such_world"]}}, "axes.worlds[0]", "'no_such_world'"),
+    ({"axes": {"worlds": ["lab"], "clutter": [0.5, 1.5]}}, "axes.clutter[1]", "1.5 is not allowed"),
+    ({"axes": {"worlds": ["lab"], "intervals": [7]}}, "axes.intervals[0]", "divides 360"),
+    ({"axes": {"worlds": ["lab"], "edge_policies": ["jump"]}}, "axes.edge_policies[0]", "turn_back"),
+    ({"axes": {"worlds": ["lab"]}, "routes": [{"name": "r", "waypoints": [[18, 10], [30, 15]], "starts": [[19, 12]]}]},
+     "routes[0].waypoints", "transect 30"),
+    ({"axes": {"worlds": ["lab"]}, "routes": [{"name": "r", "waypoints": [[18, 10], [20, 15]], "starts": [[2, 2]]}]},
+     "routes[0].starts[0]", "[2, 2]"),
+]
+
+
+@pytest.mark.parametrize("change, field, words", BAD, ids=[b[1] for b in BAD])
+def test_bad_specs_name_the_file_field_and_value(change, field, words):
+    import tomllib
+
+    data = tomllib.loads(TINY)
+    data.update(change)
+    with pytest.raises(SweepSpecError) as err:
+        sweep_from_dict(data, source="study.toml")
+    assert err.value.field == field and str(err.value).startswith(f"study.toml: {field}: ") and words in str(err.value)
+
+
+def test_bad_spec_fails_before_any_work(tmp_path, capsys):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(TINY.replace("clutter = [0.0, 0.5, 1.0]", "clutter = [0.0, 2.0]"))
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "-o", str(out), "--scheduler", SERIAL]) == 2
+    assert "axes.clutter[1]: 2.0 is not allowed" in capsys.readouterr().err and not out.exists()
+
+
+def test_builtin_clutter_study_is_a_valid_sweep_in_both_scales():
+    full, quick = load_sweep("clutter-study"), load_sweep("clutter-study", quick=True)
+    assert len(full.clutter) >= 6 and len(full.seeds) >= 2 and len(full.resolutions) >= 2
+    assert quick.n_runs() < full.n_runs()
+    assert all(len(r.waypoints) >= 4 and r.starts for r in full.routes)
