@@ -4,5 +4,5 @@
 # scale and writes runs/reproduce/report.html and report.md. Run again, it reuses everything.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh render video
+bash scripts/setup.sh render video sweep
 .venv/bin/scenefam reproduce --quick -o runs/reproduce

@@ -221,8 +221,9 @@ def _cmd_experiment(args) -> int:
 
     _refuse_overwrite("-o", args.output, ("landscape", args.landscape))
     _check_output("-o", args.output, folder=True)
-    extra = {"cache": Path(args.cache_dir)} if args.name in ("fig11", "fig12", "clutter", "scenes") else {}
-    if args.name in ("fig10", "fig11", "fig12", "clutter", "scenes"):
+    extra = ({"cache": Path(args.cache_dir)} if args.name in ("fig11", "fig12", "clutter", "scenes", "clutter_study")
+             else {})
+    if args.name in ("fig10", "fig11", "fig12", "clutter", "scenes", "clutter_study"):
         extra.update(gl=args.gl, workers=args.workers)
     record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
@@ -535,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
     exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter and scenes "
                                             "studies) on a lab_corridor survey")
     exp.add_argument("name", choices=("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12",
-                                      "clutter", "scenes"))
+                                      "clutter", "scenes", "clutter_study"))
     exp.add_argument("-o", "--output", required=True, help="output folder")
     exp.add_argument("--landscape", default="runs/lab_corridor.h5",
                      help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")

@@ -9,6 +9,7 @@ those 1800 panoramas are the laboratory landscape, and one survey serves every f
 from __future__ import annotations
 
 import dataclasses
+import json
 import time
 from pathlib import Path
 
@@ -319,9 +320,36 @@ def survey_camera(survey: Survey) -> dict:
 
 from sim import scenes, visinfo  # noqa: E402  (they import this module's Survey lazily)
 
+def clutter_study(survey: Survey, out: Path, *, quick: bool = False, cache: Path | None = None, camera=None,
+                  gl: str = "auto", workers: int | None = None) -> dict:
+    """The built-in clutter-study sweep (``sim/sweeps/clutter-study.toml``) on a LocalCluster:
+    recapitulation and aliasing in the lab from clutter 0 to 1. Its landscapes and cells are
+    kept in ``cache`` (resumable); the figure and summary come here. ``survey`` is unused: the
+    study renders its own lab at each clutter level and seed."""
+    import shutil
+
+    from sim.sweep import run_sweep
+    from sim.sweepspec import load_sweep
+
+    sweep = load_sweep("clutter-study", quick=quick)
+    folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
+    done = run_sweep(sweep, folder, workers=workers, gl=gl, camera=camera, log=lambda _: None)
+    for name in ("sweep.png", "summary.txt", "results.csv"):
+        shutil.copyfile(folder / name, out / name)
+    groups = json.loads((folder / "summary.json").read_text())["groups"]
+    table = {}
+    for g in groups:
+        for measure in ("success_rate", "aliasing_index", "false_minimum_rate"):
+            table.setdefault(measure, {}).setdefault(str(g["resolution"]), {})[str(g["clutter"])] = g[measure]
+    lines = [f"clutter study ({'quick' if quick else 'full'}): {sweep.description}",
+             f"{done['cells']} cells, {done['rows']} rows; {done['computed']} computed now"]
+    lines += (folder / "summary.txt").read_text().splitlines()[2:]
+    return {**table, "groups": groups, "sweep_folder": str(folder), "lines": lines}
+
+
 EXPERIMENTS = {"fig3": visinfo.fig3, "fig4": visinfo.fig4, "fig5": fig5, "fig7": fig7, "fig8": fig8, "fig9": fig9,
                "fig10": fig10, "fig11": visinfo.fig11, "fig12": visinfo.fig12, "clutter": visinfo.clutter,
-               "scenes": scenes.scenes}
+               "scenes": scenes.scenes, "clutter_study": clutter_study}
 # Experiments that read the whole lab_corridor survey rather than its laboratory part.
 _WHOLE_SURVEY = {"fig9", "fig12"}
 QUICK = {
@@ -337,6 +365,7 @@ QUICK = {
     "fig10": {"resolutions": (10,), "frames": 12},
     "scenes": {"lenses": ("before", "bloggie"), "resolutions": (10, 20), "surface_details": (),
                "max_transect": 12},
+    "clutter_study": {"quick": True},
 }
 
 

@@ -17,10 +17,12 @@ from pathlib import Path
 
 from sim.files import write_json, write_text
 
-ORDER = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter", "scenes")
+ORDER = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter", "scenes",
+         "clutter_study")
 FIGURES = {"fig3": "fig3_landscape.png", "fig4": "fig4_catchments.png", "fig5": "fig5_maps.png", "fig7": "fig7_maps.png",
            "fig8": "fig8_maps.png", "fig9": "fig9_maps.png", "fig10": "fig10_maps.png", "fig11": "fig11_nearest.png",
-           "fig12": "fig12_traces.png", "clutter": "clutter.png", "scenes": "scenes_catchments.png"}
+           "fig12": "fig12_traces.png", "clutter": "clutter.png", "scenes": "scenes_catchments.png",
+           "clutter_study": "sweep.png"}
 CLAIMS = {
     "fig3": "The lab holds abundant visual information: a shallow trough, lowest mid-room, highest by the door (t40 p1), a ridge along transects 22-23.",
     "fig4": "Translational and rotational catchments narrow as sensor resolution rises (p50 falls).",
@@ -33,6 +35,7 @@ CLAIMS = {
     "fig12": "No aliasing among >25,000 scenes: each focal scene's 8 best matches are its lattice neighbours.",
     "clutter": "(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
     "scenes": "(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
+    "clutter_study": "(New) The lab from bare to densely cluttered, over seeds: recapitulation from off-route starts and aliasing along two routes (a sweep, `scenefam sweep clutter-study`).",
 }
 EXPECTED_MINUTES = {False: 10, True: 2}
 
@@ -101,6 +104,10 @@ ROWS = [
     ("fig12", "best matches from other settings", "foreign_in_best8", "0", ("no best match from another setting", lambda r: r["foreign_in_best8"] == 0)),
     ("clutter", "false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)", None),
     ("clutter", "false-minimum rate, clutter 1", "levels/1.0/false_minimum_rate", "(new)", None),
+    ("clutter_study", "success rate, 10x10, clutter 0", "success_rate/10/0.0", "(new)", None),
+    ("clutter_study", "success rate, 10x10, clutter 1", "success_rate/10/1.0", "(new)", None),
+    ("clutter_study", "aliasing index along the routes, 10x10, clutter 0", "aliasing_index/10/0.0", "(new)", None),
+    ("clutter_study", "aliasing index along the routes, 10x10, clutter 1", "aliasing_index/10/1.0", "(new)", None),
     ("scenes", "RIDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/ridf_ratio", "0.45",
      None),
     ("scenes", "IDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/idf_ratio", "0.42",
@@ -145,9 +152,9 @@ def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: 
     status = {}
     for name in tqdm(ORDER, desc="experiments", unit="exp"):
         options = dict(experiment_options.get(name, {}))
-        if name in ("fig10", "fig11", "fig12", "clutter", "scenes"):
+        if name in ("fig10", "fig11", "fig12", "clutter", "scenes", "clutter_study"):
             options.update(camera=camera, gl=gl, workers=workers)
-        if name in ("fig11", "fig12", "clutter", "scenes"):
+        if name in ("fig11", "fig12", "clutter", "scenes", "clutter_study"):
             options["cache"] = cache
         key = _job_key(name, quick, {k: v for k, v in options.items() if k != "workers"}, landscape)
         target = out / name

@@ -77,16 +77,17 @@ def evaluation_cells(sweep: Sweep) -> list[dict]:
     return cells
 
 
-def render_landscape(world, path: str, *, gl: str = "auto") -> str:
+def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     """Task: survey ``world`` into ``path`` (resumable, atomic; a finished file is reused)."""
     import multiprocessing
 
+    from sim.camera import PanoramaCamera
     from sim.survey import survey
 
     if multiprocessing.current_process().daemon:
         raise RuntimeError("this Dask worker is a daemon process and cannot start a render process: start workers "
                            "with DASK_DISTRIBUTED__WORKER__DAEMON=False (dask worker ADDRESS --nthreads 1)")
-    survey(world, path, gl=gl, workers=1, progress=False)
+    survey(world, path, camera=camera or PanoramaCamera(), gl=gl, workers=1, progress=False)
     return path
 
 
@@ -156,11 +157,12 @@ def _in_dask_worker() -> bool:
 
 
 def run_sweep(sweep: Sweep, out_dir, *, scheduler: str | None = None, workers: int | None = None, gl: str = "auto",
-              progress: bool = True, log=print) -> dict:
+              camera=None, progress: bool = True, log=print) -> dict:
     """Run what is missing of ``sweep`` into ``out_dir`` and write the table and plots.
 
     ``scheduler``: None for a Dask LocalCluster sized to the machine (``workers`` processes),
     a Dask scheduler's address (``tcp://host:8786``), or ``"serial"`` for this process alone.
+    ``camera`` (a ``PanoramaCamera``, default the default one) renders the landscapes.
     Returns a summary: cells done before, cells computed, the rows and the files written.
     """
     out = Path(out_dir)
@@ -175,9 +177,9 @@ def run_sweep(sweep: Sweep, out_dir, *, scheduler: str | None = None, workers: i
     else:
         log(f"sweep {sweep.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
         if scheduler == SERIAL:
-            _run_serial(todo, sweep, land_dir, cells_dir, gl, progress)
+            _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress)
         else:
-            _run_dask(todo, sweep, land_dir, cells_dir, gl, progress, scheduler, workers, log)
+            _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler, workers, log)
     rows = [row for c in cells for row in json.loads((cells_dir / f"{c['key']}.json").read_text())["rows"]]
     files = write_results(out, sweep, rows)
     return {"cells": len(cells), "computed": len(todo), "rows": len(rows), "files": files}
@@ -193,18 +195,18 @@ def _cell_done(cells_dir: Path, key: str) -> bool:
         return False
 
 
-def _run_serial(todo, sweep, land_dir, cells_dir, gl, progress) -> None:
+def _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
     from tqdm import tqdm
 
     rendered = {}
     for cell in tqdm(todo, desc=f"sweep {sweep.name}", unit="cell", disable=not progress):
         land = cell["landscape"]
         if land["key"] not in rendered:
-            rendered[land["key"]] = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl)
+            rendered[land["key"]] = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl, camera=camera)
         evaluate_cell(rendered[land["key"]], cell, sweep, str(cells_dir))
 
 
-def _run_dask(todo, sweep, land_dir, cells_dir, gl, progress, scheduler, workers, log) -> None:
+def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler, workers, log) -> None:
     try:
         import dask
         from distributed import Client, LocalCluster, as_completed
@@ -233,7 +235,7 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, progress, scheduler, workers
             land = cell["landscape"]
             if land["key"] not in renders:
                 renders[land["key"]] = client.submit(render_landscape, land["spec"], str(land_dir / land["file"]),
-                                                     gl=gl, key=f"render-{land['key']}", pure=False)
+                                                     gl=gl, camera=camera, key=f"render-{land['key']}", pure=False)
             futures.append(client.submit(evaluate_cell, renders[land["key"]], cell, sweep, str(cells_dir),
                                          key=f"evaluate-{cell['key']}", pure=False))
         bar = tqdm(total=len(futures), desc=f"sweep {sweep.name}", unit="cell", disable=not progress)
