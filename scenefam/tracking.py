@@ -194,11 +194,28 @@ def track(source: ViewSource, *, start, heading_deg: float, threshold: float, vi
     """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
     of the route's end, or ``max_steps`` steps are spent. ``heading_policy`` and ``edge_policy``
     settle two choices the paper leaves open (``HEADING_POLICIES``, ``EDGE_POLICIES``)."""
+    walk = iter_track(source, start=start, heading_deg=heading_deg, threshold=threshold, views=views,
+                      max_steps=max_steps, heading_policy=heading_policy, edge_policy=edge_policy)
+    while True:
+        try:
+            next(walk)
+        except StopIteration as done:
+            return done.value
+
+
+def iter_track(source: ViewSource, *, start, heading_deg: float, threshold: float, views: int = 5,
+               max_steps: int = 500, heading_policy: str = "best_bearing", edge_policy: str = "stop"):
+    """``track`` one step at a time: a generator that yields each ``TrackStep`` as it is taken
+    and returns the ``TrackResult`` (``StopIteration.value``), for displays that follow a run."""
     views = _checks.integer("views", views, minimum=1, maximum=len(OFFSETS))
     max_steps = _checks.integer("max_steps", max_steps, minimum=1)
     _checks.choice("heading_policy", heading_policy, HEADING_POLICIES)
     _checks.choice("edge_policy", edge_policy, EDGE_POLICIES)
-    position, heading = start, float(heading_deg) % 360.0
+    return _walk(source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy)
+
+
+def _walk(source, start, heading, threshold, views, max_steps, heading_policy, edge_policy):
+    position = start
     positions, headings, steps = [position], [heading], []
     T, D = 0, 0.0
     success = source.at_goal(position)
@@ -231,6 +248,7 @@ def track(source: ViewSource, *, start, heading_deg: float, threshold: float, vi
             chosen = min(range(len(considered)), key=lambda i: considered[i].familiarity)
         pick = considered[chosen]
         steps.append(TrackStep(position, heading, considered, chosen, passed))
+        yield steps[-1]
         position = pick.position
         heading = (pick.bearing_deg if heading_policy == "best_bearing" else heading + OFFSETS[pick.view - 1]) % 360.0
         D += source.route_distance(position)

@@ -354,11 +354,11 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
 
 def _cmd_track(args) -> int:
     import scenefam
-    from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
+    from scenefam.tracking import route_from_waypoints, track
     from sim.files import write_csv, write_json
     from sim.landscape import open_landscape
     from sim.maps import run_xy, save_maps
-    from sim.tracking import landscape_table, landscape_views, same_lattice
+    from sim.tracking import landscape_views, run_record, same_lattice, track_setup
 
     waypoints = _parse_nodes(args.route, "--route")
     starts = [s for text in args.start or () for s in _parse_nodes(text, "--start")]
@@ -398,17 +398,14 @@ def _cmd_track(args) -> int:
             regions = _regions_text(land)
             raise ValueError(f"--route: {exc}" + (f". {args.landscape} covers {regions}" if regions else "")) from None
         start_nodes = [lattice.index(*start) for start in starts]
-        views = landscape_views(land, config)
+        trained_views = None
         if args.memory:
             with open_landscape(args.memory) as trained:
                 same_lattice(lattice, trained.lattice(), args.landscape, args.memory)
-                memory = route_memory(landscape_views(trained, config), route, geometry=config.geometry)
-        else:
-            memory = route_memory(views, route, geometry=config.geometry)
-        table = landscape_table(land, views, memory, config=config, interval_deg=args.interval)
-    source = LandscapeSource(lattice, table, route)
-    threshold = familiarity_threshold(views, memory, divisor=args.threshold, reference=args.threshold_reference,
-                                      familiarity=source.table.familiarity)
+                trained_views = landscape_views(trained, config)
+        setup = track_setup(land, route, config, interval_deg=args.interval, divisor=args.threshold,
+                            reference=args.threshold_reference, memory_views=trained_views)
+    views, memory, threshold, source = setup.views, setup.memory, setup.threshold, setup.source
     heading = float(route.bearings_deg[0]) if args.heading is None else args.heading
     agent = {"heading_deg": heading, "threshold": threshold, "views": args.views, "max_steps": args.max_steps,
              "heading_policy": args.heading_policy, "edge_policy": args.edge_policy}
@@ -419,14 +416,7 @@ def _cmd_track(args) -> int:
         results = [track(source, start=node, **agent) for node in start_nodes]
     out = Path(args.output)
 
-    def name(node):
-        return [int(lattice.transects[node]), int(lattice.points[node])]
-
-    runs = [{"start": list(start), **result.summary(), "path": [name(n) for n in result.positions],
-             "headings": [round(h, 3) for h in result.headings],
-             "steps_detail": [[{"view": c.view, "node": name(c.position), "sad": c.familiarity, "bearing": c.bearing_deg}
-                               for c in s.considered] for s in result.steps]}
-            for start, result in zip(starts, results)]
+    runs = [run_record(lattice, start, result) for start, result in zip(starts, results)]
     record = {**(runs[0] if len(runs) == 1 else {}), "threshold_sad": threshold, "sensor": config.to_dict(),
               "interval_deg": args.interval, "divisor": args.threshold, "threshold_reference": args.threshold_reference,
               "heading_policy": args.heading_policy, "edge_policy": args.edge_policy, "views": args.views,

@@ -3,6 +3,7 @@ nodes, via the core's per-node table) and a live world rendered at continuous po
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.tracking import LandscapeSource, Route, octant_step
+from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, route_memory
 from sim.live import LiveWorld
 from worlds.check import NODE_CLEARANCE, in_world
 from worlds.model import world_parts
@@ -104,6 +105,53 @@ def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
     blob = json.dumps({"landscape": made, "sensor": config.to_dict(), "code": _code_digest("sensor")}, sort_keys=True,
                       default=str)
     return path.with_name(path.name + ".views") / f"{hashlib.sha256(blob.encode()).hexdigest()[:24]}.npy"
+
+
+@dataclasses.dataclass(frozen=True)
+class TrackSetup:
+    """What every run on one landscape, route and sensor setting shares (``scenefam track``
+    and the GUI build it the same way, so their runs agree)."""
+
+    lattice: scenefam.Lattice
+    route: Route
+    views: np.ndarray
+    memory: np.ndarray
+    table: scenefam.RotationMatch
+    threshold: float
+
+    @property
+    def source(self) -> LandscapeSource:
+        return LandscapeSource(self.lattice, self.table, self.route)
+
+    @property
+    def heading_deg(self) -> float:
+        """The start heading: the route's first bearing."""
+        return float(self.route.bearings_deg[0])
+
+
+def track_setup(land, route: Route, config: scenefam.SensorConfig, *, interval_deg: float, divisor: float,
+                reference: str = "mean_sad", memory_views=None) -> TrackSetup:
+    """Views of an open landscape at ``config`` (cached beside it), the route memory (from
+    ``memory_views`` when training on another landscape), the per-node table (cached) and the
+    threshold."""
+    views = landscape_views(land, config)
+    memory = route_memory(views if memory_views is None else memory_views, route, geometry=config.geometry)
+    table = landscape_table(land, views, memory, config=config, interval_deg=interval_deg)
+    threshold = familiarity_threshold(views, memory, divisor=divisor, reference=reference,
+                                      familiarity=table.familiarity)
+    return TrackSetup(land.lattice(), route, views, memory, table, threshold)
+
+
+def run_record(lattice: scenefam.Lattice, start, result) -> dict:
+    """One run as ``track.json`` lists it: the start, T, D, steps, the path and every
+    considered view, nodes named (transect, point)."""
+    def name(node):
+        return [int(lattice.transects[node]), int(lattice.points[node])]
+
+    return {"start": list(start), **result.summary(), "path": [name(n) for n in result.positions],
+            "headings": [round(h, 3) for h in result.headings],
+            "steps_detail": [[{"view": c.view, "node": name(c.position), "sad": c.familiarity, "bearing": c.bearing_deg}
+                              for c in s.considered] for s in result.steps]}
 
 
 def same_lattice(a: scenefam.Lattice, b: scenefam.Lattice, name_a, name_b) -> None:

@@ -47,3 +47,15 @@ def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
     assert sum(not o.structural for o in worlds.all_objects(scope["busier"])) == 12
     assert scope["later"].name == "my_corridor_perturbed"
 
+
+
+def test_sweep_spec_example_is_a_valid_sweep():
+    import tomllib
+
+    from sim.sweepspec import sweep_from_dict
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    section = readme.split("## Sweeps:", 1)[1].split("\n## ", 1)[0]
+    spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
+    full, quick = sweep_from_dict(spec, source="README.md"), sweep_from_dict(spec, source="README.md", quick=True)
+    assert full.n_runs() == 3 * 3 * 2 * 2 * 2 and quick.clutter == (0.0, 1.0)
