@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what scenefam needs on a Debian machine with Python 3.11: the Debian packages
 # (through apt-get, only those missing), a virtual environment in .venv, and the package with
-# the extras named as arguments (e.g. `scripts/setup.sh dev pyrender`). Safe to run again.
+# the extras named as arguments (e.g. `scripts/setup.sh dev pyrender`; `dev` also brings chromium for the
+# browser tests). Safe to run again.
 # `pyrender` is special: pyrender 0.1.45 pins PyOpenGL 3.1.0, which breaks EGL and OSMesa, so
 # it is installed without that pin (its other needs are installed by name).
 set -euo pipefail
@@ -11,6 +12,8 @@ python=${PYTHON:-python3.11}
 command -v "$python" >/dev/null 2>&1 || python=python3
 
 apt_packages=(libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0)
+# The GUI's tests drive Debian's chromium with Playwright (`playwright install` cannot fetch browsers).
+for extra in "$@"; do [ "$extra" = dev ] && apt_packages+=(chromium); done
 "$python" -c 'import venv, ensurepip' 2>/dev/null || apt_packages+=(python3-venv)
 missing=()
 for pkg in "${apt_packages[@]}"; do

@@ -626,6 +626,16 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--gl", default="auto", help="GL backend for the surveys: osmesa, egl or auto")
     swp.set_defaults(func=_cmd_sweep)
 
+    gui = sub.add_parser("gui", help="the paper's tracking GUI in a browser: place a route, set the sensor, watch "
+                                     "the agent", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    gui.add_argument("landscapes", nargs="*", help="survey landscape files to offer (default: those found under "
+                                                    "runs/, e.g. runs/reproduce/cache/lab_corridor.h5)")
+    gui.add_argument("--port", type=int, default=5006, help="port to serve on")
+    gui.add_argument("--host", default="127.0.0.1",
+                     help="address to serve on; anything but 127.0.0.1 lets other machines reach the page")
+    gui.add_argument("--show", action="store_true", help="open the page in a browser")
+    gui.set_defaults(func=_cmd_gui)
+
     backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
     backends.set_defaults(func=_cmd_backends)
     for command in sub.choices.values():  # -v after the command too; SUPPRESS keeps a -v given before it
@@ -647,6 +657,19 @@ def _cmd_sweep(args) -> int:
     done = run_sweep(sweep, args.output, scheduler=args.scheduler, workers=args.workers, gl=args.gl)
     print(f"sweep {sweep.name}: {done['computed']} cells computed, {done['cells'] - done['computed']} reused; "
           f"{done['rows']} rows; wrote {args.output}/" + ", ".join(done["files"]))
+    return 0
+
+
+def _cmd_gui(args) -> int:
+    from sim.gui import find_landscapes, serve
+
+    if not 1 <= args.port <= 65535:
+        raise ValueError(f"--port {args.port} must be from 1 to 65535")
+    paths = args.landscapes or find_landscapes()
+    if args.host != "127.0.0.1":
+        logging.getLogger(__name__).warning("serving on %s: other machines can reach this page", args.host)
+    print(f"scenefam gui: http://{args.host}:{args.port}/ offering " + ", ".join(str(p) for p in paths))
+    serve(paths, port=args.port, address=args.host, show=args.show)
     return 0
 
 

@@ -1,0 +1,496 @@
+"""``scenefam gui``: the paper's tracking GUI (its Fig 6) as a web page served by Panel on
+127.0.0.1: a control panel, the room map where clicks place and drags move the route's
+points, the analyses (familiarity landscape, a node's volcano, the route's trough with quiver
+arrows) and the run, streamed step by step with its familiarity monitor and views. Each
+browser tab is a session of its own (``sim.gui_session`` holds its state)."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import io
+import json
+import logging
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from sim.gui_session import GuiError, GuiSession, GuiSettings, landscape_names, parse_route_text
+
+logger = logging.getLogger(__name__)
+TICK_MS = 40  # one agent step per tick while running
+ANALYSES = ("none", "familiarity landscape", "volcano of a node", "route trough and quiver")
+CLICK_MODES = ("route", "start", "volcano node")
+
+
+def _need_panel():
+    try:
+        import panel as pn
+    except ImportError:
+        raise ImportError("scenefam gui needs the 'gui' extra: pip install 'scenefam[gui]'") from None
+    return pn
+
+
+def _png(view: np.ndarray, levels: int, size: int = 160) -> bytes:
+    import cv2
+
+    img = np.asarray(view, np.float64) * (255.0 / max(1, levels - 1))
+    img = cv2.resize(img.astype(np.uint8), (size, size), interpolation=cv2.INTER_NEAREST)
+    ok, data = cv2.imencode(".png", img)
+    return data.tobytes()
+
+
+class GuiApp:
+    """One tab's page. Heavy work runs on ``executor``; its results come back to the page on
+    the document's next tick, so the page stays responsive."""
+
+    def __init__(self, landscapes: dict[str, Path], executor: concurrent.futures.Executor):
+        pn = _need_panel()
+        from bokeh.events import Tap
+        from bokeh.models import ColumnDataSource, LinearColorMapper, PointDrawTool, Span
+        from bokeh.plotting import figure
+
+        self.pn, self.executor = pn, executor
+        self.session = GuiSession(landscapes)
+        self.doc = pn.state.curdoc
+        self.run, self.timer, self.busy, self.volcano_node = None, None, False, None
+        self._syncing = False
+
+        w = pn.widgets
+        self.landscape = w.Select(label="landscape", options=sorted(landscapes))
+        # No bounds on the inputs: a value out of range gets the page's message saying what is allowed.
+        self.resolution = w.IntInput(label="sensor N (N x N)", value=20, css_classes=["w-resolution"])
+        self.levels = w.IntInput(label="gray levels L", value=10, css_classes=["w-levels"])
+        self.geometry = w.Select(label="geometry", options=["polar", "cylindrical"], value="polar")
+        self.interval = w.IntInput(label="rotation interval (degrees)", value=2, css_classes=["w-interval"])
+        self.divisor = w.FloatInput(label="threshold divisor", value=4.0, step=0.5, css_classes=["w-divisor"])
+        self.views = w.RadioButtonGroup(label="considered views", options=["3", "5"], value="5")
+        self.heading_policy = w.Select(label="heading after a step", options=["best_bearing", "step_direction"])
+        self.edge_policy = w.Select(label="when boxed in", options=["stop", "turn_back", "wider_views"])
+        self.reference = w.Select(label="threshold reference", options=["mean_sad", "map_mean"])
+        self.click_mode = w.RadioButtonGroup(label="a click places", options=list(CLICK_MODES), value="route")
+        self.route_text = w.TextInput(label="route (transect,point; ...)", placeholder="5,10; 20,10; 30,30",
+                                      css_classes=["w-route"])
+        self.analysis = w.Select(label="analysis", options=list(ANALYSES), value="none")
+        buttons = [("run", "Run", "primary"), ("pause", "Pause", "default"), ("step", "Step", "default"),
+                   ("reset", "Reset", "default"), ("clear", "Clear route", "warning")]
+        self.buttons = {k: w.Button(label=label, color=kind, css_classes=[f"btn-{k}"]) for k, label, kind in buttons}
+        self.exports = {
+            "json": w.FileDownload(callback=self._export_json, filename="run.json", label="run.json"),
+            "png": w.FileDownload(callback=self._export_png, filename="run_map.png", label="map PNG"),
+            "mp4": w.FileDownload(callback=self._export_mp4, filename="run.mp4", label="MP4"),
+        }
+        self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["gui-message"])
+        self.status = pn.pane.Markdown("Place a route: click on the map.", css_classes=["run-status"])
+        self.progress = w.Progress(active=False, visible=False, width=200)
+
+        self.nodes = ColumnDataSource({"x": [], "y": [], "value": [], "t": [], "p": []})
+        self.quiver = ColumnDataSource({"x0": [], "y0": [], "x1": [], "y1": []})
+        self.route_line = ColumnDataSource({"x": [], "y": []})
+        self.waypoint_src = ColumnDataSource({"x": [], "y": []})
+        self.start_src = ColumnDataSource({"x": [], "y": []})
+        self.considered = ColumnDataSource({"x": [], "y": []})
+        self.path = ColumnDataSource({"x": [], "y": []})
+        self.mapper = LinearColorMapper(palette="Greys256", low=0, high=1)  # dark = familiar, as in the paper
+        fig = figure(name="map", width=640, height=560, match_aspect=True, tools="tap,pan,wheel_zoom,reset",
+                     toolbar_location="above", x_axis_label="x east (m)", y_axis_label="y north (m)")
+        self.rects = fig.rect("x", "y", width=0.127, height=0.127, source=self.nodes, line_color=None,
+                              fill_color={"field": "value", "transform": self.mapper})
+        fig.scatter("x", "y", source=self.nodes, size=2, color="#999999")
+        fig.segment("x0", "y0", "x1", "y1", source=self.quiver, color="#d62728")
+        fig.line("x", "y", source=self.route_line, line_width=3, color="#1f77b4", legend_label="training path")
+        points = fig.scatter("x", "y", source=self.waypoint_src, size=10, color="#1f77b4")
+        fig.scatter("x", "y", source=self.considered, size=4, color="black", legend_label="considered views")
+        fig.line("x", "y", source=self.path, line_width=2, color="#d62728", legend_label="agent path")
+        fig.scatter("x", "y", source=self.start_src, size=12, marker="triangle", color="#2ca02c", legend_label="start")
+        fig.legend.location, fig.legend.label_text_font_size = "top_left", "8pt"
+        drag = PointDrawTool(renderers=[points], add=False)
+        fig.add_tools(drag)
+        fig.on_event(Tap, self._tap)
+        self.waypoint_src.on_change("data", self._dragged)
+        self.map = fig
+
+        self.monitor_src = ColumnDataSource({"x": [], "y": []})
+        monitor = figure(name="monitor", width=420, height=200, title="familiarity monitor",
+                         x_axis_label="training view", y_axis_label="SAD", tools="")
+        monitor.line("x", "y", source=self.monitor_src, color="black")
+        self.threshold_line = Span(location=0, dimension="width", line_color="#d62728", line_dash="dashed")
+        monitor.add_layout(self.threshold_line)
+        self.monitor = monitor
+        self.current_view = pn.pane.PNG(None, width=160, height=160)
+        self.best_view = pn.pane.PNG(None, width=160, height=160)
+
+        for key, handler in (("run", self._on_run), ("pause", self._on_pause), ("step", self._on_step),
+                             ("reset", self._on_reset), ("clear", self._on_clear)):
+            self.buttons[key].on_click(handler)
+        self.landscape.param.watch(lambda e: self._guard(self._open, e.new), "value")
+        self.route_text.param.watch(lambda e: self._guard(self._typed_route, e.new), "value")
+        self.analysis.param.watch(lambda e: self._guard(self._refresh_analysis), "value")
+        for widget in (self.resolution, self.levels, self.geometry, self.interval, self.divisor, self.reference):
+            widget.param.watch(lambda e: self._guard(self._settings_changed), "value")
+
+        asked = pn.state.session_args.get("landscape") if pn.state.session_args else None
+        first = asked[0].decode("utf-8", "replace") if asked else (sorted(landscapes)[0] if landscapes else None)
+        self._guard(self._open, first)
+
+    # -- layout ---------------------------------------------------------------------------
+    def layout(self):
+        pn = self.pn
+        controls = pn.Column(
+            "## scenefam", self.landscape, self.resolution, self.levels, self.geometry, self.interval, self.divisor,
+            pn.pane.Markdown("considered views"), self.views, self.heading_policy, self.edge_policy, self.reference,
+            pn.pane.Markdown("a click on the map places"), self.click_mode, self.route_text,
+            pn.Row(self.buttons["run"], self.buttons["pause"], self.buttons["step"]),
+            pn.Row(self.buttons["reset"], self.buttons["clear"]), self.analysis,
+            pn.pane.Markdown("export the run"), pn.Row(*self.exports.values()), width=330)
+        centre = pn.Column(self.message, self.status, self.progress, self.monitor, pn.pane.Bokeh(self.map))
+        views = pn.Column("### current view", self.current_view, "### best-matching training view", self.best_view)
+        return pn.Row(controls, centre, views)
+
+    # -- input ----------------------------------------------------------------------------
+    def _guard(self, fn, *args):
+        """Run ``fn``; a GuiError (or a bad value) becomes the page's message, never a traceback."""
+        try:
+            fn(*args)
+        except (GuiError, ValueError) as exc:
+            self._say(str(exc))
+            return False
+        return True
+
+    def _say(self, text: str | None) -> None:
+        self.message.object, self.message.visible = (text or ""), bool(text)
+
+    def settings(self) -> GuiSettings:
+        return GuiSettings(resolution=int(self.resolution.value), levels=int(self.levels.value),
+                           geometry=self.geometry.value, interval=int(self.interval.value),
+                           divisor=float(self.divisor.value), views=int(self.views.value),
+                           heading_policy=self.heading_policy.value, edge_policy=self.edge_policy.value,
+                           reference=self.reference.value).checked()
+
+    def _open(self, name) -> None:
+        self._stop()
+        self.session.open(name)
+        if self.landscape.value != name:
+            self.landscape.value = name
+        lat = self.session.lattice
+        self.nodes.data = {"x": lat.xy[:, 0], "y": lat.xy[:, 1], "value": np.ones(len(lat)),
+                           "t": lat.transects, "p": lat.points}
+        self.run = None
+        self._draw_route()
+        self._clear_run_display()
+        self._say(None)
+        self.status.object = f"{name}: {len(lat)} nodes. Place a route: click on the map."
+
+    def _tap(self, event) -> None:
+        if self.session.lattice is None:
+            return
+        mode = self.click_mode.value
+        if mode == "route":
+            self.session.add_waypoint(event.x, event.y)
+            self._route_changed()
+        elif mode == "start":
+            self.session.start = self.session.snap(event.x, event.y)
+            self._route_changed()
+        else:
+            self.volcano_node = self.session.snap(event.x, event.y)
+            if self.analysis.value != "volcano of a node":
+                self.analysis.value = "volcano of a node"
+            else:
+                self._refresh_analysis()
+
+    def _dragged(self, attr, old, new) -> None:
+        if self._syncing or self.session.lattice is None:
+            return
+        self.session.waypoints = [self.session.snap(x, y) for x, y in zip(new["x"], new["y"])]
+        self._route_changed()
+
+    def _typed_route(self, text: str) -> None:
+        if not text.strip():
+            return
+        self.session.set_waypoints(parse_route_text(text))
+        self._route_changed(from_text=True)
+
+    def _route_changed(self, from_text: bool = False) -> None:
+        self._stop()
+        self.run = None
+        self._clear_run_display()
+        self._draw_route()
+        self._say(None)
+        if not from_text:
+            self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
+        n = len(self.session.waypoints)
+        detail = ""
+        if n >= 2:
+            route = self.session.route()
+            detail = f"; {len(route)} route nodes, bearings " + ", ".join(
+                f"{b:.0f}" for b in dict.fromkeys(np.round(route.bearings_deg)))
+        self.status.object = f"route: {n} points{detail}"
+        if self.analysis.value == "route trough and quiver":
+            self._refresh_analysis()
+
+    def _settings_changed(self) -> None:
+        self.settings()
+        if self.run is not None:
+            self._on_reset()
+        self._refresh_analysis()
+
+    def _draw_route(self) -> None:
+        s = self.session
+        xy = [s.node_xy(n) for n in s.waypoints]
+        self._syncing = True
+        try:
+            self.waypoint_src.data = {"x": [x for x, _ in xy], "y": [y for _, y in xy]}
+        finally:
+            self._syncing = False
+        if len(s.waypoints) >= 2:
+            try:
+                route = s.route()
+                pts = s.lattice.xy[route.nodes]
+                self.route_line.data = {"x": pts[:, 0], "y": pts[:, 1]}
+            except GuiError:
+                self.route_line.data = {"x": [x for x, _ in xy], "y": [y for _, y in xy]}
+        else:
+            self.route_line.data = {"x": [], "y": []}
+        start = s.start if s.start is not None else (s.waypoints[0] if s.waypoints else None)
+        self.start_src.data = {"x": [s.node_xy(start)[0]] if start else [], "y": [s.node_xy(start)[1]] if start else []}
+
+    # -- heavy work off the page's thread -------------------------------------------------
+    def _background(self, label: str, work, then) -> None:
+        if self.busy:
+            self._say("still working on the previous request")
+            return
+        self.busy = True
+        self.progress.visible, self.progress.active = True, True
+        self.status.object = f"working: {label} ..."
+
+        def done(future):
+            def back():
+                self.busy = False
+                self.progress.visible, self.progress.active = False, False
+                try:
+                    result = future.result()
+                except (GuiError, ValueError) as exc:
+                    self._say(str(exc))
+                    return
+                except Exception as exc:  # shown, and logged with its traceback for the developer
+                    logger.exception("scenefam gui: %s failed", label)
+                    self._say(f"{label} failed: {exc}")
+                    return
+                self._guard(then, result)
+
+            self.doc.add_next_tick_callback(back)
+
+        self.executor.submit(work).add_done_callback(done)
+
+    def _prepared(self, then) -> None:
+        settings = self.settings()
+        self.session.route()  # refuse a short or broken route before any work
+        self._background(f"views at {settings.resolution}x{settings.resolution} and the per-node table",
+                         lambda: self.session.setup(settings), then)
+
+    # -- the run --------------------------------------------------------------------------
+    def _on_run(self, _=None) -> None:
+        if self.run is not None and self.run.result is None:
+            self._start_ticking()
+            return
+        self._guard(self._prepared, lambda setup: (self._begin(setup), self._start_ticking()))
+
+    def _on_step(self, _=None) -> None:
+        self._stop()
+        if self.run is None:
+            self._guard(self._prepared, lambda setup: (self._begin(setup), self._tick()))
+        else:
+            self._tick()
+
+    def _on_pause(self, _=None) -> None:
+        self._stop()
+        if self.run is not None and self.run.result is None:
+            self.status.object = f"paused after {len(self.run.steps)} steps"
+
+    def _on_reset(self, _=None) -> None:
+        self._stop()
+        self.run = None
+        self._clear_run_display()
+        self.status.object = "reset"
+
+    def _on_clear(self, _=None) -> None:
+        self.session.waypoints, self.session.start = [], None
+        self.route_text.value = ""
+        self._route_changed(from_text=True)
+
+    def _begin(self, setup) -> None:
+        self._clear_run_display()
+        self.run = self.session.begin(setup, self.settings())
+        self.threshold_line.location = setup.threshold
+        self._show_position()
+        self._refresh_analysis()
+
+    def _start_ticking(self) -> None:
+        if self.timer is None:
+            self.timer = self.doc.add_periodic_callback(self._tick, TICK_MS)
+
+    def _stop(self) -> None:
+        if self.timer is not None:
+            self.doc.remove_periodic_callback(self.timer)
+            self.timer = None
+
+    def _tick(self) -> None:
+        run = self.run
+        if run is None:
+            self._stop()
+            return
+        step = run.advance()
+        if step is None:
+            self._stop()
+            self._finished()
+            return
+        xy = run.setup.lattice.xy
+        self.considered.stream({"x": [xy[c.position][0] for c in step.considered],
+                                "y": [xy[c.position][1] for c in step.considered]})
+        self.path.stream({"x": [xy[run.position][0]], "y": [xy[run.position][1]]})
+        self._show_position()
+
+    def _show_position(self) -> None:
+        run = self.run
+        node = run.position
+        levels = int(self.levels.value)
+        sad = run.monitor(node)
+        self.monitor_src.data = {"x": np.arange(len(sad)), "y": sad}
+        self.current_view.object = _png(run.setup.views[node], levels)
+        self.best_view.object = _png(run.setup.memory[int(run.setup.table.memory_index[node])], levels)
+        if not self.path.data["x"]:
+            x, y = run.setup.lattice.xy[node]
+            self.path.data = {"x": [x], "y": [y]}
+        self.status.object = f"running: {len(run.steps)} steps"
+
+    def _finished(self) -> None:
+        r = self.run.result
+        verdict = "success" if r.success else f"failed ({r.failure_mode})"
+        self.status.object = (f"finished: {verdict}; T = {r.T}, D = {r.D:.3f} m, {len(r.steps)} steps, "
+                              f"{r.end_distance:.2f} m from the route's end")
+
+    def _clear_run_display(self) -> None:
+        for src in (self.considered, self.path, self.monitor_src):
+            src.data = {"x": [], "y": []}
+        self.current_view.object = self.best_view.object = None
+
+    # -- analyses -------------------------------------------------------------------------
+    def _refresh_analysis(self) -> None:
+        choice = self.analysis.value
+        self.quiver.data = {"x0": [], "y0": [], "x1": [], "y1": []}
+        if choice == "none" or self.session.lattice is None:
+            if self.session.lattice is not None:
+                self._colour(np.ones(len(self.session.lattice)), low=0.0)  # the palette's white end
+            return
+        settings = self.settings()
+        if choice == "familiarity landscape":
+            import scenefam
+
+            self._background("the familiarity landscape",
+                             lambda: scenefam.familiarity_landscape(self.session.views(settings)), self._colour)
+        elif choice == "volcano of a node":
+            if self.volcano_node is None:
+                raise GuiError("choose 'volcano node' under 'a click places', then click a node")
+            import scenefam
+
+            k = self.session.lattice.index(*self.volcano_node)
+            self._background(f"the volcano of t{self.volcano_node[0]} p{self.volcano_node[1]}",
+                             lambda: scenefam.sad_one_to_many(self.session.views(settings)[k],
+                                                              self.session.views(settings)).astype(float),
+                             self._colour)
+        else:
+            self.session.route()
+            self._prepared(self._trough)
+
+    def _colour(self, values, *, low: float | None = None) -> None:
+        values = np.asarray(values, float)
+        self.nodes.data = {**self.nodes.data, "value": values}
+        lo, hi = float(values.min()) if low is None else low, float(values.max())
+        self.mapper.low, self.mapper.high = lo, (hi if hi > lo else lo + 1)
+
+    def _trough(self, setup) -> None:
+        import scenefam
+
+        self._colour(setup.table.familiarity)
+        east, north = scenefam.quiver_arrows(setup.table)
+        xy, scale = setup.lattice.xy, 0.1
+        self.quiver.data = {"x0": xy[:, 0], "y0": xy[:, 1], "x1": xy[:, 0] + scale * east,
+                            "y1": xy[:, 1] + scale * north}
+
+    # -- exports --------------------------------------------------------------------------
+    def _ended_run(self):
+        if self.run is None or self.run.result is None:
+            raise GuiError("run the agent to its end first")
+        return self.run
+
+    def _export_json(self):
+        try:
+            run = self._ended_run()
+        except GuiError as exc:
+            self._say(str(exc))
+            return io.BytesIO(b"")
+        s = self.settings()
+        record = {**run.record(), "threshold_sad": run.setup.threshold, "sensor": s.sensor().to_dict(),
+                  "interval_deg": s.interval, "divisor": s.divisor, "threshold_reference": s.reference,
+                  "heading_policy": s.heading_policy, "edge_policy": s.edge_policy, "views": s.views,
+                  "route": [list(n) for n in self.session.waypoints], "landscape": self.session.name}
+        return io.BytesIO((json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
+
+    def _export_png(self):
+        from sim.maps import run_xy, save_maps
+
+        try:
+            run = self._ended_run()
+        except GuiError as exc:
+            self._say(str(exc))
+            return io.BytesIO(b"")
+        lat = run.setup.lattice
+        with tempfile.TemporaryDirectory() as tmp:
+            target = Path(tmp) / "map.png"
+            save_maps(target, [{"lattice": lat, "table": run.setup.table, "route_xy": lat.xy[run.setup.route.nodes],
+                                "runs": [(*run_xy(lat, run.result), run.result.success)],
+                                "title": self.status.object}], ncols=1, size=7)
+            return io.BytesIO(target.read_bytes())
+
+    def _export_mp4(self):
+        from sim.video import write_run_video
+
+        try:
+            run = self._ended_run()
+        except GuiError as exc:
+            self._say(str(exc))
+            return io.BytesIO(b"")
+        lat = run.setup.lattice
+        with tempfile.TemporaryDirectory() as tmp:
+            target = Path(tmp) / "run.mp4"
+            write_run_video(target, lattice=lat, views=run.setup.views, memory=run.setup.memory,
+                            route_xy=lat.xy[run.setup.route.nodes], table=run.setup.table, result=run.result,
+                            geometry=self.geometry.value, threshold=run.setup.threshold, max_frames=300)
+            return io.BytesIO(target.read_bytes())
+
+
+def find_landscapes(root: Path = Path("runs")) -> list[Path]:
+    """Survey landscapes found under ``root`` (the reproduce caches first)."""
+    found = sorted(root.glob("*/cache/lab_corridor.h5")) + sorted(root.glob("*.h5"))
+    return list(dict.fromkeys(found))
+
+
+def serve(paths, *, port: int = 5006, address: str = "127.0.0.1", show: bool = False, threaded: bool = False):
+    """Serve the page for ``paths`` (landscape files) on ``address:port``; returns Panel's server
+    (a thread with ``stop()`` when ``threaded``)."""
+    pn = _need_panel()
+    names = landscape_names(paths)
+    if not names:
+        raise ValueError("no landscape to open: give files (scenefam gui FILE.h5 ...) or make one with "
+                         "`scenefam reproduce --quick -o runs/reproduce`")
+    for name, path in names.items():
+        if not Path(path).is_file():
+            raise ValueError(f"landscape {path} does not exist")
+    executor = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_prefix="scenefam-gui")
+
+    def page():
+        return GuiApp(names, executor).layout()
+
+    origins = [f"{address}:{port}"] + ([f"localhost:{port}"] if address == "127.0.0.1" else [])
+    return pn.serve(page, port=port, address=address, websocket_origin=origins, show=show, threaded=threaded,
+                    title="scenefam", verbose=False)

@@ -1,0 +1,226 @@
+"""One browser tab's state for ``scenefam gui``, without any web code: the landscape chosen
+among those given, the settings, the route and start placed on the map, the shared per-node
+table, and a run that advances one step at a time. Bad input raises ``GuiError``, whose
+message the page shows as it is."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+import scenefam
+from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, THRESHOLD_REFERENCES, iter_track, route_from_waypoints
+
+
+class GuiError(ValueError):
+    """A user's input the page refuses, said so that a user can act on it."""
+
+
+@dataclasses.dataclass(frozen=True)
+class GuiSettings:
+    """The paper's control panel (Fig 6) and the tracker's policies."""
+
+    resolution: int = 20
+    levels: int = 10
+    geometry: str = "polar"
+    interval: int = 2
+    divisor: float = 4.0
+    views: int = 5
+    heading_policy: str = "best_bearing"
+    edge_policy: str = "stop"
+    reference: str = "mean_sad"
+    max_steps: int = 500
+
+    def checked(self) -> "GuiSettings":
+        polar = scenefam.SensorConfig.polar_size
+        problems = []
+        if not 2 <= self.resolution <= polar:
+            problems.append(f"sensor N = {self.resolution} must be from 2 to {polar}")
+        if not 2 <= self.levels <= 256:
+            problems.append(f"gray levels = {self.levels} must be from 2 to 256")
+        if self.geometry not in ("polar", "cylindrical"):
+            problems.append(f"geometry {self.geometry!r} must be polar or cylindrical")
+        if not (1 <= self.interval <= 360 and 360 % self.interval == 0):
+            problems.append(f"rotation interval = {self.interval} degrees must divide 360 (1, 2, 3, 4, 5, 6, 8, ...)")
+        if not self.divisor >= 2:
+            problems.append(f"threshold divisor = {self.divisor:g} must be at least 2")
+        if self.views not in (3, 5):
+            problems.append(f"considered views = {self.views} must be 3 or 5")
+        if self.heading_policy not in HEADING_POLICIES or self.edge_policy not in EDGE_POLICIES:
+            problems.append("unknown tracker policy")
+        if self.reference not in THRESHOLD_REFERENCES:
+            problems.append(f"threshold reference {self.reference!r} must be one of {', '.join(THRESHOLD_REFERENCES)}")
+        if not 1 <= self.max_steps <= 100_000:
+            problems.append(f"max steps = {self.max_steps} must be from 1 to 100000")
+        if problems:
+            raise GuiError("; ".join(problems))
+        return self
+
+    def sensor(self) -> scenefam.SensorConfig:
+        return scenefam.SensorConfig(resolution=self.resolution, levels=self.levels, geometry=self.geometry)
+
+
+def landscape_names(paths) -> dict[str, Path]:
+    """The landscapes a page may open, by file name (two files of one name: refused)."""
+    out = {}
+    for p in map(Path, paths):
+        if p.name in out:
+            raise ValueError(f"two landscapes are named {p.name} ({out[p.name]} and {p}); give files of distinct names")
+        out[p.name] = p
+    return out
+
+
+def parse_route_text(text: str) -> list[tuple[int, int]]:
+    """'transect,point; transect,point; ...' as nodes; GuiError saying which part is wrong."""
+    nodes = []
+    for k, part in enumerate(p for p in text.replace("\n", ";").split(";") if p.strip()):
+        try:
+            t, p = (int(v) for v in part.split(","))
+        except ValueError:
+            raise GuiError(f"route point {k + 1} {part.strip()!r} is not 'transect,point' (two whole numbers)") from None
+        nodes.append((t, p))
+    return nodes
+
+
+class GuiSession:
+    """Holds what one tab works on. Heavy work (``setup``) is memoised per landscape, sensor,
+    route and interval, and also cached on disk beside the landscape by ``sim.tracking``."""
+
+    def __init__(self, landscapes: dict[str, Path]):
+        self.landscapes = dict(landscapes)
+        self.name: str | None = None
+        self.lattice = None
+        self.waypoints: list[tuple[int, int]] = []
+        self.start: tuple[int, int] | None = None
+        self._setups: dict = {}
+        self._views: dict = {}
+
+    def open(self, name: str) -> None:
+        """Open one of the landscapes given (by file name); anything else, a path included, is refused."""
+        from sim.landscape import open_landscape
+
+        if name not in self.landscapes:
+            raise GuiError(f"unknown landscape {name!r}: this page serves only {', '.join(sorted(self.landscapes))}")
+        with open_landscape(self.landscapes[name]) as land:
+            lattice = land.lattice()
+        self.name, self.lattice = name, lattice
+        self.waypoints, self.start = [], None
+
+    def _need_open(self):
+        if self.lattice is None:
+            raise GuiError("no landscape is open")
+        return self.lattice
+
+    def snap(self, x: float, y: float) -> tuple[int, int]:
+        """The node nearest (x, y) metres."""
+        lattice = self._need_open()
+        k = int(np.argmin(np.hypot(lattice.xy[:, 0] - x, lattice.xy[:, 1] - y)))
+        return int(lattice.transects[k]), int(lattice.points[k])
+
+    def node_xy(self, node) -> tuple[float, float]:
+        lattice = self._need_open()
+        x, y = lattice.xy[lattice.index(*node)]
+        return float(x), float(y)
+
+    def add_waypoint(self, x: float, y: float) -> tuple[int, int]:
+        node = self.snap(x, y)
+        if not self.waypoints or self.waypoints[-1] != node:
+            self.waypoints.append(node)
+        return node
+
+    def set_waypoints(self, nodes) -> None:
+        lattice = self._need_open()
+        for t, p in nodes:
+            try:
+                lattice.index(t, p)
+            except ValueError as exc:
+                raise GuiError(str(exc)) from None
+        self.waypoints = [tuple(n) for n in nodes]
+
+    def route(self):
+        lattice = self._need_open()
+        if len(self.waypoints) < 2:
+            raise GuiError(f"a route needs at least two points; it has {len(self.waypoints)}: click on the map to add them")
+        try:
+            return route_from_waypoints(lattice, self.waypoints)
+        except ValueError as exc:
+            raise GuiError(f"the route cannot be followed on this lattice: {exc}") from None
+
+    def start_node(self) -> tuple[int, int]:
+        """The start placed on the map, or the route's first point."""
+        return self.start if self.start is not None else self.waypoints[0]
+
+    def views(self, settings: GuiSettings) -> np.ndarray:
+        from sim.landscape import open_landscape
+        from sim.tracking import landscape_views
+
+        key = (self.name, settings.sensor())
+        if key not in self._views:
+            with open_landscape(self.landscapes[self.name]) as land:
+                self._views[key] = landscape_views(land, settings.sensor())
+        return self._views[key]
+
+    def setup(self, settings: GuiSettings):
+        """The shared setup of a run (``sim.tracking.track_setup``, as ``scenefam track`` makes it)."""
+        from sim.landscape import open_landscape
+        from sim.tracking import track_setup
+
+        settings = settings.checked()
+        route = self.route()
+        key = (self.name, settings.sensor(), tuple(self.waypoints), settings.interval, settings.divisor,
+               settings.reference)
+        if key not in self._setups:
+            with open_landscape(self.landscapes[self.name]) as land:
+                self._setups[key] = track_setup(land, route, settings.sensor(), interval_deg=settings.interval,
+                                                divisor=settings.divisor, reference=settings.reference)
+        return self._setups[key]
+
+    def begin(self, setup, settings: GuiSettings) -> "Run":
+        start = self.start_node()
+        try:
+            node = setup.lattice.index(*start)
+        except ValueError as exc:
+            raise GuiError(f"start: {exc}") from None
+        walk = iter_track(setup.source, start=node, heading_deg=setup.heading_deg, threshold=setup.threshold,
+                          views=settings.views, max_steps=settings.max_steps, heading_policy=settings.heading_policy,
+                          edge_policy=settings.edge_policy)
+        return Run(setup, start, node, walk, geometry=settings.geometry)
+
+
+class Run:
+    """A run in progress: ``advance()`` takes one step; ``result`` is set when it ends."""
+
+    def __init__(self, setup, start, node, walk, *, geometry: str):
+        self.setup, self.start, self._walk, self.geometry = setup, start, walk, geometry
+        self.position, self.steps, self.result = node, [], None
+
+    def advance(self):
+        """One step (returns it), or None once the run has ended."""
+        if self.result is not None:
+            return None
+        try:
+            step = next(self._walk)
+        except StopIteration as done:
+            self.result = done.value
+            return None
+        self.steps.append(step)
+        self.position = step.considered[step.chosen].position
+        return step
+
+    def monitor(self, node: int) -> np.ndarray:
+        """The familiarity monitor: SAD of ``node``'s view, turned to its best bearing, against
+        every training view in route order."""
+        views, memory = self.setup.views, self.setup.memory
+        turn = float(self.setup.table.bearing_deg[node])
+        turned = scenefam.rotations(views[node][None], [turn], geometry=self.geometry)[0]
+        return scenefam.sad_matrix(turned, memory)[0]
+
+    def record(self) -> dict:
+        from sim.tracking import run_record
+
+        if self.result is None:
+            raise GuiError("the run has not ended yet")
+        return run_record(self.setup.lattice, self.start, self.result)
+
