@@ -41,19 +41,21 @@ def _png(view: np.ndarray, levels: int, size: int = 160) -> bytes:
 
 
 class GuiApp:
-    """One tab's page. Heavy work runs on ``executor``; its results come back to the page on
-    the document's next tick, so the page stays responsive."""
+    """One tab's page. Heavy work runs in order on the tab's own worker thread; its results
+    come back to the page on the document's next tick, so the page stays responsive."""
 
-    def __init__(self, landscapes: dict[str, Path], executor: concurrent.futures.Executor):
+    def __init__(self, landscapes: dict[str, Path]):
         pn = _need_panel()
         from bokeh.events import Tap
         from bokeh.models import ColumnDataSource, LinearColorMapper, PointDrawTool, Span
         from bokeh.plotting import figure
 
-        self.pn, self.executor = pn, executor
+        self.pn = pn
+        self.executor = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="scenefam-gui")
         self.session = GuiSession(landscapes)
         self.doc = pn.state.curdoc
-        self.run, self.timer, self.busy, self.volcano_node = None, None, False, None
+        pn.state.on_session_destroyed(lambda _: self.executor.shutdown(wait=False, cancel_futures=True))
+        self.run, self.timer, self.busy, self.volcano_node = None, None, 0, None
         self._syncing = False
 
         w = pn.widgets
@@ -122,12 +124,12 @@ class GuiApp:
 
         for key, handler in (("run", self._on_run), ("pause", self._on_pause), ("step", self._on_step),
                              ("reset", self._on_reset), ("clear", self._on_clear)):
-            self.buttons[key].on_click(handler)
-        self.landscape.param.watch(lambda e: self._guard(self._open, e.new), "value")
-        self.route_text.param.watch(lambda e: self._guard(self._typed_route, e.new), "value")
-        self.analysis.param.watch(lambda e: self._guard(self._refresh_analysis), "value")
+            self.buttons[key].on_click(self._later(handler))
+        self.landscape.param.watch(self._later(lambda e: self._open(e.new)), "value")
+        self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new)), "value")
+        self.analysis.param.watch(self._later(lambda e: self._refresh_analysis()), "value")
         for widget in (self.resolution, self.levels, self.geometry, self.interval, self.divisor, self.reference):
-            widget.param.watch(lambda e: self._guard(self._settings_changed), "value")
+            widget.param.watch(self._later(lambda e: self._settings_changed()), "value")
 
         asked = pn.state.session_args.get("landscape") if pn.state.session_args else None
         first = asked[0].decode("utf-8", "replace") if asked else (sorted(landscapes)[0] if landscapes else None)
@@ -148,6 +150,14 @@ class GuiApp:
         return pn.Row(controls, centre, views)
 
     # -- input ----------------------------------------------------------------------------
+    def _later(self, handler):
+        """``handler(event)`` on the document's next tick: Panel runs widget callbacks outside
+        the Bokeh document's lock, and the map's sources may only change under it."""
+        def deferred(event):
+            self.doc.add_next_tick_callback(lambda: self._guard(handler, event))
+
+        return deferred
+
     def _guard(self, fn, *args):
         """Run ``fn``; a GuiError (or a bad value) becomes the page's message, never a traceback."""
         try:
@@ -256,17 +266,16 @@ class GuiApp:
 
     # -- heavy work off the page's thread -------------------------------------------------
     def _background(self, label: str, work, then) -> None:
-        if self.busy:
-            self._say("still working on the previous request")
-            return
-        self.busy = True
+        """``then(work())``, with ``work`` on the tab's worker thread (requests queue in order)."""
+        self.busy += 1
         self.progress.visible, self.progress.active = True, True
         self.status.object = f"working: {label} ..."
 
         def done(future):
             def back():
-                self.busy = False
-                self.progress.visible, self.progress.active = False, False
+                self.busy -= 1
+                if not self.busy:
+                    self.progress.visible, self.progress.active = False, False
                 try:
                     result = future.result()
                 except (GuiError, ValueError) as exc:
@@ -486,10 +495,8 @@ def serve(paths, *, port: int = 5006, address: str = "127.0.0.1", show: bool = F
     for name, path in names.items():
         if not Path(path).is_file():
             raise ValueError(f"landscape {path} does not exist")
-    executor = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_prefix="scenefam-gui")
-
     def page():
-        return GuiApp(names, executor).layout()
+        return GuiApp(names).layout()
 
     origins = [f"{address}:{port}"] + ([f"localhost:{port}"] if address == "127.0.0.1" else [])
     return pn.serve(page, port=port, address=address, websocket_origin=origins, show=show, threaded=threaded,

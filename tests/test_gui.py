@@ -19,7 +19,6 @@ from sim.synthetic import BoxRoom
 from worlds.spec import Region, Survey
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium package is not installed")
 ROUTE = [(3, 4), (12, 10), (8, 20)]
 
 
@@ -59,6 +58,8 @@ def server(landscape):
 def browser():
     from playwright.sync_api import sync_playwright
 
+    if CHROMIUM is None:
+        pytest.fail("Debian's chromium is missing: scripts/setup.sh dev installs it")
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
         yield b
@@ -137,6 +138,10 @@ def test_route_placed_by_clicks_runs_as_scenefam_track(server, browser, landscap
     for key in ("success", "T", "D", "steps", "path", "end_distance_m", "failure_mode"):
         assert shown[key] == cli[key], key
     assert f"T = {cli['T']}" in _status(page)
+    for label, magic in (("map PNG", b"\x89PNG"), ("MP4", b"ftyp")):
+        with page.expect_download() as download:
+            page.get_by_text(label).click()
+        assert magic in Path(download.value.path()).read_bytes()[:16], label
     page.close()
 
 
