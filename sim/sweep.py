@@ -11,6 +11,7 @@ another key and is redone.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -48,7 +49,7 @@ def landscape_cells(sweep: Sweep) -> list[dict]:
 
     cells = []
     for name in sweep.worlds:
-        base = survey_world(worlds.load_world(name), sweep.region)
+        base = survey_world(worlds.load_world(name), sweep.region_of(name))
         for clutter in sweep.clutter:
             for dressing in sweep.dressing:
                 for seed in sweep.seeds:
@@ -64,10 +65,10 @@ def evaluation_cells(sweep: Sweep) -> list[dict]:
     """One entry per (landscape, resolution, levels), keyed by everything its rows depend on."""
     inner = {k: getattr(sweep, k) for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies",
                                             "max_steps")}
-    inner["routes"] = sweep.to_dict()["routes"]
     code = _code_version()
     cells = []
     for land in landscape_cells(sweep):
+        inner["routes"] = [dataclasses.asdict(r) for r in sweep.routes_of(land["world"])]
         for n in sweep.resolutions:
             for levels in sweep.levels:
                 blob = json.dumps({"landscape": land["key"], "resolution": n, "levels": levels, "inner": inner,
@@ -111,7 +112,7 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
     with open_landscape(landscape_path) as land:
         lattice = land.lattice()
         views = landscape_views(land, config)
-        for spec_route in sweep.routes:
+        for spec_route in sweep.routes_of(land_cell["world"]):
             route = route_from_waypoints(lattice, list(spec_route.waypoints))
             memory = route_memory(views, route, geometry=config.geometry)
             along = scenefam.sad_all_pairs(memory)

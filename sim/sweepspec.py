@@ -29,7 +29,7 @@ AXES = {
     "heading_policies": ("one of the tracker's heading policies", ("best_bearing",)),
     "edge_policies": ("one of the tracker's edge policies", ("stop",)),
 }
-TOP_KEYS = ("name", "description", "max_steps", "axes", "region", "routes", "quick")
+TOP_KEYS = ("name", "description", "max_steps", "axes", "region", "regions", "routes", "quick")
 
 
 class SweepSpecError(ValueError):
@@ -45,6 +45,10 @@ class SweepRoute:
     name: str
     waypoints: tuple[tuple[int, int], ...]  # (transect, point)
     starts: tuple[tuple[int, int], ...]
+    worlds: tuple[str, ...] = ()  # the worlds it is tracked in; () for every world of the sweep
+
+    def applies_to(self, world: str) -> bool:
+        return not self.worlds or world in self.worlds
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,7 +71,14 @@ class Sweep:
     edge_policies: tuple[str, ...]
     routes: tuple[SweepRoute, ...]
     region: tuple[tuple[int, int], tuple[int, int]] | None  # (transects, points) cut from each world's survey
+    regions: tuple[tuple[str, tuple[tuple[int, int], tuple[int, int]]], ...] = ()  # per world, overriding region
     max_steps: int = 400
+
+    def region_of(self, world: str):
+        return dict(self.regions).get(world, self.region)
+
+    def routes_of(self, world: str) -> tuple[SweepRoute, ...]:
+        return tuple(r for r in self.routes if r.applies_to(world))
 
     def to_dict(self) -> dict:
         return json.loads(json.dumps(dataclasses.asdict(self)))
@@ -77,8 +88,8 @@ class Sweep:
         return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
 
     def n_runs(self) -> int:
-        starts = sum(len(r.starts) for r in self.routes)
-        return math.prod(len(getattr(self, a)) for a in AXES) * starts
+        per_world = math.prod(len(getattr(self, a)) for a in AXES if a != "worlds")
+        return per_world * sum(len(r.starts) for w in self.worlds for r in self.routes_of(w))
 
 
 def builtin_sweeps() -> tuple[str, ...]:
@@ -108,12 +119,13 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
     """Check a parsed sweep spec (every axis value, the routes against each world's lattice)."""
     _known(source, "", data, TOP_KEYS)
     axes = dict(_table(source, "axes", data.get("axes", {})))
-    region = data.get("region")
+    region, regions = data.get("region"), dict(_table(source, "regions", data.get("regions", {})))
     if quick and "quick" in data:
         q = _table(source, "quick", data["quick"])
-        _known(source, "quick.", q, ("axes", "region", "max_steps"))
+        _known(source, "quick.", q, ("axes", "region", "regions", "max_steps"))
         axes.update(_table(source, "quick.axes", q.get("axes", {})))
         region = q.get("region", region)
+        regions.update(_table(source, "quick.regions", q.get("regions", {})))
         data = {**data, "max_steps": q.get("max_steps", data.get("max_steps", 400))}
     _known(source, "axes.", axes, tuple(AXES))
     if "worlds" not in axes:
@@ -125,9 +137,13 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
     max_steps = data.get("max_steps", 400)
     if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
         raise SweepSpecError(source, "max_steps", f"{max_steps!r} must be a whole number >= 1")
+    unknown = [w for w in regions if w not in values["worlds"]]
+    if unknown:
+        raise SweepSpecError(source, f"regions.{unknown[0]}", f"is not one of axes.worlds ({', '.join(values['worlds'])})")
     sweep = Sweep(name=name, description=str(data.get("description", "")), source=source,
-                  routes=_routes(source, data.get("routes")), region=_region(source, region), max_steps=max_steps,
-                  **values)
+                  routes=_routes(source, data.get("routes"), values["worlds"]), region=_region(source, "region", region),
+                  regions=tuple((w, _region(source, f"regions.{w}", r)) for w, r in sorted(regions.items())),
+                  max_steps=max_steps, **values)
     if sweep.n_runs() > MAX_CELLS:
         raise SweepSpecError(source, "axes", f"asks for {sweep.n_runs():,} tracking runs, above the limit "
                              f"{MAX_CELLS:,} (sim.sweepspec.MAX_CELLS); split the study")
@@ -214,13 +230,17 @@ def _node(source, field, value) -> tuple[int, int]:
     return int(value[0]), int(value[1])
 
 
-def _routes(source, routes) -> tuple[SweepRoute, ...]:
+def _routes(source, routes, worlds) -> tuple[SweepRoute, ...]:
     if not isinstance(routes, list) or not routes:
         raise SweepSpecError(source, "routes", "give at least one [[routes]] entry with name, waypoints and starts")
     out, names = [], set()
     for k, r in enumerate(routes):
         field = f"routes[{k}]"
-        _known(source, f"{field}.", _table(source, field, r), ("name", "waypoints", "starts"))
+        _known(source, f"{field}.", _table(source, field, r), ("name", "waypoints", "starts", "worlds"))
+        only = r.get("worlds", [])
+        if not isinstance(only, list) or any(w not in worlds for w in only):
+            raise SweepSpecError(source, f"{field}.worlds", f"{only!r} must list worlds of axes.worlds "
+                                 f"({', '.join(worlds)})")
         name = r.get("name")
         if not isinstance(name, str) or not name or name in names:
             raise SweepSpecError(source, f"{field}.name", f"{name!r} must be a non-empty name used once")
@@ -232,20 +252,25 @@ def _routes(source, routes) -> tuple[SweepRoute, ...]:
         if not isinstance(starts, list) or not starts:
             raise SweepSpecError(source, f"{field}.starts", f"{starts!r} must list at least one [transect, point]")
         out.append(SweepRoute(name, tuple(_node(source, f"{field}.waypoints[{j}]", w) for j, w in enumerate(waypoints)),
-                              tuple(_node(source, f"{field}.starts[{j}]", s) for j, s in enumerate(starts))))
+                              tuple(_node(source, f"{field}.starts[{j}]", s) for j, s in enumerate(starts)),
+                              tuple(only)))
+    for world in worlds:
+        if not any(r.applies_to(world) for r in out):
+            raise SweepSpecError(source, "routes", f"no route is tracked in {world!r}: give one without `worlds` "
+                                 f"or with {world!r} in its `worlds`")
     return tuple(out)
 
 
-def _region(source, region):
+def _region(source, field, region):
     if region is None:
         return None
-    _known(source, "region.", _table(source, "region", region), ("transects", "points"))
+    _known(source, f"{field}.", _table(source, field, region), ("transects", "points"))
     spans = []
     for key in ("transects", "points"):
         span = region.get(key)
         if (not isinstance(span, list) or len(span) != 2 or not all(isinstance(x, int) and not isinstance(x, bool)
                                                                      for x in span) or not 1 <= span[0] <= span[1]):
-            raise SweepSpecError(source, f"region.{key}", f"{span!r} must be [first, last], whole numbers, "
+            raise SweepSpecError(source, f"{field}.{key}", f"{span!r} must be [first, last], whole numbers, "
                                  "1 <= first <= last")
         spans.append((span[0], span[1]))
     return tuple(spans)
@@ -259,11 +284,13 @@ def _check_worlds(sweep: Sweep) -> None:
     for k, name in enumerate(sweep.worlds):
         field = f"axes.worlds[{k}]"
         try:
-            world = survey_world(worlds.load_world(name), sweep.region)
+            world = survey_world(worlds.load_world(name), sweep.region_of(name))
             lattice = worlds.survey_lattice(world)
         except (ValueError, OSError) as exc:
             raise SweepSpecError(sweep.source, field, f"{name!r}: {exc}") from None
         for j, route in enumerate(sweep.routes):
+            if not route.applies_to(name):
+                continue
             try:
                 route_from_waypoints(lattice, list(route.waypoints))
             except ValueError as exc:
@@ -273,7 +300,7 @@ def _check_worlds(sweep: Sweep) -> None:
                     lattice.index(*start)
                 except (KeyError, ValueError):
                     raise SweepSpecError(sweep.source, f"routes[{j}].starts[{i}]", f"{list(start)} is not a survey node "
-                                         f"of {name}{' in the region' if sweep.region else ''}") from None
+                                         f"of {name}{' in its region' if sweep.region_of(name) else ''}") from None
 
 
 def survey_world(world, region):
@@ -284,5 +311,15 @@ def survey_world(world, region):
 
     if world.survey is None:
         raise ValueError(f"world {world.name!r} has no survey lattice")
+    import worlds
+
+    own = worlds.survey_lattice(world)
+    known = set(zip(own.transects.tolist(), own.points.tolist()))
+    (t0, t1), (p0, p1) = region
+    outside = [(t, p) for t in range(t0, t1 + 1) for p in range(p0, p1 + 1) if (t, p) not in known]
+    if outside:
+        raise ValueError(f"the region transects {t0}-{t1}, points {p0}-{p1} has {len(outside)} nodes outside "
+                         f"{world.name}'s own survey (transects {own.transects.min()}-{own.transects.max()}, points "
+                         f"{own.points.min()}-{own.points.max()}), e.g. (transect {outside[0][0]}, point {outside[0][1]})")
     return world.replace(survey=Survey(origin=world.survey.origin, pitch=world.survey.pitch,
                                        regions=(Region("sweep", region[0], region[1]),)))

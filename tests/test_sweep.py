@@ -128,6 +128,10 @@ BAD = [
      "routes[0].waypoints", "transect 30"),
     ({"axes": {"worlds": ["lab"]}, "routes": [{"name": "r", "waypoints": [[18, 10], [20, 15]], "starts": [[2, 2]]}]},
      "routes[0].starts[0]", "[2, 2]"),
+    ({"regions": {"glc_f2": {"transects": [2, 4], "points": [1, 50]}}}, "regions.glc_f2", "not one of axes.worlds"),
+    ({"axes": {"worlds": ["lab", "glc_f2"]}}, "axes.worlds[1]", "nodes outside glc_f2's own survey"),
+    ({"axes": {"worlds": ["lab", "glc_f2"]}, "routes": [{"name": "r", "worlds": ["lab"], "waypoints": [[18, 10], [20, 15]],
+                                                        "starts": [[19, 12]]}]}, "routes", "no route is tracked in 'glc_f2'"),
 ]
 
 
@@ -150,8 +154,25 @@ def test_bad_spec_fails_before_any_work(tmp_path, capsys):
     assert "axes.clutter[1]: 2.0 is not allowed" in capsys.readouterr().err and not out.exists()
 
 
+def test_routes_and_regions_per_world():
+    import tomllib
+
+    data = tomllib.loads(TINY)
+    data["axes"]["worlds"] = ["lab", "glc_f2"]
+    data["regions"] = {"glc_f2": {"transects": [2, 4], "points": [1, 30]}}
+    data["routes"][0]["worlds"] = ["lab"]
+    data["routes"].append({"name": "line", "worlds": ["glc_f2"], "waypoints": [[3, 2], [3, 25]], "starts": [[2, 3]]})
+    sweep = sweep_from_dict(data, source="study.toml")
+    assert [r.name for r in sweep.routes_of("glc_f2")] == ["line"] and sweep.region_of("glc_f2") == ((2, 4), (1, 30))
+    assert sweep.region_of("lab") == ((18, 23), (10, 19))
+    assert sweep.n_runs() == 3 * 2 * 2 * (2 + 1)  # clutter x seeds x divisors x (lab's starts + the corridor's)
+    cells = evaluation_cells(sweep)
+    assert len(cells) == 12 and len({c["key"] for c in cells}) == 12
+
+
 def test_builtin_clutter_study_is_a_valid_sweep_in_both_scales():
     full, quick = load_sweep("clutter-study"), load_sweep("clutter-study", quick=True)
     assert len(full.clutter) >= 6 and len(full.seeds) >= 2 and len(full.resolutions) >= 2
     assert quick.n_runs() < full.n_runs()
-    assert all(len(r.waypoints) >= 4 and r.starts for r in full.routes)
+    assert all(len(r.waypoints) >= 4 and r.starts for r in full.routes_of("lab"))
+    assert set(full.worlds) == {"lab", "glc_f2"} and all(full.routes_of(w) for w in full.worlds)

@@ -237,3 +237,20 @@ def test_route_from_frames_takes_nearest_nodes_and_own_headings():
     np.testing.assert_allclose(route.bearings_deg, [10.0, 10.0, 45.0])
     with pytest.raises(ValueError, match="at least two frames"):
         route_from_frames(lat, [(0, 0)], [0.0])
+
+
+def test_iter_track_yields_the_steps_track_takes():
+    from scenefam.tracking import iter_track
+
+    lat = scenefam.Lattice.rectangle(12, 9)
+    route = route_from_waypoints(lat, [(1, 5), (12, 5)])
+    source = LandscapeSource(lat, corridor_table(lat, route.nodes), route)
+    whole = track(source, start=lat.index(1, 3), heading_deg=0.0, threshold=50.0)
+    walk = iter_track(source, start=lat.index(1, 3), heading_deg=0.0, threshold=50.0)
+    steps = []
+    with pytest.raises(StopIteration) as end:
+        while True:
+            steps.append(next(walk))
+    assert steps == whole.steps and end.value.value == whole
+    with pytest.raises(ValueError, match="heading_policy"):
+        iter_track(source, start=0, heading_deg=0.0, threshold=1.0, heading_policy="north")  # checked at once
