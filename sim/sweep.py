@@ -308,7 +308,10 @@ def summarise(rows: list[dict]) -> list[dict]:
             mean = float(np.mean(values)) if values else None
             half = float(1.96 * np.std(values, ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
             entry[measure] = mean
-            entry[f"{measure}_ci95"] = [mean - half, mean + half] if values else None
+            lo, hi = (mean - half, mean + half) if values else (None, None)
+            if values and measure == "false_minimum_rate":  # a share: its interval stays within [0, 1]
+                lo, hi = max(0.0, lo), min(1.0, hi)
+            entry[f"{measure}_ci95"] = [lo, hi] if values else None
             entry[f"{measure}_n"] = len(values)
         out.append(entry)
     return out
@@ -359,7 +362,7 @@ def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
             ax.plot(x, y, "o-", label=label)
             ax.fill_between(x, lo, hi, alpha=0.2)
     axes[0].set(title="recapitulation success (95% CI)", xlabel="clutter", ylim=(-0.02, 1.02))
-    axes[1].set(title="aliasing index along the routes (95% CI)", xlabel="clutter")
+    axes[1].set(title="aliasing index along the routes, where minima exist (95% CI)", xlabel="clutter")
     axes[2].set(title="false-minimum rate along the routes (95% CI)", xlabel="clutter")
     axes[0].legend(fontsize=8)
     fig.suptitle(f"sweep {sweep.name}")
