@@ -71,6 +71,22 @@ def test_rerun_computes_nothing_and_says_so(serial, spec_file, capsys):
     assert {p: p.stat().st_mtime_ns for p in (serial / "cells").glob("*.json")} == stamps
 
 
+def test_changed_inputs_redo_only_their_cells(serial, spec_file, tmp_path):
+    import shutil
+
+    out = tmp_path / "grown"
+    shutil.copytree(serial, out)
+    grown = tmp_path / "grown.toml"
+    grown.write_text(spec_file.read_text().replace("clutter = [0.0, 0.5, 1.0]", "clutter = [0.0, 0.5, 0.75, 1.0]"))
+    done = run_sweep(load_sweep(grown), out, scheduler=SERIAL, progress=False, log=lambda _: None)
+    assert (done["cells"], done["computed"]) == (8, 2)  # the new level's two seeds only
+    stricter = tmp_path / "stricter.toml"
+    stricter.write_text(grown.read_text().replace("divisors = [3, 4]", "divisors = [3, 6]"))
+    done = run_sweep(load_sweep(stricter), out, scheduler=SERIAL, progress=False, log=lambda _: None)
+    assert done["computed"] == 8  # every cell's runs depend on the thresholds
+    assert len(list((out / "landscapes").glob("*.h5"))) == 8  # but no landscape is rendered again
+
+
 def test_local_cluster_gives_the_serial_table(serial, spec_file, tmp_path):
     run_sweep(load_sweep(spec_file), tmp_path, workers=2, progress=False, log=lambda _: None)
     assert (tmp_path / "results.csv").read_bytes() == (serial / "results.csv").read_bytes()
