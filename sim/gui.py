@@ -432,50 +432,53 @@ class GuiApp:
             raise GuiError("run the agent to its end first")
         return self.run
 
-    def _export_json(self):
+    def _export(self, write):
+        """The bytes ``write(run, folder)`` leaves in the file it returns, for a run that has
+        ended; otherwise the page says why and the download is empty."""
         try:
             run = self._ended_run()
         except GuiError as exc:
             self._say(str(exc))
             return io.BytesIO(b"")
-        s = self.settings()
-        record = {**run.record(), "threshold_sad": run.setup.threshold, "sensor": s.sensor().to_dict(),
-                  "interval_deg": s.interval, "divisor": s.divisor, "threshold_reference": s.reference,
-                  "heading_policy": s.heading_policy, "edge_policy": s.edge_policy, "views": s.views,
-                  "route": [list(n) for n in self.session.waypoints], "landscape": self.session.name}
-        return io.BytesIO((json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
+        with tempfile.TemporaryDirectory() as tmp:
+            return io.BytesIO(write(run, Path(tmp)).read_bytes())
+
+    def _export_json(self):
+        def write(run, folder):
+            s = self.settings()
+            record = {**run.record(), "threshold_sad": run.setup.threshold, "sensor": s.sensor().to_dict(),
+                      "interval_deg": s.interval, "divisor": s.divisor, "threshold_reference": s.reference,
+                      "heading_policy": s.heading_policy, "edge_policy": s.edge_policy, "views": s.views,
+                      "route": [list(n) for n in self.session.waypoints], "landscape": self.session.name}
+            (folder / "run.json").write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
+            return folder / "run.json"
+
+        return self._export(write)
 
     def _export_png(self):
         from sim.maps import run_xy, save_maps
 
-        try:
-            run = self._ended_run()
-        except GuiError as exc:
-            self._say(str(exc))
-            return io.BytesIO(b"")
-        lat = run.setup.lattice
-        with tempfile.TemporaryDirectory() as tmp:
-            target = Path(tmp) / "map.png"
-            save_maps(target, [{"lattice": lat, "table": run.setup.table, "route_xy": lat.xy[run.setup.route.nodes],
-                                "runs": [(*run_xy(lat, run.result), run.result.success)],
-                                "title": self.status.object}], ncols=1, size=7)
-            return io.BytesIO(target.read_bytes())
+        def write(run, folder):
+            lat = run.setup.lattice
+            save_maps(folder / "map.png", [{"lattice": lat, "table": run.setup.table,
+                                            "route_xy": lat.xy[run.setup.route.nodes],
+                                            "runs": [(*run_xy(lat, run.result), run.result.success)],
+                                            "title": self.status.object}], ncols=1, size=7)
+            return folder / "map.png"
+
+        return self._export(write)
 
     def _export_mp4(self):
         from sim.video import write_run_video
 
-        try:
-            run = self._ended_run()
-        except GuiError as exc:
-            self._say(str(exc))
-            return io.BytesIO(b"")
-        lat = run.setup.lattice
-        with tempfile.TemporaryDirectory() as tmp:
-            target = Path(tmp) / "run.mp4"
-            write_run_video(target, lattice=lat, views=run.setup.views, memory=run.setup.memory,
+        def write(run, folder):
+            lat = run.setup.lattice
+            write_run_video(folder / "run.mp4", lattice=lat, views=run.setup.views, memory=run.setup.memory,
                             route_xy=lat.xy[run.setup.route.nodes], table=run.setup.table, result=run.result,
                             geometry=self.geometry.value, threshold=run.setup.threshold, max_frames=300)
-            return io.BytesIO(target.read_bytes())
+            return folder / "run.mp4"
+
+        return self._export(write)
 
 
 def find_landscapes(root: Path = Path("runs")) -> list[Path]:
