@@ -2,13 +2,14 @@
 
 Landscapes are rendered into ``DIR/cache`` and reused when their job hash (world spec, camera,
 poses, renderer) matches; an experiment's results are reused when its key (experiment,
-options, survey file) matches. ``report.md`` and ``report.html`` set each figure beside the
+options, survey file, and the code of the core, the worlds and sim/) matches. ``report.md`` and ``report.html`` set each figure beside the
 paper's claim and tabulate every number the paper states against ours, each cell citing the
 result file it was read from.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import html
 import json
@@ -121,8 +122,21 @@ def _job_key(name: str, quick: bool, options: dict, landscape: Path) -> str:
     with open_landscape(landscape) as land:
         survey_id = land.metadata.get("job") or land.metadata.get("world_hash")
     blob = json.dumps({"experiment": name, "quick": quick, "options": options, "survey": survey_id,
-                       "size": landscape.stat().st_size}, sort_keys=True, default=str)
+                       "size": landscape.stat().st_size, "code": _code_digest()}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()
+
+
+@functools.cache
+def _code_digest() -> str:
+    """The code that computes the results (the core, the worlds and sim/): an updated scenefam
+    recomputes what it may compute differently, rather than report an older version's numbers."""
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for package in ("scenefam", "worlds", "sim"):
+        for path in sorted((root / package).rglob("*")):
+            if path.suffix in (".py", ".toml") and path.name not in ("gui.py", "gui_session.py", "cli.py"):
+                digest.update(path.relative_to(root).as_posix().encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: str = "auto",
