@@ -323,7 +323,7 @@ from sim import scenes, visinfo  # noqa: E402  (they import this module's Survey
 def clutter_study(survey: Survey, out: Path, *, quick: bool = False, cache: Path | None = None, camera=None,
                   gl: str = "auto", workers: int | None = None) -> dict:
     """The built-in clutter-study sweep (``sim/sweeps/clutter-study.toml``) on a LocalCluster:
-    recapitulation and aliasing in the lab from clutter 0 to 1. Its landscapes and cells are
+    recapitulation and aliasing in the lab and a corridor from clutter 0 to 1. Its landscapes and cells are
     kept in ``cache`` (resumable); the figure and summary come here. ``survey`` is unused: the
     study renders its own lab at each clutter level and seed."""
     import shutil
@@ -340,7 +340,8 @@ def clutter_study(survey: Survey, out: Path, *, quick: bool = False, cache: Path
     table = {}
     for g in groups:
         for measure in ("success_rate", "aliasing_index", "false_minimum_rate"):
-            table.setdefault(measure, {}).setdefault(str(g["resolution"]), {})[str(g["clutter"])] = g[measure]
+            by_world = table.setdefault(measure, {}).setdefault(g["world"], {})
+            by_world.setdefault(str(g["resolution"]), {})[str(g["clutter"])] = g[measure]
     lines = [f"clutter study ({'quick' if quick else 'full'}): {sweep.description}",
              f"{done['cells']} cells, {done['rows']} rows; {done['computed']} computed now"]
     lines += (folder / "summary.txt").read_text().splitlines()[2:]

@@ -36,9 +36,9 @@ CLAIMS = {
     "fig12": "No aliasing among >25,000 scenes: each focal scene's 8 best matches are its lattice neighbours.",
     "clutter": "(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
     "scenes": "(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
-    "clutter_study": "(New) The lab from bare to densely cluttered, over seeds: recapitulation from off-route starts and aliasing along two routes (a sweep, `scenefam sweep clutter-study`).",
+    "clutter_study": "(New) The lab and the GLC-F2 corridor from bare to densely cluttered, over seeds: recapitulation from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).",
 }
-EXPECTED_MINUTES = {False: 10, True: 2}
+EXPECTED_MINUTES = {False: 20, True: 3}
 
 
 def _get(record: dict, path: str):
@@ -105,10 +105,12 @@ ROWS = [
     ("fig12", "best matches from other settings", "foreign_in_best8", "0", ("no best match from another setting", lambda r: r["foreign_in_best8"] == 0)),
     ("clutter", "false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)", None),
     ("clutter", "false-minimum rate, clutter 1", "levels/1.0/false_minimum_rate", "(new)", None),
-    ("clutter_study", "success rate, 10x10, clutter 0", "success_rate/10/0.0", "(new)", None),
-    ("clutter_study", "success rate, 10x10, clutter 1", "success_rate/10/1.0", "(new)", None),
-    ("clutter_study", "aliasing index along the routes, 10x10, clutter 0", "aliasing_index/10/0.0", "(new)", None),
-    ("clutter_study", "aliasing index along the routes, 10x10, clutter 1", "aliasing_index/10/1.0", "(new)", None),
+    ("clutter_study", "success rate, glc_f2 corridor 10x10, clutter 0", "success_rate/glc_f2/10/0.0", "(new)", None),
+    ("clutter_study", "success rate, glc_f2 corridor 10x10, clutter 1", "success_rate/glc_f2/10/1.0", "(new)", None),
+    ("clutter_study", "false-minimum rate, glc_f2 corridor 10x10, clutter 0", "false_minimum_rate/glc_f2/10/0.0",
+     "(new)", None),
+    ("clutter_study", "success rate, lab 10x10, clutter 0", "success_rate/lab/10/0.0", "(new)", None),
+    ("clutter_study", "success rate, lab 10x10, clutter 1", "success_rate/lab/10/1.0", "(new)", None),
     ("scenes", "RIDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/ridf_ratio", "0.45",
      None),
     ("scenes", "IDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/idf_ratio", "0.42",
