@@ -2,6 +2,7 @@
 IDF/RIDF catchments and quiver maps, over plain uint8 arrays (numpy, OpenCV and numba only)."""
 
 from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, nearest_curve, neighbour_recall
+from scenefam.errors import ScenefamError
 from scenefam.backends import BACKENDS, available_backends, resolve_backend
 from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf
 from scenefam.landscape import familiarity_landscape, familiarity_landscape_from_sad, quiver_arrows, quiver_map
@@ -62,5 +63,5 @@ __all__ = [
     "quantize", "quiver_arrows", "quiver_map", "resolve_backend", "ridf", "rotate", "rotation_indices",
     "rotation_search", "rotations", "sad", "sad_all_pairs", "sad_matrix", "sad_one_to_many",
     "self_rotation_sad", "sensor_rotations", "to_gray", "turn_panorama", "view_from_panorama",
-    "views_from_panoramas", "NearestCurve", "false_minimum_rate", "local_minima", "nearest_curve", "neighbour_recall",
+    "views_from_panoramas", "ScenefamError", "NearestCurve", "false_minimum_rate", "local_minima", "nearest_curve", "neighbour_recall",
 ]

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.errors import ScenefamError
+
 
 def _same_path(a, b) -> bool:
     a, b = Path(a), Path(b)
@@ -678,7 +680,7 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
     try:
         return args.func(args)
-    except (ValueError, TypeError, RuntimeError) as exc:
+    except (ScenefamError, ValueError) as exc:  # a TypeError or RuntimeError is a bug: its traceback shows
         print(f"scenefam: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # a path the user gave: missing, a folder, unwritable, a full disk

@@ -13,6 +13,8 @@ import logging
 import os
 import sys
 
+from scenefam.errors import ScenefamError
+
 logger = logging.getLogger(__name__)
 
 GL_BACKENDS = ("osmesa", "egl")
@@ -39,24 +41,28 @@ def _imported_backend() -> str | None:
     return gl_context._MUJOCO_GL or "glfw"
 
 
+class GLChoiceError(ScenefamError, RuntimeError):
+    """This process is already bound to another GL backend."""
+
+
 def configure_gl(gl: str = "auto") -> str:
     """Select the GL platform for this process and return its name.
 
     Raises ValueError for an unknown name or one whose libraries are missing, and
-    RuntimeError when mujoco was already imported with another platform.
+    GLChoiceError (a RuntimeError) when this process is bound to another platform.
     """
     global _chosen
     if gl not in ("auto", *GL_BACKENDS):
         raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
     if _chosen is not None:
         if gl not in ("auto", _chosen):
-            raise RuntimeError(f"this process already renders with gl={_chosen!r}; one GL backend per process "
+            raise GLChoiceError(f"this process already renders with gl={_chosen!r}; one GL backend per process "
                                f"(start a new process for gl={gl!r})")
         return _chosen
     imported = _imported_backend()
     if imported is not None:
         if imported not in GL_BACKENDS or gl not in ("auto", imported):
-            raise RuntimeError(
+            raise GLChoiceError(
                 f"mujoco was imported with MUJOCO_GL={imported!r} before scenefam selected gl={gl!r}; set "
                 f"MUJOCO_GL to one of {', '.join(GL_BACKENDS)} before importing mujoco, or import sim first")
         name = imported

@@ -11,10 +11,11 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
+from scenefam.errors import ScenefamError
 from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, THRESHOLD_REFERENCES, iter_track, route_from_waypoints
 
 
-class GuiError(ValueError):
+class GuiError(ScenefamError, ValueError):
     """A user's input the page refuses, said so that a user can act on it."""
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
 from scenefam.sensor import PANORAMA_ELEVATION_DEG
 from sim.files import atomic_path
@@ -31,7 +32,7 @@ COLUMNS = {"transect": np.int32, "point": np.int32, "x": np.float64, "y": np.flo
 KINDS = ("survey", "trajectory")
 
 
-class LandscapeError(ValueError):
+class LandscapeError(ScenefamError, ValueError):
     """A file that is not a complete scenefam landscape, with what is wrong."""
 
 

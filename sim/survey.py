@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.errors import ScenefamError
 from sim.camera import PanoramaCamera
 from sim.landscape import COLUMNS, write_landscape
 from sim.paths import CORNER_RADIUS_M, smooth_path
@@ -41,7 +42,7 @@ MAX_ATTEMPTS = 3  # renders of one chunk (the first and two retries) before the 
 CHUNK_TIMEOUT_S = 600.0  # a worker silent this long on one chunk is taken for hung and killed
 
 
-class RenderWorkerError(RuntimeError):
+class RenderWorkerError(ScenefamError, RuntimeError):
     """A render worker could not start, or a chunk's workers kept dying or hanging."""
 
 
@@ -227,7 +228,7 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
     return out_path
 
 
-class OutputLockedError(RuntimeError):
+class OutputLockedError(ScenefamError, RuntimeError):
     """Another job is writing the same output."""
 
 

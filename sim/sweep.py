@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.errors import ScenefamError
 from sim.files import save_figure, write_csv, write_json, write_text
 from sim.sweepcell import COLUMNS, evaluate_cell
 from sim.sweepspec import Sweep, survey_world
@@ -84,7 +85,7 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     from sim.survey import survey
 
     if multiprocessing.current_process().daemon:
-        raise RuntimeError("this Dask worker is a daemon process and cannot start a render process: start workers "
+        raise ScenefamError("this Dask worker is a daemon process and cannot start a render process: start workers "
                            "with DASK_DISTRIBUTED__WORKER__DAEMON=False (dask worker ADDRESS --nthreads 1)")
     survey(world, path, camera=camera or PanoramaCamera(), gl=gl, workers=1, progress=False)
     return path

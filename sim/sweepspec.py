@@ -12,6 +12,8 @@ import math
 import tomllib
 from pathlib import Path
 
+from scenefam.errors import ScenefamError
+
 BUILTIN_DIR = Path(__file__).resolve().parent / "sweeps"
 MAX_CELLS = 100_000  # tracking runs in one sweep: beyond it a typo is likelier than a study
 
@@ -32,7 +34,7 @@ AXES = {
 TOP_KEYS = ("name", "description", "max_steps", "axes", "region", "regions", "routes", "quick")
 
 
-class SweepSpecError(ValueError):
+class SweepSpecError(ScenefamError, ValueError):
     """A sweep spec problem, naming the file, the field, the value and what is allowed."""
 
     def __init__(self, source: str, field: str, message: str):

@@ -105,3 +105,24 @@ def test_bad_arguments_get_one_line_before_any_work(tmp_path, monkeypatch, capsy
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]  # nothing written
+
+
+def test_user_errors_are_one_line_and_bugs_keep_their_traceback(monkeypatch, capsys):
+    import sim.cli
+    from scenefam import ScenefamError
+    from sim.survey import OutputLockedError
+
+    def locked(args):
+        raise OutputLockedError("another job is writing out.h5")
+
+    monkeypatch.setattr(sim.cli, "_cmd_backends", locked)
+    assert main(["backends"]) == 2
+    assert capsys.readouterr().err == "scenefam: error: another job is writing out.h5\n"
+    assert issubclass(OutputLockedError, ScenefamError)
+
+    def buggy(args):
+        raise TypeError("kernel() takes 5 positional arguments but 6 were given")
+
+    monkeypatch.setattr(sim.cli, "_cmd_backends", buggy)
+    with pytest.raises(TypeError, match="positional arguments"):
+        main(["backends"])
