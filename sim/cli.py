@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.errors import ScenefamError
+from sim.gl import GL_BACKENDS
+from sim.render import RENDERERS
 
 
 def _same_path(a, b) -> bool:
@@ -482,8 +484,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--workers", type=int, default=None, help="worker processes (default: the cores; more are "
                                                                  "capped at the cores unless --force-workers)")
         p.add_argument("--force-workers", action="store_true", help="allow more workers than cores")
-        p.add_argument("--gl", default="auto", help="GL backend: osmesa, egl or auto")
-        p.add_argument("--renderer", default="mujoco", help="mujoco or pyrender")
+        p.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
+        p.add_argument("--renderer", default="mujoco", choices=RENDERERS, help="mujoco or pyrender")
         p.add_argument("--face", type=int, default=128, help="cube face size in pixels")
         p.add_argument("--width", type=int, default=512, help="panorama width (azimuth samples)")
         p.add_argument("--height", type=int, default=128, help="panorama height (elevation samples)")
@@ -534,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")
     exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
     exp.add_argument("--cache-dir", default="runs/cache", help="where rendered trajectories and surveys are kept")
-    exp.add_argument("--gl", default="auto", help="GL backend for what the experiment renders")
+    exp.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for what the experiment renders")
     exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -542,7 +544,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("-o", "--output", required=True, help="output folder (its cache/ is reused on the next run)")
     rep.add_argument("--quick", action="store_true", help="reduced scale: a first look in a few minutes")
     rep.add_argument("--landscape", help="use this lab_corridor survey instead of rendering one")
-    rep.add_argument("--gl", default="auto", help="GL backend: osmesa, egl or auto")
+    rep.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
     rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     rep.set_defaults(func=_cmd_reproduce)
 
@@ -608,7 +610,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--video", help="also write the run as an MP4: plan, familiarity monitor with the threshold, "
                                      "current and best-matching views")
     run.add_argument("--video-max-frames", type=int, default=MAX_FRAMES, help="frames of the video at most")
-    run.add_argument("--gl", default="auto", help="GL backend: osmesa, egl or auto")
+    run.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
     run.add_argument("--face", type=int, default=128, help="cube face size in pixels")
     run.add_argument("--width", type=int, default=512, help="panorama width")
     run.add_argument("--height", type=int, default=128, help="panorama height")
@@ -625,7 +627,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "default: a LocalCluster with --workers processes")
     swp.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: the cores)")
     swp.add_argument("--quick", action="store_true", help="the spec's [quick] settings")
-    swp.add_argument("--gl", default="auto", help="GL backend for the surveys: osmesa, egl or auto")
+    swp.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for the surveys: osmesa, egl or auto")
     swp.set_defaults(func=_cmd_sweep)
 
     gui = sub.add_parser("gui", help="the paper's tracking GUI in a browser: place a route, set the sensor, watch "
