@@ -100,6 +100,12 @@ def _cmd_world(args) -> int:
     world = worlds.load_world(args.name)  # checks it
     if args.action == "check":
         print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
+        if args.explain:
+            from worlds.spec import BUILTIN_DIR, explain_extends
+
+            path = BUILTIN_DIR / f"{args.name}.toml" if args.name in worlds.builtin_names() else Path(args.name)
+            changes = explain_extends(path)
+            print("\n".join(changes) if changes else f"{args.name} extends no other spec")
         return 0
     if args.output is None:
         raise ValueError("world show needs -o/--output PNG")
@@ -476,6 +482,8 @@ def build_parser() -> argparse.ArgumentParser:
     world.add_argument("action", choices=("show", "check"))
     world.add_argument("name", help="a built-in world name or a .toml spec file")
     world.add_argument("-o", "--output", help="PNG file for `show`")
+    world.add_argument("--explain", action="store_true",
+                       help="check: also list what the spec changes of the spec it extends (and so on down)")
     world.set_defaults(func=_cmd_world)
 
     def render_options(p):

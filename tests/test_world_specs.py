@@ -116,6 +116,45 @@ def test_extends_replaces_top_level_keys(tmp_path):
     assert w.name == "mine" and w.seed == 4 and w.spaces == worlds.load_world("glc_f2").spaces
 
 
+def test_extends_merges_named_entries_and_tables_key_by_key(tmp_path, capsys):
+    from sim.cli import main
+
+    lab = worlds.load_world("lab", check=False)
+    names = [o.name for o in lab.objects]
+    shelf = next(o for o in lab.objects if o.name == "bookshelf_sw")
+    path = tmp_path / "mine.toml"
+    path.write_text('extends = "lab"\nname = "mine"\n[clutter]\nlevel = 0.8\n'
+                    '[[objects]]\ntype = "block"\nname = "crate"\nposition = [3.0, 3.0]\nsize = [0.4, 0.4, 0.4]\n'
+                    'material = "steel"\n'
+                    f'[[objects]]\nname = "bookshelf_sw"\nposition = [{shelf.position[0] + 0.2}, {shelf.position[1]}]\n'
+                    f'[[objects]]\nname = "{names[1]}"\nremove = true\n')
+    mine = worlds.load_world(path, check=False)
+    got = [o.name for o in mine.objects]
+    assert sorted(got) == sorted([n for n in names if n != names[1]] + ["crate"])  # one added, one removed
+    moved = next(o for o in mine.objects if o.name == "bookshelf_sw")
+    assert moved.position[0] == pytest.approx(shelf.position[0] + 0.2) and moved.type == shelf.type
+    assert moved.size == shelf.size  # only the keys given change
+    assert mine.clutter == 0.8 and mine.clutter_areas == lab.clutter_areas  # [clutter] merged key by key
+    assert main(["world", "check", str(path), "--explain"]) == 0
+    out = capsys.readouterr().out
+    assert "objects: crate added" in out and f"objects: {names[1]} removed" in out
+    assert "objects[bookshelf_sw].position:" in out and "clutter.level: 0.3 -> 0.8" in out
+
+
+def test_extends_replace_and_bad_remove(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text('extends = "lab"\nname = "mine"\n[[objects]]\nname = "bookshelf_sw"\nreplace = true\n'
+                    'type = "block"\nposition = [1.0, 1.0]\nsize = [0.3, 0.3, 0.3]\nmaterial = "steel"\n')
+    replaced = next(o for o in worlds.load_world(path, check=False).objects if o.name == "bookshelf_sw")
+    assert replaced.type == "block"
+    path.write_text('extends = "lab"\nname = "mine"\n[[objects]]\nname = "no_such"\nremove = true\n')
+    with pytest.raises(WorldSpecError, match=r"mine.toml: objects\[no_such\]: remove names no entry .*bookshelf_sw"):
+        worlds.load_world(path, check=False)
+    path.write_text('extends = "lab"\nname = "mine"\n[[objects]]\nname = "bookshelf_sw"\nremove = false\n')
+    with pytest.raises(WorldSpecError, match=r"objects\[bookshelf_sw\]\.remove: must be true"):
+        worlds.load_world(path, check=False)
+
+
 @pytest.mark.parametrize("extends, words", [
     ("/dev/zero", "'/dev/zero' is an absolute path"),
     ("../outside.toml", "'../outside.toml' leads outside the spec's folder"),
@@ -159,3 +198,13 @@ def test_nodes_outside_every_space_are_summarised(tmp_path):
     lines = str(info.value).splitlines()
     assert sum("is outside every space" in line for line in lines) == 3
     assert any("more nodes outside every space" in line for line in lines) and len(lines) <= 6
+
+
+def test_worlds_readme_extends_example_loads_and_checks(tmp_path):
+    import re
+
+    text = (Path(__file__).parents[1] / "worlds" / "README.md").read_text()
+    section = text.split("## Extending a spec", 1)[1]
+    (tmp_path / "mine.toml").write_text(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
+    world = worlds.load_world(tmp_path / "mine.toml")
+    assert world.clutter == 0.8 and "fume_hood" not in [o.name for o in world.objects]

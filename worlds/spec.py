@@ -505,9 +505,11 @@ def _spec_text(path: Path) -> str:
         raise WorldSpecError(str(path), "(file)", f"is not UTF-8 text (byte {exc.start})") from None
 
 
-def _read_toml(path: Path, chain: tuple[str, ...] = (), root: Path | None = None) -> dict:
-    """Parse a spec file, resolving ``extends``: the named spec (a built-in name, or a relative
-    path inside the first spec's folder) supplies every top-level key this file does not set."""
+def _read_toml(path: Path, chain: tuple[str, ...] = (), root: Path | None = None,
+               changes: list[str] | None = None) -> dict:
+    """Parse a spec file, resolving ``extends`` (a built-in name, or a relative path inside the
+    first spec's folder): this file is merged over that spec (``merge_spec``); ``changes``, if
+    given, receives what each file changed, outermost last."""
     root = root or path.resolve().parent
     try:
         data = tomllib.loads(_spec_text(path))
@@ -533,7 +535,79 @@ def _read_toml(path: Path, chain: tuple[str, ...] = (), root: Path | None = None
                                                        f"nor a file next to this spec ({base_path} does not exist)")
     if str(base_path) in chain:
         raise WorldSpecError(str(path), "extends", f"{base_name!r} extends itself through {' -> '.join(chain)}")
-    return {**_read_toml(base_path, chain + (str(base_path),), root), **data}
+    base = _read_toml(base_path, chain + (str(base_path),), root, changes)
+    merged, made = merge_spec(base, data, source=str(path))
+    if changes is not None:
+        changes.extend(f"{path.name} over {base_name}: {line}" for line in made)
+    return merged
+
+
+def merge_spec(base: dict, child: dict, *, source: str = "<spec>") -> tuple[dict, list[str]]:
+    """``child`` over ``base``, and what it changed. Tables merge key by key; a list of tables
+    whose entries have names (objects, spaces, survey regions, ...) merges entry by entry: an
+    entry named as one of the base's changes only the keys it gives (so `position` alone moves
+    it), or replaces it whole with ``replace = true``, or deletes it with ``remove = true``; any
+    other entry is added after the base's. Any other value replaces the base's."""
+    changes: list[str] = []
+    return _merge(base, child, "", source, changes), changes
+
+
+def _merge(old, new, field: str, source: str, changes: list[str]):
+    if isinstance(old, dict) and isinstance(new, dict):
+        out = dict(old)
+        for key, value in new.items():
+            out[key] = _merge(old.get(key), value, f"{field}.{key}" if field else key, source, changes)
+        return out
+    if (isinstance(old, list) and isinstance(new, list) and old and all(isinstance(e, dict) for e in old)
+            and all(isinstance(e, dict) for e in new)):
+        return _merge_entries(old, new, field, source, changes)
+    if old is None:
+        changes.append(f"{field} set to {_brief(new)}")
+    elif old != new:
+        changes.append(f"{field}: {_brief(old)} -> {_brief(new)}")
+    return new
+
+
+def _merge_entries(old: list, new: list, field: str, source: str, changes: list[str]) -> list:
+    out = [dict(e) for e in old]
+    index = {e["name"]: k for k, e in enumerate(out) if isinstance(e.get("name"), str)}
+    gone = set()
+    for entry in new:
+        entry = dict(entry)
+        name = entry.get("name")
+        flags = {f: entry.pop(f) for f in ("remove", "replace") if f in entry}
+        for flag, value in flags.items():
+            if value is not True:
+                raise WorldSpecError(source, f"{field}[{name}].{flag}", f"must be true when given; got {value!r}")
+        if flags and name not in index:
+            known = ", ".join(sorted(index)) or "none"
+            raise WorldSpecError(source, f"{field}[{name}]", f"{'/'.join(flags)} names no entry of what this spec "
+                                 f"extends (its names: {known})")
+        if "remove" in flags:
+            gone.add(index[name])
+            changes.append(f"{field}: {name} removed")
+        elif "replace" in flags:
+            out[index[name]] = entry
+            changes.append(f"{field}: {name} replaced")
+        elif isinstance(name, str) and name in index:
+            out[index[name]] = _merge(out[index[name]], entry, f"{field}[{name}]", source, changes)
+        else:
+            out.append(entry)
+            changes.append(f"{field}: {name if isinstance(name, str) else 'an unnamed entry'} added")
+    return [e for k, e in enumerate(out) if k not in gone]
+
+
+def _brief(value) -> str:
+    text = json.dumps(value, default=str)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def explain_extends(path: str | Path) -> list[str]:
+    """What a spec file, and each spec it extends, changed of the one below it."""
+    changes: list[str] = []
+    p = Path(path)
+    _read_toml(p, (str(p),), changes=changes)
+    return changes
 
 
 def load_world_file(path: str | Path) -> World:
