@@ -72,7 +72,7 @@ def test_track_live_on_the_lattice_equals_track_on_the_survey(tmp_path, capsys):
     from sim.survey import survey
 
     spec = tmp_path / "room.toml"
-    spec.write_text('extends = "lab"\nname = "lab"\n[survey]\norigin = [0.856, 1.008]\n'
+    spec.write_text('extends = "lab"\nname = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'
                     'regions = [{ name = "part", transects = [15, 24], points = [10, 21] }]\n')
     land = survey(worlds.load_world(spec), tmp_path / "s.h5", camera=SMALL, workers=2, progress=False)
     common = [str(land), "--route", "16,12;22,16", "--start", "17,14", "--start", "16,19", "--resolution", "20",

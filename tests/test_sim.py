@@ -72,7 +72,7 @@ def run_cli(*args, **kwargs):
 
 def test_survey_is_deterministic_across_processes(tmp_path):
     world_file = tmp_path / "room.toml"
-    world_file.write_text('extends = "lab"\nname = "lab_part"\n'
+    world_file.write_text('extends = "lab"\nname = "lab_part"\nreplace = ["survey.regions"]\n'
                           '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "p", transects = [20, 21], '
                           'points = [10, 14] }]\n')
     outs = []
@@ -105,7 +105,7 @@ def test_killed_survey_resumes_to_the_same_file(tmp_path):
     world = textured_room(4, 8)  # 32 nodes: two chunks
     whole = survey(world, tmp_path / "whole.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
     spec = tmp_path / "part.toml"
-    spec.write_text('extends = "lab"\n'
+    spec.write_text('extends = "lab"\nreplace = ["survey.regions"]\n'
                     '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "part", transects = [18, 21], '
                     'points = [10, 17] }]\n')
     out = tmp_path / "resumed.h5"
@@ -403,7 +403,7 @@ def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file
 
 def test_a_full_disk_while_rendering_fails_in_one_line_and_resumes_cleanly(small_disk, tmp_path):
     spec = tmp_path / "part.toml"
-    spec.write_text('extends = "lab"\n[survey]\norigin = [0.856, 1.008]\n'
+    spec.write_text('extends = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'
                     'regions = [{ name = "part", transects = [1, 20], points = [1, 20] }]\n')
     out = small_disk / "s.h5"
     r = run_cli("survey", str(spec), "-o", str(out), "--face", "48", "--width", "360", "--height", "96",

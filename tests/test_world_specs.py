@@ -153,6 +153,14 @@ def test_extends_replace_and_bad_remove(tmp_path):
     path.write_text('extends = "lab"\nname = "mine"\n[[objects]]\nname = "bookshelf_sw"\nremove = false\n')
     with pytest.raises(WorldSpecError, match=r"objects\[bookshelf_sw\]\.remove: must be true"):
         worlds.load_world(path, check=False)
+    region = '[survey]\nregions = [{ name = "part", transects = [18, 21], points = [10, 17] }]\n'
+    path.write_text('extends = "lab"\nname = "mine"\n' + region)
+    assert [r.name for r in worlds.load_world(path, check=False).survey.regions] == ["lab", "part"]  # merged
+    path.write_text('extends = "lab"\nname = "mine"\nreplace = ["survey.regions"]\n' + region)
+    assert [r.name for r in worlds.load_world(path, check=False).survey.regions] == ["part"]  # its own only
+    path.write_text('extends = "lab"\nname = "mine"\nreplace = ["lights"]\n' + region)
+    with pytest.raises(WorldSpecError, match=r"mine.toml: replace: 'lights' names no field this spec sets"):
+        worlds.load_world(path, check=False)
 
 
 @pytest.mark.parametrize("extends, words", [

@@ -547,16 +547,35 @@ def merge_spec(base: dict, child: dict, *, source: str = "<spec>") -> tuple[dict
     whose entries have names (objects, spaces, survey regions, ...) merges entry by entry: an
     entry named as one of the base's changes only the keys it gives (so `position` alone moves
     it), or replaces it whole with ``replace = true``, or deletes it with ``remove = true``; any
-    other entry is added after the base's. Any other value replaces the base's."""
+    other entry is added after the base's. Any other value replaces the base's, and so does every
+    field the child lists in its top-level ``replace`` (``["survey.regions"]``: its own survey only)."""
+    child = dict(child)
+    whole = child.pop("replace", [])
+    if not isinstance(whole, list) or not all(isinstance(f, str) for f in whole):
+        raise WorldSpecError(source, "replace", f"must list the fields this spec replaces whole "
+                             f"(e.g. [\"survey.regions\", \"lights\"]); got {whole!r}")
+    for name in whole:
+        if _lookup(child, name) is None:
+            raise WorldSpecError(source, "replace", f"{name!r} names no field this spec sets")
     changes: list[str] = []
-    return _merge(base, child, "", source, changes), changes
+    return _merge(base, child, "", source, changes, set(whole)), changes
 
 
-def _merge(old, new, field: str, source: str, changes: list[str]):
+def _lookup(table: dict, field: str):
+    value = table
+    for part in field.split("."):
+        value = value.get(part) if isinstance(value, dict) else None
+    return value
+
+
+def _merge(old, new, field: str, source: str, changes: list[str], whole: set = frozenset()):
+    if field in whole:
+        changes.append(f"{field} replaced whole")
+        return new
     if isinstance(old, dict) and isinstance(new, dict):
         out = dict(old)
         for key, value in new.items():
-            out[key] = _merge(old.get(key), value, f"{field}.{key}" if field else key, source, changes)
+            out[key] = _merge(old.get(key), value, f"{field}.{key}" if field else key, source, changes, whole)
         return out
     if (isinstance(old, list) and isinstance(new, list) and old and all(isinstance(e, dict) for e in old)
             and all(isinstance(e, dict) for e in new)):
