@@ -1,5 +1,6 @@
 """Shared test helpers: the naive int32 SAD that every kernel must equal exactly, and the one
-GL platform of the test process (chosen before anything imports mujoco)."""
+GL platform of the test process (chosen before anything imports mujoco; without one, only the
+tests marked ``render`` fail, and the fast tier runs)."""
 
 import os
 
@@ -8,7 +9,16 @@ import pytest
 
 from sim.gl import configure_gl
 
-configure_gl(os.environ.get("SCENEFAM_TEST_GL", "auto"))
+try:
+    GL_PROBLEM = None
+    configure_gl(os.environ.get("SCENEFAM_TEST_GL", "auto"))
+except ValueError as exc:  # no GL libraries: the fast tier (the core, worlds, specs) still runs
+    GL_PROBLEM = str(exc)
+
+
+def pytest_runtest_setup(item):
+    if GL_PROBLEM and item.get_closest_marker("render"):
+        pytest.fail(f"this test renders and no GL backend works here: {GL_PROBLEM}", pytrace=False)
 
 
 def naive_sad(a, b):

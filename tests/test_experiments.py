@@ -15,6 +15,8 @@ from sim.landscape import open_landscape, write_landscape
 from sim.survey import survey_nodes
 from sim.synthetic import BoxRoom
 
+pytestmark = pytest.mark.render
+
 
 @pytest.fixture(scope="module")
 def landscape(tmp_path_factory):

@@ -18,6 +18,8 @@ from sim.survey import survey_nodes
 from sim.synthetic import BoxRoom
 from worlds.spec import Region, Survey
 
+pytestmark = [pytest.mark.render, pytest.mark.slow]
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 ROUTE = [(3, 4), (12, 10), (8, 20)]
 

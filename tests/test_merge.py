@@ -16,6 +16,8 @@ mujoco = pytest.importorskip("mujoco")
 from sim.render import MujocoRenderer  # noqa: E402
 from sim.survey import survey_nodes, trajectory_nodes  # noqa: E402
 
+pytestmark = pytest.mark.render
+
 CAMERA = PanoramaCamera(face_size=64, width=256, height=64)
 
 

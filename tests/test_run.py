@@ -13,6 +13,8 @@ from sim.cli import main
 from sim.experiments import months_later
 from sim.run import RunConfig, run_live
 
+pytestmark = pytest.mark.render
+
 pytest.importorskip("mujoco")
 SMALL = PanoramaCamera(face_size=48, width=180, height=48)
 ROUTE = [(1.45, 1.6), (1.45, 5.45), (6.06, 5.45)]  # along the cabinets, round the corner to the fume hood side

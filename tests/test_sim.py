@@ -21,6 +21,8 @@ from sim.live import LiveWorld
 from sim.survey import RenderWorkerError, render_trajectory, survey, trajectory_nodes
 from simworlds import marker_room, textured_room
 
+pytestmark = pytest.mark.render
+
 pytest.importorskip("mujoco")
 SMALL = PanoramaCamera(face_size=48, width=180, height=48)
 ROOT = Path(__file__).resolve().parents[1]

@@ -17,6 +17,8 @@ from sim.cli import main
 from sim.sweep import SERIAL, evaluation_cells, run_sweep
 from sim.sweepspec import SweepSpecError, load_sweep, sweep_from_dict
 
+pytestmark = [pytest.mark.render, pytest.mark.slow]
+
 TINY = """
 name = "tiny"
 [axes]

@@ -181,6 +181,7 @@ def rendered(tmp_path_factory):
         return world, camera, config, land.lattice(), landscape_views(land, config)
 
 
+@pytest.mark.render
 def test_rendered_straight_route_is_followed_and_joined(rendered):
     from sim.tracking import landscape_source
 
@@ -201,6 +202,7 @@ def test_rendered_straight_route_is_followed_and_joined(rendered):
     assert again.positions == off.positions and again.T == off.T
 
 
+@pytest.mark.render
 def test_live_agent_agrees_with_the_landscape_agent(rendered):
     from sim.live import LiveWorld
     from sim.tracking import LiveSource, landscape_source
