@@ -1,6 +1,8 @@
 """scenefam's familiarity core: preprocessing, SAD, rotation search, familiarity landscapes,
 IDF/RIDF catchments and quiver maps, over plain uint8 arrays (numpy, OpenCV and numba only)."""
 
+from importlib import metadata as _metadata
+
 from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, nearest_curve, neighbour_recall
 from scenefam.errors import ScenefamError
 from scenefam.backends import BACKENDS, available_backends, resolve_backend
@@ -50,7 +52,10 @@ from scenefam.sensor import (
     views_from_panoramas,
 )
 
-__version__ = "0.1.0"
+try:
+    __version__ = _metadata.version("scenefam")
+except _metadata.PackageNotFoundError:  # a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "BACKENDS", "HISTEQ_MODES", "LENSES", "LENS_PROFILES", "PANORAMA_ELEVATION_DEG", "PITCH_M", "CatchmentCurve",

@@ -6,6 +6,7 @@ with the reason and the valid names; the automatic choice logs what it picked.
 
 from __future__ import annotations
 
+import difflib
 import functools
 import logging
 import os
@@ -59,7 +60,9 @@ def resolve_backend(backend: str | None = None) -> str:
         return _auto_backend()
     if requested not in BACKENDS:
         source = "backend" if backend is not None else _ENV
-        raise ValueError(f"{source}={requested!r} is not a SAD backend; valid names: auto, {', '.join(BACKENDS)}")
+        close = difflib.get_close_matches(requested, ("auto", *BACKENDS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ValueError(f"{source}={requested!r} is not a SAD backend; valid names: auto, {', '.join(BACKENDS)}{hint}")
     reason = _unavailable_reason(requested)
     if reason is not None:
         raise ValueError(

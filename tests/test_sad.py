@@ -162,3 +162,8 @@ def test_psadbw_kernel_is_loaded_from_numba_cache_by_a_second_process(backend, t
     hits = [subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
             .stdout.split()[-1] for _ in range(2)]
     assert hits == ["0", "1"]
+
+
+def test_an_unknown_backend_name_gets_the_nearest_one():
+    with pytest.raises(ValueError, match="did you mean 'avx512'"):
+        backends.resolve_backend("avx52")

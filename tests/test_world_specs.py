@@ -216,3 +216,8 @@ def test_worlds_readme_extends_example_loads_and_checks(tmp_path):
     (tmp_path / "mine.toml").write_text(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
     world = worlds.load_world(tmp_path / "mine.toml")
     assert world.clutter == 0.8 and "fume_hood" not in [o.name for o in world.objects]
+
+
+def test_an_unknown_world_name_gets_the_nearest_built_in():
+    with pytest.raises(ValueError, match="world 'lab_coridor' is neither .* did you mean 'lab_corridor'"):
+        worlds.load_world("lab_coridor")

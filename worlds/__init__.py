@@ -3,6 +3,7 @@ builders to MJCF (MuJoCo) and trimesh. Nothing here imports OpenGL."""
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 
 from worlds.check import check_world, survey_lattice
@@ -24,7 +25,9 @@ def load_world(name_or_path: str | Path, *, check: bool = True) -> World:
     elif Path(text).suffix == ".toml" or Path(text).exists():
         world = load_world_file(text)
     else:
-        raise ValueError(f"world {text!r} is neither a built-in ({', '.join(builtin_names())}) nor a .toml file")
+        close = difflib.get_close_matches(text, builtin_names(), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ValueError(f"world {text!r} is neither a built-in ({', '.join(builtin_names())}) nor a .toml file{hint}")
     if check:
         check_world(world)
     return world
