@@ -109,8 +109,8 @@ def main() -> None:
         print(f"densest built-in, {densest} ({parts[densest]} parts):")
         compare(worlds.load_world(densest), camera, args.gl, args.nodes, args.repeats)
     else:
-        print(f"lab_corridor is the densest built-in ({parts['lab_corridor']} parts; next: "
-              f"{', '.join(f'{n} {k}' for n, k in sorted(parts.items(), key=lambda x: -x[1]) if n != 'lab_corridor'][:3])})")
+        others = [f"{n} {k}" for n, k in sorted(parts.items(), key=lambda x: -x[1]) if n != "lab_corridor"]
+        print(f"lab_corridor is the densest built-in ({parts['lab_corridor']} parts; next: {', '.join(others[:3])})")
 
     with MujocoRenderer(world, camera, gl=args.gl) as renderer:
         poses = poses_of(world, args.nodes)

@@ -4,9 +4,17 @@ IDF/RIDF catchments and quiver maps, over plain uint8 arrays (numpy, OpenCV and 
 from importlib import metadata as _metadata
 
 from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, nearest_curve, neighbour_recall
-from scenefam.errors import ScenefamError
 from scenefam.backends import BACKENDS, available_backends, resolve_backend
 from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf
+from scenefam.errors import ScenefamError
+from scenefam.imagestats import (
+    Spectrum,
+    angular_structure,
+    band_shares,
+    mean_and_contrast,
+    panorama_elevation,
+    power_spectrum,
+)
 from scenefam.landscape import familiarity_landscape, familiarity_landscape_from_sad, quiver_arrows, quiver_map
 from scenefam.lattice import PITCH_M, Lattice
 from scenefam.rotation import (
@@ -20,14 +28,6 @@ from scenefam.rotation import (
     self_rotation_sad,
 )
 from scenefam.sad import min_sad, sad, sad_all_pairs, sad_matrix, sad_one_to_many
-from scenefam.imagestats import (
-    Spectrum,
-    angular_structure,
-    band_shares,
-    mean_and_contrast,
-    panorama_elevation,
-    power_spectrum,
-)
 from scenefam.sensor import (
     HISTEQ_MODES,
     LENS_PROFILES,

@@ -8,7 +8,6 @@ what lifts the kernel from load-bound to instruction-bound.
 from __future__ import annotations
 
 import numba
-import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core import cgutils

@@ -16,8 +16,15 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.tracking import (LandscapeSource, Route, familiarity_threshold, route_from_frames, route_from_waypoints,
-                               route_memory, track)
+from scenefam.tracking import (
+    LandscapeSource,
+    Route,
+    familiarity_threshold,
+    route_from_frames,
+    route_from_waypoints,
+    route_memory,
+    track,
+)
 from sim.files import write_csv, write_json, write_text
 from sim.maps import run_xy, save_maps
 from sim.paths import CORNER_RADIUS_M
@@ -319,6 +326,7 @@ def survey_camera(survey: Survey) -> dict:
 
 
 from sim import scenes, visinfo  # noqa: E402  (they import this module's Survey lazily)
+
 
 def clutter_study(survey: Survey, out: Path, *, quick: bool = False, cache: Path | None = None, camera=None,
                   gl: str = "auto", workers: int | None = None) -> dict:

@@ -144,9 +144,9 @@ def _code_digest() -> str:
 def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: str = "auto",
               workers: int | None = None, log=print, **experiment_options) -> dict:
     """Render (or reuse) the survey, run (or reuse) every experiment, write the report."""
-    import worlds
     from tqdm import tqdm
 
+    import worlds
     from sim.camera import PanoramaCamera
     from sim.experiments import run_experiment
     from sim.survey import survey

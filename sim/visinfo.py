@@ -257,7 +257,8 @@ def clutter(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(
     from sim.experiments import Survey
     from sim.survey import survey as run_survey
     from sim.tracking import landscape_source
-    from worlds.spec import Region, Survey as SurveySpec
+    from worlds.spec import Region
+    from worlds.spec import Survey as SurveySpec
 
     cache = cache or out / "cache"
     camera = camera or PanoramaCamera()

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
+from conftest import naive_sad
 
 import scenefam
-from conftest import naive_sad
 
 
 def test_p50_interpolates_between_samples():

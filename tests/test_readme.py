@@ -4,12 +4,12 @@ import re
 from pathlib import Path
 
 import cv2
-import pytest
 import numpy as np
+import pytest
 
-from sim.synthetic import BoxRoom
 import scenefam
 import worlds
+from sim.synthetic import BoxRoom
 from worlds.mjcf import to_mjcf
 
 

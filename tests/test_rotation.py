@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from conftest import naive_sad
 
 import scenefam
-from conftest import naive_sad
 
 
 def masked_polar(rng, n, size, levels=10):

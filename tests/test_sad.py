@@ -6,13 +6,13 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import naive_sad
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import scenefam
 from scenefam import backends
-from conftest import naive_sad
 
 BACKENDS = scenefam.available_backends()
 # Widths around the 32- and 64-byte register widths exercise the masked final chunk.

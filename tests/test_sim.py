@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from simworlds import marker_room, textured_room
 
 import scenefam
 from sim.bob import export_bob, import_bob
@@ -19,7 +20,6 @@ from sim.camera import PanoramaCamera
 from sim.landscape import LandscapeError, open_landscape, write_landscape
 from sim.live import LiveWorld
 from sim.survey import RenderWorkerError, render_trajectory, survey, trajectory_nodes
-from simworlds import marker_room, textured_room
 
 pytestmark = pytest.mark.render
 

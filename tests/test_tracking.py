@@ -6,7 +6,7 @@ import pytest
 
 import scenefam
 from scenefam.rotation import RotationMatch
-from scenefam.tracking import (LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track)
+from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
 
 
 def test_route_from_waypoints_nodes_and_bearings():
@@ -165,10 +165,11 @@ def test_oscillation_is_reported():
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory):
     pytest.importorskip("mujoco")
+    from simworlds import textured_room
+
     from sim.camera import PanoramaCamera
     from sim.landscape import open_landscape
     from sim.survey import survey
-    from simworlds import textured_room
 
     world = textured_room(10, 12)
     camera = PanoramaCamera(face_size=48, width=180, height=48)

@@ -7,7 +7,6 @@ assets/README.md are committed; rerun only to regenerate them:
 from pathlib import Path
 
 import cv2
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1] / "assets"
 SIZE = 128
@@ -29,10 +28,10 @@ def main() -> None:
     data = Path(skimage.__file__).parent / "data"
     ROOT.mkdir(exist_ok=True)
     rows = []
-    for name, (file, (t, b, l, r), use, licence) in SOURCES.items():
+    for name, (file, (top, bottom, left, right), use, licence) in SOURCES.items():
         image = cv2.imread(str(data / file), cv2.IMREAD_GRAYSCALE)
         h, w = image.shape
-        crop = image[int(t * h):int(b * h), int(l * w):int(r * w)]
+        crop = image[int(top * h):int(bottom * h), int(left * w):int(right * w)]
         side = min(crop.shape)
         crop = crop[:side, :side]
         out = cv2.resize(crop, (SIZE, SIZE), interpolation=cv2.INTER_AREA)

@@ -17,8 +17,19 @@ import zlib
 
 import numpy as np
 
-from worlds.furniture import (BOOK_COLOURS, NEUTRAL_COLOURS, PAPER_COLOURS, TYPES, Part, _Builder, _colour, _gray,
-                              base_height, object_size, place_parts)
+from worlds.furniture import (
+    BOOK_COLOURS,
+    NEUTRAL_COLOURS,
+    PAPER_COLOURS,
+    TYPES,
+    Part,
+    _Builder,
+    _colour,
+    _gray,
+    base_height,
+    object_size,
+    place_parts,
+)
 from worlds.spec import Object, Space, World
 
 # Items per square metre of work surface, and per metre of bare wall, at dressing 1.

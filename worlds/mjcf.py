@@ -109,7 +109,7 @@ def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg
         assets[file] = png_bytes(image)
         textured[name] = 1.0 / mat.texture_size
         # Merged meshes carry their texture coordinates already scaled.
-        repeat = f'texrepeat="1 1" texuniform="false"' if merge else \
+        repeat = 'texrepeat="1 1" texuniform="false"' if merge else \
             f'texrepeat="{textured[name]:.6g} {textured[name]:.6g}" texuniform="true"'
         asset_lines.append(f'<texture name={quoteattr("tex_" + name)} type="2d" file={quoteattr(file)}/>')
         asset_lines.append(f'<material name={quoteattr(name)} texture={quoteattr("tex_" + name)} '
