@@ -205,9 +205,29 @@ def _table(results: dict) -> list[dict]:
                 verdict = bool(check(_stringkeys(record)))
             except (KeyError, TypeError):
                 verdict = None  # not measured at this scale
-        rows.append({"experiment": name, "quantity": label, "paper": paper, "ours": _fmt(value), "value": value,
-                     "source": f"{name}/results.json:{path}", "claim": claim, "holds": verdict})
+        rows.append({"experiment": name, "quantity": label + _scale(record), "paper": paper, "ours": _fmt(value),
+                     "value": value, "source": f"{name}/results.json:{path}", "claim": claim, "holds": verdict})
     return rows
+
+
+def _scale(record: dict) -> str:
+    """What a row was measured at when that is not the paper's scale (the quick run's smaller
+    sensor or fewer starts), so that a number is never read against the paper's as a like."""
+    options = record.get("options") or {}
+    notes = []
+    if record.get("quick") and isinstance(options.get("resolution"), int):
+        notes.append(f"{options['resolution']}x{options['resolution']}")
+    if record.get("quick") and isinstance(options.get("starts"), int):
+        notes.append(f"{options['starts']} starts")
+    return f" (ours at {', '.join(notes)})" if notes else ""
+
+
+def _tally(rows: list[dict]) -> str:
+    claims = [r for r in rows if r["claim"]]
+    held = sum(r["holds"] is True for r in claims)
+    failed = sum(r["holds"] is False for r in claims)
+    return (f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, {failed} do not hold and "
+            f"{len(claims) - held - failed} are not measured at this scale.")
 
 
 def _stringkeys(value):
@@ -222,7 +242,7 @@ def _verdict(row: dict) -> str:
         return "-"
     if row["holds"] is None:
         return f"{row['claim']}: not measured at this scale"
-    return f"{row['claim']}: {'holds' if row['holds'] else 'does not hold'}"
+    return f"{row['claim']}: **{'holds' if row['holds'] else 'does not hold'}**"
 
 
 def _summary(out: Path, name: str) -> str:
@@ -233,7 +253,7 @@ def _summary(out: Path, name: str) -> str:
 def _markdown(out: Path, results: dict, rows: list[dict], quick: bool) -> str:
     lines = [f"# scenefam reproduction of Gaffin & Brayfield (2016){' (quick scale)' if quick else ''}", "",
              "Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing is "
-             "tuned to match.", "", "## Numbers the paper states, and ours", "",
+             "tuned to match.", "", _tally(rows), "", "## Numbers the paper states, and ours", "",
              "| experiment | quantity | paper | ours | qualitative claim | source |", "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r)} | "
@@ -248,7 +268,8 @@ def _html(out: Path, results: dict, rows: list[dict], quick: bool) -> str:
     esc = html.escape
     cells = "".join(
         f"<tr><td>{esc(r['experiment'])}</td><td>{esc(r['quantity'])}</td><td>{esc(r['paper'])}</td>"
-        f"<td>{esc(r['ours'])}</td><td>{esc(_verdict(r))}</td><td><code>{esc(r['source'])}</code></td></tr>"
+        f"<td>{esc(r['ours'])}</td><td>{esc(_verdict(r)).replace('**', '')}</td>"
+        f"<td><code>{esc(r['source'])}</code></td></tr>"
         for r in rows)
     sections = "".join(
         f"<h2>{name}</h2><p><b>Paper's claim:</b> {esc(CLAIMS[name])}</p>"
@@ -259,6 +280,7 @@ def _html(out: Path, results: dict, rows: list[dict], quick: bool) -> str:
             "padding:3px 6px}table{border-collapse:collapse}</style></head><body>"
             f"<h1>scenefam reproduction of Gaffin &amp; Brayfield (2016){' (quick scale)' if quick else ''}</h1>"
             "<p>Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing "
-            "is tuned to match.</p><h2>Numbers the paper states, and ours</h2><table><tr><th>experiment</th>"
+            f"is tuned to match.</p><p><b>{esc(_tally(rows))}</b></p><h2>Numbers the paper states, and ours</h2>"
+            "<table><tr><th>experiment</th>"
             "<th>quantity</th><th>paper</th><th>ours</th><th>qualitative claim</th><th>source</th></tr>"
             f"{cells}</table>{sections}</body></html>\n")

@@ -237,6 +237,10 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     for name in ORDER:
         assert f"## {name}" in report and (tmp_path / name / "results.json").exists()
     assert (tmp_path / "report.html").read_text().startswith("<!doctype html>")
+    claims = [r for r in first["rows"] if r["claim"]]
+    held = sum(r["holds"] is True for r in claims)
+    assert f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, " in report
+    assert "(ours at 10x10)" in report and "(ours at 8 starts)" in report  # the quick scale, said where it differs
     # Every number in the table comes from the result file its row cites.
     cited = re.findall(r"^\| (\w+) \| [^|]+ \| [^|]+ \| ([^|]+) \| [^|]+ \| `(\w+)/results\.json:([\w./]+)` \|$", report,
                        re.M)
