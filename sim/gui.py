@@ -215,9 +215,10 @@ class GuiApp:
         self._route_changed()
 
     def _typed_route(self, text: str) -> None:
-        if not text.strip():
+        nodes = parse_route_text(text)
+        if not nodes or nodes == self.session.waypoints:  # empty, or the page's own echo of a click
             return
-        self.session.set_waypoints(parse_route_text(text))
+        self.session.set_waypoints(nodes)
         self._route_changed(from_text=True)
 
     def _route_changed(self, from_text: bool = False) -> None:

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.errors import ScenefamError
-from sim.files import save_figure, write_csv, write_json, write_text
+from sim.files import atomic_path, save_figure, write_csv, write_json, write_text
 from sim.sweepcell import COLUMNS, evaluate_cell
 from sim.sweepspec import Sweep, survey_world
 
@@ -106,7 +106,7 @@ def run_sweep(sweep: Sweep, out_dir, *, scheduler: str | None = None, workers: i
     land_dir.mkdir(parents=True, exist_ok=True)
     write_json(out / "sweep.json", sweep.to_dict())
     cells = evaluation_cells(sweep)
-    todo = [c for c in cells if not _cell_done(cells_dir, c["key"])]
+    todo = [c for c in cells if not (cells_dir / f"{c['key']}.json").exists()]  # written whole, by rename
     if not todo:
         log(f"sweep {sweep.name}: all {len(cells)} cells already done in {out}; nothing to compute")
     else:
@@ -118,16 +118,6 @@ def run_sweep(sweep: Sweep, out_dir, *, scheduler: str | None = None, workers: i
     rows = [row for c in cells for row in json.loads((cells_dir / f"{c['key']}.json").read_text())["rows"]]
     files = write_results(out, sweep, rows)
     return {"cells": len(cells), "computed": len(todo), "rows": len(rows), "files": files}
-
-
-def _cell_done(cells_dir: Path, key: str) -> bool:
-    path = cells_dir / f"{key}.json"
-    if not path.exists():
-        return False
-    try:
-        return json.loads(path.read_text()).get("key") == key
-    except (OSError, ValueError):
-        return False
 
 
 def _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
@@ -152,18 +142,18 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
 
     if not logger.isEnabledFor(logging.INFO):  # Dask's INFO chatter only with -v
         logging.getLogger("distributed").setLevel(logging.WARNING)
-    cluster = None
+    cluster, dashboard = None, _dashboard()
     if scheduler is None:
         n = workers or os.cpu_count() or 1
         # Render tasks start a render process of their own, which a daemonic worker may not.
         with dask.config.set({"distributed.worker.daemon": False}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=_dashboard(),
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dashboard,
                                    silence_logs=logging.WARNING)
         client = Client(cluster)
     else:
         client = Client(scheduler)
     try:
-        if _dashboard() is not None:
+        if dashboard is not None:
             log(f"Dask dashboard: {client.dashboard_link}")
         renders, futures = {}, []
         for cell in todo:
@@ -198,8 +188,6 @@ def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:
     """results.parquet and results.csv (one row per run or per route measure), summary.json and plots."""
     import pyarrow as pa
     import pyarrow.parquet as pq
-
-    from sim.files import atomic_path
 
     table = pa.Table.from_pylist(rows, schema=_schema())
     with atomic_path(out / "results.parquet") as tmp:

@@ -47,11 +47,11 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
                          "false_minimum_rate": scenefam.false_minimum_rate(along) if len(route) >= 4 else None,
                          "nearest_curve": json.dumps([round(float(v), 3) for v in curve.mean])})
             heading = float(route.bearings_deg[0])
+            thresholds = {d: familiarity_threshold(views, memory, divisor=d) for d in sweep.divisors}
             for interval in sweep.intervals:
                 table = landscape_table(land, views, memory, config=config, interval_deg=interval)
                 source = LandscapeSource(lattice, table, route)
-                for divisor in sweep.divisors:
-                    threshold = familiarity_threshold(views, memory, divisor=divisor)
+                for divisor, threshold in thresholds.items():
                     for n_views in sweep.views:
                         for hp in sweep.heading_policies:
                             for ep in sweep.edge_policies:

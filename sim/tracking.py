@@ -119,7 +119,7 @@ class TrackSetup:
     table: scenefam.RotationMatch
     threshold: float
 
-    @property
+    @functools.cached_property
     def source(self) -> LandscapeSource:
         return LandscapeSource(self.lattice, self.table, self.route)
 

@@ -182,5 +182,7 @@ def test_two_tabs_are_two_sessions(server, browser, landscape):
         time.sleep(0.3)
     _wait(first, lambda: "route: 2 points" in _status(first), "the first tab's route")
     assert _status(second).startswith("room.h5: 384 nodes")  # no route of its own yet
+    second.locator(".btn-run button").click()  # a shared session would run the first tab's route
+    _wait(second, lambda: "at least two points; it has 0" in _message(second), "the second tab's own empty route")
     first.close()
     second.close()
