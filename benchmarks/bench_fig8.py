@@ -16,7 +16,8 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
-from sim.experiments import FIG8_OU, Survey
+from sim.experiments import SurveyViews
+from sim.experiments.fig8 import OU
 
 
 class PerViewSource(LandscapeSource):
@@ -41,15 +42,15 @@ def main() -> None:
     args = parser.parse_args()
     resolutions = [int(v) for v in args.resolutions.split(",")]
     intervals, divisors = (1, 2, 3, 4), (2, 3, 4, 5, 6)
-    base = Survey.load(args.landscape, max_transect=40)
+    base = SurveyViews.load(args.landscape, regions=("lab",))
     lat = base.lattice
-    route = route_from_waypoints(lat, FIG8_OU)
+    route = route_from_waypoints(lat, OU)
     start, heading = int(route.nodes[0]), float(route.bearings_deg[0])
     budget = 4 * len(route) + 100
 
     t0 = time.perf_counter()
     shared = {}
-    survey = Survey(lat, base.panoramas, base.world)
+    survey = SurveyViews(lat, base.panoramas, base.world)
     for n in resolutions:
         views = survey.views(n)
         memory = route_memory(views, route, geometry="polar")
@@ -67,7 +68,7 @@ def main() -> None:
     for n in resolutions:
         for interval in intervals:
             for d in divisors:
-                views = Survey(lat, base.panoramas, base.world).views(n)  # recomputed for every run
+                views = SurveyViews(lat, base.panoramas, base.world).views(n)  # recomputed for every run
                 memory = route_memory(views, route, geometry="polar")
                 threshold = familiarity_threshold(views, memory, divisor=d)
                 r = track(PerViewSource(lat, views, memory, route, interval), start=start, heading_deg=heading,

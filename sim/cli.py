@@ -227,13 +227,13 @@ def _cmd_landscape(args) -> int:
 
 
 def _cmd_experiment(args) -> int:
-    from sim.experiments import run_experiment
+    from sim.experiments import experiment, run_experiment
 
     _refuse_overwrite("-o", args.output, ("landscape", args.landscape))
     _check_output("-o", args.output, folder=True)
-    extra = ({"cache": Path(args.cache_dir)} if args.name in ("fig11", "fig12", "clutter", "scenes", "clutter_study")
-             else {})
-    if args.name in ("fig10", "fig11", "fig12", "clutter", "scenes", "clutter_study"):
+    spec = experiment(args.name)
+    extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
+    if spec.renders:
         extra.update(gl=args.gl, workers=args.workers)
     record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
@@ -246,7 +246,8 @@ def _cmd_reproduce(args) -> int:
 
     _refuse_overwrite("-o", args.output, ("landscape", args.landscape))
     _check_output("-o", args.output, folder=True)
-    reproduce(args.output, quick=args.quick, landscape=args.landscape, gl=args.gl, workers=args.workers)
+    only = [name.strip() for name in args.only.split(",") if name.strip()] if args.only else None
+    reproduce(args.output, quick=args.quick, landscape=args.landscape, gl=args.gl, workers=args.workers, only=only)
     return 0
 
 
@@ -459,6 +460,7 @@ def _cmd_track(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from scenefam.sensor import LENSES
     from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, THRESHOLD_REFERENCES
+    from sim.experiments import experiments
     from sim.paths import CORNER_RADIUS_M
     from sim.video import MAX_FRAMES
 
@@ -537,8 +539,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter and scenes "
                                             "studies) on a lab_corridor survey")
-    exp.add_argument("name", choices=("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12",
-                                      "clutter", "scenes", "clutter_study"))
+    exp.add_argument("name", choices=tuple(experiments()))
     exp.add_argument("-o", "--output", required=True, help="output folder")
     exp.add_argument("--landscape", default="runs/lab_corridor.h5",
                      help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")
@@ -552,6 +553,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("-o", "--output", required=True, help="output folder (its cache/ is reused on the next run)")
     rep.add_argument("--quick", action="store_true", help="reduced scale: a first look in a few minutes")
     rep.add_argument("--landscape", help="use this lab_corridor survey instead of rendering one")
+    rep.add_argument("--only", help="comma-separated experiments to run and report (default: all of "
+                                    f"{', '.join(experiments())})")
     rep.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
     rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     rep.set_defaults(func=_cmd_reproduce)

@@ -226,7 +226,8 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     import re
 
     from sim.camera import PanoramaCamera
-    from sim.reproduce import ORDER, reproduce
+    from sim.experiments import experiments
+    from sim.reproduce import reproduce
 
     camera = PanoramaCamera(face_size=48, width=180, height=48)
     logs = []
@@ -234,7 +235,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
                       log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
-    for name in ORDER:
+    for name in experiments():
         assert f"## {name}" in report and (tmp_path / name / "results.json").exists()
     assert (tmp_path / "report.html").read_text().startswith("<!doctype html>")
     claims = [r for r in first["rows"] if r["claim"]]

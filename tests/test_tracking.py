@@ -62,11 +62,12 @@ def test_a_failed_run_reports_where_it_ended():
 
 
 def test_fig7_starts_all_lie_outside_the_goal_region():
-    from sim.experiments import FIG7_ROUTE, _starts_outside_goal
+    from sim.experiments.base import starts_outside_goal
+    from sim.experiments.fig7 import ROUTE
 
     lat = scenefam.Lattice.rectangle(40, 45)
-    route = route_from_waypoints(lat, FIG7_ROUTE)
-    starts = _starts_outside_goal(lat, route, 56)
+    route = route_from_waypoints(lat, ROUTE)
+    starts = starts_outside_goal(lat, route, 56)
     end = lat.transects[route.nodes[-1]], lat.points[route.nodes[-1]]
     assert len(set(starts)) == 56
     assert all(max(abs(t - end[0]), abs(p - end[1])) > 2 for t, p in starts)

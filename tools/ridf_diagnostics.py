@@ -14,7 +14,7 @@ import numpy as np
 import scenefam
 from scenefam.catchment import p50
 from scenefam.rotation import rotation_indices
-from sim.experiments import Survey
+from sim.experiments import SurveyViews
 
 RESOLUTIONS = (10, 20, 40, 80)
 SENSOR_ANGLES = np.concatenate([np.arange(0, 41), np.arange(45, 181, 5)])  # 1 degree where p50 lies
@@ -59,7 +59,7 @@ def main() -> None:
     parser.add_argument("--every", type=int, default=3, help="paper mode: every this many nodes")
     parser.add_argument("--sensor-every", type=int, default=30, help="sensor mode: every this many nodes")
     args = parser.parse_args()
-    lab = Survey.load(args.landscape)
+    lab = SurveyViews.load(args.landscape)
     print(f"{args.landscape}, lens {args.lens}: RIDF p50 (degrees) at {', '.join(map(str, RESOLUTIONS))} px")
     rows = {"paper mode, all pixels": [], "paper mode, edge pixels left out": [], "sensor mode": []}
     for n in RESOLUTIONS:

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
+from sim.experiments.base import SurveyViews
+from sim.experiments.registry import Experiment, Row
 from sim.files import write_csv
 from sim.maps import _plt
 
@@ -24,7 +26,7 @@ LENS_SETTINGS = {
 PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9.4, 80: 6.0}}
 
 
-def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS), resolutions=(10, 20, 40, 80),
+def run(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS), resolutions=(10, 20, 40, 80),
            surface_details=(0.3,), max_transect: int = 40, cache: Path | None = None, camera=None, gl: str = "auto",
            workers=None) -> dict:
     """Render the lab (transects 1..``max_transect``) at each dressing level and evaluate each
@@ -33,7 +35,6 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
     is not used."""
     import worlds
     from sim.camera import PanoramaCamera
-    from sim.experiments import Survey
     from sim.survey import survey as run_survey
     from worlds.spec import Region
     from worlds.spec import Survey as SurveySpec
@@ -53,7 +54,7 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
         world = base.replace(dressing=level, surface_detail=detail, survey=region)
         land = run_survey(world, cache / f"lab-dressing-{world.spec_hash()[:10]}.h5", camera=camera, gl=gl,
                           workers=workers, progress=False)
-        lab = Survey.load(land)
+        lab = SurveyViews.load(land)
         slope = float(np.median([scenefam.power_spectrum(p).slope for p in lab.panoramas[::45]]))
         for name in case_lenses:
             label, lens, histeq = LENS_SETTINGS[name]
@@ -86,6 +87,7 @@ def scenes(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTING
     return {"settings": results, "lines": lines}
 
 
+
 def _trend(idf: dict, ridf: dict, resolutions) -> dict:
     first, last = resolutions[0], resolutions[-1]
     falls = lambda d: all(d[a] > d[b] for a, b in zip(resolutions, resolutions[1:]))  # noqa: E731
@@ -114,3 +116,17 @@ def _plot(path: Path, results: dict, resolutions) -> None:
     save_figure(fig, path, dpi=100)
     plt.close(fig)
 
+
+SPEC = Experiment(
+    name='scenes',
+    run=run,
+    figure='scenes_catchments.png',
+    claim="(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
+    renders=True,
+    cache=True,
+    quick={'lenses': ('before', 'bloggie'), 'resolutions': (10, 20), 'surface_details': (), 'max_transect': 12},
+    rows=(
+        Row("RIDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/ridf_ratio", "0.45"),
+        Row("IDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/idf_ratio", "0.42"),
+    ),
+)

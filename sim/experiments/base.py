@@ -1,0 +1,127 @@
+"""What the experiments share: the survey's sensor views (``SurveyViews``, chosen by the world
+spec's region names), the agent runs of the route figures, and their figures' helpers."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+import scenefam
+from scenefam.tracking import LandscapeSource, Route, route_memory, track
+from sim.maps import _plt, run_xy
+
+
+@dataclasses.dataclass
+class SurveyViews:
+    """Sensor views of a survey file's nodes, computed once per sensor setting. ``regions``
+    maps each survey region the file's world names to its (transects, points) ranges."""
+
+    lattice: scenefam.Lattice
+    panoramas: np.ndarray
+    world: dict
+    elevation_deg: tuple[float, float] = scenefam.PANORAMA_ELEVATION_DEG
+    regions: dict = dataclasses.field(default_factory=dict)
+    path: Path | None = None
+    _views: dict = dataclasses.field(default_factory=dict)
+
+    @classmethod
+    def load(cls, path, *, regions: tuple[str, ...] | None = None) -> "SurveyViews":
+        """The nodes of a survey file in the named ``regions`` of its world's survey (all by default)."""
+        from sim.landscape import open_landscape
+
+        with open_landscape(path) as land:
+            lat = land.lattice()
+            world = land.metadata.get("world", {})
+            known = {r["name"]: (tuple(r["transects"]), tuple(r["points"]))
+                     for r in (world.get("survey") or {}).get("regions", [])}
+            keep = np.ones(len(lat), bool)
+            if regions is not None:
+                missing = [name for name in regions if name not in known]
+                if missing:
+                    raise ValueError(f"{path}: its survey has no region {missing[0]!r}; it has "
+                                     f"{', '.join(map(repr, known)) or 'no named regions'}")
+                keep = np.zeros(len(lat), bool)
+                for name in regions:
+                    keep |= _inside(lat, *known[name])
+            sub = scenefam.Lattice(lat.transects[keep], lat.points[keep], pitch=lat.pitch, origin=lat.origin)
+            return cls(sub, land.panoramas[()][keep], world, land.elevation_deg, known, Path(path))
+
+    def in_region(self, name: str) -> np.ndarray:
+        """Boolean per node: inside the survey region ``name``."""
+        if name not in self.regions:
+            raise ValueError(f"the survey has no region {name!r}; it has {', '.join(map(repr, self.regions))}")
+        return _inside(self.lattice, *self.regions[name])
+
+    def views(self, resolution: int, levels: int = 10, geometry: str = "polar") -> np.ndarray:
+        key = (resolution, levels, geometry)
+        if key not in self._views:
+            config = scenefam.SensorConfig(resolution=resolution, levels=levels, geometry=geometry)
+            self._views[key] = scenefam.views_from_panoramas(self.panoramas, config, elevation_deg=self.elevation_deg)
+        return self._views[key]
+
+    def camera(self) -> dict:
+        """Camera settings whose panoramas match the survey's (with the default cube face)."""
+        return {"face_size": 128, "width": self.panoramas.shape[2], "height": self.panoramas.shape[1],
+                "elevation_deg": self.elevation_deg}
+
+
+def _inside(lattice: scenefam.Lattice, transects, points) -> np.ndarray:
+    return ((lattice.transects >= transects[0]) & (lattice.transects <= transects[1])
+            & (lattice.points >= points[0]) & (lattice.points <= points[1]))
+
+
+def months_later(world, *, seed: int):
+    """Fig 10's lab "months later": 4 movable objects shifted up to 0.3 m, the lights changed."""
+    import worlds
+
+    return worlds.perturb(world, moved=4, max_shift=0.3, seed=seed)
+
+
+def route_setup(survey: SurveyViews, route: Route, n: int, *, interval: float, levels: int = 10,
+                geometry: str = "polar", memory=None, route_xy=None):
+    """The views at ``n`` px, the route's memory and the per-node table the agent reads."""
+    views = survey.views(n, levels, geometry)
+    memory = route_memory(views, route, geometry=geometry) if memory is None else memory
+    table = scenefam.quiver_map(views, memory, interval_deg=interval, geometry=geometry)
+    return views, memory, LandscapeSource(survey.lattice, table, route, route_xy=route_xy)
+
+
+def nodes_xy(lattice, route):
+    """The route's nodes in metres."""
+    return lattice.xy[route.nodes]
+
+
+def run_agent(source, lat, start, heading, threshold, views=5, max_steps=600):
+    """One tracking run, and its path and considered views in metres for the maps."""
+    result = track(source, start=start, heading_deg=heading, threshold=threshold, views=views, max_steps=max_steps)
+    return result, run_xy(lat, result)
+
+
+def starts_outside_goal(lat, route, starts: int) -> list[tuple[int, int]]:
+    """``starts`` (transect, point) starts spread evenly over the room, 7 to a row; a start that
+    falls in the goal region (within 2 points of the route's end, where a run succeeds with no
+    step) moves to the nearest node outside it, keeping its row where it can."""
+    cols = 7 if starts >= 7 else starts
+    rows_n = max(1, int(np.ceil(starts / cols)))
+    grid = [(int(t), int(p)) for t in np.rint(np.linspace(3, lat.transects.max() - 2, rows_n))
+            for p in np.rint(np.linspace(4, lat.points.max() - 3, cols))][:starts]
+    end_t, end_p = int(lat.transects[route.nodes[-1]]), int(lat.points[route.nodes[-1]])
+    goal = np.maximum(np.abs(lat.transects - end_t), np.abs(lat.points - end_p)) <= 2
+    out = []
+    for t, p in grid:
+        if goal[lat.index(t, p)]:
+            free = np.flatnonzero(~goal)
+            cost = np.abs(lat.transects[free] - t) * 1000 + np.abs(lat.points[free] - p)  # same row first
+            k = int(free[np.argmin(cost)])
+            t, p = int(lat.transects[k]), int(lat.points[k])
+        out.append((t, p))
+    return out
+
+
+def save(fig, path) -> None:
+    from sim.files import save_figure
+
+    save_figure(fig, path, dpi=100)
+    _plt().close(fig)

@@ -1,0 +1,54 @@
+"""The corridors and walkway of Figs 11 and 12: rendering a setting's centre line, and its
+sensor views read from a file block by block."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import scenefam
+from scenefam.aliasing import nearest_curve
+
+SETTINGS = ("glc_f2", "cec_f4", "cec_f1", "sec_f1", "sec_f2", "sec_f2a", "rh_f1", "dh_bsmt", "em_bsmt", "c_d_tnl",
+            "d_e_tnl", "brooks_walk")
+CORRIDOR_SENSOR = dict(resolution=100, levels=100, geometry="polar")
+
+
+def render_path(world, out_file, *, frames: int, both_directions: bool, camera, gl, workers):
+    from sim.survey import path_length, render_trajectory
+
+    path = world.trajectories[0].waypoints
+    return render_trajectory(world, path, out_file, speed=path_length(path) / (frames - 1), fps=1.0,
+                             both_directions=both_directions, camera=camera, gl=gl, workers=workers, progress=False)
+
+
+def file_views(path, config, *, direction: int | None = None, block: int = 256):
+    """Sensor views of a landscape file, block by block (never the whole file in memory)."""
+    from sim.landscape import open_landscape
+
+    with open_landscape(path) as land:
+        keep = np.ones(len(land), bool) if direction is None else land.nodes["direction"] == direction
+        index = np.flatnonzero(keep)
+        for start in range(0, index.size, block):
+            sel = index[start : start + block]
+            yield sel, scenefam.views_from_panoramas(land.panoramas[sel[0] : sel[-1] + 1][sel - sel[0]], config,
+                                                     elevation_deg=land.elevation_deg)
+
+
+def corridor_curves(names, cache: Path, *, frames, camera, gl, workers, clutter=None, seed=None):
+    import worlds
+
+    config = scenefam.SensorConfig(**CORRIDOR_SENSOR)
+    out = {}
+    for name in names:
+        world = worlds.load_world(name)
+        if clutter is not None:
+            world = world.replace(clutter=clutter, seed=seed)
+        tag = f"{world.name}-{world.spec_hash()[:10]}-f{frames}"
+        f = render_path(world, cache / f"{tag}.h5", frames=frames, both_directions=False, camera=camera, gl=gl,
+                         workers=workers)
+        views = np.concatenate([v for _, v in file_views(f, config)])
+        matrix = scenefam.sad_all_pairs(views)
+        out[name] = (matrix, nearest_curve(matrix, nearest=min(25, frames - 1)))
+    return out

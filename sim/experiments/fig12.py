@@ -1,0 +1,97 @@
+"""Fig 12: corridor-survey scenes against every frame of every setting and both surveys (>25,000 scenes)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import scenefam
+from scenefam.aliasing import neighbour_recall
+from sim.experiments.base import save
+from sim.experiments.corridors import CORRIDOR_SENSOR, SETTINGS, file_views, render_path
+from sim.experiments.registry import Experiment, Row
+from sim.files import write_csv
+from sim.maps import _plt
+
+
+def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache: Path | None = None, camera=None,
+          gl="auto", workers=None, settings=SETTINGS) -> dict:
+    """Ten focal corridor-survey scenes against every frame of every setting (both directions)
+    and the lab and corridor surveys, streamed file by file."""
+    import worlds
+    from sim.camera import PanoramaCamera
+
+    cache = cache or out / "cache"
+    config = scenefam.SensorConfig(**CORRIDOR_SENSOR)
+    lat = survey.lattice
+    corridor = np.flatnonzero(survey.in_region("corridor"))
+    interior = [i for i in corridor if len(lat.neighbours(i)) == 8]
+    chosen = np.random.default_rng(0).choice(interior, size=min(focal, len(interior)), replace=False)
+    focal_views = scenefam.views_from_panoramas(survey.panoramas[chosen], config, elevation_deg=survey.elevation_deg)
+    sources = [("survey", survey.path)]
+    for name in settings:
+        f = render_path(worlds.load_world(name), cache / f"{name}-all-f{frames_per_run}.h5", frames=frames_per_run,
+                         both_directions=True, camera=camera or PanoramaCamera(), gl=gl, workers=workers)
+        sources.append((name, f))
+    sads, labels, ids = [], [], []
+    for label, f in sources:
+        for sel, views in file_views(f, config):
+            sads.append(scenefam.sad_matrix(focal_views, views))
+            labels += [label] * len(sel)
+            ids.append(sel)
+    sad = np.concatenate(sads, axis=1).astype(np.float64)
+    labels = np.asarray(labels)
+    ids = np.concatenate(ids)
+    n_scenes = sad.shape[1]
+    recalls, foreign, rows = [], 0, []
+    plt = _plt()
+    fig, axes = plt.subplots(3, 1, figsize=(12, 9))
+    order = np.random.default_rng(1).permutation(n_scenes)
+    for k, node in enumerate(chosen):
+        row = sad[k]
+        self_col = np.flatnonzero((labels == "survey") & (ids == node))
+        others = np.setdiff1d(np.arange(n_scenes), self_col)
+        best8 = others[np.argsort(row[others], kind="stable")[:8]]
+        is_survey = labels[best8] == "survey"
+        foreign += int((~is_survey).sum())
+        recall = neighbour_recall(ids[best8][is_survey].tolist(), lat.neighbours(node).tolist())
+        recalls.append(recall)
+        rows.append((int(lat.transects[node]), int(lat.points[node]), round(recall, 3), int((~is_survey).sum()),
+                     int(np.sort(row[others])[0])))
+        axes[0].plot(row, lw=0.3)
+        axes[1].plot(row[order], lw=0.3)
+        axes[2].plot(np.sort(row), lw=0.8)
+    axes[0].set(title=f"Fig 12: {len(chosen)} focal corridor scenes vs all {n_scenes} scenes (file order)", ylabel="SAD")
+    axes[1].set(title="randomised order", ylabel="SAD")
+    axes[2].set(title="rank-ordered", ylabel="SAD", xlabel="scene", xscale="log")
+    fig.tight_layout()
+    save(fig, out / "fig12_traces.png")
+    write_csv(out / "results.csv", ["focal_transect", "focal_point", "best8_neighbour_share", "best8_from_elsewhere",
+                                    "best_sad"], rows)
+    lines = [f"Fig 12: {len(chosen)} focal scenes from the corridor survey against {n_scenes} scenes "
+             f"(lab_corridor survey + {len(settings)} settings x 2 directions x {frames_per_run} frames)",
+             f"share of each focal scene's 8 most similar scenes that are its lattice neighbours: mean "
+             f"{np.mean(recalls):.2f} (min {np.min(recalls):.2f}); of the {8 * len(chosen)} best matches, {foreign} "
+             "come from other settings",
+             "paper: no aliasing; the 8 most similar scenes of each focal scene are its neighbours"]
+    return {"scenes": int(n_scenes), "mean_recall": float(np.mean(recalls)), "foreign_in_best8": foreign, "lines": lines}
+
+
+SPEC = Experiment(
+    name='fig12',
+    run=run,
+    figure='fig12_traces.png',
+    claim="No aliasing among >25,000 scenes: each focal scene's 8 best matches are its lattice neighbours.",
+    regions=None,
+    renders=True,
+    cache=True,
+    quick={'frames_per_run': 6, 'focal': 3, 'settings': ('glc_f2',)},
+    rows=(
+        Row("scenes compared", "scenes", "25,703"),
+        Row("share of the 8 best matches that are lattice neighbours", "mean_recall", "all",
+            "the 8 best matches are neighbours", lambda r: r["mean_recall"] == 1.0),
+        Row("best matches from other settings", "foreign_in_best8", "0",
+            "no best match from another setting", lambda r: r["foreign_in_best8"] == 0),
+    ),
+)

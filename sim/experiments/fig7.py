@@ -1,0 +1,61 @@
+"""Fig 7: the simple two-curve route from 56 starts at four resolutions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from scenefam.tracking import familiarity_threshold, route_from_waypoints
+from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent, starts_outside_goal
+from sim.experiments.registry import Experiment, Row
+from sim.files import write_csv
+from sim.maps import save_maps
+
+# (transect, point) waypoints on the laboratory lattice.
+ROUTE = [(6, 8), (10, 12), (14, 18), (17, 24), (22, 28), (28, 30), (33, 34), (37, 40)]
+PAPER = {10: 39, 20: 40, 40: 35, 80: 34}  # successes of 56
+
+
+def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), starts: int = 56, interval: float = 1.0,
+         divisor: float = 4.0) -> dict:
+    """The simple two-curve route from 56 evenly spaced starts at four resolutions."""
+    lat = survey.lattice
+    route = route_from_waypoints(lat, ROUTE)
+    grid = starts_outside_goal(lat, route, starts)
+    rows, panels, counts = [], [], {}
+    for n in resolutions:
+        views, memory, source = route_setup(survey, route, n, interval=interval)
+        threshold = familiarity_threshold(views, memory, divisor=divisor)
+        runs = []
+        for t, p in grid:
+            result, (path, considered) = run_agent(source, lat, lat.index(t, p), 0.0, threshold)
+            rows.append((n, t, p, int(result.success), result.T, round(result.D, 3), len(result.steps),
+                         round(result.end_distance, 3), result.failure_mode or ""))
+            runs.append((path, considered[:0], result.success))
+        counts[n] = sum(r[3] for r in rows if r[0] == n)
+        panels.append({"lattice": lat, "table": source.table, "route_xy": nodes_xy(lat, route), "runs": runs,
+                       "title": f"Fig 7 {n}x{n}: {counts[n]}/{len(grid)} reach the end", "arrows": False})
+    save_maps(out / "fig7_maps.png", panels)
+    write_csv(out / "results.csv", ["resolution", "start_transect", "start_point", "success", "T", "D_m", "steps",
+                                    "end_distance_m", "failure_mode"], rows)
+    lines = [f"Fig 7: simple route, {len(grid)} starts, 10 levels, {interval:g} deg, threshold {divisor:g}",
+             "resolution  ours       paper"]
+    for n in resolutions:
+        paper = PAPER.get(n)
+        lines.append(f"{n:4d}x{n:<4d}  {counts[n]:3d}/{len(grid)}     " + (f"{paper}/56" if paper else "-"))
+    return {"successes": counts, "starts": len(grid), "lines": lines}
+
+
+SPEC = Experiment(
+    name='fig7',
+    run=run,
+    figure='fig7_maps.png',
+    claim='A simple route is recovered from most of 56 start points at every resolution.',
+    quick={'resolutions': (10, 20), 'starts': 8},
+    rows=(
+        Row("successes of 56, 10x10", "successes/10", "39"),
+        Row("successes of 56, 20x20", "successes/20", "40"),
+        Row("successes of 56, 40x40", "successes/40", "35"),
+        Row("successes of 56, 80x80", "successes/80", "34",
+            "most starts succeed at every resolution", lambda r: all(v > r["starts"] / 2 for v in r["successes"].values())),
+    ),
+)

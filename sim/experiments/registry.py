@@ -1,0 +1,154 @@
+"""The registry of experiments: what each one needs, how it runs at quick scale, and what it
+contributes to the report. The command line's choices, ``reproduce``'s order and its report
+table are read from here, so a new experiment is one module and one ``register`` call."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import importlib
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from sim.files import write_json, write_text
+
+# The built-in experiments, in the order reproduce runs and reports them: one module each.
+BUILTIN = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter", "scenes",
+           "clutter_study")
+
+
+@dataclasses.dataclass(frozen=True)
+class Row:
+    """One line of the report's table: a number from the experiment's results.json (``path``,
+    keys joined by ``/``) beside the paper's value, and optionally the paper's qualitative
+    ``claim`` with ``holds(record) -> bool`` saying whether ours bears it out."""
+
+    label: str
+    path: str
+    paper: str
+    claim: str | None = None
+    holds: Callable[[dict], bool] | None = None
+
+    def __post_init__(self):
+        if (self.claim is None) != (self.holds is None):
+            raise ValueError(f"row {self.label!r}: give both claim and holds, or neither")
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """What an experiment is, as the command line and ``reproduce`` need to know it.
+
+    ``run(survey, out, **options) -> dict`` reads a ``SurveyViews`` of the survey ``regions``
+    it names (``None``: the whole survey), writes its files into ``out`` and returns what goes
+    into results.json, with the lines of its summary under ``"lines"``. ``renders``: it renders
+    scenes of its own, so it takes ``camera``, ``gl`` and ``workers``; ``cache``: it keeps what
+    it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run.
+    ``figure`` is the PNG the report shows, ``claim`` the paper's claim it tests, and ``rows``
+    its lines in the report's table."""
+
+    name: str
+    run: Callable[..., dict]
+    figure: str
+    claim: str
+    regions: tuple[str, ...] | None = ("lab",)
+    renders: bool = False
+    cache: bool = False
+    quick: Mapping = dataclasses.field(default_factory=dict)
+    rows: tuple[Row, ...] = ()
+
+    def __post_init__(self):
+        if not self.name.isidentifier():
+            raise ValueError(f"experiment name {self.name!r} must be a Python identifier (it names a folder and a "
+                             "command-line choice)")
+        if self.cache and not self.renders:
+            raise ValueError(f"experiment {self.name!r}: cache=True is for experiments that render (renders=True)")
+        object.__setattr__(self, "quick", MappingProxyType(dict(self.quick)))
+
+
+_REGISTRY: dict[str, Experiment] = {}
+_BUILTIN_LOADED = False
+
+
+def _load_builtin() -> None:
+    global _BUILTIN_LOADED
+    if not _BUILTIN_LOADED:
+        specs = [importlib.import_module(f"sim.experiments.{name}").SPEC for name in BUILTIN]
+        _REGISTRY.update({spec.name: spec for spec in specs})
+        _BUILTIN_LOADED = True
+
+
+def register(spec: Experiment) -> Experiment:
+    """Add an experiment (after the built-in ones); refused if its name is taken."""
+    if not isinstance(spec, Experiment):
+        raise TypeError(f"register takes an Experiment; got {type(spec).__name__}")
+    _load_builtin()
+    if spec.name in _REGISTRY:
+        raise ValueError(f"an experiment named {spec.name!r} is already registered")
+    _REGISTRY[spec.name] = spec
+    return spec
+
+
+def unregister(name: str) -> None:
+    """Remove an experiment added with ``register`` (the built-in ones stay)."""
+    if name in BUILTIN:
+        raise ValueError(f"{name!r} is a built-in experiment and cannot be removed")
+    experiment(name)
+    del _REGISTRY[name]
+
+
+def experiments() -> dict[str, Experiment]:
+    """Every experiment by name, in the order ``reproduce`` runs them."""
+    _load_builtin()
+    return dict(_REGISTRY)
+
+
+def experiment(name: str) -> Experiment:
+    """One experiment by name; an unknown name is refused with the valid ones."""
+    known = experiments()
+    if name not in known:
+        close = difflib.get_close_matches(str(name), known, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ValueError(f"experiment {name!r} is not one of: {', '.join(known)}{hint}")
+    return known[name]
+
+
+def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, **kwargs) -> dict:
+    """Run one experiment on a survey file; write its results into ``out_dir``."""
+    from sim.experiments.base import SurveyViews
+
+    spec = experiment(name)
+    out = Path(out_dir)
+    made = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    try:
+        survey = SurveyViews.load(landscape, regions=spec.regions)
+        options = {**(spec.quick if quick else {}), **kwargs}
+        result = spec.run(survey, out, **options)
+    except BaseException:
+        if made and not any(out.iterdir()):
+            out.rmdir()  # failed before writing anything: leave no empty folder
+        raise
+    seconds = time.perf_counter() - start
+    record = {k: v for k, v in result.items() if k != "lines"}
+    record.update({"experiment": name, "landscape": str(landscape), "quick": quick, "seconds": round(seconds, 2),
+                   "options": {k: list(v) if isinstance(v, tuple) else v for k, v in options.items()
+                               if isinstance(v, (int, float, str, tuple))}})
+    write_json(out / "results.json", jsonable(record))
+    write_text(out / "summary.txt", "\n".join(result["lines"] + [f"wall time {seconds:.1f} s", ""]))
+    return record
+
+
+def jsonable(value):
+    """Numpy scalars as Python numbers and keys as strings, as results.json holds them."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

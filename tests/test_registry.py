@@ -1,0 +1,107 @@
+"""The experiment registry: the command line's choices, reproduce's order and the report's table
+come from it, so an experiment registered here shows up in all three; survey regions are chosen
+by the names the world spec gives them."""
+
+import json
+
+import numpy as np
+import pytest
+
+import worlds
+from sim.cli import main
+from sim.experiments import BUILTIN, Experiment, Row, SurveyViews, experiment, experiments, register, unregister
+from sim.landscape import write_landscape
+from sim.survey import survey_nodes
+
+
+@pytest.fixture(scope="module")
+def landscape(tmp_path_factory):
+    """The lab_corridor lattice with a panorama per node that encodes its transect (no renderer)."""
+    world = worlds.load_world("lab_corridor")
+    nodes = survey_nodes(world)
+    panoramas = np.zeros((len(nodes["x"]), 8, 32), np.uint8) + nodes["transect"].astype(np.uint8)[:, None, None]
+    path = tmp_path_factory.mktemp("registry") / "lab_corridor.h5"
+    write_landscape(path, panoramas, nodes, kind="survey",
+                    metadata={"world": world.to_dict(), "lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}})
+    return path
+
+
+def _dummy(survey, out, *, scale: int = 1):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure()
+    fig.savefig(out / "dummy.png")
+    plt.close(fig)
+    nodes = int(len(survey.lattice))
+    return {"nodes": nodes, "scaled": nodes * scale, "lines": [f"dummy: {nodes} nodes, scale {scale}"]}
+
+
+@pytest.fixture
+def dummy():
+    spec = register(Experiment(name="dummy_count", run=_dummy, figure="dummy.png", claim="A dummy counts nodes.",
+                               regions=("entry", "threshold"), quick={"scale": 3},
+                               rows=(Row("nodes in entry and threshold", "nodes", "102",
+                                         "entry and threshold hold 102 nodes", lambda r: r["nodes"] == 102),
+                                     Row("nodes x scale", "scaled", "-"))))
+    yield spec
+    unregister(spec.name)
+
+
+def test_builtin_experiments_come_in_reproduce_order():
+    assert tuple(experiments()) == BUILTIN
+    assert experiment("fig9").regions is None and experiment("fig4").regions == ("lab",)
+    assert experiment("fig10").renders and not experiment("fig10").cache and experiment("fig12").cache
+
+
+def test_a_registered_experiment_is_a_cli_choice_and_runs(dummy, landscape, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["experiment", "--help"])
+    assert "dummy_count" in capsys.readouterr().out
+    assert main(["experiment", "dummy_count", "--landscape", str(landscape), "-o", str(tmp_path / "d"),
+                 "--quick"]) == 0
+    record = json.loads((tmp_path / "d" / "results.json").read_text())
+    # entry is 7 x 14 and threshold 3 x 6 lattice nodes: the regions were chosen by name
+    assert record["nodes"] == 7 * 14 + 3 * 6 and record["scaled"] == 3 * record["nodes"]
+    assert record["options"] == {"scale": 3} and "dummy: 116 nodes, scale 3" in capsys.readouterr().out
+
+
+def test_a_registered_experiment_gets_its_report_rows_and_section(dummy, landscape, tmp_path):
+    from sim.reproduce import reproduce
+
+    logs = []
+    done = reproduce(tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=logs.append,
+                     fig3={"resolution": 4})
+    assert list(done["status"]) == ["fig3", "dummy_count"]  # the registry's order, not the caller's
+    report = (tmp_path / "report.md").read_text()
+    assert "## dummy_count" in report and "A dummy counts nodes." in report and "![dummy_count](dummy_count/dummy.png)" in report
+    assert "| dummy_count | nodes in entry and threshold | 102 | 116 | entry and threshold hold 102 nodes: **does not hold** |" in report
+    assert "## fig4" not in report
+    assert "dummy_count" in (tmp_path / "report.html").read_text()
+
+
+def test_unknown_and_clashing_experiments_are_refused(dummy):
+    with pytest.raises(ValueError, match="did you mean 'fig4'"):
+        experiment("fig04")
+    with pytest.raises(ValueError, match="already registered"):
+        register(dummy)
+    with pytest.raises(ValueError, match="built-in"):
+        unregister("fig3")
+    with pytest.raises(ValueError, match="Python identifier"):
+        Experiment(name="my exp", run=_dummy, figure="x.png", claim="-")
+    with pytest.raises(ValueError, match="both claim and holds"):
+        Row("x", "x", "-", claim="a claim")
+    with pytest.raises(ValueError, match="cache=True is for experiments that render"):
+        Experiment(name="x", run=_dummy, figure="x.png", claim="-", cache=True)
+
+
+def test_survey_regions_are_chosen_by_name(landscape):
+    lab = SurveyViews.load(landscape, regions=("lab",))
+    assert len(lab.lattice) == 1800 and lab.lattice.transects.max() == 40
+    whole = SurveyViews.load(landscape)
+    corridor = whole.in_region("corridor")
+    assert corridor.sum() == 900 and (whole.panoramas[corridor] >= 51).all()
+    with pytest.raises(ValueError, match="no region 'hall'.*'lab', 'entry', 'threshold', 'corridor'"):
+        SurveyViews.load(landscape, regions=("hall",))
