@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from sim.gl import configure_gl
+from sim.render.gl import configure_gl
 
 
 def main() -> None:
@@ -22,7 +22,7 @@ def main() -> None:
     import pyrender
 
     import worlds
-    from sim.pyrender_backend import PyrenderRenderer
+    from sim.render.pyrender_backend import PyrenderRenderer
 
     renderer = PyrenderRenderer(worlds.load_world(args.world), gl=args.gl)
     ours_cache = renderer._renderer._renderer._program_cache

@@ -21,8 +21,8 @@ os.environ["LP_NUM_THREADS"] = "0"  # as in every survey worker: rasterise in th
 import numpy as np  # noqa: E402
 
 import worlds  # noqa: E402
-from sim.camera import PanoramaCamera  # noqa: E402
-from sim.render import MujocoRenderer  # noqa: E402
+from sim.render.camera import PanoramaCamera  # noqa: E402
+from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
 from sim.survey import survey, survey_nodes  # noqa: E402
 
 

@@ -123,7 +123,7 @@ def _opencv_sad(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     for j in range(0, b.shape[0], block):
         part = b[j : j + block]
         dist, idx = cv2.batchDistance(a, part, cv2.CV_32S, normType=cv2.NORM_L1, K=part.shape[0])
-        np.put_along_axis(out[:, j : j + part.shape[0]], idx, dist, axis=1)
+        np.put_along_axis(out[:, j : j + part.shape[0]], np.asarray(idx, np.intp), dist, axis=1)
 
 
 def _numpy_sad(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:

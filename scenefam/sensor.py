@@ -62,7 +62,7 @@ class SensorConfig:
             raise TypeError(f"lens must be a Lens or one of {', '.join(map(repr, LENSES))}; got {self.lens!r}")
 
     def to_dict(self) -> dict:
-        return {**dataclasses.asdict(self), "lens": self.lens.to_dict()}
+        return {**dataclasses.asdict(self), "lens": _lens(self.lens).to_dict()}
 
 
 MAX_POLAR_SIZE = 4096  # the full-resolution polar image's side: 16 MiB a view, above any camera's donut

@@ -60,7 +60,12 @@ def route_from_waypoints(lattice: Lattice, waypoints) -> Route:
     halves up). Every waypoint and every intersected node must exist. A waypoint shared by two
     segments is kept once per segment, with each segment's bearing: the cart stands there
     facing one way and then the other."""
-    pts = [tuple(int(v) for v in w) for w in waypoints]
+    pts: list[tuple[int, int]] = []
+    for w in waypoints:
+        pair = tuple(int(v) for v in w)
+        if len(pair) != 2:
+            raise ValueError(f"waypoints: {tuple(w)!r} must be a (transect, point) pair")
+        pts.append((pair[0], pair[1]))
     if len(pts) < 2:
         raise ValueError(f"waypoints must hold at least two (transect, point) nodes; got {len(pts)}")
     for t, p in pts:
@@ -72,7 +77,8 @@ def route_from_waypoints(lattice: Lattice, waypoints) -> Route:
             raise ValueError(f"waypoint (transect {ta}, point {pa}) repeats; a segment needs two distinct nodes")
         bearing = float(np.floor(np.degrees(np.arctan2(pb - pa, tb - ta)) % 360.0 + 0.5) % 360.0)
         steps = 8 * max(abs(tb - ta), abs(pb - pa))
-        seg, missing = [], []
+        seg: list[int] = []
+        missing: list[tuple[int, int]] = []
         for s in np.linspace(0.0, 1.0, steps + 1):
             t, p = int(np.floor(ta + s * (tb - ta) + 0.5)), int(np.floor(pa + s * (pb - pa) + 0.5))
             k = table[t - t0, p - p0] if 0 <= t - t0 < table.shape[0] and 0 <= p - p0 < table.shape[1] else -1
@@ -216,7 +222,8 @@ def iter_track(source: ViewSource, *, start, heading_deg: float, threshold: floa
 
 def _walk(source, start, heading, threshold, views, max_steps, heading_policy, edge_policy):
     position = start
-    positions, headings, steps = [position], [heading], []
+    positions, headings = [position], [heading]
+    steps: list[TrackStep] = []
     T, D = 0, 0.0
     success = source.at_goal(position)
     boxed_in, turned = False, False

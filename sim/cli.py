@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.errors import ScenefamError
-from sim.gl import GL_BACKENDS
 from sim.render import RENDERERS
+from sim.render.gl import GL_BACKENDS
 
 
 def _same_path(a, b) -> bool:
@@ -110,15 +110,15 @@ def _cmd_world(args) -> int:
     if args.output is None:
         raise ValueError("world show needs -o/--output PNG")
     _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.name)))
-    from worlds.plan import draw_plan
+    from sim.maps import save_world_plan
 
-    draw_plan(world, args.output)
+    save_world_plan(world, args.output)
     print(f"wrote {args.output}")
     return 0
 
 
 def _camera(args):
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
 
     try:
         lo, hi = (float(v) for v in args.elevation.split(","))
@@ -334,8 +334,8 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
     lattice step at a time; positions come back as node indices, as the table's runs do."""
     import worlds
     from scenefam.tracking import track
-    from sim.camera import PanoramaCamera
     from sim.live import LiveWorld
+    from sim.render.camera import PanoramaCamera
     from sim.tracking import LiveSource
 
     world = worlds.load_world(world_name)

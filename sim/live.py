@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 import scenefam
-from sim.camera import PanoramaCamera
 from sim.render import make_renderer
+from sim.render.camera import PanoramaCamera
 from worlds.spec import World
 
 

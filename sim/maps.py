@@ -75,3 +75,15 @@ def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
     fig.tight_layout()
     save_figure(fig, path, dpi=100)
     plt.close(fig)
+
+
+def save_world_plan(world, path, *, dpi: int = 130) -> None:
+    """Write the top-down plan of ``world`` (``worlds.plan.plan_axes``) as a PNG, atomically."""
+    from sim.files import save_figure
+    from worlds.plan import plan_axes
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(10, 8))
+    plan_axes(ax, world)
+    save_figure(fig, path, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)

@@ -70,8 +70,8 @@ def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: 
     from tqdm import tqdm
 
     import worlds
-    from sim.camera import PanoramaCamera
     from sim.experiments import experiment, experiments, run_experiment
+    from sim.render.camera import PanoramaCamera
     from sim.survey import survey
 
     if only is not None:

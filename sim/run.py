@@ -11,9 +11,9 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, TrackResult, familiarity_threshold, track
-from sim.camera import PanoramaCamera
 from sim.live import LiveWorld
 from sim.paths import CORNER_RADIUS_M
+from sim.render.camera import PanoramaCamera
 from sim.survey import trajectory_nodes
 from sim.tracking import LiveSource, standing_room
 from worlds.spec import World

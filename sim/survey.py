@@ -30,10 +30,11 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.errors import ScenefamError
-from sim.camera import PanoramaCamera
+from scenefam.lattice import Lattice
 from sim.landscape import COLUMNS, write_landscape
 from sim.paths import CORNER_RADIUS_M, smooth_path
-from worlds.check import survey_lattice
+from sim.render.camera import PanoramaCamera
+from worlds.check import survey_grid
 from worlds.spec import World
 
 CHUNK = 16
@@ -192,8 +193,8 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
     different job is refused, saying what differs, unless ``restart`` discards it. One writer
     at a time: a second job on the same output is refused while the first holds its lock.
     ``workers`` above the cores are capped at them unless ``force_workers``."""
-    from sim.gl import GL_BACKENDS
     from sim.render import RENDERERS
+    from sim.render.gl import GL_BACKENDS
 
     out_path = Path(out_path)
     if gl not in ("auto", *GL_BACKENDS):
@@ -323,9 +324,16 @@ def _existing_job(path: Path) -> str | None:
 
 def _gl_used(gl: str) -> str:
     """The platform the workers used: an explicit name, or what auto resolves to here."""
-    from sim.gl import usable_backends
+    from sim.render.gl import usable_backends
 
     return gl if gl != "auto" else usable_backends()[0]
+
+
+def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
+    """The world's survey nodes (``worlds.survey_grid``: by region in spec order, each region
+    transect-major; ``regions`` selects some by name) as a ``scenefam.Lattice``."""
+    grid = survey_grid(world, regions)
+    return Lattice(grid.transects, grid.points, pitch=grid.pitch, origin=grid.origin)
 
 
 def survey_nodes(world: World, regions: list[str] | None = None) -> dict:

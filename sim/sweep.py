@@ -81,7 +81,7 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     """Task: survey ``world`` into ``path`` (resumable, atomic; a finished file is reused)."""
     import multiprocessing
 
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
     from sim.survey import survey
 
     if multiprocessing.current_process().daemon:

@@ -282,12 +282,13 @@ def _check_worlds(sweep: Sweep) -> None:
     """Every world loads, has the region, and holds every route and start on its lattice."""
     import worlds
     from scenefam.tracking import route_from_waypoints
+    from sim.survey import survey_lattice
 
     for k, name in enumerate(sweep.worlds):
         field = f"axes.worlds[{k}]"
         try:
             world = survey_world(worlds.load_world(name), sweep.region_of(name))
-            lattice = worlds.survey_lattice(world)
+            lattice = survey_lattice(world)
         except (ValueError, OSError) as exc:
             raise SweepSpecError(sweep.source, field, f"{name!r}: {exc}") from None
         for j, route in enumerate(sweep.routes):
@@ -309,13 +310,13 @@ def survey_world(world, region):
     """``world`` with its survey cut to ``region`` (transects, points), if one is given."""
     if region is None:
         return world
+    from sim.survey import survey_lattice
     from worlds.spec import Region, Survey
 
     if world.survey is None:
         raise ValueError(f"world {world.name!r} has no survey lattice")
-    import worlds
 
-    own = worlds.survey_lattice(world)
+    own = survey_lattice(world)
     known = set(zip(own.transects.tolist(), own.points.tolist()))
     (t0, t1), (p0, p1) = region
     outside = [(t, p) for t in range(t0, t1 + 1) for p in range(p0, p1 + 1) if (t, p) not in known]

@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from sim.gl import configure_gl
+from sim.render.gl import configure_gl
 
 try:
     GL_PROBLEM = None

@@ -207,7 +207,7 @@ def test_visual_information_experiments(name, landscape, tmp_path):
 @pytest.mark.parametrize("name", ["fig11", "fig12", "clutter"])
 def test_aliasing_experiments_render_their_corridors(name, landscape, tmp_path):
     pytest.importorskip("mujoco")
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
 
     camera = PanoramaCamera(face_size=48, width=180, height=48)
     record = run_experiment(name, landscape, tmp_path / "out", quick=True, camera=camera, gl="osmesa", workers=1,
@@ -225,8 +225,8 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     pytest.importorskip("mujoco")
     import re
 
-    from sim.camera import PanoramaCamera
     from sim.experiments import experiments
+    from sim.render.camera import PanoramaCamera
     from sim.reproduce import reproduce
 
     camera = PanoramaCamera(face_size=48, width=180, height=48)

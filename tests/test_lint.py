@@ -1,4 +1,4 @@
-"""The tree passes ruff with the rules configured in pyproject.toml."""
+"""The tree passes ruff, and the core passes mypy, with the settings in pyproject.toml."""
 
 import shutil
 import subprocess
@@ -8,10 +8,20 @@ from pathlib import Path
 import pytest
 
 
+def _tool(name: str) -> str:
+    found = shutil.which(name, path=str(Path(sys.executable).parent)) or shutil.which(name)
+    if found is None:
+        pytest.fail(f"{name} is missing: scripts/setup.sh dev installs it")
+    return found
+
+
 def test_ruff_finds_nothing():
-    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
-    if ruff is None:
-        pytest.fail("ruff is missing: scripts/setup.sh dev installs it")
-    done = subprocess.run([ruff, "check", "--no-cache", "."], cwd=Path(__file__).parents[1], capture_output=True,
-                          text=True)
+    done = subprocess.run([_tool("ruff"), "check", "--no-cache", "."], cwd=Path(__file__).parents[1],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_mypy_finds_nothing_in_the_core(tmp_path):
+    done = subprocess.run([_tool("mypy"), "--cache-dir", str(tmp_path)], cwd=Path(__file__).parents[1],
+                          capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr

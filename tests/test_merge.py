@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 import worlds
-from sim.camera import PanoramaCamera
+from sim.render.camera import PanoramaCamera
 from worlds.furniture import Part
 from worlds.mjcf import to_mjcf
 from worlds.spec import world_from_dict
 from worlds.tessellate import part_triangles
 
 mujoco = pytest.importorskip("mujoco")
-from sim.render import MujocoRenderer  # noqa: E402
+from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
 from sim.survey import survey_nodes, trajectory_nodes  # noqa: E402
 
 pytestmark = pytest.mark.render

@@ -8,9 +8,9 @@ import json
 import pytest
 
 import worlds
-from sim.camera import PanoramaCamera
 from sim.cli import main
 from sim.experiments import months_later
+from sim.render.camera import PanoramaCamera
 from sim.run import RunConfig, run_live
 
 pytestmark = pytest.mark.render

@@ -16,9 +16,9 @@ from simworlds import marker_room, textured_room
 
 import scenefam
 from sim.bob import export_bob, import_bob
-from sim.camera import PanoramaCamera
 from sim.landscape import LandscapeError, open_landscape, write_landscape
 from sim.live import LiveWorld
+from sim.render.camera import PanoramaCamera
 from sim.survey import RenderWorkerError, render_trajectory, survey, trajectory_nodes
 
 pytestmark = pytest.mark.render
@@ -317,7 +317,7 @@ def test_opening_checks_truncated_and_foreign_files(tmp_path):
 
 
 def test_gl_choice_errors_name_the_valid_backends():
-    code = ("import sim.gl as g\n"
+    code = ("import sim.render.gl as g\n"
             "try:\n g.configure_gl('vulkan')\nexcept ValueError as e: print('A', e)\n"
             "g.configure_gl('osmesa')\n"
             "try:\n g.configure_gl('egl')\nexcept RuntimeError as e: print('B', e)\n")

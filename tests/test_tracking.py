@@ -168,8 +168,8 @@ def rendered(tmp_path_factory):
     pytest.importorskip("mujoco")
     from simworlds import textured_room
 
-    from sim.camera import PanoramaCamera
     from sim.landscape import open_landscape
+    from sim.render.camera import PanoramaCamera
     from sim.survey import survey
 
     world = textured_room(10, 12)

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import worlds
+from sim.survey import survey_lattice
 from worlds.mesh import Occluders, to_trimesh
 from worlds.mjcf import to_mjcf
 
@@ -34,8 +35,8 @@ def test_builtin_world_builds_everywhere(name):
 
 
 def test_lattice_sizes_match_the_paper():
-    assert len(worlds.survey_lattice(worlds.load_world("lab"))) == 1800
-    lat = worlds.survey_lattice(worlds.load_world("lab_corridor"))
+    assert len(survey_lattice(worlds.load_world("lab"))) == 1800
+    lat = survey_lattice(worlds.load_world("lab_corridor"))
     assert len(lat) == 2816
     lat.index(30, 5)
     lat.index(55, 15)
@@ -71,7 +72,7 @@ def test_clutter_zero_is_bare_and_one_is_full(name):
 
 def test_doorway_hides_the_corridor_end_from_the_lab():
     world = worlds.load_world("lab_corridor")
-    lat = worlds.survey_lattice(world)
+    lat = survey_lattice(world)
     z = world.camera_height
     a = (*lat.xy[lat.index(30, 5)], z)
     b = (*lat.xy[lat.index(55, 15)], z)
@@ -86,7 +87,7 @@ def test_every_survey_node_lies_in_free_space():
     from worlds.check import NODE_CLEARANCE
 
     world = worlds.load_world("lab_corridor")
-    lat = worlds.survey_lattice(world)
+    lat = survey_lattice(world)
     pts = np.column_stack([lat.xy, np.full(len(lat), world.camera_height)])
     for part in worlds.world_parts(world):
         assert not part.contains_many(pts, NODE_CLEARANCE).any(), part.name

@@ -6,7 +6,7 @@ from __future__ import annotations
 import difflib
 from pathlib import Path
 
-from worlds.check import check_world, survey_lattice
+from worlds.check import SurveyGrid, check_world, survey_grid
 from worlds.model import all_objects, world_parts
 from worlds.perturb import perturb
 from worlds.spec import BUILTIN_DIR, World, WorldSpecError, load_world_file, world_from_dict
@@ -33,5 +33,5 @@ def load_world(name_or_path: str | Path, *, check: bool = True) -> World:
     return world
 
 
-__all__ = ["World", "WorldSpecError", "all_objects", "builtin_names", "check_world", "load_world",
-           "load_world_file", "perturb", "survey_lattice", "world_from_dict", "world_parts"]
+__all__ = ["SurveyGrid", "World", "WorldSpecError", "all_objects", "builtin_names", "check_world", "load_world",
+           "load_world_file", "perturb", "survey_grid", "world_from_dict", "world_parts"]

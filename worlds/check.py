@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from scenefam.lattice import Lattice
 from worlds.furniture import TYPES, base_height, object_size
 from worlds.model import OUTDOOR_APRON, world_parts
 from worlds.spec import World, WorldSpecError
@@ -20,9 +21,30 @@ MAX_OVERLAP = 0.5
 SHOWN = 3  # problems of one kind listed one by one; the rest are counted
 
 
-def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
-    """The world's survey nodes as a Lattice, region by region in spec order, each region
-    transect-major. ``regions`` selects some by name."""
+@dataclasses.dataclass(frozen=True)
+class SurveyGrid:
+    """A world's survey nodes ``(transects[i], points[i])`` (1-based) on its lattice: node
+    (t, p) stands at x = origin_x + (p - 1) * pitch, y = origin_y + (t - 1) * pitch, the
+    convention of ``scenefam.Lattice`` (``sim.survey.survey_lattice`` makes one of these)."""
+
+    transects: np.ndarray
+    points: np.ndarray
+    pitch: float
+    origin: tuple[float, float]
+
+    def __len__(self) -> int:
+        return int(self.transects.shape[0])
+
+    @property
+    def xy(self) -> np.ndarray:
+        """(n, 2) positions in metres."""
+        return np.stack([self.origin[0] + (self.points - 1) * self.pitch,
+                         self.origin[1] + (self.transects - 1) * self.pitch], axis=1)
+
+
+def survey_grid(world: World, regions: list[str] | None = None) -> SurveyGrid:
+    """The world's survey nodes, region by region in spec order, each region transect-major.
+    ``regions`` selects some by name."""
     if world.survey is None:
         raise WorldSpecError(world.source, "survey", f"world {world.name!r} has no survey lattice")
     ts, ps = [], []
@@ -42,7 +64,8 @@ def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
                            indexing="ij")
         ts.append(t.reshape(-1))
         ps.append(p.reshape(-1))
-    return Lattice(np.concatenate(ts), np.concatenate(ps), pitch=world.survey.pitch, origin=world.survey.origin)
+    return SurveyGrid(np.concatenate(ts), np.concatenate(ps), float(world.survey.pitch),
+                      (float(world.survey.origin[0]), float(world.survey.origin[1])))
 
 
 def in_world(world: World, x: float, y: float) -> bool:
@@ -232,7 +255,7 @@ def _check_survey(world: World, problems: list) -> None:
                                      f"overlaps region {owner[(t, p)]!r} at transect {t}, point {p}"))
                     return
                 owner[(t, p)] = g.name
-    lattice = survey_lattice(world)
+    lattice = survey_grid(world)
     xy = lattice.xy
     inside = np.array([in_world(world, x, y) for x, y in xy])
     outside = np.flatnonzero(~inside)

@@ -3,28 +3,11 @@ transect and point (every fifth, and each region's first and last)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from worlds.check import survey_lattice
+from worlds.check import survey_grid
 from worlds.model import world_parts
 from worlds.spec import World
-
-
-def draw_plan(world: World, path: str | Path, *, dpi: int = 130) -> None:
-    """Write the plan of ``world`` as a PNG (atomically)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from sim.files import save_figure
-
-    fig, ax = plt.subplots(figsize=(10, 8))
-    plan_axes(ax, world)
-    save_figure(fig, path, dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
 
 
 def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
@@ -45,11 +28,11 @@ def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
         ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "k:", lw=0.6)
         ax.text(x0 + 0.1, y1 - 0.25, space.name, fontsize=8, style="italic")
     if world.survey is not None:
-        lattice = survey_lattice(world)
+        lattice = survey_grid(world)
         xy = lattice.xy
         ax.plot(xy[:, 0], xy[:, 1], ".", ms=1.5, color="tab:blue")
         for region in world.survey.regions if lattice_labels else ():
-            sub = survey_lattice(world, [region.name])
+            sub = survey_grid(world, [region.name])
             t_lo, t_hi = region.transects
             p_lo, p_hi = region.points
             for t, p, (x, y) in zip(sub.transects, sub.points, sub.xy):
@@ -63,5 +46,5 @@ def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
     if world.trajectories:
         ax.legend(loc="upper right", fontsize=7)
     ax.set(aspect="equal", xlabel="x east (m)", ylabel="y north (m)",
-           title=f"{world.name}: {len(parts)} parts" + (f", {len(survey_lattice(world))} survey nodes" if world.survey else ""))
+           title=f"{world.name}: {len(parts)} parts" + (f", {len(survey_grid(world))} survey nodes" if world.survey else ""))
     ax.autoscale_view()

@@ -22,7 +22,7 @@ def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.a
     false-minimum rate and recapitulation success along a route, against clutter."""
     import worlds
     from scenefam.tracking import track
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
     from sim.survey import survey as run_survey
     from sim.tracking import landscape_source
     from worlds.spec import Region

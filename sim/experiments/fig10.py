@@ -25,8 +25,8 @@ def run(survey: SurveyViews, out: Path, *, world_name: str = "lab", resolutions=
     laboratory ("months later"), the cart turning its corners on ``corner_radius`` metres,
     recapitulated on the original survey with views 1-3."""
     import worlds
-    from sim.camera import PanoramaCamera
     from sim.landscape import open_landscape
+    from sim.render.camera import PanoramaCamera
     from sim.survey import path_length, render_trajectory
 
     lat = survey.lattice

@@ -17,7 +17,7 @@ def run(survey, out: Path, *, frames: int = 50, cache: Path | None = None, camer
           settings=SETTINGS) -> dict:
     """Scenes along each setting's centre line: the SAD matrix, the nearest-25 curve, its
     local minima and the aliasing index, settings ranked."""
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
 
     cache = cache or out / "cache"
     curves = corridor_curves(settings, cache, frames=frames, camera=camera or PanoramaCamera(), gl=gl, workers=workers)

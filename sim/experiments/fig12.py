@@ -20,7 +20,7 @@ def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache:
     """Ten focal corridor-survey scenes against every frame of every setting (both directions)
     and the lab and corridor surveys, streamed file by file."""
     import worlds
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
 
     cache = cache or out / "cache"
     config = scenefam.SensorConfig(**CORRIDOR_SENSOR)

@@ -34,7 +34,7 @@ def run(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS),
     on its plain-coloured parts) under the default lens. ``survey`` (the lab_corridor survey)
     is not used."""
     import worlds
-    from sim.camera import PanoramaCamera
+    from sim.render.camera import PanoramaCamera
     from sim.survey import survey as run_survey
     from worlds.spec import Region
     from worlds.spec import Survey as SurveySpec

@@ -19,9 +19,9 @@ import os
 
 import numpy as np
 
-from sim.camera import PanoramaCamera
-from sim.gl import configure_gl
-from sim.render import Renderer
+from sim.render.base import Renderer
+from sim.render.camera import PanoramaCamera
+from sim.render.gl import configure_gl
 from worlds.spec import World
 
 # pyrender's lights are in candela with inverse-square fall-off: this scale puts a light

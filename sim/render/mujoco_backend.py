@@ -1,61 +1,16 @@
-"""Off-screen renderers of worlds into raw panoramas, behind one small interface.
-
-``make_renderer(world, backend=...)`` builds one; each owns its GL context and frees it on
-``close()`` or on leaving a ``with`` block. ``mujoco`` is the primary backend; ``pyrender``
-(optional extra) renders the world's trimesh scene.
-"""
+"""MuJoCo's classic off-screen renderer (OSMesa or EGL) of a world's MJCF: the primary backend."""
 
 from __future__ import annotations
 
-import abc
-
-import cv2
 import numpy as np
 
-from sim.camera import PanoramaCamera
-from sim.gl import configure_gl
+from sim.render.base import Renderer
+from sim.render.camera import PanoramaCamera
+from sim.render.gl import configure_gl
 from worlds.mjcf import CAMERA, to_mjcf
 from worlds.spec import World
 
-RENDERERS = ("mujoco", "pyrender")
 _HIDDEN_GROUP = 5  # a geom group MuJoCo's default visual options do not draw
-
-
-class Renderer(abc.ABC):
-    """Renders the six cube faces at a pose; subclasses give ``_faces_rgb``."""
-
-    name: str
-    gl: str
-
-    def __init__(self, world: World, camera: PanoramaCamera):
-        self.world, self.camera = world, camera
-        self._closed = False
-
-    @abc.abstractmethod
-    def _faces_rgb(self, position: np.ndarray, heading_deg: float) -> np.ndarray:
-        """(faces, rows, S, 3) uint8 faces in the camera's face order."""
-
-    def faces(self, x: float, y: float, heading_deg: float, z: float | None = None) -> np.ndarray:
-        """The gray faces (faces, rows, S) at (x, y, z), the camera heading ``heading_deg``."""
-        if self._closed:
-            raise RuntimeError(f"{self.name} renderer is closed")
-        pos = np.array([x, y, self.world.camera_height if z is None else z], float)
-        rgb = self._faces_rgb(pos, float(heading_deg))
-        n, rows, s = len(self.camera.faces), self.camera.face_rows, self.camera.face_size
-        return cv2.cvtColor(rgb.reshape(n * rows, s, 3), cv2.COLOR_RGB2GRAY).reshape(n, rows, s)
-
-    def panorama(self, x: float, y: float, heading_deg: float, z: float | None = None) -> np.ndarray:
-        """The raw equirectangular panorama (height, width) uint8 at a pose."""
-        return self.camera.panorama_from_faces(self.faces(x, y, heading_deg, z))
-
-    def close(self) -> None:
-        self._closed = True
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 class MujocoRenderer(Renderer):
@@ -137,15 +92,3 @@ class MujocoRenderer(Renderer):
                 self._context.free()
             self._gl.free()
         super().close()
-
-
-def make_renderer(world: World, *, backend: str = "mujoco", camera: PanoramaCamera = PanoramaCamera(),
-                  gl: str = "auto") -> Renderer:
-    """A renderer of ``world``: ``backend`` is one of RENDERERS."""
-    if backend == "mujoco":
-        return MujocoRenderer(world, camera, gl=gl)
-    if backend == "pyrender":
-        from sim.pyrender_backend import PyrenderRenderer
-
-        return PyrenderRenderer(world, camera, gl=gl)
-    raise ValueError(f"backend={backend!r} is not a renderer; valid names: {', '.join(RENDERERS)}")

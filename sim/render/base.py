@@ -1,0 +1,49 @@
+"""The renderer interface every backend implements: cube faces at a pose, the panorama made
+from them, and ``close()`` / a ``with`` block for the GL context it owns."""
+
+from __future__ import annotations
+
+import abc
+
+import cv2
+import numpy as np
+
+from sim.render.camera import PanoramaCamera
+from worlds.spec import World
+
+
+class Renderer(abc.ABC):
+    """Renders the six cube faces at a pose; subclasses give ``_faces_rgb``."""
+
+    name: str
+    gl: str
+
+    def __init__(self, world: World, camera: PanoramaCamera):
+        self.world, self.camera = world, camera
+        self._closed = False
+
+    @abc.abstractmethod
+    def _faces_rgb(self, position: np.ndarray, heading_deg: float) -> np.ndarray:
+        """(faces, rows, S, 3) uint8 faces in the camera's face order."""
+
+    def faces(self, x: float, y: float, heading_deg: float, z: float | None = None) -> np.ndarray:
+        """The gray faces (faces, rows, S) at (x, y, z), the camera heading ``heading_deg``."""
+        if self._closed:
+            raise RuntimeError(f"{self.name} renderer is closed")
+        pos = np.array([x, y, self.world.camera_height if z is None else z], float)
+        rgb = self._faces_rgb(pos, float(heading_deg))
+        n, rows, s = len(self.camera.faces), self.camera.face_rows, self.camera.face_size
+        return cv2.cvtColor(rgb.reshape(n * rows, s, 3), cv2.COLOR_RGB2GRAY).reshape(n, rows, s)
+
+    def panorama(self, x: float, y: float, heading_deg: float, z: float | None = None) -> np.ndarray:
+        """The raw equirectangular panorama (height, width) uint8 at a pose."""
+        return self.camera.panorama_from_faces(self.faces(x, y, heading_deg, z))
+
+    def close(self) -> None:
+        self._closed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

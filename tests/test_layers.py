@@ -1,0 +1,42 @@
+"""The packages' layers point one way: ``worlds`` (declarative scenes) imports neither ``sim`` nor
+``scenefam``, and the core ``scenefam`` imports neither ``sim`` nor ``worlds``; ``sim`` builds on
+both. Checked on every import statement, deferred ones inside functions included."""
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import worlds
+from sim.survey import survey_lattice
+
+ROOT = Path(__file__).resolve().parents[1]
+FORBIDDEN = {"worlds": ("sim", "scenefam"), "scenefam": ("sim", "worlds")}
+
+
+def _imports(path: Path):
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.lineno, node.module
+
+
+@pytest.mark.parametrize("package", sorted(FORBIDDEN))
+def test_a_lower_layer_imports_nothing_above_it(package):
+    bad = [f"{path.relative_to(ROOT)}:{line} imports {name}"
+           for path in sorted((ROOT / package).rglob("*.py"))
+           for line, name in _imports(path) if name.split(".")[0] in FORBIDDEN[package]]
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("name", worlds.builtin_names())
+def test_a_worlds_survey_grid_and_the_cores_lattice_agree(name):
+    world = worlds.load_world(name)
+    if world.survey is None:
+        pytest.skip(f"{name} has no survey lattice")
+    grid, lattice = worlds.survey_grid(world), survey_lattice(world)
+    assert np.array_equal(grid.transects, lattice.transects) and np.array_equal(grid.points, lattice.points)
+    assert np.array_equal(grid.xy, lattice.xy)
