@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 import worlds  # noqa: E402
 from sim.render.camera import PanoramaCamera  # noqa: E402
 from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
-from sim.survey import survey, survey_nodes  # noqa: E402
+from sim.render.survey import survey, survey_nodes  # noqa: E402
 
 
 def poses_of(world, count: int) -> np.ndarray:
@@ -32,7 +32,7 @@ def poses_of(world, count: int) -> np.ndarray:
         nodes = survey_nodes(world)
         xyzh = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]])
     else:
-        from sim.survey import trajectory_nodes
+        from sim.render.survey import trajectory_nodes
 
         path = world.trajectories[0]
         nodes = trajectory_nodes(path.waypoints, camera_height=world.camera_height)

@@ -110,7 +110,7 @@ def _cmd_world(args) -> int:
     if args.output is None:
         raise ValueError("world show needs -o/--output PNG")
     _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.name)))
-    from sim.maps import save_world_plan
+    from sim.plots.maps import save_world_plan
 
     save_world_plan(world, args.output)
     print(f"wrote {args.output}")
@@ -130,13 +130,13 @@ def _camera(args):
 
 def _cmd_survey(args) -> int:
     import worlds
-    from sim.survey import survey
+    from sim.render.survey import survey
 
     _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.world)))
     _check_output("-o", args.output, folder=False)
     world = worlds.load_world(args.world)
     regions = args.regions.split(",") if args.regions else None
-    path = survey(world, args.output, regions=regions, camera=_camera(args), gl=args.gl, backend=args.renderer,
+    path = survey(world, args.output, regions=regions, camera=_camera(args), gl=args.gl, renderer=args.renderer,
                   workers=args.workers, restart=args.restart, force_workers=args.force_workers)
     print(f"wrote {path}")
     return 0
@@ -154,7 +154,7 @@ def _parse_points(text: str, flag: str = "--waypoints"):
 
 def _cmd_trajectory(args) -> int:
     import worlds
-    from sim.survey import render_trajectory
+    from sim.render.survey import render_trajectory
 
     _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.world)))
     _check_output("-o", args.output, folder=False)
@@ -176,15 +176,15 @@ def _cmd_trajectory(args) -> int:
     path = render_trajectory(world, waypoints, args.output, speed=args.speed, fps=args.fps,
                              corner_radius=args.corner_radius, wobble_deg=args.wobble,
                              both_directions=args.both_directions, camera=_camera(args), gl=args.gl,
-                             backend=args.renderer, workers=args.workers, restart=args.restart,
+                             renderer=args.renderer, workers=args.workers, restart=args.restart,
                              force_workers=args.force_workers)
     print(f"wrote {path}")
     return 0
 
 
 def _cmd_landscape(args) -> int:
-    from sim.bob import export_bob, import_bob
-    from sim.landscape import open_landscape
+    from sim.io.bob import export_bob, import_bob
+    from sim.io.landscape_file import open_landscape
 
     if args.action == "import-bob":
         if args.target is None:
@@ -254,7 +254,7 @@ def _cmd_reproduce(args) -> int:
 def _cmd_run(args) -> int:
     import scenefam
     import worlds
-    from sim.run import RunConfig, run_live, write_run
+    from sim.agents.live_run import RunConfig, run_live, write_run
 
     if (args.route is None) == (args.route_nodes is None):
         raise ValueError("give the route as --route 'x,y;...' (metres) or --route-nodes 'transect,point;...'")
@@ -334,9 +334,9 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
     lattice step at a time; positions come back as node indices, as the table's runs do."""
     import worlds
     from scenefam.tracking import track
-    from sim.live import LiveWorld
+    from sim.agents.tracker import LiveSource
     from sim.render.camera import PanoramaCamera
-    from sim.tracking import LiveSource
+    from sim.render.live import LiveWorld
 
     world = worlds.load_world(world_name)
     if world.spec_hash() != metadata.get("world_hash"):
@@ -366,10 +366,10 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
 def _cmd_track(args) -> int:
     import scenefam
     from scenefam.tracking import route_from_waypoints, track
-    from sim.files import write_csv, write_json
-    from sim.landscape import open_landscape
-    from sim.maps import run_xy, save_maps
-    from sim.tracking import landscape_views, run_record, same_lattice, track_setup
+    from sim.agents.tracker import landscape_views, run_record, same_lattice, track_setup
+    from sim.io.files import write_csv, write_json
+    from sim.io.landscape_file import open_landscape
+    from sim.plots.maps import run_xy, save_maps
 
     waypoints = _parse_nodes(args.route, "--route")
     starts = [s for text in args.start or () for s in _parse_nodes(text, "--start")]
@@ -445,7 +445,7 @@ def _cmd_track(args) -> int:
     save_maps(out / "track_map.png", [{"lattice": lattice, "table": source.table, "route_xy": lattice.xy[route.nodes],
                                        "runs": drawn, "title": title}], ncols=1, size=7)
     if args.video:
-        from sim.video import write_run_video
+        from sim.plots.video import write_run_video
 
         frames = write_run_video(args.video, lattice=lattice, views=views, memory=memory,
                                  route_xy=lattice.xy[route.nodes], table=source.table, result=results[0],
@@ -462,7 +462,7 @@ def build_parser() -> argparse.ArgumentParser:
     from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, THRESHOLD_REFERENCES
     from sim.experiments import experiments
     from sim.paths import CORNER_RADIUS_M
-    from sim.video import MAX_FRAMES
+    from sim.plots.video import MAX_FRAMES
 
     parser = argparse.ArgumentParser(prog="scenefam", description="Navigation by scene familiarity testbed")
     parser.add_argument("-v", "--verbose", action="store_true", help="log what is chosen automatically")

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from sim.files import save_figure, write_csv, write_json, write_text
+from sim.io.files import save_figure, write_csv, write_json, write_text
 from sim.synthetic import BoxRoom
 
 

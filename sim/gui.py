@@ -457,7 +457,7 @@ class GuiApp:
         return self._export(write)
 
     def _export_png(self):
-        from sim.maps import run_xy, save_maps
+        from sim.plots.maps import run_xy, save_maps
 
         def write(run, folder):
             lat = run.setup.lattice
@@ -470,7 +470,7 @@ class GuiApp:
         return self._export(write)
 
     def _export_mp4(self):
-        from sim.video import write_run_video
+        from sim.plots.video import write_run_video
 
         def write(run, folder):
             lat = run.setup.lattice

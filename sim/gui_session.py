@@ -87,7 +87,7 @@ def parse_route_text(text: str) -> list[tuple[int, int]]:
 
 class GuiSession:
     """Holds what one tab works on. Heavy work (``setup``) is memoised per landscape, sensor,
-    route and interval, and also cached on disk beside the landscape by ``sim.tracking``."""
+    route and interval, and also cached on disk beside the landscape by ``sim.agents.tracker``."""
 
     def __init__(self, landscapes: dict[str, Path]):
         self.landscapes = dict(landscapes)
@@ -100,7 +100,7 @@ class GuiSession:
 
     def open(self, name: str) -> None:
         """Open one of the landscapes given (by file name); anything else, a path included, is refused."""
-        from sim.landscape import open_landscape
+        from sim.io.landscape_file import open_landscape
 
         if name not in self.landscapes:
             raise GuiError(f"unknown landscape {name!r}: this page serves only {', '.join(sorted(self.landscapes))}")
@@ -154,8 +154,8 @@ class GuiSession:
         return self.start if self.start is not None else self.waypoints[0]
 
     def views(self, settings: GuiSettings) -> np.ndarray:
-        from sim.landscape import open_landscape
-        from sim.tracking import landscape_views
+        from sim.agents.tracker import landscape_views
+        from sim.io.landscape_file import open_landscape
 
         key = (self.name, settings.sensor())
         if key not in self._views:
@@ -164,9 +164,9 @@ class GuiSession:
         return self._views[key]
 
     def setup(self, settings: GuiSettings):
-        """The shared setup of a run (``sim.tracking.track_setup``, as ``scenefam track`` makes it)."""
-        from sim.landscape import open_landscape
-        from sim.tracking import track_setup
+        """The shared setup of a run (``sim.agents.tracker.track_setup``, as ``scenefam track`` makes it)."""
+        from sim.agents.tracker import track_setup
+        from sim.io.landscape_file import open_landscape
 
         settings = settings.checked()
         route = self.route()
@@ -219,7 +219,7 @@ class Run:
         return scenefam.sad_matrix(turned, memory)[0]
 
     def record(self) -> dict:
-        from sim.tracking import run_record
+        from sim.agents.tracker import run_record
 
         if self.result is None:
             raise GuiError("the run has not ended yet")

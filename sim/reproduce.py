@@ -16,7 +16,7 @@ import json
 import time
 from pathlib import Path
 
-from sim.files import write_json, write_text
+from sim.io.files import write_json, write_text
 
 EXPECTED_MINUTES = {False: 20, True: 3}
 
@@ -41,7 +41,7 @@ def _fmt(value) -> str:
 
 
 def _job_key(name: str, quick: bool, options: dict, landscape: Path) -> str:
-    from sim.landscape import open_landscape
+    from sim.io.landscape_file import open_landscape
 
     with open_landscape(landscape) as land:
         survey_id = land.metadata.get("job") or land.metadata.get("world_hash")
@@ -72,7 +72,7 @@ def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: 
     import worlds
     from sim.experiments import experiment, experiments, run_experiment
     from sim.render.camera import PanoramaCamera
-    from sim.survey import survey
+    from sim.render.survey import survey
 
     if only is not None:
         wanted = {experiment(name).name for name in only}

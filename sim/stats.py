@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from sim.files import atomic_path
+from sim.io.files import atomic_path
 
 LAGS_DEG = (1, 2, 5, 10, 20, 45, 90, 180)
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.errors import ScenefamError
-from sim.files import atomic_path, save_figure, write_csv, write_json, write_text
+from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
 from sim.sweepcell import COLUMNS, evaluate_cell
 from sim.sweepspec import Sweep, survey_world
 
@@ -31,7 +31,7 @@ logger = logging.getLogger(__name__)
 SERIAL = "serial"  # --scheduler value: run every task in this process, no Dask
 # What an evaluation cell's rows are computed by: a change to any of them redoes every cell.
 _CODE_FILES = ("scenefam/sensor.py", "scenefam/rotation.py", "scenefam/tracking.py", "scenefam/aliasing.py",
-               "sim/tracking.py", "sim/sweepcell.py")
+               "sim/agents/tracker.py", "sim/sweepcell.py")
 
 
 def _code_version() -> str:
@@ -82,7 +82,7 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     import multiprocessing
 
     from sim.render.camera import PanoramaCamera
-    from sim.survey import survey
+    from sim.render.survey import survey
 
     if multiprocessing.current_process().daemon:
         raise ScenefamError("this Dask worker is a daemon process and cannot start a render process: start workers "

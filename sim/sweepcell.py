@@ -8,7 +8,7 @@ import json
 import math
 from pathlib import Path
 
-from sim.files import write_json
+from sim.io.files import write_json
 from sim.sweepspec import Sweep
 
 COLUMNS = ("sweep", "kind", "world", "clutter", "dressing", "seed", "resolution", "levels", "route", "interval_deg",
@@ -21,8 +21,8 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
     """Task: every row of one evaluation cell, written to ``cells_dir/KEY.json``; returns the rows' count."""
     import scenefam
     from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
-    from sim.landscape import open_landscape
-    from sim.tracking import landscape_table, landscape_views
+    from sim.agents.tracker import landscape_table, landscape_views
+    from sim.io.landscape_file import open_landscape
 
     if _in_dask_worker():
         import numba

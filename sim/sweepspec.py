@@ -282,7 +282,7 @@ def _check_worlds(sweep: Sweep) -> None:
     """Every world loads, has the region, and holds every route and start on its lattice."""
     import worlds
     from scenefam.tracking import route_from_waypoints
-    from sim.survey import survey_lattice
+    from sim.render.survey import survey_lattice
 
     for k, name in enumerate(sweep.worlds):
         field = f"axes.worlds[{k}]"
@@ -310,7 +310,7 @@ def survey_world(world, region):
     """``world`` with its survey cut to ``region`` (transects, points), if one is given."""
     if region is None:
         return world
-    from sim.survey import survey_lattice
+    from sim.render.survey import survey_lattice
     from worlds.spec import Region, Survey
 
     if world.survey is None:

@@ -110,7 +110,7 @@ def test_bad_arguments_get_one_line_before_any_work(tmp_path, monkeypatch, capsy
 def test_user_errors_are_one_line_and_bugs_keep_their_traceback(monkeypatch, capsys):
     import sim.cli
     from scenefam import ScenefamError
-    from sim.survey import OutputLockedError
+    from sim.render.survey import OutputLockedError
 
     def locked(args):
         raise OutputLockedError("another job is writing out.h5")

@@ -11,8 +11,8 @@ import scenefam
 import worlds
 from sim.cli import main
 from sim.experiments import run_experiment
-from sim.landscape import open_landscape, write_landscape
-from sim.survey import survey_nodes
+from sim.io.landscape_file import open_landscape, write_landscape
+from sim.render.survey import survey_nodes
 from sim.synthetic import BoxRoom
 
 pytestmark = pytest.mark.render
@@ -131,7 +131,7 @@ def test_memory_from_another_landscape(landscape, tmp_path, capsys):
 def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(landscape, tmp_path):
     import shutil
 
-    from sim.tracking import landscape_views
+    from sim.agents.tracker import landscape_views
 
     copy = tmp_path / "copy.h5"
     shutil.copy(landscape, copy)
@@ -156,7 +156,7 @@ def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(l
 def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape, tmp_path):
     import shutil
 
-    from sim.tracking import landscape_table, landscape_views
+    from sim.agents.tracker import landscape_table, landscape_views
 
     copy = tmp_path / "copy.h5"
     shutil.copy(landscape, copy)

@@ -13,8 +13,8 @@ import pytest
 
 import worlds
 from sim.cli import main
-from sim.landscape import write_landscape
-from sim.survey import survey_nodes
+from sim.io.landscape_file import write_landscape
+from sim.render.survey import survey_nodes
 from sim.synthetic import BoxRoom
 from worlds.spec import Region, Survey
 
@@ -114,7 +114,7 @@ def _wait(page, predicate, what, timeout=60.0):
 
 
 def test_route_placed_by_clicks_runs_as_scenefam_track(server, browser, landscape, tmp_path):
-    from sim.landscape import open_landscape
+    from sim.io.landscape_file import open_landscape
 
     with open_landscape(landscape) as land:
         lattice = land.lattice()
@@ -172,7 +172,7 @@ def test_bad_input_gets_a_message_never_a_traceback(server, browser, tmp_path):
 
 
 def test_two_tabs_are_two_sessions(server, browser, landscape):
-    from sim.landscape import open_landscape
+    from sim.io.landscape_file import open_landscape
 
     with open_landscape(landscape) as land:
         lattice = land.lattice()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import worlds
-from sim.survey import survey_lattice
+from sim.render.survey import survey_lattice
 
 ROOT = Path(__file__).resolve().parents[1]
 FORBIDDEN = {"worlds": ("sim", "scenefam"), "scenefam": ("sim", "worlds")}

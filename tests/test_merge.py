@@ -14,7 +14,7 @@ from worlds.tessellate import part_triangles
 
 mujoco = pytest.importorskip("mujoco")
 from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
-from sim.survey import survey_nodes, trajectory_nodes  # noqa: E402
+from sim.render.survey import survey_nodes, trajectory_nodes  # noqa: E402
 
 pytestmark = pytest.mark.render
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sim.paths import smooth_path
-from sim.survey import trajectory_nodes
+from sim.render.survey import trajectory_nodes
 
 
 def _steps(path, ds):

@@ -10,8 +10,8 @@ import pytest
 import worlds
 from sim.cli import main
 from sim.experiments import BUILTIN, Experiment, Row, SurveyViews, experiment, experiments, register, unregister
-from sim.landscape import write_landscape
-from sim.survey import survey_nodes
+from sim.io.landscape_file import write_landscape
+from sim.render.survey import survey_nodes
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,10 @@ import json
 import pytest
 
 import worlds
+from sim.agents.live_run import RunConfig, run_live
 from sim.cli import main
 from sim.experiments import months_later
 from sim.render.camera import PanoramaCamera
-from sim.run import RunConfig, run_live
 
 pytestmark = pytest.mark.render
 
@@ -71,7 +71,7 @@ def test_run_command_writes_the_run_and_its_map(tmp_path, capsys):
 
 
 def test_track_live_on_the_lattice_equals_track_on_the_survey(tmp_path, capsys):
-    from sim.survey import survey
+    from sim.render.survey import survey
 
     spec = tmp_path / "room.toml"
     spec.write_text('extends = "lab"\nname = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'

@@ -15,11 +15,11 @@ import pytest
 from simworlds import marker_room, textured_room
 
 import scenefam
-from sim.bob import export_bob, import_bob
-from sim.landscape import LandscapeError, open_landscape, write_landscape
-from sim.live import LiveWorld
+from sim.io.bob import export_bob, import_bob
+from sim.io.landscape_file import LandscapeError, open_landscape, write_landscape
 from sim.render.camera import PanoramaCamera
-from sim.survey import RenderWorkerError, render_trajectory, survey, trajectory_nodes
+from sim.render.live import LiveWorld
+from sim.render.survey import RenderWorkerError, render_trajectory, survey, trajectory_nodes
 
 pytestmark = pytest.mark.render
 
@@ -211,8 +211,8 @@ def test_rerun_after_completion_and_foreign_partials(tmp_path):
 def test_a_failed_first_attempt_leaves_nothing_to_block_the_corrected_one(tmp_path):
     world = textured_room(1, 2)
     out = tmp_path / "s.h5"
-    with pytest.raises(ValueError, match="backend='bogus' is not a renderer"):
-        survey(world, out, camera=SMALL, gl="osmesa", backend="bogus", workers=1, progress=False)
+    with pytest.raises(ValueError, match="renderer='bogus' is not a renderer"):
+        survey(world, out, camera=SMALL, gl="osmesa", renderer="bogus", workers=1, progress=False)
     assert not Path(str(out) + ".partial").exists() and not out.exists()
     assert survey(world, out, camera=SMALL, gl="osmesa", workers=1, progress=False).exists()
 
@@ -226,7 +226,7 @@ def test_a_final_write_killed_part_way_leaves_no_temporary_after_the_rerun(tmp_p
 
 
 def test_a_second_writer_of_the_same_output_is_refused(tmp_path):
-    from sim.survey import OutputLockedError, _output_lock
+    from sim.render.survey import OutputLockedError, _output_lock
 
     out = tmp_path / "s.h5"
     with _output_lock(out):
@@ -339,7 +339,7 @@ def test_pyrender_backend_marker_turn_and_shader_cache():
     from sim.render import make_renderer
 
     camera = PanoramaCamera(face_size=64, width=360, height=60)
-    with make_renderer(marker_room(), backend="pyrender", camera=camera) as r:
+    with make_renderer(marker_room(), "pyrender", camera=camera) as r:
         north = r.panorama(3.0, 3.0, 0.0)
         cache = r._renderer._renderer._program_cache._program_cache
         compiled = len(cache)
@@ -347,8 +347,8 @@ def test_pyrender_backend_marker_turn_and_shader_cache():
         assert len(cache) == compiled  # programs are reused, not recompiled every frame
     assert abs(int(np.argmax(north[25:35].mean(axis=0))) - 90) <= 2
     assert np.abs(east.astype(int) - np.roll(north, -90, axis=1)).mean() < 0.5
-    with pytest.raises(ValueError, match="backend='vray' is not a renderer; valid names: mujoco, pyrender"):
-        make_renderer(marker_room(), backend="vray")
+    with pytest.raises(ValueError, match="renderer='vray' is not a renderer; valid names: mujoco, pyrender"):
+        make_renderer(marker_room(), "vray")
     # Closing pyrender must leave the GL display MuJoCo shares usable.
     with LiveWorld(marker_room(), camera=camera) as live:
         assert live.panorama(3.0, 3.0, 0.0).max() > 200
@@ -380,13 +380,13 @@ def small_disk(tmp_path):
 
 
 def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file(small_disk):
-    from sim.landscape import COLUMNS
+    from sim.io.landscape_file import COLUMNS
 
     rng = np.random.default_rng(0)
     panoramas = rng.integers(0, 255, (40, 128, 512), dtype=np.uint8)  # ~2.6 MB even compressed: noise
     nodes = {c: np.zeros(40) for c in COLUMNS}
     # in a child process, so a crash inside libhdf5 would show as a signal, not take pytest down
-    code = ("import numpy as np, sys; from sim.landscape import write_landscape, COLUMNS\n"
+    code = ("import numpy as np, sys; from sim.io.landscape_file import write_landscape, COLUMNS\n"
             "p = np.random.default_rng(0).integers(0, 255, (40, 128, 512), dtype=np.uint8)\n"
             "try:\n"
             f"    write_landscape({str(small_disk / 'l.h5')!r}, p, {{c: np.zeros(40) for c in COLUMNS}}, kind='survey',"
@@ -397,7 +397,7 @@ def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file
     assert done.returncode == 3 and "OSError 28" in done.stdout, (done.returncode, done.stdout, done.stderr)
     assert list(small_disk.iterdir()) == []  # neither the file nor its temporary
     with pytest.raises(OSError):
-        from sim.landscape import write_landscape
+        from sim.io.landscape_file import write_landscape
 
         write_landscape(small_disk / "l.h5", panoramas, nodes, kind="survey", metadata={})
     assert list(small_disk.iterdir()) == []
@@ -416,13 +416,13 @@ def test_a_full_disk_while_rendering_fails_in_one_line_and_resumes_cleanly(small
     # a chunk cut short (as a crash mid-write would leave it) is rendered again, not trusted
     chunk = sorted(partial.glob("chunk_*.npy"))[0]
     chunk.write_bytes(chunk.read_bytes()[:100])
-    from sim.survey import _chunk_ok
+    from sim.render.survey import _chunk_ok
 
     assert not _chunk_ok(chunk, 16) and not chunk.exists()
 
 
 def test_a_corrupt_landscape_is_found_by_verify_and_not_exported(tmp_path):
-    from sim.landscape import COLUMNS
+    from sim.io.landscape_file import COLUMNS
 
     rng = np.random.default_rng(1)
     path = tmp_path / "l.h5"
@@ -440,7 +440,7 @@ def test_a_corrupt_landscape_is_found_by_verify_and_not_exported(tmp_path):
 
 
 def test_a_forged_survey_without_its_lattice_is_an_error_not_a_keyerror(tmp_path):
-    from sim.landscape import COLUMNS
+    from sim.io.landscape_file import COLUMNS
 
     path = tmp_path / "forged.h5"
     write_landscape(path, np.zeros((4, 8, 16), np.uint8), {c: np.ones(4) for c in COLUMNS}, kind="survey",
@@ -470,11 +470,11 @@ def test_ctrl_c_ends_a_survey_at_once_with_one_line_and_keeps_its_chunks(tmp_pat
 
 
 def test_more_workers_than_cores_are_capped(tmp_path, caplog):
-    with caplog.at_level("WARNING", logger="sim.survey"):
+    with caplog.at_level("WARNING", logger="sim.render.survey"):
         survey(textured_room(1, 2), tmp_path / "s.h5", camera=SMALL, gl="osmesa", workers=1000, progress=False)
     assert f"workers=1000 capped at the {os.cpu_count()} cores" in caplog.text
     caplog.clear()
-    with caplog.at_level("WARNING", logger="sim.survey"):
+    with caplog.at_level("WARNING", logger="sim.render.survey"):
         survey(textured_room(1, 2), tmp_path / "f.h5", camera=SMALL, gl="osmesa", workers=os.cpu_count() + 1,
                force_workers=True, progress=False)
     assert "capped" not in caplog.text

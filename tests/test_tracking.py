@@ -168,16 +168,16 @@ def rendered(tmp_path_factory):
     pytest.importorskip("mujoco")
     from simworlds import textured_room
 
-    from sim.landscape import open_landscape
+    from sim.io.landscape_file import open_landscape
     from sim.render.camera import PanoramaCamera
-    from sim.survey import survey
+    from sim.render.survey import survey
 
     world = textured_room(10, 12)
     camera = PanoramaCamera(face_size=48, width=180, height=48)
     path = survey(world, tmp_path_factory.mktemp("track") / "s.h5", camera=camera, gl="osmesa", workers=2,
                   progress=False)
     config = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=120)
-    from sim.tracking import landscape_views
+    from sim.agents.tracker import landscape_views
 
     with open_landscape(path) as land:
         return world, camera, config, land.lattice(), landscape_views(land, config)
@@ -185,7 +185,7 @@ def rendered(tmp_path_factory):
 
 @pytest.mark.render
 def test_rendered_straight_route_is_followed_and_joined(rendered):
-    from sim.tracking import landscape_source
+    from sim.agents.tracker import landscape_source
 
     world, camera, config, lat, views = rendered
     route = route_from_waypoints(lat, [(18, 15), (27, 15)])
@@ -206,8 +206,8 @@ def test_rendered_straight_route_is_followed_and_joined(rendered):
 
 @pytest.mark.render
 def test_live_agent_agrees_with_the_landscape_agent(rendered):
-    from sim.live import LiveWorld
-    from sim.tracking import LiveSource, landscape_source
+    from sim.agents.tracker import LiveSource, landscape_source
+    from sim.render.live import LiveWorld
 
     world, camera, config, lat, views = rendered
     route = route_from_waypoints(lat, [(18, 12), (26, 16)])

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import worlds
-from sim.survey import survey_lattice
+from sim.render.survey import survey_lattice
 from worlds.mesh import Occluders, to_trimesh
 from worlds.mjcf import to_mjcf
 

@@ -25,7 +25,7 @@ SHOWN = 3  # problems of one kind listed one by one; the rest are counted
 class SurveyGrid:
     """A world's survey nodes ``(transects[i], points[i])`` (1-based) on its lattice: node
     (t, p) stands at x = origin_x + (p - 1) * pitch, y = origin_y + (t - 1) * pitch, the
-    convention of ``scenefam.Lattice`` (``sim.survey.survey_lattice`` makes one of these)."""
+    convention of ``scenefam.Lattice`` (``sim.render.survey.survey_lattice`` makes one of these)."""
 
     transects: np.ndarray
     points: np.ndarray

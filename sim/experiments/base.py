@@ -10,7 +10,7 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import LandscapeSource, Route, route_memory, track
-from sim.maps import _plt, run_xy
+from sim.plots.maps import _plt, run_xy
 
 
 @dataclasses.dataclass
@@ -29,7 +29,7 @@ class SurveyViews:
     @classmethod
     def load(cls, path, *, regions: tuple[str, ...] | None = None) -> "SurveyViews":
         """The nodes of a survey file in the named ``regions`` of its world's survey (all by default)."""
-        from sim.landscape import open_landscape
+        from sim.io.landscape_file import open_landscape
 
         with open_landscape(path) as land:
             lat = land.lattice()
@@ -121,7 +121,7 @@ def starts_outside_goal(lat, route, starts: int) -> list[tuple[int, int]]:
 
 
 def save(fig, path) -> None:
-    from sim.files import save_figure
+    from sim.io.files import save_figure
 
     save_figure(fig, path, dpi=100)
     _plt().close(fig)

@@ -11,8 +11,8 @@ from scenefam.tracking import familiarity_threshold, route_from_waypoints, route
 from sim.experiments.base import SurveyViews, save
 from sim.experiments.corridors import corridor_curves
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import _plt
+from sim.io.files import write_csv
+from sim.plots.maps import _plt
 
 
 def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.arange(0, 1.01, 0.1), 2)),
@@ -22,9 +22,9 @@ def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.a
     false-minimum rate and recapitulation success along a route, against clutter."""
     import worlds
     from scenefam.tracking import track
+    from sim.agents.tracker import landscape_source
     from sim.render.camera import PanoramaCamera
-    from sim.survey import survey as run_survey
-    from sim.tracking import landscape_source
+    from sim.render.survey import survey as run_survey
     from worlds.spec import Region
     from worlds.spec import Survey as SurveySpec
 

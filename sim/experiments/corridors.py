@@ -16,7 +16,7 @@ CORRIDOR_SENSOR = dict(resolution=100, levels=100, geometry="polar")
 
 
 def render_path(world, out_file, *, frames: int, both_directions: bool, camera, gl, workers):
-    from sim.survey import path_length, render_trajectory
+    from sim.render.survey import path_length, render_trajectory
 
     path = world.trajectories[0].waypoints
     return render_trajectory(world, path, out_file, speed=path_length(path) / (frames - 1), fps=1.0,
@@ -25,7 +25,7 @@ def render_path(world, out_file, *, frames: int, both_directions: bool, camera, 
 
 def file_views(path, config, *, direction: int | None = None, block: int = 256):
     """Sensor views of a landscape file, block by block (never the whole file in memory)."""
-    from sim.landscape import open_landscape
+    from sim.io.landscape_file import open_landscape
 
     with open_landscape(path) as land:
         keep = np.ones(len(land), bool) if direction is None else land.nodes["direction"] == direction

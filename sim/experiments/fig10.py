@@ -10,9 +10,9 @@ import scenefam
 from scenefam.tracking import familiarity_threshold, route_from_frames
 from sim.experiments.base import SurveyViews, months_later, route_setup, run_agent
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import save_maps
+from sim.io.files import write_csv
 from sim.paths import CORNER_RADIUS_M
+from sim.plots.maps import save_maps
 
 # The pushed cart, in metres: from the fume hood, round the island, to the bookshelf.
 PATH = [(6.06, 1.64), (6.06, 5.45), (1.45, 5.45), (1.45, 1.6), (2.25, 1.3)]
@@ -25,9 +25,9 @@ def run(survey: SurveyViews, out: Path, *, world_name: str = "lab", resolutions=
     laboratory ("months later"), the cart turning its corners on ``corner_radius`` metres,
     recapitulated on the original survey with views 1-3."""
     import worlds
-    from sim.landscape import open_landscape
+    from sim.io.landscape_file import open_landscape
     from sim.render.camera import PanoramaCamera
-    from sim.survey import path_length, render_trajectory
+    from sim.render.survey import path_length, render_trajectory
 
     lat = survey.lattice
     later = months_later(worlds.load_world(world_name), seed=8)

@@ -9,8 +9,8 @@ import numpy as np
 from sim.experiments.base import save
 from sim.experiments.corridors import SETTINGS, corridor_curves
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import _plt
+from sim.io.files import write_csv
+from sim.plots.maps import _plt
 
 
 def run(survey, out: Path, *, frames: int = 50, cache: Path | None = None, camera=None, gl="auto", workers=None,

@@ -11,8 +11,8 @@ from scenefam.aliasing import neighbour_recall
 from sim.experiments.base import save
 from sim.experiments.corridors import CORRIDOR_SENSOR, SETTINGS, file_views, render_path
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import _plt
+from sim.io.files import write_csv
+from sim.plots.maps import _plt
 
 
 def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache: Path | None = None, camera=None,

@@ -9,8 +9,8 @@ import numpy as np
 import scenefam
 from sim.experiments.base import save
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import _plt
+from sim.io.files import write_csv
+from sim.plots.maps import _plt
 
 PAPER = "mean SAD ~1.2e4 in the middle of the room to ~1.7e4 next to the door at t40 p1; a ridge along transects 22-23"
 

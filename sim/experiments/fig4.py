@@ -7,8 +7,8 @@ from pathlib import Path
 import scenefam
 from sim.experiments.base import save
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import _plt
+from sim.io.files import write_csv
+from sim.plots.maps import _plt
 
 PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9.4, 80: 6.0}}
 

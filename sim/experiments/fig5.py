@@ -10,8 +10,8 @@ import scenefam
 from scenefam.tracking import route_from_waypoints, route_memory
 from sim.experiments.base import SurveyViews, nodes_xy
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import save_maps
+from sim.io.files import write_csv
+from sim.plots.maps import save_maps
 
 # (transect, point) on the laboratory lattice.
 FOCAL = (20, 22)

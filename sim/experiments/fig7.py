@@ -7,8 +7,8 @@ from pathlib import Path
 from scenefam.tracking import familiarity_threshold, route_from_waypoints
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent, starts_outside_goal
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import save_maps
+from sim.io.files import write_csv
+from sim.plots.maps import save_maps
 
 # (transect, point) waypoints on the laboratory lattice.
 ROUTE = [(6, 8), (10, 12), (14, 18), (17, 24), (22, 28), (28, 30), (33, 34), (37, 40)]

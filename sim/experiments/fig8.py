@@ -7,8 +7,8 @@ from pathlib import Path
 from scenefam.tracking import familiarity_threshold, route_from_waypoints, route_memory
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import save_maps
+from sim.io.files import write_csv
+from sim.plots.maps import save_maps
 
 # The "ou" in cursive across the lab's width (points 4-42), 98 lattice steps. The paper's
 # routes are long: its Fig 6 route holds about 75 views and its fastest Fig 8 success took

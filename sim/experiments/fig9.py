@@ -7,8 +7,8 @@ from pathlib import Path
 from scenefam.tracking import familiarity_threshold, route_from_waypoints
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import save_maps
+from sim.io.files import write_csv
+from sim.plots.maps import save_maps
 
 # (transect, point) waypoints on the lab_corridor lattice: the lab, the doorway, the corridor.
 ROUTE = [(30, 5), (36, 10), (42, 8), (46, 7), (50, 7), (53, 10), (55, 15)]

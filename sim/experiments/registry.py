@@ -14,7 +14,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from sim.files import write_json, write_text
+from sim.io.files import write_json, write_text
 
 # The built-in experiments, in the order reproduce runs and reports them: one module each.
 BUILTIN = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter", "scenes",

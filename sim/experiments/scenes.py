@@ -11,8 +11,8 @@ import numpy as np
 import scenefam
 from sim.experiments.base import SurveyViews
 from sim.experiments.registry import Experiment, Row
-from sim.files import write_csv
-from sim.maps import _plt
+from sim.io.files import write_csv
+from sim.plots.maps import _plt
 
 # id: (description, lens, histeq): the mapping before the lens model, the default Bloggie
 # model, and the Bloggie model with one thing changed at a time.
@@ -35,7 +35,7 @@ def run(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS),
     is not used."""
     import worlds
     from sim.render.camera import PanoramaCamera
-    from sim.survey import survey as run_survey
+    from sim.render.survey import survey as run_survey
     from worlds.spec import Region
     from worlds.spec import Survey as SurveySpec
 
@@ -96,7 +96,7 @@ def _trend(idf: dict, ridf: dict, resolutions) -> dict:
 
 
 def _plot(path: Path, results: dict, resolutions) -> None:
-    from sim.files import save_figure
+    from sim.io.files import save_figure
 
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))

@@ -1,6 +1,6 @@
 """Off-screen renderers of worlds into raw panoramas, behind one small interface.
 
-``make_renderer(world, backend=...)`` builds one; each owns its GL context and frees it on
+``make_renderer(world, renderer)`` builds one; each owns its GL context and frees it on
 ``close()`` or on leaving a ``with`` block. ``mujoco`` is the primary backend; ``pyrender``
 (optional extra) renders the world's trimesh scene. Backends are imported only when chosen,
 so a missing optional one costs nothing until it is asked for.
@@ -23,13 +23,13 @@ RENDERERS = tuple(_BACKENDS)
 __all__ = ["RENDERERS", "Renderer", "make_renderer"]
 
 
-def make_renderer(world: World, *, backend: str = "mujoco", camera: PanoramaCamera = PanoramaCamera(),
+def make_renderer(world: World, renderer: str = "mujoco", *, camera: PanoramaCamera = PanoramaCamera(),
                   gl: str = "auto") -> Renderer:
-    """A renderer of ``world``: ``backend`` is one of RENDERERS."""
-    if backend not in _BACKENDS:
-        close = difflib.get_close_matches(str(backend), RENDERERS, n=1)
+    """A renderer of ``world``: ``renderer`` is one of RENDERERS."""
+    if renderer not in _BACKENDS:
+        close = difflib.get_close_matches(str(renderer), RENDERERS, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ValueError(f"backend={backend!r} is not a renderer; valid names: {', '.join(RENDERERS)}{hint}")
-    module, cls = _BACKENDS[backend]
+        raise ValueError(f"renderer={renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}{hint}")
+    module, cls = _BACKENDS[renderer]
     return getattr(importlib.import_module(module), cls)(world, camera, gl=gl)
 

@@ -62,7 +62,7 @@ def run_xy(lattice: scenefam.Lattice, result) -> tuple[np.ndarray, np.ndarray]:
 
 def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
     """Draw ``panels`` (dicts of draw_map keywords) in a grid and save the PNG atomically."""
-    from sim.files import save_figure
+    from sim.io.files import save_figure
 
     plt = _plt()
     n = len(panels)
@@ -79,7 +79,7 @@ def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
 
 def save_world_plan(world, path, *, dpi: int = 130) -> None:
     """Write the top-down plan of ``world`` (``worlds.plan.plan_axes``) as a PNG, atomically."""
-    from sim.files import save_figure
+    from sim.io.files import save_figure
     from worlds.plan import plan_axes
 
     plt = _plt()

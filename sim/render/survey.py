@@ -31,7 +31,7 @@ import numpy as np
 
 from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
-from sim.landscape import COLUMNS, write_landscape
+from sim.io.landscape_file import COLUMNS, write_landscape
 from sim.paths import CORNER_RADIUS_M, smooth_path
 from sim.render.camera import PanoramaCamera
 from worlds.check import survey_grid
@@ -47,14 +47,14 @@ class RenderWorkerError(ScenefamError, RuntimeError):
     """A render worker could not start, or a chunk's workers kept dying or hanging."""
 
 
-def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, backend: str, partial: str) -> None:
+def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_name: str, partial: str) -> None:
     """A render worker: build one renderer, then render the chunks the parent sends until None."""
     os.environ["LP_NUM_THREADS"] = "0"  # rasterise in the calling thread: one core per worker, no hand-off
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     try:
         from sim.render import make_renderer
 
-        renderer = make_renderer(world, backend=backend, camera=camera, gl=gl)
+        renderer = make_renderer(world, renderer_name, camera=camera, gl=gl)
     except Exception as exc:
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
         return
@@ -185,7 +185,7 @@ def _versions() -> dict:
 
 
 def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: PanoramaCamera = PanoramaCamera(),
-                 gl: str = "auto", backend: str = "mujoco", workers: int | None = None, progress: bool = True,
+                 gl: str = "auto", renderer: str = "mujoco", workers: int | None = None, progress: bool = True,
                  extra_metadata: dict | None = None, restart: bool = False, force_workers: bool = False) -> Path:
     """Render the panorama of every row of ``nodes`` (columns of COLUMNS) into ``out_path``.
 
@@ -199,8 +199,8 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
     out_path = Path(out_path)
     if gl not in ("auto", *GL_BACKENDS):
         raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
-    if backend not in RENDERERS:
-        raise ValueError(f"backend={backend!r} is not a renderer; valid names: {', '.join(RENDERERS)}")
+    if renderer not in RENDERERS:
+        raise ValueError(f"renderer={renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}")
     cores = os.cpu_count() or 1
     workers = cores if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -210,7 +210,7 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
         workers = cores
     poses = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]]).astype(np.float64)
     chunks = [(i, poses[s : s + CHUNK]) for i, s in enumerate(range(0, len(poses), CHUNK))]
-    job = {"world": world.spec_hash(), "camera": camera.to_dict(), "gl": gl, "backend": backend, "kind": kind}
+    job = {"world": world.spec_hash(), "camera": camera.to_dict(), "gl": gl, "backend": renderer, "kind": kind}
     key = hashlib.sha256(json.dumps(job, sort_keys=True).encode() + poses.tobytes()).hexdigest()
     if out_path.exists() and _existing_job(out_path) == key:
         return out_path  # already rendered by the same job: nothing to do
@@ -220,12 +220,12 @@ def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: Pano
             stale.unlink()
         fresh = _prepare_partial(partial, key, {**job, "poses": len(poses), "chunks": len(chunks)}, restart)
         try:
-            _render_missing(partial, chunks, poses, world, camera, gl, backend, workers, kind, progress)
+            _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers, kind, progress)
         except BaseException:
             if fresh and not list(partial.glob("chunk_*.npy")):
                 shutil.rmtree(partial, ignore_errors=True)  # failed before rendering anything: leave nothing
             raise
-        _finish(out_path, partial, chunks, nodes, world, backend, gl, camera, key, kind, extra_metadata)
+        _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata)
     return out_path
 
 
@@ -273,7 +273,7 @@ def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
     return True
 
 
-def _render_missing(partial, chunks, poses, world, camera, gl, backend, workers, kind, progress) -> None:
+def _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers, kind, progress) -> None:
     from tqdm import tqdm
 
     todo = [c for c in chunks if not _chunk_ok(partial / f"chunk_{c[0]:06d}.npy", len(c[1]))]
@@ -282,7 +282,7 @@ def _render_missing(partial, chunks, poses, world, camera, gl, backend, workers,
                    desc=f"{kind} {world.name}", disable=not progress)
         sizes = {i: len(p) for i, p in chunks}
         try:
-            _render_chunks(todo, workers, (world, camera, gl, backend, str(partial)),
+            _render_chunks(todo, workers, (world, camera, gl, renderer, str(partial)),
                            lambda index: bar.update(sizes[index]))
         finally:
             bar.close()
@@ -301,11 +301,11 @@ def _chunk_ok(path: Path, rows: int) -> bool:
     return False
 
 
-def _finish(out_path, partial, chunks, nodes, world, backend, gl, camera, key, kind, extra_metadata) -> None:
+def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata) -> None:
     panoramas = np.concatenate([np.load(partial / f"chunk_{i:06d}.npy") for i, _ in chunks])
     gl_name = _gl_used(gl)
     metadata = {"world": world.to_dict(), "world_hash": world.spec_hash(), "world_name": world.name,
-                "renderer": backend, "gl": gl_name, "camera": camera.to_dict(), "versions": _versions(), "job": key,
+                "renderer": renderer, "gl": gl_name, "camera": camera.to_dict(), "versions": _versions(), "job": key,
                 **(extra_metadata or {})}
     write_landscape(out_path, panoramas, nodes, kind=kind, metadata=metadata)
     shutil.rmtree(partial)
@@ -313,7 +313,7 @@ def _finish(out_path, partial, chunks, nodes, world, backend, gl, camera, key, k
 
 def _existing_job(path: Path) -> str | None:
     """The job key a complete landscape file was written by, or None if it is unreadable."""
-    from sim.landscape import LandscapeError, open_landscape
+    from sim.io.landscape_file import LandscapeError, open_landscape
 
     try:
         with open_landscape(path) as land:
@@ -371,7 +371,7 @@ def trajectory_nodes(waypoints, *, camera_height: float, speed: float = 0.5, fps
     frames = (2 if both_directions else 1) * (smooth_path(pts, corner_radius=corner_radius).length / (speed / fps) + 1)
     if not frames <= MAX_TRAJECTORY_FRAMES:
         raise ValueError(f"speed={speed} m/s at fps={fps} asks for {frames:,.0f} frames, above the limit "
-                         f"{MAX_TRAJECTORY_FRAMES:,} (sim.survey.MAX_TRAJECTORY_FRAMES): lower --fps or raise --speed")
+                         f"{MAX_TRAJECTORY_FRAMES:,} (sim.render.survey.MAX_TRAJECTORY_FRAMES): lower --fps or raise --speed")
     columns = {c: [] for c in COLUMNS}
     for direction in (0, 1) if both_directions else (0,):
         path = smooth_path(pts if direction == 0 else pts[::-1], corner_radius=corner_radius)

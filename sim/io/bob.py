@@ -11,8 +11,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from sim.files import atomic_path, write_text
-from sim.landscape import COLUMNS, Landscape, LandscapeError, write_landscape
+from sim.io.files import atomic_path, write_text
+from sim.io.landscape_file import COLUMNS, Landscape, LandscapeError, write_landscape
 
 ENTRIES = "database_entries.csv"
 ROUTE_HEADER = ["X [mm]", "Y [mm]", "Z [mm]", "Heading [degrees]", "Filename"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 import scenefam
-from sim.maps import _plt, draw_map
+from sim.plots.maps import _plt, draw_map
 
 MAX_FRAMES = 600
 
@@ -90,7 +90,7 @@ def _write_frames(path, count: int, draw, *, fps: float, max_frames: int) -> int
     """Draw ``draw(k, ax_map, ax_monitor, ax_current, ax_best)`` for the first ``max_frames`` of
     ``count`` frames into an MP4 at ``path`` (atomically); returns the frame count. The monitor
     and view axes are cleared for each frame; the map is ``draw``'s to clear or keep."""
-    from sim.files import atomic_path
+    from sim.io.files import atomic_path
 
     if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
         raise ValueError(f"max_frames={max_frames!r} must be a whole number >= 1")

@@ -16,10 +16,10 @@ class LiveWorld:
     It owns a renderer (and so a GL context): ``close()`` it, or use it in a ``with`` block.
     """
 
-    def __init__(self, world: World, *, camera: PanoramaCamera = PanoramaCamera(), backend: str = "mujoco",
+    def __init__(self, world: World, *, camera: PanoramaCamera = PanoramaCamera(), renderer: str = "mujoco",
                  gl: str = "auto"):
         self.world, self.camera = world, camera
-        self.renderer = make_renderer(world, backend=backend, camera=camera, gl=gl)
+        self.renderer = make_renderer(world, renderer, camera=camera, gl=gl)
 
     def panorama(self, x: float, y: float, heading_deg: float) -> np.ndarray:
         return self.renderer.panorama(x, y, heading_deg)

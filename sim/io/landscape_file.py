@@ -23,7 +23,7 @@ import numpy as np
 from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
 from scenefam.sensor import PANORAMA_ELEVATION_DEG
-from sim.files import atomic_path
+from sim.io.files import atomic_path
 
 FORMAT = "scenefam-landscape"
 VERSION = 1

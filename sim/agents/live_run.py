@@ -11,11 +11,11 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, TrackResult, familiarity_threshold, track
-from sim.live import LiveWorld
+from sim.agents.tracker import LiveSource, standing_room
 from sim.paths import CORNER_RADIUS_M
 from sim.render.camera import PanoramaCamera
-from sim.survey import trajectory_nodes
-from sim.tracking import LiveSource, standing_room
+from sim.render.live import LiveWorld
+from sim.render.survey import trajectory_nodes
 from worlds.spec import World
 
 LEARN_EVERY_M = 0.127  # a training view every this many metres: the paper's survey pitch
@@ -133,7 +133,7 @@ def run_live(world: World, waypoints, *, start, config: RunConfig = RunConfig(),
         run_seconds = time.perf_counter() - begin
         render = timed.seconds - seconds_before
         if video is not None:
-            from sim.video import write_live_video
+            from sim.plots.video import write_live_video
 
             write_live_video(video, live=live, world=target, config=config.sensor, memory=learned.views,
                              route_xy=learned.xy, result=result, threshold=threshold, max_frames=video_max_frames)
@@ -153,8 +153,8 @@ def write_run(out, result: TrackResult, record: dict, *, world: World, run_world
     run_map.png (the run world's plan, the learned route, the agent's path, its considered views)."""
     from pathlib import Path
 
-    from sim.files import save_figure, write_json
-    from sim.maps import _plt
+    from sim.io.files import save_figure, write_json
+    from sim.plots.maps import _plt
     from worlds.plan import plan_axes
 
     out = Path(out)

@@ -16,7 +16,7 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, route_memory
-from sim.live import LiveWorld
+from sim.render.live import LiveWorld
 from worlds.check import NODE_CLEARANCE, in_world
 from worlds.model import world_parts
 
