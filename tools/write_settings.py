@@ -10,8 +10,7 @@ name = "{name}"
 description = "{desc}"
 seed = 0
 camera_height = 1.28
-ambient = {ambient}
-
+{ambient}
 [dressing]
 level = {clutter}   # as sparse as the corridor's clutter: these settings were chosen for homogeneity
 
@@ -46,9 +45,10 @@ intensity = {li}
 count = 7
 step = [{ls}, 0.0, 0.0]
 '''
-def write(name, title, desc, L, W, H, mats, body, *, ambient=0.3, clutter=0.1, max_clutter=40, zd=0.5, outdoor=False, li=0.14):
+def write(name, title, desc, L, W, H, mats, body, *, ambient=None, clutter=0.1, max_clutter=40, zd=0.5, outdoor=False, li=0.14):
     cy = round(W / 2, 3)
-    txt = HEAD.format(title=title, name=name, desc=desc, ambient=ambient, clutter=clutter, max_clutter=max_clutter,
+    # Indoors the uniform light is the room's inter-reflection (worlds.lighting); outdoors the sky's.
+    txt = HEAD.format(title=title, name=name, desc=desc, ambient="" if ambient is None else f"ambient = {ambient}\n", clutter=clutter, max_clutter=max_clutter,
                       space="walkway" if outdoor else "corridor", zl=L - 0.5, zd=zd, L=L, W=W, H=H,
                       ceiling='' if outdoor else 'ceiling_material = "ceiling"\n',
                       outdoor='outdoor = true\n' if outdoor else '', oy=round(cy - 2 * 0.127, 3), cy=cy, tl=L - 1.0,

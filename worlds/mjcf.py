@@ -1,8 +1,11 @@
 """World to MJCF: an XML string plus its assets, for ``mujoco.MjModel.from_xml_string``.
 
 Every geom is static and collision-free (contype 0): the world is scenery for a camera.
-Lighting is the spec's fixed lights with the ambient share spread over them; the headlight is
-off, because a headlight follows each cube-face camera and leaves brightness seams.
+Lighting (``worlds.lighting``) is the spec's fixed lights, ceiling luminaires shining down as
+Lambertian panels (spot lights with a 90-degree cut-off and exponent 1), and the uniform
+inter-reflected light, drawn as every material's emission: MuJoCo attenuates and spot-limits a
+light's own ambient term, and a headlight's ambient would take one of the 8 lights fixed-function
+GL draws. The headlight is off: it would follow each cube-face camera and leave seams.
 
 Two forms of the same scene. ``merge=True`` (the default) joins the parts into meshes: one
 per textured material and one per plain colour and emission (a palette texture would merge
@@ -23,6 +26,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from worlds.furniture import Part
+from worlds.lighting import ambient_level, attenuation_coefficients
 from worlds.model import shell_parts, world_parts
 from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
@@ -39,15 +43,6 @@ COARSE_BELOW = 0.5
 
 def _f(values) -> str:
     return " ".join(f"{v:.6g}" for v in values)
-
-
-def _attenuation(falloff: float) -> str:
-    """MuJoCo's light attenuation 1 / (a0 + a1 d + a2 d^2) for a ceiling luminaire: inverse-square
-    far away, capped near the lamp (an extended panel, not a point), and equal to the nominal
-    intensity at ``falloff`` metres; 0 turns fall-off off."""
-    if falloff <= 0:
-        return "1 0 0"
-    return f"0.5 0 {0.5 / falloff**2:.6g}"
 
 
 def part_quat(part: Part) -> tuple[float, float, float, float]:
@@ -98,12 +93,13 @@ def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg
     if any(s.outdoor for s in world.spaces):
         sky = _f(world.sky_color)
         asset_lines.append(f'<texture name="sky" type="skybox" builtin="flat" rgb1="{sky}" rgb2="{sky}" width="16" height="16"/>')
+    ambient = ambient_level(world)
     textured: dict[str, float] = {}  # textured material -> texrepeat
     for name, mat in world.materials:
         image = texture_image(name, mat, world.seed)
-        common = f'specular="0" shininess="0" reflectance="0" emission="{mat.emission:.6g}"'
+        common = f'specular="0" shininess="0" reflectance="0" emission="{mat.emission + ambient:.6g}"'
         if image is None:
-            asset_lines.append(_plain_material(name, mat.color, mat.emission, world.surface_detail, merge=merge))
+            asset_lines.append(_plain_material(name, mat.color, mat.emission, ambient, world.surface_detail, merge=merge))
             continue
         file = f"tex_{name}.png"
         assets[file] = png_bytes(image)
@@ -115,23 +111,22 @@ def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg
         asset_lines.append(f'<material name={quoteattr(name)} texture={quoteattr("tex_" + name)} '
                            f'{repeat} rgba="1 1 1 1" {common}/>')
     body = []
-    n_lights = max(1, len(world.lights))
-    ambient = world.ambient / n_lights
-    falloff = _attenuation(world.light_falloff)
+    falloff = _f(attenuation_coefficients(world.light_falloff))
     shadow = "true" if world.shadows else "false"
     for k, light in enumerate(world.lights):
         diffuse = _f(c * light.intensity for c in light.color)
+        beam = 'cutoff="90" exponent="1"' if light.beam == "down" else 'cutoff="180" exponent="0"'
         body.append(f'<light name="light_{k}" pos="{_f(light.position)}" dir="0 0 -1" directional="false" '
-                    f'diffuse="{diffuse}" specular="0 0 0" ambient="{_f([ambient] * 3)}" castshadow="{shadow}" '
-                    f'attenuation="{falloff}" cutoff="180" exponent="0"/>')
+                    f'diffuse="{diffuse}" specular="0 0 0" ambient="0 0 0" castshadow="{shadow}" '
+                    f'attenuation="{falloff}" {beam}/>')
     grain = world.surface_detail > 0
     if grain:
         assets["tex_grain.png"] = png_bytes(grain_image(world.surface_detail, world.seed))
         asset_lines.append('<texture name="tex_grain" type="2d" file="tex_grain.png"/>')
     if merge:
-        _merged(world, parts, textured, assets, asset_lines, body)
+        _merged(world, parts, textured, ambient, assets, asset_lines, body)
     else:
-        _primitives(world, parts, asset_lines, body)
+        _primitives(world, parts, ambient, asset_lines, body)
     body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
     xml = "\n".join([
         f"<mujoco model={quoteattr(world.name)}>",
@@ -152,12 +147,12 @@ def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg
     return xml, assets
 
 
-def _plain_material(name: str, rgb, emission: float, grain: float, *, merge: bool) -> str:
-    """A plain-coloured material; with ``grain`` > 0 (and no emission: lamps stay uniform) it
-    carries the surface grain, its colour raised by 1 / (1 - grain) so the mean stays put.
-    Merged meshes bake the grain's repeat into their texture coordinates; primitives take it
-    from ``texuniform``."""
-    common = f'specular="0" shininess="0" reflectance="0" emission="{emission:.6g}"'
+def _plain_material(name: str, rgb, emission: float, ambient: float, grain: float, *, merge: bool) -> str:
+    """A plain-coloured material lit also by the uniform ``ambient``; with ``grain`` > 0 (and no
+    emission of its own: lamps stay uniform) it carries the surface grain, its colour raised by
+    1 / (1 - grain) so the mean stays put. Merged meshes bake the grain's repeat into their
+    texture coordinates; primitives take it from ``texuniform``."""
+    common = f'specular="0" shininess="0" reflectance="0" emission="{emission + ambient:.6g}"'
     if grain <= 0 or emission > 0:
         return f'<material name={quoteattr(name)} rgba="{_f(rgb)} 1" {common}/>'
     lifted = _f(min(1.0, c / (1.0 - grain)) for c in rgb)
@@ -166,7 +161,7 @@ def _plain_material(name: str, rgb, emission: float, grain: float, *, merge: boo
     return f'<material name={quoteattr(name)} texture="tex_grain" {repeat} rgba="{lifted} 1" {common}/>'
 
 
-def _primitives(world: World, parts: list[Part], asset_lines: list[str], body: list[str]) -> None:
+def _primitives(world: World, parts: list[Part], ambient: float, asset_lines: list[str], body: list[str]) -> None:
     colours: dict[tuple, str] = {}
     for part in parts:
         if part.shape == "box":
@@ -181,18 +176,20 @@ def _primitives(world: World, parts: list[Part], asset_lines: list[str], body: l
             rgb = tuple(part.rgb or DEFAULT_RGB)
             look = f'material="{colours.setdefault(rgb, f"_colour_{len(colours)}")}"'
         else:
-            look = f'rgba="{_f(part.rgb or DEFAULT_RGB)} 1"'
-            if part.emission:
-                look += f' material="_emissive_{int(round(part.emission * 100))}"'
+            # The geom's rgba overrides its material's; the material carries the emission.
+            look = f'rgba="{_f(part.rgb or DEFAULT_RGB)} 1" material="_emissive_{int(round(part.emission * 100))}"'
         body.append(f'<geom name={quoteattr(part.name)} type="{kind}" pos="{_f(part.center)}" '
                     f'quat="{_f(part_quat(part))}" size="{size}" {look} contype="0" conaffinity="0"/>')
     for rgb, name in colours.items():
-        asset_lines.append(_plain_material(name, rgb, 0.0, world.surface_detail, merge=False))
-    for level in sorted({int(round(p.emission * 100)) for p in parts if p.emission and not p.material}):
-        asset_lines.append(f'<material name="_emissive_{level}" emission="{level / 100:.6g}" specular="0" shininess="0"/>')
+        asset_lines.append(_plain_material(name, rgb, 0.0, ambient, world.surface_detail, merge=False))
+    plain = [p for p in parts if not p.material and not (world.surface_detail > 0 and not p.emission)]
+    for level in sorted({int(round(p.emission * 100)) for p in plain}):
+        # rgba at MuJoCo's geom default, which a geom of that colour does not override
+        asset_lines.append(f'<material name="_emissive_{level}" rgba="0.5 0.5 0.5 1" emission="{level / 100 + ambient:.6g}" '
+                           'specular="0" shininess="0"/>')
 
 
-def _merged(world: World, parts: list[Part], textured: dict[str, float], assets: dict[str, bytes],
+def _merged(world: World, parts: list[Part], textured: dict[str, float], ambient: float, assets: dict[str, bytes],
             asset_lines: list[str], body: list[str]) -> None:
     # Shells (floors, walls, ceilings) are drawn last: the furniture in front of them is then
     # already in the depth buffer, and the rasteriser skips shading the wall behind it.
@@ -215,7 +212,7 @@ def _merged(world: World, parts: list[Part], textured: dict[str, float], assets:
         tris = part_triangles(part, texrepeat=repeat, coarse_below=COARSE_BELOW)
         groups.setdefault((part.name in shells, material), []).append(tris)
     for (rgb, emission), name in colours.items():
-        asset_lines.append(_plain_material(name, rgb, emission, world.surface_detail, merge=True))
+        asset_lines.append(_plain_material(name, rgb, emission, ambient, world.surface_detail, merge=True))
     for n, (shell, material) in enumerate(sorted(groups, key=lambda key: (key[0], _natural(key[1])))):
         merged = Triangles.concatenate(groups[(shell, material)])
         # Vertices relative to the mesh's centre keep float32 precise in large worlds.

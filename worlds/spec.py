@@ -100,6 +100,7 @@ class Light:
     position: tuple[float, float, float]
     intensity: float = 0.5
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    beam: str = "down"  # "down": a ceiling luminaire, Lambertian, nothing above the horizontal; "omni": a bare lamp
 
 
 @dataclasses.dataclass(frozen=True)
@@ -154,7 +155,7 @@ class World:
     light_falloff: float = 1.5  # metres at which a light's reach is its nominal intensity; 0: no fall-off
     shadows: bool = False
     camera_height: float = 1.28
-    ambient: float = 0.3
+    ambient: float | str = "room"  # uniform light; "room": the rooms' inter-reflected light (worlds.lighting)
     sky_color: tuple[float, float, float] = (0.75, 0.85, 0.95)
     objects: tuple[Object, ...] = ()
     lights: tuple[Light, ...] = ()
@@ -373,11 +374,22 @@ def _repeat(r: _Reader) -> list[Object]:
 def _lights(r: _Reader) -> list[Light]:
     """One light, or ``count`` of them ``step`` metres apart."""
     li = Light(position=r.vec("position", 3, required=True), intensity=r.float("intensity", 0.5, minimum=0.0),
-               color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True))
+               color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True), beam=r.str("beam", "down", choices=("down", "omni")))
     count = r.int("count", 1, minimum=1, maximum=MAX_REPEAT_COUNT, limit="worlds.spec.MAX_REPEAT_COUNT")
     step = r.vec("step", 3, (0.0, 0.0, 0.0))
     r.finish()
     return [dataclasses.replace(li, position=tuple(p + k * d for p, d in zip(li.position, step))) for k in range(count)]
+
+
+def _ambient(r: _Reader) -> float | str:
+    """``ambient``: "room" (the split-flux estimate of the rooms' inter-reflected light) or a
+    uniform level 0..1 (an outdoor world's sky light, or a chosen value)."""
+    value, _ = r._get("ambient", "room", False)
+    if isinstance(value, str):
+        if value != "room":
+            raise r.error("ambient", f"{value!r} is not allowed; give \"room\" or a number 0..1")
+        return value
+    return r.float("ambient", minimum=0.0, maximum=1.0)
 
 
 def _region(r: _Reader) -> Region:
@@ -464,7 +476,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     world = World(
         name=r.str("name", required=True), description=r.str("description", ""),
         seed=r.int("seed", 0, minimum=0), camera_height=r.float("camera_height", 1.28, positive=True),
-        ambient=r.float("ambient", 0.3, minimum=0.0, maximum=1.0),
+        ambient=_ambient(r),
         light_falloff=r.float("light_falloff", 1.5, minimum=0.0), shadows=r.bool("shadows", False),
         surface_detail=r.float("surface_detail", 0.0, minimum=0.0, maximum=0.8),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),

@@ -22,6 +22,7 @@ import numpy as np
 from sim.render.base import Renderer
 from sim.render.camera import PanoramaCamera
 from sim.render.gl import configure_gl
+from worlds.lighting import ambient_level
 from worlds.spec import World
 
 # pyrender's lights are in candela with inverse-square fall-off: this scale puts a light
@@ -81,12 +82,15 @@ class PyrenderRenderer(Renderer):
 
         merged = trimesh.util.concatenate(list(to_trimesh(world).geometry.values()))
         sky = list(world.sky_color) + [1.0] if any(s.outdoor for s in world.spaces) else [0, 0, 0, 1]
-        self.scene = pyrender.Scene(ambient_light=[world.ambient] * 3, bg_color=sky)
+        self.scene = pyrender.Scene(ambient_light=[ambient_level(world)] * 3, bg_color=sky)
         self.scene.add(pyrender.Mesh.from_trimesh(merged, smooth=False))
         for light in world.lights:
-            pose = np.eye(4)
+            pose = np.eye(4)  # a pyrender spot shines along its -z: straight down
             pose[:3, 3] = light.position
-            self.scene.add(pyrender.PointLight(color=light.color, intensity=light.intensity * _LIGHT_SCALE), pose=pose)
+            power = {"color": light.color, "intensity": light.intensity * _LIGHT_SCALE}
+            lamp = (pyrender.SpotLight(**power, innerConeAngle=0.0, outerConeAngle=np.pi / 2) if light.beam == "down"
+                    else pyrender.PointLight(**power))
+            self.scene.add(lamp, pose=pose)
         self._camera_node = self.scene.add(pyrender.PerspectiveCamera(
             yfov=np.radians(camera.face_fovy_deg), aspectRatio=camera.face_size / camera.face_rows, znear=0.01,
             zfar=200.0))
