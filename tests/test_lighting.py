@@ -49,7 +49,7 @@ def test_the_split_flux_estimate_scales_as_the_physics_says():
 
 def test_outdoor_and_unlit_worlds_have_no_inter_reflection():
     walk = worlds.load_world("brooks_walk")
-    assert walk.ambient == 0.45 and indirect_light(walk) == 0.0
+    assert walk.ambient == 0.021 and indirect_light(walk) == 0.0
     assert indirect_light(_room().replace(lights=())) == 0.0
 
 

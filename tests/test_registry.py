@@ -105,3 +105,35 @@ def test_survey_regions_are_chosen_by_name(landscape):
     assert corridor.sum() == 900 and (whole.panoramas[corridor] >= 51).all()
     with pytest.raises(ValueError, match="no region 'hall'.*'lab', 'entry', 'threshold', 'corridor'"):
         SurveyViews.load(landscape, regions=("hall",))
+
+
+@pytest.mark.slow
+def test_the_html_report_renders_in_a_browser(dummy, landscape, tmp_path):
+    """The report as a reader sees it: Debian's chromium (Playwright) opens report.html, every
+    figure loads, the table holds one line per row and the tally of claims stands above it."""
+    import shutil
+
+    from sim.reproduce import reproduce
+
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.fail("Debian's chromium is missing: scripts/setup.sh dev installs it")
+    from playwright.sync_api import sync_playwright
+
+    done = reproduce(tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=lambda _: None,
+                     fig3={"resolution": 4})
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1200, "height": 900})
+        page.goto((tmp_path / "report.html").as_uri())
+        page.wait_for_load_state("load")
+        images = page.evaluate("() => [...document.images].map(i => [i.getAttribute('src'), i.naturalWidth])")
+        rows = page.evaluate("() => document.querySelectorAll('table tr').length")
+        tally = page.evaluate("() => document.querySelector('p b').textContent")
+        shot = page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
+        browser.close()
+    assert sorted(src for src, _ in images) == ["dummy_count/dummy.png", "fig3/fig3_landscape.png"]
+    assert all(width > 0 for _, width in images), images
+    assert rows == 1 + len(done["rows"])  # the header and one line per row
+    assert tally.startswith("Of the paper's 3 qualitative claims tabled here,")
+    assert shot[:8] == b"\x89PNG\r\n\x1a\n" and len(shot) > 10_000

@@ -47,7 +47,9 @@ step = [{ls}, 0.0, 0.0]
 '''
 def write(name, title, desc, L, W, H, mats, body, *, ambient=None, clutter=0.1, max_clutter=40, zd=0.5, outdoor=False, li=0.14):
     cy = round(W / 2, 3)
-    # Indoors the uniform light is the room's inter-reflection (worlds.lighting); outdoors the sky's.
+    # Indoors the uniform light is the room's inter-reflection (worlds.lighting); outdoors the sky's,
+    # which for the walkway is the level it had when its 0.45 was shared among its 7 lamps and
+    # attenuated with distance from each (0.012-0.026 along the path, mean 0.021).
     txt = HEAD.format(title=title, name=name, desc=desc, ambient="" if ambient is None else f"ambient = {ambient}\n", clutter=clutter, max_clutter=max_clutter,
                       space="walkway" if outdoor else "corridor", zl=L - 0.5, zd=zd, L=L, W=W, H=H,
                       ceiling='' if outdoor else 'ceiling_material = "ceiling"\n',
@@ -204,4 +206,4 @@ write("brooks_walk", "Modelled on Brooks Walk: an outdoor campus walkway with tr
       + '\n[[objects]]\ntype = "building_facade"\nname = "hall_north"\nposition = [12.0, 6.8]\nfacing = 180\nsize = [18.0, 1.0, 12.0]\nmaterial = "brick"\n'
       + '\n[[objects]]\ntype = "building_facade"\nname = "library_north"\nposition = [32.0, 6.8]\nfacing = 180\nsize = [14.0, 1.0, 9.0]\nmaterial = "stone"\n'
       + '\n[[objects]]\ntype = "building_facade"\nname = "hall_south"\nposition = [20.0, -0.8]\nsize = [22.0, 1.0, 10.0]\nmaterial = "brick"\n',
-      outdoor=True, clutter=0.2, li=0.3, ambient=0.45)
+      outdoor=True, clutter=0.2, li=0.3, ambient=0.021)

@@ -168,10 +168,12 @@ def same_lattice(a: scenefam.Lattice, b: scenefam.Lattice, name_a, name_b) -> No
                      "views must come from the same nodes")
 
 
-def landscape_source(lattice, views, memory, route: Route, *, interval_deg: float, geometry: str) -> LandscapeSource:
-    """A LandscapeSource whose per-node table is the quiver map of ``views`` against ``memory``."""
+def landscape_source(lattice, views, memory, route: Route, *, interval_deg: float, geometry: str,
+                     route_xy=None) -> LandscapeSource:
+    """A LandscapeSource whose per-node table is the quiver map of ``views`` against ``memory``
+    (``route_xy``: the route's own positions when it is a free path, not lattice nodes)."""
     table = scenefam.quiver_map(views, memory, interval_deg=interval_deg, geometry=geometry)
-    return LandscapeSource(lattice, table, route)
+    return LandscapeSource(lattice, table, route, route_xy=route_xy)
 
 
 def standing_room(world):

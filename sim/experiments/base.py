@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.tracking import LandscapeSource, Route, route_memory, track
+from scenefam.tracking import Route, route_memory, track
+from sim.agents.tracker import landscape_source
 from sim.plots.maps import _plt, run_xy
 
 
@@ -84,8 +85,9 @@ def route_setup(survey: SurveyViews, route: Route, n: int, *, interval: float, l
     """The views at ``n`` px, the route's memory and the per-node table the agent reads."""
     views = survey.views(n, levels, geometry)
     memory = route_memory(views, route, geometry=geometry) if memory is None else memory
-    table = scenefam.quiver_map(views, memory, interval_deg=interval, geometry=geometry)
-    return views, memory, LandscapeSource(survey.lattice, table, route, route_xy=route_xy)
+    source = landscape_source(survey.lattice, views, memory, route, interval_deg=interval, geometry=geometry,
+                              route_xy=route_xy)
+    return views, memory, source
 
 
 def nodes_xy(lattice, route):
