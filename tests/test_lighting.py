@@ -89,3 +89,15 @@ def test_the_ceiling_above_a_downlight_shows_only_the_uniform_light(beam):
         assert abs(ceiling - expected) <= 1.5
     else:
         assert ceiling > expected + 3  # grazing light from a lamp 10 cm below the ceiling, 1 m away
+
+
+def test_a_vast_hall_is_sampled_within_bounds():
+    """A 1 km hall (the longest a spec allows) is integrated on at most MAX_SAMPLES per side."""
+    import dataclasses
+
+    from worlds.lighting import MAX_SAMPLES, _surfaces
+
+    world = _room()
+    vast = world.replace(spaces=(dataclasses.replace(world.spaces[0], max=(1000.0, 1000.0)),))
+    assert all(len(points) <= MAX_SAMPLES**2 for points, *_ in _surfaces(vast.spaces[0], vast))
+    assert 0.0 < indirect_light(vast) < indirect_light(world)

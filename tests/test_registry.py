@@ -137,3 +137,17 @@ def test_the_html_report_renders_in_a_browser(dummy, landscape, tmp_path):
     assert rows == 1 + len(done["rows"])  # the header and one line per row
     assert tally.startswith("Of the paper's 3 qualitative claims tabled here,")
     assert shot[:8] == b"\x89PNG\r\n\x1a\n" and len(shot) > 10_000
+
+
+def test_a_file_without_named_regions_is_one_region(tmp_path):
+    """An imported camera database names no survey regions: every experiment reads all of it."""
+    from scenefam.lattice import Lattice
+
+    lat = Lattice.rectangle(3, 4)
+    nodes = {"transect": lat.transects, "point": lat.points, "x": lat.xy[:, 0], "y": lat.xy[:, 1],
+             "z": np.full(12, 1.28), "heading": np.zeros(12), "time": np.full(12, np.nan),
+             "direction": np.zeros(12, np.int8)}
+    path = tmp_path / "db.h5"
+    write_landscape(path, np.zeros((12, 8, 32), np.uint8), nodes, kind="survey",
+                    metadata={"lattice": {"pitch": 0.127, "origin": [0.0, 0.0]}})
+    assert len(SurveyViews.load(path, regions=("lab",)).lattice) == 12

@@ -21,6 +21,7 @@ from worlds.spec import Light, Space, World
 
 BEAMS = ("down", "omni")
 SAMPLE_M = 0.1  # spacing of the points each room surface is integrated over
+MAX_SAMPLES = 400  # per side of a surface: a hall of hundreds of metres is sampled more coarsely
 
 
 def attenuation(distance, falloff: float) -> np.ndarray:
@@ -60,7 +61,8 @@ def _surfaces(space: Space, world: World):
     (x0, y0), (x1, y1), h = space.min, space.max, space.height
 
     def grid(a0, a1, b0, b1):
-        na, nb = max(1, round((a1 - a0) / SAMPLE_M)), max(1, round((b1 - b0) / SAMPLE_M))
+        na = min(MAX_SAMPLES, max(1, round((a1 - a0) / SAMPLE_M)))
+        nb = min(MAX_SAMPLES, max(1, round((b1 - b0) / SAMPLE_M)))
         a = a0 + (np.arange(na) + 0.5) * (a1 - a0) / na
         b = b0 + (np.arange(nb) + 0.5) * (b1 - b0) / nb
         aa, bb = np.meshgrid(a, b, indexing="ij")

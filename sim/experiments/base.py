@@ -29,7 +29,9 @@ class SurveyViews:
 
     @classmethod
     def load(cls, path, *, regions: tuple[str, ...] | None = None) -> "SurveyViews":
-        """The nodes of a survey file in the named ``regions`` of its world's survey (all by default)."""
+        """The nodes of a survey file in the named ``regions`` of its world's survey (all by
+        default). A file whose world names no regions (an imported camera database) is one
+        region: all its nodes."""
         from sim.io.landscape_file import open_landscape
 
         with open_landscape(path) as land:
@@ -38,11 +40,11 @@ class SurveyViews:
             known = {r["name"]: (tuple(r["transects"]), tuple(r["points"]))
                      for r in (world.get("survey") or {}).get("regions", [])}
             keep = np.ones(len(lat), bool)
-            if regions is not None:
+            if regions is not None and known:
                 missing = [name for name in regions if name not in known]
                 if missing:
                     raise ValueError(f"{path}: its survey has no region {missing[0]!r}; it has "
-                                     f"{', '.join(map(repr, known)) or 'no named regions'}")
+                                     f"{', '.join(map(repr, known))}")
                 keep = np.zeros(len(lat), bool)
                 for name in regions:
                     keep |= _inside(lat, *known[name])
