@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numbers
+from typing import Any
 
 import numpy as np
 
@@ -10,7 +11,7 @@ import numpy as np
 MAX_VIEW_PIXELS = (2**31 - 1) // 255
 
 
-def view(name: str, value) -> np.ndarray:
+def view(name: str, value: Any) -> np.ndarray:
     """A single view: a 2-D uint8 array."""
     arr = np.asarray(value)
     if arr.ndim != 2:
@@ -18,7 +19,7 @@ def view(name: str, value) -> np.ndarray:
     return _uint8(name, arr)
 
 
-def views(name: str, value) -> np.ndarray:
+def views(name: str, value: Any) -> np.ndarray:
     """A stack of views: a 3-D uint8 array (n, height, width)."""
     arr = np.asarray(value)
     if arr.ndim != 3:
@@ -40,7 +41,7 @@ def same_view_shape(name_a: str, a: np.ndarray, name_b: str, b: np.ndarray) -> N
         raise ValueError(f"{name_a} views are {a.shape[-2:]} but {name_b} views are {b.shape[-2:]}; they must agree")
 
 
-def integer(name: str, value, *, minimum: int | None = None, maximum: int | None = None) -> int:
+def integer(name: str, value: Any, *, minimum: int | None = None, maximum: int | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name} must be an integer; got {value!r}")
     value = int(value)
@@ -51,13 +52,13 @@ def integer(name: str, value, *, minimum: int | None = None, maximum: int | None
     return value
 
 
-def choice(name: str, value, allowed: tuple[str, ...]) -> str:
+def choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
     if value not in allowed:
         raise ValueError(f"{name}={value!r} is not allowed; choose one of: {', '.join(map(repr, allowed))}")
     return value
 
 
-def rotation_interval(name: str, value) -> float:
+def rotation_interval(name: str, value: Any) -> float:
     """A rotation step in degrees that divides 360 into whole steps."""
     try:
         step = float(value)

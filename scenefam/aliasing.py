@@ -4,8 +4,10 @@ scenes 1..k steps away, its local minima, the aliasing index, and false minima."
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 
@@ -23,7 +25,7 @@ class NearestCurve:
     aliasing_index: float
 
 
-def nearest_curve(matrix, *, nearest: int = 25) -> NearestCurve:
+def nearest_curve(matrix: ArrayLike, *, nearest: int = 25) -> NearestCurve:
     """From a path's (n, n) SAD matrix, the curve over offsets 0..``nearest``."""
     sad = np.asarray(matrix, dtype=np.float64)
     n = sad.shape[0]
@@ -40,7 +42,7 @@ def nearest_curve(matrix, *, nearest: int = 25) -> NearestCurve:
     return NearestCurve(offsets, mean, sd, minima, index)
 
 
-def local_minima(curve) -> np.ndarray:
+def local_minima(curve: ArrayLike) -> np.ndarray:
     """Indices of interior samples strictly below both neighbours (offset 0 excluded)."""
     c = np.asarray(curve, dtype=np.float64)
     if c.size < 3:
@@ -49,7 +51,7 @@ def local_minima(curve) -> np.ndarray:
     return inner[(c[inner] < c[inner - 1]) & (c[inner] < c[inner + 1])]
 
 
-def false_minimum_rate(matrix, *, neighbourhood: int = 1) -> float:
+def false_minimum_rate(matrix: ArrayLike, *, neighbourhood: int = 1) -> float:
     """Share of scenes whose best match beyond ``neighbourhood`` steps beats their best true
     neighbour (a scene at most ``neighbourhood`` steps away)."""
     sad = np.asarray(matrix, dtype=np.float64)
@@ -63,7 +65,7 @@ def false_minimum_rate(matrix, *, neighbourhood: int = 1) -> float:
     return float(np.mean(far < near))
 
 
-def neighbour_recall(ranked_nodes, neighbours) -> float:
+def neighbour_recall(ranked_nodes: Sequence[int], neighbours: Sequence[int]) -> float:
     """Share of a focal scene's most similar scenes that are its lattice neighbours."""
     ranked = list(ranked_nodes)
     if not ranked:

@@ -10,6 +10,7 @@ import difflib
 import functools
 import logging
 import os
+from collections.abc import Callable
 
 import numpy as np
 
@@ -79,7 +80,7 @@ def _auto_backend() -> str:
 
 
 @functools.cache
-def _psadbw_kernel(name: str):
+def _psadbw_kernel(name: str) -> Callable[..., None]:
     from scenefam._psadbw import make_sad_kernel
 
     # AVX-512 has 32 vector registers, room for a 4 x 4 accumulator tile; AVX2's 16 fit 2 x 4.

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.lattice import Lattice
@@ -28,7 +29,7 @@ class CatchmentCurve:
     normaliser: float
 
 
-def p50(x, curve) -> float:
+def p50(x: ArrayLike, curve: ArrayLike) -> float:
     """Where ``curve`` first rises half way from its start to its maximum, linearly
     interpolated between samples; NaN for a flat curve."""
     xs = np.asarray(x, dtype=np.float64)
@@ -44,7 +45,7 @@ def p50(x, curve) -> float:
     return float(xs[k - 1] + (half - ys[k - 1]) * (xs[k] - xs[k - 1]) / (ys[k] - ys[k - 1]))
 
 
-def fold_slices(values, transect_index: int, point_index: int) -> list[np.ndarray]:
+def fold_slices(values: ArrayLike, transect_index: int, point_index: int) -> list[np.ndarray]:
     """The four half-slices through a focal cell of a 2-D (transect, point) grid of values:
     north, south, east and west, each starting at the focal value and running outward until
     the grid's edge or a missing (NaN) cell."""
@@ -60,7 +61,7 @@ def fold_slices(values, transect_index: int, point_index: int) -> list[np.ndarra
     return curves
 
 
-def idf_from_sad(matrix, lattice: Lattice) -> CatchmentCurve:
+def idf_from_sad(matrix: ArrayLike, lattice: Lattice) -> CatchmentCurve:
     """IDF from an all-pairs SAD matrix of a lattice's views (no rotation): every node's row,
     normalised by the matrix maximum, folded into 4 rising curves, averaged by distance."""
     sad = np.asarray(matrix)
@@ -92,7 +93,7 @@ def idf_from_sad(matrix, lattice: Lattice) -> CatchmentCurve:
     return CatchmentCurve(x=x, mean=mean, count=count[used], p50=p50(x, mean), normaliser=normaliser)
 
 
-def idf(views, lattice: Lattice, *, backend: str | None = None) -> CatchmentCurve:
+def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> CatchmentCurve:
     """IDF of the views taken at a lattice's nodes (views[i] at node i, all facing one way)."""
     stack = _checks.views("views", views)
     if stack.shape[0] != len(lattice):
@@ -100,7 +101,7 @@ def idf(views, lattice: Lattice, *, backend: str | None = None) -> CatchmentCurv
     return idf_from_sad(sad_all_pairs(stack, backend=backend), lattice)
 
 
-def ridf(views, *, geometry: str, interval_deg: float = 1.0) -> CatchmentCurve:
+def ridf(views: ArrayLike, *, geometry: str, interval_deg: float = 1.0) -> CatchmentCurve:
     """RIDF: each view against itself turned right by 0..360 degrees, normalised by the
     maximum, folded into a rightward and a leftward curve over 0..180, averaged."""
     step = _checks.rotation_interval("interval_deg", interval_deg)

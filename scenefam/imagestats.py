@@ -5,8 +5,10 @@ contrast. Computed the same way for renders and for real camera images."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 
@@ -23,7 +25,7 @@ class Spectrum:
     fit_range: tuple[float, float]
 
 
-def power_spectrum(image, *, fit_range: tuple[float, float] = (0.02, 0.25), mask=None) -> Spectrum:
+def power_spectrum(image: ArrayLike, *, fit_range: tuple[float, float] = (0.02, 0.25), mask: ArrayLike | None = None) -> Spectrum:
     """The radially averaged power spectrum of a 2-D image and the slope of its log-log fit
     over ``fit_range`` (cycles per pixel, 0 < low < high <= 0.5). The mean (or, with ``mask``,
     the mean of the masked pixels) is removed, pixels outside ``mask`` are set to it, and a
@@ -58,7 +60,7 @@ def power_spectrum(image, *, fit_range: tuple[float, float] = (0.02, 0.25), mask
     return Spectrum(freq, power, float(-slope), float(intercept), (lo, hi))
 
 
-def band_shares(image, elevation, bands) -> list[dict]:
+def band_shares(image: ArrayLike, elevation: ArrayLike, bands: Sequence[tuple[float, float]]) -> list[dict]:
     """For each elevation band (low, high) in degrees: its share of the image's pixels and of
     its variance (squared deviations from the mean of all pixels with an elevation).
     ``elevation`` gives each pixel's elevation (NaN where the image sees nothing)."""
@@ -81,7 +83,7 @@ def band_shares(image, elevation, bands) -> list[dict]:
     return out
 
 
-def angular_structure(panorama, lags_deg) -> np.ndarray:
+def angular_structure(panorama: ArrayLike, lags_deg: ArrayLike) -> np.ndarray:
     """The angular structure function of an equirectangular panorama: for each azimuth lag,
     the mean squared difference between pixels that far apart on the same row (the panorama
     wraps round). Lags are rounded to whole columns."""
@@ -96,7 +98,7 @@ def angular_structure(panorama, lags_deg) -> np.ndarray:
     return np.array(out)
 
 
-def mean_and_contrast(image, *, mask=None) -> tuple[float, float]:
+def mean_and_contrast(image: ArrayLike, *, mask: ArrayLike | None = None) -> tuple[float, float]:
     """Mean gray level and RMS contrast (standard deviation over the mean) of the pixels in
     ``mask`` (all by default)."""
     img = np.asarray(image, dtype=np.float64)
@@ -108,7 +110,7 @@ def mean_and_contrast(image, *, mask=None) -> tuple[float, float]:
     return mean, float(values.std() / mean) if mean > 0 else 0.0
 
 
-def panorama_elevation(shape, elevation_deg) -> np.ndarray:
+def panorama_elevation(shape: tuple[int, ...], elevation_deg: Sequence[float]) -> np.ndarray:
     """Each pixel's elevation (degrees) in an equirectangular panorama of ``shape`` covering
     ``elevation_deg`` (rows top-down, centred on their elevations)."""
     rows, cols = (_checks.integer("shape[0]", shape[0], minimum=1), _checks.integer("shape[1]", shape[1], minimum=1))
@@ -117,7 +119,7 @@ def panorama_elevation(shape, elevation_deg) -> np.ndarray:
     return np.repeat(el[:, None], cols, axis=1)
 
 
-def random_field(shape, slope: float, *, seed: int = 0) -> np.ndarray:
+def random_field(shape: tuple[int, ...], slope: float, *, seed: int = 0) -> np.ndarray:
     """A Gaussian random field whose power spectrum falls as 1 / f**slope (zero mean, unit
     variance): a test image of known spectrum."""
     rng = np.random.default_rng(seed)

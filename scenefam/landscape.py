@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.rotation import RotationMatch, rotation_search
 from scenefam.sad import sad_all_pairs
 
 
-def familiarity_landscape_from_sad(matrix) -> np.ndarray:
+def familiarity_landscape_from_sad(matrix: ArrayLike) -> np.ndarray:
     """Mean SAD of each view against every other view, from an all-pairs matrix."""
     sad = np.asarray(matrix)
     if sad.ndim != 2 or sad.shape[0] != sad.shape[1] or sad.shape[0] < 2:
@@ -17,12 +18,12 @@ def familiarity_landscape_from_sad(matrix) -> np.ndarray:
     return (sad.sum(axis=1, dtype=np.float64) - np.diagonal(sad)) / (sad.shape[0] - 1)
 
 
-def familiarity_landscape(views, *, backend: str | None = None) -> np.ndarray:
+def familiarity_landscape(views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
     """Fig 3: mean SAD of each view (n, H, W) against all the others, (n,) float64."""
     return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), backend=backend))
 
 
-def quiver_map(views, memory, *, interval_deg: float = 1.0, geometry: str,
+def quiver_map(views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str,
                backend: str | None = None) -> RotationMatch:
     """Per node view (all facing north): the best match against the memory over all turns.
 

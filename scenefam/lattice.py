@@ -24,7 +24,7 @@ class Lattice:
     pitch: float = PITCH_M
     origin: tuple[float, float] = (0.0, 0.0)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         t = np.asarray(self.transects, dtype=np.int64).reshape(-1)
         p = np.asarray(self.points, dtype=np.int64).reshape(-1)
         if t.shape != p.shape:

@@ -14,19 +14,20 @@ import functools
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.sad import sad_matrix
 from scenefam.sensor import GEOMETRIES, circular_mask
 
 
-def angles_for_interval(interval_deg) -> np.ndarray:
+def angles_for_interval(interval_deg: float) -> np.ndarray:
     """The rotation angles 0, step, ..., 360 - step for a step that divides 360."""
     step = _checks.rotation_interval("interval_deg", interval_deg)
     return np.arange(round(360.0 / step)) * step
 
 
-def rotation_indices(shape: tuple[int, int], angles_deg, *, geometry: str) -> np.ndarray:
+def rotation_indices(shape: tuple[int, int], angles_deg: ArrayLike, *, geometry: str) -> np.ndarray:
     """Index maps for turning a view of ``shape`` right by each angle: (len(angles), H*W) int32.
 
     Entry ``[k, p]`` is the flat source pixel of output pixel ``p``, or ``H*W`` where the
@@ -39,7 +40,7 @@ def rotation_indices(shape: tuple[int, int], angles_deg, *, geometry: str) -> np
 
 
 @functools.lru_cache(maxsize=64)
-def _rotation_indices(shape, geometry, angle_bytes) -> np.ndarray:
+def _rotation_indices(shape: tuple[int, ...], geometry: str, angle_bytes: bytes) -> np.ndarray:
     height, width = shape
     angles = np.frombuffer(angle_bytes, dtype=np.float64)
     n_pixels = height * width
@@ -83,7 +84,7 @@ def _exact_cos_sin(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(parallel=True, nogil=True, cache=True)
-def _gather(padded_views, indices, out):
+def _gather(padded_views: np.ndarray, indices: np.ndarray, out: np.ndarray) -> None:
     # Angle-major so each index row is read once and stays in L1 across all views; the
     # appended zero pixel of every padded view makes the gather branch-free.
     n_views = padded_views.shape[0]
@@ -105,7 +106,7 @@ def _padded(stack: np.ndarray) -> np.ndarray:
     return out
 
 
-def rotations(views, angles_deg, *, geometry: str) -> np.ndarray:
+def rotations(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str) -> np.ndarray:
     """Every view of ``views`` (n, H, W) turned right by every angle: (n, len(angles), H, W)."""
     stack = _checks.views("views", views)
     n, height, width = stack.shape
@@ -115,14 +116,14 @@ def rotations(views, angles_deg, *, geometry: str) -> np.ndarray:
     return out.reshape(n, indices.shape[0], height, width)
 
 
-def rotate(view, angle_deg: float, *, geometry: str) -> np.ndarray:
+def rotate(view: ArrayLike, angle_deg: float, *, geometry: str) -> np.ndarray:
     """One view turned right by ``angle_deg`` (paper mode)."""
     v = _checks.view("view", view)
     return rotations(v[None], [angle_deg], geometry=geometry)[0, 0]
 
 
 @numba.njit(parallel=True, nogil=True, cache=True)
-def _self_rotation_sad(padded_views, indices, out):
+def _self_rotation_sad(padded_views: np.ndarray, indices: np.ndarray, out: np.ndarray) -> None:
     n_views = padded_views.shape[0]
     n_angles, n_pixels = indices.shape
     for task in numba.prange(n_views * n_angles):
@@ -136,7 +137,7 @@ def _self_rotation_sad(padded_views, indices, out):
         out[v, k] = total
 
 
-def self_rotation_sad(views, angles_deg, *, geometry: str) -> np.ndarray:
+def self_rotation_sad(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str) -> np.ndarray:
     """SAD of each view against itself turned right by each angle: (n, len(angles)) int32.
 
     The RIDF's raw curves; gather and difference are fused so no rotated copy is stored.
@@ -159,7 +160,7 @@ class RotationMatch:
     memory_index: np.ndarray
 
 
-def best_rotation(rotated, memory, angles_deg, *, backend: str | None = None) -> RotationMatch:
+def best_rotation(rotated: ArrayLike, memory: ArrayLike, angles_deg: ArrayLike, *, backend: str | None = None) -> RotationMatch:
     """Search stacks of turned views (n, R, H, W) against ``memory`` (M, H, W).
 
     Ties between equal SADs are broken without a compass preference: the tied angle nearest
@@ -199,7 +200,7 @@ def _break_tie(tied: np.ndarray, angles: np.ndarray, n_memory: int) -> int:
     return int(tied[order[0]])
 
 
-def rotation_search(views, memory, *, interval_deg=1.0, geometry: str, backend: str | None = None,
+def rotation_search(views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str, backend: str | None = None,
                     chunk: int = 16) -> RotationMatch:
     """Paper-mode search: turn each of ``views`` through 360 degrees at ``interval_deg`` and
     find its best match in ``memory`` (in chunks of ``chunk`` views to bound memory use)."""

@@ -4,6 +4,7 @@ all-vs-all, and the minimum over a memory. Views are 2-D (height, width); stacks
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.backends import resolve_backend, run_sad
@@ -13,7 +14,7 @@ def _rows(stack: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(stack.reshape(stack.shape[0], stack.shape[1] * stack.shape[2]))
 
 
-def sad(view_a, view_b) -> int:
+def sad(view_a: ArrayLike, view_b: ArrayLike) -> int:
     """SAD of two views of the same shape."""
     a = _checks.view("view_a", view_a)
     b = _checks.view("view_b", view_b)
@@ -21,7 +22,7 @@ def sad(view_a, view_b) -> int:
     return int(np.abs(a.astype(np.int32) - b.astype(np.int32)).sum())
 
 
-def sad_matrix(views_a, views_b, *, backend: str | None = None) -> np.ndarray:
+def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = None) -> np.ndarray:
     """SAD of every view of ``views_a`` (m, H, W) against every view of ``views_b`` (n, H, W).
 
     Returns an (m, n) int32 array. ``backend`` names a kernel (see ``scenefam.backends``).
@@ -32,7 +33,7 @@ def sad_matrix(views_a, views_b, *, backend: str | None = None) -> np.ndarray:
     return run_sad(_rows(a), _rows(b), symmetric=False, backend=resolve_backend(backend))
 
 
-def sad_one_to_many(view, views, *, backend: str | None = None) -> np.ndarray:
+def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
     """SAD of one view (H, W) against each of ``views`` (n, H, W): an (n,) int32 array."""
     v = _checks.view("view", view)
     stack = _checks.views("views", views)
@@ -40,7 +41,7 @@ def sad_one_to_many(view, views, *, backend: str | None = None) -> np.ndarray:
     return run_sad(_rows(v[None]), _rows(stack), symmetric=False, backend=resolve_backend(backend))[0]
 
 
-def sad_all_pairs(views, *, backend: str | None = None) -> np.ndarray:
+def sad_all_pairs(views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
     """The symmetric (n, n) int32 SAD matrix of ``views`` against themselves (zero diagonal).
 
     Only one triangle is computed; the other is its mirror.
@@ -49,7 +50,7 @@ def sad_all_pairs(views, *, backend: str | None = None) -> np.ndarray:
     return run_sad(rows, rows, symmetric=True, backend=resolve_backend(backend))
 
 
-def min_sad(views, memory, *, backend: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+def min_sad(views: ArrayLike, memory: ArrayLike, *, backend: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """For each of ``views``, the smallest SAD against ``memory`` and the index that gives it.
 
     Returns ``(values, indices)``, both (m,); ties go to the lowest memory index.

@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Sequence
+from typing import Any
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 
@@ -47,7 +50,7 @@ class SensorConfig:
     lens: "Lens | str" = "bloggie"
     histeq: str = "matlab"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.integer("polar_size", self.polar_size, minimum=2, maximum=MAX_POLAR_SIZE)
         # a view is an area average of the polar image, so it cannot have more pixels than it
         _checks.integer("resolution", self.resolution, minimum=2, maximum=self.polar_size)
@@ -101,7 +104,7 @@ class Lens:
     mirror_distance: float = 4.0
     rim: str = "high"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _checks.choice("lens.profile", self.profile, LENS_PROFILES)
         _checks.choice("lens.rim", self.rim, LENS_RIMS)
         if self.elevation_deg is not None:
@@ -123,7 +126,7 @@ class Lens:
         d["elevation_deg"] = None if self.elevation_deg is None else list(self.elevation_deg)
         return d
 
-    def band(self, panorama_elevation_deg=PANORAMA_ELEVATION_DEG) -> tuple[float, float]:
+    def band(self, panorama_elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> tuple[float, float]:
         """The band imaged, within a panorama covering ``panorama_elevation_deg``."""
         plo, phi = (float(v) for v in panorama_elevation_deg)
         if self.elevation_deg is None:
@@ -134,7 +137,7 @@ class Lens:
                              f"{[plo, phi]}; render with a wider camera band or narrow the lens")
         return lo, hi
 
-    def elevation_at(self, rho, panorama_elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    def elevation_at(self, rho: ArrayLike, panorama_elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
         """Elevation (degrees) seen at donut radius ``rho`` (fraction of the donut radius, from
         ``blind_radius`` to 1); NaN outside the imaged ring."""
         lo, hi = self.band(panorama_elevation_deg)
@@ -161,7 +164,7 @@ class Lens:
         return np.where(inside, el, np.nan)
 
 
-def _fraction(name: str, value, *, lower_open: bool = False, upper_open: bool = False) -> float:
+def _fraction(name: str, value: Any, *, lower_open: bool = False, upper_open: bool = False) -> float:
     ok = isinstance(value, (int, float)) and not isinstance(value, bool)
     if ok:
         ok = (value > 0 if lower_open else value >= 0) and (value < 1 if upper_open else value <= 1)
@@ -202,7 +205,7 @@ LENSES: dict[str, Lens] = {
 }
 
 
-def to_gray(image) -> np.ndarray:
+def to_gray(image: ArrayLike) -> np.ndarray:
     """A uint8 grayscale copy of an image: 2-D as it is, RGB or RGBA by ITU-R BT.601 luma."""
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4):
@@ -214,7 +217,7 @@ def to_gray(image) -> np.ndarray:
     return img
 
 
-def crop_square(image) -> np.ndarray:
+def crop_square(image: ArrayLike) -> np.ndarray:
     """The centred square crop of an image (the paper's first step on its donut images)."""
     img = np.asarray(image)
     h, w = img.shape[:2]
@@ -237,7 +240,7 @@ def _circular_mask(size: int) -> np.ndarray:
     return mask
 
 
-def equalize_histogram(image, *, mask=None) -> np.ndarray:
+def equalize_histogram(image: ArrayLike, *, mask: ArrayLike | None = None) -> np.ndarray:
     """Histogram equalisation of a uint8 image over the pixels in ``mask`` (all by default).
 
     The cumulative histogram is stretched so the darkest present level maps to 0 and the
@@ -259,7 +262,7 @@ def equalize_histogram(image, *, mask=None) -> np.ndarray:
     return np.where(valid, lut[img], 0).astype(np.uint8)
 
 
-def equalize_histogram_matlab(image, *, bins: int = 64) -> np.ndarray:
+def equalize_histogram_matlab(image: ArrayLike, *, bins: int = 64) -> np.ndarray:
     """MATLAB's ``histeq(I)`` for a uint8 image: the transformation to a flat histogram of
     ``bins`` levels (64 by default) that minimises the difference between the cumulative
     histograms, as MATLAB computes it, applied to every pixel (the whole image; MATLAB has no
@@ -279,7 +282,7 @@ def equalize_histogram_matlab(image, *, bins: int = 64) -> np.ndarray:
     return cv2.LUT(np.ascontiguousarray(img), lut)
 
 
-def area_downsample(image, *, size: int) -> np.ndarray:
+def area_downsample(image: ArrayLike, *, size: int) -> np.ndarray:
     """Area-average an image to (size, size) float32 (exact block means for whole ratios)."""
     size = _checks.integer("size", size, minimum=1)
     img = np.asarray(image, dtype=np.float32)
@@ -288,14 +291,14 @@ def area_downsample(image, *, size: int) -> np.ndarray:
     return cv2.resize(img, (size, size), interpolation=cv2.INTER_AREA)
 
 
-def quantize(image, *, levels: int) -> np.ndarray:
+def quantize(image: ArrayLike, *, levels: int) -> np.ndarray:
     """Quantise values on the 0-255 scale to ``levels`` gray levels 0 .. levels-1 (uint8)."""
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
     img = np.asarray(image, dtype=np.float64)
     return np.clip(np.floor(img * (levels / 256.0)), 0, levels - 1).astype(np.uint8)
 
 
-def preprocess(image, *, resolution: int, levels: int, geometry: str, equalize: bool = True,
+def preprocess(image: ArrayLike, *, resolution: int, levels: int, geometry: str, equalize: bool = True,
                histeq: str = "masked") -> np.ndarray:
     """A camera image already in ``geometry`` (a square donut, or an unwrapped panorama) to a view.
 
@@ -321,8 +324,8 @@ def preprocess(image, *, resolution: int, levels: int, geometry: str, equalize: 
     return view
 
 
-def polar_from_panorama(panorama, *, size: int, lens: "Lens | str" = "panorama",
-                        elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def polar_from_panorama(panorama: ArrayLike, *, size: int, lens: "Lens | str" = "panorama",
+                        elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """Resample a raw panorama covering ``elevation_deg`` into the (size, size) donut image the
     ``lens`` makes of it, bilinearly, heading up. Pixels the lens does not image (its blind
     centre, outside its donut) are 0. The default lens lays the panorama's whole band linearly
@@ -337,14 +340,14 @@ def polar_from_panorama(panorama, *, size: int, lens: "Lens | str" = "panorama",
     return out
 
 
-def _lens(lens) -> "Lens":
+def _lens(lens: Lens | str) -> "Lens":
     if isinstance(lens, Lens):
         return lens
     _checks.choice("lens", lens, tuple(LENSES))
     return LENSES[lens]
 
 
-def polar_elevation(size: int, lens: "Lens | str", elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def polar_elevation(size: int, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """Each pixel's elevation (degrees; NaN where the lens images nothing) in a (size, size)
     donut image made through ``lens`` of a panorama covering ``elevation_deg``."""
     size = _checks.integer("size", size, minimum=2)
@@ -354,7 +357,8 @@ def polar_elevation(size: int, lens: "Lens | str", elevation_deg=PANORAMA_ELEVAT
 
 
 @functools.lru_cache(maxsize=32)
-def _polar_map(size: int, height: int, width: int, lens: "Lens", band: tuple[float, float]):
+def _polar_map(size: int, height: int, width: int, lens: "Lens",
+               band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     offset = np.arange(size) + 0.5 - size / 2
     azimuth = np.degrees(np.arctan2(offset[None, :], -offset[:, None]))
     elevation = polar_elevation(size, lens, band)
@@ -364,7 +368,7 @@ def _polar_map(size: int, height: int, width: int, lens: "Lens", band: tuple[flo
     return col, np.clip(row, 0, height - 1).astype(np.float32), outside
 
 
-def band_from_panorama(panorama, *, lens: "Lens | str", elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def band_from_panorama(panorama: ArrayLike, *, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """The rows of a raw panorama covering ``elevation_deg`` that fall in the lens's band, as
     a cylindrical image (rows linear in elevation, the panorama's own row spacing)."""
     pano = _checks.view("panorama", panorama)
@@ -380,7 +384,7 @@ def band_from_panorama(panorama, *, lens: "Lens | str", elevation_deg=PANORAMA_E
     return cv2.remap(pano, map_col, map_row, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
-def turn_panorama(panorama, turn_deg: float) -> np.ndarray:
+def turn_panorama(panorama: ArrayLike, turn_deg: float) -> np.ndarray:
     """The raw panorama after the agent turns right by ``turn_deg``: a circular column shift,
     exact for whole columns and linearly interpolated between them otherwise."""
     pano = _checks.view("panorama", panorama)
@@ -394,8 +398,8 @@ def turn_panorama(panorama, turn_deg: float) -> np.ndarray:
     return np.rint((1 - frac) * left + frac * right).astype(np.uint8)
 
 
-def view_from_panorama(panorama, config: SensorConfig, *, turn_deg: float = 0.0,
-                       elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def view_from_panorama(panorama: ArrayLike, config: SensorConfig, *, turn_deg: float = 0.0,
+                       elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """The (N, N) view a sensor with ``config`` makes of a raw panorama covering
     ``elevation_deg`` after turning right by ``turn_deg`` (the full-resolution panorama is
     turned first, then imaged through the lens and preprocessed)."""
@@ -408,7 +412,7 @@ def view_from_panorama(panorama, config: SensorConfig, *, turn_deg: float = 0.0,
                       equalize=config.equalize, histeq=config.histeq)
 
 
-def views_from_panoramas(panoramas, config: SensorConfig, *, elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def views_from_panoramas(panoramas: ArrayLike, config: SensorConfig, *, elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """A stack of views, one per raw panorama in ``panoramas`` (n, H, W) covering ``elevation_deg``."""
     stack = _checks.views("panoramas", panoramas)
     out = np.empty((stack.shape[0], config.resolution, config.resolution), np.uint8)
@@ -417,8 +421,8 @@ def views_from_panoramas(panoramas, config: SensorConfig, *, elevation_deg=PANOR
     return out
 
 
-def sensor_rotations(panorama, config: SensorConfig, angles_deg, *,
-                     elevation_deg=PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def sensor_rotations(panorama: ArrayLike, config: SensorConfig, angles_deg: ArrayLike, *,
+                     elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
     """Views of one raw panorama after turning right by each angle (``sensor`` rotation mode):
     (len(angles), N, N), what a turning agent really sees."""
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)

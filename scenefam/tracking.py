@@ -10,9 +10,11 @@ source answers from a per-node table; ``sim.agents.tracker`` renders live.
 from __future__ import annotations
 
 import dataclasses
-from typing import Protocol
+from collections.abc import Generator, Hashable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.lattice import Lattice
@@ -54,7 +56,7 @@ class Route:
         return int(self.nodes.shape[0])
 
 
-def route_from_waypoints(lattice: Lattice, waypoints) -> Route:
+def route_from_waypoints(lattice: Lattice, waypoints: Sequence[Sequence[int]]) -> Route:
     """The nodes intersected by the segments between consecutive (transect, point) waypoints,
     each with its segment's bearing read as a compass reads it: in whole degrees (the nearest,
     halves up). Every waypoint and every intersected node must exist. A waypoint shared by two
@@ -99,7 +101,7 @@ def route_from_waypoints(lattice: Lattice, waypoints) -> Route:
     return Route(np.asarray(nodes, np.int64), np.asarray(bearings), tuple(pts))
 
 
-def route_from_frames(lattice: Lattice, frames_xy, headings_deg) -> Route:
+def route_from_frames(lattice: Lattice, frames_xy: ArrayLike, headings_deg: ArrayLike) -> Route:
     """A route from a free trajectory: each frame's nearest lattice node with the frame's own
     heading (the frames' views, already facing their headings, are the memory)."""
     xy = np.asarray(frames_xy, dtype=np.float64).reshape(-1, 2)
@@ -112,7 +114,7 @@ def route_from_frames(lattice: Lattice, frames_xy, headings_deg) -> Route:
     return Route(nearest.astype(np.int64), headings % 360.0, ())
 
 
-def route_memory(views, route: Route, *, geometry: str) -> np.ndarray:
+def route_memory(views: ArrayLike, route: Route, *, geometry: str) -> np.ndarray:
     """The training views: each route node's view (stored facing north) turned to its bearing."""
     stack = _checks.views("views", views)
     out = np.empty((len(route), *stack.shape[1:]), np.uint8)
@@ -122,7 +124,7 @@ def route_memory(views, route: Route, *, geometry: str) -> np.ndarray:
     return out
 
 
-def familiarity_threshold(views, memory, *, divisor: float, reference: str = "mean_sad", familiarity=None) -> float:
+def familiarity_threshold(views: ArrayLike, memory: ArrayLike, *, divisor: float, reference: str = "mean_sad", familiarity: ArrayLike | None = None) -> float:
     """The SAD a view must beat, divided by ``divisor`` (>= 2; higher is stricter) from
     ``reference``: ``mean_sad``, the mean SAD of the surveyed views against the training views
     (the paper's), or ``map_mean``, the mean of ``familiarity`` (the familiarity map: each
@@ -140,25 +142,25 @@ def familiarity_threshold(views, memory, *, divisor: float, reference: str = "me
 class ViewSource(Protocol):
     """What the agent asks of the world. Positions are opaque to the agent."""
 
-    def step(self, position, bearing_deg: float):
+    def step(self, position: int, bearing_deg: float) -> int | None:
         """Where one step towards ``bearing_deg`` leads, or None if nowhere."""
 
-    def evaluate(self, position) -> tuple[float, float]:
+    def evaluate(self, position: int) -> tuple[float, float]:
         """(smallest SAD over rotations and memory, the compass bearing it suggests)."""
 
-    def route_distance(self, position) -> float:
+    def route_distance(self, position: int) -> float:
         """Metres to the nearest route node."""
 
-    def route_progress(self, position) -> int:
+    def route_progress(self, position: int) -> int:
         """Index along the route of the nearest route node."""
 
-    def at_goal(self, position) -> bool:
+    def at_goal(self, position: int) -> bool:
         """Whether the position is within 2 lattice points of the route's end."""
 
-    def goal_distance(self, position) -> float:
+    def goal_distance(self, position: int) -> float:
         """Metres to the route's end."""
 
-    def key(self, position):
+    def key(self, position: int) -> Hashable:
         """A hashable identity of a position (to detect revisits)."""
 
 
@@ -195,7 +197,7 @@ class TrackResult:
                 "end_distance_m": round(self.end_distance, 6), "failure_mode": self.failure_mode}
 
 
-def track(source: ViewSource, *, start, heading_deg: float, threshold: float, views: int = 5,
+def track(source: ViewSource, *, start: int, heading_deg: float, threshold: float, views: int = 5,
           max_steps: int = 500, heading_policy: str = "best_bearing", edge_policy: str = "stop") -> TrackResult:
     """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
     of the route's end, or ``max_steps`` steps are spent. ``heading_policy`` and ``edge_policy``
@@ -209,8 +211,9 @@ def track(source: ViewSource, *, start, heading_deg: float, threshold: float, vi
             return done.value
 
 
-def iter_track(source: ViewSource, *, start, heading_deg: float, threshold: float, views: int = 5,
-               max_steps: int = 500, heading_policy: str = "best_bearing", edge_policy: str = "stop"):
+def iter_track(source: ViewSource, *, start: int, heading_deg: float, threshold: float, views: int = 5,
+               max_steps: int = 500, heading_policy: str = "best_bearing",
+               edge_policy: str = "stop") -> Generator[TrackStep, None, TrackResult]:
     """``track`` one step at a time: a generator that yields each ``TrackStep`` as it is taken
     and returns the ``TrackResult`` (``StopIteration.value``), for displays that follow a run."""
     views = _checks.integer("views", views, minimum=1, maximum=len(OFFSETS))
@@ -220,8 +223,9 @@ def iter_track(source: ViewSource, *, start, heading_deg: float, threshold: floa
     return _walk(source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy)
 
 
-def _walk(source, start, heading, threshold, views, max_steps, heading_policy, edge_policy):
-    position = start
+def _walk(source: ViewSource, start: int, heading: float, threshold: float, views: int, max_steps: int,
+          heading_policy: str, edge_policy: str) -> Generator[TrackStep, None, TrackResult]:
+    position: Any = start  # opaque to the agent: a node, or a pose in a live world
     positions, headings = [position], [heading]
     steps: list[TrackStep] = []
     T, D = 0, 0.0
@@ -284,7 +288,7 @@ class LandscapeSource:
     match depends only on the node, the memory and the sensor, never on the agent, so one
     table serves every start point and threshold of a sweep."""
 
-    def __init__(self, lattice: Lattice, table: RotationMatch, route: Route, *, route_xy=None):
+    def __init__(self, lattice: Lattice, table: RotationMatch, route: Route, *, route_xy: ArrayLike | None = None):
         """``route_xy`` (metres) replaces the route nodes' positions for distances and the goal:
         a free trajectory's own frame positions."""
         self.lattice, self.table, self.route = lattice, table, route
@@ -299,7 +303,7 @@ class LandscapeSource:
         self._goal = (np.abs(xy[:, 0] - end[0]) <= reach) & (np.abs(xy[:, 1] - end[1]) <= reach)
         self._goal_distance = np.hypot(xy[:, 0] - end[0], xy[:, 1] - end[1])
 
-    def step(self, node: int, bearing_deg: float):
+    def step(self, node: int, bearing_deg: float) -> int | None:
         dt, dp = octant_step(bearing_deg)
         t = self.lattice.transects[node] + dt - self._t0
         p = self.lattice.points[node] + dp - self._p0
@@ -322,5 +326,5 @@ class LandscapeSource:
     def goal_distance(self, node: int) -> float:
         return float(self._goal_distance[node])
 
-    def key(self, node: int):
+    def key(self, node: int) -> int:
         return int(node)
