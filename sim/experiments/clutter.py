@@ -87,13 +87,13 @@ def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.a
 
 
 SPEC = Experiment(
-    name='clutter',
+    name="clutter",
     run=run,
-    figure='clutter.png',
-    claim='(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.',
+    figure="clutter.png",
+    claim="(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
     renders=True,
     cache=True,
-    quick={'levels': (0.0, 1.0), 'seeds': (0,), 'frames': 12, 'resolution': 10},
+    quick={"levels": (0.0, 1.0), "seeds": (0,), "frames": 12, "resolution": 10},
     rows=(
         Row("false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)"),
         Row("false-minimum rate, clutter 1", "levels/1.0/false_minimum_rate", "(new)"),

@@ -38,13 +38,13 @@ def run(survey: SurveyViews, out: Path, *, quick: bool = False, cache: Path | No
 
 
 SPEC = Experiment(
-    name='clutter_study',
+    name="clutter_study",
     run=run,
-    figure='sweep.png',
-    claim='(New) The lab and the GLC-F2 corridor from bare to densely cluttered, over seeds: recapitulation from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).',
+    figure="sweep.png",
+    claim="(New) The lab and the GLC-F2 corridor from bare to densely cluttered, over seeds: recapitulation from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).",
     renders=True,
     cache=True,
-    quick={'quick': True},
+    quick={"quick": True},
     rows=(
         Row("success rate, glc_f2 corridor 10x10, clutter 0", "success_rate/glc_f2/10/0.0", "(new)"),
         Row("success rate, glc_f2 corridor 10x10, clutter 1", "success_rate/glc_f2/10/1.0", "(new)"),

@@ -72,12 +72,12 @@ def run(survey: SurveyViews, out: Path, *, world_name: str = "lab", resolutions=
 
 
 SPEC = Experiment(
-    name='fig10',
+    name="fig10",
     run=run,
-    figure='fig10_maps.png',
-    claim='A free cart path recorded months later is recapitulated with views 1-3.',
+    figure="fig10_maps.png",
+    claim="A free cart path recorded months later is recapitulated with views 1-3.",
     renders=True,
-    quick={'resolutions': (10,), 'frames': 12},
+    quick={"resolutions": (10,), "frames": 12},
     rows=(
         Row("success, 10x10 (views 1-3)", "runs/10/success", "recapitulated"),
         Row("success, 40x40 (views 1-3)", "runs/40/success", "recapitulated",

@@ -63,13 +63,13 @@ def run(survey, out: Path, *, frames: int = 50, cache: Path | None = None, camer
 
 
 SPEC = Experiment(
-    name='fig11',
+    name="fig11",
     run=run,
-    figure='fig11_nearest.png',
-    claim='Every corridor shows local minima (aliasing risk); the outdoor walkway shows none; no two scenes are identical.',
+    figure="fig11_nearest.png",
+    claim="Every corridor shows local minima (aliasing risk); the outdoor walkway shows none; no two scenes are identical.",
     renders=True,
     cache=True,
-    quick={'frames': 12, 'settings': ('glc_f2', 'brooks_walk')},
+    quick={"frames": 12, "settings": ("glc_f2", "brooks_walk")},
     rows=(
         Row("local minima, glc_f2", "settings/glc_f2/minima", "present",
             "corridors have local minima", lambda r: r["settings"]["glc_f2"]["minima"] > 0),

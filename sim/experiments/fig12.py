@@ -79,14 +79,14 @@ def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache:
 
 
 SPEC = Experiment(
-    name='fig12',
+    name="fig12",
     run=run,
-    figure='fig12_traces.png',
+    figure="fig12_traces.png",
     claim="No aliasing among >25,000 scenes: each focal scene's 8 best matches are its lattice neighbours.",
     regions=None,
     renders=True,
     cache=True,
-    quick={'frames_per_run': 6, 'focal': 3, 'settings': ('glc_f2',)},
+    quick={"frames_per_run": 6, "focal": 3, "settings": ("glc_f2",)},
     rows=(
         Row("scenes compared", "scenes", "25,703"),
         Row("share of the 8 best matches that are lattice neighbours", "mean_recall", "all",

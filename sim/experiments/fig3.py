@@ -51,11 +51,11 @@ def run(survey, out: Path, *, resolution: int = 100, levels: int = 10) -> dict:
 
 
 SPEC = Experiment(
-    name='fig3',
+    name="fig3",
     run=run,
-    figure='fig3_landscape.png',
-    claim='The lab holds abundant visual information: a shallow trough, lowest mid-room, highest by the door (t40 p1), a ridge along transects 22-23.',
-    quick={'resolution': 20},
+    figure="fig3_landscape.png",
+    claim="The lab holds abundant visual information: a shallow trough, lowest mid-room, highest by the door (t40 p1), a ridge along transects 22-23.",
+    quick={"resolution": 20},
     rows=(
         Row("mean SAD, middle of the room", "middle_mean", "~1.2e4"),
         Row("mean SAD, next to the door (t40 p1)", "door_t40_p1", "~1.7e4",

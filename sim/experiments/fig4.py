@@ -46,11 +46,11 @@ def run(survey, out: Path, *, resolutions=(10, 20, 30, 40, 50, 60, 70, 80), leve
 
 
 SPEC = Experiment(
-    name='fig4',
+    name="fig4",
     run=run,
-    figure='fig4_catchments.png',
-    claim='Translational and rotational catchments narrow as sensor resolution rises (p50 falls).',
-    quick={'resolutions': (10, 20)},
+    figure="fig4_catchments.png",
+    claim="Translational and rotational catchments narrow as sensor resolution rises (p50 falls).",
+    quick={"resolutions": (10, 20)},
     rows=(
         Row("IDF p50 (m), 10x10", "idf_p50/10", "0.86"),
         Row("IDF p50 (m), 20x20", "idf_p50/20", "0.56"),

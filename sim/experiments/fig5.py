@@ -62,11 +62,11 @@ def run(survey: SurveyViews, out: Path, *, resolution: int = 40, interval: float
 
 
 SPEC = Experiment(
-    name='fig5',
+    name="fig5",
     run=run,
-    figure='fig5_maps.png',
-    claim='Familiarity falls steeply away from a focal scene and forms troughs along routes; arrows point along them.',
-    quick={'resolution': 10},
+    figure="fig5_maps.png",
+    claim="Familiarity falls steeply away from a focal scene and forms troughs along routes; arrows point along them.",
+    quick={"resolution": 10},
     rows=(
         Row("focal t20 p22: of the 9 most familiar, focal or neighbours", "summary/focal/best_9_are_focal_and_neighbours", "the minimum is at the focal scene",
             "the focal scene and its neighbours are the most familiar", lambda r: r["summary"]["focal"]["best_9_are_focal_and_neighbours"] >= 5),

@@ -46,11 +46,11 @@ def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), starts:
 
 
 SPEC = Experiment(
-    name='fig7',
+    name="fig7",
     run=run,
-    figure='fig7_maps.png',
-    claim='A simple route is recovered from most of 56 start points at every resolution.',
-    quick={'resolutions': (10, 20), 'starts': 8},
+    figure="fig7_maps.png",
+    claim="A simple route is recovered from most of 56 start points at every resolution.",
+    quick={"resolutions": (10, 20), "starts": 8},
     rows=(
         Row("successes of 56, 10x10", "successes/10", "39"),
         Row("successes of 56, 20x20", "successes/20", "40"),

@@ -62,11 +62,11 @@ def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), interva
 
 
 SPEC = Experiment(
-    name='fig8',
+    name="fig8",
     run=run,
-    figure='fig8_maps.png',
+    figure="fig8_maps.png",
     claim="A complex 'ou' route is recapitulated in some settings; none succeed at a 4 degree interval.",
-    quick={'resolutions': (10,), 'intervals': (2, 4), 'divisors': (2, 4)},
+    quick={"resolutions": (10,), "intervals": (2, 4), "divisors": (2, 4)},
     rows=(
         Row("successes, 10x10 (of 20)", "per_resolution/10", "5"),
         Row("successes, 20x20 (of 20)", "per_resolution/20", "6"),

@@ -44,12 +44,12 @@ def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), interva
 
 
 SPEC = Experiment(
-    name='fig9',
+    name="fig9",
     run=run,
-    figure='fig9_maps.png',
-    claim='A route whose end is hidden from its start (through the doorway) is recapitulated.',
+    figure="fig9_maps.png",
+    claim="A route whose end is hidden from its start (through the doorway) is recapitulated.",
     regions=None,
-    quick={'resolutions': (10,)},
+    quick={"resolutions": (10,)},
     rows=(
         Row("success, 10x10", "runs/10/success", "recapitulated"),
         Row("success, 40x40", "runs/40/success", "recapitulated",

@@ -118,13 +118,13 @@ def _plot(path: Path, results: dict, resolutions) -> None:
 
 
 SPEC = Experiment(
-    name='scenes',
+    name="scenes",
     run=run,
-    figure='scenes_catchments.png',
+    figure="scenes_catchments.png",
     claim="(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
     renders=True,
     cache=True,
-    quick={'lenses': ('before', 'bloggie'), 'resolutions': (10, 20), 'surface_details': (), 'max_transect': 12},
+    quick={"lenses": ("before", "bloggie"), "resolutions": (10, 20), "surface_details": (), "max_transect": 12},
     rows=(
         Row("RIDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/ridf_ratio", "0.45"),
         Row("IDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/idf_ratio", "0.42"),
