@@ -32,8 +32,10 @@ def main() -> None:
     focal = views[np.random.default_rng(0).choice(len(views), 10, replace=False)]
     flat_f = np.ascontiguousarray(focal.reshape(10, -1))
     flat_v = np.ascontiguousarray(views.reshape(len(views), -1))
-    print(f"{len(files)} files, {len(views)} scenes at {config.resolution}x{config.resolution}, 10 focal scenes; "
-          f"kernel {scenefam.resolve_backend()!r}")
+    print(
+        f"{len(files)} files, {len(views)} scenes at {config.resolution}x{config.resolution}, 10 focal scenes; "
+        f"kernel {scenefam.resolve_backend()!r}"
+    )
     ours = scenefam.sad_matrix(focal, views)
     times = []
     for _ in range(args.repeats):

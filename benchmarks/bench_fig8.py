@@ -24,14 +24,16 @@ class PerViewSource(LandscapeSource):
     """The naive source: no table; each considered view is searched when it is considered."""
 
     def __init__(self, lattice, views, memory, route, interval):
-        empty = scenefam.RotationMatch(np.zeros(len(lattice), np.int32), np.zeros(len(lattice)),
-                                       np.zeros(len(lattice), np.intp))
+        empty = scenefam.RotationMatch(
+            np.zeros(len(lattice), np.int32), np.zeros(len(lattice)), np.zeros(len(lattice), np.intp)
+        )
         super().__init__(lattice, empty, route)
         self.views, self.memory, self.interval = views, memory, interval
 
     def evaluate(self, node):
-        match = scenefam.rotation_search(self.views[node : node + 1], self.memory, interval_deg=self.interval,
-                                         geometry="polar")
+        match = scenefam.rotation_search(
+            self.views[node : node + 1], self.memory, interval_deg=self.interval, geometry="polar"
+        )
         return float(match.familiarity[0]), float(match.bearing_deg[0])
 
 
@@ -71,8 +73,13 @@ def main() -> None:
                 views = SurveyViews(lat, base.panoramas, base.world).views(n)  # recomputed for every run
                 memory = route_memory(views, route, geometry="polar")
                 threshold = familiarity_threshold(views, memory, divisor=d)
-                r = track(PerViewSource(lat, views, memory, route, interval), start=start, heading_deg=heading,
-                          threshold=threshold, max_steps=budget)
+                r = track(
+                    PerViewSource(lat, views, memory, route, interval),
+                    start=start,
+                    heading_deg=heading,
+                    threshold=threshold,
+                    max_steps=budget,
+                )
                 naive[(n, interval, d)] = (r.success, r.T, round(r.D, 9), r.positions)
     t_naive = time.perf_counter() - t0
 

@@ -28,7 +28,11 @@ def main() -> None:
     ours_cache = renderer._renderer._renderer._program_cache
     stock_cache = pyrender.shader_program.ShaderProgramCache()
     rates = {}
-    for name, cache in (("stock cache", stock_cache), ("scenefam cache", ours_cache), ("stock cache again", stock_cache)):
+    for name, cache in (
+        ("stock cache", stock_cache),
+        ("scenefam cache", ours_cache),
+        ("stock cache again", stock_cache),
+    ):
         renderer._renderer._renderer._program_cache = cache
         renderer.panorama(3.0, 3.0, 0.0)
         start = time.perf_counter()
@@ -36,7 +40,9 @@ def main() -> None:
             renderer.panorama(3.0, 2.0 + 0.05 * k, 0.0)
         rates[name] = args.count / (time.perf_counter() - start)
         print(f"{name:18s} {rates[name]:6.1f} panoramas/s")
-    print(f"ratio scenefam/stock: {rates['scenefam cache'] / min(rates['stock cache'], rates['stock cache again']):.1f}x")
+    print(
+        f"ratio scenefam/stock: {rates['scenefam cache'] / min(rates['stock cache'], rates['stock cache again']):.1f}x"
+    )
     renderer.close()
 
 

@@ -46,12 +46,17 @@ def flat(stack):
 def workloads(rng, only):
     if only in (None, "W1"):
         a = views(rng, 1800, 100)
-        yield "W1", "1800 x 1800 @ 100x100", 1800 * 1800 * 10000, {
-            "numpy": lambda: run_sad(flat(a), flat(a), symmetric=False, backend="numpy"),
-            "opencv": lambda: run_sad(flat(a), flat(a), symmetric=False, backend="opencv"),
-            "ours": lambda: scenefam.sad_all_pairs(a),
-            "ours-avx2": lambda: scenefam.sad_all_pairs(a, backend="avx2"),
-        }
+        yield (
+            "W1",
+            "1800 x 1800 @ 100x100",
+            1800 * 1800 * 10000,
+            {
+                "numpy": lambda: run_sad(flat(a), flat(a), symmetric=False, backend="numpy"),
+                "opencv": lambda: run_sad(flat(a), flat(a), symmetric=False, backend="opencv"),
+                "ours": lambda: scenefam.sad_all_pairs(a),
+                "ours-avx2": lambda: scenefam.sad_all_pairs(a, backend="avx2"),
+            },
+        )
     if only in (None, "W2"):
         considered, memory = views(rng, 5, 80), views(rng, 100, 80)
         angles = scenefam.angles_for_interval(1)
@@ -67,21 +72,36 @@ def workloads(rng, only):
             best = table.reshape(5, -1).argmin(axis=1)
             return table.reshape(5, -1)[np.arange(5), best]
 
-        yield "W2", "5 x 360 rotations vs 100 @ 80x80", 5 * 360 * 100 * 6400, {
-            "numpy": lambda: step("numpy"),
-            "opencv": lambda: step("opencv"),
-            "ours": lambda: scenefam.rotation_search(considered, memory, interval_deg=1, geometry="polar").familiarity,
-            "ours-avx2": lambda: scenefam.rotation_search(considered, memory, interval_deg=1, geometry="polar",
-                                                          backend="avx2").familiarity,
-        }
+        yield (
+            "W2",
+            "5 x 360 rotations vs 100 @ 80x80",
+            5 * 360 * 100 * 6400,
+            {
+                "numpy": lambda: step("numpy"),
+                "opencv": lambda: step("opencv"),
+                "ours": lambda: (
+                    scenefam.rotation_search(considered, memory, interval_deg=1, geometry="polar").familiarity
+                ),
+                "ours-avx2": lambda: (
+                    scenefam.rotation_search(
+                        considered, memory, interval_deg=1, geometry="polar", backend="avx2"
+                    ).familiarity
+                ),
+            },
+        )
     if only in (None, "W3"):
         focal, everything = views(rng, 10, 100), views(rng, 25703, 100)
-        yield "W3", "10 vs 25,703 @ 100x100", 10 * 25703 * 10000, {
-            "numpy": lambda: run_sad(flat(focal), flat(everything), symmetric=False, backend="numpy"),
-            "opencv": lambda: run_sad(flat(focal), flat(everything), symmetric=False, backend="opencv"),
-            "ours": lambda: scenefam.sad_matrix(focal, everything),
-            "ours-avx2": lambda: scenefam.sad_matrix(focal, everything, backend="avx2"),
-        }
+        yield (
+            "W3",
+            "10 vs 25,703 @ 100x100",
+            10 * 25703 * 10000,
+            {
+                "numpy": lambda: run_sad(flat(focal), flat(everything), symmetric=False, backend="numpy"),
+                "opencv": lambda: run_sad(flat(focal), flat(everything), symmetric=False, backend="opencv"),
+                "ours": lambda: scenefam.sad_matrix(focal, everything),
+                "ours-avx2": lambda: scenefam.sad_matrix(focal, everything, backend="avx2"),
+            },
+        )
 
 
 def main() -> None:
@@ -94,9 +114,11 @@ def main() -> None:
 
     rng = np.random.default_rng(0)
     auto = scenefam.resolve_backend("auto")
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
-          f"avx512bw={'avx512bw' in cpu_features()}, avx2={'avx2' in cpu_features()}; "
-          f"cv2 {cv2.__version__} threads={cv2.getNumThreads()}; ours = {auto!r} (auto)")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"avx512bw={'avx512bw' in cpu_features()}, avx2={'avx2' in cpu_features()}; "
+        f"cv2 {cv2.__version__} threads={cv2.getNumThreads()}; ours = {auto!r} (auto)"
+    )
     rows = []
     for name, label, pairs, paths in workloads(rng, args.only):
         if "avx2" not in available_backends():
@@ -108,17 +130,25 @@ def main() -> None:
         for path in paths:
             if not np.array_equal(np.asarray(results[path]), np.asarray(results["numpy"])):
                 raise SystemExit(f"{name}: {path} disagrees with the numpy reference")
-        row = {"workload": name, "shape": label, "pairs": pairs,
-               "seconds": times, "gpairs_per_s": {p: pairs / t / 1e9 for p, t in times.items()},
-               "ours_vs_numpy": times["numpy"] / times["ours"], "ours_vs_opencv": times["opencv"] / times["ours"]}
+        row = {
+            "workload": name,
+            "shape": label,
+            "pairs": pairs,
+            "seconds": times,
+            "gpairs_per_s": {p: pairs / t / 1e9 for p, t in times.items()},
+            "ours_vs_numpy": times["numpy"] / times["ours"],
+            "ours_vs_opencv": times["opencv"] / times["ours"],
+        }
         if "ours-avx2" in times:
             row["avx2_vs_opencv"] = times["opencv"] / times["ours-avx2"]
         rows.append(row)
         print(f"\n{name}  {label}  ({pairs / 1e9:.2f} G pixel pairs), median seconds:")
         for path, t in times.items():
             print(f"  {path:10s} {t:10.4f} s  {pairs / t / 1e9:8.1f} G pairs/s")
-        print(f"  ratio ours/numpy  {row['ours_vs_numpy']:8.1f}x    ours/opencv {row['ours_vs_opencv']:6.2f}x"
-              + (f"    portable avx2/opencv {row['avx2_vs_opencv']:5.2f}x" if "avx2_vs_opencv" in row else ""))
+        print(
+            f"  ratio ours/numpy  {row['ours_vs_numpy']:8.1f}x    ours/opencv {row['ours_vs_opencv']:6.2f}x"
+            + (f"    portable avx2/opencv {row['avx2_vs_opencv']:5.2f}x" if "avx2_vs_opencv" in row else "")
+        )
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=2)

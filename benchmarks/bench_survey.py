@@ -50,8 +50,12 @@ def timed(renderer: MujocoRenderer, poses) -> float:
 def compare(world, camera, gl: str, count: int, repeats: int) -> dict[str, float]:
     """Panoramas/s of each form, measured interleaved so drift hits all alike."""
     poses = poses_of(world, count)
-    forms = {"unmerged": dict(merge=False, cull=False), "unmerged, culled": dict(merge=False, cull=True),
-             "merged, not culled": dict(merge=True, cull=False), "merged (default)": dict(merge=True, cull=True)}
+    forms = {
+        "unmerged": dict(merge=False, cull=False),
+        "unmerged, culled": dict(merge=False, cull=True),
+        "merged, not culled": dict(merge=True, cull=False),
+        "merged (default)": dict(merge=True, cull=True),
+    }
     renderers = {name: MujocoRenderer(world, camera, gl=gl, **kw) for name, kw in forms.items()}
     try:
         for r in renderers.values():
@@ -98,8 +102,10 @@ def main() -> None:
     args = parser.parse_args()
 
     camera = PanoramaCamera()
-    print(f"camera {camera.to_dict()} ({len(camera.faces)} faces of {camera.face_size}x{camera.face_rows}), "
-          f"gl {args.gl}, LP_NUM_THREADS=0, {args.nodes} poses, median of {args.repeats}")
+    print(
+        f"camera {camera.to_dict()} ({len(camera.faces)} faces of {camera.face_size}x{camera.face_rows}), "
+        f"gl {args.gl}, LP_NUM_THREADS=0, {args.nodes} poses, median of {args.repeats}"
+    )
     world = worlds.load_world("lab_corridor")
     print(f"lab_corridor ({len(worlds.world_parts(world))} parts):")
     compare(world, camera, args.gl, args.nodes, args.repeats)
@@ -116,19 +122,30 @@ def main() -> None:
         poses = poses_of(world, args.nodes)
         bare = statistics.median(bare_loop(renderer, poses) for _ in range(3))
         ours = statistics.median(timed(renderer, poses) for _ in range(3))
-    print(f"merged lab_corridor: bare mujoco.Renderer loop {args.nodes / bare:.1f} panoramas/s, "
-          f"our pipeline {args.nodes / ours:.1f}/s ({bare / ours:.2f}x)")
+    print(
+        f"merged lab_corridor: bare mujoco.Renderer loop {args.nodes / bare:.1f} panoramas/s, "
+        f"our pipeline {args.nodes / ours:.1f}/s ({bare / ours:.2f}x)"
+    )
     if args.skip_full:
         return
     with tempfile.TemporaryDirectory() as tmp:
         times = {}
         for workers in (1, 2):
             start = time.perf_counter()
-            survey(world, Path(tmp) / f"w{workers}.h5", regions=["lab"], camera=camera, gl=args.gl,
-                   workers=workers, progress=False)
+            survey(
+                world,
+                Path(tmp) / f"w{workers}.h5",
+                regions=["lab"],
+                camera=camera,
+                gl=args.gl,
+                workers=workers,
+                progress=False,
+            )
             times[workers] = time.perf_counter() - start
-            print(f"survey lab (1800 nodes), {workers} worker(s): {times[workers]:.1f} s "
-                  f"({1800 / times[workers]:.1f} panoramas/s, start-up and file included)")
+            print(
+                f"survey lab (1800 nodes), {workers} worker(s): {times[workers]:.1f} s "
+                f"({1800 / times[workers]:.1f} panoramas/s, start-up and file included)"
+            )
         print(f"scaling 1 -> 2 workers: {times[1] / times[2]:.2f}x")
         start = time.perf_counter()
         survey(world, Path(tmp) / "full.h5", camera=camera, gl=args.gl, workers=2, progress=False)

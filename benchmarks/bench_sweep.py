@@ -37,15 +37,19 @@ def main() -> None:
             seconds[name] = time.perf_counter() - begin
         same = (work / "serial" / "results.csv").read_bytes() == (work / "LocalCluster(2)" / "results.csv").read_bytes()
         assert same, "serial and LocalCluster tables differ"
-        print(f"quick {sweep.name} from nothing ({len(sweep.clutter) * len(sweep.seeds)} surveys, "
-              f"{sweep.n_runs()} runs): serial {seconds['serial']:.1f} s, LocalCluster(2) "
-              f"{seconds['LocalCluster(2)']:.1f} s ({seconds['serial'] / seconds['LocalCluster(2)']:.2f}x); "
-              "tables identical")
+        print(
+            f"quick {sweep.name} from nothing ({len(sweep.clutter) * len(sweep.seeds)} surveys, "
+            f"{sweep.n_runs()} runs): serial {seconds['serial']:.1f} s, LocalCluster(2) "
+            f"{seconds['LocalCluster(2)']:.1f} s ({seconds['serial'] / seconds['LocalCluster(2)']:.2f}x); "
+            "tables identical"
+        )
 
         from distributed import Client, LocalCluster
 
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-                Client(cluster) as client:
+        with (
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+            Client(cluster) as client,
+        ):
             client.submit(_nothing, 0).result()  # workers warm
             one = []
             for k in range(args.tasks):
@@ -60,8 +64,10 @@ def main() -> None:
             begin = time.perf_counter()
             _nothing(k)
             direct.append(time.perf_counter() - begin)
-        print(f"per task ({args.tasks} tasks): direct call {statistics.median(direct) * 1e6:.2f} us, Dask one at a "
-              f"time {statistics.median(one) * 1e3:.2f} ms (median), Dask batch {batch * 1e3:.3f} ms each")
+        print(
+            f"per task ({args.tasks} tasks): direct call {statistics.median(direct) * 1e6:.2f} us, Dask one at a "
+            f"time {statistics.median(one) * 1e3:.2f} ms (median), Dask batch {batch * 1e3:.3f} ms each"
+        )
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

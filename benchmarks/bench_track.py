@@ -24,15 +24,27 @@ STARTS = [f"{t},{p}" for t in (3, 8, 13, 18, 23) for p in (4, 16, 28, 40)]
 
 
 def _call(landscape: Path, out: Path, starts: list[str], resolution: int) -> tuple[float, list]:
-    argv = [sys.executable, "-m", "sim.cli", "track", str(landscape), "--route", ROUTE, "--resolution",
-            str(resolution), "-o", str(out)]
+    argv = [
+        sys.executable,
+        "-m",
+        "sim.cli",
+        "track",
+        str(landscape),
+        "--route",
+        ROUTE,
+        "--resolution",
+        str(resolution),
+        "-o",
+        str(out),
+    ]
     for s in starts:
         argv += ["--start", s]
     begin = time.perf_counter()
     subprocess.run(argv, check=True, capture_output=True)
     seconds = time.perf_counter() - begin
-    return seconds, [(r["start"], r["success"], r["T"], r["path"]) for r in
-                     json.loads((out / "track.json").read_text())["runs"]]
+    return seconds, [
+        (r["start"], r["success"], r["T"], r["path"]) for r in json.loads((out / "track.json").read_text())["runs"]
+    ]
 
 
 def main() -> None:
@@ -62,15 +74,21 @@ def main() -> None:
             runs_separate += runs
         separate.append(total)
         assert runs_separate == runs_many, "one call with 20 starts and 20 calls disagree"
-        print(f"scenefam track on {args.landscape.name} at {args.resolution}x{args.resolution}, route {ROUTE} "
-              f"(medians of {args.repeats}; 20 separate calls once)")
+        print(
+            f"scenefam track on {args.landscape.name} at {args.resolution}x{args.resolution}, route {ROUTE} "
+            f"(medians of {args.repeats}; 20 separate calls once)"
+        )
         print(f"  1 start, nothing cached:     {statistics.median(cold):6.2f} s")
         print(f"  1 start, new route:          {statistics.median(new_route):6.2f} s  (views cached)")
-        print(f"  1 start, same route again:   {statistics.median(again):6.2f} s  "
-              f"({statistics.median(cold) / statistics.median(again):.1f}x faster than nothing cached)")
+        print(
+            f"  1 start, same route again:   {statistics.median(again):6.2f} s  "
+            f"({statistics.median(cold) / statistics.median(again):.1f}x faster than nothing cached)"
+        )
         print(f"  20 starts in one call:       {statistics.median(many):6.2f} s")
-        print(f"  20 starts as 20 calls:       {separate[0]:6.2f} s  "
-              f"({separate[0] / statistics.median(many):.1f}x the one call); runs identical")
+        print(
+            f"  20 starts as 20 calls:       {separate[0]:6.2f} s  "
+            f"({separate[0] / statistics.median(many):.1f}x the one call); runs identical"
+        )
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

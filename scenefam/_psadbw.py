@@ -49,10 +49,13 @@ def _make_tile(width: int, rows_a: int, rows_b: int):
 
             def row_ptr(arr, ty, row):
                 return cgutils.get_item_pointer2(
-                    context, builder, data=arr.data,
+                    context,
+                    builder,
+                    data=arr.data,
                     shape=cgutils.unpack_tuple(builder, arr.shape),
                     strides=cgutils.unpack_tuple(builder, arr.strides),
-                    layout=ty.layout, inds=[row, ir.Constant(intp, 0)],
+                    layout=ty.layout,
+                    inds=[row, ir.Constant(intp, 0)],
                 )
 
             ptrs_a = [row_ptr(arr_a, a_ty, builder.add(i0v, ir.Constant(intp, r))) for r in range(rows_a)]
@@ -92,7 +95,8 @@ def _make_tile(width: int, rows_a: int, rows_b: int):
                     ir.Constant(ir.VectorType(intp, width), None), first_new, ir.Constant(ir.IntType(32), 0)
                 )
                 splat = builder.shuffle_vector(
-                    splat, ir.Constant(ir.VectorType(intp, width), None),
+                    splat,
+                    ir.Constant(ir.VectorType(intp, width), None),
                     ir.Constant(ir.VectorType(ir.IntType(32), width), [0] * width),
                 )
                 keep = builder.icmp_unsigned(">=", iota, splat)
@@ -107,7 +111,9 @@ def _make_tile(width: int, rows_a: int, rows_b: int):
                     for k in range(1, lanes):
                         total = builder.add(total, builder.extract_element(acc, ir.Constant(ir.IntType(32), k)))
                     ptr = cgutils.get_item_pointer2(
-                        context, builder, data=arr_o.data,
+                        context,
+                        builder,
+                        data=arr_o.data,
                         shape=cgutils.unpack_tuple(builder, arr_o.shape),
                         strides=cgutils.unpack_tuple(builder, arr_o.strides),
                         layout=out_ty.layout,

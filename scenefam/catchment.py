@@ -116,5 +116,6 @@ def ridf(views: ArrayLike, *, geometry: str, interval_deg: float = 1.0) -> Catch
     left = norm[:, (n_steps - np.arange(half + 1)) % n_steps]
     mean = np.concatenate([right, left]).mean(axis=0)
     x = np.arange(half + 1) * step
-    return CatchmentCurve(x=x, mean=mean, count=np.full(half + 1, 2 * raw.shape[0]), p50=p50(x, mean),
-                          normaliser=normaliser)
+    return CatchmentCurve(
+        x=x, mean=mean, count=np.full(half + 1, 2 * raw.shape[0]), p50=p50(x, mean), normaliser=normaliser
+    )

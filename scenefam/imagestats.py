@@ -25,7 +25,9 @@ class Spectrum:
     fit_range: tuple[float, float]
 
 
-def power_spectrum(image: ArrayLike, *, fit_range: tuple[float, float] = (0.02, 0.25), mask: ArrayLike | None = None) -> Spectrum:
+def power_spectrum(
+    image: ArrayLike, *, fit_range: tuple[float, float] = (0.02, 0.25), mask: ArrayLike | None = None
+) -> Spectrum:
     """The radially averaged power spectrum of a 2-D image and the slope of its log-log fit
     over ``fit_range`` (cycles per pixel, 0 < low < high <= 0.5). The mean (or, with ``mask``,
     the mean of the masked pixels) is removed, pixels outside ``mask`` are set to it, and a
@@ -78,8 +80,13 @@ def band_shares(image: ArrayLike, elevation: ArrayLike, bands: Sequence[tuple[fl
         if not lo < hi:
             raise ValueError(f"bands: ({lo}, {hi}) must have low < high")
         inside = seen & (el >= lo) & (el < hi)
-        out.append({"band_deg": [float(lo), float(hi)], "pixel_share": float(inside.sum() / total_px),
-                    "variance_share": float(dev[inside].sum() / total_var) if total_var > 0 else 0.0})
+        out.append(
+            {
+                "band_deg": [float(lo), float(hi)],
+                "pixel_share": float(inside.sum() / total_px),
+                "variance_share": float(dev[inside].sum() / total_var) if total_var > 0 else 0.0,
+            }
+        )
     return out
 
 

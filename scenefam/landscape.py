@@ -23,8 +23,9 @@ def familiarity_landscape(views: ArrayLike, *, backend: str | None = None) -> np
     return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), backend=backend))
 
 
-def quiver_map(views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str,
-               backend: str | None = None) -> RotationMatch:
+def quiver_map(
+    views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str, backend: str | None = None
+) -> RotationMatch:
     """Per node view (all facing north): the best match against the memory over all turns.
 
     ``bearing_deg`` is then the compass bearing the node's view suggests, ``familiarity``

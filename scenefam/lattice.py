@@ -43,8 +43,16 @@ class Lattice:
         object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
 
     @classmethod
-    def rectangle(cls, n_transects: int, n_points: int, *, first_transect: int = 1, first_point: int = 1,
-                  pitch: float = PITCH_M, origin: tuple[float, float] = (0.0, 0.0)) -> "Lattice":
+    def rectangle(
+        cls,
+        n_transects: int,
+        n_points: int,
+        *,
+        first_transect: int = 1,
+        first_point: int = 1,
+        pitch: float = PITCH_M,
+        origin: tuple[float, float] = (0.0, 0.0),
+    ) -> "Lattice":
         """A full block of nodes, transect-major (all points of transect 1 first)."""
         t, p = np.meshgrid(np.arange(n_transects) + first_transect, np.arange(n_points) + first_point, indexing="ij")
         return cls(t.reshape(-1), p.reshape(-1), pitch=pitch, origin=origin)
@@ -55,8 +63,10 @@ class Lattice:
     @property
     def xy(self) -> np.ndarray:
         """(n, 2) positions in metres."""
-        return np.stack([self.origin[0] + (self.points - 1) * self.pitch,
-                         self.origin[1] + (self.transects - 1) * self.pitch], axis=1)
+        return np.stack(
+            [self.origin[0] + (self.points - 1) * self.pitch, self.origin[1] + (self.transects - 1) * self.pitch],
+            axis=1,
+        )
 
     def grid(self) -> tuple[np.ndarray, int, int]:
         """A dense (transect, point) table of node indices, -1 where no node exists, and the

@@ -160,7 +160,9 @@ class RotationMatch:
     memory_index: np.ndarray
 
 
-def best_rotation(rotated: ArrayLike, memory: ArrayLike, angles_deg: ArrayLike, *, backend: str | None = None) -> RotationMatch:
+def best_rotation(
+    rotated: ArrayLike, memory: ArrayLike, angles_deg: ArrayLike, *, backend: str | None = None
+) -> RotationMatch:
     """Search stacks of turned views (n, R, H, W) against ``memory`` (M, H, W).
 
     Ties between equal SADs are broken without a compass preference: the tied angle nearest
@@ -200,8 +202,15 @@ def _break_tie(tied: np.ndarray, angles: np.ndarray, n_memory: int) -> int:
     return int(tied[order[0]])
 
 
-def rotation_search(views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str, backend: str | None = None,
-                    chunk: int = 16) -> RotationMatch:
+def rotation_search(
+    views: ArrayLike,
+    memory: ArrayLike,
+    *,
+    interval_deg: float = 1.0,
+    geometry: str,
+    backend: str | None = None,
+    chunk: int = 16,
+) -> RotationMatch:
     """Paper-mode search: turn each of ``views`` through 360 degrees at ``interval_deg`` and
     find its best match in ``memory`` (in chunks of ``chunk`` views to bound memory use)."""
     stack = _checks.views("views", views)
@@ -216,4 +225,6 @@ def rotation_search(views: ArrayLike, memory: ArrayLike, *, interval_deg: float 
     if not parts:
         empty = np.empty(0, np.int32)
         return RotationMatch(empty, np.empty(0), np.empty(0, np.intp))
-    return RotationMatch(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in dataclasses.fields(RotationMatch)))
+    return RotationMatch(
+        *(np.concatenate([getattr(p, f.name) for p in parts]) for f in dataclasses.fields(RotationMatch))
+    )

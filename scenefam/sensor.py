@@ -113,8 +113,9 @@ class Lens:
             except (TypeError, ValueError):
                 raise ValueError(f"lens.elevation_deg={self.elevation_deg!r} must be (low, high) in degrees") from None
             if not -90.0 <= lo < hi <= 90.0:
-                raise ValueError(f"lens.elevation_deg={self.elevation_deg!r} must be (low, high) within -90..90 "
-                                 "with low < high")
+                raise ValueError(
+                    f"lens.elevation_deg={self.elevation_deg!r} must be (low, high) within -90..90 with low < high"
+                )
             object.__setattr__(self, "elevation_deg", (lo, hi))
         _fraction("lens.blind_radius", self.blind_radius, upper_open=True)
         _fraction("lens.donut_radius", self.donut_radius, lower_open=True)
@@ -133,11 +134,15 @@ class Lens:
             return plo, phi
         lo, hi = self.elevation_deg
         if lo < plo - 1e-9 or hi > phi + 1e-9:
-            raise ValueError(f"lens.elevation_deg={list(self.elevation_deg)} reaches outside the panorama's band "
-                             f"{[plo, phi]}; render with a wider camera band or narrow the lens")
+            raise ValueError(
+                f"lens.elevation_deg={list(self.elevation_deg)} reaches outside the panorama's band "
+                f"{[plo, phi]}; render with a wider camera band or narrow the lens"
+            )
         return lo, hi
 
-    def elevation_at(self, rho: ArrayLike, panorama_elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+    def elevation_at(
+        self, rho: ArrayLike, panorama_elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
+    ) -> np.ndarray:
         """Elevation (degrees) seen at donut radius ``rho`` (fraction of the donut radius, from
         ``blind_radius`` to 1); NaN outside the imaged ring."""
         lo, hi = self.band(panorama_elevation_deg)
@@ -298,8 +303,9 @@ def quantize(image: ArrayLike, *, levels: int) -> np.ndarray:
     return np.clip(np.floor(img * (levels / 256.0)), 0, levels - 1).astype(np.uint8)
 
 
-def preprocess(image: ArrayLike, *, resolution: int, levels: int, geometry: str, equalize: bool = True,
-               histeq: str = "masked") -> np.ndarray:
+def preprocess(
+    image: ArrayLike, *, resolution: int, levels: int, geometry: str, equalize: bool = True, histeq: str = "masked"
+) -> np.ndarray:
     """A camera image already in ``geometry`` (a square donut, or an unwrapped panorama) to a view.
 
     Colour images are converted to gray; a polar image must be square (see ``crop_square``).
@@ -324,8 +330,13 @@ def preprocess(image: ArrayLike, *, resolution: int, levels: int, geometry: str,
     return view
 
 
-def polar_from_panorama(panorama: ArrayLike, *, size: int, lens: "Lens | str" = "panorama",
-                        elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def polar_from_panorama(
+    panorama: ArrayLike,
+    *,
+    size: int,
+    lens: "Lens | str" = "panorama",
+    elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
+) -> np.ndarray:
     """Resample a raw panorama covering ``elevation_deg`` into the (size, size) donut image the
     ``lens`` makes of it, bilinearly, heading up. Pixels the lens does not image (its blind
     centre, outside its donut) are 0. The default lens lays the panorama's whole band linearly
@@ -347,7 +358,9 @@ def _lens(lens: Lens | str) -> "Lens":
     return LENSES[lens]
 
 
-def polar_elevation(size: int, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def polar_elevation(
+    size: int, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
+) -> np.ndarray:
     """Each pixel's elevation (degrees; NaN where the lens images nothing) in a (size, size)
     donut image made through ``lens`` of a panorama covering ``elevation_deg``."""
     size = _checks.integer("size", size, minimum=2)
@@ -357,8 +370,9 @@ def polar_elevation(size: int, lens: "Lens | str", elevation_deg: Sequence[float
 
 
 @functools.lru_cache(maxsize=32)
-def _polar_map(size: int, height: int, width: int, lens: "Lens",
-               band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _polar_map(
+    size: int, height: int, width: int, lens: "Lens", band: tuple[float, float]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     offset = np.arange(size) + 0.5 - size / 2
     azimuth = np.degrees(np.arctan2(offset[None, :], -offset[:, None]))
     elevation = polar_elevation(size, lens, band)
@@ -368,7 +382,9 @@ def _polar_map(size: int, height: int, width: int, lens: "Lens",
     return col, np.clip(row, 0, height - 1).astype(np.float32), outside
 
 
-def band_from_panorama(panorama: ArrayLike, *, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def band_from_panorama(
+    panorama: ArrayLike, *, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
+) -> np.ndarray:
     """The rows of a raw panorama covering ``elevation_deg`` that fall in the lens's band, as
     a cylindrical image (rows linear in elevation, the panorama's own row spacing)."""
     pano = _checks.view("panorama", panorama)
@@ -398,8 +414,13 @@ def turn_panorama(panorama: ArrayLike, turn_deg: float) -> np.ndarray:
     return np.rint((1 - frac) * left + frac * right).astype(np.uint8)
 
 
-def view_from_panorama(panorama: ArrayLike, config: SensorConfig, *, turn_deg: float = 0.0,
-                       elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def view_from_panorama(
+    panorama: ArrayLike,
+    config: SensorConfig,
+    *,
+    turn_deg: float = 0.0,
+    elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
+) -> np.ndarray:
     """The (N, N) view a sensor with ``config`` makes of a raw panorama covering
     ``elevation_deg`` after turning right by ``turn_deg`` (the full-resolution panorama is
     turned first, then imaged through the lens and preprocessed)."""
@@ -408,11 +429,19 @@ def view_from_panorama(panorama: ArrayLike, config: SensorConfig, *, turn_deg: f
         image = polar_from_panorama(image, size=config.polar_size, lens=config.lens, elevation_deg=elevation_deg)
     else:
         image = band_from_panorama(image, lens=config.lens, elevation_deg=elevation_deg)
-    return preprocess(image, resolution=config.resolution, levels=config.levels, geometry=config.geometry,
-                      equalize=config.equalize, histeq=config.histeq)
+    return preprocess(
+        image,
+        resolution=config.resolution,
+        levels=config.levels,
+        geometry=config.geometry,
+        equalize=config.equalize,
+        histeq=config.histeq,
+    )
 
 
-def views_from_panoramas(panoramas: ArrayLike, config: SensorConfig, *, elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def views_from_panoramas(
+    panoramas: ArrayLike, config: SensorConfig, *, elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
+) -> np.ndarray:
     """A stack of views, one per raw panorama in ``panoramas`` (n, H, W) covering ``elevation_deg``."""
     stack = _checks.views("panoramas", panoramas)
     out = np.empty((stack.shape[0], config.resolution, config.resolution), np.uint8)
@@ -421,10 +450,16 @@ def views_from_panoramas(panoramas: ArrayLike, config: SensorConfig, *, elevatio
     return out
 
 
-def sensor_rotations(panorama: ArrayLike, config: SensorConfig, angles_deg: ArrayLike, *,
-                     elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> np.ndarray:
+def sensor_rotations(
+    panorama: ArrayLike,
+    config: SensorConfig,
+    angles_deg: ArrayLike,
+    *,
+    elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
+) -> np.ndarray:
     """Views of one raw panorama after turning right by each angle (``sensor`` rotation mode):
     (len(angles), N, N), what a turning agent really sees."""
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
-    return np.stack([view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg)
-                     for a in angles])
+    return np.stack(
+        [view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg) for a in angles]
+    )

@@ -30,6 +30,8 @@ _OCTANTS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)
 def octant_step(bearing_deg: float) -> tuple[int, int]:
     """The lattice step (d transect, d point) nearest a compass bearing: one of 8 neighbours."""
     return _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
+
+
 FAILURE_MODES = ("oscillation", "loop_back", "budget_exhausted", "boxed_in")
 #: After a step the agent faces the bearing its chosen view suggested (the paper's agent), or
 #: the direction it stepped.
@@ -92,8 +94,10 @@ def route_from_waypoints(lattice: Lattice, waypoints: Sequence[Sequence[int]]) -
         if missing:
             shown = ", ".join(f"(transect {t}, point {p})" for t, p in missing[:3])
             more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
-            off.append(f"the segment from (transect {ta}, point {pa}) to (transect {tb}, point {pb}) crosses "
-                       f"{shown}{more}, not on the lattice")
+            off.append(
+                f"the segment from (transect {ta}, point {pa}) to (transect {tb}, point {pb}) crosses "
+                f"{shown}{more}, not on the lattice"
+            )
         nodes.extend(seg)
         bearings.extend([bearing] * len(seg))
     if off:
@@ -107,8 +111,9 @@ def route_from_frames(lattice: Lattice, frames_xy: ArrayLike, headings_deg: Arra
     xy = np.asarray(frames_xy, dtype=np.float64).reshape(-1, 2)
     headings = np.asarray(headings_deg, dtype=np.float64).reshape(-1)
     if len(xy) < 2 or len(headings) != len(xy):
-        raise ValueError(f"need at least two frames with one heading each; got {len(xy)} positions, "
-                         f"{len(headings)} headings")
+        raise ValueError(
+            f"need at least two frames with one heading each; got {len(xy)} positions, {len(headings)} headings"
+        )
     grid = lattice.xy
     nearest = np.argmin(np.hypot(grid[:, None, 0] - xy[None, :, 0], grid[:, None, 1] - xy[None, :, 1]), axis=0)
     return Route(nearest.astype(np.int64), headings % 360.0, ())
@@ -124,7 +129,14 @@ def route_memory(views: ArrayLike, route: Route, *, geometry: str) -> np.ndarray
     return out
 
 
-def familiarity_threshold(views: ArrayLike, memory: ArrayLike, *, divisor: float, reference: str = "mean_sad", familiarity: ArrayLike | None = None) -> float:
+def familiarity_threshold(
+    views: ArrayLike,
+    memory: ArrayLike,
+    *,
+    divisor: float,
+    reference: str = "mean_sad",
+    familiarity: ArrayLike | None = None,
+) -> float:
     """The SAD a view must beat, divided by ``divisor`` (>= 2; higher is stricter) from
     ``reference``: ``mean_sad``, the mean SAD of the surveyed views against the training views
     (the paper's), or ``map_mean``, the mean of ``familiarity`` (the familiarity map: each
@@ -193,17 +205,40 @@ class TrackResult:
     failure_mode: str | None
 
     def summary(self) -> dict:
-        return {"success": self.success, "T": self.T, "D": round(self.D, 6), "steps": len(self.steps),
-                "end_distance_m": round(self.end_distance, 6), "failure_mode": self.failure_mode}
+        return {
+            "success": self.success,
+            "T": self.T,
+            "D": round(self.D, 6),
+            "steps": len(self.steps),
+            "end_distance_m": round(self.end_distance, 6),
+            "failure_mode": self.failure_mode,
+        }
 
 
-def track(source: ViewSource, *, start: int, heading_deg: float, threshold: float, views: int = 5,
-          max_steps: int = 500, heading_policy: str = "best_bearing", edge_policy: str = "stop") -> TrackResult:
+def track(
+    source: ViewSource,
+    *,
+    start: int,
+    heading_deg: float,
+    threshold: float,
+    views: int = 5,
+    max_steps: int = 500,
+    heading_policy: str = "best_bearing",
+    edge_policy: str = "stop",
+) -> TrackResult:
     """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
     of the route's end, or ``max_steps`` steps are spent. ``heading_policy`` and ``edge_policy``
     settle two choices the paper leaves open (``HEADING_POLICIES``, ``EDGE_POLICIES``)."""
-    walk = iter_track(source, start=start, heading_deg=heading_deg, threshold=threshold, views=views,
-                      max_steps=max_steps, heading_policy=heading_policy, edge_policy=edge_policy)
+    walk = iter_track(
+        source,
+        start=start,
+        heading_deg=heading_deg,
+        threshold=threshold,
+        views=views,
+        max_steps=max_steps,
+        heading_policy=heading_policy,
+        edge_policy=edge_policy,
+    )
     while True:
         try:
             next(walk)
@@ -211,9 +246,17 @@ def track(source: ViewSource, *, start: int, heading_deg: float, threshold: floa
             return done.value
 
 
-def iter_track(source: ViewSource, *, start: int, heading_deg: float, threshold: float, views: int = 5,
-               max_steps: int = 500, heading_policy: str = "best_bearing",
-               edge_policy: str = "stop") -> Generator[TrackStep, None, TrackResult]:
+def iter_track(
+    source: ViewSource,
+    *,
+    start: int,
+    heading_deg: float,
+    threshold: float,
+    views: int = 5,
+    max_steps: int = 500,
+    heading_policy: str = "best_bearing",
+    edge_policy: str = "stop",
+) -> Generator[TrackStep, None, TrackResult]:
     """``track`` one step at a time: a generator that yields each ``TrackStep`` as it is taken
     and returns the ``TrackResult`` (``StopIteration.value``), for displays that follow a run."""
     views = _checks.integer("views", views, minimum=1, maximum=len(OFFSETS))
@@ -223,8 +266,16 @@ def iter_track(source: ViewSource, *, start: int, heading_deg: float, threshold:
     return _walk(source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy)
 
 
-def _walk(source: ViewSource, start: int, heading: float, threshold: float, views: int, max_steps: int,
-          heading_policy: str, edge_policy: str) -> Generator[TrackStep, None, TrackResult]:
+def _walk(
+    source: ViewSource,
+    start: int,
+    heading: float,
+    threshold: float,
+    views: int,
+    max_steps: int,
+    heading_policy: str,
+    edge_policy: str,
+) -> Generator[TrackStep, None, TrackResult]:
     position: Any = start  # opaque to the agent: a node, or a pose in a live world
     positions, headings = [position], [heading]
     steps: list[TrackStep] = []

@@ -33,8 +33,9 @@ def _refuse_overwrite(flag: str, output, *inputs) -> None:
         return
     for what, path in inputs:
         if path is not None and Path(path).exists() and _same_path(output, path):
-            raise ValueError(f"{flag} {output} is the {what} itself; writing there would destroy it "
-                             "(choose another output)")
+            raise ValueError(
+                f"{flag} {output} is the {what} itself; writing there would destroy it (choose another output)"
+            )
 
 
 def _check_output(flag: str, path, *, folder: bool) -> None:
@@ -65,8 +66,15 @@ def _cmd_demo(args) -> int:
     from sim.demo import run_demo
 
     _check_output("-o", args.output, folder=True)
-    results = run_demo(args.output, transects=args.transects, points=args.points, resolution=args.resolution,
-                       levels=args.levels, geometry=args.geometry, interval_deg=args.interval)
+    results = run_demo(
+        args.output,
+        transects=args.transects,
+        points=args.points,
+        resolution=args.resolution,
+        levels=args.levels,
+        geometry=args.geometry,
+        interval_deg=args.interval,
+    )
     print(json.dumps(results, indent=2))
     print(f"wrote {args.output}/: summary.txt results.json nodes.csv catchments.png quiver.png")
     return 0
@@ -88,8 +96,11 @@ def _cmd_worlds(args) -> int:
 
     for name in worlds.builtin_names():
         w = worlds.load_world(name, check=False)
-        nodes = sum((g.transects[1] - g.transects[0] + 1) * (g.points[1] - g.points[0] + 1)
-                    for g in w.survey.regions) if w.survey else 0
+        nodes = (
+            sum((g.transects[1] - g.transects[0] + 1) * (g.points[1] - g.points[0] + 1) for g in w.survey.regions)
+            if w.survey
+            else 0
+        )
         print(f"{name:14s} {nodes:5d} nodes  {w.description}")
     return 0
 
@@ -123,8 +134,10 @@ def _camera(args):
     try:
         lo, hi = (float(v) for v in args.elevation.split(","))
     except ValueError:
-        raise ValueError(f"--elevation {args.elevation!r} must be 'low,high' in degrees, e.g. -45,45 "
-                         "(give a negative value as --elevation=-30,30)") from None
+        raise ValueError(
+            f"--elevation {args.elevation!r} must be 'low,high' in degrees, e.g. -45,45 "
+            "(give a negative value as --elevation=-30,30)"
+        ) from None
     return PanoramaCamera(face_size=args.face, width=args.width, height=args.height, elevation_deg=(lo, hi))
 
 
@@ -136,8 +149,17 @@ def _cmd_survey(args) -> int:
     _check_output("-o", args.output, folder=False)
     world = worlds.load_world(args.world)
     regions = args.regions.split(",") if args.regions else None
-    path = survey(world, args.output, regions=regions, camera=_camera(args), gl=args.gl, renderer=args.renderer,
-                  workers=args.workers, restart=args.restart, force_workers=args.force_workers)
+    path = survey(
+        world,
+        args.output,
+        regions=regions,
+        camera=_camera(args),
+        gl=args.gl,
+        renderer=args.renderer,
+        workers=args.workers,
+        restart=args.restart,
+        force_workers=args.force_workers,
+    )
     print(f"wrote {path}")
     return 0
 
@@ -165,19 +187,34 @@ def _cmd_trajectory(args) -> int:
         waypoints = _parse_points(args.waypoints)
         outside = [list(p) for p in waypoints if not in_world(world, *p)]
         if outside:
-            raise ValueError(f"--waypoints: {outside} lie outside every space of {world.name} "
-                             f"({', '.join(f'{sp.name}: x {sp.min[0]:g}..{sp.max[0]:g}, y {sp.min[1]:g}..{sp.max[1]:g}' for sp in world.spaces)})")
+            raise ValueError(
+                f"--waypoints: {outside} lie outside every space of {world.name} "
+                f"({', '.join(f'{sp.name}: x {sp.min[0]:g}..{sp.max[0]:g}, y {sp.min[1]:g}..{sp.max[1]:g}' for sp in world.spaces)})"
+            )
     else:
         named = {t.name: t for t in world.trajectories}
         if args.name not in named:
-            raise ValueError(f"--name {args.name!r} is not a trajectory of {world.name} "
-                             f"(it has: {', '.join(named) or 'none'}); or give --waypoints")
+            raise ValueError(
+                f"--name {args.name!r} is not a trajectory of {world.name} "
+                f"(it has: {', '.join(named) or 'none'}); or give --waypoints"
+            )
         waypoints = named[args.name].waypoints
-    path = render_trajectory(world, waypoints, args.output, speed=args.speed, fps=args.fps,
-                             corner_radius=args.corner_radius, wobble_deg=args.wobble,
-                             both_directions=args.both_directions, camera=_camera(args), gl=args.gl,
-                             renderer=args.renderer, workers=args.workers, restart=args.restart,
-                             force_workers=args.force_workers)
+    path = render_trajectory(
+        world,
+        waypoints,
+        args.output,
+        speed=args.speed,
+        fps=args.fps,
+        corner_radius=args.corner_radius,
+        wobble_deg=args.wobble,
+        both_directions=args.both_directions,
+        camera=_camera(args),
+        gl=args.gl,
+        renderer=args.renderer,
+        workers=args.workers,
+        restart=args.restart,
+        force_workers=args.force_workers,
+    )
     print(f"wrote {path}")
     return 0
 
@@ -191,8 +228,10 @@ def _cmd_landscape(args) -> int:
             raise ValueError("import-bob needs a target landscape file")
         source, target = Path(args.source), Path(args.target)
         if source.is_dir() and target.exists() and target.resolve().is_relative_to(source.resolve()):
-            raise ValueError(f"target {args.target} is a file of the BoB database {args.source} itself; writing "
-                             "there would destroy it (choose another output)")
+            raise ValueError(
+                f"target {args.target} is a file of the BoB database {args.source} itself; writing "
+                "there would destroy it (choose another output)"
+            )
         print(f"wrote {import_bob(args.source, args.target)}")
         return 0
     _refuse_overwrite("target", args.target, ("landscape", args.source))
@@ -203,8 +242,13 @@ def _cmd_landscape(args) -> int:
             import scenefam
             from sim.stats import format_stats, landscape_stats, write_stats
 
-            config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry,
-                                           lens=args.lens, histeq=args.histeq)
+            config = scenefam.SensorConfig(
+                resolution=args.resolution,
+                levels=args.levels,
+                geometry=args.geometry,
+                lens=args.lens,
+                histeq=args.histeq,
+            )
             stats = landscape_stats(land, config=config, sample=args.sample)
             print("\n".join(format_stats(stats)))
             png = Path(args.png) if args.png else (Path(args.json).with_suffix(".png") if args.json else None)
@@ -216,9 +260,11 @@ def _cmd_landscape(args) -> int:
             if args.verify:
                 land.verify()
             meta = land.metadata
-            print(f"{land.path}: {land.kind}, {len(land)} panoramas {land.panoramas.shape[1:]} of world "
-                  f"{meta.get('world_name')!r} (spec {str(meta.get('world_hash'))[:12]}), renderer "
-                  f"{meta.get('renderer')}/{meta.get('gl')}, camera {meta.get('camera')}")
+            print(
+                f"{land.path}: {land.kind}, {len(land)} panoramas {land.panoramas.shape[1:]} of world "
+                f"{meta.get('world_name')!r} (spec {str(meta.get('world_hash'))[:12]}), renderer "
+                f"{meta.get('renderer')}/{meta.get('gl')}, camera {meta.get('camera')}"
+            )
         else:
             if args.target is None:
                 raise ValueError("export-bob needs a target folder")
@@ -286,17 +332,40 @@ def _cmd_run(args) -> int:
         (xa, ya), (xb, yb) = waypoints[:2]
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
     _check_output("-o", args.output, folder=True)
-    config = RunConfig(sensor=scenefam.SensorConfig(resolution=args.resolution, levels=args.levels),
-                       interval_deg=args.interval, divisor=args.threshold, views=args.views, step_m=args.step,
-                       learn_every_m=args.learn_every, corner_radius_m=args.corner_radius, max_steps=args.max_steps,
-                       heading_policy=args.heading_policy, edge_policy=args.edge_policy)
-    _refuse_overwrite("--video", args.video, ("world spec", _spec_file(args.world)),
-                      ("--run-world spec", _spec_file(args.run_world) if args.run_world else None))
+    config = RunConfig(
+        sensor=scenefam.SensorConfig(resolution=args.resolution, levels=args.levels),
+        interval_deg=args.interval,
+        divisor=args.threshold,
+        views=args.views,
+        step_m=args.step,
+        learn_every_m=args.learn_every,
+        corner_radius_m=args.corner_radius,
+        max_steps=args.max_steps,
+        heading_policy=args.heading_policy,
+        edge_policy=args.edge_policy,
+    )
+    _refuse_overwrite(
+        "--video",
+        args.video,
+        ("world spec", _spec_file(args.world)),
+        ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
+    )
     _check_output("--video", args.video, folder=False)
-    result, record = run_live(world, waypoints, start=start, config=config, run_world=run_world, camera=_camera(args),
-                              gl=args.gl, video=args.video, video_max_frames=args.video_max_frames)
+    result, record = run_live(
+        world,
+        waypoints,
+        start=start,
+        config=config,
+        run_world=run_world,
+        camera=_camera(args),
+        gl=args.gl,
+        video=args.video,
+        video_max_frames=args.video_max_frames,
+    )
     write_run(args.output, result, record, world=world, run_world=run_world)
-    print(json.dumps({**result.summary(), "steps_per_second": record["steps_per_second"], "seconds": record["seconds"]}))
+    print(
+        json.dumps({**result.summary(), "steps_per_second": record["steps_per_second"], "seconds": record["seconds"]})
+    )
     print(f"wrote {args.output}/run.json and run_map.png" + (f", and {args.video}" if args.video else ""))
     return 0
 
@@ -325,8 +394,10 @@ def _read_starts(path: str) -> list[tuple[int, int]]:
 
 def _regions_text(land) -> str:
     survey = land.metadata.get("world", {}).get("survey") or {}
-    return "; ".join(f"{r['name']}: transects {r['transects'][0]}-{r['transects'][1]}, points "
-                     f"{r['points'][0]}-{r['points'][1]}" for r in survey.get("regions", []))
+    return "; ".join(
+        f"{r['name']}: transects {r['transects'][0]}-{r['transects'][1]}, points {r['points'][0]}-{r['points'][1]}"
+        for r in survey.get("regions", [])
+    )
 
 
 def _track_live(world_name, metadata, landscape, lattice, memory, route, config, interval, start_nodes, agent):
@@ -340,8 +411,10 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
 
     world = worlds.load_world(world_name)
     if world.spec_hash() != metadata.get("world_hash"):
-        raise ValueError(f"--live {world_name}: spec hash {world.spec_hash()[:12]} is not the one {landscape} was "
-                         f"surveyed in ({str(metadata.get('world_hash'))[:12]}); give that world")
+        raise ValueError(
+            f"--live {world_name}: spec hash {world.spec_hash()[:12]} is not the one {landscape} was "
+            f"surveyed in ({str(metadata.get('world_hash'))[:12]}); give that world"
+        )
     camera = PanoramaCamera(**{k: tuple(v) if isinstance(v, list) else v for k, v in metadata["camera"].items()})
     index = {(round(x, 6), round(y, 6)): k for k, (x, y) in enumerate(lattice.xy)}
 
@@ -350,8 +423,9 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
 
     results = []
     with LiveWorld(world, camera=camera) as live:
-        source = LiveSource(live, memory, lattice.xy[route.nodes], config=config, interval_deg=interval,
-                            lattice=lattice)
+        source = LiveSource(
+            live, memory, lattice.xy[route.nodes], config=config, interval_deg=interval, lattice=lattice
+        )
         for node in start_nodes:
             result = track(source, start=tuple(lattice.xy[node]), **agent)
             result.positions = [on(p) for p in result.positions]
@@ -381,8 +455,10 @@ def _cmd_track(args) -> int:
     try:
         scenefam.angles_for_interval(args.interval)
     except ValueError:
-        raise ValueError(f"--interval {args.interval:g} must be a whole number of degrees that divides 360 "
-                         "(1, 2, 3, 4, 5, 6, 8, 9, 10, ...)") from None
+        raise ValueError(
+            f"--interval {args.interval:g} must be a whole number of degrees that divides 360 "
+            "(1, 2, 3, 4, 5, 6, 8, 9, 10, ...)"
+        ) from None
     if args.max_steps < 1:
         raise ValueError(f"--max-steps {args.max_steps} must be at least 1")
     if args.heading is not None and not np.isfinite(args.heading):
@@ -414,42 +490,102 @@ def _cmd_track(args) -> int:
             with open_landscape(args.memory) as trained:
                 same_lattice(lattice, trained.lattice(), args.landscape, args.memory)
                 trained_views = landscape_views(trained, config)
-        setup = track_setup(land, route, config, interval_deg=args.interval, divisor=args.threshold,
-                            reference=args.threshold_reference, memory_views=trained_views)
+        setup = track_setup(
+            land,
+            route,
+            config,
+            interval_deg=args.interval,
+            divisor=args.threshold,
+            reference=args.threshold_reference,
+            memory_views=trained_views,
+        )
     views, memory, threshold, source = setup.views, setup.memory, setup.threshold, setup.source
     heading = float(route.bearings_deg[0]) if args.heading is None else args.heading
-    agent = {"heading_deg": heading, "threshold": threshold, "views": args.views, "max_steps": args.max_steps,
-             "heading_policy": args.heading_policy, "edge_policy": args.edge_policy}
+    agent = {
+        "heading_deg": heading,
+        "threshold": threshold,
+        "views": args.views,
+        "max_steps": args.max_steps,
+        "heading_policy": args.heading_policy,
+        "edge_policy": args.edge_policy,
+    }
     if args.live:
-        results = _track_live(args.live, metadata, args.landscape, lattice, memory, route, config, args.interval,
-                              start_nodes, agent)
+        results = _track_live(
+            args.live, metadata, args.landscape, lattice, memory, route, config, args.interval, start_nodes, agent
+        )
     else:
         results = [track(source, start=node, **agent) for node in start_nodes]
     out = Path(args.output)
 
     runs = [run_record(lattice, start, result) for start, result in zip(starts, results)]
-    record = {**(runs[0] if len(runs) == 1 else {}), "threshold_sad": threshold, "sensor": config.to_dict(),
-              "interval_deg": args.interval, "divisor": args.threshold, "threshold_reference": args.threshold_reference,
-              "heading_policy": args.heading_policy, "edge_policy": args.edge_policy, "views": args.views,
-              "route": waypoints, "landscape": str(args.landscape), "memory": str(args.memory or args.landscape),
-              "runs": runs}
+    record = {
+        **(runs[0] if len(runs) == 1 else {}),
+        "threshold_sad": threshold,
+        "sensor": config.to_dict(),
+        "interval_deg": args.interval,
+        "divisor": args.threshold,
+        "threshold_reference": args.threshold_reference,
+        "heading_policy": args.heading_policy,
+        "edge_policy": args.edge_policy,
+        "views": args.views,
+        "route": waypoints,
+        "landscape": str(args.landscape),
+        "memory": str(args.memory or args.landscape),
+        "runs": runs,
+    }
     write_json(out / "track.json", record)
-    write_csv(out / "runs.csv", ["start_transect", "start_point", "success", "T", "D_m", "steps", "end_distance_m",
-                                 "failure_mode"],
-              [(*r["start"], int(r["success"]), r["T"], round(r["D"], 3), r["steps"], round(r["end_distance_m"], 3),
-                r["failure_mode"] or "") for r in runs])
+    write_csv(
+        out / "runs.csv",
+        ["start_transect", "start_point", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"],
+        [
+            (
+                *r["start"],
+                int(r["success"]),
+                r["T"],
+                round(r["D"], 3),
+                r["steps"],
+                round(r["end_distance_m"], 3),
+                r["failure_mode"] or "",
+            )
+            for r in runs
+        ],
+    )
     drawn = [(*run_xy(lattice, result), result.success) for result in results]
     done = sum(r.success for r in results)
-    title = (f"{'success' if results[0].success else results[0].failure_mode}: T = {results[0].T}, "
-             f"D = {results[0].D:.2f} m" if len(results) == 1 else f"{done} of {len(results)} starts reach the end")
-    save_maps(out / "track_map.png", [{"lattice": lattice, "table": source.table, "route_xy": lattice.xy[route.nodes],
-                                       "runs": drawn, "title": title}], ncols=1, size=7)
+    title = (
+        f"{'success' if results[0].success else results[0].failure_mode}: T = {results[0].T}, D = {results[0].D:.2f} m"
+        if len(results) == 1
+        else f"{done} of {len(results)} starts reach the end"
+    )
+    save_maps(
+        out / "track_map.png",
+        [
+            {
+                "lattice": lattice,
+                "table": source.table,
+                "route_xy": lattice.xy[route.nodes],
+                "runs": drawn,
+                "title": title,
+            }
+        ],
+        ncols=1,
+        size=7,
+    )
     if args.video:
         from sim.plots.video import write_run_video
 
-        frames = write_run_video(args.video, lattice=lattice, views=views, memory=memory,
-                                 route_xy=lattice.xy[route.nodes], table=source.table, result=results[0],
-                                 geometry=config.geometry, threshold=threshold, max_frames=args.video_max_frames)
+        frames = write_run_video(
+            args.video,
+            lattice=lattice,
+            views=views,
+            memory=memory,
+            route_xy=lattice.xy[route.nodes],
+            table=source.table,
+            result=results[0],
+            geometry=config.geometry,
+            threshold=threshold,
+            max_frames=args.video_max_frames,
+        )
         print(f"wrote {args.video} ({frames} frames, the first start's run)")
     for start, result in zip(starts, results):
         print(json.dumps({"start": list(start), **result.summary()}))
@@ -468,7 +604,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log what is chosen automatically")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="core demonstration on a synthetic ray-cast room of the laboratory's size (no renderer)")
+    demo = sub.add_parser(
+        "demo", help="core demonstration on a synthetic ray-cast room of the laboratory's size (no renderer)"
+    )
     demo.add_argument("-o", "--output", required=True, help="output folder")
     demo.add_argument("--transects", type=int, default=40)
     demo.add_argument("--points", type=int, default=45)
@@ -484,15 +622,22 @@ def build_parser() -> argparse.ArgumentParser:
     world.add_argument("action", choices=("show", "check"))
     world.add_argument("name", help="a built-in world name or a .toml spec file")
     world.add_argument("-o", "--output", help="PNG file for `show`")
-    world.add_argument("--explain", action="store_true",
-                       help="check: also list what the spec changes of the spec it extends (and so on down)")
+    world.add_argument(
+        "--explain",
+        action="store_true",
+        help="check: also list what the spec changes of the spec it extends (and so on down)",
+    )
     world.set_defaults(func=_cmd_world)
 
     def render_options(p):
         p.add_argument("world", help="a built-in world name or a .toml spec file")
         p.add_argument("-o", "--output", required=True, help="landscape file to write (HDF5)")
-        p.add_argument("--workers", type=int, default=None, help="worker processes (default: the cores; more are "
-                                                                 "capped at the cores unless --force-workers)")
+        p.add_argument(
+            "--workers",
+            type=int,
+            default=None,
+            help="worker processes (default: the cores; more are capped at the cores unless --force-workers)",
+        )
         p.add_argument("--force-workers", action="store_true", help="allow more workers than cores")
         p.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
         p.add_argument("--renderer", default="mujoco", choices=RENDERERS, help="mujoco or pyrender")
@@ -500,8 +645,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--width", type=int, default=512, help="panorama width (azimuth samples)")
         p.add_argument("--height", type=int, default=128, help="panorama height (elevation samples)")
         p.add_argument("--elevation", default="-45,45", help="elevation band 'low,high' in degrees")
-        p.add_argument("--restart", action="store_true",
-                       help="discard finished chunks a different job left in OUTPUT.partial/ and start again")
+        p.add_argument(
+            "--restart",
+            action="store_true",
+            help="discard finished chunks a different job left in OUTPUT.partial/ and start again",
+        )
 
     surv = sub.add_parser("survey", help="render every survey node of a world (heading north); resumable")
     render_options(surv)
@@ -514,14 +662,19 @@ def build_parser() -> argparse.ArgumentParser:
     traj.add_argument("--name", default="centre", help="a trajectory named in the world spec (default: centre)")
     traj.add_argument("--speed", type=float, default=0.5, help="m/s")
     traj.add_argument("--fps", type=float, default=30.0, help="frames per second")
-    traj.add_argument("--corner-radius", type=float, default=CORNER_RADIUS_M,
-                      help=f"metres on which the cart rounds each corner (default {CORNER_RADIUS_M:g}; 0: sharp corners)")
+    traj.add_argument(
+        "--corner-radius",
+        type=float,
+        default=CORNER_RADIUS_M,
+        help=f"metres on which the cart rounds each corner (default {CORNER_RADIUS_M:g}; 0: sharp corners)",
+    )
     traj.add_argument("--wobble", type=float, default=0.0, help="heading wobble amplitude in degrees")
     traj.add_argument("--both-directions", action="store_true", help="also run back from the end")
     traj.set_defaults(func=_cmd_trajectory)
 
-    land = sub.add_parser("landscape", help="inspect a landscape file, its image statistics; export or import BoB "
-                                            "image databases")
+    land = sub.add_parser(
+        "landscape", help="inspect a landscape file, its image statistics; export or import BoB image databases"
+    )
     land.add_argument("action", choices=("info", "stats", "export-bob", "import-bob"))
     land.add_argument("source", help="landscape file (info, stats, export-bob) or BoB folder (import-bob)")
     land.add_argument("--verify", action="store_true", help="info: read every panorama, to find a corrupt file")
@@ -532,20 +685,28 @@ def build_parser() -> argparse.ArgumentParser:
     land.add_argument("--resolution", type=int, default=80, help="stats: sensor N for the view statistics")
     land.add_argument("--levels", type=int, default=10, help="stats: gray levels of the views")
     land.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar", help="stats: view geometry")
-    land.add_argument("--lens", choices=tuple(LENSES), default="bloggie",
-                      help="stats: the sensor's lens (scenefam.LENSES)")
+    land.add_argument(
+        "--lens", choices=tuple(LENSES), default="bloggie", help="stats: the sensor's lens (scenefam.LENSES)"
+    )
     land.add_argument("--histeq", choices=("matlab", "masked"), default="matlab", help="stats: equalisation")
     land.set_defaults(func=_cmd_landscape)
 
-    exp = sub.add_parser("experiment", help="run one of the paper's experiments (or the clutter and scenes "
-                                            "studies) on a lab_corridor survey")
+    exp = sub.add_parser(
+        "experiment",
+        help="run one of the paper's experiments (or the clutter and scenes studies) on a lab_corridor survey",
+    )
     exp.add_argument("name", choices=tuple(experiments()))
     exp.add_argument("-o", "--output", required=True, help="output folder")
-    exp.add_argument("--landscape", default="runs/lab_corridor.h5",
-                     help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)")
+    exp.add_argument(
+        "--landscape",
+        default="runs/lab_corridor.h5",
+        help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)",
+    )
     exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
     exp.add_argument("--cache-dir", default="runs/cache", help="where rendered trajectories and surveys are kept")
-    exp.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for what the experiment renders")
+    exp.add_argument(
+        "--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for what the experiment renders"
+    )
     exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -553,59 +714,106 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("-o", "--output", required=True, help="output folder (its cache/ is reused on the next run)")
     rep.add_argument("--quick", action="store_true", help="reduced scale: a first look in a few minutes")
     rep.add_argument("--landscape", help="use this lab_corridor survey instead of rendering one")
-    rep.add_argument("--only", help="comma-separated experiments to run and report (default: all of "
-                                    f"{', '.join(experiments())})")
+    rep.add_argument(
+        "--only", help=f"comma-separated experiments to run and report (default: all of {', '.join(experiments())})"
+    )
     rep.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
     rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     rep.set_defaults(func=_cmd_reproduce)
 
-    trk = sub.add_parser("track", help="run the tracking agent on a survey landscape from one or more starts",
-                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    trk = sub.add_parser(
+        "track",
+        help="run the tracking agent on a survey landscape from one or more starts",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     trk.add_argument("landscape", help="survey landscape file (the views the agent sees)")
     trk.add_argument("--route", required=True, help="training route: waypoints 'transect,point;transect,point;...'")
-    trk.add_argument("--start", action="append", metavar="T,P",
-                     help="a start node 'transect,point'; repeat for several starts (they share one per-node table)")
+    trk.add_argument(
+        "--start",
+        action="append",
+        metavar="T,P",
+        help="a start node 'transect,point'; repeat for several starts (they share one per-node table)",
+    )
     trk.add_argument("--starts", metavar="FILE", help="a file of start nodes, one 'transect,point' per line")
-    trk.add_argument("--memory", metavar="OTHER.h5",
-                     help="train on this landscape's route views instead (same lattice, node for node): the "
-                          "paper's 'months later', or a rearranged room")
-    trk.add_argument("--heading", type=float, default=None, help="start heading in compass degrees "
-                                                                 "(None: the route's first bearing)")
+    trk.add_argument(
+        "--memory",
+        metavar="OTHER.h5",
+        help="train on this landscape's route views instead (same lattice, node for node): the "
+        "paper's 'months later', or a rearranged room",
+    )
+    trk.add_argument(
+        "--heading", type=float, default=None, help="start heading in compass degrees (None: the route's first bearing)"
+    )
     trk.add_argument("--resolution", type=int, default=40, help="sensor N (views are N x N)")
     trk.add_argument("--levels", type=int, default=10, help="gray levels of the views")
     trk.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar", help="view geometry")
     trk.add_argument("--interval", type=float, default=1.0, help="rotation interval in degrees (divides 360)")
     trk.add_argument("--threshold", type=float, default=4.0, help="threshold divisor (>= 2; higher is stricter)")
-    trk.add_argument("--views", type=int, default=5, choices=range(1, 6), metavar="{1..5}",
-                     help="considered views: front, 45 right, 45 left, 90 right, 90 left; 3 for the Fig 10 variant")
+    trk.add_argument(
+        "--views",
+        type=int,
+        default=5,
+        choices=range(1, 6),
+        metavar="{1..5}",
+        help="considered views: front, 45 right, 45 left, 90 right, 90 left; 3 for the Fig 10 variant",
+    )
     trk.add_argument("--max-steps", type=int, default=500, help="steps before a run counts as exhausted")
-    trk.add_argument("--live", metavar="WORLD",
-                     help="render every considered view live in WORLD (the world the landscape was surveyed in, "
-                          "checked by its spec hash) instead of reading the per-node table; same runs, slower")
-    trk.add_argument("--heading-policy", choices=HEADING_POLICIES, default="best_bearing",
-                     help="after a step, face the chosen view's best bearing (the paper's) or the step's direction")
-    trk.add_argument("--edge-policy", choices=EDGE_POLICIES, default="stop",
-                     help="when no considered view leads anywhere: stop, turn round, or also consider views 4-5")
-    trk.add_argument("--threshold-reference", choices=THRESHOLD_REFERENCES, default="mean_sad",
-                     help="what the divisor divides: mean SAD of surveyed against training views (the paper's), "
-                          "or the mean of the familiarity map")
+    trk.add_argument(
+        "--live",
+        metavar="WORLD",
+        help="render every considered view live in WORLD (the world the landscape was surveyed in, "
+        "checked by its spec hash) instead of reading the per-node table; same runs, slower",
+    )
+    trk.add_argument(
+        "--heading-policy",
+        choices=HEADING_POLICIES,
+        default="best_bearing",
+        help="after a step, face the chosen view's best bearing (the paper's) or the step's direction",
+    )
+    trk.add_argument(
+        "--edge-policy",
+        choices=EDGE_POLICIES,
+        default="stop",
+        help="when no considered view leads anywhere: stop, turn round, or also consider views 4-5",
+    )
+    trk.add_argument(
+        "--threshold-reference",
+        choices=THRESHOLD_REFERENCES,
+        default="mean_sad",
+        help="what the divisor divides: mean SAD of surveyed against training views (the paper's), "
+        "or the mean of the familiarity map",
+    )
     trk.add_argument("-o", "--output", required=True, help="output folder")
-    trk.add_argument("--video", help="also write the (first start's) run as an MP4: map, familiarity monitor "
-                                     "with the threshold, current and best-matching views")
-    trk.add_argument("--video-max-frames", type=int, default=MAX_FRAMES, help="frames of the video at most "
-                                                                               "(one per step)")
+    trk.add_argument(
+        "--video",
+        help="also write the (first start's) run as an MP4: map, familiarity monitor "
+        "with the threshold, current and best-matching views",
+    )
+    trk.add_argument(
+        "--video-max-frames", type=int, default=MAX_FRAMES, help="frames of the video at most (one per step)"
+    )
     trk.set_defaults(func=_cmd_track)
 
-    run = sub.add_parser("run", help="learn a route by driving it through a world, then run the agent there live "
-                                     "at continuous poses", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    run = sub.add_parser(
+        "run",
+        help="learn a route by driving it through a world, then run the agent there live at continuous poses",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     run.add_argument("world", help="the world the route is learned in: a built-in name or a .toml spec")
     run.add_argument("--route", help="waypoints 'x,y;x,y;...' in metres, driven with rounded corners")
-    run.add_argument("--route-nodes", metavar="T,P;...",
-                     help="or the waypoints as lattice nodes 'transect,point;...' of the world's survey")
+    run.add_argument(
+        "--route-nodes",
+        metavar="T,P;...",
+        help="or the waypoints as lattice nodes 'transect,point;...' of the world's survey",
+    )
     run.add_argument("--start", required=True, help="'x,y' or 'x,y,heading' (default heading: along the first leg)")
     run.add_argument("--run-world", help="run in this world instead (a rearranged copy, given as a spec)")
-    run.add_argument("--perturb", type=int, metavar="SEED",
-                     help="run in a perturbed copy of the world: 4 objects moved up to 0.3 m, lights changed")
+    run.add_argument(
+        "--perturb",
+        type=int,
+        metavar="SEED",
+        help="run in a perturbed copy of the world: 4 objects moved up to 0.3 m, lights changed",
+    )
     run.add_argument("-o", "--output", required=True, help="output folder (run.json, run_map.png)")
     run.add_argument("--resolution", type=int, default=40, help="sensor N")
     run.add_argument("--levels", type=int, default=10, help="gray levels")
@@ -618,8 +826,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-steps", type=int, default=300, help="steps before a run counts as exhausted")
     run.add_argument("--heading-policy", choices=HEADING_POLICIES, default="best_bearing", help="see scenefam track")
     run.add_argument("--edge-policy", choices=EDGE_POLICIES, default="stop", help="see scenefam track")
-    run.add_argument("--video", help="also write the run as an MP4: plan, familiarity monitor with the threshold, "
-                                     "current and best-matching views")
+    run.add_argument(
+        "--video",
+        help="also write the run as an MP4: plan, familiarity monitor with the threshold, "
+        "current and best-matching views",
+    )
     run.add_argument("--video-max-frames", type=int, default=MAX_FRAMES, help="frames of the video at most")
     run.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
     run.add_argument("--face", type=int, default=128, help="cube face size in pixels")
@@ -628,34 +839,53 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--elevation", default="-45,45", help="the camera's elevation band 'low,high' in degrees")
     run.set_defaults(func=_cmd_run)
 
-    swp = sub.add_parser("sweep", help="a study over worlds, clutter, seeds, sensor and tracker settings, routes and "
-                                       "starts, on Dask (a LocalCluster, or a scheduler); resumable",
-                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    swp = sub.add_parser(
+        "sweep",
+        help="a study over worlds, clutter, seeds, sensor and tracker settings, routes and "
+        "starts, on Dask (a LocalCluster, or a scheduler); resumable",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     swp.add_argument("sweep", help="a built-in sweep name (clutter-study) or a sweep .toml spec file")
     swp.add_argument("-o", "--output", required=True, help="folder for landscapes, cells and the results table")
-    swp.add_argument("--scheduler", default=None,
-                     help="a Dask scheduler address (tcp://HOST:8786); 'serial' runs in this process without Dask; "
-                          "default: a LocalCluster with --workers processes")
+    swp.add_argument(
+        "--scheduler",
+        default=None,
+        help="a Dask scheduler address (tcp://HOST:8786); 'serial' runs in this process without Dask; "
+        "default: a LocalCluster with --workers processes",
+    )
     swp.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: the cores)")
     swp.add_argument("--quick", action="store_true", help="the spec's [quick] settings")
-    swp.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for the surveys: osmesa, egl or auto")
+    swp.add_argument(
+        "--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for the surveys: osmesa, egl or auto"
+    )
     swp.set_defaults(func=_cmd_sweep)
 
-    gui = sub.add_parser("gui", help="the paper's tracking GUI in a browser: place a route, set the sensor, watch "
-                                     "the agent", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    gui.add_argument("landscapes", nargs="*", help="survey landscape files to offer (default: those found under "
-                                                    "runs/, e.g. runs/reproduce/cache/lab_corridor.h5)")
+    gui = sub.add_parser(
+        "gui",
+        help="the paper's tracking GUI in a browser: place a route, set the sensor, watch the agent",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    gui.add_argument(
+        "landscapes",
+        nargs="*",
+        help="survey landscape files to offer (default: those found under "
+        "runs/, e.g. runs/reproduce/cache/lab_corridor.h5)",
+    )
     gui.add_argument("--port", type=int, default=5006, help="port to serve on")
-    gui.add_argument("--host", default="127.0.0.1",
-                     help="address to serve on; anything but 127.0.0.1 lets other machines reach the page")
+    gui.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to serve on; anything but 127.0.0.1 lets other machines reach the page",
+    )
     gui.add_argument("--show", action="store_true", help="open the page in a browser")
     gui.set_defaults(func=_cmd_gui)
 
     backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
     backends.set_defaults(func=_cmd_backends)
     for command in sub.choices.values():  # -v after the command too; SUPPRESS keeps a -v given before it
-        command.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
-                             help="log what is chosen automatically")
+        command.add_argument(
+            "-v", "--verbose", action="store_true", default=argparse.SUPPRESS, help="log what is chosen automatically"
+        )
     return parser
 
 
@@ -670,8 +900,10 @@ def _cmd_sweep(args) -> int:
     sweep = load_sweep(args.sweep, quick=args.quick)
     _check_output("-o", args.output, folder=True)
     done = run_sweep(sweep, args.output, scheduler=args.scheduler, workers=args.workers, gl=args.gl)
-    print(f"sweep {sweep.name}: {done['computed']} cells computed, {done['cells'] - done['computed']} reused; "
-          f"{done['rows']} rows; wrote {args.output}/" + ", ".join(done["files"]))
+    print(
+        f"sweep {sweep.name}: {done['computed']} cells computed, {done['cells'] - done['computed']} reused; "
+        f"{done['rows']} rows; wrote {args.output}/" + ", ".join(done["files"])
+    )
     return 0
 
 
@@ -701,8 +933,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"scenefam: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("scenefam: interrupted; finished survey chunks are kept in OUTPUT.partial/ and the same command "
-              "resumes from them", file=sys.stderr)
+        print(
+            "scenefam: interrupted; finished survey chunks are kept in OUTPUT.partial/ and the same command "
+            "resumes from them",
+            file=sys.stderr,
+        )
         return 130
 
 

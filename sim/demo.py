@@ -13,8 +13,17 @@ from sim.io.files import save_figure, write_csv, write_json, write_text
 from sim.synthetic import BoxRoom
 
 
-def run_demo(out_dir: str | Path, *, transects: int = 40, points: int = 45, resolution: int = 40,
-             levels: int = 10, geometry: str = "polar", interval_deg: float = 2.0, seed: int = 0) -> dict:
+def run_demo(
+    out_dir: str | Path,
+    *,
+    transects: int = 40,
+    points: int = 45,
+    resolution: int = 40,
+    levels: int = 10,
+    geometry: str = "polar",
+    interval_deg: float = 2.0,
+    seed: int = 0,
+) -> dict:
     """Survey a panelled box of the laboratory's size (7.3 m x 6.9 m x 2.8 m, grown if the
     lattice needs more room) on a centred ``transects`` x ``points`` lattice, and write the
     core analyses."""
@@ -47,11 +56,18 @@ def run_demo(out_dir: str | Path, *, transects: int = 40, points: int = 45, reso
     table, _, _ = lattice.grid()
     xy = lattice.xy
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
-    image = axes[0].imshow(landscape[table], origin="lower", cmap="viridis",
-                           extent=(xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].min(), xy[:, 1].max()))
+    image = axes[0].imshow(
+        landscape[table],
+        origin="lower",
+        cmap="viridis",
+        extent=(xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].min(), xy[:, 1].max()),
+    )
     fig.colorbar(image, ax=axes[0], label="mean SAD")
-    axes[0].set(title=f"Familiarity landscape ({resolution}x{resolution}, {levels} levels)",
-                xlabel="x east (m)", ylabel="y north (m)")
+    axes[0].set(
+        title=f"Familiarity landscape ({resolution}x{resolution}, {levels} levels)",
+        xlabel="x east (m)",
+        ylabel="y north (m)",
+    )
     axes[1].plot(catch_t.x, catch_t.mean, "k-")
     axes[1].axvline(catch_t.p50, color="r", ls="--", label=f"p50 = {catch_t.p50:.2f} m")
     axes[1].set(title="IDF (translational catchment)", xlabel="distance (m)", ylabel="normalised SAD")
@@ -75,10 +91,16 @@ def run_demo(out_dir: str | Path, *, transects: int = 40, points: int = 45, reso
     save_figure(fig, out / "quiver.png", dpi=110)
     plt.close(fig)
 
-    write_csv(out / "nodes.csv", ["transect", "point", "x_m", "y_m", "mean_sad", "best_sad", "bearing_deg"],
-              [(int(t), int(p), f"{x:.4f}", f"{y:.4f}", f"{m:.2f}", int(f), f"{b:g}")
-               for t, p, (x, y), m, f, b in zip(lattice.transects, lattice.points, xy, landscape,
-                                                match.familiarity, match.bearing_deg)])
+    write_csv(
+        out / "nodes.csv",
+        ["transect", "point", "x_m", "y_m", "mean_sad", "best_sad", "bearing_deg"],
+        [
+            (int(t), int(p), f"{x:.4f}", f"{y:.4f}", f"{m:.2f}", int(f), f"{b:g}")
+            for t, p, (x, y), m, f, b in zip(
+                lattice.transects, lattice.points, xy, landscape, match.familiarity, match.bearing_deg
+            )
+        ],
+    )
     on_route_bearings = match.bearing_deg[route]
     results = {
         "sensor": config.to_dict(),
@@ -92,11 +114,18 @@ def run_demo(out_dir: str | Path, *, transects: int = 40, points: int = 45, reso
         "seconds": round(time.perf_counter() - start, 2),
     }
     write_json(out / "results.json", results)
-    write_text(out / "summary.txt", "\n".join([
-        "scenefam core demonstration: a synthetic ray-cast box room (no renderer)",
-        f"lattice {transects} x {points} at {pitch} m, sensor {geometry} {resolution}x{resolution}, {levels} levels",
-        f"familiarity landscape: mean SAD {landscape.min():.0f} .. {landscape.max():.0f}",
-        f"IDF p50 = {catch_t.p50:.3f} m, RIDF p50 = {catch_r.p50:.1f} deg",
-        f"route views whose best match faces north: {results['route_nodes_facing_north']}/{route.size}",
-        f"wall time {results['seconds']} s", ""]))
+    write_text(
+        out / "summary.txt",
+        "\n".join(
+            [
+                "scenefam core demonstration: a synthetic ray-cast box room (no renderer)",
+                f"lattice {transects} x {points} at {pitch} m, sensor {geometry} {resolution}x{resolution}, {levels} levels",
+                f"familiarity landscape: mean SAD {landscape.min():.0f} .. {landscape.max():.0f}",
+                f"IDF p50 = {catch_t.p50:.3f} m, RIDF p50 = {catch_r.p50:.1f} deg",
+                f"route views whose best match faces north: {results['route_nodes_facing_north']}/{route.size}",
+                f"wall time {results['seconds']} s",
+                "",
+            ]
+        ),
+    )
     return results

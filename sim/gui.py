@@ -71,11 +71,17 @@ class GuiApp:
         self.edge_policy = w.Select(label="when boxed in", options=["stop", "turn_back", "wider_views"])
         self.reference = w.Select(label="threshold reference", options=["mean_sad", "map_mean"])
         self.click_mode = w.RadioButtonGroup(label="a click places", options=list(CLICK_MODES), value="route")
-        self.route_text = w.TextInput(label="route (transect,point; ...)", placeholder="5,10; 20,10; 30,30",
-                                      css_classes=["w-route"])
+        self.route_text = w.TextInput(
+            label="route (transect,point; ...)", placeholder="5,10; 20,10; 30,30", css_classes=["w-route"]
+        )
         self.analysis = w.Select(label="analysis", options=list(ANALYSES), value="none")
-        buttons = [("run", "Run", "primary"), ("pause", "Pause", "default"), ("step", "Step", "default"),
-                   ("reset", "Reset", "default"), ("clear", "Clear route", "warning")]
+        buttons = [
+            ("run", "Run", "primary"),
+            ("pause", "Pause", "default"),
+            ("step", "Step", "default"),
+            ("reset", "Reset", "default"),
+            ("clear", "Clear route", "warning"),
+        ]
         self.buttons = {k: w.Button(label=label, color=kind, css_classes=[f"btn-{k}"]) for k, label, kind in buttons}
         self.exports = {
             "json": w.FileDownload(callback=self._export_json, filename="run.json", label="run.json"),
@@ -94,10 +100,25 @@ class GuiApp:
         self.considered = ColumnDataSource({"x": [], "y": []})
         self.path = ColumnDataSource({"x": [], "y": []})
         self.mapper = LinearColorMapper(palette="Greys256", low=0, high=1)  # dark = familiar, as in the paper
-        fig = figure(name="map", width=640, height=560, match_aspect=True, tools="tap,pan,wheel_zoom,reset",
-                     toolbar_location="above", x_axis_label="x east (m)", y_axis_label="y north (m)")
-        self.rects = fig.rect("x", "y", width=0.127, height=0.127, source=self.nodes, line_color=None,
-                              fill_color={"field": "value", "transform": self.mapper})
+        fig = figure(
+            name="map",
+            width=640,
+            height=560,
+            match_aspect=True,
+            tools="tap,pan,wheel_zoom,reset",
+            toolbar_location="above",
+            x_axis_label="x east (m)",
+            y_axis_label="y north (m)",
+        )
+        self.rects = fig.rect(
+            "x",
+            "y",
+            width=0.127,
+            height=0.127,
+            source=self.nodes,
+            line_color=None,
+            fill_color={"field": "value", "transform": self.mapper},
+        )
         fig.scatter("x", "y", source=self.nodes, size=2, color="#999999")
         fig.segment("x0", "y0", "x1", "y1", source=self.quiver, color="#d62728")
         fig.line("x", "y", source=self.route_line, line_width=3, color="#1f77b4", legend_label="training path")
@@ -113,8 +134,15 @@ class GuiApp:
         self.map = fig
 
         self.monitor_src = ColumnDataSource({"x": [], "y": []})
-        monitor = figure(name="monitor", width=420, height=200, title="familiarity monitor",
-                         x_axis_label="training view", y_axis_label="SAD", tools="")
+        monitor = figure(
+            name="monitor",
+            width=420,
+            height=200,
+            title="familiarity monitor",
+            x_axis_label="training view",
+            y_axis_label="SAD",
+            tools="",
+        )
         monitor.line("x", "y", source=self.monitor_src, color="black")
         self.threshold_line = Span(location=0, dimension="width", line_color="#d62728", line_dash="dashed")
         monitor.add_layout(self.threshold_line)
@@ -122,8 +150,13 @@ class GuiApp:
         self.current_view = pn.pane.PNG(None, width=160, height=160)
         self.best_view = pn.pane.PNG(None, width=160, height=160)
 
-        for key, handler in (("run", self._on_run), ("pause", self._on_pause), ("step", self._on_step),
-                             ("reset", self._on_reset), ("clear", self._on_clear)):
+        for key, handler in (
+            ("run", self._on_run),
+            ("pause", self._on_pause),
+            ("step", self._on_step),
+            ("reset", self._on_reset),
+            ("clear", self._on_clear),
+        ):
             self.buttons[key].on_click(self._later(handler))
         self.landscape.param.watch(self._later(lambda e: self._open(e.new)), "value")
         self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new)), "value")
@@ -139,12 +172,28 @@ class GuiApp:
     def layout(self):
         pn = self.pn
         controls = pn.Column(
-            "## scenefam", self.landscape, self.resolution, self.levels, self.geometry, self.interval, self.divisor,
-            pn.pane.Markdown("considered views"), self.views, self.heading_policy, self.edge_policy, self.reference,
-            pn.pane.Markdown("a click on the map places"), self.click_mode, self.route_text,
+            "## scenefam",
+            self.landscape,
+            self.resolution,
+            self.levels,
+            self.geometry,
+            self.interval,
+            self.divisor,
+            pn.pane.Markdown("considered views"),
+            self.views,
+            self.heading_policy,
+            self.edge_policy,
+            self.reference,
+            pn.pane.Markdown("a click on the map places"),
+            self.click_mode,
+            self.route_text,
             pn.Row(self.buttons["run"], self.buttons["pause"], self.buttons["step"]),
-            pn.Row(self.buttons["reset"], self.buttons["clear"]), self.analysis,
-            pn.pane.Markdown("export the run"), pn.Row(*self.exports.values()), width=330)
+            pn.Row(self.buttons["reset"], self.buttons["clear"]),
+            self.analysis,
+            pn.pane.Markdown("export the run"),
+            pn.Row(*self.exports.values()),
+            width=330,
+        )
         centre = pn.Column(self.message, self.status, self.progress, self.monitor, pn.pane.Bokeh(self.map))
         views = pn.Column("### current view", self.current_view, "### best-matching training view", self.best_view)
         return pn.Row(controls, centre, views)
@@ -153,6 +202,7 @@ class GuiApp:
     def _later(self, handler):
         """``handler(event)`` on the document's next tick: Panel runs widget callbacks outside
         the Bokeh document's lock, and the map's sources may only change under it."""
+
         def deferred(event):
             self.doc.add_next_tick_callback(lambda: self._guard(handler, event))
 
@@ -171,11 +221,17 @@ class GuiApp:
         self.message.object, self.message.visible = (text or ""), bool(text)
 
     def settings(self) -> GuiSettings:
-        return GuiSettings(resolution=int(self.resolution.value), levels=int(self.levels.value),
-                           geometry=self.geometry.value, interval=int(self.interval.value),
-                           divisor=float(self.divisor.value), views=int(self.views.value),
-                           heading_policy=self.heading_policy.value, edge_policy=self.edge_policy.value,
-                           reference=self.reference.value).checked()
+        return GuiSettings(
+            resolution=int(self.resolution.value),
+            levels=int(self.levels.value),
+            geometry=self.geometry.value,
+            interval=int(self.interval.value),
+            divisor=float(self.divisor.value),
+            views=int(self.views.value),
+            heading_policy=self.heading_policy.value,
+            edge_policy=self.edge_policy.value,
+            reference=self.reference.value,
+        ).checked()
 
     def _open(self, name) -> None:
         self._stop()
@@ -183,8 +239,13 @@ class GuiApp:
         if self.landscape.value != name:
             self.landscape.value = name
         lat = self.session.lattice
-        self.nodes.data = {"x": lat.xy[:, 0], "y": lat.xy[:, 1], "value": np.ones(len(lat)),
-                           "t": lat.transects, "p": lat.points}
+        self.nodes.data = {
+            "x": lat.xy[:, 0],
+            "y": lat.xy[:, 1],
+            "value": np.ones(len(lat)),
+            "t": lat.transects,
+            "p": lat.points,
+        }
         self.run = None
         self._draw_route()
         self._clear_run_display()
@@ -234,7 +295,8 @@ class GuiApp:
         if n >= 2:
             route = self.session.route()
             detail = f"; {len(route)} route nodes, bearings " + ", ".join(
-                f"{b:.0f}" for b in dict.fromkeys(np.round(route.bearings_deg)))
+                f"{b:.0f}" for b in dict.fromkeys(np.round(route.bearings_deg))
+            )
         self.status.object = f"route: {n} points{detail}"
         if self.analysis.value == "route trough and quiver":
             self._refresh_analysis()
@@ -295,8 +357,11 @@ class GuiApp:
     def _prepared(self, then) -> None:
         settings = self.settings()
         self.session.route()  # refuse a short or broken route before any work
-        self._background(f"views at {settings.resolution}x{settings.resolution} and the per-node table",
-                         lambda: self.session.setup(settings), then)
+        self._background(
+            f"views at {settings.resolution}x{settings.resolution} and the per-node table",
+            lambda: self.session.setup(settings),
+            then,
+        )
 
     # -- the run --------------------------------------------------------------------------
     def _on_run(self, _=None) -> None:
@@ -355,8 +420,9 @@ class GuiApp:
             self._finished()
             return
         xy = run.setup.lattice.xy
-        self.considered.stream({"x": [xy[c.position][0] for c in step.considered],
-                                "y": [xy[c.position][1] for c in step.considered]})
+        self.considered.stream(
+            {"x": [xy[c.position][0] for c in step.considered], "y": [xy[c.position][1] for c in step.considered]}
+        )
         self.path.stream({"x": [xy[run.position][0]], "y": [xy[run.position][1]]})
         self._show_position()
 
@@ -376,8 +442,10 @@ class GuiApp:
     def _finished(self) -> None:
         r = self.run.result
         verdict = "success" if r.success else f"failed ({r.failure_mode})"
-        self.status.object = (f"finished: {verdict}; T = {r.T}, D = {r.D:.3f} m, {len(r.steps)} steps, "
-                              f"{r.end_distance:.2f} m from the route's end")
+        self.status.object = (
+            f"finished: {verdict}; T = {r.T}, D = {r.D:.3f} m, {len(r.steps)} steps, "
+            f"{r.end_distance:.2f} m from the route's end"
+        )
 
     def _clear_run_display(self) -> None:
         for src in (self.considered, self.path, self.monitor_src):
@@ -396,18 +464,24 @@ class GuiApp:
         if choice == "familiarity landscape":
             import scenefam
 
-            self._background("the familiarity landscape",
-                             lambda: scenefam.familiarity_landscape(self.session.views(settings)), self._colour)
+            self._background(
+                "the familiarity landscape",
+                lambda: scenefam.familiarity_landscape(self.session.views(settings)),
+                self._colour,
+            )
         elif choice == "volcano of a node":
             if self.volcano_node is None:
                 raise GuiError("choose 'volcano node' under 'a click places', then click a node")
             import scenefam
 
             k = self.session.lattice.index(*self.volcano_node)
-            self._background(f"the volcano of t{self.volcano_node[0]} p{self.volcano_node[1]}",
-                             lambda: scenefam.sad_one_to_many(self.session.views(settings)[k],
-                                                              self.session.views(settings)).astype(float),
-                             self._colour)
+            self._background(
+                f"the volcano of t{self.volcano_node[0]} p{self.volcano_node[1]}",
+                lambda: scenefam.sad_one_to_many(self.session.views(settings)[k], self.session.views(settings)).astype(
+                    float
+                ),
+                self._colour,
+            )
         else:
             self.session.route()
             self._prepared(self._trough)
@@ -424,8 +498,12 @@ class GuiApp:
         self._colour(setup.table.familiarity)
         east, north = scenefam.quiver_arrows(setup.table)
         xy, scale = setup.lattice.xy, 0.1
-        self.quiver.data = {"x0": xy[:, 0], "y0": xy[:, 1], "x1": xy[:, 0] + scale * east,
-                            "y1": xy[:, 1] + scale * north}
+        self.quiver.data = {
+            "x0": xy[:, 0],
+            "y0": xy[:, 1],
+            "x1": xy[:, 0] + scale * east,
+            "y1": xy[:, 1] + scale * north,
+        }
 
     # -- exports --------------------------------------------------------------------------
     def _ended_run(self):
@@ -447,10 +525,19 @@ class GuiApp:
     def _export_json(self):
         def write(run, folder):
             s = self.settings()
-            record = {**run.record(), "threshold_sad": run.setup.threshold, "sensor": s.sensor().to_dict(),
-                      "interval_deg": s.interval, "divisor": s.divisor, "threshold_reference": s.reference,
-                      "heading_policy": s.heading_policy, "edge_policy": s.edge_policy, "views": s.views,
-                      "route": [list(n) for n in self.session.waypoints], "landscape": self.session.name}
+            record = {
+                **run.record(),
+                "threshold_sad": run.setup.threshold,
+                "sensor": s.sensor().to_dict(),
+                "interval_deg": s.interval,
+                "divisor": s.divisor,
+                "threshold_reference": s.reference,
+                "heading_policy": s.heading_policy,
+                "edge_policy": s.edge_policy,
+                "views": s.views,
+                "route": [list(n) for n in self.session.waypoints],
+                "landscape": self.session.name,
+            }
             (folder / "run.json").write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
             return folder / "run.json"
 
@@ -461,10 +548,20 @@ class GuiApp:
 
         def write(run, folder):
             lat = run.setup.lattice
-            save_maps(folder / "map.png", [{"lattice": lat, "table": run.setup.table,
-                                            "route_xy": lat.xy[run.setup.route.nodes],
-                                            "runs": [(*run_xy(lat, run.result), run.result.success)],
-                                            "title": self.status.object}], ncols=1, size=7)
+            save_maps(
+                folder / "map.png",
+                [
+                    {
+                        "lattice": lat,
+                        "table": run.setup.table,
+                        "route_xy": lat.xy[run.setup.route.nodes],
+                        "runs": [(*run_xy(lat, run.result), run.result.success)],
+                        "title": self.status.object,
+                    }
+                ],
+                ncols=1,
+                size=7,
+            )
             return folder / "map.png"
 
         return self._export(write)
@@ -474,9 +571,18 @@ class GuiApp:
 
         def write(run, folder):
             lat = run.setup.lattice
-            write_run_video(folder / "run.mp4", lattice=lat, views=run.setup.views, memory=run.setup.memory,
-                            route_xy=lat.xy[run.setup.route.nodes], table=run.setup.table, result=run.result,
-                            geometry=self.geometry.value, threshold=run.setup.threshold, max_frames=300)
+            write_run_video(
+                folder / "run.mp4",
+                lattice=lat,
+                views=run.setup.views,
+                memory=run.setup.memory,
+                route_xy=lat.xy[run.setup.route.nodes],
+                table=run.setup.table,
+                result=run.result,
+                geometry=self.geometry.value,
+                threshold=run.setup.threshold,
+                max_frames=300,
+            )
             return folder / "run.mp4"
 
         return self._export(write)
@@ -494,14 +600,25 @@ def serve(paths, *, port: int = 5006, address: str = "127.0.0.1", show: bool = F
     pn = _need_panel()
     names = landscape_names(paths)
     if not names:
-        raise ValueError("no landscape to open: give files (scenefam gui FILE.h5 ...) or make one with "
-                         "`scenefam reproduce --quick -o runs/reproduce`")
+        raise ValueError(
+            "no landscape to open: give files (scenefam gui FILE.h5 ...) or make one with "
+            "`scenefam reproduce --quick -o runs/reproduce`"
+        )
     for name, path in names.items():
         if not Path(path).is_file():
             raise ValueError(f"landscape {path} does not exist")
+
     def page():
         return GuiApp(names).layout()
 
     origins = [f"{address}:{port}"] + ([f"localhost:{port}"] if address == "127.0.0.1" else [])
-    return pn.serve(page, port=port, address=address, websocket_origin=origins, show=show, threaded=threaded,
-                    title="scenefam", verbose=False)
+    return pn.serve(
+        page,
+        port=port,
+        address=address,
+        websocket_origin=origins,
+        show=show,
+        threaded=threaded,
+        title="scenefam",
+        verbose=False,
+    )

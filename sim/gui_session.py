@@ -80,7 +80,9 @@ def parse_route_text(text: str) -> list[tuple[int, int]]:
         try:
             t, p = (int(v) for v in part.split(","))
         except ValueError:
-            raise GuiError(f"route point {k + 1} {part.strip()!r} is not 'transect,point' (two whole numbers)") from None
+            raise GuiError(
+                f"route point {k + 1} {part.strip()!r} is not 'transect,point' (two whole numbers)"
+            ) from None
         nodes.append((t, p))
     return nodes
 
@@ -143,7 +145,9 @@ class GuiSession:
     def route(self):
         lattice = self._need_open()
         if len(self.waypoints) < 2:
-            raise GuiError(f"a route needs at least two points; it has {len(self.waypoints)}: click on the map to add them")
+            raise GuiError(
+                f"a route needs at least two points; it has {len(self.waypoints)}: click on the map to add them"
+            )
         try:
             return route_from_waypoints(lattice, self.waypoints)
         except ValueError as exc:
@@ -170,12 +174,24 @@ class GuiSession:
 
         settings = settings.checked()
         route = self.route()
-        key = (self.name, settings.sensor(), tuple(self.waypoints), settings.interval, settings.divisor,
-               settings.reference)
+        key = (
+            self.name,
+            settings.sensor(),
+            tuple(self.waypoints),
+            settings.interval,
+            settings.divisor,
+            settings.reference,
+        )
         if key not in self._setups:
             with open_landscape(self.landscapes[self.name]) as land:
-                self._setups[key] = track_setup(land, route, settings.sensor(), interval_deg=settings.interval,
-                                                divisor=settings.divisor, reference=settings.reference)
+                self._setups[key] = track_setup(
+                    land,
+                    route,
+                    settings.sensor(),
+                    interval_deg=settings.interval,
+                    divisor=settings.divisor,
+                    reference=settings.reference,
+                )
         return self._setups[key]
 
     def begin(self, setup, settings: GuiSettings) -> "Run":
@@ -184,9 +200,16 @@ class GuiSession:
             node = setup.lattice.index(*start)
         except ValueError as exc:
             raise GuiError(f"start: {exc}") from None
-        walk = iter_track(setup.source, start=node, heading_deg=setup.heading_deg, threshold=setup.threshold,
-                          views=settings.views, max_steps=settings.max_steps, heading_policy=settings.heading_policy,
-                          edge_policy=settings.edge_policy)
+        walk = iter_track(
+            setup.source,
+            start=node,
+            heading_deg=setup.heading_deg,
+            threshold=setup.threshold,
+            views=settings.views,
+            max_steps=settings.max_steps,
+            heading_policy=settings.heading_policy,
+            edge_policy=settings.edge_policy,
+        )
         return Run(setup, start, node, walk, geometry=settings.geometry)
 
 
@@ -224,4 +247,3 @@ class Run:
         if self.result is None:
             raise GuiError("the run has not ended yet")
         return run_record(self.setup.lattice, self.start, self.result)
-

@@ -24,12 +24,15 @@ class _Piece:
     def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x0, y0 = self.start
         if self.turn == 0:
-            return (np.column_stack([x0 + s * math.sin(self.heading), y0 + s * math.cos(self.heading)]),
-                    np.full(s.shape, self.heading))
+            return (
+                np.column_stack([x0 + s * math.sin(self.heading), y0 + s * math.cos(self.heading)]),
+                np.full(s.shape, self.heading),
+            )
         h = self.heading + self.turn * s / self.radius
         r = self.turn * self.radius
-        return np.column_stack([x0 + r * (math.cos(self.heading) - np.cos(h)),
-                                y0 + r * (np.sin(h) - math.sin(self.heading))]), h
+        return np.column_stack(
+            [x0 + r * (math.cos(self.heading) - np.cos(h)), y0 + r * (np.sin(h) - math.sin(self.heading))]
+        ), h
 
 
 @dataclasses.dataclass(frozen=True)
@@ -90,7 +93,8 @@ def smooth_path(waypoints, *, corner_radius: float = CORNER_RADIUS_M) -> SmoothP
         if k + 1 < len(seg):
             radii.append(float(radius))
             if radius > 1e-12:
-                pieces.append(_Piece(tuple(at), float(headings[k]), radius * abs(angle), -math.copysign(1, angle),
-                                     float(radius)))
+                pieces.append(
+                    _Piece(tuple(at), float(headings[k]), radius * abs(angle), -math.copysign(1, angle), float(radius))
+                )
             at = pts[k + 1] + unit[k + 1] * into
     return SmoothPath(tuple(pieces), tuple(radii))

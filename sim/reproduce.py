@@ -45,8 +45,18 @@ def _job_key(name: str, quick: bool, options: dict, landscape: Path) -> str:
 
     with open_landscape(landscape) as land:
         survey_id = land.metadata.get("job") or land.metadata.get("world_hash")
-    blob = json.dumps({"experiment": name, "quick": quick, "options": options, "survey": survey_id,
-                       "size": landscape.stat().st_size, "code": _code_digest()}, sort_keys=True, default=str)
+    blob = json.dumps(
+        {
+            "experiment": name,
+            "quick": quick,
+            "options": options,
+            "survey": survey_id,
+            "size": landscape.stat().st_size,
+            "code": _code_digest(),
+        },
+        sort_keys=True,
+        default=str,
+    )
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
@@ -63,8 +73,18 @@ def _code_digest() -> str:
     return digest.hexdigest()[:16]
 
 
-def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: str = "auto",
-              workers: int | None = None, only=None, log=print, **experiment_options) -> dict:
+def reproduce(
+    out_dir,
+    *,
+    quick: bool = False,
+    landscape=None,
+    camera=None,
+    gl: str = "auto",
+    workers: int | None = None,
+    only=None,
+    log=print,
+    **experiment_options,
+) -> dict:
     """Render (or reuse) the survey, run (or reuse) every experiment (or those named in
     ``only``, in the registry's order), write the report."""
     from tqdm import tqdm
@@ -84,8 +104,10 @@ def reproduce(out_dir, *, quick: bool = False, landscape=None, camera=None, gl: 
     cache = out / "cache"
     cache.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    log(f"scenefam reproduce{' --quick' if quick else ''}: expected about {EXPECTED_MINUTES[quick]} minutes on 2 cores "
-        "when nothing is cached")
+    log(
+        f"scenefam reproduce{' --quick' if quick else ''}: expected about {EXPECTED_MINUTES[quick]} minutes on 2 cores "
+        "when nothing is cached"
+    )
     camera = camera or PanoramaCamera()
     if landscape is None:
         landscape = cache / "lab_corridor.h5"
@@ -135,9 +157,18 @@ def _table(chosen, results: dict) -> list[dict]:
                     verdict = bool(row.holds(_stringkeys(record)))
                 except (KeyError, TypeError):
                     verdict = None  # not measured at this scale
-            rows.append({"experiment": spec.name, "quantity": row.label + _scale(record), "paper": row.paper,
-                         "ours": _fmt(value), "value": value, "source": f"{spec.name}/results.json:{row.path}",
-                         "claim": row.claim or "", "holds": verdict})
+            rows.append(
+                {
+                    "experiment": spec.name,
+                    "quantity": row.label + _scale(record),
+                    "paper": row.paper,
+                    "ours": _fmt(value),
+                    "value": value,
+                    "source": f"{spec.name}/results.json:{row.path}",
+                    "claim": row.claim or "",
+                    "holds": verdict,
+                }
+            )
     return rows
 
 
@@ -157,8 +188,10 @@ def _tally(rows: list[dict]) -> str:
     claims = [r for r in rows if r["claim"]]
     held = sum(r["holds"] is True for r in claims)
     failed = sum(r["holds"] is False for r in claims)
-    return (f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, {failed} do not hold and "
-            f"{len(claims) - held - failed} are not measured at this scale.")
+    return (
+        f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, {failed} do not hold and "
+        f"{len(claims) - held - failed} are not measured at this scale."
+    )
 
 
 def _stringkeys(value):
@@ -182,17 +215,37 @@ def _summary(out: Path, name: str) -> str:
 
 
 def _markdown(out: Path, chosen, rows: list[dict], quick: bool) -> str:
-    lines = [f"# scenefam reproduction of Gaffin & Brayfield (2016){' (quick scale)' if quick else ''}", "",
-             "Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing is "
-             "tuned to match.", "", _tally(rows), "", "## Numbers the paper states, and ours", "",
-             "| experiment | quantity | paper | ours | qualitative claim | source |", "|---|---|---|---|---|---|"]
+    lines = [
+        f"# scenefam reproduction of Gaffin & Brayfield (2016){' (quick scale)' if quick else ''}",
+        "",
+        "Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing is "
+        "tuned to match.",
+        "",
+        _tally(rows),
+        "",
+        "## Numbers the paper states, and ours",
+        "",
+        "| experiment | quantity | paper | ours | qualitative claim | source |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        lines.append(f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r)} | "
-                     f"`{r['source']}` |")
+        lines.append(
+            f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r)} | `{r['source']}` |"
+        )
     for spec in chosen:
         name = spec.name
-        lines += ["", f"## {name}", "", f"Paper's claim: {spec.claim}", "", f"![{name}]({name}/{spec.figure})", "",
-                  "```", _summary(out, name), "```"]
+        lines += [
+            "",
+            f"## {name}",
+            "",
+            f"Paper's claim: {spec.claim}",
+            "",
+            f"![{name}]({name}/{spec.figure})",
+            "",
+            "```",
+            _summary(out, name),
+            "```",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -202,17 +255,21 @@ def _html(out: Path, chosen, rows: list[dict], quick: bool) -> str:
         f"<tr><td>{esc(r['experiment'])}</td><td>{esc(r['quantity'])}</td><td>{esc(r['paper'])}</td>"
         f"<td>{esc(r['ours'])}</td><td>{esc(_verdict(r)).replace('**', '')}</td>"
         f"<td><code>{esc(r['source'])}</code></td></tr>"
-        for r in rows)
+        for r in rows
+    )
     sections = "".join(
         f"<h2>{spec.name}</h2><p><b>Paper's claim:</b> {esc(spec.claim)}</p>"
-        f"<img src=\"{spec.name}/{spec.figure}\" style=\"max-width:100%\"><pre>{esc(_summary(out, spec.name))}</pre>"
-        for spec in chosen)
-    return ("<!doctype html><html><head><meta charset=\"utf-8\"><title>scenefam reproduction</title>"
-            "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}td,th{border:1px solid #ccc;"
-            "padding:3px 6px}table{border-collapse:collapse}</style></head><body>"
-            f"<h1>scenefam reproduction of Gaffin &amp; Brayfield (2016){' (quick scale)' if quick else ''}</h1>"
-            "<p>Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing "
-            f"is tuned to match.</p><p><b>{esc(_tally(rows))}</b></p><h2>Numbers the paper states, and ours</h2>"
-            "<table><tr><th>experiment</th>"
-            "<th>quantity</th><th>paper</th><th>ours</th><th>qualitative claim</th><th>source</th></tr>"
-            f"{cells}</table>{sections}</body></html>\n")
+        f'<img src="{spec.name}/{spec.figure}" style="max-width:100%"><pre>{esc(_summary(out, spec.name))}</pre>'
+        for spec in chosen
+    )
+    return (
+        '<!doctype html><html><head><meta charset="utf-8"><title>scenefam reproduction</title>'
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}td,th{border:1px solid #ccc;"
+        "padding:3px 6px}table{border-collapse:collapse}</style></head><body>"
+        f"<h1>scenefam reproduction of Gaffin &amp; Brayfield (2016){' (quick scale)' if quick else ''}</h1>"
+        "<p>Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing "
+        f"is tuned to match.</p><p><b>{esc(_tally(rows))}</b></p><h2>Numbers the paper states, and ours</h2>"
+        "<table><tr><th>experiment</th>"
+        "<th>quantity</th><th>paper</th><th>ours</th><th>qualitative claim</th><th>source</th></tr>"
+        f"{cells}</table>{sections}</body></html>\n"
+    )

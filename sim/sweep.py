@@ -30,8 +30,14 @@ logger = logging.getLogger(__name__)
 
 SERIAL = "serial"  # --scheduler value: run every task in this process, no Dask
 # What an evaluation cell's rows are computed by: a change to any of them redoes every cell.
-_CODE_FILES = ("scenefam/sensor.py", "scenefam/rotation.py", "scenefam/tracking.py", "scenefam/aliasing.py",
-               "sim/agents/tracker.py", "sim/sweepcell.py")
+_CODE_FILES = (
+    "scenefam/sensor.py",
+    "scenefam/rotation.py",
+    "scenefam/tracking.py",
+    "scenefam/aliasing.py",
+    "sim/agents/tracker.py",
+    "sim/sweepcell.py",
+)
 
 
 def _code_version() -> str:
@@ -52,28 +58,50 @@ def landscape_cells(sweep: Sweep) -> list[dict]:
         for clutter in sweep.clutter:
             for dressing in sweep.dressing:
                 for seed in sweep.seeds:
-                    world = base.replace(seed=seed, **({} if clutter is None else {"clutter": clutter}),
-                                         **({} if dressing is None else {"dressing": dressing}))
+                    world = base.replace(
+                        seed=seed,
+                        **({} if clutter is None else {"clutter": clutter}),
+                        **({} if dressing is None else {"dressing": dressing}),
+                    )
                     key = world.spec_hash()[:16]
-                    cells.append({"world": name, "clutter": world.clutter, "dressing": world.dressing, "seed": seed,
-                                  "spec": world, "file": f"{world.name}-{key}.h5", "key": key})
+                    cells.append(
+                        {
+                            "world": name,
+                            "clutter": world.clutter,
+                            "dressing": world.dressing,
+                            "seed": seed,
+                            "spec": world,
+                            "file": f"{world.name}-{key}.h5",
+                            "key": key,
+                        }
+                    )
     return cells
 
 
 def evaluation_cells(sweep: Sweep) -> list[dict]:
     """One entry per (landscape, resolution, levels), keyed by everything its rows depend on."""
-    inner = {k: getattr(sweep, k) for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies",
-                                            "max_steps")}
+    inner = {
+        k: getattr(sweep, k)
+        for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies", "max_steps")
+    }
     code = _code_version()
     cells = []
     for land in landscape_cells(sweep):
         inner["routes"] = [dataclasses.asdict(r) for r in sweep.routes_of(land["world"])]
         for n in sweep.resolutions:
             for levels in sweep.levels:
-                blob = json.dumps({"landscape": land["key"], "resolution": n, "levels": levels, "inner": inner,
-                                   "code": code}, sort_keys=True)
-                cells.append({"landscape": land, "resolution": n, "levels": levels,
-                              "key": hashlib.sha256(blob.encode()).hexdigest()[:20]})
+                blob = json.dumps(
+                    {"landscape": land["key"], "resolution": n, "levels": levels, "inner": inner, "code": code},
+                    sort_keys=True,
+                )
+                cells.append(
+                    {
+                        "landscape": land,
+                        "resolution": n,
+                        "levels": levels,
+                        "key": hashlib.sha256(blob.encode()).hexdigest()[:20],
+                    }
+                )
     return cells
 
 
@@ -85,14 +113,25 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     from sim.render.survey import survey
 
     if multiprocessing.current_process().daemon:
-        raise ScenefamError("this Dask worker is a daemon process and cannot start a render process: start workers "
-                           "with DASK_DISTRIBUTED__WORKER__DAEMON=False (dask worker ADDRESS --nthreads 1)")
+        raise ScenefamError(
+            "this Dask worker is a daemon process and cannot start a render process: start workers "
+            "with DASK_DISTRIBUTED__WORKER__DAEMON=False (dask worker ADDRESS --nthreads 1)"
+        )
     survey(world, path, camera=camera or PanoramaCamera(), gl=gl, workers=1, progress=False)
     return path
 
 
-def run_sweep(sweep: Sweep, out_dir, *, scheduler: str | None = None, workers: int | None = None, gl: str = "auto",
-              camera=None, progress: bool = True, log=print) -> dict:
+def run_sweep(
+    sweep: Sweep,
+    out_dir,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    gl: str = "auto",
+    camera=None,
+    progress: bool = True,
+    log=print,
+) -> dict:
     """Run what is missing of ``sweep`` into ``out_dir`` and write the table and plots.
 
     ``scheduler``: None for a Dask LocalCluster sized to the machine (``workers`` processes),
@@ -136,8 +175,9 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
         import dask
         from distributed import Client, LocalCluster, as_completed
     except ImportError:
-        raise ImportError("sweeps on Dask need the 'sweep' extra: pip install 'scenefam[sweep]' "
-                          "(or run with --scheduler serial)") from None
+        raise ImportError(
+            "sweeps on Dask need the 'sweep' extra: pip install 'scenefam[sweep]' (or run with --scheduler serial)"
+        ) from None
     from tqdm import tqdm
 
     if not logger.isEnabledFor(logging.INFO):  # Dask's INFO chatter only with -v
@@ -147,8 +187,13 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
         n = workers or os.cpu_count() or 1
         # Render tasks start a render process of their own, which a daemonic worker may not.
         with dask.config.set({"distributed.worker.daemon": False}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dashboard,
-                                   silence_logs=logging.WARNING)
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=dashboard,
+                silence_logs=logging.WARNING,
+            )
         client = Client(cluster)
     else:
         client = Client(scheduler)
@@ -159,10 +204,26 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
         for cell in todo:
             land = cell["landscape"]
             if land["key"] not in renders:
-                renders[land["key"]] = client.submit(render_landscape, land["spec"], str(land_dir / land["file"]),
-                                                     gl=gl, camera=camera, key=f"render-{land['key']}", pure=False)
-            futures.append(client.submit(evaluate_cell, renders[land["key"]], cell, sweep, str(cells_dir),
-                                         key=f"evaluate-{cell['key']}", pure=False))
+                renders[land["key"]] = client.submit(
+                    render_landscape,
+                    land["spec"],
+                    str(land_dir / land["file"]),
+                    gl=gl,
+                    camera=camera,
+                    key=f"render-{land['key']}",
+                    pure=False,
+                )
+            futures.append(
+                client.submit(
+                    evaluate_cell,
+                    renders[land["key"]],
+                    cell,
+                    sweep,
+                    str(cells_dir),
+                    key=f"evaluate-{cell['key']}",
+                    pure=False,
+                )
+            )
         bar = tqdm(total=len(futures), desc=f"sweep {sweep.name}", unit="cell", disable=not progress)
         try:
             for future in as_completed(futures):
@@ -203,11 +264,26 @@ def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:
 def _schema():
     import pyarrow as pa
 
-    types = {"clutter": pa.float64(), "dressing": pa.float64(), "seed": pa.int64(), "resolution": pa.int64(),
-             "levels": pa.int64(), "interval_deg": pa.int64(), "divisor": pa.float64(), "views": pa.int64(),
-             "start_transect": pa.int64(), "start_point": pa.int64(), "success": pa.bool_(), "T": pa.int64(),
-             "D_m": pa.float64(), "steps": pa.int64(), "end_distance_m": pa.float64(), "route_nodes": pa.int64(),
-             "aliasing_index": pa.float64(), "false_minimum_rate": pa.float64()}
+    types = {
+        "clutter": pa.float64(),
+        "dressing": pa.float64(),
+        "seed": pa.int64(),
+        "resolution": pa.int64(),
+        "levels": pa.int64(),
+        "interval_deg": pa.int64(),
+        "divisor": pa.float64(),
+        "views": pa.int64(),
+        "start_transect": pa.int64(),
+        "start_point": pa.int64(),
+        "success": pa.bool_(),
+        "T": pa.int64(),
+        "D_m": pa.float64(),
+        "steps": pa.int64(),
+        "end_distance_m": pa.float64(),
+        "route_nodes": pa.int64(),
+        "aliasing_index": pa.float64(),
+        "false_minimum_rate": pa.float64(),
+    }
     return pa.schema([(c, types.get(c, pa.string())) for c in COLUMNS])
 
 
@@ -223,8 +299,15 @@ def summarise(rows: list[dict]) -> list[dict]:
         runs = [r for r in members if r["kind"] == "run"]
         wins = sum(r["success"] for r in runs)
         lo, hi = _wilson(wins, len(runs))
-        entry = {"world": world, "resolution": n, "clutter": clutter, "runs": len(runs), "successes": wins,
-                 "success_rate": wins / len(runs) if runs else None, "success_ci95": [lo, hi]}
+        entry = {
+            "world": world,
+            "resolution": n,
+            "clutter": clutter,
+            "runs": len(runs),
+            "successes": wins,
+            "success_rate": wins / len(runs) if runs else None,
+            "success_ci95": [lo, hi],
+        }
         for measure in ("aliasing_index", "false_minimum_rate"):
             values = [r[measure] for r in members if r["kind"] == "route" and r[measure] is not None]
             mean = float(np.mean(values)) if values else None
@@ -249,11 +332,17 @@ def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float | None, float | None
 
 
 def _summary_text(sweep: Sweep, summary: list[dict]) -> str:
-    lines = [f"sweep {sweep.name}: {sweep.description}".rstrip(": "), "",
-             "world  resolution  clutter  success (95% CI)  aliasing index  false-minimum rate"]
+    lines = [
+        f"sweep {sweep.name}: {sweep.description}".rstrip(": "),
+        "",
+        "world  resolution  clutter  success (95% CI)  aliasing index  false-minimum rate",
+    ]
     for g in summary:
-        rate = "-" if g["success_rate"] is None else (f"{g['successes']}/{g['runs']} "
-                                                      f"({g['success_ci95'][0]:.2f}-{g['success_ci95'][1]:.2f})")
+        rate = (
+            "-"
+            if g["success_rate"] is None
+            else (f"{g['successes']}/{g['runs']} ({g['success_ci95'][0]:.2f}-{g['success_ci95'][1]:.2f})")
+        )
         ai = "-" if g["aliasing_index"] is None else f"{g['aliasing_index']:.0f} (n={g['aliasing_index_n']})"
         fm = "-" if g["false_minimum_rate"] is None else f"{g['false_minimum_rate']:.3f}"
         lines.append(f"{g['world']}  {g['resolution']}  {g['clutter']:.2f}  {rate}  {ai}  {fm}")

@@ -11,10 +11,34 @@ from pathlib import Path
 from sim.io.files import write_json
 from sim.sweepspec import Sweep
 
-COLUMNS = ("sweep", "kind", "world", "clutter", "dressing", "seed", "resolution", "levels", "route", "interval_deg",
-           "divisor", "views", "heading_policy", "edge_policy", "start_transect", "start_point", "success", "T", "D_m",
-           "steps", "end_distance_m", "failure_mode", "route_nodes", "aliasing_index", "false_minimum_rate",
-           "nearest_curve")
+COLUMNS = (
+    "sweep",
+    "kind",
+    "world",
+    "clutter",
+    "dressing",
+    "seed",
+    "resolution",
+    "levels",
+    "route",
+    "interval_deg",
+    "divisor",
+    "views",
+    "heading_policy",
+    "edge_policy",
+    "start_transect",
+    "start_point",
+    "success",
+    "T",
+    "D_m",
+    "steps",
+    "end_distance_m",
+    "failure_mode",
+    "route_nodes",
+    "aliasing_index",
+    "false_minimum_rate",
+    "nearest_curve",
+)
 
 
 def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str) -> int:
@@ -29,9 +53,15 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
 
         numba.set_num_threads(1)  # one core per task: the cluster, not numba, spreads the work
     land_cell = cell["landscape"]
-    base = {"sweep": sweep.name, "world": land_cell["world"], "clutter": land_cell["clutter"],
-            "dressing": land_cell["dressing"], "seed": land_cell["seed"], "resolution": cell["resolution"],
-            "levels": cell["levels"]}
+    base = {
+        "sweep": sweep.name,
+        "world": land_cell["world"],
+        "clutter": land_cell["clutter"],
+        "dressing": land_cell["dressing"],
+        "seed": land_cell["seed"],
+        "resolution": cell["resolution"],
+        "levels": cell["levels"],
+    }
     config = scenefam.SensorConfig(resolution=cell["resolution"], levels=cell["levels"])
     rows = []
     with open_landscape(landscape_path) as land:
@@ -42,10 +72,17 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
             memory = route_memory(views, route, geometry=config.geometry)
             along = scenefam.sad_all_pairs(memory)
             curve = scenefam.nearest_curve(along, nearest=min(25, len(route) - 1))
-            rows.append({**base, "kind": "route", "route": spec_route.name, "route_nodes": len(route),
-                         "aliasing_index": None if math.isnan(curve.aliasing_index) else curve.aliasing_index,
-                         "false_minimum_rate": scenefam.false_minimum_rate(along) if len(route) >= 4 else None,
-                         "nearest_curve": json.dumps([round(float(v), 3) for v in curve.mean])})
+            rows.append(
+                {
+                    **base,
+                    "kind": "route",
+                    "route": spec_route.name,
+                    "route_nodes": len(route),
+                    "aliasing_index": None if math.isnan(curve.aliasing_index) else curve.aliasing_index,
+                    "false_minimum_rate": scenefam.false_minimum_rate(along) if len(route) >= 4 else None,
+                    "nearest_curve": json.dumps([round(float(v), 3) for v in curve.mean]),
+                }
+            )
             heading = float(route.bearings_deg[0])
             thresholds = {d: familiarity_threshold(views, memory, divisor=d) for d in sweep.divisors}
             for interval in sweep.intervals:
@@ -56,17 +93,37 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
                         for hp in sweep.heading_policies:
                             for ep in sweep.edge_policies:
                                 for start in spec_route.starts:
-                                    result = track(source, start=lattice.index(*start), heading_deg=heading,
-                                                   threshold=threshold, views=n_views, max_steps=sweep.max_steps,
-                                                   heading_policy=hp, edge_policy=ep)
-                                    rows.append({**base, "kind": "run", "route": spec_route.name,
-                                                 "route_nodes": len(route), "interval_deg": interval,
-                                                 "divisor": divisor, "views": n_views, "heading_policy": hp,
-                                                 "edge_policy": ep, "start_transect": start[0],
-                                                 "start_point": start[1], "success": bool(result.success),
-                                                 "T": result.T, "D_m": round(result.D, 4), "steps": len(result.steps),
-                                                 "end_distance_m": round(result.end_distance, 4),
-                                                 "failure_mode": result.failure_mode or ""})
+                                    result = track(
+                                        source,
+                                        start=lattice.index(*start),
+                                        heading_deg=heading,
+                                        threshold=threshold,
+                                        views=n_views,
+                                        max_steps=sweep.max_steps,
+                                        heading_policy=hp,
+                                        edge_policy=ep,
+                                    )
+                                    rows.append(
+                                        {
+                                            **base,
+                                            "kind": "run",
+                                            "route": spec_route.name,
+                                            "route_nodes": len(route),
+                                            "interval_deg": interval,
+                                            "divisor": divisor,
+                                            "views": n_views,
+                                            "heading_policy": hp,
+                                            "edge_policy": ep,
+                                            "start_transect": start[0],
+                                            "start_point": start[1],
+                                            "success": bool(result.success),
+                                            "T": result.T,
+                                            "D_m": round(result.D, 4),
+                                            "steps": len(result.steps),
+                                            "end_distance_m": round(result.end_distance, 4),
+                                            "failure_mode": result.failure_mode or "",
+                                        }
+                                    )
     rows = [{c: row.get(c) for c in COLUMNS} for row in rows]
     write_json(Path(cells_dir) / f"{cell['key']}.json", {"key": cell["key"], "rows": rows})
     return len(rows)

@@ -108,8 +108,9 @@ def load_sweep(name_or_path, *, quick: bool = False) -> Sweep:
         if not path.is_file():
             close = difflib.get_close_matches(text, builtin_sweeps(), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise SweepSpecError(text, "sweep", f"neither a built-in sweep ({', '.join(builtin_sweeps())}) nor a "
-                                 f"file{hint}")
+            raise SweepSpecError(
+                text, "sweep", f"neither a built-in sweep ({', '.join(builtin_sweeps())}) nor a file{hint}"
+            )
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
@@ -141,14 +142,26 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
         raise SweepSpecError(source, "max_steps", f"{max_steps!r} must be a whole number >= 1")
     unknown = [w for w in regions if w not in values["worlds"]]
     if unknown:
-        raise SweepSpecError(source, f"regions.{unknown[0]}", f"is not one of axes.worlds ({', '.join(values['worlds'])})")
-    sweep = Sweep(name=name, description=str(data.get("description", "")), source=source,
-                  routes=_routes(source, data.get("routes"), values["worlds"]), region=_region(source, "region", region),
-                  regions=tuple((w, _region(source, f"regions.{w}", r)) for w, r in sorted(regions.items())),
-                  max_steps=max_steps, **values)
+        raise SweepSpecError(
+            source, f"regions.{unknown[0]}", f"is not one of axes.worlds ({', '.join(values['worlds'])})"
+        )
+    sweep = Sweep(
+        name=name,
+        description=str(data.get("description", "")),
+        source=source,
+        routes=_routes(source, data.get("routes"), values["worlds"]),
+        region=_region(source, "region", region),
+        regions=tuple((w, _region(source, f"regions.{w}", r)) for w, r in sorted(regions.items())),
+        max_steps=max_steps,
+        **values,
+    )
     if sweep.n_runs() > MAX_CELLS:
-        raise SweepSpecError(source, "axes", f"asks for {sweep.n_runs():,} tracking runs, above the limit "
-                             f"{MAX_CELLS:,} (sim.sweepspec.MAX_CELLS); split the study")
+        raise SweepSpecError(
+            source,
+            "axes",
+            f"asks for {sweep.n_runs():,} tracking runs, above the limit "
+            f"{MAX_CELLS:,} (sim.sweepspec.MAX_CELLS); split the study",
+        )
     _check_worlds(sweep)
     return sweep
 
@@ -226,8 +239,11 @@ def _value(source, field, axis, v):
 
 
 def _node(source, field, value) -> tuple[int, int]:
-    if (not isinstance(value, (list, tuple)) or len(value) != 2
-            or not all(isinstance(x, int) and not isinstance(x, bool) for x in value)):
+    if (
+        not isinstance(value, (list, tuple))
+        or len(value) != 2
+        or not all(isinstance(x, int) and not isinstance(x, bool) for x in value)
+    ):
         raise SweepSpecError(source, field, f"{value!r} must be [transect, point], two whole numbers")
     return int(value[0]), int(value[1])
 
@@ -241,25 +257,36 @@ def _routes(source, routes, worlds) -> tuple[SweepRoute, ...]:
         _known(source, f"{field}.", _table(source, field, r), ("name", "waypoints", "starts", "worlds"))
         only = r.get("worlds", [])
         if not isinstance(only, list) or any(w not in worlds for w in only):
-            raise SweepSpecError(source, f"{field}.worlds", f"{only!r} must list worlds of axes.worlds "
-                                 f"({', '.join(worlds)})")
+            raise SweepSpecError(
+                source, f"{field}.worlds", f"{only!r} must list worlds of axes.worlds ({', '.join(worlds)})"
+            )
         name = r.get("name")
         if not isinstance(name, str) or not name or name in names:
             raise SweepSpecError(source, f"{field}.name", f"{name!r} must be a non-empty name used once")
         names.add(name)
         waypoints = r.get("waypoints")
         if not isinstance(waypoints, list) or len(waypoints) < 2:
-            raise SweepSpecError(source, f"{field}.waypoints", f"{waypoints!r} must list at least two [transect, point]")
+            raise SweepSpecError(
+                source, f"{field}.waypoints", f"{waypoints!r} must list at least two [transect, point]"
+            )
         starts = r.get("starts")
         if not isinstance(starts, list) or not starts:
             raise SweepSpecError(source, f"{field}.starts", f"{starts!r} must list at least one [transect, point]")
-        out.append(SweepRoute(name, tuple(_node(source, f"{field}.waypoints[{j}]", w) for j, w in enumerate(waypoints)),
-                              tuple(_node(source, f"{field}.starts[{j}]", s) for j, s in enumerate(starts)),
-                              tuple(only)))
+        out.append(
+            SweepRoute(
+                name,
+                tuple(_node(source, f"{field}.waypoints[{j}]", w) for j, w in enumerate(waypoints)),
+                tuple(_node(source, f"{field}.starts[{j}]", s) for j, s in enumerate(starts)),
+                tuple(only),
+            )
+        )
     for world in worlds:
         if not any(r.applies_to(world) for r in out):
-            raise SweepSpecError(source, "routes", f"no route is tracked in {world!r}: give one without `worlds` "
-                                 f"or with {world!r} in its `worlds`")
+            raise SweepSpecError(
+                source,
+                "routes",
+                f"no route is tracked in {world!r}: give one without `worlds` or with {world!r} in its `worlds`",
+            )
     return tuple(out)
 
 
@@ -270,10 +297,15 @@ def _region(source, field, region):
     spans = []
     for key in ("transects", "points"):
         span = region.get(key)
-        if (not isinstance(span, list) or len(span) != 2 or not all(isinstance(x, int) and not isinstance(x, bool)
-                                                                     for x in span) or not 1 <= span[0] <= span[1]):
-            raise SweepSpecError(source, f"{field}.{key}", f"{span!r} must be [first, last], whole numbers, "
-                                 "1 <= first <= last")
+        if (
+            not isinstance(span, list)
+            or len(span) != 2
+            or not all(isinstance(x, int) and not isinstance(x, bool) for x in span)
+            or not 1 <= span[0] <= span[1]
+        ):
+            raise SweepSpecError(
+                source, f"{field}.{key}", f"{span!r} must be [first, last], whole numbers, 1 <= first <= last"
+            )
         spans.append((span[0], span[1]))
     return tuple(spans)
 
@@ -302,8 +334,12 @@ def _check_worlds(sweep: Sweep) -> None:
                 try:
                     lattice.index(*start)
                 except (KeyError, ValueError):
-                    raise SweepSpecError(sweep.source, f"routes[{j}].starts[{i}]", f"{list(start)} is not a survey node "
-                                         f"of {name}{' in its region' if sweep.region_of(name) else ''}") from None
+                    raise SweepSpecError(
+                        sweep.source,
+                        f"routes[{j}].starts[{i}]",
+                        f"{list(start)} is not a survey node "
+                        f"of {name}{' in its region' if sweep.region_of(name) else ''}",
+                    ) from None
 
 
 def survey_world(world, region):
@@ -321,8 +357,13 @@ def survey_world(world, region):
     (t0, t1), (p0, p1) = region
     outside = [(t, p) for t in range(t0, t1 + 1) for p in range(p0, p1 + 1) if (t, p) not in known]
     if outside:
-        raise ValueError(f"the region transects {t0}-{t1}, points {p0}-{p1} has {len(outside)} nodes outside "
-                         f"{world.name}'s own survey (transects {own.transects.min()}-{own.transects.max()}, points "
-                         f"{own.points.min()}-{own.points.max()}), e.g. (transect {outside[0][0]}, point {outside[0][1]})")
-    return world.replace(survey=Survey(origin=world.survey.origin, pitch=world.survey.pitch,
-                                       regions=(Region("sweep", region[0], region[1]),)))
+        raise ValueError(
+            f"the region transects {t0}-{t1}, points {p0}-{p1} has {len(outside)} nodes outside "
+            f"{world.name}'s own survey (transects {own.transects.min()}-{own.transects.max()}, points "
+            f"{own.points.min()}-{own.points.max()}), e.g. (transect {outside[0][0]}, point {outside[0][1]})"
+        )
+    return world.replace(
+        survey=Survey(
+            origin=world.survey.origin, pitch=world.survey.pitch, regions=(Region("sweep", region[0], region[1]),)
+        )
+    )

@@ -39,8 +39,16 @@ class BoxRoom:
         object.__setattr__(self, "_top", rng.uniform(0.3, self.height, n))
         object.__setattr__(self, "_bottom", rng.uniform(0.0, 0.8, n))
 
-    def panorama(self, x: float, y: float, *, camera_height: float = 1.28, heading_deg: float = 0.0,
-                 shape: tuple[int, int] = (48, 192), elevation_deg: tuple[float, float] = (-40.0, 60.0)) -> np.ndarray:
+    def panorama(
+        self,
+        x: float,
+        y: float,
+        *,
+        camera_height: float = 1.28,
+        heading_deg: float = 0.0,
+        shape: tuple[int, int] = (48, 192),
+        elevation_deg: tuple[float, float] = (-40.0, 60.0),
+    ) -> np.ndarray:
         """The raw equirectangular panorama (uint8, ``shape`` rows x columns) seen from (x, y)."""
         if not (0 < x < self.width and 0 < y < self.depth):
             raise ValueError(f"camera ({x}, {y}) is outside the room [0, {self.width}] x [0, {self.depth}]")

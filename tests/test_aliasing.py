@@ -29,11 +29,7 @@ def test_distinct_views_have_no_minima():
 
 
 def test_curve_and_index_by_hand():
-    sad = np.array([[0, 2, 5, 3, 6],
-                    [2, 0, 2, 5, 3],
-                    [5, 2, 0, 2, 5],
-                    [3, 5, 2, 0, 2],
-                    [6, 3, 5, 2, 0]], float)
+    sad = np.array([[0, 2, 5, 3, 6], [2, 0, 2, 5, 3], [5, 2, 0, 2, 5], [3, 5, 2, 0, 2], [6, 3, 5, 2, 0]], float)
     curve = nearest_curve(sad, nearest=3)
     np.testing.assert_allclose(curve.mean, [0, 2, 5, 3])
     np.testing.assert_allclose(curve.sd, [0, 0, 0, 0])

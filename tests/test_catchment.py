@@ -18,9 +18,7 @@ def test_p50_interpolates_between_samples():
 
 
 def test_fold_slices_by_hand():
-    grid = np.array([[1.0, 2.0, 3.0, 4.0],
-                     [5.0, 6.0, np.nan, 8.0],
-                     [9.0, 10.0, 11.0, 12.0]])
+    grid = np.array([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, np.nan, 8.0], [9.0, 10.0, 11.0, 12.0]])
     north, south, east, west = scenefam.fold_slices(grid, 1, 1)
     np.testing.assert_array_equal(north, [6, 10])
     np.testing.assert_array_equal(south, [6, 2])

@@ -10,8 +10,10 @@ from sim.cli import main
 
 def test_demo_writes_results(tmp_path, capsys):
     out = tmp_path / "demo"
-    assert main(["demo", "-o", str(out), "--transects", "6", "--points", "7", "--resolution", "10",
-                 "--interval", "10"]) == 0
+    assert (
+        main(["demo", "-o", str(out), "--transects", "6", "--points", "7", "--resolution", "10", "--interval", "10"])
+        == 0
+    )
     for name in ("summary.txt", "results.json", "nodes.csv", "catchments.png", "quiver.png"):
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
@@ -59,13 +61,26 @@ def test_world_show_draws_a_plan_and_check_reports(tmp_path, capsys):
     assert "spaces: must be an array of tables" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("make_argv", [
-    lambda d: ["survey", str(d / "room.toml"), "-o", str(d / "room.toml")],
-    lambda d: ["world", "show", str(d / "room.toml"), "-o", str(d / "room.toml")],
-    lambda d: ["track", str(d / "land.h5"), "--route", "1,1;2,1", "--start", "1,1", "-o", str(d / "run"),
-               "--video", str(d / "land.h5")],
-    lambda d: ["landscape", "import-bob", str(d / "bob"), str(d / "bob" / "database_entries.csv")],
-])
+@pytest.mark.parametrize(
+    "make_argv",
+    [
+        lambda d: ["survey", str(d / "room.toml"), "-o", str(d / "room.toml")],
+        lambda d: ["world", "show", str(d / "room.toml"), "-o", str(d / "room.toml")],
+        lambda d: [
+            "track",
+            str(d / "land.h5"),
+            "--route",
+            "1,1;2,1",
+            "--start",
+            "1,1",
+            "-o",
+            str(d / "run"),
+            "--video",
+            str(d / "land.h5"),
+        ],
+        lambda d: ["landscape", "import-bob", str(d / "bob"), str(d / "bob" / "database_entries.csv")],
+    ],
+)
 def test_an_output_that_is_an_input_is_refused_and_the_input_kept(tmp_path, capsys, make_argv):
     (tmp_path / "room.toml").write_text('extends = "lab"\nname = "room"\n')
     (tmp_path / "land.h5").write_bytes(b"not really a landscape, and must stay so")
@@ -77,27 +92,41 @@ def test_an_output_that_is_an_input_is_refused_and_the_input_kept(tmp_path, caps
     assert {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()} == before
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--heading", "nan", "-o", "out"],
-     "--heading nan must be a finite compass bearing"),
-    (["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--resolution", "100000", "-o", "out"],
-     "--resolution 100000 must be from 2 to 400"),
-    (["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "-o", "afile"], "-o afile is a file; give a folder"),
-    (["trajectory", "lab", "--waypoints", "1,1;2,2", "--fps", "1000000", "-o", "t.h5"],
-     "asks for 2,828,428 frames, above the limit 200,000"),
-    (["trajectory", "lab", "--waypoints", "1,1;50,50", "-o", "t.h5"], "--waypoints: [[50.0, 50.0]] lie outside every space"),
-    (["survey", "lab", "-o", "s.h5", "--elevation", "a,b"], "--elevation 'a,b' must be 'low,high' in degrees"),
-    (["survey", "lab", "-o", "."], "-o . is a folder; give a file name"),
-    (["survey", "lab", "-o", "s.h5", "--regions", "lab,lab"], "'lab' given twice"),
-    (["survey", "lab", "-o", "s.h5", "--regions", "band"], "'band' is not a region of lab; regions: lab"),
-    (["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--max-steps", "0", "-o", "out"],
-     "--max-steps 0 must be at least 1"),
-    (["demo", "--interval", "7", "-o", "d"], "interval_deg=7.0 must divide 360"),
-    (["survey", "lab", "-o", "/proc/x.h5"], "/proc/x.h5"),
-    (["demo", "--transects", "0", "-o", "d"], "transects=0 must be a whole number of lattice rows"),
-    (["world", "check", "."], "is not a regular file"),
-    (["landscape", "info", "no_such.h5"], "no_such.h5"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (
+            ["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--heading", "nan", "-o", "out"],
+            "--heading nan must be a finite compass bearing",
+        ),
+        (
+            ["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--resolution", "100000", "-o", "out"],
+            "--resolution 100000 must be from 2 to 400",
+        ),
+        (["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "-o", "afile"], "-o afile is a file; give a folder"),
+        (
+            ["trajectory", "lab", "--waypoints", "1,1;2,2", "--fps", "1000000", "-o", "t.h5"],
+            "asks for 2,828,428 frames, above the limit 200,000",
+        ),
+        (
+            ["trajectory", "lab", "--waypoints", "1,1;50,50", "-o", "t.h5"],
+            "--waypoints: [[50.0, 50.0]] lie outside every space",
+        ),
+        (["survey", "lab", "-o", "s.h5", "--elevation", "a,b"], "--elevation 'a,b' must be 'low,high' in degrees"),
+        (["survey", "lab", "-o", "."], "-o . is a folder; give a file name"),
+        (["survey", "lab", "-o", "s.h5", "--regions", "lab,lab"], "'lab' given twice"),
+        (["survey", "lab", "-o", "s.h5", "--regions", "band"], "'band' is not a region of lab; regions: lab"),
+        (
+            ["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--max-steps", "0", "-o", "out"],
+            "--max-steps 0 must be at least 1",
+        ),
+        (["demo", "--interval", "7", "-o", "d"], "interval_deg=7.0 must divide 360"),
+        (["survey", "lab", "-o", "/proc/x.h5"], "/proc/x.h5"),
+        (["demo", "--transects", "0", "-o", "d"], "transects=0 must be a whole number of lattice rows"),
+        (["world", "check", "."], "is not a regular file"),
+        (["landscape", "info", "no_such.h5"], "no_such.h5"),
+    ],
+)
 def test_bad_arguments_get_one_line_before_any_work(tmp_path, monkeypatch, capsys, argv, words):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "afile").write_text("x")

@@ -17,10 +17,20 @@ NEW_TYPES = ("clock", "switch", "socket", "sign", "cable_tray")
 
 def _room(**top) -> dict:
     return {
-        "name": "dressed", "seed": 4,
+        "name": "dressed",
+        "seed": 4,
         "materials": {"paint": {"color": [0.8, 0.8, 0.78], "texture": "noise", "slope": 2.0}},
-        "spaces": [{"name": "room", "min": [0.0, 0.0], "max": [6.0, 5.0], "height": 2.8,
-                    "wall_material": "paint", "floor_material": "paint", "ceiling_material": "paint"}],
+        "spaces": [
+            {
+                "name": "room",
+                "min": [0.0, 0.0],
+                "max": [6.0, 5.0],
+                "height": 2.8,
+                "wall_material": "paint",
+                "floor_material": "paint",
+                "ceiling_material": "paint",
+            }
+        ],
         "lights": [{"position": [3.0, 2.5, 2.6]}],
         "objects": [
             {"type": "countertop", "name": "counter", "position": [3.0, 0.33], "facing": 0},
@@ -28,8 +38,11 @@ def _room(**top) -> dict:
             {"type": "bookshelf", "name": "shelf", "position": [0.5, 4.8], "facing": 180},
             {"type": "door", "name": "door_a", "position": [2.0, 4.97], "facing": 180},
             {"type": "door", "name": "door_b", "position": [4.5, 4.97], "facing": 180},
-            *({"type": t, "name": t, "position": [5.97, 1.0 + k * 0.6], "facing": 270} for k, t in enumerate(NEW_TYPES)
-              if t != "cable_tray"),
+            *(
+                {"type": t, "name": t, "position": [5.97, 1.0 + k * 0.6], "facing": 270}
+                for k, t in enumerate(NEW_TYPES)
+                if t != "cable_tray"
+            ),
             {"type": "cable_tray", "name": "cable_tray", "position": [3.0, 0.06], "facing": 0, "z": 2.5},
         ],
         **top,
@@ -80,14 +93,19 @@ def test_door_furniture_repeats_with_the_doors():
     assert len(pa) == len(pb) >= 5
     shift = np.array(b.position) - np.array(a.position)
     for p, q in zip(pa, pb):
-        assert np.allclose(np.array(q.center[:2]) - np.array(p.center[:2]), shift) and p.size == q.size and p.rgb == q.rgb
+        assert (
+            np.allclose(np.array(q.center[:2]) - np.array(p.center[:2]), shift) and p.size == q.size and p.rgb == q.rgb
+        )
 
 
-@pytest.mark.parametrize("data, field", [
-    ({"dressing": {"level": 1.5}}, "dressing.level"),
-    ({"dressing": {"amount": 0.5}}, "dressing.amount"),
-    ({"light_falloff": -1.0}, "light_falloff"),
-])
+@pytest.mark.parametrize(
+    "data, field",
+    [
+        ({"dressing": {"level": 1.5}}, "dressing.level"),
+        ({"dressing": {"amount": 0.5}}, "dressing.amount"),
+        ({"light_falloff": -1.0}, "light_falloff"),
+    ],
+)
 def test_bad_dressing_and_light_values_name_the_field(data, field):
     with pytest.raises(WorldSpecError, match=field.replace(".", r"\.")):
         world_from_dict(_room(**data))
@@ -108,8 +126,11 @@ def test_noise_texture_has_the_spectrum_it_is_given(slope):
     material = world.material("paint")
     slopes = []
     for seed in range(6):
-        image = texture_image("paint", dataclasses.replace(material, slope=slope, contrast=0.2),
-                              seed).astype(float).mean(axis=2)
+        image = (
+            texture_image("paint", dataclasses.replace(material, slope=slope, contrast=0.2), seed)
+            .astype(float)
+            .mean(axis=2)
+        )
         slopes.append(power_spectrum(image, fit_range=(0.03, 0.2)).slope)
     assert abs(np.mean(slopes) - slope) < 0.25
 
@@ -118,8 +139,16 @@ def test_photographic_texture_builds_and_an_unknown_one_is_refused():
     mujoco = pytest.importorskip("mujoco")
     spec = _room()
     spec["materials"]["poster"] = {"color": [0.9, 0.9, 0.9], "texture": "photo", "image": "photo_coffee"}
-    spec["objects"].append({"type": "block", "name": "board", "position": [3.0, 4.9], "size": [1.0, 0.02, 0.8],
-                            "z": 1.2, "material": "poster"})
+    spec["objects"].append(
+        {
+            "type": "block",
+            "name": "board",
+            "position": [3.0, 4.9],
+            "size": [1.0, 0.02, 0.8],
+            "z": 1.2,
+            "material": "poster",
+        }
+    )
     world = world_from_dict(spec)
     image = texture_image("poster", world.material("poster"), world.seed)
     assert image.shape == (128, 128, 3) and image.std() > 10  # the photograph, not a flat colour

@@ -25,8 +25,13 @@ def landscape(tmp_path_factory):
     room = BoxRoom(width=7.3, depth=10.5, seed=2)
     panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
     path = tmp_path_factory.mktemp("exp") / "lab_corridor.h5"
-    write_landscape(path, panoramas, nodes, kind="survey",
-                    metadata={"world": world.to_dict(), "lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}})
+    write_landscape(
+        path,
+        panoramas,
+        nodes,
+        kind="survey",
+        metadata={"world": world.to_dict(), "lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}},
+    )
     return path
 
 
@@ -54,8 +59,27 @@ def test_fig10_renders_its_cart_path_in_a_perturbed_lab(landscape, tmp_path):
 def test_track_command_writes_a_run_and_its_video(landscape, tmp_path, capsys):
     out = tmp_path / "run"
     video = tmp_path / "run.mp4"
-    assert main(["track", str(landscape), "--route", "5,10;20,10", "--start", "5,12", "--resolution", "10",
-                 "--interval", "4", "-o", str(out), "--video", str(video)]) == 0
+    assert (
+        main(
+            [
+                "track",
+                str(landscape),
+                "--route",
+                "5,10;20,10",
+                "--start",
+                "5,12",
+                "--resolution",
+                "10",
+                "--interval",
+                "4",
+                "-o",
+                str(out),
+                "--video",
+                str(video),
+            ]
+        )
+        == 0
+    )
     record = json.loads((out / "track.json").read_text())
     assert record["T"] == sum(len(s) for s in record["steps_detail"]) and record["path"][0] == [5, 12]
     assert (out / "track_map.png").stat().st_size > 0
@@ -64,22 +88,45 @@ def test_track_command_writes_a_run_and_its_video(landscape, tmp_path, capsys):
     with imageio.get_reader(str(video)) as reader:
         assert reader.count_frames() == len(record["path"])
     capped = tmp_path / "capped.mp4"
-    assert main(["track", str(landscape), "--route", "5,10;20,10", "--start", "5,12", "--resolution", "10",
-                 "--interval", "4", "-o", str(tmp_path / "run2"), "--video", str(capped),
-                 "--video-max-frames", "3"]) == 0
+    assert (
+        main(
+            [
+                "track",
+                str(landscape),
+                "--route",
+                "5,10;20,10",
+                "--start",
+                "5,12",
+                "--resolution",
+                "10",
+                "--interval",
+                "4",
+                "-o",
+                str(tmp_path / "run2"),
+                "--video",
+                str(capped),
+                "--video-max-frames",
+                "3",
+            ]
+        )
+        == 0
+    )
     with imageio.get_reader(str(capped)) as reader:
         assert reader.count_frames() == 3 < len(record["path"])
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--threshold", "1.5"], "--threshold 1.5 must be at least 2"),
-    (["--interval", "7"], "--interval 7 must be a whole number of degrees that divides 360"),
-    (["--start", "90,3"], "node (transect 90, point 3) is not on this lattice"),
-    (["--route", "5,10;5,99"], "node (transect 5, point 99) is not on this lattice"),
-    (["--starts", "/nonexistent/starts.txt"], "--starts /nonexistent/starts.txt: cannot read it"),
-    (["--video-max-frames", "0"], "--video-max-frames 0 must be at least 1"),
-    (["--route", "5,10"], "waypoints must hold at least two"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--threshold", "1.5"], "--threshold 1.5 must be at least 2"),
+        (["--interval", "7"], "--interval 7 must be a whole number of degrees that divides 360"),
+        (["--start", "90,3"], "node (transect 90, point 3) is not on this lattice"),
+        (["--route", "5,10;5,99"], "node (transect 5, point 99) is not on this lattice"),
+        (["--starts", "/nonexistent/starts.txt"], "--starts /nonexistent/starts.txt: cannot read it"),
+        (["--video-max-frames", "0"], "--video-max-frames 0 must be at least 1"),
+        (["--route", "5,10"], "waypoints must hold at least two"),
+    ],
+)
 def test_track_refuses_bad_input_before_work(landscape, tmp_path, capsys, args, words):
     base = {"--route": "5,10;20,10", "--start": "5,12", "--threshold": "4", "--interval": "1"}
     for k, v in zip(args[::2], args[1::2]):
@@ -93,8 +140,19 @@ def test_track_refuses_bad_input_before_work(landscape, tmp_path, capsys, args, 
 
 
 def _track(landscape, out, *extra):
-    argv = ["track", str(landscape), "--route", "5,10;20,10", "--resolution", "10", "--interval", "4",
-            "-o", str(out), *extra]
+    argv = [
+        "track",
+        str(landscape),
+        "--route",
+        "5,10;20,10",
+        "--resolution",
+        "10",
+        "--interval",
+        "4",
+        "-o",
+        str(out),
+        *extra,
+    ]
     assert main(argv) == 0
     return json.loads((out / "track.json").read_text())
 
@@ -106,8 +164,9 @@ def test_several_starts_share_one_table_and_equal_separate_runs(landscape, tmp_p
     assert [r["start"] for r in both["runs"]] == [[5, 12], [9, 3], [14, 20]]
     for run in both["runs"]:
         alone = _track(landscape, tmp_path / f"alone{run['start'][0]}", "--start", ",".join(map(str, run["start"])))
-        assert {k: alone[k] for k in ("success", "T", "D", "path", "end_distance_m")} == \
-               {k: run[k] for k in ("success", "T", "D", "path", "end_distance_m")}
+        assert {k: alone[k] for k in ("success", "T", "D", "path", "end_distance_m")} == {
+            k: run[k] for k in ("success", "T", "D", "path", "end_distance_m")
+        }
     rows = (tmp_path / "both" / "runs.csv").read_text().splitlines()
     assert rows[0].startswith("start_transect,start_point,success,T,D_m") and len(rows) == 4
 
@@ -119,10 +178,27 @@ def test_memory_from_another_landscape(landscape, tmp_path, capsys):
     with open_landscape(landscape) as land:
         keep = land.nodes["transect"] <= 30
         other = tmp_path / "other.h5"
-        write_landscape(other, land.panoramas[()][keep], {k: v[keep] for k, v in land.nodes.items()}, kind="survey",
-                        metadata={"lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}})
-    argv = ["track", str(landscape), "--route", "5,10;20,10", "--start", "5,12", "--resolution", "10",
-            "-o", str(tmp_path / "bad"), "--memory", str(other)]
+        write_landscape(
+            other,
+            land.panoramas[()][keep],
+            {k: v[keep] for k, v in land.nodes.items()},
+            kind="survey",
+            metadata={"lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}},
+        )
+    argv = [
+        "track",
+        str(landscape),
+        "--route",
+        "5,10;20,10",
+        "--start",
+        "5,12",
+        "--resolution",
+        "10",
+        "-o",
+        str(tmp_path / "bad"),
+        "--memory",
+        str(other),
+    ]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert str(other) in err and str(landscape) in err and "different lattices" in err
@@ -146,8 +222,9 @@ def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(l
         landscape_views(land, c12)
         assert len(list(folder.glob("*.npy"))) == 2  # a new sensor setting, a new entry
         panoramas, nodes = land.panoramas[()], {k: v[()] for k, v in land.nodes.items()}
-    write_landscape(copy, 255 - panoramas, nodes, kind="survey",
-                    metadata={"lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}})  # the file changed
+    write_landscape(
+        copy, 255 - panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}}
+    )  # the file changed
     with open_landscape(copy) as land:
         again = landscape_views(land, c10)
     assert len(list(folder.glob("*.npy"))) == 3 and not np.array_equal(again, first)
@@ -184,8 +261,18 @@ def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval
 
 def test_track_cli_names_every_segment_off_the_lattice_and_its_regions(landscape, tmp_path, capsys):
     # both crossings of transects 41-50 east of the doorway leave the lattice
-    argv = ["track", str(landscape), "--route", "40,30;52,30;52,40;40,40", "--start", "5,12", "--resolution", "10",
-            "-o", str(tmp_path / "x")]
+    argv = [
+        "track",
+        str(landscape),
+        "--route",
+        "40,30;52,30;52,40;40,40",
+        "--start",
+        "5,12",
+        "--resolution",
+        "10",
+        "-o",
+        str(tmp_path / "x"),
+    ]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "(transect 40, point 30) to (transect 52, point 30) crosses (transect 41, point 30)" in err
@@ -210,8 +297,9 @@ def test_aliasing_experiments_render_their_corridors(name, landscape, tmp_path):
     from sim.render.camera import PanoramaCamera
 
     camera = PanoramaCamera(face_size=48, width=180, height=48)
-    record = run_experiment(name, landscape, tmp_path / "out", quick=True, camera=camera, gl="osmesa", workers=1,
-                            cache=tmp_path / "cache")
+    record = run_experiment(
+        name, landscape, tmp_path / "out", quick=True, camera=camera, gl="osmesa", workers=1, cache=tmp_path / "cache"
+    )
     summary = (tmp_path / "out" / "summary.txt").read_text()
     if name == "fig11":
         assert set(record["settings"]) == {"glc_f2", "brooks_walk"} and "ranked by aliasing index" in summary
@@ -231,8 +319,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
 
     camera = PanoramaCamera(face_size=48, width=180, height=48)
     logs = []
-    first = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1,
-                      log=logs.append)
+    first = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1, log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
     for name in experiments():
@@ -243,8 +330,9 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     assert f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, " in report
     assert "(ours at 10x10)" in report and "(ours at 8 starts)" in report  # the quick scale, said where it differs
     # Every number in the table comes from the result file its row cites.
-    cited = re.findall(r"^\| (\w+) \| [^|]+ \| [^|]+ \| ([^|]+) \| [^|]+ \| `(\w+)/results\.json:([\w./]+)` \|$", report,
-                       re.M)
+    cited = re.findall(
+        r"^\| (\w+) \| [^|]+ \| [^|]+ \| ([^|]+) \| [^|]+ \| `(\w+)/results\.json:([\w./]+)` \|$", report, re.M
+    )
     assert len(cited) == len(first["rows"]) > 20
     for name, ours, src, path in cited:
         record = json.loads((tmp_path / src / "results.json").read_text())
@@ -260,8 +348,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
             assert ours == f"{value:.3g}"
         else:
             assert ours == str(value)
-    again = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1,
-                      log=logs.append)
+    again = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1, log=logs.append)
     assert set(again["status"].values()) == {"reused"}
 
 

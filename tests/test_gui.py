@@ -27,14 +27,20 @@ ROUTE = [(3, 4), (12, 10), (8, 20)]
 @pytest.fixture(scope="module")
 def landscape(tmp_path_factory):
     lab = worlds.load_world("lab")
-    world = lab.replace(survey=Survey(origin=lab.survey.origin, pitch=lab.survey.pitch,
-                                      regions=(Region("part", (1, 16), (1, 24)),)))
+    world = lab.replace(
+        survey=Survey(origin=lab.survey.origin, pitch=lab.survey.pitch, regions=(Region("part", (1, 16), (1, 24)),))
+    )
     nodes = survey_nodes(world)
     room = BoxRoom(width=7.3, depth=6.9, seed=3)
     panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
     path = tmp_path_factory.mktemp("gui") / "room.h5"
-    write_landscape(path, panoramas, nodes, kind="survey",
-                    metadata={"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}})
+    write_landscape(
+        path,
+        panoramas,
+        nodes,
+        kind="survey",
+        metadata={"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}},
+    )
     return path
 
 
@@ -71,22 +77,28 @@ def browser():
 def _page(browser, url):
     page = browser.new_page(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
     page.goto(url)
-    page.wait_for_function("() => window.Bokeh && Bokeh.index && Bokeh.index.query_one(v => v.model.name == 'map')",
-                           timeout=60000)
+    page.wait_for_function(
+        "() => window.Bokeh && Bokeh.index && Bokeh.index.query_one(v => v.model.name == 'map')", timeout=60000
+    )
     page.wait_for_selector(".run-status", timeout=30000)
     return page
 
 
 def _click_node(page, xy):
     """Click the map where the node at ``xy`` (metres) is drawn."""
-    box = page.evaluate("""([x, y]) => { const v = Bokeh.index.query_one(v => v.model.name == 'map');
+    box = page.evaluate(
+        """([x, y]) => { const v = Bokeh.index.query_one(v => v.model.name == 'map');
         const r = v.el.getBoundingClientRect();
-        return [r.left + v.frame.x_scale.compute(x), r.top + v.frame.y_scale.compute(y)]; }""", list(xy))
+        return [r.left + v.frame.x_scale.compute(x), r.top + v.frame.y_scale.compute(y)]; }""",
+        list(xy),
+    )
     page.mouse.click(*box)
 
 
-_TEXT = ("e => [...(e.shadowRoot || e).children].filter(c => !['STYLE', 'LINK'].includes(c.tagName))"
-         ".map(c => c.innerText).join(' ')")  # Panel draws each pane in a shadow root
+_TEXT = (
+    "e => [...(e.shadowRoot || e).children].filter(c => !['STYLE', 'LINK'].includes(c.tagName))"
+    ".map(c => c.innerText).join(' ')"
+)  # Panel draws each pane in a shadow root
 
 
 def _status(page) -> str:
@@ -133,8 +145,25 @@ def test_route_placed_by_clicks_runs_as_scenefam_track(server, browser, landscap
         page.get_by_text("run.json").click()
     shown = json.loads(Path(download.value.path()).read_text())
     out = tmp_path / "cli"
-    assert main(["track", str(landscape), "--route", ";".join(f"{t},{p}" for t, p in ROUTE), "--start",
-                 f"{ROUTE[0][0]},{ROUTE[0][1]}", "--resolution", "20", "--interval", "2", "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "track",
+                str(landscape),
+                "--route",
+                ";".join(f"{t},{p}" for t, p in ROUTE),
+                "--start",
+                f"{ROUTE[0][0]},{ROUTE[0][1]}",
+                "--resolution",
+                "20",
+                "--interval",
+                "2",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     cli = json.loads((out / "track.json").read_text())
     assert shown["route"] == [list(n) for n in ROUTE]
     for key in ("success", "T", "D", "steps", "path", "end_distance_m", "failure_mode"):

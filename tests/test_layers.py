@@ -26,9 +26,12 @@ def _imports(path: Path):
 
 @pytest.mark.parametrize("package", sorted(FORBIDDEN))
 def test_a_lower_layer_imports_nothing_above_it(package):
-    bad = [f"{path.relative_to(ROOT)}:{line} imports {name}"
-           for path in sorted((ROOT / package).rglob("*.py"))
-           for line, name in _imports(path) if name.split(".")[0] in FORBIDDEN[package]]
+    bad = [
+        f"{path.relative_to(ROOT)}:{line} imports {name}"
+        for path in sorted((ROOT / package).rglob("*.py"))
+        for line, name in _imports(path)
+        if name.split(".")[0] in FORBIDDEN[package]
+    ]
     assert not bad, "\n".join(bad)
 
 

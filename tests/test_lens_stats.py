@@ -24,20 +24,23 @@ def _bright_radius(image):
     return (size / 2 - (int(np.argmax(column)) + 0.5)) / (size / 2)
 
 
-@pytest.mark.parametrize("lens, elevation, radius", [
-    (Lens(elevation_deg=(-30.0, 30.0)), 0.0, 0.5),
-    (Lens(elevation_deg=(-30.0, 30.0)), 15.0, 0.75),
-    (Lens(elevation_deg=(-30.0, 30.0), blind_radius=0.2), 0.0, 0.6),
-    (Lens(elevation_deg=(-30.0, 30.0), donut_radius=0.8), 0.0, 0.4),
-    # equal area: ring area from the inner edge is proportional to the solid angle below
-    (Lens(elevation_deg=(-30.0, 30.0), profile="equal_area"), 0.0, np.sqrt(0.5)),
-    (scenefam.LENSES["panorama"], 22.5, 0.75),
-    # rim "low": the top of the band at the inner edge
-    (Lens(elevation_deg=(-30.0, 30.0), rim="low"), 15.0, 0.25),
-    (Lens(elevation_deg=(-30.0, 30.0), rim="low", blind_radius=0.2), -15.0, 0.8),
-    # Levin's Bloggie curve: half-way down the band lies at radius share 0.185/4 + 0.8184/2 - 0.0028
-    (Lens(elevation_deg=(-30.0, 30.0), profile="bloggie", rim="low"), 0.0, 0.185 / 4 + 0.8184 / 2 - 0.0028),
-])
+@pytest.mark.parametrize(
+    "lens, elevation, radius",
+    [
+        (Lens(elevation_deg=(-30.0, 30.0)), 0.0, 0.5),
+        (Lens(elevation_deg=(-30.0, 30.0)), 15.0, 0.75),
+        (Lens(elevation_deg=(-30.0, 30.0), blind_radius=0.2), 0.0, 0.6),
+        (Lens(elevation_deg=(-30.0, 30.0), donut_radius=0.8), 0.0, 0.4),
+        # equal area: ring area from the inner edge is proportional to the solid angle below
+        (Lens(elevation_deg=(-30.0, 30.0), profile="equal_area"), 0.0, np.sqrt(0.5)),
+        (scenefam.LENSES["panorama"], 22.5, 0.75),
+        # rim "low": the top of the band at the inner edge
+        (Lens(elevation_deg=(-30.0, 30.0), rim="low"), 15.0, 0.25),
+        (Lens(elevation_deg=(-30.0, 30.0), rim="low", blind_radius=0.2), -15.0, 0.8),
+        # Levin's Bloggie curve: half-way down the band lies at radius share 0.185/4 + 0.8184/2 - 0.0028
+        (Lens(elevation_deg=(-30.0, 30.0), profile="bloggie", rim="low"), 0.0, 0.185 / 4 + 0.8184 / 2 - 0.0028),
+    ],
+)
 def test_lens_sends_a_known_elevation_to_the_expected_radius(lens, elevation, radius):
     image = scenefam.polar_from_panorama(_marker_panorama(elevation), size=400, lens=lens)
     assert abs(_bright_radius(image) - radius) < 0.01

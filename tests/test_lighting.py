@@ -10,16 +10,32 @@ from worlds.lighting import attenuation, direct_irradiance, indirect_light, luma
 from worlds.spec import Light, WorldSpecError
 
 
-def _room(*, beam: str = "down", ambient="room", intensity: float = 0.5, reflectance: float = 0.5,
-          falloff: float = 1.5) -> worlds.World:
+def _room(
+    *, beam: str = "down", ambient="room", intensity: float = 0.5, reflectance: float = 0.5, falloff: float = 1.5
+) -> worlds.World:
     grey = [reflectance] * 3
-    return worlds.world_from_dict({
-        "name": "lit_room", "seed": 0, "ambient": ambient, "light_falloff": falloff,
-        "materials": {"wall": {"color": grey}, "floor": {"color": grey}, "ceiling": {"color": grey}},
-        "spaces": [{"name": "room", "min": [0.0, 0.0], "max": [4.0, 4.0], "height": 3.0, "wall_material": "wall",
-                    "floor_material": "floor", "ceiling_material": "ceiling"}],
-        "lights": [{"position": [2.0, 2.0, 2.9], "intensity": intensity, "beam": beam}],
-    }, source="<lit_room>")
+    return worlds.world_from_dict(
+        {
+            "name": "lit_room",
+            "seed": 0,
+            "ambient": ambient,
+            "light_falloff": falloff,
+            "materials": {"wall": {"color": grey}, "floor": {"color": grey}, "ceiling": {"color": grey}},
+            "spaces": [
+                {
+                    "name": "room",
+                    "min": [0.0, 0.0],
+                    "max": [4.0, 4.0],
+                    "height": 3.0,
+                    "wall_material": "wall",
+                    "floor_material": "floor",
+                    "ceiling_material": "ceiling",
+                }
+            ],
+            "lights": [{"position": [2.0, 2.0, 2.9], "intensity": intensity, "beam": beam}],
+        },
+        source="<lit_room>",
+    )
 
 
 def test_a_downlight_sends_nothing_above_the_horizontal_and_falls_as_the_cosine():
@@ -31,8 +47,12 @@ def test_a_downlight_sends_nothing_above_the_horizontal_and_falls_as_the_cosine(
     assert below[0] == pytest.approx(1.0) and at_60[0] == pytest.approx(0.25)
     ceiling = direct_irradiance(light, 0.0, np.array([[1.0, 0.0, 3.0]]), np.array([[0.0, 0.0, -1.0]]))
     assert ceiling[0] == 0.0
-    omni = direct_irradiance(Light(position=(0.0, 0.0, 2.0), intensity=1.0, beam="omni"), 0.0,
-                             np.array([[1.0, 0.0, 3.0]]), np.array([[0.0, 0.0, -1.0]]))
+    omni = direct_irradiance(
+        Light(position=(0.0, 0.0, 2.0), intensity=1.0, beam="omni"),
+        0.0,
+        np.array([[1.0, 0.0, 3.0]]),
+        np.array([[0.0, 0.0, -1.0]]),
+    )
     assert omni[0] == pytest.approx(np.cos(np.radians(45)))
     assert attenuation(1.5, 1.5) == pytest.approx(1.0) and attenuation(0.0, 1.5) == pytest.approx(2.0)
 
@@ -53,10 +73,13 @@ def test_outdoor_and_unlit_worlds_have_no_inter_reflection():
     assert indirect_light(_room().replace(lights=())) == 0.0
 
 
-@pytest.mark.parametrize("field, value, words", [
-    ("ambient", "roomy", "give \"room\" or a number 0..1"),
-    ("ambient", 1.5, "out of range; allowed: 0.0..1.0"),
-])
+@pytest.mark.parametrize(
+    "field, value, words",
+    [
+        ("ambient", "roomy", 'give "room" or a number 0..1'),
+        ("ambient", 1.5, "out of range; allowed: 0.0..1.0"),
+    ],
+)
 def test_bad_ambient_is_refused_naming_the_field(field, value, words):
     with pytest.raises(WorldSpecError, match=field) as err:
         _room(ambient=value)

@@ -45,26 +45,62 @@ def test_merged_world_agrees_with_its_primitives(name):
 
 def _single_part_world(part_spec: dict) -> dict:
     return {
-        "name": "one_part", "seed": 2, "camera_height": 1.0, "ambient": 0.3,
-        "materials": {"paint": {"color": [0.8, 0.8, 0.8]},
-                      "brick": {"color": [0.7, 0.4, 0.3], "texture": "brick", "texture_size": 0.4},
-                      "wood": {"color": [0.6, 0.4, 0.2], "texture": "wood", "texture_size": 0.7}},
-        "spaces": [{"name": "room", "min": [0.0, 0.0], "max": [6.0, 6.0], "height": 3.0,
-                    "wall_material": "paint", "floor_material": "paint", "ceiling_material": "paint"}],
+        "name": "one_part",
+        "seed": 2,
+        "camera_height": 1.0,
+        "ambient": 0.3,
+        "materials": {
+            "paint": {"color": [0.8, 0.8, 0.8]},
+            "brick": {"color": [0.7, 0.4, 0.3], "texture": "brick", "texture_size": 0.4},
+            "wood": {"color": [0.6, 0.4, 0.2], "texture": "wood", "texture_size": 0.7},
+        },
+        "spaces": [
+            {
+                "name": "room",
+                "min": [0.0, 0.0],
+                "max": [6.0, 6.0],
+                "height": 3.0,
+                "wall_material": "paint",
+                "floor_material": "paint",
+                "ceiling_material": "paint",
+            }
+        ],
         "lights": [{"position": [1.5, 2.0, 2.6]}, {"position": [4.5, 4.0, 2.6], "intensity": 0.5}],
         "objects": [part_spec],
     }
 
 
-@pytest.mark.parametrize("obj", [
-    {"type": "block", "name": "crate", "position": [3.0, 4.2], "facing": 30, "size": [1.2, 0.8, 1.5],
-     "material": "brick"},
-    {"type": "block", "name": "slab", "position": [2.2, 4.0], "facing": 200, "size": [2.0, 0.3, 0.9],
-     "material": "wood"},
-    {"type": "bin", "name": "drum", "position": [3.6, 4.4], "size": [0.8, 0.8, 1.6], "material": "brick"},
-    {"type": "pipe", "name": "duct", "position": [2.6, 4.6], "facing": 60, "size": [1.6, 0.6, 0.6],
-     "z": 1.0, "material": "wood"},
-])
+@pytest.mark.parametrize(
+    "obj",
+    [
+        {
+            "type": "block",
+            "name": "crate",
+            "position": [3.0, 4.2],
+            "facing": 30,
+            "size": [1.2, 0.8, 1.5],
+            "material": "brick",
+        },
+        {
+            "type": "block",
+            "name": "slab",
+            "position": [2.2, 4.0],
+            "facing": 200,
+            "size": [2.0, 0.3, 0.9],
+            "material": "wood",
+        },
+        {"type": "bin", "name": "drum", "position": [3.6, 4.4], "size": [0.8, 0.8, 1.6], "material": "brick"},
+        {
+            "type": "pipe",
+            "name": "duct",
+            "position": [2.6, 4.6],
+            "facing": 60,
+            "size": [1.6, 0.6, 0.6],
+            "z": 1.0,
+            "material": "wood",
+        },
+    ],
+)
 def test_mesh_copies_mujoco_primitive_with_its_texture(obj):
     # Parts with no edge short enough to be coarsened: the mesh must draw the pixels of
     # MuJoCo's primitive, texture coordinates and per-vertex lighting included.
@@ -118,6 +154,8 @@ def test_surface_grain_agrees_merged_and_unmerged():
             b = merged.panorama(x, y, heading).astype(int)
             assert np.abs(a - b).mean() < 1.0
             # The grain adds detail: neighbouring pixels differ more than on flat colours.
-            assert np.abs(np.diff(b, axis=1)).mean() > np.abs(np.diff(flat.panorama(x, y, heading).astype(int),
-                                                                          axis=1)).mean()
+            assert (
+                np.abs(np.diff(b, axis=1)).mean()
+                > np.abs(np.diff(flat.panorama(x, y, heading).astype(int), axis=1)).mean()
+            )
         flat.close()

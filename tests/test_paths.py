@@ -29,11 +29,14 @@ def test_a_square_corner_becomes_a_quarter_circle():
     assert xy[2][0] > 0 and xy[2][1] < 2
 
 
-@pytest.mark.parametrize("waypoints", [
-    [(0.0, 0.0), (0.0, 2.0), (2.0, 2.0), (2.0, 0.0), (0.5, 0.3)],  # a U with a hook, like Fig 10's cart
-    [(0.0, 0.0), (0.3, 0.2), (0.0, 0.4), (0.3, 0.6)],  # tight zig-zag: radii shrink to fit
-    [(0.0, 0.0), (1.0, 0.0), (-1.0, 0.1)],  # nearly reverses
-])
+@pytest.mark.parametrize(
+    "waypoints",
+    [
+        [(0.0, 0.0), (0.0, 2.0), (2.0, 2.0), (2.0, 0.0), (0.5, 0.3)],  # a U with a hook, like Fig 10's cart
+        [(0.0, 0.0), (0.3, 0.2), (0.0, 0.4), (0.3, 0.6)],  # tight zig-zag: radii shrink to fit
+        [(0.0, 0.0), (1.0, 0.0), (-1.0, 0.1)],  # nearly reverses
+    ],
+)
 def test_positions_and_headings_are_continuous(waypoints):
     radius, ds = 0.5, 0.002
     path = smooth_path(waypoints, corner_radius=radius)
@@ -53,8 +56,9 @@ def test_radius_zero_keeps_the_polyline_and_its_segment_headings():
 
 
 def test_trajectory_frames_turn_no_faster_than_the_radius_allows():
-    nodes = trajectory_nodes([(0.0, 0.0), (0.0, 3.0), (3.0, 3.0), (3.0, 0.0)], camera_height=1.28, speed=0.5,
-                             fps=30.0, corner_radius=0.5)
+    nodes = trajectory_nodes(
+        [(0.0, 0.0), (0.0, 3.0), (3.0, 3.0), (3.0, 0.0)], camera_height=1.28, speed=0.5, fps=30.0, corner_radius=0.5
+    )
     turn = np.abs((np.diff(nodes["heading"]) + 180.0) % 360.0 - 180.0)
     assert turn.max() <= math.degrees((0.5 / 30.0) / 0.5) + 1e-6
     sharp = trajectory_nodes([(0.0, 0.0), (0.0, 3.0), (3.0, 3.0)], camera_height=1.28, corner_radius=0.0)

@@ -48,7 +48,6 @@ def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
     assert scope["later"].name == "my_corridor_perturbed"
 
 
-
 def test_sweep_spec_example_is_a_valid_sweep():
     import tomllib
 

@@ -21,8 +21,13 @@ def landscape(tmp_path_factory):
     nodes = survey_nodes(world)
     panoramas = np.zeros((len(nodes["x"]), 8, 32), np.uint8) + nodes["transect"].astype(np.uint8)[:, None, None]
     path = tmp_path_factory.mktemp("registry") / "lab_corridor.h5"
-    write_landscape(path, panoramas, nodes, kind="survey",
-                    metadata={"world": world.to_dict(), "lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}})
+    write_landscape(
+        path,
+        panoramas,
+        nodes,
+        kind="survey",
+        metadata={"world": world.to_dict(), "lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}},
+    )
     return path
 
 
@@ -41,11 +46,26 @@ def _dummy(survey, out, *, scale: int = 1):
 
 @pytest.fixture
 def dummy():
-    spec = register(Experiment(name="dummy_count", run=_dummy, figure="dummy.png", claim="A dummy counts nodes.",
-                               regions=("entry", "threshold"), quick={"scale": 3},
-                               rows=(Row("nodes in entry and threshold", "nodes", "102",
-                                         "entry and threshold hold 102 nodes", lambda r: r["nodes"] == 102),
-                                     Row("nodes x scale", "scaled", "-"))))
+    spec = register(
+        Experiment(
+            name="dummy_count",
+            run=_dummy,
+            figure="dummy.png",
+            claim="A dummy counts nodes.",
+            regions=("entry", "threshold"),
+            quick={"scale": 3},
+            rows=(
+                Row(
+                    "nodes in entry and threshold",
+                    "nodes",
+                    "102",
+                    "entry and threshold hold 102 nodes",
+                    lambda r: r["nodes"] == 102,
+                ),
+                Row("nodes x scale", "scaled", "-"),
+            ),
+        )
+    )
     yield spec
     unregister(spec.name)
 
@@ -60,8 +80,7 @@ def test_a_registered_experiment_is_a_cli_choice_and_runs(dummy, landscape, tmp_
     with pytest.raises(SystemExit):
         main(["experiment", "--help"])
     assert "dummy_count" in capsys.readouterr().out
-    assert main(["experiment", "dummy_count", "--landscape", str(landscape), "-o", str(tmp_path / "d"),
-                 "--quick"]) == 0
+    assert main(["experiment", "dummy_count", "--landscape", str(landscape), "-o", str(tmp_path / "d"), "--quick"]) == 0
     record = json.loads((tmp_path / "d" / "results.json").read_text())
     # entry is 7 x 14 and threshold 3 x 6 lattice nodes: the regions were chosen by name
     assert record["nodes"] == 7 * 14 + 3 * 6 and record["scaled"] == 3 * record["nodes"]
@@ -72,12 +91,20 @@ def test_a_registered_experiment_gets_its_report_rows_and_section(dummy, landsca
     from sim.reproduce import reproduce
 
     logs = []
-    done = reproduce(tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=logs.append,
-                     fig3={"resolution": 4})
+    done = reproduce(
+        tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=logs.append, fig3={"resolution": 4}
+    )
     assert list(done["status"]) == ["fig3", "dummy_count"]  # the registry's order, not the caller's
     report = (tmp_path / "report.md").read_text()
-    assert "## dummy_count" in report and "A dummy counts nodes." in report and "![dummy_count](dummy_count/dummy.png)" in report
-    assert "| dummy_count | nodes in entry and threshold | 102 | 116 | entry and threshold hold 102 nodes: **does not hold** |" in report
+    assert (
+        "## dummy_count" in report
+        and "A dummy counts nodes." in report
+        and "![dummy_count](dummy_count/dummy.png)" in report
+    )
+    assert (
+        "| dummy_count | nodes in entry and threshold | 102 | 116 | entry and threshold hold 102 nodes: **does not hold** |"
+        in report
+    )
     assert "## fig4" not in report
     assert "dummy_count" in (tmp_path / "report.html").read_text()
 
@@ -120,8 +147,9 @@ def test_the_html_report_renders_in_a_browser(dummy, landscape, tmp_path):
         pytest.fail("Debian's chromium is missing: scripts/setup.sh dev installs it")
     from playwright.sync_api import sync_playwright
 
-    done = reproduce(tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=lambda _: None,
-                     fig3={"resolution": 4})
+    done = reproduce(
+        tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=lambda _: None, fig3={"resolution": 4}
+    )
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
         page = browser.new_page(viewport={"width": 1200, "height": 900})
@@ -144,10 +172,22 @@ def test_a_file_without_named_regions_is_one_region(tmp_path):
     from scenefam.lattice import Lattice
 
     lat = Lattice.rectangle(3, 4)
-    nodes = {"transect": lat.transects, "point": lat.points, "x": lat.xy[:, 0], "y": lat.xy[:, 1],
-             "z": np.full(12, 1.28), "heading": np.zeros(12), "time": np.full(12, np.nan),
-             "direction": np.zeros(12, np.int8)}
+    nodes = {
+        "transect": lat.transects,
+        "point": lat.points,
+        "x": lat.xy[:, 0],
+        "y": lat.xy[:, 1],
+        "z": np.full(12, 1.28),
+        "heading": np.zeros(12),
+        "time": np.full(12, np.nan),
+        "direction": np.zeros(12, np.int8),
+    }
     path = tmp_path / "db.h5"
-    write_landscape(path, np.zeros((12, 8, 32), np.uint8), nodes, kind="survey",
-                    metadata={"lattice": {"pitch": 0.127, "origin": [0.0, 0.0]}})
+    write_landscape(
+        path,
+        np.zeros((12, 8, 32), np.uint8),
+        nodes,
+        kind="survey",
+        metadata={"lattice": {"pitch": 0.127, "origin": [0.0, 0.0]}},
+    )
     assert len(SurveyViews.load(path, regions=("lab",)).lattice) == 12

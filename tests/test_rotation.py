@@ -47,8 +47,9 @@ def test_rotation_sign_matches_turning_the_panorama(rng):
     pano = np.full((30, 360), 40, np.uint8)
     pano[:, 80:100] = 250
     # The mapping before the lens model keeps the mark's contrast simple to threshold.
-    cfg = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=200, lens="panorama",
-                                histeq="masked")
+    cfg = scenefam.SensorConfig(
+        resolution=20, levels=10, geometry="polar", polar_size=200, lens="panorama", histeq="masked"
+    )
     north = scenefam.view_from_panorama(pano, cfg)
     turned_sensor = scenefam.view_from_panorama(pano, cfg, turn_deg=90.0)
     turned_paper = scenefam.rotate(north, 90.0, geometry="polar")
@@ -57,8 +58,9 @@ def test_rotation_sign_matches_turning_the_panorama(rng):
     assert north[9:11, 12:18].mean() > 5 > north[9:11, 2:8].mean()  # it was on the right (east)
     cyl = scenefam.SensorConfig(resolution=36, levels=10, geometry="cylindrical")
     v = scenefam.view_from_panorama(pano, cyl)
-    np.testing.assert_array_equal(scenefam.rotate(v, 90.0, geometry="cylindrical"),
-                                  scenefam.view_from_panorama(pano, cyl, turn_deg=90.0))
+    np.testing.assert_array_equal(
+        scenefam.rotate(v, 90.0, geometry="cylindrical"), scenefam.view_from_panorama(pano, cyl, turn_deg=90.0)
+    )
 
 
 def test_rotation_search_finds_the_turn_that_matches(rng):
@@ -100,7 +102,7 @@ def test_self_rotation_sad_equals_naive(rng):
     views = masked_polar(rng, 3, 14)
     angles = np.arange(0, 360, 7.5)
     rotated = scenefam.rotations(views, angles, geometry="polar")
-    ref = np.stack([naive_sad(rotated[i], views[i:i + 1])[:, 0] for i in range(3)])
+    ref = np.stack([naive_sad(rotated[i], views[i : i + 1])[:, 0] for i in range(3)])
     np.testing.assert_array_equal(scenefam.self_rotation_sad(views, angles, geometry="polar"), ref)
 
 

@@ -52,15 +52,60 @@ def test_a_start_inside_geometry_is_refused_before_rendering(lab, tmp_path, caps
 
 def test_run_command_writes_the_run_and_its_map(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", "lab", "--route", "1.45,1.6;1.45,4.0", "--start", "1.6,1.6", "--face", "48", "--width",
-                 "180", "--height", "48", "--max-steps", "40", "-o", str(out), "--video", str(tmp_path / "run.mp4"),
-                 "--video-max-frames", "5"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "lab",
+                "--route",
+                "1.45,1.6;1.45,4.0",
+                "--start",
+                "1.6,1.6",
+                "--face",
+                "48",
+                "--width",
+                "180",
+                "--height",
+                "48",
+                "--max-steps",
+                "40",
+                "-o",
+                str(out),
+                "--video",
+                str(tmp_path / "run.mp4"),
+                "--video-max-frames",
+                "5",
+            ]
+        )
+        == 0
+    )
     record = json.loads((out / "run.json").read_text())
     assert record["T"] == sum(len(s["considered"]) for s in record["steps_detail"])
     by_nodes = tmp_path / "nodes"
     # the lab's t5 p5 and t24 p5 are (1.364, 1.516) and (1.364, 3.929) m: the same kind of leg, by name
-    assert main(["run", "lab", "--route-nodes", "5,5;24,5", "--start", "1.6,1.6", "--face", "48", "--width", "180",
-                 "--height", "48", "--max-steps", "5", "-o", str(by_nodes)]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "lab",
+                "--route-nodes",
+                "5,5;24,5",
+                "--start",
+                "1.6,1.6",
+                "--face",
+                "48",
+                "--width",
+                "180",
+                "--height",
+                "48",
+                "--max-steps",
+                "5",
+                "-o",
+                str(by_nodes),
+            ]
+        )
+        == 0
+    )
     assert json.loads((by_nodes / "run.json").read_text())["waypoints"] == [[1.364, 1.516], [1.364, 3.929]]
     assert record["start"][2] == 0.0  # facing along the first leg (north)
     assert (out / "run_map.png").stat().st_size > 0
@@ -74,11 +119,28 @@ def test_track_live_on_the_lattice_equals_track_on_the_survey(tmp_path, capsys):
     from sim.render.survey import survey
 
     spec = tmp_path / "room.toml"
-    spec.write_text('extends = "lab"\nname = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'
-                    'regions = [{ name = "part", transects = [15, 24], points = [10, 21] }]\n')
+    spec.write_text(
+        'extends = "lab"\nname = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'
+        'regions = [{ name = "part", transects = [15, 24], points = [10, 21] }]\n'
+    )
     land = survey(worlds.load_world(spec), tmp_path / "s.h5", camera=SMALL, workers=2, progress=False)
-    common = [str(land), "--route", "16,12;22,16", "--start", "17,14", "--start", "16,19", "--resolution", "20",
-              "--interval", "5", "--threshold", "3", "--max-steps", "25"]
+    common = [
+        str(land),
+        "--route",
+        "16,12;22,16",
+        "--start",
+        "17,14",
+        "--start",
+        "16,19",
+        "--resolution",
+        "20",
+        "--interval",
+        "5",
+        "--threshold",
+        "3",
+        "--max-steps",
+        "25",
+    ]
     assert main(["track", *common, "-o", str(tmp_path / "table")]) == 0
     assert main(["track", *common, "--live", str(spec), "-o", str(tmp_path / "live")]) == 0
     table, live = (json.loads((tmp_path / name / "track.json").read_text())["runs"] for name in ("table", "live"))

@@ -21,10 +21,12 @@ EDGE_SHAPES = [(1, 1), (3, 5), (4, 8), (8, 8), (5, 13), (8, 16), (7, 19), (10, 1
 
 def stacks(max_views=11):
     shape = st.sampled_from(EDGE_SHAPES)
-    return shape.flatmap(lambda hw: st.tuples(
-        hnp.arrays(np.uint8, st.tuples(st.integers(0, max_views), st.just(hw[0]), st.just(hw[1]))),
-        hnp.arrays(np.uint8, st.tuples(st.integers(0, max_views), st.just(hw[0]), st.just(hw[1]))),
-    ))
+    return shape.flatmap(
+        lambda hw: st.tuples(
+            hnp.arrays(np.uint8, st.tuples(st.integers(0, max_views), st.just(hw[0]), st.just(hw[1]))),
+            hnp.arrays(np.uint8, st.tuples(st.integers(0, max_views), st.just(hw[0]), st.just(hw[1]))),
+        )
+    )
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -103,18 +105,32 @@ def test_min_sad_values_indices_and_ties(rng):
 @pytest.mark.parametrize(
     "call, exc, words",
     [
-        (lambda: scenefam.sad_matrix(np.zeros((2, 4, 4), np.int32), np.zeros((2, 4, 4), np.uint8)),
-         TypeError, "views_a must have dtype uint8"),
-        (lambda: scenefam.sad_matrix(np.zeros((2, 4, 4), np.uint8), np.zeros((2, 4, 5), np.uint8)),
-         ValueError, "views_a views are (4, 4) but views_b views are (4, 5)"),
-        (lambda: scenefam.sad_matrix(np.zeros((4, 4), np.uint8), np.zeros((2, 4, 4), np.uint8)),
-         ValueError, "views_a must be a stack of views"),
-        (lambda: scenefam.sad_one_to_many(np.zeros((2, 4, 4), np.uint8), np.zeros((2, 4, 4), np.uint8)),
-         ValueError, "view must be one view"),
-        (lambda: scenefam.min_sad(np.zeros((2, 4, 4), np.uint8), np.zeros((0, 4, 4), np.uint8)),
-         ValueError, "memory must hold at least one view"),
-        (lambda: scenefam.sad_all_pairs(np.zeros((1, 3000, 3000), np.uint8)),
-         ValueError, "keep SAD within int32"),
+        (
+            lambda: scenefam.sad_matrix(np.zeros((2, 4, 4), np.int32), np.zeros((2, 4, 4), np.uint8)),
+            TypeError,
+            "views_a must have dtype uint8",
+        ),
+        (
+            lambda: scenefam.sad_matrix(np.zeros((2, 4, 4), np.uint8), np.zeros((2, 4, 5), np.uint8)),
+            ValueError,
+            "views_a views are (4, 4) but views_b views are (4, 5)",
+        ),
+        (
+            lambda: scenefam.sad_matrix(np.zeros((4, 4), np.uint8), np.zeros((2, 4, 4), np.uint8)),
+            ValueError,
+            "views_a must be a stack of views",
+        ),
+        (
+            lambda: scenefam.sad_one_to_many(np.zeros((2, 4, 4), np.uint8), np.zeros((2, 4, 4), np.uint8)),
+            ValueError,
+            "view must be one view",
+        ),
+        (
+            lambda: scenefam.min_sad(np.zeros((2, 4, 4), np.uint8), np.zeros((0, 4, 4), np.uint8)),
+            ValueError,
+            "memory must hold at least one view",
+        ),
+        (lambda: scenefam.sad_all_pairs(np.zeros((1, 3000, 3000), np.uint8)), ValueError, "keep SAD within int32"),
     ],
 )
 def test_bad_inputs_name_the_parameter(call, exc, words):
@@ -154,13 +170,19 @@ def test_auto_prefers_the_widest_instruction_set_available():
 @pytest.mark.parametrize("backend", [b for b in ("avx512", "avx2") if b in backends.available_backends()])
 def test_psadbw_kernel_is_loaded_from_numba_cache_by_a_second_process(backend, tmp_path):
     # The kernel's compile is most of a `scenefam track` start-up; numba must find it on disk.
-    script = ("import numpy as np, scenefam; from scenefam import backends\n"
-              "a = np.arange(3 * 8 * 9, dtype=np.uint8).reshape(3, 8, 9)\n"
-              f"scenefam.sad_matrix(a, a[::-1].copy(), backend={backend!r})\n"
-              f"print(sum(backends._psadbw_kernel({backend!r}).stats.cache_hits.values()))\n")
+    script = (
+        "import numpy as np, scenefam; from scenefam import backends\n"
+        "a = np.arange(3 * 8 * 9, dtype=np.uint8).reshape(3, 8, 9)\n"
+        f"scenefam.sad_matrix(a, a[::-1].copy(), backend={backend!r})\n"
+        f"print(sum(backends._psadbw_kernel({backend!r}).stats.cache_hits.values()))\n"
+    )
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    hits = [subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
-            .stdout.split()[-1] for _ in range(2)]
+    hits = [
+        subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+        ).stdout.split()[-1]
+        for _ in range(2)
+    ]
     assert hits == ["0", "1"]
 
 

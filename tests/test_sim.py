@@ -68,20 +68,37 @@ def test_no_brightness_step_at_cube_face_boundaries():
 
 
 def run_cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "sim.cli", *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=300, **kwargs)
+    return subprocess.run(
+        [sys.executable, "-m", "sim.cli", *args], cwd=ROOT, capture_output=True, text=True, timeout=300, **kwargs
+    )
 
 
 def test_survey_is_deterministic_across_processes(tmp_path):
     world_file = tmp_path / "room.toml"
-    world_file.write_text('extends = "lab"\nname = "lab_part"\nreplace = ["survey.regions"]\n'
-                          '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "p", transects = [20, 21], '
-                          'points = [10, 14] }]\n')
+    world_file.write_text(
+        'extends = "lab"\nname = "lab_part"\nreplace = ["survey.regions"]\n'
+        '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "p", transects = [20, 21], '
+        "points = [10, 14] }]\n"
+    )
     outs = []
     for k in range(2):
         out = tmp_path / f"s{k}.h5"
-        r = run_cli("survey", str(world_file), "-o", str(out), "--face", "48", "--width", "180", "--height", "48",
-                    "--workers", str(k + 1), "--gl", "osmesa")
+        r = run_cli(
+            "survey",
+            str(world_file),
+            "-o",
+            str(out),
+            "--face",
+            "48",
+            "--width",
+            "180",
+            "--height",
+            "48",
+            "--workers",
+            str(k + 1),
+            "--gl",
+            "osmesa",
+        )
         assert r.returncode == 0, r.stderr
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]
@@ -107,13 +124,34 @@ def test_killed_survey_resumes_to_the_same_file(tmp_path):
     world = textured_room(4, 8)  # 32 nodes: two chunks
     whole = survey(world, tmp_path / "whole.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
     spec = tmp_path / "part.toml"
-    spec.write_text('extends = "lab"\nreplace = ["survey.regions"]\n'
-                    '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "part", transects = [18, 21], '
-                    'points = [10, 17] }]\n')
+    spec.write_text(
+        'extends = "lab"\nreplace = ["survey.regions"]\n'
+        '[survey]\norigin = [0.856, 1.008]\nregions = [{ name = "part", transects = [18, 21], '
+        "points = [10, 17] }]\n"
+    )
     out = tmp_path / "resumed.h5"
-    args = [sys.executable, "-m", "sim.cli", "survey", str(spec), "-o", str(out), "--face", "48", "--width", "180",
-            "--height", "48", "--workers", "1", "--gl", "osmesa"]
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    args = [
+        sys.executable,
+        "-m",
+        "sim.cli",
+        "survey",
+        str(spec),
+        "-o",
+        str(out),
+        "--face",
+        "48",
+        "--width",
+        "180",
+        "--height",
+        "48",
+        "--workers",
+        "1",
+        "--gl",
+        "osmesa",
+    ]
+    proc = subprocess.Popen(
+        args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     partial = Path(str(out) + ".partial")
     deadline = time.time() + 120
     while time.time() < deadline and not list(partial.glob("chunk_*.npy")):
@@ -164,8 +202,9 @@ def test_a_killed_render_worker_costs_only_its_chunk(tmp_path):
     whole = survey(world, tmp_path / "whole.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
     out = tmp_path / "killed.h5"
     stop, killed = threading.Event(), []
-    killer = threading.Thread(target=_kill_workers, args=(stop, killed),
-                              kwargs={"once": True, "after": Path(str(out) + ".partial")})
+    killer = threading.Thread(
+        target=_kill_workers, args=(stop, killed), kwargs={"once": True, "after": Path(str(out) + ".partial")}
+    )
     killer.start()
     try:
         survey(world, out, camera=SMALL, gl="osmesa", workers=2, progress=False)
@@ -237,8 +276,14 @@ def test_a_second_writer_of_the_same_output_is_refused(tmp_path):
 
 
 def test_trajectory_frames_face_the_direction_of_travel(tmp_path):
-    nodes = trajectory_nodes([(1.0, 1.0), (1.0, 3.0), (3.0, 3.0)], camera_height=1.28, speed=0.5, fps=2.0,
-                             both_directions=True, corner_radius=0.0)
+    nodes = trajectory_nodes(
+        [(1.0, 1.0), (1.0, 3.0), (3.0, 3.0)],
+        camera_height=1.28,
+        speed=0.5,
+        fps=2.0,
+        both_directions=True,
+        corner_radius=0.0,
+    )
     forward = nodes["direction"] == 0
     assert forward.sum() == 17 and (~forward).sum() == 17  # 4 m at 0.25 m a frame, both ends
     rounded = trajectory_nodes([(1.0, 1.0), (1.0, 3.0), (3.0, 3.0)], camera_height=1.28, speed=0.5, fps=2.0)
@@ -249,8 +294,17 @@ def test_trajectory_frames_face_the_direction_of_travel(tmp_path):
     np.testing.assert_allclose(nodes["time"][forward][:3], [0.0, 0.5, 1.0])
     wobbly = trajectory_nodes([(0, 0), (0, 5)], camera_height=1.28, wobble_deg=3.0)
     assert 0 < np.abs(((wobbly["heading"] + 180) % 360) - 180).max() <= 3.0
-    out = render_trajectory(marker_room(), [(1.0, 3.0), (2.0, 3.0)], tmp_path / "t.h5", speed=1.0, fps=4.0,
-                            camera=SMALL, gl="osmesa", workers=1, progress=False)
+    out = render_trajectory(
+        marker_room(),
+        [(1.0, 3.0), (2.0, 3.0)],
+        tmp_path / "t.h5",
+        speed=1.0,
+        fps=4.0,
+        camera=SMALL,
+        gl="osmesa",
+        workers=1,
+        progress=False,
+    )
     with open_landscape(out) as land:
         assert land.kind == "trajectory" and len(land) == 5
         with pytest.raises(LandscapeError, match="has no lattice"):
@@ -317,10 +371,12 @@ def test_opening_checks_truncated_and_foreign_files(tmp_path):
 
 
 def test_gl_choice_errors_name_the_valid_backends():
-    code = ("import sim.render.gl as g\n"
-            "try:\n g.configure_gl('vulkan')\nexcept ValueError as e: print('A', e)\n"
-            "g.configure_gl('osmesa')\n"
-            "try:\n g.configure_gl('egl')\nexcept RuntimeError as e: print('B', e)\n")
+    code = (
+        "import sim.render.gl as g\n"
+        "try:\n g.configure_gl('vulkan')\nexcept ValueError as e: print('A', e)\n"
+        "g.configure_gl('osmesa')\n"
+        "try:\n g.configure_gl('egl')\nexcept RuntimeError as e: print('B', e)\n"
+    )
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert "A gl='vulkan' is not a GL backend; valid names: auto, osmesa, egl" in r.stdout
     assert "B this process already renders with gl='osmesa'" in r.stdout
@@ -358,8 +414,11 @@ def test_a_worker_that_cannot_start_fails_the_survey_cleanly(tmp_path):
     world = textured_room(1, 2)
     # a material whose image is missing gets past the parent (it never builds the model) and fails
     # in the worker as it builds its renderer
-    broken = world.replace(materials=tuple((name, dataclasses.replace(m, texture="photo", image="no_such_image"))
-                                           for name, m in world.materials))
+    broken = world.replace(
+        materials=tuple(
+            (name, dataclasses.replace(m, texture="photo", image="no_such_image")) for name, m in world.materials
+        )
+    )
     with pytest.raises(RenderWorkerError, match="a render worker could not start"):
         survey(broken, tmp_path / "x.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
     assert not (tmp_path / "x.h5.partial").exists() and not (tmp_path / "x.h5").exists()
@@ -386,13 +445,15 @@ def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file
     panoramas = rng.integers(0, 255, (40, 128, 512), dtype=np.uint8)  # ~2.6 MB even compressed: noise
     nodes = {c: np.zeros(40) for c in COLUMNS}
     # in a child process, so a crash inside libhdf5 would show as a signal, not take pytest down
-    code = ("import numpy as np, sys; from sim.io.landscape_file import write_landscape, COLUMNS\n"
-            "p = np.random.default_rng(0).integers(0, 255, (40, 128, 512), dtype=np.uint8)\n"
-            "try:\n"
-            f"    write_landscape({str(small_disk / 'l.h5')!r}, p, {{c: np.zeros(40) for c in COLUMNS}}, kind='survey',"
-            " metadata={})\n"
-            "except OSError as exc:\n"
-            "    print('OSError', exc.errno); sys.exit(3)\n")
+    code = (
+        "import numpy as np, sys; from sim.io.landscape_file import write_landscape, COLUMNS\n"
+        "p = np.random.default_rng(0).integers(0, 255, (40, 128, 512), dtype=np.uint8)\n"
+        "try:\n"
+        f"    write_landscape({str(small_disk / 'l.h5')!r}, p, {{c: np.zeros(40) for c in COLUMNS}}, kind='survey',"
+        " metadata={})\n"
+        "except OSError as exc:\n"
+        "    print('OSError', exc.errno); sys.exit(3)\n"
+    )
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 3 and "OSError 28" in done.stdout, (done.returncode, done.stdout, done.stderr)
     assert list(small_disk.iterdir()) == []  # neither the file nor its temporary
@@ -405,11 +466,27 @@ def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file
 
 def test_a_full_disk_while_rendering_fails_in_one_line_and_resumes_cleanly(small_disk, tmp_path):
     spec = tmp_path / "part.toml"
-    spec.write_text('extends = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'
-                    'regions = [{ name = "part", transects = [1, 20], points = [1, 20] }]\n')
+    spec.write_text(
+        'extends = "lab"\nreplace = ["survey.regions"]\n[survey]\norigin = [0.856, 1.008]\n'
+        'regions = [{ name = "part", transects = [1, 20], points = [1, 20] }]\n'
+    )
     out = small_disk / "s.h5"
-    r = run_cli("survey", str(spec), "-o", str(out), "--face", "48", "--width", "360", "--height", "96",
-                "--workers", "1", "--gl", "osmesa")
+    r = run_cli(
+        "survey",
+        str(spec),
+        "-o",
+        str(out),
+        "--face",
+        "48",
+        "--width",
+        "360",
+        "--height",
+        "96",
+        "--workers",
+        "1",
+        "--gl",
+        "osmesa",
+    )
     assert r.returncode == 2 and "No space left on device" in r.stderr and "Traceback" not in r.stderr
     partial = Path(str(out) + ".partial")
     assert not list(partial.glob("*.tmp.npy"))  # no half-written chunk left
@@ -426,8 +503,13 @@ def test_a_corrupt_landscape_is_found_by_verify_and_not_exported(tmp_path):
 
     rng = np.random.default_rng(1)
     path = tmp_path / "l.h5"
-    write_landscape(path, rng.integers(0, 255, (30, 48, 180), dtype=np.uint8), {c: np.zeros(30) for c in COLUMNS},
-                    kind="trajectory", metadata={})
+    write_landscape(
+        path,
+        rng.integers(0, 255, (30, 48, 180), dtype=np.uint8),
+        {c: np.zeros(30) for c in COLUMNS},
+        kind="trajectory",
+        metadata={},
+    )
     data = bytearray(path.read_bytes())
     middle = len(data) // 2
     data[middle : middle + 4096] = bytes(4096)  # a stretch of compressed panoramas zeroed
@@ -443,8 +525,7 @@ def test_a_forged_survey_without_its_lattice_is_an_error_not_a_keyerror(tmp_path
     from sim.io.landscape_file import COLUMNS
 
     path = tmp_path / "forged.h5"
-    write_landscape(path, np.zeros((4, 8, 16), np.uint8), {c: np.ones(4) for c in COLUMNS}, kind="survey",
-                    metadata={})
+    write_landscape(path, np.zeros((4, 8, 16), np.uint8), {c: np.ones(4) for c in COLUMNS}, kind="survey", metadata={})
     with open_landscape(path) as land, pytest.raises(LandscapeError, match="its lattice metadata None"):
         land.lattice()
     r = run_cli("track", str(path), "--route", "1,1;1,2", "--start", "1,1", "-o", str(tmp_path / "o"))
@@ -453,10 +534,33 @@ def test_a_forged_survey_without_its_lattice_is_an_error_not_a_keyerror(tmp_path
 
 def test_ctrl_c_ends_a_survey_at_once_with_one_line_and_keeps_its_chunks(tmp_path):
     out = tmp_path / "s.h5"
-    args = [sys.executable, "-m", "sim.cli", "survey", "lab", "-o", str(out), "--face", "48", "--width", "180",
-            "--height", "48", "--workers", "2", "--gl", "osmesa"]
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    args = [
+        sys.executable,
+        "-m",
+        "sim.cli",
+        "survey",
+        "lab",
+        "-o",
+        str(out),
+        "--face",
+        "48",
+        "--width",
+        "180",
+        "--height",
+        "48",
+        "--workers",
+        "2",
+        "--gl",
+        "osmesa",
+    ]
+    proc = subprocess.Popen(
+        args,
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     partial = Path(str(out) + ".partial")
     deadline = time.time() + 120
     while time.time() < deadline and not list(partial.glob("chunk_*.npy")):
@@ -475,6 +579,13 @@ def test_more_workers_than_cores_are_capped(tmp_path, caplog):
     assert f"workers=1000 capped at the {os.cpu_count()} cores" in caplog.text
     caplog.clear()
     with caplog.at_level("WARNING", logger="sim.render.survey"):
-        survey(textured_room(1, 2), tmp_path / "f.h5", camera=SMALL, gl="osmesa", workers=os.cpu_count() + 1,
-               force_workers=True, progress=False)
+        survey(
+            textured_room(1, 2),
+            tmp_path / "f.h5",
+            camera=SMALL,
+            gl="osmesa",
+            workers=os.cpu_count() + 1,
+            force_workers=True,
+            progress=False,
+        )
     assert "capped" not in caplog.text

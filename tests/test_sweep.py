@@ -96,27 +96,61 @@ def test_local_cluster_gives_the_serial_table(serial, spec_file, tmp_path):
 
 def _dask(*args, env, cwd):
     dask = Path(sys.executable).with_name("dask")
-    return subprocess.Popen([str(dask), *args], env=env, cwd=cwd, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return subprocess.Popen(
+        [str(dask), *args],
+        env=env,
+        cwd=cwd,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
 
 
 def test_scheduler_with_two_workers_survives_a_killed_worker(serial, spec_file, tmp_path):
     env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
     address_file = tmp_path / "scheduler.json"
-    procs = [_dask("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
-                   str(address_file), env=env, cwd=tmp_path)]
+    procs = [
+        _dask(
+            "scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--no-dashboard",
+            "--scheduler-file",
+            str(address_file),
+            env=env,
+            cwd=tmp_path,
+        )
+    ]
     try:
         deadline = time.monotonic() + 60
         while not address_file.exists() and time.monotonic() < deadline:
             time.sleep(0.2)
         address = json.loads(address_file.read_text())["address"]
         for k in range(2):
-            procs.append(_dask("worker", address, "--nthreads", "1", "--no-dashboard", "--name", f"w{k}",
-                               "--local-directory", str(tmp_path / f"w{k}"), env=env, cwd=tmp_path))
+            procs.append(
+                _dask(
+                    "worker",
+                    address,
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--name",
+                    f"w{k}",
+                    "--local-directory",
+                    str(tmp_path / f"w{k}"),
+                    env=env,
+                    cwd=tmp_path,
+                )
+            )
         out = tmp_path / "out"
         done = {}
-        runner = threading.Thread(target=lambda: done.update(run_sweep(
-            load_sweep(spec_file), out, scheduler=address, progress=False, log=lambda _: None)))
+        runner = threading.Thread(
+            target=lambda: done.update(
+                run_sweep(load_sweep(spec_file), out, scheduler=address, progress=False, log=lambda _: None)
+            )
+        )
         runner.start()
         while not list((out / "cells").glob("*.json")) and runner.is_alive():
             time.sleep(0.1)
@@ -142,14 +176,29 @@ BAD = [
     ({"axes": {"worlds": ["lab"], "clutter": [0.5, 1.5]}}, "axes.clutter[1]", "1.5 is not allowed"),
     ({"axes": {"worlds": ["lab"], "intervals": [7]}}, "axes.intervals[0]", "divides 360"),
     ({"axes": {"worlds": ["lab"], "edge_policies": ["jump"]}}, "axes.edge_policies[0]", "turn_back"),
-    ({"axes": {"worlds": ["lab"]}, "routes": [{"name": "r", "waypoints": [[18, 10], [30, 15]], "starts": [[19, 12]]}]},
-     "routes[0].waypoints", "transect 30"),
-    ({"axes": {"worlds": ["lab"]}, "routes": [{"name": "r", "waypoints": [[18, 10], [20, 15]], "starts": [[2, 2]]}]},
-     "routes[0].starts[0]", "[2, 2]"),
+    (
+        {
+            "axes": {"worlds": ["lab"]},
+            "routes": [{"name": "r", "waypoints": [[18, 10], [30, 15]], "starts": [[19, 12]]}],
+        },
+        "routes[0].waypoints",
+        "transect 30",
+    ),
+    (
+        {"axes": {"worlds": ["lab"]}, "routes": [{"name": "r", "waypoints": [[18, 10], [20, 15]], "starts": [[2, 2]]}]},
+        "routes[0].starts[0]",
+        "[2, 2]",
+    ),
     ({"regions": {"glc_f2": {"transects": [2, 4], "points": [1, 50]}}}, "regions.glc_f2", "not one of axes.worlds"),
     ({"axes": {"worlds": ["lab", "glc_f2"]}}, "axes.worlds[1]", "nodes outside glc_f2's own survey"),
-    ({"axes": {"worlds": ["lab", "glc_f2"]}, "routes": [{"name": "r", "worlds": ["lab"], "waypoints": [[18, 10], [20, 15]],
-                                                        "starts": [[19, 12]]}]}, "routes", "no route is tracked in 'glc_f2'"),
+    (
+        {
+            "axes": {"worlds": ["lab", "glc_f2"]},
+            "routes": [{"name": "r", "worlds": ["lab"], "waypoints": [[18, 10], [20, 15]], "starts": [[19, 12]]}],
+        },
+        "routes",
+        "no route is tracked in 'glc_f2'",
+    ),
 ]
 
 

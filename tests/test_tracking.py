@@ -80,8 +80,9 @@ def test_heading_policy_sets_where_the_agent_faces_after_a_step():
     table = corridor_table(lat, route.nodes, bearing=20.0)  # on the route, views suggest 20 degrees
     source = LandscapeSource(lat, table, route)
     best = track(source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0, max_steps=1)
-    stepped = track(source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0, max_steps=1,
-                    heading_policy="step_direction")
+    stepped = track(
+        source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0, max_steps=1, heading_policy="step_direction"
+    )
     assert best.headings[1] == 20.0 and stepped.headings[1] == 0.0
     assert best.positions == stepped.positions
     with pytest.raises(ValueError, match="heading_policy='north'"):
@@ -174,8 +175,9 @@ def rendered(tmp_path_factory):
 
     world = textured_room(10, 12)
     camera = PanoramaCamera(face_size=48, width=180, height=48)
-    path = survey(world, tmp_path_factory.mktemp("track") / "s.h5", camera=camera, gl="osmesa", workers=2,
-                  progress=False)
+    path = survey(
+        world, tmp_path_factory.mktemp("track") / "s.h5", camera=camera, gl="osmesa", workers=2, progress=False
+    )
     config = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=120)
     from sim.agents.tracker import landscape_views
 
@@ -199,8 +201,13 @@ def test_rendered_straight_route_is_followed_and_joined(rendered):
     assert off.success
     assert any(source.route_distance(p) == 0.0 for p in off.positions[1:-1])  # it joined the route
     full = scenefam.rotations(memory, [360.0], geometry="polar")[:, 0]
-    again = track(landscape_source(lat, views, full, route, interval_deg=5, geometry="polar"),
-                  start=lat.index(18, 13), heading_deg=0.0, threshold=threshold, max_steps=40)
+    again = track(
+        landscape_source(lat, views, full, route, interval_deg=5, geometry="polar"),
+        start=lat.index(18, 13),
+        heading_deg=0.0,
+        threshold=threshold,
+        max_steps=40,
+    )
     assert again.positions == off.positions and again.T == off.T
 
 
@@ -213,8 +220,13 @@ def test_live_agent_agrees_with_the_landscape_agent(rendered):
     route = route_from_waypoints(lat, [(18, 12), (26, 16)])
     memory = route_memory(views, route, geometry="polar")
     threshold = familiarity_threshold(views, memory, divisor=3)
-    land = track(landscape_source(lat, views, memory, route, interval_deg=5, geometry="polar"),
-                 start=lat.index(19, 14), heading_deg=30.0, threshold=threshold, max_steps=25)
+    land = track(
+        landscape_source(lat, views, memory, route, interval_deg=5, geometry="polar"),
+        start=lat.index(19, 14),
+        heading_deg=30.0,
+        threshold=threshold,
+        max_steps=25,
+    )
     with LiveWorld(world, camera=camera) as live:
         source = LiveSource(live, memory, lat.xy[route.nodes], config=config, interval_deg=5, lattice=lat)
         start = tuple(lat.xy[lat.index(19, 14)])
@@ -227,8 +239,7 @@ def test_boxed_in_at_the_lattice_edge():
     lat = scenefam.Lattice.rectangle(4, 4)
     route = route_from_waypoints(lat, [(1, 1), (1, 4)])
     table = RotationMatch(np.full(len(lat), 500, np.int32), np.zeros(len(lat)), np.zeros(len(lat), np.intp))
-    result = track(LandscapeSource(lat, table, route), start=lat.index(4, 2), heading_deg=0.0, threshold=10.0,
-                   views=3)
+    result = track(LandscapeSource(lat, table, route), start=lat.index(4, 2), heading_deg=0.0, threshold=10.0, views=3)
     assert result.failure_mode == "boxed_in" and result.T == 0 and not result.steps
 
 

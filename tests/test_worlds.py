@@ -29,8 +29,10 @@ def test_builtin_world_builds_everywhere(name):
     scene = to_trimesh(world)
     assert len(scene.geometry) == len(parts)
     if world.trajectories:
-        length = sum(np.hypot(*np.subtract(b, a)) for a, b in zip(world.trajectories[0].waypoints,
-                                                                   world.trajectories[0].waypoints[1:]))
+        length = sum(
+            np.hypot(*np.subtract(b, a))
+            for a, b in zip(world.trajectories[0].waypoints, world.trajectories[0].waypoints[1:])
+        )
         assert length >= 20.0  # long enough for the 50-scene straight-line analysis
 
 

@@ -12,8 +12,10 @@ import sys
 import time
 
 ROUTE = "6,8; 10,12; 14,18; 17,24; 22,28; 28,30; 33,34; 37,40"
-_TEXT = ("e => [...(e.shadowRoot || e).children].filter(c => !['STYLE', 'LINK'].includes(c.tagName))"
-         ".map(c => c.innerText).join(' ')")
+_TEXT = (
+    "e => [...(e.shadowRoot || e).children].filter(c => !['STYLE', 'LINK'].includes(c.tagName))"
+    ".map(c => c.innerText).join(' ')"
+)
 
 
 def main() -> None:

@@ -33,5 +33,17 @@ def load_world(name_or_path: str | Path, *, check: bool = True) -> World:
     return world
 
 
-__all__ = ["SurveyGrid", "World", "WorldSpecError", "all_objects", "builtin_names", "check_world", "load_world",
-           "load_world_file", "perturb", "survey_grid", "world_from_dict", "world_parts"]
+__all__ = [
+    "SurveyGrid",
+    "World",
+    "WorldSpecError",
+    "all_objects",
+    "builtin_names",
+    "check_world",
+    "load_world",
+    "load_world_file",
+    "perturb",
+    "survey_grid",
+    "world_from_dict",
+    "world_parts",
+]

@@ -38,8 +38,10 @@ class SurveyGrid:
     @property
     def xy(self) -> np.ndarray:
         """(n, 2) positions in metres."""
-        return np.stack([self.origin[0] + (self.points - 1) * self.pitch,
-                         self.origin[1] + (self.transects - 1) * self.pitch], axis=1)
+        return np.stack(
+            [self.origin[0] + (self.points - 1) * self.pitch, self.origin[1] + (self.transects - 1) * self.pitch],
+            axis=1,
+        )
 
 
 def survey_grid(world: World, regions: list[str] | None = None) -> SurveyGrid:
@@ -52,20 +54,29 @@ def survey_grid(world: World, regions: list[str] | None = None) -> SurveyGrid:
     if regions is not None:
         unknown = [r for r in regions if r not in names]
         if unknown:
-            raise WorldSpecError(world.source, "survey.regions", f"{', '.join(map(repr, unknown))} "
-                                 f"{'is not a region' if len(unknown) == 1 else 'are not regions'} of {world.name}; "
-                                 f"regions: {', '.join(names)}")
+            raise WorldSpecError(
+                world.source,
+                "survey.regions",
+                f"{', '.join(map(repr, unknown))} "
+                f"{'is not a region' if len(unknown) == 1 else 'are not regions'} of {world.name}; "
+                f"regions: {', '.join(names)}",
+            )
         twice = sorted({r for r in regions if regions.count(r) > 1})
         if twice:
             raise WorldSpecError(world.source, "survey.regions", f"{', '.join(map(repr, twice))} given twice")
     chosen = world.survey.regions if regions is None else [g for g in world.survey.regions if g.name in regions]
     for g in chosen:
-        t, p = np.meshgrid(np.arange(g.transects[0], g.transects[1] + 1), np.arange(g.points[0], g.points[1] + 1),
-                           indexing="ij")
+        t, p = np.meshgrid(
+            np.arange(g.transects[0], g.transects[1] + 1), np.arange(g.points[0], g.points[1] + 1), indexing="ij"
+        )
         ts.append(t.reshape(-1))
         ps.append(p.reshape(-1))
-    return SurveyGrid(np.concatenate(ts), np.concatenate(ps), float(world.survey.pitch),
-                      (float(world.survey.origin[0]), float(world.survey.origin[1])))
+    return SurveyGrid(
+        np.concatenate(ts),
+        np.concatenate(ps),
+        float(world.survey.pitch),
+        (float(world.survey.origin[0]), float(world.survey.origin[1])),
+    )
 
 
 def in_world(world: World, x: float, y: float) -> bool:
@@ -93,16 +104,25 @@ def check_world(world: World) -> None:
 
     def need_material(field, name):
         if name and name not in names:
-            problems.append((field, f"material {name!r} is not defined (materials: {', '.join(sorted(names)) or 'none'})"))
+            problems.append(
+                (field, f"material {name!r} is not defined (materials: {', '.join(sorted(names)) or 'none'})")
+            )
 
     if len(world.lights) > MAX_LIGHTS:
-        problems.append(("lights", f"{len(world.lights)} lights; at most {MAX_LIGHTS} (MuJoCo's renderer drops the rest)"))
+        problems.append(
+            ("lights", f"{len(world.lights)} lights; at most {MAX_LIGHTS} (MuJoCo's renderer drops the rest)")
+        )
     _check_lengths(world, problems)
     for i, light in enumerate(world.lights):
         x, y, z = light.position
         if not any(sp.contains(x, y) and (sp.outdoor or 0.0 <= z <= sp.height) for sp in world.spaces):
-            problems.append((f"lights[{i}].position", f"{list(light.position)} is outside every space (a light must "
-                                                      "hang inside a room, between its floor and ceiling)"))
+            problems.append(
+                (
+                    f"lights[{i}].position",
+                    f"{list(light.position)} is outside every space (a light must "
+                    "hang inside a room, between its floor and ceiling)",
+                )
+            )
     seen = set()
     for i, s in enumerate(world.spaces):
         f = f"spaces[{i}]"
@@ -113,12 +133,18 @@ def check_world(world: World) -> None:
         need_material(f"{f}.floor_material", s.floor_material)
         need_material(f"{f}.ceiling_material", s.ceiling_material)
         if not s.outdoor and world.camera_height >= s.height:
-            problems.append(("camera_height", f"{world.camera_height} m is not below space {s.name!r}'s ceiling at {s.height} m"))
+            problems.append(
+                ("camera_height", f"{world.camera_height} m is not below space {s.name!r}'s ceiling at {s.height} m")
+            )
         for k, o in enumerate(s.openings):
             length = s.wall_length(o.wall)
             if o.start + o.width > length + 1e-9:
-                problems.append((f"{f}.openings[{k}]", f"spans {o.start}..{o.start + o.width} m but the {o.wall} wall is "
-                                 f"{length:.3f} m long"))
+                problems.append(
+                    (
+                        f"{f}.openings[{k}]",
+                        f"spans {o.start}..{o.start + o.width} m but the {o.wall} wall is {length:.3f} m long",
+                    )
+                )
             if o.top > s.height:
                 problems.append((f"{f}.openings[{k}].top", f"{o.top} m is above the ceiling at {s.height} m"))
     obj_names = set()
@@ -148,10 +174,17 @@ def check_world(world: World) -> None:
         hx, hy = (w * c + d * s_) / 2, (w * s_ + d * c) / 2
         corners = [(obj.position[0] + a * hx, obj.position[1] + b * hy) for a in (-1, 1) for b in (-1, 1)]
         # Outdoor ground runs on beyond the walkway strip itself.
-        if not any(all(sp.contains(x, y, -(OUTDOOR_APRON if sp.outdoor else OUTSIDE_TOLERANCE)) for x, y in corners)
-                   for sp in world.spaces):
-            problems.append((f"{f}.position", f"{list(obj.position)} puts its {w:g} x {d:g} m footprint outside every "
-                             f"space ({', '.join(sp.name for sp in world.spaces)})"))
+        if not any(
+            all(sp.contains(x, y, -(OUTDOOR_APRON if sp.outdoor else OUTSIDE_TOLERANCE)) for x, y in corners)
+            for sp in world.spaces
+        ):
+            problems.append(
+                (
+                    f"{f}.position",
+                    f"{list(obj.position)} puts its {w:g} x {d:g} m footprint outside every "
+                    f"space ({', '.join(sp.name for sp in world.spaces)})",
+                )
+            )
     for i, z in enumerate(world.clutter_zones):
         f = f"clutter.zones[{i}]"
         try:
@@ -161,18 +194,29 @@ def check_world(world: World) -> None:
             continue
         length = s.wall_length(z.side)
         if z.start < 0 or z.stop > length + 1e-9:
-            problems.append((f"{f}", f"{z.start}..{z.stop} m leaves the {z.side} side of {s.name!r} (0..{length:.3f} m)"))
+            problems.append(
+                (f"{f}", f"{z.start}..{z.stop} m leaves the {z.side} side of {s.name!r} (0..{length:.3f} m)")
+            )
     for i, a in enumerate(world.clutter_areas):
         if a.space not in {sp.name for sp in world.spaces}:
-            problems.append((f"clutter.areas[{i}].space", f"{a.space!r} is not a space ({', '.join(sp.name for sp in world.spaces)})"))
+            problems.append(
+                (
+                    f"clutter.areas[{i}].space",
+                    f"{a.space!r} is not a space ({', '.join(sp.name for sp in world.spaces)})",
+                )
+            )
     _check_overlaps(world, problems)
     for i, tr in enumerate(world.trajectories):
         for k, (x, y) in enumerate(tr.waypoints):
             if not in_world(world, x, y):
                 problems.append((f"trajectories[{i}].waypoints[{k}]", f"[{x}, {y}] is outside every space"))
             if k and (x, y) == tuple(tr.waypoints[k - 1]):
-                problems.append((f"trajectories[{i}].waypoints[{k}]", f"[{x}, {y}] repeats the waypoint before it "
-                                                                      "(a zero-length segment has no heading)"))
+                problems.append(
+                    (
+                        f"trajectories[{i}].waypoints[{k}]",
+                        f"[{x}, {y}] repeats the waypoint before it (a zero-length segment has no heading)",
+                    )
+                )
     if world.survey is not None and not problems:
         _check_survey(world, problems)
     if problems:
@@ -186,7 +230,9 @@ def check_world(world: World) -> None:
 def _check_lengths(world: World, problems: list) -> None:
     def length(field, value):
         if not MIN_LENGTH_M <= value <= MAX_LENGTH_M:
-            problems.append((field, f"{value:g} m is not a plausible length (allowed {MIN_LENGTH_M:g}..{MAX_LENGTH_M:g} m)"))
+            problems.append(
+                (field, f"{value:g} m is not a plausible length (allowed {MIN_LENGTH_M:g}..{MAX_LENGTH_M:g} m)")
+            )
 
     for i, s in enumerate(world.spaces):
         length(f"spaces[{i}] ({s.name}).size x", s.max[0] - s.min[0])
@@ -219,8 +265,12 @@ def _check_overlaps(world: World, problems: list) -> None:
         hx, hy = (w * c + d * s_) / 2, (w * s_ + d * c) / 2
         z0 = base_height(obj, ceiling)
         if space is not None and not space.outdoor and z0 >= ceiling:
-            problems.append((f"objects[{i}] ({obj.name}).z", f"{z0:g} m puts it at or above the ceiling of "
-                                                             f"{space.name!r} ({ceiling:g} m)"))
+            problems.append(
+                (
+                    f"objects[{i}] ({obj.name}).z",
+                    f"{z0:g} m puts it at or above the ceiling of {space.name!r} ({ceiling:g} m)",
+                )
+            )
         lo = np.array([obj.position[0] - hx, obj.position[1] - hy, z0])
         boxes.append((i, obj, lo, lo + np.array([2 * hx, 2 * hy, h])))
     found = 0
@@ -231,15 +281,21 @@ def _check_overlaps(world: World, problems: list) -> None:
             if inter <= 0:
                 continue
             smaller = min((hi_i - lo_i).prod(), (hi_j - lo_j).prod())
-            same = (oi.type, oi.position, oi.facing, object_size(oi)) == (oj.type, oj.position, oj.facing, object_size(oj))
+            same = (oi.type, oi.position, oi.facing, object_size(oi)) == (
+                oj.type,
+                oj.position,
+                oj.facing,
+                object_size(oj),
+            )
             # a bench under a tree's canopy or a box on a bench overlaps by design; two pieces of one
             # type in one place do not
             if same or (oi.type == oj.type and inter > MAX_OVERLAP * smaller):
                 found += 1
                 if found <= SHOWN:
                     what = "is identical to" if same else f"shares {inter / smaller:.0%} of its volume with"
-                    problems.append((f"objects[{j}] ({oj.name})", f"{what} objects[{i}] ({oi.name}): one object "
-                                                                  "placed twice?"))
+                    problems.append(
+                        (f"objects[{j}] ({oj.name})", f"{what} objects[{i}] ({oi.name}): one object placed twice?")
+                    )
     if found > SHOWN:
         problems.append(("objects", f"... and {found - SHOWN} more overlapping pairs"))
 
@@ -251,8 +307,12 @@ def _check_survey(world: World, problems: list) -> None:
         for t in range(g.transects[0], g.transects[1] + 1):
             for p in range(g.points[0], g.points[1] + 1):
                 if (t, p) in owner:
-                    problems.append((f"survey.regions[{i}] ({g.name})",
-                                     f"overlaps region {owner[(t, p)]!r} at transect {t}, point {p}"))
+                    problems.append(
+                        (
+                            f"survey.regions[{i}] ({g.name})",
+                            f"overlaps region {owner[(t, p)]!r} at transect {t}, point {p}",
+                        )
+                    )
                     return
                 owner[(t, p)] = g.name
     lattice = survey_grid(world)
@@ -260,16 +320,30 @@ def _check_survey(world: World, problems: list) -> None:
     inside = np.array([in_world(world, x, y) for x, y in xy])
     outside = np.flatnonzero(~inside)
     for k in outside[:SHOWN]:
-        problems.append(("survey", f"node (transect {lattice.transects[k]}, point {lattice.points[k]}) at "
-                         f"[{xy[k, 0]:.3f}, {xy[k, 1]:.3f}] is outside every space"))
+        problems.append(
+            (
+                "survey",
+                f"node (transect {lattice.transects[k]}, point {lattice.points[k]}) at "
+                f"[{xy[k, 0]:.3f}, {xy[k, 1]:.3f}] is outside every space",
+            )
+        )
     if len(outside) > SHOWN:
-        problems.append(("survey", f"... and {len(outside) - SHOWN} more nodes outside every space "
-                                   f"({len(outside)} of {len(lattice)})"))
+        problems.append(
+            (
+                "survey",
+                f"... and {len(outside) - SHOWN} more nodes outside every space ({len(outside)} of {len(lattice)})",
+            )
+        )
     z = world.camera_height
     points = np.column_stack([xy, np.full(len(xy), z)])
     for part in world_parts(world):
         hits = np.flatnonzero(part.contains_many(points, NODE_CLEARANCE) & inside)
         for k in hits[:3]:
-            problems.append(("survey", f"node (transect {lattice.transects[k]}, point {lattice.points[k]}) at "
-                             f"[{xy[k, 0]:.3f}, {xy[k, 1]:.3f}, {z}] collides with {part.name} "
-                             f"(within {NODE_CLEARANCE} m)"))
+            problems.append(
+                (
+                    "survey",
+                    f"node (transect {lattice.transects[k]}, point {lattice.points[k]}) at "
+                    f"[{xy[k, 0]:.3f}, {xy[k, 1]:.3f}, {z}] collides with {part.name} "
+                    f"(within {NODE_CLEARANCE} m)",
+                )
+            )

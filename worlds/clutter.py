@@ -17,10 +17,18 @@ from worlds.spec import Object, World
 
 # (type, mount, weight): what a building corridor or walkway accumulates.
 _PALETTE = (
-    ("poster", "wall", 3.0), ("notice_board", "wall", 1.5), ("fire_extinguisher", "wall", 1.0),
-    ("pipe", "wall", 0.5), ("window", "wall", 0.7), ("bin", "floor", 1.5), ("bench", "floor", 1.0),
-    ("cabinet_bank", "floor", 0.8), ("bookshelf", "floor", 0.8), ("locker_bank", "floor", 0.6),
-    ("block", "floor", 1.0), ("refrigerator", "floor", 0.3),
+    ("poster", "wall", 3.0),
+    ("notice_board", "wall", 1.5),
+    ("fire_extinguisher", "wall", 1.0),
+    ("pipe", "wall", 0.5),
+    ("window", "wall", 0.7),
+    ("bin", "floor", 1.5),
+    ("bench", "floor", 1.0),
+    ("cabinet_bank", "floor", 0.8),
+    ("bookshelf", "floor", 0.8),
+    ("locker_bank", "floor", 0.6),
+    ("block", "floor", 1.0),
+    ("refrigerator", "floor", 0.3),
 )
 # Outdoors there is no wall to hang things on, and no cabinets.
 _OUTDOOR = (("bench", "floor", 1.0), ("bin", "floor", 1.5), ("block", "floor", 0.7), ("lamp_post", "floor", 0.8))
@@ -48,8 +56,9 @@ def clutter_objects(world: World) -> list[Object]:
     rng = np.random.default_rng([world.seed, 0xC1])
     # Zones and areas are drawn in proportion to their length and (area / 1 m) respectively.
     sites = list(world.clutter_zones) + list(world.clutter_areas)
-    sizes = np.array([z.stop - z.start if hasattr(z, "side") else (z.max[0] - z.min[0]) * (z.max[1] - z.min[1])
-                      for z in sites])
+    sizes = np.array(
+        [z.stop - z.start if hasattr(z, "side") else (z.max[0] - z.min[0]) * (z.max[1] - z.min[1]) for z in sites]
+    )
     taken = []  # (footprint, z0, z1)
     for obj in world.objects:
         w, d, h = object_size(obj)
@@ -77,9 +86,11 @@ def clutter_objects(world: World) -> list[Object]:
             base = TYPES[kind_name].size
             scale = rng.uniform(0.7, 1.3, 3)
             # Never deeper than the zone, so the clutter keeps clear of the survey band.
-            w, d, h = (float(round(base[0] * scale[0], 3)),
-                       float(round(min(zone.depth, base[1] * (scale[1] if mount == "floor" else 1)), 3)),
-                       float(round(base[2] * scale[2], 3)))
+            w, d, h = (
+                float(round(base[0] * scale[0], 3)),
+                float(round(min(zone.depth, base[1] * (scale[1] if mount == "floor" else 1)), 3)),
+                float(round(base[2] * scale[2], 3)),
+            )
             h = min(h, (space.height if not space.outdoor else 8.0) - 0.3)
             u = float(rng.uniform(zone.start + w / 2, max(zone.start + w / 2, zone.stop - w / 2)))
             inset = d / 2 + (0.0 if mount == "wall" else float(rng.uniform(0.0, max(0.0, zone.depth - d))))
@@ -90,13 +101,26 @@ def clutter_objects(world: World) -> list[Object]:
                 y = space.min[1] + u
                 x = space.max[0] - inset if zone.side == "east" else space.min[0] + inset
             facing = _FACING[zone.side]
-            z0 = 0.0 if mount == "floor" else float(round(rng.uniform(0.3, max(0.31, min(2.0, space.height - h - 0.2))), 3))
+            z0 = (
+                0.0
+                if mount == "floor"
+                else float(round(rng.uniform(0.3, max(0.31, min(2.0, space.height - h - 0.2))), 3))
+            )
             foot = _footprint(x, y, w, d, facing)
             if any(_overlaps(foot, f) and z0 < t1 and t0 < z0 + h for f, t0, t1 in taken):
                 continue
             taken.append((foot, z0, z0 + h))
-            placed.append(Object(type=kind_name, name=f"clutter_{k + 1}", position=(round(x, 4), round(y, 4)),
-                                 facing=facing, size=(w, d, h), z=z0, structural=False))
+            placed.append(
+                Object(
+                    type=kind_name,
+                    name=f"clutter_{k + 1}",
+                    position=(round(x, 4), round(y, 4)),
+                    facing=facing,
+                    size=(w, d, h),
+                    z=z0,
+                    structural=False,
+                )
+            )
             break
     return placed
 
@@ -112,5 +136,12 @@ def _in_area(rng, area, camera_height: float, name: str) -> Object:
     reach = max(w, d) / 2
     x = float(rng.uniform(area.min[0] + reach, max(area.min[0] + reach, area.max[0] - reach)))
     y = float(rng.uniform(area.min[1] + reach, max(area.min[1] + reach, area.max[1] - reach)))
-    return Object(type=kind_name, name=name, position=(round(x, 4), round(y, 4)), facing=facing, size=(w, d, h), z=0.0,
-                  structural=False)
+    return Object(
+        type=kind_name,
+        name=name,
+        position=(round(x, 4), round(y, 4)),
+        facing=facing,
+        size=(w, d, h),
+        z=0.0,
+        structural=False,
+    )

@@ -44,12 +44,22 @@ _SURFACES = ("countertop", "lab_bench", "cabinet_bank", "refrigerator", "card_ca
 _WORK_SURFACE = {"fume_hood": 0.9}
 # (kind, weight); sizes are drawn in _item_size
 _SURFACE_ITEMS = (
-    ("bottle", 3.0), ("beaker", 2.0), ("flask", 1.5), ("box", 2.5), ("binder", 2.0), ("papers", 2.0),
-    ("instrument", 1.0), ("monitor", 0.6),
+    ("bottle", 3.0),
+    ("beaker", 2.0),
+    ("flask", 1.5),
+    ("box", 2.5),
+    ("binder", 2.0),
+    ("papers", 2.0),
+    ("instrument", 1.0),
+    ("monitor", 0.6),
 )
 _WALL_ITEMS = (  # (type, weight, base height range in metres)
-    ("poster", 3.0, (1.1, 1.5)), ("notice_board", 1.0, (1.0, 1.2)), ("clock", 0.4, (2.0, 2.2)),
-    ("switch", 1.5, (1.0, 1.1)), ("socket", 2.0, (0.25, 0.35)), ("sign", 1.0, (1.9, 2.1)),
+    ("poster", 3.0, (1.1, 1.5)),
+    ("notice_board", 1.0, (1.0, 1.2)),
+    ("clock", 0.4, (2.0, 2.2)),
+    ("switch", 1.5, (1.0, 1.1)),
+    ("socket", 2.0, (0.25, 0.35)),
+    ("sign", 1.0, (1.9, 2.1)),
     ("fire_extinguisher", 0.5, (0.35, 0.45)),
 )
 _FACING = {"north": 180.0, "south": 0.0, "east": 270.0, "west": 90.0}
@@ -100,8 +110,10 @@ def _fill_surface(b: _Builder, x0, x1, y0, y1, z, level, limit) -> None:
             cx = float(b.rng.uniform(x0 + iw / 2, x1 - iw / 2))
             cy = float(b.rng.uniform(y0 + idp / 2, y1 - idp / 2))
             foot = (cx - iw / 2, cx + iw / 2, cy - idp / 2, cy + idp / 2)
-            if any(foot[0] < t[1] + 0.01 and t[0] < foot[1] + 0.01 and foot[2] < t[3] + 0.01 and t[2] < foot[3] + 0.01
-                   for t in taken):
+            if any(
+                foot[0] < t[1] + 0.01 and t[0] < foot[1] + 0.01 and foot[2] < t[3] + 0.01 and t[2] < foot[3] + 0.01
+                for t in taken
+            ):
                 continue
             taken.append(foot)
             _item(b, kind, cx, cy, z, iw, idp, ih)
@@ -138,29 +150,64 @@ def _item(b: _Builder, kind, cx, cy, z, w, d, h) -> None:
         b.cylinder(cx, cy, z + 0.45 * h, z + h, w * 0.3, rgb=GLASS)
     elif kind == "box":
         b.box(cx - w / 2, cx + w / 2, cy - d / 2, cy + d / 2, z, z + h, rgb=_colour(b, NEUTRAL_COLOURS))
-        b.box(cx - w / 4, cx + w / 4, cy + d / 2, cy + d / 2 + 0.002, z + h * 0.4, z + h * 0.8,
-              rgb=_colour(b, PAPER_COLOURS))  # its label
+        b.box(
+            cx - w / 4,
+            cx + w / 4,
+            cy + d / 2,
+            cy + d / 2 + 0.002,
+            z + h * 0.4,
+            z + h * 0.8,
+            rgb=_colour(b, PAPER_COLOURS),
+        )  # its label
     elif kind == "binder":
         b.box(cx - w / 2, cx + w / 2, cy - d / 2, cy + d / 2, z, z + h, rgb=_colour(b, BOOK_COLOURS))
-        b.box(cx - w / 2 - 0.001, cx + w / 2 + 0.001, cy + d / 2, cy + d / 2 + 0.002, z + h * 0.6, z + h * 0.8,
-              rgb=(0.95, 0.95, 0.92))
+        b.box(
+            cx - w / 2 - 0.001,
+            cx + w / 2 + 0.001,
+            cy + d / 2,
+            cy + d / 2 + 0.002,
+            z + h * 0.6,
+            z + h * 0.8,
+            rgb=(0.95, 0.95, 0.92),
+        )
     elif kind == "papers":
         b.box(cx - w / 2, cx + w / 2, cy - d / 2, cy + d / 2, z, z + h, rgb=_colour(b, PAPER_COLOURS))
     elif kind == "instrument":
         b.box(cx - w / 2, cx + w / 2, cy - d / 2, cy + d / 2, z, z + h, rgb=_gray(b, 0.2, 0.75))
-        b.box(cx - w / 2 + 0.02, cx, cy + d / 2, cy + d / 2 + 0.003, z + h * 0.4, z + h * 0.85,
-              rgb=_colour(b, [(0.1, 0.3, 0.1), (0.05, 0.05, 0.05), (0.6, 0.1, 0.05)]))  # display
+        b.box(
+            cx - w / 2 + 0.02,
+            cx,
+            cy + d / 2,
+            cy + d / 2 + 0.003,
+            z + h * 0.4,
+            z + h * 0.85,
+            rgb=_colour(b, [(0.1, 0.3, 0.1), (0.05, 0.05, 0.05), (0.6, 0.1, 0.05)]),
+        )  # display
         for k in range(int(b.rng.integers(1, 5))):  # knobs
             kx = cx + 0.03 + k * 0.04
             if kx < cx + w / 2 - 0.02:
-                b.box(kx - 0.012, kx + 0.012, cy + d / 2, cy + d / 2 + 0.02, z + h * 0.4, z + h * 0.4 + 0.024,
-                      rgb=(0.1, 0.1, 0.1))
+                b.box(
+                    kx - 0.012,
+                    kx + 0.012,
+                    cy + d / 2,
+                    cy + d / 2 + 0.02,
+                    z + h * 0.4,
+                    z + h * 0.4 + 0.024,
+                    rgb=(0.1, 0.1, 0.1),
+                )
     else:  # monitor: stand, neck and screen
         b.box(cx - 0.1, cx + 0.1, cy - 0.08, cy + 0.08, z, z + 0.02, rgb=(0.1, 0.1, 0.1))
         b.box(cx - 0.02, cx + 0.02, cy - 0.02, cy + 0.02, z + 0.02, z + 0.12, rgb=(0.1, 0.1, 0.1))
         b.box(cx - w / 2, cx + w / 2, cy - 0.02, cy + 0.02, z + 0.1, z + h, rgb=(0.06, 0.06, 0.07))
-        b.box(cx - w / 2 + 0.015, cx + w / 2 - 0.015, cy + 0.02, cy + 0.023, z + 0.115, z + h - 0.015,
-              rgb=_colour(b, [(0.15, 0.2, 0.3), (0.8, 0.8, 0.85), (0.1, 0.1, 0.12)]))
+        b.box(
+            cx - w / 2 + 0.015,
+            cx + w / 2 - 0.015,
+            cy + 0.02,
+            cy + 0.023,
+            z + 0.115,
+            z + h - 0.015,
+            rgb=_colour(b, [(0.15, 0.2, 0.3), (0.8, 0.8, 0.85), (0.1, 0.1, 0.12)]),
+        )
 
 
 def _door_furniture(world: World, obj: Object, level: float) -> list[Part]:
@@ -255,8 +302,16 @@ def _dress_wall(world: World, space: Space, side: str, objects: list[Object]) ->
             else:
                 y = space.min[1] + u
                 x = space.max[0] - inset if side == "east" else space.min[0] + inset
-            out.append(Object(type=kind, name=f"{space.name}_{side}_dressing_{k + 1}",
-                              position=(round(x, 4), round(y, 4)), facing=_FACING[side], size=(w, d, h), z=z))
+            out.append(
+                Object(
+                    type=kind,
+                    name=f"{space.name}_{side}_dressing_{k + 1}",
+                    position=(round(x, 4), round(y, 4)),
+                    facing=_FACING[side],
+                    size=(w, d, h),
+                    z=z,
+                )
+            )
             break
     if world.dressing >= 0.5 and length > 4.0:  # a cable tray runs along long walls near the ceiling
         z = space.height - 0.3
@@ -267,7 +322,14 @@ def _dress_wall(world: World, space: Space, side: str, objects: list[Object]) ->
             pos = (space.min[0] + (u0 + u1) / 2, space.max[1] - inset if side == "north" else space.min[1] + inset)
         else:
             pos = (space.max[0] - inset if side == "east" else space.min[0] + inset, space.min[1] + (u0 + u1) / 2)
-        out.append(Object(type="cable_tray", name=f"{space.name}_{side}_cable_tray",
-                          position=(round(pos[0], 4), round(pos[1], 4)), facing=_FACING[side],
-                          size=(round(u1 - u0, 3), d, h), z=round(z, 3)))
+        out.append(
+            Object(
+                type="cable_tray",
+                name=f"{space.name}_{side}_cable_tray",
+                position=(round(pos[0], 4), round(pos[1], 4)),
+                facing=_FACING[side],
+                size=(round(u1 - u0, 3), d, h),
+                z=round(z, 3),
+            )
+        )
     return out

@@ -51,8 +51,11 @@ class Part:
         local = d[:, :2] @ _rot(self.yaw)  # world offsets into the part frame
         lx, ly, lz = local[:, 0], local[:, 1], d[:, 2]
         if self.shape == "box":
-            return ((np.abs(lx) <= self.size[0] / 2 + margin) & (np.abs(ly) <= self.size[1] / 2 + margin)
-                    & (np.abs(lz) <= self.size[2] / 2 + margin))
+            return (
+                (np.abs(lx) <= self.size[0] / 2 + margin)
+                & (np.abs(ly) <= self.size[1] / 2 + margin)
+                & (np.abs(lz) <= self.size[2] / 2 + margin)
+            )
         r, half = self.size[0] / 2 + margin, self.size[2] / 2 + margin
         if self.axis == "x":
             return (np.abs(lx) <= half) & (np.hypot(ly, lz) <= r)
@@ -107,10 +110,27 @@ def _colour(b: _Builder, palette):
     return tuple(float(x) for x in np.clip(c + b.rng.uniform(-0.06, 0.06, 3), 0, 1))
 
 
-NEUTRAL_COLOURS = [(0.6, 0.6, 0.6), (0.45, 0.5, 0.55), (0.7, 0.65, 0.55), (0.35, 0.35, 0.4), (0.55, 0.45, 0.35),
-                   (0.2, 0.35, 0.5), (0.6, 0.25, 0.2)]
-BOOK_COLOURS = [(0.55, 0.1, 0.1), (0.1, 0.2, 0.5), (0.15, 0.4, 0.2), (0.8, 0.7, 0.3), (0.9, 0.9, 0.85),
-                (0.2, 0.2, 0.2), (0.6, 0.35, 0.15), (0.4, 0.1, 0.4), (0.85, 0.45, 0.1), (0.3, 0.6, 0.7)]
+NEUTRAL_COLOURS = [
+    (0.6, 0.6, 0.6),
+    (0.45, 0.5, 0.55),
+    (0.7, 0.65, 0.55),
+    (0.35, 0.35, 0.4),
+    (0.55, 0.45, 0.35),
+    (0.2, 0.35, 0.5),
+    (0.6, 0.25, 0.2),
+]
+BOOK_COLOURS = [
+    (0.55, 0.1, 0.1),
+    (0.1, 0.2, 0.5),
+    (0.15, 0.4, 0.2),
+    (0.8, 0.7, 0.3),
+    (0.9, 0.9, 0.85),
+    (0.2, 0.2, 0.2),
+    (0.6, 0.35, 0.15),
+    (0.4, 0.1, 0.4),
+    (0.85, 0.45, 0.1),
+    (0.3, 0.6, 0.7),
+]
 SIGN_COLOURS = [(0.1, 0.45, 0.2), (0.1, 0.2, 0.55), (0.7, 0.1, 0.1), (0.2, 0.2, 0.2), (0.85, 0.7, 0.1)]
 CABLE_COLOURS = [(0.1, 0.1, 0.1), (0.8, 0.8, 0.8), (0.2, 0.3, 0.7), (0.8, 0.6, 0.1), (0.3, 0.5, 0.3)]
 PAPER_COLOURS = [(0.95, 0.95, 0.92), (0.95, 0.9, 0.5), (0.6, 0.8, 0.95), (0.95, 0.7, 0.7), (0.7, 0.9, 0.7)]
@@ -157,7 +177,9 @@ def _countertop(b: _Builder):
     drawers = max(1, int(round(w / 0.6)))
     for k in range(drawers):
         x0 = -w / 2 + k * w / drawers
-        b.box(x0 + 0.02, x0 + w / drawers - 0.02, d / 2 - 0.05, d / 2 - 0.03, h - 0.25, h - 0.07, rgb=_gray(b, 0.5, 0.7))
+        b.box(
+            x0 + 0.02, x0 + w / drawers - 0.02, d / 2 - 0.05, d / 2 - 0.03, h - 0.25, h - 0.07, rgb=_gray(b, 0.5, 0.7)
+        )
 
 
 def _lab_bench(b: _Builder):
@@ -190,8 +212,15 @@ def _card_catalog(b: _Builder):
     for i in range(cols):
         for j in range(rows):
             x0, z0 = -w / 2 + i * w / cols, 0.1 + j * (h - 0.15) / rows
-            b.box(x0 + 0.01, x0 + w / cols - 0.01, d / 2 - 0.02, d / 2, z0 + 0.01, z0 + (h - 0.15) / rows - 0.01,
-                  rgb=_gray(b, 0.45, 0.6))
+            b.box(
+                x0 + 0.01,
+                x0 + w / cols - 0.01,
+                d / 2 - 0.02,
+                d / 2,
+                z0 + 0.01,
+                z0 + (h - 0.15) / rows - 0.01,
+                rgb=_gray(b, 0.45, 0.6),
+            )
             xc, zc = x0 + w / cols / 2, z0 + (h - 0.15) / rows / 2
             b.box(xc - 0.015, xc + 0.015, d / 2, d / 2 + 0.015, zc - 0.008, zc + 0.008, rgb=(0.8, 0.75, 0.5))
 
@@ -225,8 +254,15 @@ def _poster(b: _Builder):
     b.box(-w / 2, w / 2, -d / 2, d / 2, 0, h, rgb=_colour(b, PAPER_COLOURS))
     for k in range(int(b.obj.param("stripes", 3))):
         z0 = float(b.rng.uniform(0.05, 0.8)) * h
-        b.box(-w / 2 + 0.04, w / 2 - 0.04, d / 2, d / 2 + 0.003, z0, min(h - 0.02, z0 + 0.06 * h),
-              rgb=_colour(b, BOOK_COLOURS))
+        b.box(
+            -w / 2 + 0.04,
+            w / 2 - 0.04,
+            d / 2,
+            d / 2 + 0.003,
+            z0,
+            min(h - 0.02, z0 + 0.06 * h),
+            rgb=_colour(b, BOOK_COLOURS),
+        )
 
 
 def _notice_board(b: _Builder):
@@ -265,7 +301,15 @@ def _tree(b: _Builder):
     for k in range(levels):
         s = b.w * (1.0 - 0.25 * k)
         z0 = trunk + k * (b.h - trunk) / levels
-        b.box(-s / 2, s / 2, -s / 2, s / 2, z0, z0 + (b.h - trunk) / levels, rgb=_colour(b, [(0.15, 0.4, 0.12), (0.25, 0.5, 0.15)]))
+        b.box(
+            -s / 2,
+            s / 2,
+            -s / 2,
+            s / 2,
+            z0,
+            z0 + (b.h - trunk) / levels,
+            rgb=_colour(b, [(0.15, 0.4, 0.12), (0.25, 0.5, 0.15)]),
+        )
 
 
 def _facade(b: _Builder):
@@ -276,8 +320,15 @@ def _facade(b: _Builder):
         for j in range(floors):
             x0, z0 = -w / 2 + i * w / bays, 0.9 + j * h / floors
             bright = b.rng.random() < 0.3
-            b.box(x0 + 0.4, x0 + w / bays - 0.4, d / 2, d / 2 + 0.02, z0, min(h - 0.2, z0 + 1.6),
-                  rgb=(0.75, 0.8, 0.85) if bright else (0.15, 0.18, 0.22))
+            b.box(
+                x0 + 0.4,
+                x0 + w / bays - 0.4,
+                d / 2,
+                d / 2 + 0.02,
+                z0,
+                min(h - 0.2, z0 + 1.6),
+                rgb=(0.75, 0.8, 0.85) if bright else (0.15, 0.18, 0.22),
+            )
 
 
 def _locker_bank(b: _Builder):
@@ -425,8 +476,17 @@ def place_parts(obj: Object, builder: "_Builder", base: float, *, prefix: str = 
             centre_local = (x, y, (z0 + z1) / 2) if axis == "z" else (x, y, dia / 2)
             extent = (dia, dia, z1 - z0) if axis == "z" else (dia, dia, size[0])
         cx, cy = rot @ np.array(centre_local[:2]) + np.array(obj.position)
-        parts.append(Part(name=f"{obj.name}/{prefix}{k}", shape=shape,
-                          center=(round(float(cx), 6), round(float(cy), 6), round(base + centre_local[2], 6)),
-                          size=tuple(round(float(v), 6) for v in extent), yaw=obj.facing,
-                          material=mat if rgb is None else "", rgb=rgb, emission=emission, axis=axis))
+        parts.append(
+            Part(
+                name=f"{obj.name}/{prefix}{k}",
+                shape=shape,
+                center=(round(float(cx), 6), round(float(cy), 6), round(base + centre_local[2], 6)),
+                size=tuple(round(float(v), 6) for v in extent),
+                yaw=obj.facing,
+                material=mat if rgb is None else "",
+                rgb=rgb,
+                emission=emission,
+                axis=axis,
+            )
+        )
     return parts

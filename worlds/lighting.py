@@ -72,11 +72,26 @@ def _surfaces(space: Space, world: World):
     out = []
     for z, nz, mat in ((0.0, 1.0, space.floor_material), (h, -1.0, space.ceiling_material or space.wall_material)):
         x, y, da = grid(x0, x1, y0, y1)
-        out.append((np.column_stack([x, y, np.full_like(x, z)]), np.tile([0.0, 0.0, nz], (x.size, 1)),
-                    luma(world.material(mat).color), da))
-    for fixed, normal, along in ((y0, (0, 1, 0), "x"), (y1, (0, -1, 0), "x"), (x0, (1, 0, 0), "y"), (x1, (-1, 0, 0), "y")):
+        out.append(
+            (
+                np.column_stack([x, y, np.full_like(x, z)]),
+                np.tile([0.0, 0.0, nz], (x.size, 1)),
+                luma(world.material(mat).color),
+                da,
+            )
+        )
+    for fixed, normal, along in (
+        (y0, (0, 1, 0), "x"),
+        (y1, (0, -1, 0), "x"),
+        (x0, (1, 0, 0), "y"),
+        (x1, (-1, 0, 0), "y"),
+    ):
         a, z, da = grid(*((x0, x1) if along == "x" else (y0, y1)), 0.0, h)
-        xyz = np.column_stack([a, np.full_like(a, fixed), z]) if along == "x" else np.column_stack([np.full_like(a, fixed), a, z])
+        xyz = (
+            np.column_stack([a, np.full_like(a, fixed), z])
+            if along == "x"
+            else np.column_stack([np.full_like(a, fixed), a, z])
+        )
         out.append((xyz, np.tile(np.asarray(normal, np.float64), (a.size, 1)), walls, da))
     return out
 
@@ -89,8 +104,11 @@ def indirect_light(world: World) -> float:
     for space in world.spaces:
         if space.outdoor:
             continue
-        inside = [li for li in world.lights if space.contains(li.position[0], li.position[1])
-                  and 0.0 < li.position[2] <= space.height]
+        inside = [
+            li
+            for li in world.lights
+            if space.contains(li.position[0], li.position[1]) and 0.0 < li.position[2] <= space.height
+        ]
         for points, normals, rho, da in _surfaces(space, world):
             if inside:
                 irradiance = sum(direct_irradiance(li, world.light_falloff, points, normals) for li in inside)

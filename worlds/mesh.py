@@ -27,8 +27,9 @@ def part_mesh(part: Part, colour):
     if part.shape == "box":
         mesh = trimesh.creation.box(extents=part.size, transform=_transform(part))
     else:
-        mesh = trimesh.creation.cylinder(radius=part.size[0] / 2, height=part.size[2], sections=16,
-                                         transform=_transform(part))
+        mesh = trimesh.creation.cylinder(
+            radius=part.size[0] / 2, height=part.size[2], sections=16, transform=_transform(part)
+        )
     rgba = np.append(np.rint(np.asarray(colour) * 255), 255).astype(np.uint8)
     mesh.visual.face_colors = np.tile(rgba, (len(mesh.faces), 1))
     return mesh

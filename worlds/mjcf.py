@@ -54,8 +54,12 @@ def part_quat(part: Part) -> tuple[float, float, float, float]:
         lay = (math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0)
         w1, x1, y1, z1 = yaw
         w2, x2, y2, z2 = lay
-        return (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
+        return (
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        )
     return yaw
 
 
@@ -78,12 +82,18 @@ def msh_bytes(tris: Triangles, origin: np.ndarray, *, texcoords: bool = True) ->
     normals = tris.normals.reshape(-1, 3).astype("<f4")
     uv = tris.uv.reshape(-1, 2).astype("<f4") if texcoords else np.zeros((0, 2), "<f4")
     faces = np.arange(3 * n, dtype="<i4")
-    return (struct.pack("<4i", 3 * n, 3 * n, len(uv), n) + verts.tobytes() + normals.tobytes() + uv.tobytes()
-            + faces.tobytes())
+    return (
+        struct.pack("<4i", 3 * n, 3 * n, len(uv), n)
+        + verts.tobytes()
+        + normals.tobytes()
+        + uv.tobytes()
+        + faces.tobytes()
+    )
 
 
-def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg: float = 90.0,
-            merge: bool = True) -> tuple[str, dict[str, bytes]]:
+def to_mjcf(
+    world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg: float = 90.0, merge: bool = True
+) -> tuple[str, dict[str, bytes]]:
     """The world as MJCF XML and a dict of asset files (name -> bytes): textures as PNG and, when
     ``merge``, meshes as MSH. The XML includes the camera ``CAMERA`` with a vertical field of
     view ``fovy_deg`` and an off-screen buffer of ``buffer_size`` (width, height) pixels."""
@@ -92,33 +102,43 @@ def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg
     parts = world_parts(world)
     if any(s.outdoor for s in world.spaces):
         sky = _f(world.sky_color)
-        asset_lines.append(f'<texture name="sky" type="skybox" builtin="flat" rgb1="{sky}" rgb2="{sky}" width="16" height="16"/>')
+        asset_lines.append(
+            f'<texture name="sky" type="skybox" builtin="flat" rgb1="{sky}" rgb2="{sky}" width="16" height="16"/>'
+        )
     ambient = ambient_level(world)
     textured: dict[str, float] = {}  # textured material -> texrepeat
     for name, mat in world.materials:
         image = texture_image(name, mat, world.seed)
         common = f'specular="0" shininess="0" reflectance="0" emission="{mat.emission + ambient:.6g}"'
         if image is None:
-            asset_lines.append(_plain_material(name, mat.color, mat.emission, ambient, world.surface_detail, merge=merge))
+            asset_lines.append(
+                _plain_material(name, mat.color, mat.emission, ambient, world.surface_detail, merge=merge)
+            )
             continue
         file = f"tex_{name}.png"
         assets[file] = png_bytes(image)
         textured[name] = 1.0 / mat.texture_size
         # Merged meshes carry their texture coordinates already scaled.
-        repeat = 'texrepeat="1 1" texuniform="false"' if merge else \
-            f'texrepeat="{textured[name]:.6g} {textured[name]:.6g}" texuniform="true"'
+        repeat = (
+            'texrepeat="1 1" texuniform="false"'
+            if merge
+            else f'texrepeat="{textured[name]:.6g} {textured[name]:.6g}" texuniform="true"'
+        )
         asset_lines.append(f'<texture name={quoteattr("tex_" + name)} type="2d" file={quoteattr(file)}/>')
-        asset_lines.append(f'<material name={quoteattr(name)} texture={quoteattr("tex_" + name)} '
-                           f'{repeat} rgba="1 1 1 1" {common}/>')
+        asset_lines.append(
+            f'<material name={quoteattr(name)} texture={quoteattr("tex_" + name)} {repeat} rgba="1 1 1 1" {common}/>'
+        )
     body = []
     falloff = _f(attenuation_coefficients(world.light_falloff))
     shadow = "true" if world.shadows else "false"
     for k, light in enumerate(world.lights):
         diffuse = _f(c * light.intensity for c in light.color)
         beam = 'cutoff="90" exponent="1"' if light.beam == "down" else 'cutoff="180" exponent="0"'
-        body.append(f'<light name="light_{k}" pos="{_f(light.position)}" dir="0 0 -1" directional="false" '
-                    f'diffuse="{diffuse}" specular="0 0 0" ambient="0 0 0" castshadow="{shadow}" '
-                    f'attenuation="{falloff}" {beam}/>')
+        body.append(
+            f'<light name="light_{k}" pos="{_f(light.position)}" dir="0 0 -1" directional="false" '
+            f'diffuse="{diffuse}" specular="0 0 0" ambient="0 0 0" castshadow="{shadow}" '
+            f'attenuation="{falloff}" {beam}/>'
+        )
     grain = world.surface_detail > 0
     if grain:
         assets["tex_grain.png"] = png_bytes(grain_image(world.surface_detail, world.seed))
@@ -128,22 +148,29 @@ def to_mjcf(world: World, *, buffer_size: tuple[int, int] = (128, 128), fovy_deg
     else:
         _primitives(world, parts, ambient, asset_lines, body)
     body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
-    xml = "\n".join([
-        f"<mujoco model={quoteattr(world.name)}>",
-        '  <compiler angle="radian"/>',
-        f'  <statistic extent="{EXTENT:g}" center="0 0 0"/>',
-        "  <visual>",
-        '    <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>',
-        f'    <global offwidth="{buffer_size[0]}" offheight="{buffer_size[1]}"/>',
-        f'    <quality shadowsize="{SHADOW_MAP if world.shadows else 0}" offsamples="0" numquads="{NUMQUADS}" '
-        f'numslices="{NUMSLICES}" '
-        f'numstacks="{NUMSTACKS}"/>',
-        '    <map znear="0.001" zfar="60"/>',
-        "  </visual>",
-        "  <asset>", *("    " + line for line in asset_lines), "  </asset>",
-        "  <worldbody>", *("    " + line for line in body), "  </worldbody>",
-        "</mujoco>", "",
-    ])
+    xml = "\n".join(
+        [
+            f"<mujoco model={quoteattr(world.name)}>",
+            '  <compiler angle="radian"/>',
+            f'  <statistic extent="{EXTENT:g}" center="0 0 0"/>',
+            "  <visual>",
+            '    <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>',
+            f'    <global offwidth="{buffer_size[0]}" offheight="{buffer_size[1]}"/>',
+            f'    <quality shadowsize="{SHADOW_MAP if world.shadows else 0}" offsamples="0" numquads="{NUMQUADS}" '
+            f'numslices="{NUMSLICES}" '
+            f'numstacks="{NUMSTACKS}"/>',
+            '    <map znear="0.001" zfar="60"/>',
+            "  </visual>",
+            "  <asset>",
+            *("    " + line for line in asset_lines),
+            "  </asset>",
+            "  <worldbody>",
+            *("    " + line for line in body),
+            "  </worldbody>",
+            "</mujoco>",
+            "",
+        ]
+    )
     return xml, assets
 
 
@@ -156,8 +183,11 @@ def _plain_material(name: str, rgb, emission: float, ambient: float, grain: floa
     if grain <= 0 or emission > 0:
         return f'<material name={quoteattr(name)} rgba="{_f(rgb)} 1" {common}/>'
     lifted = _f(min(1.0, c / (1.0 - grain)) for c in rgb)
-    repeat = 'texrepeat="1 1" texuniform="false"' if merge else \
-        f'texrepeat="{1 / GRAIN_TILE:.6g} {1 / GRAIN_TILE:.6g}" texuniform="true"'
+    repeat = (
+        'texrepeat="1 1" texuniform="false"'
+        if merge
+        else f'texrepeat="{1 / GRAIN_TILE:.6g} {1 / GRAIN_TILE:.6g}" texuniform="true"'
+    )
     return f'<material name={quoteattr(name)} texture="tex_grain" {repeat} rgba="{lifted} 1" {common}/>'
 
 
@@ -171,26 +201,37 @@ def _primitives(world: World, parts: list[Part], ambient: float, asset_lines: li
             size = _f((part.size[0] / 2, part.size[2] / 2))
             kind = "cylinder"
         if part.material:
-            look = f'material={quoteattr(part.material)}'
+            look = f"material={quoteattr(part.material)}"
         elif world.surface_detail > 0 and not part.emission:  # the grain needs a material per colour
             rgb = tuple(part.rgb or DEFAULT_RGB)
             look = f'material="{colours.setdefault(rgb, f"_colour_{len(colours)}")}"'
         else:
             # The geom's rgba overrides its material's; the material carries the emission.
             look = f'rgba="{_f(part.rgb or DEFAULT_RGB)} 1" material="_emissive_{int(round(part.emission * 100))}"'
-        body.append(f'<geom name={quoteattr(part.name)} type="{kind}" pos="{_f(part.center)}" '
-                    f'quat="{_f(part_quat(part))}" size="{size}" {look} contype="0" conaffinity="0"/>')
+        body.append(
+            f'<geom name={quoteattr(part.name)} type="{kind}" pos="{_f(part.center)}" '
+            f'quat="{_f(part_quat(part))}" size="{size}" {look} contype="0" conaffinity="0"/>'
+        )
     for rgb, name in colours.items():
         asset_lines.append(_plain_material(name, rgb, 0.0, ambient, world.surface_detail, merge=False))
     plain = [p for p in parts if not p.material and not (world.surface_detail > 0 and not p.emission)]
     for level in sorted({int(round(p.emission * 100)) for p in plain}):
         # rgba at MuJoCo's geom default, which a geom of that colour does not override
-        asset_lines.append(f'<material name="_emissive_{level}" rgba="0.5 0.5 0.5 1" emission="{level / 100 + ambient:.6g}" '
-                           'specular="0" shininess="0"/>')
+        asset_lines.append(
+            f'<material name="_emissive_{level}" rgba="0.5 0.5 0.5 1" emission="{level / 100 + ambient:.6g}" '
+            'specular="0" shininess="0"/>'
+        )
 
 
-def _merged(world: World, parts: list[Part], textured: dict[str, float], ambient: float, assets: dict[str, bytes],
-            asset_lines: list[str], body: list[str]) -> None:
+def _merged(
+    world: World,
+    parts: list[Part],
+    textured: dict[str, float],
+    ambient: float,
+    assets: dict[str, bytes],
+    asset_lines: list[str],
+    body: list[str],
+) -> None:
     # Shells (floors, walls, ceilings) are drawn last: the furniture in front of them is then
     # already in the depth buffer, and the rasteriser skips shading the wall behind it.
     shells = {p.name for space in world.spaces for p in shell_parts(space)}
@@ -221,8 +262,10 @@ def _merged(world: World, parts: list[Part], textured: dict[str, float], ambient
         name = f"{'shell' if shell else 'objects'}_{n}"
         assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=material in textured or grained(material))
         asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
-        body.append(f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '
-                    f'material={quoteattr(material)} contype="0" conaffinity="0"/>')
+        body.append(
+            f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '
+            f'material={quoteattr(material)} contype="0" conaffinity="0"/>'
+        )
 
 
 def _natural(name: str) -> tuple:

@@ -51,24 +51,38 @@ def _wall_parts(space: Space, side: str) -> list[Part]:
         else:
             cx = x1 + t / 2 if side == "east" else x0 - t / 2
             centre, size = (cx, y0 + (u0 + u1) / 2, (z0 + z1) / 2), (t, u1 - u0, z1 - z0)
-        parts.append(Part(name=f"{space.name}/wall_{side}_{k}", shape="box",
-                          center=tuple(round(v, 6) for v in centre), size=tuple(round(v, 6) for v in size),
-                          material=space.wall_material))
+        parts.append(
+            Part(
+                name=f"{space.name}/wall_{side}_{k}",
+                shape="box",
+                center=tuple(round(v, 6) for v in centre),
+                size=tuple(round(v, 6) for v in size),
+                material=space.wall_material,
+            )
+        )
     return parts
 
 
 def shell_parts(space: Space) -> list[Part]:
     (x0, y0), (x1, y1) = space.min, space.max
     grow = OUTDOOR_APRON if space.outdoor else space.wall_thickness
-    floor = Part(name=f"{space.name}/floor", shape="box",
-                 center=((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS / 2),
-                 size=(x1 - x0 + 2 * grow, y1 - y0 + 2 * grow, FLOOR_THICKNESS), material=space.floor_material)
+    floor = Part(
+        name=f"{space.name}/floor",
+        shape="box",
+        center=((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS / 2),
+        size=(x1 - x0 + 2 * grow, y1 - y0 + 2 * grow, FLOOR_THICKNESS),
+        material=space.floor_material,
+    )
     if space.outdoor:
         return [floor]
     t = space.wall_thickness
-    ceiling = Part(name=f"{space.name}/ceiling", shape="box",
-                   center=((x0 + x1) / 2, (y0 + y1) / 2, space.height + FLOOR_THICKNESS / 2),
-                   size=(x1 - x0 + 2 * t, y1 - y0 + 2 * t, FLOOR_THICKNESS), material=space.ceiling_material)
+    ceiling = Part(
+        name=f"{space.name}/ceiling",
+        shape="box",
+        center=((x0 + x1) / 2, (y0 + y1) / 2, space.height + FLOOR_THICKNESS / 2),
+        size=(x1 - x0 + 2 * t, y1 - y0 + 2 * t, FLOOR_THICKNESS),
+        material=space.ceiling_material,
+    )
     walls = [p for side in space.walls for p in _wall_parts(space, side)]
     return [floor, ceiling, *walls]
 

@@ -10,8 +10,15 @@ from worlds.model import all_objects
 from worlds.spec import Light, World
 
 
-def perturb(world: World, *, moved: int = 3, max_shift: float = 0.3, light_scale: tuple[float, float] = (0.8, 1.2),
-            light_tint: float = 0.05, seed: int = 0) -> World:
+def perturb(
+    world: World,
+    *,
+    moved: int = 3,
+    max_shift: float = 0.3,
+    light_scale: tuple[float, float] = (0.8, 1.2),
+    light_tint: float = 0.05,
+    seed: int = 0,
+) -> World:
     """A copy of ``world`` with ``moved`` movable objects shifted by up to ``max_shift`` metres
     and every light's intensity scaled within ``light_scale`` and its colour tinted by up to
     ``light_tint``. Movable objects are the clutter and the spec's non-wall-mounted objects
@@ -42,9 +49,18 @@ def perturb(world: World, *, moved: int = 3, max_shift: float = 0.3, light_scale
                 objects[i] = dataclasses.replace(obj, position=(round(float(x), 4), round(float(y), 4)))
                 break
     lights = tuple(
-        Light(position=li.position, intensity=round(float(li.intensity * rng.uniform(lo, hi)), 6),
-              color=tuple(round(float(np.clip(c + rng.uniform(-light_tint, light_tint), 0, 1)), 6) for c in li.color))
+        Light(
+            position=li.position,
+            intensity=round(float(li.intensity * rng.uniform(lo, hi)), 6),
+            color=tuple(round(float(np.clip(c + rng.uniform(-light_tint, light_tint), 0, 1)), 6) for c in li.color),
+        )
         for li in world.lights
     )
-    return world.replace(name=f"{world.name}_perturbed", objects=tuple(objects), lights=lights, clutter=0.0,
-                         max_clutter=0, clutter_zones=())
+    return world.replace(
+        name=f"{world.name}_perturbed",
+        objects=tuple(objects),
+        lights=lights,
+        clutter=0.0,
+        max_clutter=0,
+        clutter_zones=(),
+    )

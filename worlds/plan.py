@@ -45,6 +45,11 @@ def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
         ax.plot(pts[:, 0], pts[:, 1], "-", color="tab:red", lw=1, label=f"trajectory {traj.name}")
     if world.trajectories:
         ax.legend(loc="upper right", fontsize=7)
-    ax.set(aspect="equal", xlabel="x east (m)", ylabel="y north (m)",
-           title=f"{world.name}: {len(parts)} parts" + (f", {len(survey_grid(world))} survey nodes" if world.survey else ""))
+    ax.set(
+        aspect="equal",
+        xlabel="x east (m)",
+        ylabel="y north (m)",
+        title=f"{world.name}: {len(parts)} parts"
+        + (f", {len(survey_grid(world))} survey nodes" if world.survey else ""),
+    )
     ax.autoscale_view()

@@ -76,7 +76,9 @@ class Space:
         return (self.max[0] - self.min[0]) if side in ("north", "south") else (self.max[1] - self.min[1])
 
     def contains(self, x: float, y: float, margin: float = 0.0) -> bool:
-        return (self.min[0] + margin <= x <= self.max[0] - margin) and (self.min[1] + margin <= y <= self.max[1] - margin)
+        return (self.min[0] + margin <= x <= self.max[0] - margin) and (
+            self.min[1] + margin <= y <= self.max[1] - margin
+        )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,12 +200,15 @@ def _plain(value):
 
 # ---------------------------------------------------------------- parsing
 
+
 class _Reader:
     """Typed access to one TOML table; every key must be consumed or it is reported unknown."""
 
     def __init__(self, source: str, path: str, table: Any):
         if not isinstance(table, dict):
-            raise WorldSpecError(source, path or "(top level)", f"must be a table; got {type(table).__name__} {table!r}")
+            raise WorldSpecError(
+                source, path or "(top level)", f"must be a table; got {type(table).__name__} {table!r}"
+            )
         self.source, self.path, self.table, self.used = source, path, table, set()
 
     def field(self, key: str) -> str:
@@ -290,7 +295,9 @@ class _Reader:
     def finish(self) -> None:
         unknown = sorted(set(self.table) - self.used)
         if unknown:
-            raise WorldSpecError(self.source, self.field(unknown[0]), f"unknown key (allowed here: {', '.join(sorted(self.used))})")
+            raise WorldSpecError(
+                self.source, self.field(unknown[0]), f"unknown key (allowed here: {', '.join(sorted(self.used))})"
+            )
 
 
 def _material(r: _Reader) -> Material:
@@ -314,9 +321,13 @@ def _material(r: _Reader) -> Material:
 
 
 def _opening(r: _Reader) -> Opening:
-    o = Opening(wall=r.str("wall", required=True, choices=SIDES), start=r.float("start", required=True, minimum=0.0),
-                width=r.float("width", required=True, positive=True), top=r.float("top", required=True, positive=True),
-                bottom=r.float("bottom", 0.0, minimum=0.0))
+    o = Opening(
+        wall=r.str("wall", required=True, choices=SIDES),
+        start=r.float("start", required=True, minimum=0.0),
+        width=r.float("width", required=True, positive=True),
+        top=r.float("top", required=True, positive=True),
+        bottom=r.float("bottom", 0.0, minimum=0.0),
+    )
     r.finish()
     if o.bottom >= o.top:
         raise r.error("top", f"{o.top} must be above bottom {o.bottom}")
@@ -328,11 +339,17 @@ def _space(r: _Reader) -> Space:
     if not isinstance(walls, list) or any(w not in SIDES for w in walls):
         raise r.error("walls", f"{walls!r} must be a list of sides from: {', '.join(SIDES)}")
     s = Space(
-        name=r.str("name", required=True), min=r.vec("min", 2, required=True), max=r.vec("max", 2, required=True),
-        height=r.float("height", required=True, positive=True), wall_material=r.str("wall_material", required=True),
-        floor_material=r.str("floor_material", required=True), ceiling_material=r.str("ceiling_material", ""),
-        wall_thickness=r.float("wall_thickness", 0.2, positive=True), walls=tuple(walls),
-        openings=tuple(_opening(o) for o in r.tables("openings")), outdoor=r.bool("outdoor", False),
+        name=r.str("name", required=True),
+        min=r.vec("min", 2, required=True),
+        max=r.vec("max", 2, required=True),
+        height=r.float("height", required=True, positive=True),
+        wall_material=r.str("wall_material", required=True),
+        floor_material=r.str("floor_material", required=True),
+        ceiling_material=r.str("ceiling_material", ""),
+        wall_thickness=r.float("wall_thickness", 0.2, positive=True),
+        walls=tuple(walls),
+        openings=tuple(_opening(o) for o in r.tables("openings")),
+        outdoor=r.bool("outdoor", False),
     )
     r.finish()
     if not (s.max[0] > s.min[0] and s.max[1] > s.min[1]):
@@ -349,10 +366,14 @@ def _object(r: _Reader, *, name_default: str | None = None) -> Object:
         pairs = tuple(sorted((k, params.float(k, required=True)) for k in list(params.table)))
         params.finish()
     o = Object(
-        type=r.str("type", required=True), name=r.str("name", name_default, required=name_default is None),
-        position=r.vec("position", 2, required=True), facing=r.float("facing", 0.0, minimum=0.0, maximum=360.0),
-        size=r.vec("size", 3, None, positive=True), z=r.float("z", None, minimum=0.0),
-        material=r.str("material", ""), params=pairs,
+        type=r.str("type", required=True),
+        name=r.str("name", name_default, required=name_default is None),
+        position=r.vec("position", 2, required=True),
+        facing=r.float("facing", 0.0, minimum=0.0, maximum=360.0),
+        size=r.vec("size", 3, None, positive=True),
+        z=r.float("z", None, minimum=0.0),
+        material=r.str("material", ""),
+        params=pairs,
     )
     r.finish()
     return o
@@ -366,15 +387,22 @@ def _repeat(r: _Reader) -> list[Object]:
     count = r.int("count", required=True, minimum=1, maximum=MAX_REPEAT_COUNT, limit="worlds.spec.MAX_REPEAT_COUNT")
     r.finish()
     base = _object(template)
-    return [dataclasses.replace(base, name=f"{base.name}_{k + 1}",
-                                position=(base.position[0] + k * step[0], base.position[1] + k * step[1]))
-            for k in range(count)]
+    return [
+        dataclasses.replace(
+            base, name=f"{base.name}_{k + 1}", position=(base.position[0] + k * step[0], base.position[1] + k * step[1])
+        )
+        for k in range(count)
+    ]
 
 
 def _lights(r: _Reader) -> list[Light]:
     """One light, or ``count`` of them ``step`` metres apart."""
-    li = Light(position=r.vec("position", 3, required=True), intensity=r.float("intensity", 0.5, minimum=0.0),
-               color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True), beam=r.str("beam", "down", choices=("down", "omni")))
+    li = Light(
+        position=r.vec("position", 3, required=True),
+        intensity=r.float("intensity", 0.5, minimum=0.0),
+        color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True),
+        beam=r.str("beam", "down", choices=("down", "omni")),
+    )
     count = r.int("count", 1, minimum=1, maximum=MAX_REPEAT_COUNT, limit="worlds.spec.MAX_REPEAT_COUNT")
     step = r.vec("step", 3, (0.0, 0.0, 0.0))
     r.finish()
@@ -387,7 +415,7 @@ def _ambient(r: _Reader) -> float | str:
     value, _ = r._get("ambient", "room", False)
     if isinstance(value, str):
         if value != "room":
-            raise r.error("ambient", f"{value!r} is not allowed; give \"room\" or a number 0..1")
+            raise r.error("ambient", f'{value!r} is not allowed; give "room" or a number 0..1')
         return value
     return r.float("ambient", minimum=0.0, maximum=1.0)
 
@@ -395,8 +423,13 @@ def _ambient(r: _Reader) -> float | str:
 def _region(r: _Reader) -> Region:
     def span(key):
         value = r._get(key, None, True)[0]
-        if (not isinstance(value, list) or len(value) != 2 or any(isinstance(v, bool) or not isinstance(v, int) for v in value)
-                or value[0] < 1 or value[1] < value[0]):
+        if (
+            not isinstance(value, list)
+            or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, int) for v in value)
+            or value[0] < 1
+            or value[1] < value[0]
+        ):
             raise r.error(key, f"{value!r} must be [first, last]: whole numbers, 1-based, first <= last")
         return (value[0], value[1])
 
@@ -406,15 +439,19 @@ def _region(r: _Reader) -> Region:
 
 
 def _survey(r: _Reader) -> Survey:
-    s = Survey(origin=r.vec("origin", 2, required=True), regions=tuple(_region(g) for g in r.tables("regions")),
-               pitch=r.float("pitch", 0.127, positive=True))
+    s = Survey(
+        origin=r.vec("origin", 2, required=True),
+        regions=tuple(_region(g) for g in r.tables("regions")),
+        pitch=r.float("pitch", 0.127, positive=True),
+    )
     r.finish()
     if not s.regions:
         raise r.error("regions", "must list at least one region ([[survey.regions]])")
     nodes = sum((g.transects[1] - g.transects[0] + 1) * (g.points[1] - g.points[0] + 1) for g in s.regions)
     if nodes > MAX_SURVEY_NODES:
-        raise r.error("regions", f"ask for {nodes:,} nodes, above the limit {MAX_SURVEY_NODES:,} "
-                                 "(worlds.spec.MAX_SURVEY_NODES)")
+        raise r.error(
+            "regions", f"ask for {nodes:,} nodes, above the limit {MAX_SURVEY_NODES:,} (worlds.spec.MAX_SURVEY_NODES)"
+        )
     return s
 
 
@@ -422,16 +459,22 @@ def _trajectory(r: _Reader) -> Trajectory:
     pts = r._get("waypoints", None, True)[0]
     if not isinstance(pts, list) or len(pts) < 2 or not all(isinstance(p, list) and len(p) == 2 for p in pts):
         raise r.error("waypoints", f"must be a list of at least two [x, y] points; got {pts!r}")
-    t = Trajectory(name=r.str("name", required=True),
-                   waypoints=tuple((r._number("waypoints", p[0]), r._number("waypoints", p[1])) for p in pts))
+    t = Trajectory(
+        name=r.str("name", required=True),
+        waypoints=tuple((r._number("waypoints", p[0]), r._number("waypoints", p[1])) for p in pts),
+    )
     r.finish()
     return t
 
 
 def _zone(r: _Reader) -> ClutterZone:
-    z = ClutterZone(space=r.str("space", required=True), side=r.str("side", required=True, choices=SIDES),
-                    start=r.float("start", required=True), stop=r.float("stop", required=True),
-                    depth=r.float("depth", 0.6, positive=True))
+    z = ClutterZone(
+        space=r.str("space", required=True),
+        side=r.str("side", required=True, choices=SIDES),
+        start=r.float("start", required=True),
+        stop=r.float("stop", required=True),
+        depth=r.float("depth", 0.6, positive=True),
+    )
     r.finish()
     if z.stop <= z.start:
         raise r.error("stop", f"{z.stop} must exceed start {z.start}")
@@ -439,8 +482,9 @@ def _zone(r: _Reader) -> ClutterZone:
 
 
 def _area(r: _Reader) -> ClutterArea:
-    a = ClutterArea(space=r.str("space", required=True), min=r.vec("min", 2, required=True),
-                    max=r.vec("max", 2, required=True))
+    a = ClutterArea(
+        space=r.str("space", required=True), min=r.vec("min", 2, required=True), max=r.vec("max", 2, required=True)
+    )
     r.finish()
     if not (a.max[0] > a.min[0] and a.max[1] > a.min[1]):
         raise r.error("max", f"{list(a.max)} must exceed min {list(a.min)} in x and y")
@@ -462,8 +506,9 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     level, max_objects, zones, areas = 0.0, 0, (), ()
     if clutter is not None:
         level = clutter.float("level", 0.0, minimum=0.0, maximum=1.0)
-        max_objects = clutter.int("max_objects", 0, minimum=0, maximum=MAX_CLUTTER_OBJECTS,
-                                  limit="worlds.spec.MAX_CLUTTER_OBJECTS")
+        max_objects = clutter.int(
+            "max_objects", 0, minimum=0, maximum=MAX_CLUTTER_OBJECTS, limit="worlds.spec.MAX_CLUTTER_OBJECTS"
+        )
         zones = tuple(_zone(z) for z in clutter.tables("zones"))
         areas = tuple(_area(a) for a in clutter.tables("areas"))
         clutter.finish()
@@ -474,17 +519,26 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         dressing_table.finish()
     survey_table = r.table_of("survey")
     world = World(
-        name=r.str("name", required=True), description=r.str("description", ""),
-        seed=r.int("seed", 0, minimum=0), camera_height=r.float("camera_height", 1.28, positive=True),
+        name=r.str("name", required=True),
+        description=r.str("description", ""),
+        seed=r.int("seed", 0, minimum=0),
+        camera_height=r.float("camera_height", 1.28, positive=True),
         ambient=_ambient(r),
-        light_falloff=r.float("light_falloff", 1.5, minimum=0.0), shadows=r.bool("shadows", False),
+        light_falloff=r.float("light_falloff", 1.5, minimum=0.0),
+        shadows=r.bool("shadows", False),
         surface_detail=r.float("surface_detail", 0.0, minimum=0.0, maximum=0.8),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
-        spaces=tuple(_space(s) for s in r.tables("spaces")), materials=materials, objects=tuple(objects),
+        spaces=tuple(_space(s) for s in r.tables("spaces")),
+        materials=materials,
+        objects=tuple(objects),
         lights=tuple(light for table in r.tables("lights") for light in _lights(table)),
         survey=_survey(survey_table) if survey_table is not None else None,
         trajectories=tuple(_trajectory(t) for t in r.tables("trajectories")),
-        clutter=level, max_clutter=max_objects, clutter_zones=zones, clutter_areas=areas, dressing=dressing,
+        clutter=level,
+        max_clutter=max_objects,
+        clutter_zones=zones,
+        clutter_areas=areas,
+        dressing=dressing,
         source=source,
     )
     r.finish()
@@ -506,8 +560,11 @@ def _spec_text(path: Path) -> str:
             raise WorldSpecError(str(path), "(file)", "is not a regular file (a folder or a device)")
         size = path.stat().st_size
         if size > MAX_SPEC_BYTES:
-            raise WorldSpecError(str(path), "(file)", f"is {size:,} bytes, above the limit {MAX_SPEC_BYTES:,} "
-                                                      "(worlds.spec.MAX_SPEC_BYTES)")
+            raise WorldSpecError(
+                str(path),
+                "(file)",
+                f"is {size:,} bytes, above the limit {MAX_SPEC_BYTES:,} (worlds.spec.MAX_SPEC_BYTES)",
+            )
         raw = path.read_bytes()
     except PermissionError:
         raise WorldSpecError(str(path), "(file)", "cannot be read (permission denied)") from None
@@ -517,8 +574,9 @@ def _spec_text(path: Path) -> str:
         raise WorldSpecError(str(path), "(file)", f"is not UTF-8 text (byte {exc.start})") from None
 
 
-def _read_toml(path: Path, chain: tuple[str, ...] = (), root: Path | None = None,
-               changes: list[str] | None = None) -> dict:
+def _read_toml(
+    path: Path, chain: tuple[str, ...] = (), root: Path | None = None, changes: list[str] | None = None
+) -> dict:
     """Parse a spec file, resolving ``extends`` (a built-in name, or a relative path inside the
     first spec's folder): this file is merged over that spec (``merge_spec``); ``changes``, if
     given, receives what each file changed, outermost last."""
@@ -535,16 +593,28 @@ def _read_toml(path: Path, chain: tuple[str, ...] = (), root: Path | None = None
     base_path = BUILTIN_DIR / f"{base_name}.toml"
     if not (Path(base_name).name == base_name and base_path.is_file()):
         if Path(base_name).is_absolute():
-            raise WorldSpecError(str(path), "extends", f"{base_name!r} is an absolute path; give a built-in name "
-                                                       "or a path relative to this spec, inside its folder")
+            raise WorldSpecError(
+                str(path),
+                "extends",
+                f"{base_name!r} is an absolute path; give a built-in name "
+                "or a path relative to this spec, inside its folder",
+            )
         base_path = path.parent / base_name
         if not base_path.resolve().is_relative_to(root) and not base_path.resolve().is_relative_to(BUILTIN_DIR):
-            raise WorldSpecError(str(path), "extends", f"{base_name!r} leads outside the spec's folder {root}; give "
-                                                       "a built-in name or a path inside that folder")
+            raise WorldSpecError(
+                str(path),
+                "extends",
+                f"{base_name!r} leads outside the spec's folder {root}; give "
+                "a built-in name or a path inside that folder",
+            )
         if not base_path.exists():
-            raise WorldSpecError(str(path), "extends", f"{base_name!r} is neither a built-in world "
-                                                       f"({', '.join(sorted(p.stem for p in BUILTIN_DIR.glob('*.toml')))}) "
-                                                       f"nor a file next to this spec ({base_path} does not exist)")
+            raise WorldSpecError(
+                str(path),
+                "extends",
+                f"{base_name!r} is neither a built-in world "
+                f"({', '.join(sorted(p.stem for p in BUILTIN_DIR.glob('*.toml')))}) "
+                f"nor a file next to this spec ({base_path} does not exist)",
+            )
     if str(base_path) in chain:
         raise WorldSpecError(str(path), "extends", f"{base_name!r} extends itself through {' -> '.join(chain)}")
     base = _read_toml(base_path, chain + (str(base_path),), root, changes)
@@ -564,8 +634,11 @@ def merge_spec(base: dict, child: dict, *, source: str = "<spec>") -> tuple[dict
     child = dict(child)
     whole = child.pop("replace", [])
     if not isinstance(whole, list) or not all(isinstance(f, str) for f in whole):
-        raise WorldSpecError(source, "replace", f"must list the fields this spec replaces whole "
-                             f"(e.g. [\"survey.regions\", \"lights\"]); got {whole!r}")
+        raise WorldSpecError(
+            source,
+            "replace",
+            f'must list the fields this spec replaces whole (e.g. ["survey.regions", "lights"]); got {whole!r}',
+        )
     for name in whole:
         if _lookup(child, name) is None:
             raise WorldSpecError(source, "replace", f"{name!r} names no field this spec sets")
@@ -589,8 +662,13 @@ def _merge(old, new, field: str, source: str, changes: list[str], whole: set = f
         for key, value in new.items():
             out[key] = _merge(old.get(key), value, f"{field}.{key}" if field else key, source, changes, whole)
         return out
-    if (isinstance(old, list) and isinstance(new, list) and old and all(isinstance(e, dict) for e in old)
-            and all(isinstance(e, dict) for e in new)):
+    if (
+        isinstance(old, list)
+        and isinstance(new, list)
+        and old
+        and all(isinstance(e, dict) for e in old)
+        and all(isinstance(e, dict) for e in new)
+    ):
         return _merge_entries(old, new, field, source, changes)
     if old is None:
         changes.append(f"{field} set to {_brief(new)}")
@@ -612,8 +690,11 @@ def _merge_entries(old: list, new: list, field: str, source: str, changes: list[
                 raise WorldSpecError(source, f"{field}[{name}].{flag}", f"must be true when given; got {value!r}")
         if flags and name not in index:
             known = ", ".join(sorted(index)) or "none"
-            raise WorldSpecError(source, f"{field}[{name}]", f"{'/'.join(flags)} names no entry of what this spec "
-                                 f"extends (its names: {known})")
+            raise WorldSpecError(
+                source,
+                f"{field}[{name}]",
+                f"{'/'.join(flags)} names no entry of what this spec extends (its names: {known})",
+            )
         if "remove" in flags:
             gone.add(index[name])
             changes.append(f"{field}: {name} removed")

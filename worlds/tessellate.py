@@ -63,8 +63,14 @@ def _box_local(steps: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
     texture coordinates run 0..1 across each face as in MuJoCo's box."""
     verts, norms, uvs = [], [], []
     # (normal, the two local axes the face spans, corner order, bottom-face texture layout)
-    faces = [((0, 0, 1), (0, 1), False), ((0, 0, -1), (0, 1), True), ((1, 0, 0), (1, 2), False),
-             ((-1, 0, 0), (1, 2), True), ((0, -1, 0), (0, 2), False), ((0, 1, 0), (0, 2), True)]
+    faces = [
+        ((0, 0, 1), (0, 1), False),
+        ((0, 0, -1), (0, 1), True),
+        ((1, 0, 0), (1, 2), False),
+        ((-1, 0, 0), (1, 2), True),
+        ((0, -1, 0), (0, 2), False),
+        ((0, 1, 0), (0, 2), True),
+    ]
     for normal, (i, j), flipped in faces:
         ni, nj = steps[i], steps[j]
         axis = int(np.flatnonzero(normal)[0])
@@ -99,8 +105,12 @@ def _cylinder_local(stacks: int, rings: int) -> tuple[np.ndarray, ...]:
         h1, h2 = 2 * i / stacks - 1, 2 * (i + 1) / stacks - 1
         for j in range(NUMSLICES):
             a1, a2 = ring(j), ring(j + 1)
-            quad = [(math.cos(a1), math.sin(a1), h1), (math.cos(a2), math.sin(a2), h1),
-                    (math.cos(a2), math.sin(a2), h2), (math.cos(a1), math.sin(a1), h2)]
+            quad = [
+                (math.cos(a1), math.sin(a1), h1),
+                (math.cos(a2), math.sin(a2), h1),
+                (math.cos(a2), math.sin(a2), h2),
+                (math.cos(a1), math.sin(a1), h2),
+            ]
             verts.append(quad)
             norms.append([(x, y, 0.0) for x, y, _ in quad])
             u1, u2 = j / NUMSLICES, (j + 1) / NUMSLICES
@@ -135,8 +145,9 @@ def _disk_local(sign: int, stacks: int) -> tuple[np.ndarray, ...]:
     t_t = np.array([[uv(p) for p in t] for t in tris])
     if not quads:
         return t_v, t_n, t_t
-    q_v, q_n, q_t = _quads(np.array(quads), np.tile(normal, (len(quads), 4, 1)),
-                           np.array([[uv(p) for p in q] for q in quads]))
+    q_v, q_n, q_t = _quads(
+        np.array(quads), np.tile(normal, (len(quads), 4, 1)), np.array([[uv(p) for p in q] for q in quads])
+    )
     return np.concatenate([t_v, q_v]), np.concatenate([t_n, q_n]), np.concatenate([t_t, q_t])
 
 
@@ -167,8 +178,10 @@ def part_triangles(part: Part, *, texrepeat: float = 0.0, coarse_below: float = 
     if part.shape == "box":
         steps = tuple(1 if extent <= coarse_below else NUMQUADS for extent in part.size)
     else:
-        steps = (1 if part.size[2] <= coarse_below else NUMSTACKS,
-                 1 if part.size[0] <= coarse_below else NUMSTACKS // 2)
+        steps = (
+            1 if part.size[2] <= coarse_below else NUMSTACKS,
+            1 if part.size[0] <= coarse_below else NUMSTACKS // 2,
+        )
     v, n, t = _local(part.shape, steps)
     size = np.array(half_sizes(part))
     rot = part_rotation(part)

@@ -54,8 +54,9 @@ def texture_image(name: str, material: Material, seed: int) -> np.ndarray | None
         row = np.floor(v * rows)
         shifted = (u + 0.5 * (row % 2) / 4) % 1.0
         mortar = ((v * rows) % 1.0 < 0.12) | ((shifted * 4) % 1.0 < 0.06)
-        pattern = np.where(mortar, 1.0, 0.25 + 0.35 * rng.random((rows, 4))[row.astype(int) % rows,
-                                                                           (shifted * 4).astype(int) % 4])
+        pattern = np.where(
+            mortar, 1.0, 0.25 + 0.35 * rng.random((rows, 4))[row.astype(int) % rows, (shifted * 4).astype(int) % 4]
+        )
     elif kind == "books":
         # Vertical spines of seeded widths and shades, with dark gaps between them.
         edges = np.cumsum(rng.uniform(0.02, 0.07, 64))

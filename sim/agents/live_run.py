@@ -47,8 +47,10 @@ class RunConfig:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a positive length in metres")
         if self.heading_policy not in HEADING_POLICIES or self.edge_policy not in EDGE_POLICIES:
-            raise ValueError(f"heading_policy={self.heading_policy!r} / edge_policy={self.edge_policy!r}: choose "
-                             f"from {HEADING_POLICIES} / {EDGE_POLICIES}")
+            raise ValueError(
+                f"heading_policy={self.heading_policy!r} / edge_policy={self.edge_policy!r}: choose "
+                f"from {HEADING_POLICIES} / {EDGE_POLICIES}"
+            )
 
     def to_dict(self) -> dict:
         return {**dataclasses.asdict(self), "sensor": self.sensor.to_dict()}
@@ -79,8 +81,13 @@ class _TimedWorld:
 
 def learn_route(live: LiveWorld, waypoints, config: RunConfig) -> Learned:
     """Drive the route (corners rounded as a cart turns) and keep a view every ``learn_every_m``."""
-    nodes = trajectory_nodes(waypoints, camera_height=live.world.camera_height, speed=config.learn_every_m, fps=1.0,
-                             corner_radius=config.corner_radius_m)
+    nodes = trajectory_nodes(
+        waypoints,
+        camera_height=live.world.camera_height,
+        speed=config.learn_every_m,
+        fps=1.0,
+        corner_radius=config.corner_radius_m,
+    )
     xy = np.column_stack([nodes["x"], nodes["y"]])
     views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in zip(xy, nodes["heading"])])
     return Learned(views, xy, np.asarray(nodes["heading"]))
@@ -102,9 +109,18 @@ def free_places(world: World, free, n: int, seed: int) -> np.ndarray:
     return np.asarray(out)
 
 
-def run_live(world: World, waypoints, *, start, config: RunConfig = RunConfig(), run_world: World | None = None,
-             camera: PanoramaCamera = PanoramaCamera(), gl: str = "auto", video=None,
-             video_max_frames: int = 600) -> tuple[TrackResult, dict]:
+def run_live(
+    world: World,
+    waypoints,
+    *,
+    start,
+    config: RunConfig = RunConfig(),
+    run_world: World | None = None,
+    camera: PanoramaCamera = PanoramaCamera(),
+    gl: str = "auto",
+    video=None,
+    video_max_frames: int = 600,
+) -> tuple[TrackResult, dict]:
     """Learn ``waypoints`` (x, y metres) by driving them in ``world``, then run the agent from
     ``start`` (x, y, heading) in ``run_world`` (default: the same world). Returns the result and
     a record of the run (memory, threshold, speeds). With ``video`` (a path), also the run's MP4:
@@ -112,39 +128,75 @@ def run_live(world: World, waypoints, *, start, config: RunConfig = RunConfig(),
     x0, y0, heading0 = (float(v) for v in start)
     target = run_world or world
     if not standing_room(target)((x0, y0)):
-        raise ValueError(f"start ({x0:g}, {y0:g}) is outside every space of {target.name} or inside its geometry; "
-                         "the camera cannot stand there")
+        raise ValueError(
+            f"start ({x0:g}, {y0:g}) is outside every space of {target.name} or inside its geometry; "
+            "the camera cannot stand there"
+        )
     with LiveWorld(world, camera=camera, gl=gl) as teach:
         begin = time.perf_counter()
         learned = learn_route(teach, waypoints, config)
         learn_seconds = time.perf_counter() - begin
     with LiveWorld(target, camera=camera, gl=gl) as live:
         timed = _TimedWorld(live)
-        source = LiveSource(timed, learned.views, learned.xy, config=config.sensor, interval_deg=config.interval_deg,
-                            step_m=config.step_m)
+        source = LiveSource(
+            timed,
+            learned.views,
+            learned.xy,
+            config=config.sensor,
+            interval_deg=config.interval_deg,
+            step_m=config.step_m,
+        )
         places = free_places(target, source.free, THRESHOLD_SAMPLES, config.seed)
         sampled = np.stack([timed.view(x, y, 0.0, config.sensor) for x, y in places])
         threshold = familiarity_threshold(sampled, learned.views, divisor=config.divisor)
         rendered_before, seconds_before = timed.views, timed.seconds
         begin = time.perf_counter()
-        result = track(source, start=(x0, y0), heading_deg=heading0, threshold=threshold, views=config.views,
-                       max_steps=config.max_steps, heading_policy=config.heading_policy,
-                       edge_policy=config.edge_policy)
+        result = track(
+            source,
+            start=(x0, y0),
+            heading_deg=heading0,
+            threshold=threshold,
+            views=config.views,
+            max_steps=config.max_steps,
+            heading_policy=config.heading_policy,
+            edge_policy=config.edge_policy,
+        )
         run_seconds = time.perf_counter() - begin
         render = timed.seconds - seconds_before
         if video is not None:
             from sim.plots.video import write_live_video
 
-            write_live_video(video, live=live, world=target, config=config.sensor, memory=learned.views,
-                             route_xy=learned.xy, result=result, threshold=threshold, max_frames=video_max_frames)
-    record = {"config": config.to_dict(), "world": world.name, "run_world": target.name,
-              "waypoints": [list(map(float, w)) for w in waypoints], "start": [x0, y0, heading0],
-              "memory_views": len(learned.views), "threshold_sad": threshold, "threshold_samples": len(places),
-              "learned_xy": learned.xy.round(4).tolist(), "learned_headings": learned.headings.round(3).tolist(),
-              "seconds": {"learn": round(learn_seconds, 3), "run": round(run_seconds, 3), "render": round(render, 3),
-                          "match": round(run_seconds - render, 3)},
-              "views_rendered": timed.views - rendered_before,
-              "steps_per_second": round(len(result.steps) / run_seconds, 3) if run_seconds > 0 else None}
+            write_live_video(
+                video,
+                live=live,
+                world=target,
+                config=config.sensor,
+                memory=learned.views,
+                route_xy=learned.xy,
+                result=result,
+                threshold=threshold,
+                max_frames=video_max_frames,
+            )
+    record = {
+        "config": config.to_dict(),
+        "world": world.name,
+        "run_world": target.name,
+        "waypoints": [list(map(float, w)) for w in waypoints],
+        "start": [x0, y0, heading0],
+        "memory_views": len(learned.views),
+        "threshold_sad": threshold,
+        "threshold_samples": len(places),
+        "learned_xy": learned.xy.round(4).tolist(),
+        "learned_headings": learned.headings.round(3).tolist(),
+        "seconds": {
+            "learn": round(learn_seconds, 3),
+            "run": round(run_seconds, 3),
+            "render": round(render, 3),
+            "match": round(run_seconds - render, 3),
+        },
+        "views_rendered": timed.views - rendered_before,
+        "steps_per_second": round(len(result.steps) / run_seconds, 3) if run_seconds > 0 else None,
+    }
     return result, record
 
 
@@ -158,14 +210,34 @@ def write_run(out, result: TrackResult, record: dict, *, world: World, run_world
     from worlds.plan import plan_axes
 
     out = Path(out)
-    steps = [{"position": [round(float(v), 4) for v in s.position], "heading": round(s.heading_deg, 3),
-              "passed": s.passed, "chosen_view": s.considered[s.chosen].view,
-              "considered": [{"view": c.view, "position": [round(float(v), 4) for v in c.position],
-                              "sad": c.familiarity, "bearing": c.bearing_deg} for c in s.considered]}
-             for s in result.steps]
-    write_json(out / "run.json", {**record, **result.summary(),
-                                  "path": [[round(float(v), 4) for v in p] for p in result.positions],
-                                  "headings": [round(h, 3) for h in result.headings], "steps_detail": steps})
+    steps = [
+        {
+            "position": [round(float(v), 4) for v in s.position],
+            "heading": round(s.heading_deg, 3),
+            "passed": s.passed,
+            "chosen_view": s.considered[s.chosen].view,
+            "considered": [
+                {
+                    "view": c.view,
+                    "position": [round(float(v), 4) for v in c.position],
+                    "sad": c.familiarity,
+                    "bearing": c.bearing_deg,
+                }
+                for c in s.considered
+            ],
+        }
+        for s in result.steps
+    ]
+    write_json(
+        out / "run.json",
+        {
+            **record,
+            **result.summary(),
+            "path": [[round(float(v), 4) for v in p] for p in result.positions],
+            "headings": [round(h, 3) for h in result.headings],
+            "steps_detail": steps,
+        },
+    )
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 8))
     plan_axes(ax, run_world or world, lattice_labels=False)
@@ -176,11 +248,19 @@ def write_run(out, result: TrackResult, record: dict, *, world: World, run_world
     if len(considered):
         ax.plot(considered[:, 0], considered[:, 1], ".", ms=2, color="orange", label="considered views")
     path = np.asarray(result.positions, float)
-    ax.plot(path[:, 0], path[:, 1], "-", color="red" if result.success else "darkred", lw=1.2,
-            label="agent path (reached the end)" if result.success else f"agent path ({result.failure_mode})")
+    ax.plot(
+        path[:, 0],
+        path[:, 1],
+        "-",
+        color="red" if result.success else "darkred",
+        lw=1.2,
+        label="agent path (reached the end)" if result.success else f"agent path ({result.failure_mode})",
+    )
     ax.plot(*path[0], "^", color="red", ms=7, label="start")
     ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
-    ax.set_title(f"{record['run_world']}: {'success' if result.success else result.failure_mode}, T = {result.T}, "
-                 f"D = {result.D:.2f} m, {len(result.steps)} steps")
+    ax.set_title(
+        f"{record['run_world']}: {'success' if result.success else result.failure_mode}, T = {result.T}, "
+        f"D = {result.D:.2f} m, {len(result.steps)} steps"
+    )
     save_figure(fig, out / "run_map.png", dpi=100, bbox_inches="tight")
     plt.close(fig)

@@ -33,16 +33,18 @@ def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True) 
         out = np.empty(shape, np.uint8)
         for start in range(0, len(land), 256):
             block = land.panoramas[start : start + 256]
-            out[start : start + len(block)] = scenefam.views_from_panoramas(block, config,
-                                                                            elevation_deg=land.elevation_deg)
+            out[start : start + len(block)] = scenefam.views_from_panoramas(
+                block, config, elevation_deg=land.elevation_deg
+            )
         return {"views": out}
 
     target = _views_cache_path(land, config) if cache else None
     return _cached(target, compute, lambda got: got["views"].shape == shape, land.path)["views"]
 
 
-def landscape_table(land, views, memory, *, config: scenefam.SensorConfig, interval_deg: float,
-                    cache: bool = True) -> scenefam.RotationMatch:
+def landscape_table(
+    land, views, memory, *, config: scenefam.SensorConfig, interval_deg: float, cache: bool = True
+) -> scenefam.RotationMatch:
     """The per-node table (quiver map) of an open landscape's ``views`` (from
     ``landscape_views(land, config)``) against ``memory``; with ``cache`` kept beside the views,
     keyed also by the memory's bytes, the interval and the rotation-search code, so a second
@@ -55,8 +57,14 @@ def landscape_table(land, views, memory, *, config: scenefam.SensorConfig, inter
 
     target = None
     if cache:
-        blob = json.dumps({"memory": hashlib.sha256(memory.tobytes()).hexdigest(), "shape": memory.shape,
-                           "interval": float(interval_deg), "code": _code_digest("rotation")})
+        blob = json.dumps(
+            {
+                "memory": hashlib.sha256(memory.tobytes()).hexdigest(),
+                "shape": memory.shape,
+                "interval": float(interval_deg),
+                "code": _code_digest("rotation"),
+            }
+        )
         views_path = _views_cache_path(land, config)
         target = views_path.with_name(f"{views_path.stem}-table-{hashlib.sha256(blob.encode()).hexdigest()[:16]}.npz")
     got = _cached(target, compute, lambda got: got["familiarity"].shape == (len(views),), land.path)
@@ -102,8 +110,9 @@ def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
     else:
         stat = path.stat()
         made = [stat.st_size, stat.st_mtime_ns]
-    blob = json.dumps({"landscape": made, "sensor": config.to_dict(), "code": _code_digest("sensor")}, sort_keys=True,
-                      default=str)
+    blob = json.dumps(
+        {"landscape": made, "sensor": config.to_dict(), "code": _code_digest("sensor")}, sort_keys=True, default=str
+    )
     return path.with_name(path.name + ".views") / f"{hashlib.sha256(blob.encode()).hexdigest()[:24]}.npy"
 
 
@@ -129,29 +138,48 @@ class TrackSetup:
         return float(self.route.bearings_deg[0])
 
 
-def track_setup(land, route: Route, config: scenefam.SensorConfig, *, interval_deg: float, divisor: float,
-                reference: str = "mean_sad", memory_views=None) -> TrackSetup:
+def track_setup(
+    land,
+    route: Route,
+    config: scenefam.SensorConfig,
+    *,
+    interval_deg: float,
+    divisor: float,
+    reference: str = "mean_sad",
+    memory_views=None,
+) -> TrackSetup:
     """Views of an open landscape at ``config`` (cached beside it), the route memory (from
     ``memory_views`` when training on another landscape), the per-node table (cached) and the
     threshold."""
     views = landscape_views(land, config)
     memory = route_memory(views if memory_views is None else memory_views, route, geometry=config.geometry)
     table = landscape_table(land, views, memory, config=config, interval_deg=interval_deg)
-    threshold = familiarity_threshold(views, memory, divisor=divisor, reference=reference,
-                                      familiarity=table.familiarity)
+    threshold = familiarity_threshold(
+        views, memory, divisor=divisor, reference=reference, familiarity=table.familiarity
+    )
     return TrackSetup(land.lattice(), route, views, memory, table, threshold)
 
 
 def run_record(lattice: scenefam.Lattice, start, result) -> dict:
     """One run as ``track.json`` lists it: the start, T, D, steps, the path and every
     considered view, nodes named (transect, point)."""
+
     def name(node):
         return [int(lattice.transects[node]), int(lattice.points[node])]
 
-    return {"start": list(start), **result.summary(), "path": [name(n) for n in result.positions],
-            "headings": [round(h, 3) for h in result.headings],
-            "steps_detail": [[{"view": c.view, "node": name(c.position), "sad": c.familiarity, "bearing": c.bearing_deg}
-                              for c in s.considered] for s in result.steps]}
+    return {
+        "start": list(start),
+        **result.summary(),
+        "path": [name(n) for n in result.positions],
+        "headings": [round(h, 3) for h in result.headings],
+        "steps_detail": [
+            [
+                {"view": c.view, "node": name(c.position), "sad": c.familiarity, "bearing": c.bearing_deg}
+                for c in s.considered
+            ]
+            for s in result.steps
+        ],
+    }
 
 
 def same_lattice(a: scenefam.Lattice, b: scenefam.Lattice, name_a, name_b) -> None:
@@ -164,12 +192,15 @@ def same_lattice(a: scenefam.Lattice, b: scenefam.Lattice, name_a, name_b) -> No
         reason = f"pitch {a.pitch:g} m at origin {list(a.origin)} against {b.pitch:g} m at {list(b.origin)}"
     else:
         return
-    raise ValueError(f"{name_b} and {name_a} are surveys of different lattices ({reason}); training and tracking "
-                     "views must come from the same nodes")
+    raise ValueError(
+        f"{name_b} and {name_a} are surveys of different lattices ({reason}); training and tracking "
+        "views must come from the same nodes"
+    )
 
 
-def landscape_source(lattice, views, memory, route: Route, *, interval_deg: float, geometry: str,
-                     route_xy=None) -> LandscapeSource:
+def landscape_source(
+    lattice, views, memory, route: Route, *, interval_deg: float, geometry: str, route_xy=None
+) -> LandscapeSource:
     """A LandscapeSource whose per-node table is the quiver map of ``views`` against ``memory``
     (``route_xy``: the route's own positions when it is a free path, not lattice nodes)."""
     table = scenefam.quiver_map(views, memory, interval_deg=interval_deg, geometry=geometry)
@@ -194,8 +225,17 @@ class LiveSource:
     considered bearing, or, with ``lattice``, one lattice step in its octant (so positions stay
     on that lattice's nodes). A step into geometry or out of the world leads nowhere."""
 
-    def __init__(self, live: LiveWorld, memory, route_xy, *, config: scenefam.SensorConfig, interval_deg: float,
-                 step_m: float = 0.127, lattice: scenefam.Lattice | None = None):
+    def __init__(
+        self,
+        live: LiveWorld,
+        memory,
+        route_xy,
+        *,
+        config: scenefam.SensorConfig,
+        interval_deg: float,
+        step_m: float = 0.127,
+        lattice: scenefam.Lattice | None = None,
+    ):
         if not step_m > 0:
             raise ValueError(f"step_m={step_m!r} must be a positive length in metres")
         self.live, self.memory, self.config = live, memory, config
@@ -219,8 +259,9 @@ class LiveSource:
         key = self.key(position)
         if key not in self._cache:
             view = self.live.view(position[0], position[1], 0.0, self.config)
-            match = scenefam.rotation_search(view[None], self.memory, interval_deg=self.interval,
-                                             geometry=self.config.geometry)
+            match = scenefam.rotation_search(
+                view[None], self.memory, interval_deg=self.interval, geometry=self.config.geometry
+            )
             self._cache[key] = (float(match.familiarity[0]), float(match.bearing_deg[0]))
         return self._cache[key]
 

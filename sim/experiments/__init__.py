@@ -7,15 +7,25 @@ command line's choices, ``reproduce``'s order and the report's table come from t
 
 from sim.experiments.base import SurveyViews, months_later
 from sim.experiments.registry import (
-           BUILTIN,
-           Experiment,
-           Row,
-           experiment,
-           experiments,
-           register,
-           run_experiment,
-           unregister,
+    BUILTIN,
+    Experiment,
+    Row,
+    experiment,
+    experiments,
+    register,
+    run_experiment,
+    unregister,
 )
 
-__all__ = ["BUILTIN", "Experiment", "Row", "SurveyViews", "experiment", "experiments", "months_later", "register",
-           "run_experiment", "unregister"]
+__all__ = [
+    "BUILTIN",
+    "Experiment",
+    "Row",
+    "SurveyViews",
+    "experiment",
+    "experiments",
+    "months_later",
+    "register",
+    "run_experiment",
+    "unregister",
+]

@@ -37,14 +37,17 @@ class SurveyViews:
         with open_landscape(path) as land:
             lat = land.lattice()
             world = land.metadata.get("world", {})
-            known = {r["name"]: (tuple(r["transects"]), tuple(r["points"]))
-                     for r in (world.get("survey") or {}).get("regions", [])}
+            known = {
+                r["name"]: (tuple(r["transects"]), tuple(r["points"]))
+                for r in (world.get("survey") or {}).get("regions", [])
+            }
             keep = np.ones(len(lat), bool)
             if regions is not None and known:
                 missing = [name for name in regions if name not in known]
                 if missing:
-                    raise ValueError(f"{path}: its survey has no region {missing[0]!r}; it has "
-                                     f"{', '.join(map(repr, known))}")
+                    raise ValueError(
+                        f"{path}: its survey has no region {missing[0]!r}; it has {', '.join(map(repr, known))}"
+                    )
                 keep = np.zeros(len(lat), bool)
                 for name in regions:
                     keep |= _inside(lat, *known[name])
@@ -66,13 +69,21 @@ class SurveyViews:
 
     def camera(self) -> dict:
         """Camera settings whose panoramas match the survey's (with the default cube face)."""
-        return {"face_size": 128, "width": self.panoramas.shape[2], "height": self.panoramas.shape[1],
-                "elevation_deg": self.elevation_deg}
+        return {
+            "face_size": 128,
+            "width": self.panoramas.shape[2],
+            "height": self.panoramas.shape[1],
+            "elevation_deg": self.elevation_deg,
+        }
 
 
 def _inside(lattice: scenefam.Lattice, transects, points) -> np.ndarray:
-    return ((lattice.transects >= transects[0]) & (lattice.transects <= transects[1])
-            & (lattice.points >= points[0]) & (lattice.points <= points[1]))
+    return (
+        (lattice.transects >= transects[0])
+        & (lattice.transects <= transects[1])
+        & (lattice.points >= points[0])
+        & (lattice.points <= points[1])
+    )
 
 
 def months_later(world, *, seed: int):
@@ -82,13 +93,23 @@ def months_later(world, *, seed: int):
     return worlds.perturb(world, moved=4, max_shift=0.3, seed=seed)
 
 
-def route_setup(survey: SurveyViews, route: Route, n: int, *, interval: float, levels: int = 10,
-                geometry: str = "polar", memory=None, route_xy=None):
+def route_setup(
+    survey: SurveyViews,
+    route: Route,
+    n: int,
+    *,
+    interval: float,
+    levels: int = 10,
+    geometry: str = "polar",
+    memory=None,
+    route_xy=None,
+):
     """The views at ``n`` px, the route's memory and the per-node table the agent reads."""
     views = survey.views(n, levels, geometry)
     memory = route_memory(views, route, geometry=geometry) if memory is None else memory
-    source = landscape_source(survey.lattice, views, memory, route, interval_deg=interval, geometry=geometry,
-                              route_xy=route_xy)
+    source = landscape_source(
+        survey.lattice, views, memory, route, interval_deg=interval, geometry=geometry, route_xy=route_xy
+    )
     return views, memory, source
 
 
@@ -109,8 +130,11 @@ def starts_outside_goal(lat, route, starts: int) -> list[tuple[int, int]]:
     step) moves to the nearest node outside it, keeping its row where it can."""
     cols = 7 if starts >= 7 else starts
     rows_n = max(1, int(np.ceil(starts / cols)))
-    grid = [(int(t), int(p)) for t in np.rint(np.linspace(3, lat.transects.max() - 2, rows_n))
-            for p in np.rint(np.linspace(4, lat.points.max() - 3, cols))][:starts]
+    grid = [
+        (int(t), int(p))
+        for t in np.rint(np.linspace(3, lat.transects.max() - 2, rows_n))
+        for p in np.rint(np.linspace(4, lat.points.max() - 3, cols))
+    ][:starts]
     end_t, end_p = int(lat.transects[route.nodes[-1]]), int(lat.points[route.nodes[-1]])
     goal = np.maximum(np.abs(lat.transects - end_t), np.abs(lat.points - end_p)) <= 2
     out = []

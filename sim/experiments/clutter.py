@@ -15,9 +15,20 @@ from sim.io.files import write_csv
 from sim.plots.maps import _plt
 
 
-def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.arange(0, 1.01, 0.1), 2)),
-            seeds=(0, 1, 2), frames: int = 50, resolution: int = 20, cache: Path | None = None, camera=None, gl="auto",
-            workers=None) -> dict:
+def run(
+    survey,
+    out: Path,
+    *,
+    family: str = "glc_f2",
+    levels=tuple(np.round(np.arange(0, 1.01, 0.1), 2)),
+    seeds=(0, 1, 2),
+    frames: int = 50,
+    resolution: int = 20,
+    cache: Path | None = None,
+    camera=None,
+    gl="auto",
+    workers=None,
+) -> dict:
     """One corridor family from bare (clutter 0) to densely furnished (1): aliasing index,
     false-minimum rate and recapitulation success along a route, against clutter."""
     import worlds
@@ -35,14 +46,26 @@ def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.a
     for level in levels:
         idx, fmr = [], []
         for seed in seeds:
-            (matrix, curve), = corridor_curves([family], cache, frames=frames, camera=camera, gl=gl,
-                                                workers=workers, clutter=float(level), seed=seed).values()
+            ((matrix, curve),) = corridor_curves(
+                [family], cache, frames=frames, camera=camera, gl=gl, workers=workers, clutter=float(level), seed=seed
+            ).values()
             idx.append(curve.aliasing_index)
             fmr.append(false_minimum_rate(matrix))
-        world = base.replace(clutter=float(level), seed=seeds[0], survey=SurveySpec(
-            origin=base.survey.origin, pitch=base.survey.pitch, regions=(Region("band", (2, 4), (1, 120)),)))
-        land = run_survey(world, cache / f"{family}-band-{world.spec_hash()[:10]}.h5", camera=camera, gl=gl,
-                          workers=workers, progress=False)
+        world = base.replace(
+            clutter=float(level),
+            seed=seeds[0],
+            survey=SurveySpec(
+                origin=base.survey.origin, pitch=base.survey.pitch, regions=(Region("band", (2, 4), (1, 120)),)
+            ),
+        )
+        land = run_survey(
+            world,
+            cache / f"{family}-band-{world.spec_hash()[:10]}.h5",
+            camera=camera,
+            gl=gl,
+            workers=workers,
+            progress=False,
+        )
         band = SurveyViews.load(land)
         lat = band.lattice
         route = route_from_waypoints(lat, [(3, 5), (3, 115)])
@@ -51,14 +74,28 @@ def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.a
         threshold = familiarity_threshold(views, memory, divisor=4)
         source = landscape_source(lat, views, memory, route, interval_deg=1, geometry="polar")
         starts = [(t, p) for t in (2, 4) for p in (3, 15, 27, 39, 51)]
-        wins = sum(track(source, start=lat.index(t, p), heading_deg=90.0, threshold=threshold,
-                         max_steps=400).success for t, p in starts)
+        wins = sum(
+            track(source, start=lat.index(t, p), heading_deg=90.0, threshold=threshold, max_steps=400).success
+            for t, p in starts
+        )
         finite = [v for v in idx if np.isfinite(v)]
-        summary[float(level)] = {"aliasing_index_mean": float(np.mean(finite)) if finite else None,
-                                 "with_minima": len(finite), "false_minimum_rate": float(np.mean(fmr)),
-                                 "success": wins, "starts": len(starts)}
-        rows.append((float(level), len(finite), round(float(np.mean(finite)), 1) if finite else "",
-                     round(float(np.mean(fmr)), 3), wins, len(starts)))
+        summary[float(level)] = {
+            "aliasing_index_mean": float(np.mean(finite)) if finite else None,
+            "with_minima": len(finite),
+            "false_minimum_rate": float(np.mean(fmr)),
+            "success": wins,
+            "starts": len(starts),
+        }
+        rows.append(
+            (
+                float(level),
+                len(finite),
+                round(float(np.mean(finite)), 1) if finite else "",
+                round(float(np.mean(fmr)), 3),
+                wins,
+                len(starts),
+            )
+        )
     plt = _plt()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     x = [r[0] for r in rows]
@@ -67,22 +104,32 @@ def run(survey, out: Path, *, family: str = "glc_f2", levels=tuple(np.round(np.a
     axes[1].plot(x, [r[3] for r in rows], "o-")
     axes[1].set(title="false-minimum rate", xlabel="clutter")
     axes[2].plot(x, [r[4] / r[5] for r in rows], "o-")
-    axes[2].set(title=f"recapitulation success ({resolution}x{resolution}, threshold 4)", xlabel="clutter", ylim=(0, 1.05))
+    axes[2].set(
+        title=f"recapitulation success ({resolution}x{resolution}, threshold 4)", xlabel="clutter", ylim=(0, 1.05)
+    )
     fig.tight_layout()
     save(fig, out / "clutter.png")
-    write_csv(out / "results.csv", ["clutter", "paths_with_minima", "aliasing_index_mean", "false_minimum_rate",
-                                    "successes", "starts"], rows)
+    write_csv(
+        out / "results.csv",
+        ["clutter", "paths_with_minima", "aliasing_index_mean", "false_minimum_rate", "successes", "starts"],
+        rows,
+    )
     fm = [r[3] for r in rows]
     su = [r[4] / r[5] for r in rows]
     trend = np.corrcoef(x, fm)[0, 1] if np.std(fm) > 0 else 0.0
     trend_s = np.corrcoef(x, su)[0, 1] if np.std(su) > 0 else 0.0
-    lines = [f"Clutter sweep (new): {family} at clutter {', '.join(f'{v:g}' for v in x)}, seeds {list(seeds)}, "
-             f"{frames} scenes per path; recapitulation along the band's centre from {rows[0][5]} starts",
-             *(f"  clutter {r[0]:.1f}: minima on {r[1]}/{len(seeds)} paths, index {r[2] if r[2] != '' else '-'}, "
-               f"false minima {r[3]:.3f}, success {r[4]}/{r[5]}" for r in rows),
-             f"what it shows: correlation with clutter of the false-minimum rate {trend:+.2f} and of recapitulation "
-             f"success {trend_s:+.2f} ({'more' if trend < 0 else 'less' if trend > 0 else 'no change in'} "
-             "distinct scenes as clutter rises)"]
+    lines = [
+        f"Clutter sweep (new): {family} at clutter {', '.join(f'{v:g}' for v in x)}, seeds {list(seeds)}, "
+        f"{frames} scenes per path; recapitulation along the band's centre from {rows[0][5]} starts",
+        *(
+            f"  clutter {r[0]:.1f}: minima on {r[1]}/{len(seeds)} paths, index {r[2] if r[2] != '' else '-'}, "
+            f"false minima {r[3]:.3f}, success {r[4]}/{r[5]}"
+            for r in rows
+        ),
+        f"what it shows: correlation with clutter of the false-minimum rate {trend:+.2f} and of recapitulation "
+        f"success {trend_s:+.2f} ({'more' if trend < 0 else 'less' if trend > 0 else 'no change in'} "
+        "distinct scenes as clutter rises)",
+    ]
     return {"levels": summary, "lines": lines}
 
 

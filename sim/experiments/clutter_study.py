@@ -9,8 +9,16 @@ from sim.experiments.base import SurveyViews
 from sim.experiments.registry import Experiment, Row
 
 
-def run(survey: SurveyViews, out: Path, *, quick: bool = False, cache: Path | None = None, camera=None,
-                  gl: str = "auto", workers: int | None = None) -> dict:
+def run(
+    survey: SurveyViews,
+    out: Path,
+    *,
+    quick: bool = False,
+    cache: Path | None = None,
+    camera=None,
+    gl: str = "auto",
+    workers: int | None = None,
+) -> dict:
     """The built-in clutter-study sweep (``sim/sweeps/clutter-study.toml``) on a LocalCluster:
     recapitulation and aliasing in the lab and a corridor from clutter 0 to 1. Its landscapes and cells are
     kept in ``cache`` (resumable); the figure and summary come here. ``survey`` is unused: the
@@ -31,8 +39,10 @@ def run(survey: SurveyViews, out: Path, *, quick: bool = False, cache: Path | No
         for measure in ("success_rate", "aliasing_index", "false_minimum_rate"):
             by_world = table.setdefault(measure, {}).setdefault(g["world"], {})
             by_world.setdefault(str(g["resolution"]), {})[str(g["clutter"])] = g[measure]
-    lines = [f"clutter study ({'quick' if quick else 'full'}): {sweep.description}",
-             f"{done['cells']} cells, {done['rows']} rows; {done['computed']} computed now"]
+    lines = [
+        f"clutter study ({'quick' if quick else 'full'}): {sweep.description}",
+        f"{done['cells']} cells, {done['rows']} rows; {done['computed']} computed now",
+    ]
     lines += (folder / "summary.txt").read_text().splitlines()[2:]
     return {**table, "groups": groups, "sweep_folder": str(folder), "lines": lines}
 

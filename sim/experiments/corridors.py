@@ -10,8 +10,20 @@ import numpy as np
 import scenefam
 from scenefam.aliasing import nearest_curve
 
-SETTINGS = ("glc_f2", "cec_f4", "cec_f1", "sec_f1", "sec_f2", "sec_f2a", "rh_f1", "dh_bsmt", "em_bsmt", "c_d_tnl",
-            "d_e_tnl", "brooks_walk")
+SETTINGS = (
+    "glc_f2",
+    "cec_f4",
+    "cec_f1",
+    "sec_f1",
+    "sec_f2",
+    "sec_f2a",
+    "rh_f1",
+    "dh_bsmt",
+    "em_bsmt",
+    "c_d_tnl",
+    "d_e_tnl",
+    "brooks_walk",
+)
 CORRIDOR_SENSOR = dict(resolution=100, levels=100, geometry="polar")
 
 
@@ -19,8 +31,18 @@ def render_path(world, out_file, *, frames: int, both_directions: bool, camera, 
     from sim.render.survey import path_length, render_trajectory
 
     path = world.trajectories[0].waypoints
-    return render_trajectory(world, path, out_file, speed=path_length(path) / (frames - 1), fps=1.0,
-                             both_directions=both_directions, camera=camera, gl=gl, workers=workers, progress=False)
+    return render_trajectory(
+        world,
+        path,
+        out_file,
+        speed=path_length(path) / (frames - 1),
+        fps=1.0,
+        both_directions=both_directions,
+        camera=camera,
+        gl=gl,
+        workers=workers,
+        progress=False,
+    )
 
 
 def file_views(path, config, *, direction: int | None = None, block: int = 256):
@@ -32,8 +54,12 @@ def file_views(path, config, *, direction: int | None = None, block: int = 256):
         index = np.flatnonzero(keep)
         for start in range(0, index.size, block):
             sel = index[start : start + block]
-            yield sel, scenefam.views_from_panoramas(land.panoramas[sel[0] : sel[-1] + 1][sel - sel[0]], config,
-                                                     elevation_deg=land.elevation_deg)
+            yield (
+                sel,
+                scenefam.views_from_panoramas(
+                    land.panoramas[sel[0] : sel[-1] + 1][sel - sel[0]], config, elevation_deg=land.elevation_deg
+                ),
+            )
 
 
 def corridor_curves(names, cache: Path, *, frames, camera, gl, workers, clutter=None, seed=None):
@@ -46,8 +72,9 @@ def corridor_curves(names, cache: Path, *, frames, camera, gl, workers, clutter=
         if clutter is not None:
             world = world.replace(clutter=clutter, seed=seed)
         tag = f"{world.name}-{world.spec_hash()[:10]}-f{frames}"
-        f = render_path(world, cache / f"{tag}.h5", frames=frames, both_directions=False, camera=camera, gl=gl,
-                         workers=workers)
+        f = render_path(
+            world, cache / f"{tag}.h5", frames=frames, both_directions=False, camera=camera, gl=gl, workers=workers
+        )
         views = np.concatenate([v for _, v in file_views(f, config)])
         matrix = scenefam.sad_all_pairs(views)
         out[name] = (matrix, nearest_curve(matrix, nearest=min(25, frames - 1)))

@@ -18,9 +18,20 @@ from sim.plots.maps import save_maps
 PATH = [(6.06, 1.64), (6.06, 5.45), (1.45, 5.45), (1.45, 1.6), (2.25, 1.3)]
 
 
-def run(survey: SurveyViews, out: Path, *, world_name: str = "lab", resolutions=(5, 10, 20, 40, 80, 100),
-          interval: float = 1.0, divisor: float = 4.0, frames: int = 50, corner_radius: float = CORNER_RADIUS_M,
-          camera=None, gl: str = "auto", workers: int | None = None) -> dict:
+def run(
+    survey: SurveyViews,
+    out: Path,
+    *,
+    world_name: str = "lab",
+    resolutions=(5, 10, 20, 40, 80, 100),
+    interval: float = 1.0,
+    divisor: float = 4.0,
+    frames: int = 50,
+    corner_radius: float = CORNER_RADIUS_M,
+    camera=None,
+    gl: str = "auto",
+    workers: int | None = None,
+) -> dict:
     """A U-shaped route from 50 frames rendered along a free path in a perturbed copy of the
     laboratory ("months later"), the cart turning its corners on ``corner_radius`` metres,
     recapitulated on the original survey with views 1-3."""
@@ -34,8 +45,18 @@ def run(survey: SurveyViews, out: Path, *, world_name: str = "lab", resolutions=
     length = path_length(PATH, corner_radius=corner_radius)
     traj_file = out / "fig10_trajectory.h5"
     cam = camera or PanoramaCamera(**survey.camera())
-    render_trajectory(later, PATH, traj_file, speed=length / (frames - 1), fps=1.0, corner_radius=corner_radius,
-                      camera=cam, gl=gl, workers=workers, progress=False)
+    render_trajectory(
+        later,
+        PATH,
+        traj_file,
+        speed=length / (frames - 1),
+        fps=1.0,
+        corner_radius=corner_radius,
+        camera=cam,
+        gl=gl,
+        workers=workers,
+        progress=False,
+    )
     with open_landscape(traj_file) as traj:
         frame_panos = traj.panoramas[()]
         frame_xy = np.column_stack([traj.nodes["x"], traj.nodes["y"]])
@@ -48,26 +69,49 @@ def run(survey: SurveyViews, out: Path, *, world_name: str = "lab", resolutions=
         memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=cam.elevation_deg)  # own headings
         views, memory, source = route_setup(survey, route, n, interval=interval, memory=memory, route_xy=frame_xy)
         threshold = familiarity_threshold(views, memory, divisor=divisor)
-        result, (agent_path, considered) = run_agent(source, lat, int(nearest[0]), float(frame_heading[0]), threshold,
-                                                views=3, max_steps=400)
+        result, (agent_path, considered) = run_agent(
+            source, lat, int(nearest[0]), float(frame_heading[0]), threshold, views=3, max_steps=400
+        )
         outcome[n] = result.summary()
-        rows.append((n, int(result.success), result.T, round(result.D, 3), len(result.steps),
-                     round(result.end_distance, 3), result.failure_mode or ""))
-        panels.append({"lattice": lat, "table": source.table, "route_xy": frame_xy,
-                       "runs": [(agent_path, considered, result.success)], "arrows": False,
-                       "title": f"Fig 10 {n}x{n} (views 1-3): {'success' if result.success else result.failure_mode}, "
-                                f"D = {result.D:.1f} m"})
+        rows.append(
+            (
+                n,
+                int(result.success),
+                result.T,
+                round(result.D, 3),
+                len(result.steps),
+                round(result.end_distance, 3),
+                result.failure_mode or "",
+            )
+        )
+        panels.append(
+            {
+                "lattice": lat,
+                "table": source.table,
+                "route_xy": frame_xy,
+                "runs": [(agent_path, considered, result.success)],
+                "arrows": False,
+                "title": f"Fig 10 {n}x{n} (views 1-3): {'success' if result.success else result.failure_mode}, "
+                f"D = {result.D:.1f} m",
+            }
+        )
     save_maps(out / "fig10_maps.png", panels, ncols=3)
-    write_csv(out / "results.csv", ["resolution", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"], rows)
-    lines = [f"Fig 10: U-shaped cart path ({frames} frames, {length:.1f} m, corners rounded on {corner_radius:g} m) "
-             "rendered in a perturbed lab "
-             "(4 objects moved up to 0.3 m, lights changed), recapitulated on the original survey, views 1-3, "
-             f"{interval:g} deg, threshold {divisor:g}",
-             *(f"{n}x{n}: {'success' if o['success'] else 'failed (' + str(o['failure_mode']) + ')'}, T = {o['T']}, "
-               f"D = {o['D']:.1f} m, {o['steps']} steps"
-               + ("" if o["success"] else f", ended {o['end_distance_m']:.1f} m from the end")
-               for n, o in outcome.items()),
-             "paper: recapitulated at every resolution; more accurately at higher resolutions than at 10x10"]
+    write_csv(
+        out / "results.csv", ["resolution", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"], rows
+    )
+    lines = [
+        f"Fig 10: U-shaped cart path ({frames} frames, {length:.1f} m, corners rounded on {corner_radius:g} m) "
+        "rendered in a perturbed lab "
+        "(4 objects moved up to 0.3 m, lights changed), recapitulated on the original survey, views 1-3, "
+        f"{interval:g} deg, threshold {divisor:g}",
+        *(
+            f"{n}x{n}: {'success' if o['success'] else 'failed (' + str(o['failure_mode']) + ')'}, T = {o['T']}, "
+            f"D = {o['D']:.1f} m, {o['steps']} steps"
+            + ("" if o["success"] else f", ended {o['end_distance_m']:.1f} m from the end")
+            for n, o in outcome.items()
+        ),
+        "paper: recapitulated at every resolution; more accurately at higher resolutions than at 10x10",
+    ]
     return {"runs": outcome, "corner_radius_m": corner_radius, "lines": lines}
 
 
@@ -80,7 +124,12 @@ SPEC = Experiment(
     quick={"resolutions": (10,), "frames": 12},
     rows=(
         Row("success, 10x10 (views 1-3)", "runs/10/success", "recapitulated"),
-        Row("success, 40x40 (views 1-3)", "runs/40/success", "recapitulated",
-            "recapitulated at every resolution", lambda r: all(v["success"] for v in r["runs"].values())),
+        Row(
+            "success, 40x40 (views 1-3)",
+            "runs/40/success",
+            "recapitulated",
+            "recapitulated at every resolution",
+            lambda r: all(v["success"] for v in r["runs"].values()),
+        ),
     ),
 )

@@ -13,8 +13,17 @@ from sim.io.files import write_csv
 from sim.plots.maps import _plt
 
 
-def run(survey, out: Path, *, frames: int = 50, cache: Path | None = None, camera=None, gl="auto", workers=None,
-          settings=SETTINGS) -> dict:
+def run(
+    survey,
+    out: Path,
+    *,
+    frames: int = 50,
+    cache: Path | None = None,
+    camera=None,
+    gl="auto",
+    workers=None,
+    settings=SETTINGS,
+) -> dict:
     """Scenes along each setting's centre line: the SAD matrix, the nearest-25 curve, its
     local minima and the aliasing index, settings ranked."""
     from sim.render.camera import PanoramaCamera
@@ -35,31 +44,51 @@ def run(survey, out: Path, *, frames: int = 50, cache: Path | None = None, camer
         ax = axes2.flat[k]
         ax.errorbar(c.offsets, c.mean, yerr=c.sd, fmt="-", color="k", ecolor="0.7", capsize=1)
         ax.plot(c.offsets[c.minima], c.mean[c.minima], "v", color="tab:red")
-        ax.set(title=f"{name}: index {c.aliasing_index:.0f}" if c.minima.size else f"{name}: no minima",
-               xlabel="scenes away")
-        rows.append((name, len(c.minima), " ".join(map(str, c.minima)), round(float(c.mean[1]), 1),
-                     round(c.aliasing_index, 1) if c.minima.size else "", int(off.min())))
-    for ax in list(axes.flat)[len(settings):] + list(axes2.flat)[len(settings):]:
+        ax.set(
+            title=f"{name}: index {c.aliasing_index:.0f}" if c.minima.size else f"{name}: no minima",
+            xlabel="scenes away",
+        )
+        rows.append(
+            (
+                name,
+                len(c.minima),
+                " ".join(map(str, c.minima)),
+                round(float(c.mean[1]), 1),
+                round(c.aliasing_index, 1) if c.minima.size else "",
+                int(off.min()),
+            )
+        )
+    for ax in list(axes.flat)[len(settings) :] + list(axes2.flat)[len(settings) :]:
         ax.axis("off")
     fig.tight_layout()
     fig2.tight_layout()
     save(fig, out / "fig11_matrices.png")
     save(fig2, out / "fig11_nearest.png")
     ranked = sorted(rows, key=lambda r: (r[4] == "", r[4] if r[4] != "" else 0))
-    write_csv(out / "results.csv", ["setting", "local_minima", "minima_offsets", "nearest_sad", "aliasing_index",
-                                    "min_offdiagonal_sad"], ranked)
+    write_csv(
+        out / "results.csv",
+        ["setting", "local_minima", "minima_offsets", "nearest_sad", "aliasing_index", "min_offdiagonal_sad"],
+        ranked,
+    )
     corridors = [r for r in rows if r[0] != "brooks_walk"]
     walk = [r for r in rows if r[0] == "brooks_walk"]
-    lines = [f"Fig 11: {frames} scenes along each setting's centre line, 100x100, 100 levels, histogram-equalised, "
-             "circularised; ranked by aliasing index (lowest local minimum - nearest-scene SAD; lower = more alias-prone)",
-             *(f"  {i + 1:2d}. {r[0]:12s} minima {r[1]:2d}  index {r[4] if r[4] != '' else '-':>8}  "
-               f"min off-diagonal SAD {r[5]}" for i, r in enumerate(ranked)),
-             f"corridors with local minima: {sum(r[1] > 0 for r in corridors)}/{len(corridors)}"
-             + (f"; walkway minima: {walk[0][1]}" if walk else "")
-             + f"; any off-diagonal SAD of 0: {'yes' if any(r[5] == 0 for r in rows) else 'no'}",
-             "paper: every corridor has local minima, the outdoor walkway has none, no off-diagonal SAD reaches zero"]
-    return {"settings": {r[0]: {"minima": r[1], "aliasing_index": r[4], "min_offdiagonal": r[5]} for r in rows},
-            "lines": lines}
+    lines = [
+        f"Fig 11: {frames} scenes along each setting's centre line, 100x100, 100 levels, histogram-equalised, "
+        "circularised; ranked by aliasing index (lowest local minimum - nearest-scene SAD; lower = more alias-prone)",
+        *(
+            f"  {i + 1:2d}. {r[0]:12s} minima {r[1]:2d}  index {r[4] if r[4] != '' else '-':>8}  "
+            f"min off-diagonal SAD {r[5]}"
+            for i, r in enumerate(ranked)
+        ),
+        f"corridors with local minima: {sum(r[1] > 0 for r in corridors)}/{len(corridors)}"
+        + (f"; walkway minima: {walk[0][1]}" if walk else "")
+        + f"; any off-diagonal SAD of 0: {'yes' if any(r[5] == 0 for r in rows) else 'no'}",
+        "paper: every corridor has local minima, the outdoor walkway has none, no off-diagonal SAD reaches zero",
+    ]
+    return {
+        "settings": {r[0]: {"minima": r[1], "aliasing_index": r[4], "min_offdiagonal": r[5]} for r in rows},
+        "lines": lines,
+    }
 
 
 SPEC = Experiment(
@@ -71,11 +100,26 @@ SPEC = Experiment(
     cache=True,
     quick={"frames": 12, "settings": ("glc_f2", "brooks_walk")},
     rows=(
-        Row("local minima, glc_f2", "settings/glc_f2/minima", "present",
-            "corridors have local minima", lambda r: r["settings"]["glc_f2"]["minima"] > 0),
-        Row("local minima, brooks_walk (outdoor)", "settings/brooks_walk/minima", "0",
-            "the walkway has none", lambda r: r["settings"]["brooks_walk"]["minima"] == 0),
-        Row("smallest off-diagonal SAD, glc_f2", "settings/glc_f2/min_offdiagonal", "> 0",
-            "no two scenes are identical", lambda r: r["settings"]["glc_f2"]["min_offdiagonal"] > 0),
+        Row(
+            "local minima, glc_f2",
+            "settings/glc_f2/minima",
+            "present",
+            "corridors have local minima",
+            lambda r: r["settings"]["glc_f2"]["minima"] > 0,
+        ),
+        Row(
+            "local minima, brooks_walk (outdoor)",
+            "settings/brooks_walk/minima",
+            "0",
+            "the walkway has none",
+            lambda r: r["settings"]["brooks_walk"]["minima"] == 0,
+        ),
+        Row(
+            "smallest off-diagonal SAD, glc_f2",
+            "settings/glc_f2/min_offdiagonal",
+            "> 0",
+            "no two scenes are identical",
+            lambda r: r["settings"]["glc_f2"]["min_offdiagonal"] > 0,
+        ),
     ),
 )

@@ -15,8 +15,18 @@ from sim.io.files import write_csv
 from sim.plots.maps import _plt
 
 
-def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache: Path | None = None, camera=None,
-          gl="auto", workers=None, settings=SETTINGS) -> dict:
+def run(
+    survey,
+    out: Path,
+    *,
+    frames_per_run: int = 954,
+    focal: int = 10,
+    cache: Path | None = None,
+    camera=None,
+    gl="auto",
+    workers=None,
+    settings=SETTINGS,
+) -> dict:
     """Ten focal corridor-survey scenes against every frame of every setting (both directions)
     and the lab and corridor surveys, streamed file by file."""
     import worlds
@@ -31,8 +41,15 @@ def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache:
     focal_views = scenefam.views_from_panoramas(survey.panoramas[chosen], config, elevation_deg=survey.elevation_deg)
     sources = [("survey", survey.path)]
     for name in settings:
-        f = render_path(worlds.load_world(name), cache / f"{name}-all-f{frames_per_run}.h5", frames=frames_per_run,
-                         both_directions=True, camera=camera or PanoramaCamera(), gl=gl, workers=workers)
+        f = render_path(
+            worlds.load_world(name),
+            cache / f"{name}-all-f{frames_per_run}.h5",
+            frames=frames_per_run,
+            both_directions=True,
+            camera=camera or PanoramaCamera(),
+            gl=gl,
+            workers=workers,
+        )
         sources.append((name, f))
     sads, labels, ids = [], [], []
     for label, f in sources:
@@ -57,25 +74,44 @@ def run(survey, out: Path, *, frames_per_run: int = 954, focal: int = 10, cache:
         foreign += int((~is_survey).sum())
         recall = neighbour_recall(ids[best8][is_survey].tolist(), lat.neighbours(node).tolist())
         recalls.append(recall)
-        rows.append((int(lat.transects[node]), int(lat.points[node]), round(recall, 3), int((~is_survey).sum()),
-                     int(np.sort(row[others])[0])))
+        rows.append(
+            (
+                int(lat.transects[node]),
+                int(lat.points[node]),
+                round(recall, 3),
+                int((~is_survey).sum()),
+                int(np.sort(row[others])[0]),
+            )
+        )
         axes[0].plot(row, lw=0.3)
         axes[1].plot(row[order], lw=0.3)
         axes[2].plot(np.sort(row), lw=0.8)
-    axes[0].set(title=f"Fig 12: {len(chosen)} focal corridor scenes vs all {n_scenes} scenes (file order)", ylabel="SAD")
+    axes[0].set(
+        title=f"Fig 12: {len(chosen)} focal corridor scenes vs all {n_scenes} scenes (file order)", ylabel="SAD"
+    )
     axes[1].set(title="randomised order", ylabel="SAD")
     axes[2].set(title="rank-ordered", ylabel="SAD", xlabel="scene", xscale="log")
     fig.tight_layout()
     save(fig, out / "fig12_traces.png")
-    write_csv(out / "results.csv", ["focal_transect", "focal_point", "best8_neighbour_share", "best8_from_elsewhere",
-                                    "best_sad"], rows)
-    lines = [f"Fig 12: {len(chosen)} focal scenes from the corridor survey against {n_scenes} scenes "
-             f"(lab_corridor survey + {len(settings)} settings x 2 directions x {frames_per_run} frames)",
-             f"share of each focal scene's 8 most similar scenes that are its lattice neighbours: mean "
-             f"{np.mean(recalls):.2f} (min {np.min(recalls):.2f}); of the {8 * len(chosen)} best matches, {foreign} "
-             "come from other settings",
-             "paper: no aliasing; the 8 most similar scenes of each focal scene are its neighbours"]
-    return {"scenes": int(n_scenes), "mean_recall": float(np.mean(recalls)), "foreign_in_best8": foreign, "lines": lines}
+    write_csv(
+        out / "results.csv",
+        ["focal_transect", "focal_point", "best8_neighbour_share", "best8_from_elsewhere", "best_sad"],
+        rows,
+    )
+    lines = [
+        f"Fig 12: {len(chosen)} focal scenes from the corridor survey against {n_scenes} scenes "
+        f"(lab_corridor survey + {len(settings)} settings x 2 directions x {frames_per_run} frames)",
+        f"share of each focal scene's 8 most similar scenes that are its lattice neighbours: mean "
+        f"{np.mean(recalls):.2f} (min {np.min(recalls):.2f}); of the {8 * len(chosen)} best matches, {foreign} "
+        "come from other settings",
+        "paper: no aliasing; the 8 most similar scenes of each focal scene are its neighbours",
+    ]
+    return {
+        "scenes": int(n_scenes),
+        "mean_recall": float(np.mean(recalls)),
+        "foreign_in_best8": foreign,
+        "lines": lines,
+    }
 
 
 SPEC = Experiment(
@@ -89,9 +125,19 @@ SPEC = Experiment(
     quick={"frames_per_run": 6, "focal": 3, "settings": ("glc_f2",)},
     rows=(
         Row("scenes compared", "scenes", "25,703"),
-        Row("share of the 8 best matches that are lattice neighbours", "mean_recall", "all",
-            "the 8 best matches are neighbours", lambda r: r["mean_recall"] == 1.0),
-        Row("best matches from other settings", "foreign_in_best8", "0",
-            "no best match from another setting", lambda r: r["foreign_in_best8"] == 0),
+        Row(
+            "share of the 8 best matches that are lattice neighbours",
+            "mean_recall",
+            "all",
+            "the 8 best matches are neighbours",
+            lambda r: r["mean_recall"] == 1.0,
+        ),
+        Row(
+            "best matches from other settings",
+            "foreign_in_best8",
+            "0",
+            "no best match from another setting",
+            lambda r: r["foreign_in_best8"] == 0,
+        ),
     ),
 )

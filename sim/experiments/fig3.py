@@ -31,22 +31,41 @@ def run(survey, out: Path, *, resolution: int = 100, levels: int = 10) -> dict:
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     px, ty = np.meshgrid(np.arange(table.shape[1]) + p0, np.arange(table.shape[0]) + t0)
     ax.plot_surface(px, ty, grid, cmap="viridis", linewidth=0)
-    ax.set(xlabel="point", ylabel="transect", zlabel="mean SAD", title=f"Fig 3: familiarity landscape ({resolution}x{resolution})")
+    ax.set(
+        xlabel="point",
+        ylabel="transect",
+        zlabel="mean SAD",
+        title=f"Fig 3: familiarity landscape ({resolution}x{resolution})",
+    )
     ax2 = fig.add_subplot(1, 2, 2)
-    im = ax2.imshow(grid, origin="lower", cmap="viridis", extent=(p0 - 0.5, p0 + table.shape[1] - 0.5,
-                                                                 t0 - 0.5, t0 + table.shape[0] - 0.5))
+    im = ax2.imshow(
+        grid,
+        origin="lower",
+        cmap="viridis",
+        extent=(p0 - 0.5, p0 + table.shape[1] - 0.5, t0 - 0.5, t0 + table.shape[0] - 0.5),
+    )
     fig.colorbar(im, ax=ax2, label="mean SAD")
     ax2.set(xlabel="point (west to east)", ylabel="transect (south to north)", title="seen from above")
     save(fig, out / "fig3_landscape.png")
-    write_csv(out / "results.csv", ["transect", "point", "mean_sad"],
-              [(int(t), int(p), round(float(v), 3)) for t, p, v in zip(lat.transects, lat.points, land)])
-    result = {"middle_mean": float(middle), "door_t40_p1": door, "max": float(land.max()),
-              "max_at": [int(lat.transects[top]), int(lat.points[top])], "min": float(land.min()),
-              "ridge_t22_23_minus_flanks": float(ridge)}
-    lines = [f"Fig 3: familiarity landscape of the lab at {resolution}x{resolution}, {levels} levels (1800 nodes)",
-             f"middle of the room {middle:.0f}; next to the door (t40 p1) {door:.0f}; range {land.min():.0f}..{land.max():.0f} "
-             f"(max at t{result['max_at'][0]} p{result['max_at'][1]}); transects 22-23 minus their flanks: {ridge:+.0f}",
-             f"paper: {PAPER}"]
+    write_csv(
+        out / "results.csv",
+        ["transect", "point", "mean_sad"],
+        [(int(t), int(p), round(float(v), 3)) for t, p, v in zip(lat.transects, lat.points, land)],
+    )
+    result = {
+        "middle_mean": float(middle),
+        "door_t40_p1": door,
+        "max": float(land.max()),
+        "max_at": [int(lat.transects[top]), int(lat.points[top])],
+        "min": float(land.min()),
+        "ridge_t22_23_minus_flanks": float(ridge),
+    }
+    lines = [
+        f"Fig 3: familiarity landscape of the lab at {resolution}x{resolution}, {levels} levels (1800 nodes)",
+        f"middle of the room {middle:.0f}; next to the door (t40 p1) {door:.0f}; range {land.min():.0f}..{land.max():.0f} "
+        f"(max at t{result['max_at'][0]} p{result['max_at'][1]}); transects 22-23 minus their flanks: {ridge:+.0f}",
+        f"paper: {PAPER}",
+    ]
     return {**result, "lines": lines}
 
 
@@ -58,9 +77,19 @@ SPEC = Experiment(
     quick={"resolution": 20},
     rows=(
         Row("mean SAD, middle of the room", "middle_mean", "~1.2e4"),
-        Row("mean SAD, next to the door (t40 p1)", "door_t40_p1", "~1.7e4",
-            "higher by the door than mid-room", lambda r: r["door_t40_p1"] > r["middle_mean"]),
-        Row("transects 22-23 above their flanks (ridge)", "ridge_t22_23_minus_flanks", "a ridge",
-            "a ridge along t22-23", lambda r: r["ridge_t22_23_minus_flanks"] > 0),
+        Row(
+            "mean SAD, next to the door (t40 p1)",
+            "door_t40_p1",
+            "~1.7e4",
+            "higher by the door than mid-room",
+            lambda r: r["door_t40_p1"] > r["middle_mean"],
+        ),
+        Row(
+            "transects 22-23 above their flanks (ridge)",
+            "ridge_t22_23_minus_flanks",
+            "a ridge",
+            "a ridge along t22-23",
+            lambda r: r["ridge_t22_23_minus_flanks"] > 0,
+        ),
     ),
 )

@@ -35,13 +35,19 @@ def run(survey, out: Path, *, resolutions=(10, 20, 30, 40, 50, 60, 70, 80), leve
     write_csv(out / "results.csv", ["resolution", "idf_p50_m", "ridf_p50_deg", "idf_curves", "ridf_curves"], rows)
     falling_t = all(idf_p50[x] >= idf_p50[y] for x, y in zip(resolutions, resolutions[1:]))
     falling_r = all(ridf_p50[x] >= ridf_p50[y] for x, y in zip(resolutions, resolutions[1:]))
-    lines = [f"Fig 4: IDF and RIDF at {', '.join(map(str, resolutions))} ({rows[0][3]} and {rows[0][4]} folded curves)",
-             "resolution  IDF p50 (m)  paper   RIDF p50 (deg)  paper"]
+    lines = [
+        f"Fig 4: IDF and RIDF at {', '.join(map(str, resolutions))} ({rows[0][3]} and {rows[0][4]} folded curves)",
+        "resolution  IDF p50 (m)  paper   RIDF p50 (deg)  paper",
+    ]
     for n in resolutions:
-        lines.append(f"{n:4d}x{n:<4d}  {idf_p50[n]:8.3f}  {PAPER['idf_p50'].get(n, '-'):>7}   {ridf_p50[n]:10.1f}  "
-                     f"{PAPER['ridf_p50'].get(n, '-'):>7}")
-    lines.append(f"p50 falls with resolution: IDF {'yes' if falling_t else 'no'}, RIDF {'yes' if falling_r else 'no'} "
-                 "(paper: both fall)")
+        lines.append(
+            f"{n:4d}x{n:<4d}  {idf_p50[n]:8.3f}  {PAPER['idf_p50'].get(n, '-'):>7}   {ridf_p50[n]:10.1f}  "
+            f"{PAPER['ridf_p50'].get(n, '-'):>7}"
+        )
+    lines.append(
+        f"p50 falls with resolution: IDF {'yes' if falling_t else 'no'}, RIDF {'yes' if falling_r else 'no'} "
+        "(paper: both fall)"
+    )
     return {"idf_p50": idf_p50, "ridf_p50": ridf_p50, "idf_falls": falling_t, "ridf_falls": falling_r, "lines": lines}
 
 
@@ -54,11 +60,15 @@ SPEC = Experiment(
     rows=(
         Row("IDF p50 (m), 10x10", "idf_p50/10", "0.86"),
         Row("IDF p50 (m), 20x20", "idf_p50/20", "0.56"),
-        Row("IDF p50 (m), 80x80", "idf_p50/80", "0.36",
-            "IDF p50 falls as resolution rises", lambda r: r["idf_falls"]),
+        Row("IDF p50 (m), 80x80", "idf_p50/80", "0.36", "IDF p50 falls as resolution rises", lambda r: r["idf_falls"]),
         Row("RIDF p50 (deg), 10x10", "ridf_p50/10", "13.3"),
         Row("RIDF p50 (deg), 20x20", "ridf_p50/20", "9.4"),
-        Row("RIDF p50 (deg), 80x80", "ridf_p50/80", "6.0",
-            "RIDF p50 falls as resolution rises", lambda r: r["ridf_falls"]),
+        Row(
+            "RIDF p50 (deg), 80x80",
+            "ridf_p50/80",
+            "6.0",
+            "RIDF p50 falls as resolution rises",
+            lambda r: r["ridf_falls"],
+        ),
     ),
 )

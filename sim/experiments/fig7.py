@@ -15,8 +15,15 @@ ROUTE = [(6, 8), (10, 12), (14, 18), (17, 24), (22, 28), (28, 30), (33, 34), (37
 PAPER = {10: 39, 20: 40, 40: 35, 80: 34}  # successes of 56
 
 
-def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), starts: int = 56, interval: float = 1.0,
-         divisor: float = 4.0) -> dict:
+def run(
+    survey: SurveyViews,
+    out: Path,
+    *,
+    resolutions=(10, 20, 40, 80),
+    starts: int = 56,
+    interval: float = 1.0,
+    divisor: float = 4.0,
+) -> dict:
     """The simple two-curve route from 56 evenly spaced starts at four resolutions."""
     lat = survey.lattice
     route = route_from_waypoints(lat, ROUTE)
@@ -28,17 +35,51 @@ def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), starts:
         runs = []
         for t, p in grid:
             result, (path, considered) = run_agent(source, lat, lat.index(t, p), 0.0, threshold)
-            rows.append((n, t, p, int(result.success), result.T, round(result.D, 3), len(result.steps),
-                         round(result.end_distance, 3), result.failure_mode or ""))
+            rows.append(
+                (
+                    n,
+                    t,
+                    p,
+                    int(result.success),
+                    result.T,
+                    round(result.D, 3),
+                    len(result.steps),
+                    round(result.end_distance, 3),
+                    result.failure_mode or "",
+                )
+            )
             runs.append((path, considered[:0], result.success))
         counts[n] = sum(r[3] for r in rows if r[0] == n)
-        panels.append({"lattice": lat, "table": source.table, "route_xy": nodes_xy(lat, route), "runs": runs,
-                       "title": f"Fig 7 {n}x{n}: {counts[n]}/{len(grid)} reach the end", "arrows": False})
+        panels.append(
+            {
+                "lattice": lat,
+                "table": source.table,
+                "route_xy": nodes_xy(lat, route),
+                "runs": runs,
+                "title": f"Fig 7 {n}x{n}: {counts[n]}/{len(grid)} reach the end",
+                "arrows": False,
+            }
+        )
     save_maps(out / "fig7_maps.png", panels)
-    write_csv(out / "results.csv", ["resolution", "start_transect", "start_point", "success", "T", "D_m", "steps",
-                                    "end_distance_m", "failure_mode"], rows)
-    lines = [f"Fig 7: simple route, {len(grid)} starts, 10 levels, {interval:g} deg, threshold {divisor:g}",
-             "resolution  ours       paper"]
+    write_csv(
+        out / "results.csv",
+        [
+            "resolution",
+            "start_transect",
+            "start_point",
+            "success",
+            "T",
+            "D_m",
+            "steps",
+            "end_distance_m",
+            "failure_mode",
+        ],
+        rows,
+    )
+    lines = [
+        f"Fig 7: simple route, {len(grid)} starts, 10 levels, {interval:g} deg, threshold {divisor:g}",
+        "resolution  ours       paper",
+    ]
     for n in resolutions:
         paper = PAPER.get(n)
         lines.append(f"{n:4d}x{n:<4d}  {counts[n]:3d}/{len(grid)}     " + (f"{paper}/56" if paper else "-"))
@@ -55,7 +96,12 @@ SPEC = Experiment(
         Row("successes of 56, 10x10", "successes/10", "39"),
         Row("successes of 56, 20x20", "successes/20", "40"),
         Row("successes of 56, 40x40", "successes/40", "35"),
-        Row("successes of 56, 80x80", "successes/80", "34",
-            "most starts succeed at every resolution", lambda r: all(v > r["starts"] / 2 for v in r["successes"].values())),
+        Row(
+            "successes of 56, 80x80",
+            "successes/80",
+            "34",
+            "most starts succeed at every resolution",
+            lambda r: all(v > r["starts"] / 2 for v in r["successes"].values()),
+        ),
     ),
 )

@@ -13,13 +13,30 @@ from sim.plots.maps import save_maps
 # The "ou" in cursive across the lab's width (points 4-42), 98 lattice steps. The paper's
 # routes are long: its Fig 6 route holds about 75 views and its fastest Fig 8 success took
 # T = 160. The same letters at 1/1.6 this size (60 steps) let T = 70 win.
-OU = [(27, 12), (24, 5), (17, 4), (11, 7), (9, 13), (12, 18), (19, 20), (25, 17), (28, 13), (25, 23),
-      (16, 25), (11, 29), (14, 36), (20, 37), (28, 37), (32, 42)]
+OU = [
+    (27, 12),
+    (24, 5),
+    (17, 4),
+    (11, 7),
+    (9, 13),
+    (12, 18),
+    (19, 20),
+    (25, 17),
+    (28, 13),
+    (25, 23),
+    (16, 25),
+    (11, 29),
+    (14, 36),
+    (20, 37),
+    (28, 37),
+    (32, 42),
+]
 PAPER = {10: 5, 20: 6, 40: 4, 80: 6}  # successes per resolution
 
 
-def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), intervals=(1, 2, 3, 4),
-         divisors=(2, 3, 4, 5, 6)) -> dict:
+def run(
+    survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), intervals=(1, 2, 3, 4), divisors=(2, 3, 4, 5, 6)
+) -> dict:
     """The complex "ou" route over resolution x interval x threshold: success, T and D.
     Each (resolution, interval) table is computed once and shared by every threshold."""
     lat = survey.lattice
@@ -34,30 +51,58 @@ def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), interva
         for interval in intervals:
             _, _, source = route_setup(survey, route, n, interval=interval, memory=memory)
             for d in divisors:
-                result, (path, considered) = run_agent(source, lat, start, heading, mean / d, max_steps=4 * len(route) + 100)
-                rows.append((n, interval, d, int(result.success), result.T, round(result.D, 3), len(result.steps),
-                             round(result.end_distance, 3), result.failure_mode or ""))
+                result, (path, considered) = run_agent(
+                    source, lat, start, heading, mean / d, max_steps=4 * len(route) + 100
+                )
+                rows.append(
+                    (
+                        n,
+                        interval,
+                        d,
+                        int(result.success),
+                        result.T,
+                        round(result.D, 3),
+                        len(result.steps),
+                        round(result.end_distance, 3),
+                        result.failure_mode or "",
+                    )
+                )
                 if (interval, d) == shown:
-                    panels.append({"lattice": lat, "table": source.table, "route_xy": nodes_xy(lat, route),
-                                   "runs": [(path, considered, result.success)], "arrows": False,
-                                   "title": f"Fig 8 {n}x{n}, {interval} deg, threshold {d}: "
-                                            f"{'success' if result.success else result.failure_mode}"})
+                    panels.append(
+                        {
+                            "lattice": lat,
+                            "table": source.table,
+                            "route_xy": nodes_xy(lat, route),
+                            "runs": [(path, considered, result.success)],
+                            "arrows": False,
+                            "title": f"Fig 8 {n}x{n}, {interval} deg, threshold {d}: "
+                            f"{'success' if result.success else result.failure_mode}",
+                        }
+                    )
     save_maps(out / "fig8_maps.png", panels)
-    write_csv(out / "results.csv", ["resolution", "interval_deg", "threshold", "success", "T", "D_m", "steps",
-                                    "end_distance_m", "failure_mode"], rows)
+    write_csv(
+        out / "results.csv",
+        ["resolution", "interval_deg", "threshold", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"],
+        rows,
+    )
     per_n = {n: sum(r[3] for r in rows if r[0] == n) for n in resolutions}
     per_interval = {i: sum(r[3] for r in rows if r[1] == i) for i in intervals}
-    lines = [f"Fig 8: 'ou' route, {len(rows)} runs ({len(resolutions)} resolutions x {len(intervals)} intervals x "
-             f"{len(divisors)} thresholds)",
-             "successes per resolution: " + ", ".join(f"{n}x{n} {per_n[n]} (paper {PAPER.get(n, '-')})"
-                                                     for n in resolutions),
-             "successes per interval: " + ", ".join(f"{i} deg {per_interval[i]}" for i in intervals)
-             + " (paper: none at 4 deg)"]
+    lines = [
+        f"Fig 8: 'ou' route, {len(rows)} runs ({len(resolutions)} resolutions x {len(intervals)} intervals x "
+        f"{len(divisors)} thresholds)",
+        "successes per resolution: "
+        + ", ".join(f"{n}x{n} {per_n[n]} (paper {PAPER.get(n, '-')})" for n in resolutions),
+        "successes per interval: "
+        + ", ".join(f"{i} deg {per_interval[i]}" for i in intervals)
+        + " (paper: none at 4 deg)",
+    ]
     ok = [r for r in rows if r[3]]
     if ok:
         fastest = min(ok, key=lambda r: r[4])
-        lines.append(f"fastest success: {fastest[0]}x{fastest[0]}, {fastest[1]} deg, threshold {fastest[2]}: T = "
-                     f"{fastest[4]}, D = {fastest[5]:.1f} m (paper: 40x40, 2 deg, threshold 2: T = 160, D = 23.2 m)")
+        lines.append(
+            f"fastest success: {fastest[0]}x{fastest[0]}, {fastest[1]} deg, threshold {fastest[2]}: T = "
+            f"{fastest[4]}, D = {fastest[5]:.1f} m (paper: 40x40, 2 deg, threshold 2: T = 160, D = 23.2 m)"
+        )
     return {"per_resolution": per_n, "per_interval": per_interval, "runs": len(rows), "lines": lines}
 
 
@@ -72,7 +117,12 @@ SPEC = Experiment(
         Row("successes, 20x20 (of 20)", "per_resolution/20", "6"),
         Row("successes, 40x40 (of 20)", "per_resolution/40", "4"),
         Row("successes, 80x80 (of 20)", "per_resolution/80", "6"),
-        Row("successes at a 4 degree interval", "per_interval/4", "0",
-            "no success at 4 degrees", lambda r: r["per_interval"].get("4", 0) == 0),
+        Row(
+            "successes at a 4 degree interval",
+            "per_interval/4",
+            "0",
+            "no success at 4 degrees",
+            lambda r: r["per_interval"].get("4", 0) == 0,
+        ),
     ),
 )

@@ -14,7 +14,9 @@ from sim.plots.maps import save_maps
 ROUTE = [(30, 5), (36, 10), (42, 8), (46, 7), (50, 7), (53, 10), (55, 15)]
 
 
-def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), interval: float = 1.0, divisor: float = 4.0) -> dict:
+def run(
+    survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), interval: float = 1.0, divisor: float = 4.0
+) -> dict:
     """The meandering route from the laboratory through the doorway into the corridor, whose
     end is hidden from its start."""
     lat = survey.lattice
@@ -23,23 +25,46 @@ def run(survey: SurveyViews, out: Path, *, resolutions=(10, 20, 40, 80), interva
     for n in resolutions:
         views, memory, source = route_setup(survey, route, n, interval=interval)
         threshold = familiarity_threshold(views, memory, divisor=divisor)
-        result, (path, considered) = run_agent(source, lat, int(route.nodes[0]), float(route.bearings_deg[0]), threshold,
-                                          max_steps=4 * len(route) + 100)
+        result, (path, considered) = run_agent(
+            source, lat, int(route.nodes[0]), float(route.bearings_deg[0]), threshold, max_steps=4 * len(route) + 100
+        )
         outcome[n] = result.summary()
-        rows.append((n, int(result.success), result.T, round(result.D, 3), len(result.steps),
-                     round(result.end_distance, 3), result.failure_mode or ""))
-        panels.append({"lattice": lat, "table": source.table, "route_xy": nodes_xy(lat, route),
-                       "runs": [(path, considered, result.success)], "arrows": False,
-                       "title": f"Fig 9 {n}x{n}: {'success' if result.success else result.failure_mode}"})
+        rows.append(
+            (
+                n,
+                int(result.success),
+                result.T,
+                round(result.D, 3),
+                len(result.steps),
+                round(result.end_distance, 3),
+                result.failure_mode or "",
+            )
+        )
+        panels.append(
+            {
+                "lattice": lat,
+                "table": source.table,
+                "route_xy": nodes_xy(lat, route),
+                "runs": [(path, considered, result.success)],
+                "arrows": False,
+                "title": f"Fig 9 {n}x{n}: {'success' if result.success else result.failure_mode}",
+            }
+        )
     save_maps(out / "fig9_maps.png", panels)
-    write_csv(out / "results.csv", ["resolution", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"], rows)
-    lines = [f"Fig 9: lab_corridor, route t30 p5 -> doorway -> t55 p15 (end hidden by the wall), {interval:g} deg, "
-             f"threshold {divisor:g}",
-             *(f"{n}x{n}: {'success' if o['success'] else 'failed (' + str(o['failure_mode']) + ')'}, T = {o['T']}, "
-               f"D = {o['D']:.1f} m, {o['steps']} steps"
-               + ("" if o["success"] else f", ended {o['end_distance_m']:.1f} m from the end")
-               for n, o in outcome.items()),
-             "paper: easily recapitulated, deviating only at some sharp turns"]
+    write_csv(
+        out / "results.csv", ["resolution", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"], rows
+    )
+    lines = [
+        f"Fig 9: lab_corridor, route t30 p5 -> doorway -> t55 p15 (end hidden by the wall), {interval:g} deg, "
+        f"threshold {divisor:g}",
+        *(
+            f"{n}x{n}: {'success' if o['success'] else 'failed (' + str(o['failure_mode']) + ')'}, T = {o['T']}, "
+            f"D = {o['D']:.1f} m, {o['steps']} steps"
+            + ("" if o["success"] else f", ended {o['end_distance_m']:.1f} m from the end")
+            for n, o in outcome.items()
+        ),
+        "paper: easily recapitulated, deviating only at some sharp turns",
+    ]
     return {"runs": outcome, "lines": lines}
 
 
@@ -52,7 +77,12 @@ SPEC = Experiment(
     quick={"resolutions": (10,)},
     rows=(
         Row("success, 10x10", "runs/10/success", "recapitulated"),
-        Row("success, 40x40", "runs/40/success", "recapitulated",
-            "recapitulated at every resolution", lambda r: all(v["success"] for v in r["runs"].values())),
+        Row(
+            "success, 40x40",
+            "runs/40/success",
+            "recapitulated",
+            "recapitulated at every resolution",
+            lambda r: all(v["success"] for v in r["runs"].values()),
+        ),
     ),
 )

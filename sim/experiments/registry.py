@@ -17,8 +17,20 @@ import numpy as np
 from sim.io.files import write_json, write_text
 
 # The built-in experiments, in the order reproduce runs and reports them: one module each.
-BUILTIN = ("fig3", "fig4", "fig5", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "clutter", "scenes",
-           "clutter_study")
+BUILTIN = (
+    "fig3",
+    "fig4",
+    "fig5",
+    "fig7",
+    "fig8",
+    "fig9",
+    "fig10",
+    "fig11",
+    "fig12",
+    "clutter",
+    "scenes",
+    "clutter_study",
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,8 +74,10 @@ class Experiment:
 
     def __post_init__(self):
         if not self.name.isidentifier():
-            raise ValueError(f"experiment name {self.name!r} must be a Python identifier (it names a folder and a "
-                             "command-line choice)")
+            raise ValueError(
+                f"experiment name {self.name!r} must be a Python identifier (it names a folder and a "
+                "command-line choice)"
+            )
         if self.cache and not self.renders:
             raise ValueError(f"experiment {self.name!r}: cache=True is for experiments that render (renders=True)")
         object.__setattr__(self, "quick", MappingProxyType(dict(self.quick)))
@@ -135,9 +149,19 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, **kwar
         raise
     seconds = time.perf_counter() - start
     record = {k: v for k, v in result.items() if k != "lines"}
-    record.update({"experiment": name, "landscape": str(landscape), "quick": quick, "seconds": round(seconds, 2),
-                   "options": {k: list(v) if isinstance(v, tuple) else v for k, v in options.items()
-                               if isinstance(v, (int, float, str, tuple))}})
+    record.update(
+        {
+            "experiment": name,
+            "landscape": str(landscape),
+            "quick": quick,
+            "seconds": round(seconds, 2),
+            "options": {
+                k: list(v) if isinstance(v, tuple) else v
+                for k, v in options.items()
+                if isinstance(v, (int, float, str, tuple))
+            },
+        }
+    )
     write_json(out / "results.json", jsonable(record))
     write_text(out / "summary.txt", "\n".join(result["lines"] + [f"wall time {seconds:.1f} s", ""]))
     return record

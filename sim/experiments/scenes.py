@@ -20,15 +20,29 @@ LENS_SETTINGS = {
     "before": ("panorama band, masked histeq (before the lens model)", scenefam.LENSES["panorama"], "masked"),
     "bloggie": ("Bloggie (the default)", scenefam.LENSES["bloggie"], "matlab"),
     "bloggie_masked": ("Bloggie, masked histeq", scenefam.LENSES["bloggie"], "masked"),
-    "convex_mirror": ("a single convex mirror (rim at the top of the band)", scenefam.LENSES["convex_mirror"],
-                      "matlab"),
+    "convex_mirror": (
+        "a single convex mirror (rim at the top of the band)",
+        scenefam.LENSES["convex_mirror"],
+        "matlab",
+    ),
 }
 PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9.4, 80: 6.0}}
 
 
-def run(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS), resolutions=(10, 20, 40, 80),
-           surface_details=(0.3,), max_transect: int = 40, cache: Path | None = None, camera=None, gl: str = "auto",
-           workers=None) -> dict:
+def run(
+    survey,
+    out: Path,
+    *,
+    dressings=(0.0, 1.0),
+    lenses=tuple(LENS_SETTINGS),
+    resolutions=(10, 20, 40, 80),
+    surface_details=(0.3,),
+    max_transect: int = 40,
+    cache: Path | None = None,
+    camera=None,
+    gl: str = "auto",
+    workers=None,
+) -> dict:
     """Render the lab (transects 1..``max_transect``) at each dressing level and evaluate each
     under each lens setting; then the most dressed lab with each of ``surface_details`` (grain
     on its plain-coloured parts) under the default lens. ``survey`` (the lab_corridor survey)
@@ -45,15 +59,22 @@ def run(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS),
     cache = cache or out / "cache"
     camera = camera or PanoramaCamera()
     base = worlds.load_world("lab")
-    region = SurveySpec(origin=base.survey.origin, pitch=base.survey.pitch,
-                        regions=(Region("lab", (1, max_transect), (1, 45)),))
+    region = SurveySpec(
+        origin=base.survey.origin, pitch=base.survey.pitch, regions=(Region("lab", (1, max_transect), (1, 45)),)
+    )
     rows, results = [], {}
     cases = [(float(level), 0.0, tuple(lenses)) for level in dressings]
     cases += [(float(max(dressings)), float(detail), ("bloggie",)) for detail in surface_details]
     for level, detail, case_lenses in cases:
         world = base.replace(dressing=level, surface_detail=detail, survey=region)
-        land = run_survey(world, cache / f"lab-dressing-{world.spec_hash()[:10]}.h5", camera=camera, gl=gl,
-                          workers=workers, progress=False)
+        land = run_survey(
+            world,
+            cache / f"lab-dressing-{world.spec_hash()[:10]}.h5",
+            camera=camera,
+            gl=gl,
+            workers=workers,
+            progress=False,
+        )
         lab = SurveyViews.load(land)
         slope = float(np.median([scenefam.power_spectrum(p).slope for p in lab.panoramas[::45]]))
         for name in case_lenses:
@@ -66,33 +87,48 @@ def run(survey, out: Path, *, dressings=(0.0, 1.0), lenses=tuple(LENS_SETTINGS),
                 ridf[n] = round(scenefam.ridf(views, geometry="polar").p50, 2)
                 rows.append((level, detail, name, n, idf[n], ridf[n]))
             key = f"d{level:g}_{name}" if detail == 0 else f"d{level:g}_detail{detail:g}_{name}"
-            results[key] = {"dressing": level, "surface_detail": detail, "spectrum_slope": round(slope, 3),
-                            "lens": name, "lens_label": label,
-                            "sensor": scenefam.SensorConfig(lens=lens, histeq=histeq).to_dict(),
-                            "idf_p50": idf, "ridf_p50": ridf, **_trend(idf, ridf, resolutions)}
-    write_csv(out / "results.csv", ["dressing", "surface_detail", "lens", "resolution", "idf_p50_m", "ridf_p50_deg"],
-              rows)
+            results[key] = {
+                "dressing": level,
+                "surface_detail": detail,
+                "spectrum_slope": round(slope, 3),
+                "lens": name,
+                "lens_label": label,
+                "sensor": scenefam.SensorConfig(lens=lens, histeq=histeq).to_dict(),
+                "idf_p50": idf,
+                "ridf_p50": ridf,
+                **_trend(idf, ridf, resolutions),
+            }
+    write_csv(
+        out / "results.csv", ["dressing", "surface_detail", "lens", "resolution", "idf_p50_m", "ridf_p50_deg"], rows
+    )
     _plot(out / "scenes_catchments.png", results, resolutions)
-    lines = [f"Scenes: the lab at dressing {', '.join(f'{d:g}' for d in dressings)} through {len(lenses)} lens "
-             f"settings; p50 at {', '.join(map(str, resolutions))} px (paper: IDF 0.86 / 0.56 / - / 0.36 m, "
-             "RIDF 13.3 / 9.4 / - / 6.0 deg)"]
+    lines = [
+        f"Scenes: the lab at dressing {', '.join(f'{d:g}' for d in dressings)} through {len(lenses)} lens "
+        f"settings; p50 at {', '.join(map(str, resolutions))} px (paper: IDF 0.86 / 0.56 / - / 0.36 m, "
+        "RIDF 13.3 / 9.4 / - / 6.0 deg)"
+    ]
     ratio = f"{resolutions[-1]}/{resolutions[0]}"
     for r in results.values():
         grain = f", surface detail {r['surface_detail']:g}" if r["surface_detail"] else ""
-        lines.append(f"dressing {r['dressing']:g}{grain} (panorama spectrum slope {r['spectrum_slope']:.2f}), "
-                     f"{r['lens_label']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
-                     f" (falls {'yes' if r['idf_falls'] else 'no'}, {ratio} {r['idf_ratio']:.2f}); RIDF "
-                     f"{' / '.join(f'{v:.1f}' for v in r['ridf_p50'].values())} deg (falls "
-                     f"{'yes' if r['ridf_falls'] else 'no'}, {ratio} {r['ridf_ratio']:.2f})")
+        lines.append(
+            f"dressing {r['dressing']:g}{grain} (panorama spectrum slope {r['spectrum_slope']:.2f}), "
+            f"{r['lens_label']}: IDF {' / '.join(f'{v:.3f}' for v in r['idf_p50'].values())} m"
+            f" (falls {'yes' if r['idf_falls'] else 'no'}, {ratio} {r['idf_ratio']:.2f}); RIDF "
+            f"{' / '.join(f'{v:.1f}' for v in r['ridf_p50'].values())} deg (falls "
+            f"{'yes' if r['ridf_falls'] else 'no'}, {ratio} {r['ridf_ratio']:.2f})"
+        )
     return {"settings": results, "lines": lines}
-
 
 
 def _trend(idf: dict, ridf: dict, resolutions) -> dict:
     first, last = resolutions[0], resolutions[-1]
     falls = lambda d: all(d[a] > d[b] for a, b in zip(resolutions, resolutions[1:]))  # noqa: E731
-    return {"idf_falls": falls(idf), "ridf_falls": falls(ridf), "idf_ratio": idf[last] / idf[first],
-            "ridf_ratio": ridf[last] / ridf[first]}
+    return {
+        "idf_falls": falls(idf),
+        "ridf_falls": falls(ridf),
+        "idf_ratio": idf[last] / idf[first],
+        "ridf_ratio": ridf[last] / ridf[first],
+    }
 
 
 def _plot(path: Path, results: dict, resolutions) -> None:
@@ -105,9 +141,14 @@ def _plot(path: Path, results: dict, resolutions) -> None:
         ax.plot(list(paper), list(paper.values()), "k-o", lw=2.5, label="paper (real lab)")
         for r in results.values():
             style = "-" if r["dressing"] == max(v["dressing"] for v in results.values()) else ":"
-            ax.plot(resolutions, [r[key][n] for n in resolutions], style, marker=".",
-                    label=f"dressing {r['dressing']:g}{', detail ' + format(r['surface_detail'], 'g') if r['surface_detail'] else ''}"
-                          f", {r['lens_label']}")
+            ax.plot(
+                resolutions,
+                [r[key][n] for n in resolutions],
+                style,
+                marker=".",
+                label=f"dressing {r['dressing']:g}{', detail ' + format(r['surface_detail'], 'g') if r['surface_detail'] else ''}"
+                f", {r['lens_label']}",
+            )
         ax.set(xlabel="sensor resolution N (N x N)", ylabel=f"p50 ({unit})", title=key.replace("_p50", "").upper())
         ax.set_xscale("log")
         ax.set_xticks(resolutions, [str(n) for n in resolutions])

@@ -35,8 +35,13 @@ def export_bob(landscape: Landscape, folder) -> Path:
             raise RuntimeError(f"could not encode panorama {i} as PNG")
         with atomic_path(out / name) as tmp:
             tmp.write_bytes(buf.tobytes())
-        row = [f"{nodes['x'][i] * 1000:.3f}", f"{nodes['y'][i] * 1000:.3f}", f"{nodes['z'][i] * 1000:.3f}",
-               f"{nodes['heading'][i]:.6f}", name]
+        row = [
+            f"{nodes['x'][i] * 1000:.3f}",
+            f"{nodes['y'][i] * 1000:.3f}",
+            f"{nodes['z'][i] * 1000:.3f}",
+            f"{nodes['heading'][i]:.6f}",
+            name,
+        ]
         if grid:
             row += [str(int(nodes["point"][i]) - 1), str(int(nodes["transect"][i]) - 1), "0"]
         rows.append(", ".join(row))
@@ -60,11 +65,17 @@ def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
     images, root = [], folder.resolve()
     for line, r in enumerate(rows, start=2):
         if len(r) < len(ROUTE_HEADER):
-            raise LandscapeError(f"{entries}: line {line} has {len(r)} fields; a row needs {len(ROUTE_HEADER)} "
-                                 f"({', '.join(ROUTE_HEADER)})")
+            raise LandscapeError(
+                f"{entries}: line {line} has {len(r)} fields; a row needs {len(ROUTE_HEADER)} "
+                f"({', '.join(ROUTE_HEADER)})"
+            )
         image = folder / r[4]
         # the database's own images only: no absolute paths, nothing outside its folder, no devices
-        if Path(r[4]).is_absolute() or not image.resolve().is_relative_to(root) or (image.exists() and not image.is_file()):
+        if (
+            Path(r[4]).is_absolute()
+            or not image.resolve().is_relative_to(root)
+            or (image.exists() and not image.is_file())
+        ):
             raise LandscapeError(f"{entries}: line {line}: image {r[4]!r} is not a file inside {folder}")
         img = cv2.imread(str(image), cv2.IMREAD_GRAYSCALE)
         if img is None:
@@ -79,18 +90,35 @@ def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
     except ValueError as exc:
         raise LandscapeError(f"{entries}: a position or heading is not a number ({exc})") from None
     n = len(rows)
-    nodes = {"x": num[:, 0] / 1000, "y": num[:, 1] / 1000, "z": num[:, 2] / 1000, "heading": num[:, 3],
-             "time": np.full(n, np.nan), "direction": np.zeros(n, np.int8),
-             "point": np.zeros(n, np.int32), "transect": np.zeros(n, np.int32)}
-    meta = {"world": {}, "world_hash": "", "world_name": folder.name, "renderer": "imported", "gl": "",
-            "camera": {}, "source": f"BoB image database {folder.name}", **(metadata or {})}
+    nodes = {
+        "x": num[:, 0] / 1000,
+        "y": num[:, 1] / 1000,
+        "z": num[:, 2] / 1000,
+        "heading": num[:, 3],
+        "time": np.full(n, np.nan),
+        "direction": np.zeros(n, np.int8),
+        "point": np.zeros(n, np.int32),
+        "transect": np.zeros(n, np.int32),
+    }
+    meta = {
+        "world": {},
+        "world_hash": "",
+        "world_name": folder.name,
+        "renderer": "imported",
+        "gl": "",
+        "camera": {},
+        "source": f"BoB image database {folder.name}",
+        **(metadata or {}),
+    }
     if grid:
         gxy = np.array([[int(r[5]), int(r[6])] for r in rows])
         nodes["point"], nodes["transect"] = gxy[:, 0] + 1, gxy[:, 1] + 1
         pitch = _grid_pitch(nodes["x"], nodes["point"])
         first = np.argmin(nodes["point"] + nodes["transect"] * 10**6)
-        origin = [float(nodes["x"][first] - (nodes["point"][first] - 1) * pitch),
-                  float(nodes["y"][first] - (nodes["transect"][first] - 1) * pitch)]
+        origin = [
+            float(nodes["x"][first] - (nodes["point"][first] - 1) * pitch),
+            float(nodes["y"][first] - (nodes["transect"][first] - 1) * pitch),
+        ]
         meta["lattice"] = {"pitch": pitch, "origin": origin}
     for c, dtype in COLUMNS.items():
         nodes[c] = np.asarray(nodes[c], dtype)

@@ -27,8 +27,16 @@ from sim.io.files import atomic_path
 
 FORMAT = "scenefam-landscape"
 VERSION = 1
-COLUMNS = {"transect": np.int32, "point": np.int32, "x": np.float64, "y": np.float64, "z": np.float64,
-           "heading": np.float64, "time": np.float64, "direction": np.int8}
+COLUMNS = {
+    "transect": np.int32,
+    "point": np.int32,
+    "x": np.float64,
+    "y": np.float64,
+    "z": np.float64,
+    "heading": np.float64,
+    "time": np.float64,
+    "direction": np.int8,
+}
 KINDS = ("survey", "trajectory")
 
 
@@ -53,8 +61,15 @@ def write_landscape(path, panoramas: np.ndarray, nodes: dict, *, kind: str, meta
     # ordinary OSError (ENOSPC) here, where libhdf5 writing to the disk itself could crash.
     buffer = io.BytesIO()
     with h5py.File(buffer, "w", track_order=False) as f:
-        f.create_dataset("panoramas", data=panoramas, chunks=(1, *panoramas.shape[1:]), compression="gzip",
-                         compression_opts=4, shuffle=False, track_times=False)
+        f.create_dataset(
+            "panoramas",
+            data=panoramas,
+            chunks=(1, *panoramas.shape[1:]),
+            compression="gzip",
+            compression_opts=4,
+            shuffle=False,
+            track_times=False,
+        )
         group = f.create_group("nodes", track_order=False)
         for name, dtype in COLUMNS.items():
             column = np.asarray(nodes[name], dtype=dtype)
@@ -84,7 +99,9 @@ class Landscape:
         try:
             self._file = h5py.File(self.path, "r")
         except OSError as exc:
-            raise LandscapeError(f"{self.path}: not a readable HDF5 file (truncated, or not a landscape): {exc}") from None
+            raise LandscapeError(
+                f"{self.path}: not a readable HDF5 file (truncated, or not a landscape): {exc}"
+            ) from None
         try:
             self._check()
         except LandscapeError:
@@ -96,7 +113,9 @@ class Landscape:
         if f.attrs.get("format") != FORMAT:
             raise LandscapeError(f"{where}: not a scenefam landscape (format attribute is {f.attrs.get('format')!r})")
         if int(f.attrs.get("version", -1)) != VERSION:
-            raise LandscapeError(f"{where}: landscape version {f.attrs.get('version')} is not supported (this is {VERSION})")
+            raise LandscapeError(
+                f"{where}: landscape version {f.attrs.get('version')} is not supported (this is {VERSION})"
+            )
         for name in ["panoramas", *(f"nodes/{c}" for c in COLUMNS)]:
             if name not in f:
                 raise LandscapeError(f"{where}: dataset {name!r} is missing")
@@ -118,8 +137,10 @@ class Landscape:
             try:
                 self.panoramas[start : start + block]
             except (OSError, ValueError, RuntimeError) as exc:
-                raise LandscapeError(f"{self.path}: panoramas {start}..{min(start + block, len(self)) - 1} cannot be "
-                                     f"read (the file is corrupt: {exc})") from None
+                raise LandscapeError(
+                    f"{self.path}: panoramas {start}..{min(start + block, len(self)) - 1} cannot be "
+                    f"read (the file is corrupt: {exc})"
+                ) from None
 
     @property
     def elevation_deg(self) -> tuple[float, float]:
@@ -133,11 +154,17 @@ class Landscape:
             raise LandscapeError(f"{self.path}: a {self.kind} file has no lattice")
         grid = self.metadata.get("lattice")
         try:
-            return Lattice(self.nodes["transect"], self.nodes["point"], pitch=float(grid["pitch"]),
-                           origin=(float(grid["origin"][0]), float(grid["origin"][1])))
+            return Lattice(
+                self.nodes["transect"],
+                self.nodes["point"],
+                pitch=float(grid["pitch"]),
+                origin=(float(grid["origin"][0]), float(grid["origin"][1])),
+            )
         except (KeyError, IndexError, TypeError, ValueError) as exc:
-            raise LandscapeError(f"{self.path}: its lattice metadata {grid!r} is not a pitch and an origin, or its "
-                                 f"nodes are not a lattice ({exc})") from None
+            raise LandscapeError(
+                f"{self.path}: its lattice metadata {grid!r} is not a pitch and an origin, or its "
+                f"nodes are not a lattice ({exc})"
+            ) from None
 
     def close(self) -> None:
         self._file.close()

@@ -17,8 +17,17 @@ def _plt():
     return plt
 
 
-def draw_map(ax, lattice: scenefam.Lattice, table: scenefam.RotationMatch, *, route_xy=None, runs=(),
-             title: str = "", arrows: bool = True, legend: bool = True) -> None:
+def draw_map(
+    ax,
+    lattice: scenefam.Lattice,
+    table: scenefam.RotationMatch,
+    *,
+    route_xy=None,
+    runs=(),
+    title: str = "",
+    arrows: bool = True,
+    legend: bool = True,
+) -> None:
     """One map panel. ``runs`` holds (positions_xy, considered_xy, success) per agent run."""
     xy = lattice.xy
     fam = np.asarray(table.familiarity, float)
@@ -44,8 +53,15 @@ def draw_map(ax, lattice: scenefam.Lattice, table: scenefam.RotationMatch, *, ro
         if len(considered):
             c = np.asarray(considered)
             ax.plot(c[:, 0], c[:, 1], ".", ms=1.5, color="orange", label=once("considered views"))
-        ax.plot(p[:, 0], p[:, 1], "-", color="red" if success else "darkred", lw=1.0, alpha=0.9,
-                label=once("agent path (reached the end)" if success else "agent path (failed)"))
+        ax.plot(
+            p[:, 0],
+            p[:, 1],
+            "-",
+            color="red" if success else "darkred",
+            lw=1.0,
+            alpha=0.9,
+            label=once("agent path (reached the end)" if success else "agent path (failed)"),
+        )
         ax.plot(*p[0], "^", color="red" if success else "black", ms=4, label=once("start"))
     ax.set(aspect="equal", title=title, xlabel="x east (m)", ylabel="y north (m)")
     if legend and (route_xy is not None or len(runs)):

@@ -20,9 +20,20 @@ def _writer(path, fps):
     return imageio.get_writer(str(path), fps=fps, codec="libx264", quality=7, macro_block_size=1)
 
 
-def write_run_video(path, *, lattice: scenefam.Lattice, views, memory, route_xy, table: scenefam.RotationMatch,
-                    result, geometry: str, fps: float = 4.0, threshold: float | None = None,
-                    max_frames: int = MAX_FRAMES) -> int:
+def write_run_video(
+    path,
+    *,
+    lattice: scenefam.Lattice,
+    views,
+    memory,
+    route_xy,
+    table: scenefam.RotationMatch,
+    result,
+    geometry: str,
+    fps: float = 4.0,
+    threshold: float | None = None,
+    max_frames: int = MAX_FRAMES,
+) -> int:
     """Write one frame per agent position, the first ``max_frames`` of them; the familiarity
     monitor draws ``threshold`` (the SAD a view must beat) when given. Returns the frame count."""
     xy = lattice.xy
@@ -32,17 +43,34 @@ def write_run_video(path, *, lattice: scenefam.Lattice, views, memory, route_xy,
         node, heading = positions[k], result.headings[k]
         considered = [xy[c.position] for s in result.steps[:k] for c in s.considered]
         ax_map.clear()
-        draw_map(ax_map, lattice, table, route_xy=route_xy, arrows=False,
-                 runs=[(xy[positions[: k + 1]], np.asarray(considered).reshape(-1, 2), result.success)],
-                 title=f"step {k}: T = {sum(len(s.considered) for s in result.steps[:k])}")
+        draw_map(
+            ax_map,
+            lattice,
+            table,
+            route_xy=route_xy,
+            arrows=False,
+            runs=[(xy[positions[: k + 1]], np.asarray(considered).reshape(-1, 2), result.success)],
+            title=f"step {k}: T = {sum(len(s.considered) for s in result.steps[:k])}",
+        )
         current = scenefam.rotate(views[node], heading, geometry=geometry)
         _monitor(ax_mon, ax_cur, ax_best, current, memory, heading, threshold, vmax=int(views.max()))
 
     return _write_frames(path, len(positions), draw, fps=fps, max_frames=max_frames)
 
 
-def write_live_video(path, *, live, world, config: scenefam.SensorConfig, memory, route_xy, result,
-                     fps: float = 4.0, threshold: float | None = None, max_frames: int = MAX_FRAMES) -> int:
+def write_live_video(
+    path,
+    *,
+    live,
+    world,
+    config: scenefam.SensorConfig,
+    memory,
+    route_xy,
+    result,
+    fps: float = 4.0,
+    threshold: float | None = None,
+    max_frames: int = MAX_FRAMES,
+) -> int:
     """The live run's video: the world's plan with the path so far, the familiarity monitor,
     and the view rendered at each position (facing the agent's heading) beside its best match."""
     from worlds.plan import plan_axes
@@ -98,8 +126,12 @@ def _write_frames(path, count: int, draw, *, fps: float, max_frames: int) -> int
     frames = min(count, max_frames)
     fig = plt.figure(figsize=(13, 5), dpi=80)
     grid = fig.add_gridspec(2, 3, width_ratios=[1.6, 1.2, 0.8])
-    axes = (fig.add_subplot(grid[:, 0]), fig.add_subplot(grid[:, 1]), fig.add_subplot(grid[0, 2]),
-            fig.add_subplot(grid[1, 2]))
+    axes = (
+        fig.add_subplot(grid[:, 0]),
+        fig.add_subplot(grid[:, 1]),
+        fig.add_subplot(grid[0, 2]),
+        fig.add_subplot(grid[1, 2]),
+    )
     with atomic_path(path) as tmp:
         writer = _writer(tmp.with_suffix(".mp4"), fps)
         try:

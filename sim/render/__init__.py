@@ -16,15 +16,18 @@ from sim.render.camera import PanoramaCamera
 from worlds.spec import World
 
 # name -> (module, class): imported on first use.
-_BACKENDS = {"mujoco": ("sim.render.mujoco_backend", "MujocoRenderer"),
-             "pyrender": ("sim.render.pyrender_backend", "PyrenderRenderer")}
+_BACKENDS = {
+    "mujoco": ("sim.render.mujoco_backend", "MujocoRenderer"),
+    "pyrender": ("sim.render.pyrender_backend", "PyrenderRenderer"),
+}
 RENDERERS = tuple(_BACKENDS)
 
 __all__ = ["RENDERERS", "Renderer", "make_renderer"]
 
 
-def make_renderer(world: World, renderer: str = "mujoco", *, camera: PanoramaCamera = PanoramaCamera(),
-                  gl: str = "auto") -> Renderer:
+def make_renderer(
+    world: World, renderer: str = "mujoco", *, camera: PanoramaCamera = PanoramaCamera(), gl: str = "auto"
+) -> Renderer:
     """A renderer of ``world``: ``renderer`` is one of RENDERERS."""
     if renderer not in _BACKENDS:
         close = difflib.get_close_matches(str(renderer), RENDERERS, n=1)
@@ -32,4 +35,3 @@ def make_renderer(world: World, renderer: str = "mujoco", *, camera: PanoramaCam
         raise ValueError(f"renderer={renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}{hint}")
     module, cls = _BACKENDS[renderer]
     return getattr(importlib.import_module(module), cls)(world, camera, gl=gl)
-

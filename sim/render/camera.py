@@ -23,7 +23,12 @@ import numpy as np
 # image up): front, right, back, left, up, down.
 _F, _R, _U = np.eye(3)
 FACES = (
-    (_F, _R, _U), (_R, -_F, _U), (-_F, -_R, _U), (-_R, _F, _U), (_U, _R, -_F), (-_U, _R, _F),
+    (_F, _R, _U),
+    (_R, -_F, _U),
+    (-_F, -_R, _U),
+    (-_R, _F, _U),
+    (_U, _R, -_F),
+    (-_U, _R, _F),
 )
 SIDE_FACES_REACH_DEG = 60.0  # bands within this of the horizon need only the four side faces
 
@@ -81,8 +86,9 @@ class PanoramaCamera:
         shape = (len(self.faces), self.face_rows, self.face_size)
         if faces_gray.shape != shape:
             raise ValueError(f"faces must be {shape}; got {faces_gray.shape}")
-        map_x, map_y = _remap_table(self.face_size, self.face_rows, len(self.faces), self.width, self.height,
-                                    self.elevation_deg)
+        map_x, map_y = _remap_table(
+            self.face_size, self.face_rows, len(self.faces), self.width, self.height, self.elevation_deg
+        )
         atlas = faces_gray.reshape(shape[0] * shape[1], shape[2])
         return cv2.remap(atlas, map_x, map_y, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 

@@ -56,28 +56,35 @@ def configure_gl(gl: str = "auto") -> str:
         raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
     if _chosen is not None:
         if gl not in ("auto", _chosen):
-            raise GLChoiceError(f"this process already renders with gl={_chosen!r}; one GL backend per process "
-                               f"(start a new process for gl={gl!r})")
+            raise GLChoiceError(
+                f"this process already renders with gl={_chosen!r}; one GL backend per process "
+                f"(start a new process for gl={gl!r})"
+            )
         return _chosen
     imported = _imported_backend()
     if imported is not None:
         if imported not in GL_BACKENDS or gl not in ("auto", imported):
             raise GLChoiceError(
                 f"mujoco was imported with MUJOCO_GL={imported!r} before scenefam selected gl={gl!r}; set "
-                f"MUJOCO_GL to one of {', '.join(GL_BACKENDS)} before importing mujoco, or import sim first")
+                f"MUJOCO_GL to one of {', '.join(GL_BACKENDS)} before importing mujoco, or import sim first"
+            )
         name = imported
     elif gl == "auto":
         usable = usable_backends()
         if not usable:
-            raise ValueError("no off-screen GL backend can load: install Debian's "
-                             f"{_DEBIAN['osmesa']} (osmesa) or {_DEBIAN['egl']} (egl)")
+            raise ValueError(
+                "no off-screen GL backend can load: install Debian's "
+                f"{_DEBIAN['osmesa']} (osmesa) or {_DEBIAN['egl']} (egl)"
+            )
         name = usable[0]
         logger.info("GL backend: auto picked %r (usable: %s)", name, ", ".join(usable))
     else:
         missing = _missing_libraries(gl)
         if missing:
-            raise ValueError(f"gl={gl!r} cannot load: library {', '.join('lib' + m for m in missing)} not found "
-                             f"(Debian: apt-get install {_DEBIAN[gl]}); valid names: auto, {', '.join(GL_BACKENDS)}")
+            raise ValueError(
+                f"gl={gl!r} cannot load: library {', '.join('lib' + m for m in missing)} not found "
+                f"(Debian: apt-get install {_DEBIAN[gl]}); valid names: auto, {', '.join(GL_BACKENDS)}"
+            )
         name = gl
     os.environ["MUJOCO_GL"] = name
     os.environ["PYOPENGL_PLATFORM"] = name

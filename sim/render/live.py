@@ -16,8 +16,9 @@ class LiveWorld:
     It owns a renderer (and so a GL context): ``close()`` it, or use it in a ``with`` block.
     """
 
-    def __init__(self, world: World, *, camera: PanoramaCamera = PanoramaCamera(), renderer: str = "mujoco",
-                 gl: str = "auto"):
+    def __init__(
+        self, world: World, *, camera: PanoramaCamera = PanoramaCamera(), renderer: str = "mujoco", gl: str = "auto"
+    ):
         self.world, self.camera = world, camera
         self.renderer = make_renderer(world, renderer, camera=camera, gl=gl)
 
@@ -26,8 +27,9 @@ class LiveWorld:
 
     def view(self, x: float, y: float, heading_deg: float, config: scenefam.SensorConfig) -> np.ndarray:
         """The N x N view a sensor with ``config`` has at (x, y) facing ``heading_deg``."""
-        return scenefam.view_from_panorama(self.panorama(x, y, heading_deg), config,
-                                           elevation_deg=self.camera.elevation_deg)
+        return scenefam.view_from_panorama(
+            self.panorama(x, y, heading_deg), config, elevation_deg=self.camera.elevation_deg
+        )
 
     def close(self) -> None:
         self.renderer.close()

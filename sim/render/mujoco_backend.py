@@ -18,15 +18,24 @@ class MujocoRenderer(Renderer):
 
     name = "mujoco"
 
-    def __init__(self, world: World, camera: PanoramaCamera = PanoramaCamera(), *, gl: str = "auto",
-                 merge: bool = True, cull: bool = True):
+    def __init__(
+        self,
+        world: World,
+        camera: PanoramaCamera = PanoramaCamera(),
+        *,
+        gl: str = "auto",
+        merge: bool = True,
+        cull: bool = True,
+    ):
         super().__init__(world, camera)
         self.cull = cull
         self.gl = configure_gl(gl)
         try:
             import mujoco
         except ImportError as exc:
-            raise ImportError(f"the mujoco renderer needs the 'render' extra: bash scripts/setup.sh render ({exc})") from None
+            raise ImportError(
+                f"the mujoco renderer needs the 'render' extra: bash scripts/setup.sh render ({exc})"
+            ) from None
 
         n_faces, size, rows = len(camera.faces), camera.face_size, camera.face_rows
         # The faces are drawn side by side into one buffer and read back together.
@@ -70,8 +79,9 @@ class MujocoRenderer(Renderer):
             # The camera looks along its -z with +y up: columns are its axes in the world.
             self.data.cam_xpos[cam] = position
             self.data.cam_xmat[cam] = np.column_stack([right, up, -forward]).reshape(-1)
-            mujoco.mjv_updateScene(self.model, self.data, self._option, None, self._cam,
-                                   mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+            mujoco.mjv_updateScene(
+                self.model, self.data, self._option, None, self._cam, mujoco.mjtCatBit.mjCAT_ALL, self._scene
+            )
             mujoco.mjr_render(self._rects[k], self._scene, self._context)
         mujoco.mjr_readPixels(self._buffer, None, self._buffer_rect, self._context)
         n, s = len(self.camera.faces), self.camera.face_size

@@ -34,8 +34,10 @@ def _import_pyrender():
     try:
         import pyrender
     except ImportError as exc:
-        raise ImportError("the pyrender backend needs the 'pyrender' extra: run `bash scripts/setup.sh pyrender` "
-                          f"(pyrender 0.1.45 without its PyOpenGL pin) ({exc})") from None
+        raise ImportError(
+            "the pyrender backend needs the 'pyrender' extra: run `bash scripts/setup.sh pyrender` "
+            f"(pyrender 0.1.45 without its PyOpenGL pin) ({exc})"
+        ) from None
     return pyrender
 
 
@@ -52,8 +54,9 @@ def _stable_cache(pyrender):
             program = self._program_cache.get(key)
             if program is None:
                 vs, fs, gs = (os.path.join(self.shader_dir, f) if f else None for f in files)
-                program = pyrender.shader_program.ShaderProgram(vertex_shader=vs, fragment_shader=fs,
-                                                               geometry_shader=gs, defines=defines)
+                program = pyrender.shader_program.ShaderProgram(
+                    vertex_shader=vs, fragment_shader=fs, geometry_shader=gs, defines=defines
+                )
                 self._program_cache[key] = program
             return program
 
@@ -88,12 +91,20 @@ class PyrenderRenderer(Renderer):
             pose = np.eye(4)  # a pyrender spot shines along its -z: straight down
             pose[:3, 3] = light.position
             power = {"color": light.color, "intensity": light.intensity * _LIGHT_SCALE}
-            lamp = (pyrender.SpotLight(**power, innerConeAngle=0.0, outerConeAngle=np.pi / 2) if light.beam == "down"
-                    else pyrender.PointLight(**power))
+            lamp = (
+                pyrender.SpotLight(**power, innerConeAngle=0.0, outerConeAngle=np.pi / 2)
+                if light.beam == "down"
+                else pyrender.PointLight(**power)
+            )
             self.scene.add(lamp, pose=pose)
-        self._camera_node = self.scene.add(pyrender.PerspectiveCamera(
-            yfov=np.radians(camera.face_fovy_deg), aspectRatio=camera.face_size / camera.face_rows, znear=0.01,
-            zfar=200.0))
+        self._camera_node = self.scene.add(
+            pyrender.PerspectiveCamera(
+                yfov=np.radians(camera.face_fovy_deg),
+                aspectRatio=camera.face_size / camera.face_rows,
+                znear=0.01,
+                zfar=200.0,
+            )
+        )
         self._renderer = pyrender.OffscreenRenderer(camera.face_size, camera.face_rows)
         self._renderer._renderer._program_cache = _stable_cache(pyrender)
         platform = self._renderer._platform

@@ -128,14 +128,17 @@ def _render_chunks(todo: list, n_workers: int, args: tuple, on_done) -> None:
         if index is None:  # died starting up, or between chunks
             idle_deaths[0] += 1
             if idle_deaths[0] > MAX_ATTEMPTS * n_workers:
-                raise RenderWorkerError(f"render workers keep dying before they render anything; the last one "
-                                        f"{_ending(proc.exitcode, hung)}")
+                raise RenderWorkerError(
+                    f"render workers keep dying before they render anything; the last one "
+                    f"{_ending(proc.exitcode, hung)}"
+                )
             if queue and len(workers) < n_workers:
                 start()
             return
         if attempts[index] >= MAX_ATTEMPTS:
-            raise RenderWorkerError(f"{name(index)} failed {attempts[index]} times; its last worker "
-                                    f"{_ending(proc.exitcode, hung)}")
+            raise RenderWorkerError(
+                f"{name(index)} failed {attempts[index]} times; its last worker {_ending(proc.exitcode, hung)}"
+            )
         queue.appendleft(index)
         start()
 
@@ -180,13 +183,30 @@ def _versions() -> dict:
 
     import scenefam
 
-    return {"python": sys.version.split()[0], "numpy": np.__version__, "mujoco": mujoco.__version__,
-            "h5py": h5py.__version__, "scenefam": scenefam.__version__}
+    return {
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "mujoco": mujoco.__version__,
+        "h5py": h5py.__version__,
+        "scenefam": scenefam.__version__,
+    }
 
 
-def render_poses(world: World, nodes: dict, out_path, *, kind: str, camera: PanoramaCamera = PanoramaCamera(),
-                 gl: str = "auto", renderer: str = "mujoco", workers: int | None = None, progress: bool = True,
-                 extra_metadata: dict | None = None, restart: bool = False, force_workers: bool = False) -> Path:
+def render_poses(
+    world: World,
+    nodes: dict,
+    out_path,
+    *,
+    kind: str,
+    camera: PanoramaCamera = PanoramaCamera(),
+    gl: str = "auto",
+    renderer: str = "mujoco",
+    workers: int | None = None,
+    progress: bool = True,
+    extra_metadata: dict | None = None,
+    restart: bool = False,
+    force_workers: bool = False,
+) -> Path:
     """Render the panorama of every row of ``nodes`` (columns of COLUMNS) into ``out_path``.
 
     Finished chunks are kept in ``OUT.partial/`` for a resume; a ``.partial/`` left by a
@@ -243,8 +263,9 @@ def _output_lock(out_path: Path):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "another process"
-            raise OutputLockedError(f"{out_path} is being written by another job (pid {holder}); wait for it, "
-                                    "or choose another output") from None
+            raise OutputLockedError(
+                f"{out_path} is being written by another job (pid {holder}); wait for it, or choose another output"
+            ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, str(os.getpid()).encode(), 0)
         try:
@@ -263,10 +284,15 @@ def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
         if previous.get("key") == key:
             return False
         if not restart:
-            differs = [f"{k}: {previous.get('job', {}).get(k)!r} then, {v!r} now" for k, v in job.items()
-                       if previous.get("job", {}).get(k) != v] or ["the poses"]
-            raise ValueError(f"{partial} holds partial results of a different job ({'; '.join(differs)}); "
-                             "--restart discards them, or choose another output")
+            differs = [
+                f"{k}: {previous.get('job', {}).get(k)!r} then, {v!r} now"
+                for k, v in job.items()
+                if previous.get("job", {}).get(k) != v
+            ] or ["the poses"]
+            raise ValueError(
+                f"{partial} holds partial results of a different job ({'; '.join(differs)}); "
+                "--restart discards them, or choose another output"
+            )
         shutil.rmtree(partial)
     partial.mkdir(parents=True)
     stamp.write_text(json.dumps({"key": key, "job": job}))
@@ -278,12 +304,18 @@ def _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers
 
     todo = [c for c in chunks if not _chunk_ok(partial / f"chunk_{c[0]:06d}.npy", len(c[1]))]
     if todo:
-        bar = tqdm(total=len(poses), initial=len(poses) - sum(len(c[1]) for c in todo), unit="pano",
-                   desc=f"{kind} {world.name}", disable=not progress)
+        bar = tqdm(
+            total=len(poses),
+            initial=len(poses) - sum(len(c[1]) for c in todo),
+            unit="pano",
+            desc=f"{kind} {world.name}",
+            disable=not progress,
+        )
         sizes = {i: len(p) for i, p in chunks}
         try:
-            _render_chunks(todo, workers, (world, camera, gl, renderer, str(partial)),
-                           lambda index: bar.update(sizes[index]))
+            _render_chunks(
+                todo, workers, (world, camera, gl, renderer, str(partial)), lambda index: bar.update(sizes[index])
+            )
         finally:
             bar.close()
 
@@ -304,9 +336,17 @@ def _chunk_ok(path: Path, rows: int) -> bool:
 def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata) -> None:
     panoramas = np.concatenate([np.load(partial / f"chunk_{i:06d}.npy") for i, _ in chunks])
     gl_name = _gl_used(gl)
-    metadata = {"world": world.to_dict(), "world_hash": world.spec_hash(), "world_name": world.name,
-                "renderer": renderer, "gl": gl_name, "camera": camera.to_dict(), "versions": _versions(), "job": key,
-                **(extra_metadata or {})}
+    metadata = {
+        "world": world.to_dict(),
+        "world_hash": world.spec_hash(),
+        "world_name": world.name,
+        "renderer": renderer,
+        "gl": gl_name,
+        "camera": camera.to_dict(),
+        "versions": _versions(),
+        "job": key,
+        **(extra_metadata or {}),
+    }
     write_landscape(out_path, panoramas, nodes, kind=kind, metadata=metadata)
     shutil.rmtree(partial)
 
@@ -340,16 +380,26 @@ def survey_nodes(world: World, regions: list[str] | None = None) -> dict:
     """The node table of a grid survey: every lattice node at camera height, heading north."""
     lattice = survey_lattice(world, regions)
     n = len(lattice)
-    return {"transect": lattice.transects, "point": lattice.points, "x": lattice.xy[:, 0], "y": lattice.xy[:, 1],
-            "z": np.full(n, world.camera_height), "heading": np.zeros(n), "time": np.full(n, np.nan),
-            "direction": np.zeros(n, np.int8)}
+    return {
+        "transect": lattice.transects,
+        "point": lattice.points,
+        "x": lattice.xy[:, 0],
+        "y": lattice.xy[:, 1],
+        "z": np.full(n, world.camera_height),
+        "heading": np.zeros(n),
+        "time": np.full(n, np.nan),
+        "direction": np.zeros(n, np.int8),
+    }
 
 
 def survey(world: World, out_path, *, regions: list[str] | None = None, **kwargs) -> Path:
     """Render every survey node of ``world`` (optionally some regions) into a landscape file."""
-    lattice_meta = {"lattice": {"pitch": world.survey.pitch, "origin": list(world.survey.origin)}} if world.survey else {}
-    return render_poses(world, survey_nodes(world, regions), out_path, kind="survey", extra_metadata=lattice_meta,
-                        **kwargs)
+    lattice_meta = (
+        {"lattice": {"pitch": world.survey.pitch, "origin": list(world.survey.origin)}} if world.survey else {}
+    )
+    return render_poses(
+        world, survey_nodes(world, regions), out_path, kind="survey", extra_metadata=lattice_meta, **kwargs
+    )
 
 
 def path_length(waypoints, *, corner_radius: float = 0.0) -> float:
@@ -358,9 +408,18 @@ def path_length(waypoints, *, corner_radius: float = 0.0) -> float:
     return smooth_path(waypoints, corner_radius=corner_radius).length
 
 
-def trajectory_nodes(waypoints, *, camera_height: float, speed: float = 0.5, fps: float = 30.0,
-                     corner_radius: float = CORNER_RADIUS_M, wobble_deg: float = 0.0, wobble_hz: float = 0.5,
-                     both_directions: bool = False, seed: int = 0) -> dict:
+def trajectory_nodes(
+    waypoints,
+    *,
+    camera_height: float,
+    speed: float = 0.5,
+    fps: float = 30.0,
+    corner_radius: float = CORNER_RADIUS_M,
+    wobble_deg: float = 0.0,
+    wobble_hz: float = 0.5,
+    both_directions: bool = False,
+    seed: int = 0,
+) -> dict:
     """Frames along the path through ``waypoints`` at ``speed`` m/s and ``fps`` frames/s,
     facing the direction of travel, its corners rounded on ``corner_radius`` metres (a cart
     turns; 0 keeps sharp corners), with an optional sinusoidal heading wobble of ``wobble_deg``
@@ -370,8 +429,10 @@ def trajectory_nodes(waypoints, *, camera_height: float, speed: float = 0.5, fps
     pts = np.asarray(waypoints, dtype=np.float64)
     frames = (2 if both_directions else 1) * (smooth_path(pts, corner_radius=corner_radius).length / (speed / fps) + 1)
     if not frames <= MAX_TRAJECTORY_FRAMES:
-        raise ValueError(f"speed={speed} m/s at fps={fps} asks for {frames:,.0f} frames, above the limit "
-                         f"{MAX_TRAJECTORY_FRAMES:,} (sim.render.survey.MAX_TRAJECTORY_FRAMES): lower --fps or raise --speed")
+        raise ValueError(
+            f"speed={speed} m/s at fps={fps} asks for {frames:,.0f} frames, above the limit "
+            f"{MAX_TRAJECTORY_FRAMES:,} (sim.render.survey.MAX_TRAJECTORY_FRAMES): lower --fps or raise --speed"
+        )
     columns = {c: [] for c in COLUMNS}
     for direction in (0, 1) if both_directions else (0,):
         path = smooth_path(pts if direction == 0 else pts[::-1], corner_radius=corner_radius)
@@ -381,21 +442,56 @@ def trajectory_nodes(waypoints, *, camera_height: float, speed: float = 0.5, fps
         phase = np.random.default_rng([seed, direction]).uniform(0, 2 * np.pi)
         heading = np.mod(heading + wobble_deg * np.sin(2 * np.pi * wobble_hz * t + phase), 360.0)
         n = len(s)
-        for name, values in (("transect", np.zeros(n)), ("point", np.zeros(n)), ("x", xy[:, 0]), ("y", xy[:, 1]),
-                             ("z", np.full(n, camera_height)), ("heading", heading), ("time", t),
-                             ("direction", np.full(n, direction))):
+        for name, values in (
+            ("transect", np.zeros(n)),
+            ("point", np.zeros(n)),
+            ("x", xy[:, 0]),
+            ("y", xy[:, 1]),
+            ("z", np.full(n, camera_height)),
+            ("heading", heading),
+            ("time", t),
+            ("direction", np.full(n, direction)),
+        ):
             columns[name].append(values)
     return {c: np.concatenate(v).astype(COLUMNS[c]) for c, v in columns.items()}
 
 
-def render_trajectory(world: World, waypoints, out_path, *, speed: float = 0.5, fps: float = 30.0,
-                      corner_radius: float = CORNER_RADIUS_M, wobble_deg: float = 0.0, wobble_hz: float = 0.5,
-                      both_directions: bool = False, seed: int = 0, **kwargs) -> Path:
+def render_trajectory(
+    world: World,
+    waypoints,
+    out_path,
+    *,
+    speed: float = 0.5,
+    fps: float = 30.0,
+    corner_radius: float = CORNER_RADIUS_M,
+    wobble_deg: float = 0.0,
+    wobble_hz: float = 0.5,
+    both_directions: bool = False,
+    seed: int = 0,
+    **kwargs,
+) -> Path:
     """Render a free trajectory (the pushed-cart videos of the paper) into a landscape file."""
-    nodes = trajectory_nodes(waypoints, camera_height=world.camera_height, speed=speed, fps=fps,
-                             corner_radius=corner_radius, wobble_deg=wobble_deg, wobble_hz=wobble_hz,
-                             both_directions=both_directions, seed=seed)
-    meta = {"trajectory": {"waypoints": np.asarray(waypoints, float).tolist(), "speed": speed, "fps": fps,
-                           "corner_radius": corner_radius, "wobble_deg": wobble_deg, "wobble_hz": wobble_hz,
-                           "both_directions": both_directions, "seed": seed}}
+    nodes = trajectory_nodes(
+        waypoints,
+        camera_height=world.camera_height,
+        speed=speed,
+        fps=fps,
+        corner_radius=corner_radius,
+        wobble_deg=wobble_deg,
+        wobble_hz=wobble_hz,
+        both_directions=both_directions,
+        seed=seed,
+    )
+    meta = {
+        "trajectory": {
+            "waypoints": np.asarray(waypoints, float).tolist(),
+            "speed": speed,
+            "fps": fps,
+            "corner_radius": corner_radius,
+            "wobble_deg": wobble_deg,
+            "wobble_hz": wobble_hz,
+            "both_directions": both_directions,
+            "seed": seed,
+        }
+    }
     return render_poses(world, nodes, out_path, kind="trajectory", extra_metadata=meta, **kwargs)
