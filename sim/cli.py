@@ -187,10 +187,10 @@ def _cmd_trajectory(args) -> int:
         waypoints = _parse_points(args.waypoints)
         outside = [list(p) for p in waypoints if not in_world(world, *p)]
         if outside:
-            raise ValueError(
-                f"--waypoints: {outside} lie outside every space of {world.name} "
-                f"({', '.join(f'{sp.name}: x {sp.min[0]:g}..{sp.max[0]:g}, y {sp.min[1]:g}..{sp.max[1]:g}' for sp in world.spaces)})"
+            spaces = ", ".join(
+                f"{sp.name}: x {sp.min[0]:g}..{sp.max[0]:g}, y {sp.min[1]:g}..{sp.max[1]:g}" for sp in world.spaces
             )
+            raise ValueError(f"--waypoints: {outside} lie outside every space of {world.name} ({spaces})")
     else:
         named = {t.name: t for t in world.trajectories}
         if args.name not in named:

@@ -119,7 +119,8 @@ def run_demo(
         "\n".join(
             [
                 "scenefam core demonstration: a synthetic ray-cast box room (no renderer)",
-                f"lattice {transects} x {points} at {pitch} m, sensor {geometry} {resolution}x{resolution}, {levels} levels",
+                f"lattice {transects} x {points} at {pitch} m, sensor {geometry} {resolution}x{resolution}, "
+                f"{levels} levels",
                 f"familiarity landscape: mean SAD {landscape.min():.0f} .. {landscape.max():.0f}",
                 f"IDF p50 = {catch_t.p50:.3f} m, RIDF p50 = {catch_r.p50:.1f} deg",
                 f"route views whose best match faces north: {results['route_nodes_facing_north']}/{route.size}",

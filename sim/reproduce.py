@@ -2,9 +2,9 @@
 
 Landscapes are rendered into ``DIR/cache`` and reused when their job hash (world spec, camera,
 poses, renderer) matches; an experiment's results are reused when its key (experiment,
-options, survey file, and the code of the core, the worlds and sim/) matches. ``report.md`` and ``report.html`` set each figure beside the
-paper's claim and tabulate every number the paper states against ours, each cell citing the
-result file it was read from.
+options, survey file, and the code of the core, the worlds and sim/) matches. ``report.md``
+and ``report.html`` set each figure beside the paper's claim and tabulate every number the
+paper states against ours, each cell citing the result file it was read from.
 """
 
 from __future__ import annotations

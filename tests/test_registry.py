@@ -101,10 +101,8 @@ def test_a_registered_experiment_gets_its_report_rows_and_section(dummy, landsca
         and "A dummy counts nodes." in report
         and "![dummy_count](dummy_count/dummy.png)" in report
     )
-    assert (
-        "| dummy_count | nodes in entry and threshold | 102 | 116 | entry and threshold hold 102 nodes: **does not hold** |"
-        in report
-    )
+    row = "| dummy_count | nodes in entry and threshold | 102 | 116 | entry and threshold hold 102 nodes: "
+    assert row + "**does not hold** |" in report
     assert "## fig4" not in report
     assert "dummy_count" in (tmp_path / "report.html").read_text()
 

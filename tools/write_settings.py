@@ -113,7 +113,8 @@ W = 2.2
 write(
     "glc_f2",
     "Modelled on GLC F2: white walls, few objects, evenly spaced office doors.",
-    "A corridor with white walls, few objects on the walls and multiple evenly spaced office doors (the paper's most aliasing-prone setting).",
+    "A corridor with white walls, few objects on the walls and multiple "
+    "evenly spaced office doors (the paper's most aliasing-prone setting).",
     L,
     W,
     2.7,
@@ -128,7 +129,8 @@ W = 2.4
 write(
     "cec_f4",
     "Modelled on CEC F4: homogeneous beige walls, regular doors, almost bare.",
-    "A homogeneous corridor: plain beige walls, doors every 4 m on both sides facing each other, one fire extinguisher.",
+    "A homogeneous corridor: plain beige walls, doors every 4 "
+    "m on both sides facing each other, one fire extinguisher.",
     L,
     W,
     2.8,
@@ -244,7 +246,8 @@ write(
         "wood": '{ color = [0.50, 0.33, 0.18], texture = "wood", texture_size = 0.7, contrast = 0.4 }',
     },
     "".join(
-        f'\n[[objects]]\ntype = "door"\nname = "door_{i}"\nposition = [{x}, {round(W - 0.03, 3)}]\nfacing = 180\nmaterial = "door"\n'
+        f'\n[[objects]]\ntype = "door"\nname = "door_{i}"\n'
+        f'position = [{x}, {round(W - 0.03, 3)}]\nfacing = 180\nmaterial = "door"\n'
         for i, x in enumerate([2.2, 5.9, 8.1, 13.4, 17.0, 22.6, 26.3])
     )
     + "".join(
@@ -433,9 +436,12 @@ write(
     )
     + '\n[[objects]]\ntype = "bench"\nname = "bench_a"\nposition = [9.0, 5.6]\nfacing = 180\n'
     + '\n[[objects]]\ntype = "bin"\nname = "bin_a"\nposition = [26.0, 0.3]\n'
-    + '\n[[objects]]\ntype = "building_facade"\nname = "hall_north"\nposition = [12.0, 6.8]\nfacing = 180\nsize = [18.0, 1.0, 12.0]\nmaterial = "brick"\n'
-    + '\n[[objects]]\ntype = "building_facade"\nname = "library_north"\nposition = [32.0, 6.8]\nfacing = 180\nsize = [14.0, 1.0, 9.0]\nmaterial = "stone"\n'
-    + '\n[[objects]]\ntype = "building_facade"\nname = "hall_south"\nposition = [20.0, -0.8]\nsize = [22.0, 1.0, 10.0]\nmaterial = "brick"\n',
+    + '\n[[objects]]\ntype = "building_facade"\nname = "hall_north"\n'
+    'position = [12.0, 6.8]\nfacing = 180\nsize = [18.0, 1.0, 12.0]\nmaterial = "brick"\n'
+    + '\n[[objects]]\ntype = "building_facade"\nname = "library_north"\n'
+    'position = [32.0, 6.8]\nfacing = 180\nsize = [14.0, 1.0, 9.0]\nmaterial = "stone"\n'
+    + '\n[[objects]]\ntype = "building_facade"\nname = "hall_south"\n'
+    'position = [20.0, -0.8]\nsize = [22.0, 1.0, 10.0]\nmaterial = "brick"\n',
     outdoor=True,
     clutter=0.2,
     li=0.3,

@@ -2,10 +2,10 @@
 
 ``round(clutter * max_clutter)`` objects are placed along the world's clutter zones (strips
 beside walls: wall-mounted and free-standing objects) and in its clutter areas (floor
-rectangles: low objects that stay below the camera), drawn from the world seed: the same spec and seed give the same layout, and
-clutter 0 leaves the bare shell. A placement that would overlap another object is retried a
-few times and then skipped, so a crowded zone can hold fewer than asked (``clutter_objects``
-returns what was placed).
+rectangles: low objects that stay below the camera), drawn from the world seed: the same spec
+and seed give the same layout, and clutter 0 leaves the bare shell. A placement that would
+overlap another object is retried a few times and then skipped, so a crowded zone can hold
+fewer than asked (``clutter_objects`` returns what was placed).
 """
 
 from __future__ import annotations

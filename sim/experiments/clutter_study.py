@@ -1,4 +1,5 @@
-"""The clutter study (new): the built-in sweep of the lab and a corridor from bare to densely cluttered, on a Dask LocalCluster."""
+"""The clutter study (new): the built-in sweep of the lab and a corridor from bare to densely
+cluttered, on a Dask LocalCluster."""
 
 from __future__ import annotations
 
@@ -51,7 +52,8 @@ SPEC = Experiment(
     name="clutter_study",
     run=run,
     figure="sweep.png",
-    claim="(New) The lab and the GLC-F2 corridor from bare to densely cluttered, over seeds: recapitulation from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).",
+    claim="(New) The lab and the GLC-F2 corridor from bare to densely cluttered, over seeds: recapitulation "
+    "from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).",
     renders=True,
     cache=True,
     quick={"quick": True},

@@ -95,7 +95,8 @@ SPEC = Experiment(
     name="fig11",
     run=run,
     figure="fig11_nearest.png",
-    claim="Every corridor shows local minima (aliasing risk); the outdoor walkway shows none; no two scenes are identical.",
+    claim="Every corridor shows local minima (aliasing risk); the outdoor walkway shows none; "
+    "no two scenes are identical.",
     renders=True,
     cache=True,
     quick={"frames": 12, "settings": ("glc_f2", "brooks_walk")},

@@ -62,7 +62,8 @@ def run(survey, out: Path, *, resolution: int = 100, levels: int = 10) -> dict:
     }
     lines = [
         f"Fig 3: familiarity landscape of the lab at {resolution}x{resolution}, {levels} levels (1800 nodes)",
-        f"middle of the room {middle:.0f}; next to the door (t40 p1) {door:.0f}; range {land.min():.0f}..{land.max():.0f} "
+        f"middle of the room {middle:.0f}; next to the door (t40 p1) {door:.0f}; "
+        f"range {land.min():.0f}..{land.max():.0f} "
         f"(max at t{result['max_at'][0]} p{result['max_at'][1]}); transects 22-23 minus their flanks: {ridge:+.0f}",
         f"paper: {PAPER}",
     ]
@@ -73,7 +74,8 @@ SPEC = Experiment(
     name="fig3",
     run=run,
     figure="fig3_landscape.png",
-    claim="The lab holds abundant visual information: a shallow trough, lowest mid-room, highest by the door (t40 p1), a ridge along transects 22-23.",
+    claim="The lab holds abundant visual information: a shallow trough, lowest mid-room, highest by the door "
+    "(t40 p1), a ridge along transects 22-23.",
     quick={"resolution": 20},
     rows=(
         Row("mean SAD, middle of the room", "middle_mean", "~1.2e4"),

@@ -134,6 +134,9 @@ def _trend(idf: dict, ridf: dict, resolutions) -> dict:
 def _plot(path: Path, results: dict, resolutions) -> None:
     from sim.io.files import save_figure
 
+    def detail(r: dict) -> str:
+        return f", detail {r['surface_detail']:g}" if r["surface_detail"] else ""
+
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for ax, key, unit in ((axes[0], "idf_p50", "m"), (axes[1], "ridf_p50", "deg")):
@@ -146,8 +149,7 @@ def _plot(path: Path, results: dict, resolutions) -> None:
                 [r[key][n] for n in resolutions],
                 style,
                 marker=".",
-                label=f"dressing {r['dressing']:g}{', detail ' + format(r['surface_detail'], 'g') if r['surface_detail'] else ''}"
-                f", {r['lens_label']}",
+                label=f"dressing {r['dressing']:g}{detail(r)}, {r['lens_label']}",
             )
         ax.set(xlabel="sensor resolution N (N x N)", ylabel=f"p50 ({unit})", title=key.replace("_p50", "").upper())
         ax.set_xscale("log")
@@ -162,7 +164,8 @@ SPEC = Experiment(
     name="scenes",
     run=run,
     figure="scenes_catchments.png",
-    claim="(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, against the paper's curve.",
+    claim="(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, "
+    "against the paper's curve.",
     renders=True,
     cache=True,
     quick={"lenses": ("before", "bloggie"), "resolutions": (10, 20), "surface_details": (), "max_transect": 12},
