@@ -280,7 +280,9 @@ def _cmd_experiment(args) -> int:
     spec = experiment(args.name)
     extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
     if spec.renders:
-        extra.update(gl=args.gl, workers=args.workers)
+        from sim.render import RenderOptions
+
+        extra["render"] = RenderOptions(gl=args.gl, workers=args.workers)
     record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
     print(f"wrote {args.output}/ (results.json, results.csv, maps) in {record['seconds']} s")
@@ -293,7 +295,15 @@ def _cmd_reproduce(args) -> int:
     _refuse_overwrite("-o", args.output, ("landscape", args.landscape))
     _check_output("-o", args.output, folder=True)
     only = [name.strip() for name in args.only.split(",") if name.strip()] if args.only else None
-    reproduce(args.output, quick=args.quick, landscape=args.landscape, gl=args.gl, workers=args.workers, only=only)
+    from sim.render import RenderOptions
+
+    reproduce(
+        args.output,
+        quick=args.quick,
+        landscape=args.landscape,
+        render=RenderOptions(gl=args.gl, workers=args.workers),
+        only=only,
+    )
     return 0
 
 

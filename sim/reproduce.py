@@ -9,6 +9,7 @@ paper states against ours, each cell citing the result file it was read from.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import html
@@ -78,19 +79,19 @@ def reproduce(
     *,
     quick: bool = False,
     landscape=None,
-    camera=None,
-    gl: str = "auto",
-    workers: int | None = None,
+    render=None,
     only=None,
     log=print,
     **experiment_options,
 ) -> dict:
     """Render (or reuse) the survey, run (or reuse) every experiment (or those named in
-    ``only``, in the registry's order), write the report."""
+    ``only``, in the registry's order), write the report. ``render`` (a ``RenderOptions``)
+    is how the survey and the experiments that render do it."""
     from tqdm import tqdm
 
     import worlds
     from sim.experiments import experiment, experiments, run_experiment
+    from sim.render import RenderOptions
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
 
@@ -108,11 +109,12 @@ def reproduce(
         f"scenefam reproduce{' --quick' if quick else ''}: expected about {EXPECTED_MINUTES[quick]} minutes on 2 cores "
         "when nothing is cached"
     )
-    camera = camera or PanoramaCamera()
+    render = render or RenderOptions()
+    render = dataclasses.replace(render, camera=render.camera or PanoramaCamera())
     if landscape is None:
         landscape = cache / "lab_corridor.h5"
         before = landscape.stat().st_mtime_ns if landscape.exists() else None
-        survey(worlds.load_world("lab_corridor"), landscape, camera=camera, gl=gl, workers=workers)
+        survey(worlds.load_world("lab_corridor"), landscape, **render.survey_options(render.camera))
         fresh = before is None or landscape.stat().st_mtime_ns != before
         log(f"survey lab_corridor: {'rendered' if fresh else 'reused (up to date)'} {landscape}")
     landscape = Path(landscape)
@@ -121,10 +123,12 @@ def reproduce(
         name = spec.name
         options = dict(experiment_options.get(name, {}))
         if spec.renders:
-            options.update(camera=camera, gl=gl, workers=workers)
+            options["render"] = render
         if spec.cache:
             options["cache"] = cache
-        key = _job_key(name, quick, {k: v for k, v in options.items() if k != "workers"}, landscape)
+        # how many workers rendered it does not change a result
+        keyed = {k: {**v.to_dict(), "workers": None} if k == "render" else v for k, v in options.items()}
+        key = _job_key(name, quick, keyed, landscape)
         target = out / name
         previous = target / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("key") == key:

@@ -12,6 +12,7 @@ import worlds
 from sim.cli import main
 from sim.experiments import run_experiment
 from sim.io.landscape_file import open_landscape, write_landscape
+from sim.render import RenderOptions
 from sim.render.survey import survey_nodes
 from sim.synthetic import BoxRoom
 
@@ -50,7 +51,7 @@ def test_experiment_runs_and_reports(name, landscape, tmp_path):
 
 def test_fig10_renders_its_cart_path_in_a_perturbed_lab(landscape, tmp_path):
     pytest.importorskip("mujoco")
-    record = run_experiment("fig10", landscape, tmp_path, quick=True, gl="osmesa", workers=1)
+    record = run_experiment("fig10", landscape, tmp_path, quick=True, render=RenderOptions(gl="osmesa", workers=1))
     assert set(record["runs"]) == {10}
     assert "perturbed lab" in (tmp_path / "summary.txt").read_text()
     assert (tmp_path / "fig10_trajectory.h5").exists()
@@ -298,7 +299,12 @@ def test_aliasing_experiments_render_their_corridors(name, landscape, tmp_path):
 
     camera = PanoramaCamera(face_size=48, width=180, height=48)
     record = run_experiment(
-        name, landscape, tmp_path / "out", quick=True, camera=camera, gl="osmesa", workers=1, cache=tmp_path / "cache"
+        name,
+        landscape,
+        tmp_path / "out",
+        quick=True,
+        render=RenderOptions(camera=camera, gl="osmesa", workers=1),
+        cache=tmp_path / "cache",
     )
     summary = (tmp_path / "out" / "summary.txt").read_text()
     if name == "fig11":
@@ -317,9 +323,9 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     from sim.render.camera import PanoramaCamera
     from sim.reproduce import reproduce
 
-    camera = PanoramaCamera(face_size=48, width=180, height=48)
+    render = RenderOptions(camera=PanoramaCamera(face_size=48, width=180, height=48), gl="osmesa", workers=1)
     logs = []
-    first = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1, log=logs.append)
+    first = reproduce(tmp_path, quick=True, landscape=landscape, render=render, log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
     for name in experiments():
@@ -348,7 +354,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
             assert ours == f"{value:.3g}"
         else:
             assert ours == str(value)
-    again = reproduce(tmp_path, quick=True, landscape=landscape, camera=camera, gl="osmesa", workers=1, log=logs.append)
+    again = reproduce(tmp_path, quick=True, landscape=landscape, render=render, log=logs.append)
     assert set(again["status"].values()) == {"reused"}
 
 

@@ -189,3 +189,19 @@ def test_a_file_without_named_regions_is_one_region(tmp_path):
         metadata={"lattice": {"pitch": 0.127, "origin": [0.0, 0.0]}},
     )
     assert len(SurveyViews.load(path, regions=("lab",)).lattice) == 12
+
+
+@pytest.mark.parametrize(
+    "field, value, words",
+    [
+        ("gl", "vulkan", "gl='vulkan' is not a GL backend; valid names: auto, osmesa, egl"),
+        ("renderer", "vray", "renderer='vray' is not a renderer; valid names: mujoco, pyrender"),
+        ("workers", 0, "workers=0 must be a whole number >= 1, or None for the cores"),
+        ("workers", True, "workers=True must be a whole number"),
+    ],
+)
+def test_render_options_refuse_bad_values_naming_them(field, value, words):
+    from sim.render import RenderOptions
+
+    with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        RenderOptions(**{field: value})

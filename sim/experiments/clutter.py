@@ -13,6 +13,7 @@ from sim.experiments.corridors import corridor_curves
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.plots.maps import _plt
+from sim.render import RenderOptions
 
 
 def run(
@@ -25,9 +26,7 @@ def run(
     frames: int = 50,
     resolution: int = 20,
     cache: Path | None = None,
-    camera=None,
-    gl="auto",
-    workers=None,
+    render: RenderOptions = RenderOptions(),
 ) -> dict:
     """One corridor family from bare (clutter 0) to densely furnished (1): aliasing index,
     false-minimum rate and recapitulation success along a route, against clutter."""
@@ -40,14 +39,14 @@ def run(
     from worlds.spec import Survey as SurveySpec
 
     cache = cache or out / "cache"
-    camera = camera or PanoramaCamera()
+    options = render.survey_options(PanoramaCamera())
     base = worlds.load_world(family)
     rows, summary = [], {}
     for level in levels:
         idx, fmr = [], []
         for seed in seeds:
             ((matrix, curve),) = corridor_curves(
-                [family], cache, frames=frames, camera=camera, gl=gl, workers=workers, clutter=float(level), seed=seed
+                [family], cache, frames=frames, render=render, clutter=float(level), seed=seed
             ).values()
             idx.append(curve.aliasing_index)
             fmr.append(false_minimum_rate(matrix))
@@ -61,9 +60,7 @@ def run(
         land = run_survey(
             world,
             cache / f"{family}-band-{world.spec_hash()[:10]}.h5",
-            camera=camera,
-            gl=gl,
-            workers=workers,
+            **options,
             progress=False,
         )
         band = SurveyViews.load(land)

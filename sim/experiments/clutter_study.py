@@ -8,6 +8,7 @@ from pathlib import Path
 
 from sim.experiments.base import SurveyViews
 from sim.experiments.registry import Experiment, Row
+from sim.render import RenderOptions
 
 
 def run(
@@ -16,9 +17,7 @@ def run(
     *,
     quick: bool = False,
     cache: Path | None = None,
-    camera=None,
-    gl: str = "auto",
-    workers: int | None = None,
+    render: RenderOptions = RenderOptions(),
 ) -> dict:
     """The built-in clutter-study sweep (``sim/sweeps/clutter-study.toml``) on a LocalCluster:
     recapitulation and aliasing in the lab and a corridor from clutter 0 to 1. Its landscapes and cells are
@@ -31,7 +30,7 @@ def run(
 
     sweep = load_sweep("clutter-study", quick=quick)
     folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
-    done = run_sweep(sweep, folder, workers=workers, gl=gl, camera=camera, log=lambda _: None)
+    done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
     for name in ("sweep.png", "summary.txt", "results.csv"):
         shutil.copyfile(folder / name, out / name)
     groups = json.loads((folder / "summary.json").read_text())["groups"]

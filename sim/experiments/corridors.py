@@ -9,6 +9,8 @@ import numpy as np
 
 import scenefam
 from scenefam.aliasing import nearest_curve
+from sim.render import RenderOptions
+from sim.render.camera import PanoramaCamera
 
 SETTINGS = (
     "glc_f2",
@@ -27,7 +29,7 @@ SETTINGS = (
 CORRIDOR_SENSOR = dict(resolution=100, levels=100, geometry="polar")
 
 
-def render_path(world, out_file, *, frames: int, both_directions: bool, camera, gl, workers):
+def render_path(world, out_file, *, frames: int, both_directions: bool, render: RenderOptions):
     from sim.render.survey import path_length, render_trajectory
 
     path = world.trajectories[0].waypoints
@@ -38,9 +40,7 @@ def render_path(world, out_file, *, frames: int, both_directions: bool, camera, 
         speed=path_length(path) / (frames - 1),
         fps=1.0,
         both_directions=both_directions,
-        camera=camera,
-        gl=gl,
-        workers=workers,
+        **render.survey_options(PanoramaCamera()),
         progress=False,
     )
 
@@ -62,7 +62,7 @@ def file_views(path, config, *, direction: int | None = None, block: int = 256):
             )
 
 
-def corridor_curves(names, cache: Path, *, frames, camera, gl, workers, clutter=None, seed=None):
+def corridor_curves(names, cache: Path, *, frames, render: RenderOptions, clutter=None, seed=None):
     import worlds
 
     config = scenefam.SensorConfig(**CORRIDOR_SENSOR)
@@ -72,9 +72,7 @@ def corridor_curves(names, cache: Path, *, frames, camera, gl, workers, clutter=
         if clutter is not None:
             world = world.replace(clutter=clutter, seed=seed)
         tag = f"{world.name}-{world.spec_hash()[:10]}-f{frames}"
-        f = render_path(
-            world, cache / f"{tag}.h5", frames=frames, both_directions=False, camera=camera, gl=gl, workers=workers
-        )
+        f = render_path(world, cache / f"{tag}.h5", frames=frames, both_directions=False, render=render)
         views = np.concatenate([v for _, v in file_views(f, config)])
         matrix = scenefam.sad_all_pairs(views)
         out[name] = (matrix, nearest_curve(matrix, nearest=min(25, frames - 1)))

@@ -13,6 +13,7 @@ from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.paths import CORNER_RADIUS_M
 from sim.plots.maps import save_maps
+from sim.render import RenderOptions
 
 # The pushed cart, in metres: from the fume hood, round the island, to the bookshelf.
 PATH = [(6.06, 1.64), (6.06, 5.45), (1.45, 5.45), (1.45, 1.6), (2.25, 1.3)]
@@ -28,9 +29,7 @@ def run(
     divisor: float = 4.0,
     frames: int = 50,
     corner_radius: float = CORNER_RADIUS_M,
-    camera=None,
-    gl: str = "auto",
-    workers: int | None = None,
+    render: RenderOptions = RenderOptions(),
 ) -> dict:
     """A U-shaped route from 50 frames rendered along a free path in a perturbed copy of the
     laboratory ("months later"), the cart turning its corners on ``corner_radius`` metres,
@@ -44,7 +43,7 @@ def run(
     later = months_later(worlds.load_world(world_name), seed=8)
     length = path_length(PATH, corner_radius=corner_radius)
     traj_file = out / "fig10_trajectory.h5"
-    cam = camera or PanoramaCamera(**survey.camera())
+    options = render.survey_options(PanoramaCamera(**survey.camera()))
     render_trajectory(
         later,
         PATH,
@@ -52,9 +51,7 @@ def run(
         speed=length / (frames - 1),
         fps=1.0,
         corner_radius=corner_radius,
-        camera=cam,
-        gl=gl,
-        workers=workers,
+        **options,
         progress=False,
     )
     with open_landscape(traj_file) as traj:
@@ -66,7 +63,8 @@ def run(
     rows, panels, outcome = [], [], {}
     for n in resolutions:
         config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar")
-        memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=cam.elevation_deg)  # own headings
+        # each frame at the cart's own heading
+        memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=options["camera"].elevation_deg)
         views, memory, source = route_setup(survey, route, n, interval=interval, memory=memory, route_xy=frame_xy)
         threshold = familiarity_threshold(views, memory, divisor=divisor)
         result, (agent_path, considered) = run_agent(

@@ -11,6 +11,7 @@ from sim.experiments.corridors import SETTINGS, corridor_curves
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.plots.maps import _plt
+from sim.render import RenderOptions
 
 
 def run(
@@ -19,17 +20,13 @@ def run(
     *,
     frames: int = 50,
     cache: Path | None = None,
-    camera=None,
-    gl="auto",
-    workers=None,
+    render: RenderOptions = RenderOptions(),
     settings=SETTINGS,
 ) -> dict:
     """Scenes along each setting's centre line: the SAD matrix, the nearest-25 curve, its
     local minima and the aliasing index, settings ranked."""
-    from sim.render.camera import PanoramaCamera
-
     cache = cache or out / "cache"
-    curves = corridor_curves(settings, cache, frames=frames, camera=camera or PanoramaCamera(), gl=gl, workers=workers)
+    curves = corridor_curves(settings, cache, frames=frames, render=render)
     plt = _plt()
     cols = 4
     rows_n = int(np.ceil(len(settings) / cols))

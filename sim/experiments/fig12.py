@@ -13,6 +13,7 @@ from sim.experiments.corridors import CORRIDOR_SENSOR, SETTINGS, file_views, ren
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.plots.maps import _plt
+from sim.render import RenderOptions
 
 
 def run(
@@ -22,15 +23,12 @@ def run(
     frames_per_run: int = 954,
     focal: int = 10,
     cache: Path | None = None,
-    camera=None,
-    gl="auto",
-    workers=None,
+    render: RenderOptions = RenderOptions(),
     settings=SETTINGS,
 ) -> dict:
     """Ten focal corridor-survey scenes against every frame of every setting (both directions)
     and the lab and corridor surveys, streamed file by file."""
     import worlds
-    from sim.render.camera import PanoramaCamera
 
     cache = cache or out / "cache"
     config = scenefam.SensorConfig(**CORRIDOR_SENSOR)
@@ -46,9 +44,7 @@ def run(
             cache / f"{name}-all-f{frames_per_run}.h5",
             frames=frames_per_run,
             both_directions=True,
-            camera=camera or PanoramaCamera(),
-            gl=gl,
-            workers=workers,
+            render=render,
         )
         sources.append((name, f))
     sads, labels, ids = [], [], []

@@ -15,6 +15,7 @@ from types import MappingProxyType
 import numpy as np
 
 from sim.io.files import write_json, write_text
+from sim.render import RenderOptions
 
 # The built-in experiments, in the order reproduce runs and reports them: one module each.
 BUILTIN = (
@@ -57,7 +58,7 @@ class Experiment:
     ``run(survey, out, **options) -> dict`` reads a ``SurveyViews`` of the survey ``regions``
     it names (``None``: the whole survey), writes its files into ``out`` and returns what goes
     into results.json, with the lines of its summary under ``"lines"``. ``renders``: it renders
-    scenes of its own, so it takes ``camera``, ``gl`` and ``workers``; ``cache``: it keeps what
+    scenes of its own, so it takes ``render`` (a ``RenderOptions``); ``cache``: it keeps what
     it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run.
     ``figure`` is the PNG the report shows, ``claim`` the paper's claim it tests, and ``rows``
     its lines in the report's table."""
@@ -156,9 +157,9 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, **kwar
             "quick": quick,
             "seconds": round(seconds, 2),
             "options": {
-                k: list(v) if isinstance(v, tuple) else v
+                k: v.to_dict() if isinstance(v, RenderOptions) else list(v) if isinstance(v, tuple) else v
                 for k, v in options.items()
-                if isinstance(v, (int, float, str, tuple))
+                if isinstance(v, (int, float, str, tuple, RenderOptions))
             },
         }
     )

@@ -13,6 +13,7 @@ from sim.experiments.base import SurveyViews
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.plots.maps import _plt
+from sim.render import RenderOptions
 
 # id: (description, lens, histeq): the mapping before the lens model, the default Bloggie
 # model, and the Bloggie model with one thing changed at a time.
@@ -39,9 +40,7 @@ def run(
     surface_details=(0.3,),
     max_transect: int = 40,
     cache: Path | None = None,
-    camera=None,
-    gl: str = "auto",
-    workers=None,
+    render: RenderOptions = RenderOptions(),
 ) -> dict:
     """Render the lab (transects 1..``max_transect``) at each dressing level and evaluate each
     under each lens setting; then the most dressed lab with each of ``surface_details`` (grain
@@ -57,7 +56,7 @@ def run(
     if unknown:
         raise ValueError(f"lenses: {unknown} are not lens settings; choose from {list(LENS_SETTINGS)}")
     cache = cache or out / "cache"
-    camera = camera or PanoramaCamera()
+    options = render.survey_options(PanoramaCamera())
     base = worlds.load_world("lab")
     region = SurveySpec(
         origin=base.survey.origin, pitch=base.survey.pitch, regions=(Region("lab", (1, max_transect), (1, 45)),)
@@ -70,9 +69,7 @@ def run(
         land = run_survey(
             world,
             cache / f"lab-dressing-{world.spec_hash()[:10]}.h5",
-            camera=camera,
-            gl=gl,
-            workers=workers,
+            **options,
             progress=False,
         )
         lab = SurveyViews.load(land)

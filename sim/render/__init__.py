@@ -8,6 +8,7 @@ so a missing optional one costs nothing until it is asked for.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import importlib
 
@@ -22,7 +23,50 @@ _BACKENDS = {
 }
 RENDERERS = tuple(_BACKENDS)
 
-__all__ = ["RENDERERS", "Renderer", "make_renderer"]
+__all__ = ["RENDERERS", "RenderOptions", "Renderer", "make_renderer"]
+
+
+@dataclasses.dataclass(frozen=True)
+class RenderOptions:
+    """How an experiment renders what it needs: the ``camera`` (``None``: the experiment's
+    default, the survey's own camera where it matches frames to the survey), the ``gl`` platform
+    (``auto``, ``osmesa``, ``egl``), the ``renderer`` and the render ``workers`` (``None``: the
+    cores). Frozen, so one value travels through ``reproduce`` and every experiment."""
+
+    camera: PanoramaCamera | None = None
+    gl: str = "auto"
+    renderer: str = "mujoco"
+    workers: int | None = None
+
+    def __post_init__(self) -> None:
+        from sim.render.gl import GL_BACKENDS
+
+        if self.gl not in ("auto", *GL_BACKENDS):
+            raise ValueError(f"gl={self.gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
+        if self.renderer not in RENDERERS:
+            raise ValueError(f"renderer={self.renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}")
+        if self.workers is not None and (
+            isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1
+        ):
+            raise ValueError(f"workers={self.workers!r} must be a whole number >= 1, or None for the cores")
+
+    def survey_options(self, default_camera: PanoramaCamera) -> dict:
+        """Keyword arguments for ``sim.render.survey.survey`` and ``render_trajectory``."""
+        return {
+            "camera": self.camera or default_camera,
+            "gl": self.gl,
+            "renderer": self.renderer,
+            "workers": self.workers,
+        }
+
+    def to_dict(self) -> dict:
+        """What a result records of how it was rendered."""
+        return {
+            "camera": None if self.camera is None else self.camera.to_dict(),
+            "gl": self.gl,
+            "renderer": self.renderer,
+            "workers": self.workers,
+        }
 
 
 def make_renderer(
