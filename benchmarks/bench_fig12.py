@@ -28,7 +28,7 @@ def main() -> None:
     args = parser.parse_args()
     config = scenefam.SensorConfig(**CORRIDOR_SENSOR)
     files = [Path(args.landscape), *sorted(Path(args.cache).glob("*-all-*.h5"))]
-    views = np.concatenate([v for f in files for _, v in file_views(f, config)])
+    views = np.concatenate([file_views(f, config) for f in files])
     focal = views[np.random.default_rng(0).choice(len(views), 10, replace=False)]
     flat_f = np.ascontiguousarray(focal.reshape(10, -1))
     flat_v = np.ascontiguousarray(views.reshape(len(views), -1))

@@ -45,21 +45,14 @@ def render_path(world, out_file, *, frames: int, both_directions: bool, render: 
     )
 
 
-def file_views(path, config, *, direction: int | None = None, block: int = 256):
-    """Sensor views of a landscape file, block by block (never the whole file in memory)."""
+def file_views(path, config: scenefam.SensorConfig) -> np.ndarray:
+    """Sensor views of every panorama of a landscape file (``sim.agents.tracker.landscape_views``,
+    which reads the panoramas block by block; not cached beside the file)."""
+    from sim.agents.tracker import landscape_views
     from sim.io.landscape_file import open_landscape
 
     with open_landscape(path) as land:
-        keep = np.ones(len(land), bool) if direction is None else land.nodes["direction"] == direction
-        index = np.flatnonzero(keep)
-        for start in range(0, index.size, block):
-            sel = index[start : start + block]
-            yield (
-                sel,
-                scenefam.views_from_panoramas(
-                    land.panoramas[sel[0] : sel[-1] + 1][sel - sel[0]], config, elevation_deg=land.elevation_deg
-                ),
-            )
+        return landscape_views(land, config, cache=False)
 
 
 def corridor_curves(names, cache: Path, *, frames, render: RenderOptions, clutter=None, seed=None):
@@ -73,7 +66,7 @@ def corridor_curves(names, cache: Path, *, frames, render: RenderOptions, clutte
             world = world.replace(clutter=clutter, seed=seed)
         tag = f"{world.name}-{world.spec_hash()[:10]}-f{frames}"
         f = render_path(world, cache / f"{tag}.h5", frames=frames, both_directions=False, render=render)
-        views = np.concatenate([v for _, v in file_views(f, config)])
+        views = file_views(f, config)
         matrix = scenefam.sad_all_pairs(views)
         out[name] = (matrix, nearest_curve(matrix, nearest=min(25, frames - 1)))
     return out

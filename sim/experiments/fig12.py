@@ -48,11 +48,11 @@ def run(
         )
         sources.append((name, f))
     sads, labels, ids = [], [], []
-    for label, f in sources:
-        for sel, views in file_views(f, config):
-            sads.append(scenefam.sad_matrix(focal_views, views))
-            labels += [label] * len(sel)
-            ids.append(sel)
+    for label, f in sources:  # one file's views at a time
+        views = file_views(f, config)
+        sads.append(scenefam.sad_matrix(focal_views, views))
+        labels += [label] * len(views)
+        ids.append(np.arange(len(views)))
     sad = np.concatenate(sads, axis=1).astype(np.float64)
     labels = np.asarray(labels)
     ids = np.concatenate(ids)
