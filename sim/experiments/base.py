@@ -30,8 +30,8 @@ class SurveyViews:
     @classmethod
     def load(cls, path, *, regions: tuple[str, ...] | None = None) -> "SurveyViews":
         """The nodes of a survey file in the named ``regions`` of its world's survey (all by
-        default). A file whose world names no regions (an imported camera database) is one
-        region: all its nodes."""
+        default; none for ``()``). A file whose world names no regions (an imported camera
+        database) is one region: all its nodes."""
         from sim.io.landscape_file import open_landscape
 
         with open_landscape(path) as land:
@@ -51,8 +51,12 @@ class SurveyViews:
                 keep = np.zeros(len(lat), bool)
                 for name in regions:
                     keep |= _inside(lat, *known[name])
+            if regions == ():
+                keep[:] = False
             sub = scenefam.Lattice(lat.transects[keep], lat.points[keep], pitch=lat.pitch, origin=lat.origin)
-            return cls(sub, land.panoramas[()][keep], world, land.elevation_deg, known, Path(path))
+            # an experiment that reads no survey nodes does not read the panoramas either
+            panoramas = land.panoramas[()][keep] if keep.any() else np.empty((0, *land.panoramas.shape[1:]), np.uint8)
+            return cls(sub, panoramas, world, land.elevation_deg, known, Path(path))
 
     def in_region(self, name: str) -> np.ndarray:
         """Boolean per node: inside the survey region ``name``."""

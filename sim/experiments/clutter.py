@@ -133,6 +133,7 @@ def run(
 SPEC = Experiment(
     name="clutter",
     run=run,
+    regions=(),  # it renders its own scenes and reads no survey node
     figure="clutter.png",
     claim="(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
     renders=True,

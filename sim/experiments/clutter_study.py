@@ -50,6 +50,7 @@ def run(
 SPEC = Experiment(
     name="clutter_study",
     run=run,
+    regions=(),  # it renders its own scenes and reads no survey node
     figure="sweep.png",
     claim="(New) The lab and the GLC-F2 corridor from bare to densely cluttered, over seeds: recapitulation "
     "from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).",

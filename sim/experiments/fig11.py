@@ -91,6 +91,7 @@ def run(
 SPEC = Experiment(
     name="fig11",
     run=run,
+    regions=(),  # it renders its own scenes and reads no survey node
     figure="fig11_nearest.png",
     claim="Every corridor shows local minima (aliasing risk); the outdoor walkway shows none; "
     "no two scenes are identical.",

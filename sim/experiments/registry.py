@@ -56,8 +56,9 @@ class Experiment:
     """What an experiment is, as the command line and ``reproduce`` need to know it.
 
     ``run(survey, out, **options) -> dict`` reads a ``SurveyViews`` of the survey ``regions``
-    it names (``None``: the whole survey), writes its files into ``out`` and returns what goes
-    into results.json, with the lines of its summary under ``"lines"``. ``renders``: it renders
+    it names (``None``: the whole survey; ``()``: none, for a study that renders its own),
+    writes its files into ``out`` and returns what goes into results.json, with the lines of
+    its summary under ``"lines"``. ``renders``: it renders
     scenes of its own, so it takes ``render`` (a ``RenderOptions``); ``cache``: it keeps what
     it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run.
     ``figure`` is the PNG the report shows, ``claim`` the paper's claim it tests, and ``rows``

@@ -160,6 +160,7 @@ def _plot(path: Path, results: dict, resolutions) -> None:
 SPEC = Experiment(
     name="scenes",
     run=run,
+    regions=(),  # it renders its own scenes and reads no survey node
     figure="scenes_catchments.png",
     claim="(New) How the lab's catchments depend on what it holds (dressing) and on the lens model, "
     "against the paper's curve.",

@@ -23,7 +23,7 @@ _BACKENDS = {
 }
 RENDERERS = tuple(_BACKENDS)
 
-__all__ = ["RENDERERS", "RenderOptions", "Renderer", "make_renderer"]
+__all__ = ["RENDERERS", "RenderOptions", "Renderer", "check_renderer", "make_renderer"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,12 +39,10 @@ class RenderOptions:
     workers: int | None = None
 
     def __post_init__(self) -> None:
-        from sim.render.gl import GL_BACKENDS
+        from sim.render.gl import check_gl
 
-        if self.gl not in ("auto", *GL_BACKENDS):
-            raise ValueError(f"gl={self.gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
-        if self.renderer not in RENDERERS:
-            raise ValueError(f"renderer={self.renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}")
+        check_gl(self.gl)
+        check_renderer(self.renderer)
         if self.workers is not None and (
             isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1
         ):
@@ -69,13 +67,18 @@ class RenderOptions:
         }
 
 
-def make_renderer(
-    world: World, renderer: str = "mujoco", *, camera: PanoramaCamera = PanoramaCamera(), gl: str = "auto"
-) -> Renderer:
-    """A renderer of ``world``: ``renderer`` is one of RENDERERS."""
+def check_renderer(renderer: str) -> str:
+    """``renderer`` if it is one of RENDERERS, else ValueError naming the valid ones."""
     if renderer not in _BACKENDS:
         close = difflib.get_close_matches(str(renderer), RENDERERS, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise ValueError(f"renderer={renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}{hint}")
-    module, cls = _BACKENDS[renderer]
+    return renderer
+
+
+def make_renderer(
+    world: World, renderer: str = "mujoco", *, camera: PanoramaCamera = PanoramaCamera(), gl: str = "auto"
+) -> Renderer:
+    """A renderer of ``world``: ``renderer`` is one of RENDERERS."""
+    module, cls = _BACKENDS[check_renderer(renderer)]
     return getattr(importlib.import_module(module), cls)(world, camera, gl=gl)

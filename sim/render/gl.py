@@ -45,6 +45,13 @@ class GLChoiceError(ScenefamError, RuntimeError):
     """This process is already bound to another GL backend."""
 
 
+def check_gl(gl: str) -> str:
+    """``gl`` if it names a GL platform (``auto`` or one of GL_BACKENDS), else ValueError."""
+    if gl not in ("auto", *GL_BACKENDS):
+        raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
+    return gl
+
+
 def configure_gl(gl: str = "auto") -> str:
     """Select the GL platform for this process and return its name.
 
@@ -52,8 +59,7 @@ def configure_gl(gl: str = "auto") -> str:
     GLChoiceError (a RuntimeError) when this process is bound to another platform.
     """
     global _chosen
-    if gl not in ("auto", *GL_BACKENDS):
-        raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
+    check_gl(gl)
     if _chosen is not None:
         if gl not in ("auto", _chosen):
             raise GLChoiceError(

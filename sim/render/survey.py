@@ -213,14 +213,12 @@ def render_poses(
     different job is refused, saying what differs, unless ``restart`` discards it. One writer
     at a time: a second job on the same output is refused while the first holds its lock.
     ``workers`` above the cores are capped at them unless ``force_workers``."""
-    from sim.render import RENDERERS
-    from sim.render.gl import GL_BACKENDS
+    from sim.render import check_renderer
+    from sim.render.gl import check_gl
 
     out_path = Path(out_path)
-    if gl not in ("auto", *GL_BACKENDS):
-        raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
-    if renderer not in RENDERERS:
-        raise ValueError(f"renderer={renderer!r} is not a renderer; valid names: {', '.join(RENDERERS)}")
+    check_gl(gl)
+    check_renderer(renderer)
     cores = os.cpu_count() or 1
     workers = cores if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
