@@ -159,3 +159,49 @@ def test_surface_grain_agrees_merged_and_unmerged():
                 > np.abs(np.diff(flat.panorama(x, y, heading).astype(int), axis=1)).mean()
             )
         flat.close()
+
+
+def test_plain_colours_share_a_palette_and_keep_their_pixels():
+    # Six boxes of six colours and a slab whose middle vertex lies right under a lamp: lit above
+    # LIT_LIMIT, the slab must keep its own coloured material (a palette texel would darken it),
+    # the boxes share one palette mesh per floor cell. Each part's pixels must be its primitive's.
+    spec = _single_part_world({"type": "block", "name": "b0", "position": [3.0, 4.2], "size": [0.4, 0.4, 0.4]})
+    colours = [[0.9, 0.1, 0.1], [0.1, 0.8, 0.2], [0.2, 0.3, 0.9], [0.9, 0.9, 0.2], [0.6, 0.2, 0.7], [0.3, 0.3, 0.3]]
+    spec["materials"].update({f"c{k}": {"color": c} for k, c in enumerate(colours)})
+    spec["materials"]["hot"] = {"color": [0.95, 0.95, 0.95]}
+    spec["objects"] = [
+        {
+            "type": "block",
+            "name": f"b{k}",
+            "position": [1.0 + 0.7 * k, 4.5],
+            "size": [0.4, 0.4, 0.4],
+            "material": f"c{k}",
+        }
+        for k in range(len(colours))
+    ] + [
+        {"type": "block", "name": "slab", "position": [1.5, 2.0], "size": [0.8, 0.8, 0.1], "z": 2.45, "material": "hot"}
+    ]
+    world = world_from_dict(spec)
+    xml, _ = to_mjcf(world)
+    assert 'texture="tex_palette"' in xml
+    assert 'name="_colour_0"' in xml  # the slab under the lamp
+    camera = PanoramaCamera(face_size=128, width=512, height=128)
+    with MujocoRenderer(world, camera, merge=False) as plain, MujocoRenderer(world, camera) as merged:
+        assert merged.model.ngeom < plain.model.ngeom
+        for x, y, heading in [(3.0, 2.0, 0.0), (1.5, 3.0, 30.0)]:
+            a = plain.panorama(x, y, heading).astype(int)
+            b = merged.panorama(x, y, heading).astype(int)
+            diff = np.abs(a - b)
+            assert diff.max() <= 2 and diff.mean() < 0.05, (diff.mean(), diff.max())
+
+
+def test_small_cylinders_stay_within_their_sag():
+    from worlds.tessellate import MIN_SLICES, NUMSLICES, SAG_M, slices_within_sag
+
+    for radius in (0.002, 0.01, 0.015, 0.03, 0.06, 0.2):
+        n = slices_within_sag(radius)
+        assert MIN_SLICES <= n <= NUMSLICES
+        if n < NUMSLICES and n > MIN_SLICES:  # the fewest sides that keep the outline within SAG_M
+            assert radius * (1 - np.cos(np.pi / n)) <= SAG_M < radius * (1 - np.cos(np.pi / (n - 1)))
+    bottle = Part(name="bottle", shape="cylinder", center=(0.0, 0.0, 1.0), size=(0.03, 0.03, 0.25))
+    assert len(part_triangles(bottle, coarse_below=0.5)) < len(part_triangles(bottle))

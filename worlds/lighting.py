@@ -56,6 +56,22 @@ def direct_irradiance(light: Light, falloff: float, points: np.ndarray, normals:
     return luma(light.color) * light.intensity * incidence * beam * attenuation(distance, falloff)
 
 
+def lit_bound(world: World, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """An upper bound, at each point with its unit normal, of the direct light MuJoCo's
+    fixed-function lighting gives a white surface in its brightest colour channel (the world's
+    lights; emission and the uniform ambient not included). Either side of a surface may face a
+    lamp, so the incidence is taken as |cos|."""
+    total = np.zeros(len(points))
+    for light in world.lights:
+        to_light = np.asarray(light.position, np.float64) - points
+        distance = np.linalg.norm(to_light, axis=1)
+        unit = to_light / np.maximum(distance, 1e-9)[:, None]
+        incidence = np.abs((unit * normals).sum(axis=1))
+        beam = np.clip(unit[:, 2], 0.0, None) if light.beam == "down" else 1.0
+        total += max(light.color) * light.intensity * incidence * beam * attenuation(distance, world.light_falloff)
+    return total
+
+
 def _surfaces(space: Space, world: World):
     """The room's floor, ceiling and four walls as (points, inward normals, reflectance, area per point)."""
     (x0, y0), (x1, y1), h = space.min, space.max, space.height

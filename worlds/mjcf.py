@@ -7,14 +7,16 @@ inter-reflected light, drawn as every material's emission: MuJoCo attenuates and
 light's own ambient term, and a headlight's ambient would take one of the 8 lights fixed-function
 GL draws. The headlight is off: it would follow each cube-face camera and leave seams.
 
-Two forms of the same scene. ``merge=True`` (the default) joins the parts into meshes: one
-per textured material and one per plain colour and emission (a palette texture would merge
-further, but fixed-function GL clamps the lit colour before a texture multiplies it, which
-darkens saturated surfaces). On a software rasteriser MuJoCo's classic renderer pays per geom
-and per vertex: the meshes copy its own tessellation of its primitives (``worlds.tessellate``),
-so per-vertex lighting lands on the same vertices, and drop the grid only along short edges.
-``merge=False`` writes one primitive geom per part, for debugging and for the tests that hold
-the two forms to the same pixels.
+Two forms of the same scene. ``merge=True`` (the default) joins the parts into meshes: the
+plain-coloured parts into one mesh per floor cell that takes each part's colour from a texel of a
+palette texture, the textured ones into one mesh per material and cell. Fixed-function GL clamps
+the lit colour at 1 before a texture multiplies it, so a part whose vertices are lit (emission,
+ambient and lamps) above ``LIT_LIMIT`` keeps a plain material of its own colour instead. On a
+software rasteriser MuJoCo's classic renderer pays per geom and per vertex: the meshes copy its
+own tessellation of its primitives (``worlds.tessellate``), so per-vertex lighting lands on the
+same vertices, and drop the grid only along short edges and the sides a small cylinder does not
+need. ``merge=False`` writes one primitive geom per part, for debugging and for the tests that
+hold the two forms to the same pixels.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from worlds.furniture import Part
-from worlds.lighting import ambient_level, attenuation_coefficients
+from worlds.lighting import ambient_level, attenuation_coefficients, lit_bound
 from worlds.model import shell_parts, world_parts
 from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
@@ -39,6 +41,11 @@ EXTENT = 10.0
 DEFAULT_RGB = (0.5, 0.5, 0.5)
 # Box edges no longer than this (metres) get one quad; longer ones MuJoCo's grid.
 COARSE_BELOW = 0.5
+# Furniture meshes are cut by floor cells of this side (metres), so each face culls what is behind it.
+CELL_M = 2.0
+# Plain parts lit (emission, ambient and lamps, brightest channel) up to this share a palette texture.
+LIT_LIMIT = 0.95
+PALETTE_WIDTH = 4096  # texels in the one-row palette: at most this many plain colours
 
 
 def _f(values) -> str:
@@ -235,15 +242,35 @@ def _merged(
     # Shells (floors, walls, ceilings) are drawn last: the furniture in front of them is then
     # already in the depth buffer, and the rasteriser skips shading the wall behind it.
     shells = {p.name for space in world.spaces for p in shell_parts(space)}
-    groups: dict[tuple[bool, str], list[Triangles]] = {}
+    groups: dict[tuple[bool, str, tuple[int, int]], list[Triangles]] = {}
     colours: dict[tuple, str] = {}
     emissive: set[str] = set()
+    palette: dict[tuple, int] = {}  # colour -> its texel
+    palette_materials: dict[float, str] = {}  # emission -> material
 
     def grained(material: str) -> bool:
         return world.surface_detail > 0 and material.startswith("_colour_") and material not in emissive
 
     for part in parts:
         material, colour, emission = _look(world, part, textured)
+        shell = part.name in shells
+        # Furniture is grouped by floor cell as well, so that a face culls what lies behind it.
+        cell = (0, 0) if shell else (math.floor(part.center[0] / CELL_M), math.floor(part.center[1] / CELL_M))
+        if not material and world.surface_detail <= 0:
+            tris = part_triangles(part, texrepeat=0.0, coarse_below=COARSE_BELOW)
+            flat = tris.vertices.reshape(-1, 3)
+            lit = emission + ambient + lit_bound(world, flat, tris.normals.reshape(-1, 3)).max(initial=0.0)
+            if lit <= LIT_LIMIT:
+                # GL clamps the lit colour at 1 before a texture multiplies it: below that, a white
+                # material times the part's colour in a palette texel is the coloured material.
+                look = tuple(round(c, 6) for c in colour)
+                texel = palette.setdefault(look, len(palette))
+                material = palette_materials.setdefault(round(emission, 6), f"_palette_{len(palette_materials)}")
+                uv = np.empty_like(tris.uv)
+                uv[...] = ((texel + 0.5) / PALETTE_WIDTH, 0.5)
+                tris = Triangles(tris.vertices, tris.normals, uv)
+                groups.setdefault((shell, material, cell), []).append(tris)
+                continue
         if not material:  # one plain material per colour and emission: lit exactly as a primitive
             look = (tuple(round(c, 6) for c in colour), round(emission, 6))
             material = colours.setdefault(look, f"_colour_{len(colours)}")
@@ -251,16 +278,31 @@ def _merged(
                 emissive.add(material)
         repeat = textured.get(material, 1.0 / GRAIN_TILE if grained(material) else 0.0)
         tris = part_triangles(part, texrepeat=repeat, coarse_below=COARSE_BELOW)
-        groups.setdefault((part.name in shells, material), []).append(tris)
+        groups.setdefault((shell, material, cell), []).append(tris)
     for (rgb, emission), name in colours.items():
         asset_lines.append(_plain_material(name, rgb, emission, ambient, world.surface_detail, merge=True))
-    for n, (shell, material) in enumerate(sorted(groups, key=lambda key: (key[0], _natural(key[1])))):
-        merged = Triangles.concatenate(groups[(shell, material)])
+    if palette:
+        if len(palette) > PALETTE_WIDTH:
+            raise ValueError(f"{world.name}: {len(palette)} plain colours; the palette holds {PALETTE_WIDTH}")
+        image = np.zeros((1, PALETTE_WIDTH, 3), np.uint8)
+        for rgb, texel in palette.items():
+            image[0, texel] = np.round(np.asarray(rgb) * 255)
+        assets["tex_palette.png"] = png_bytes(image)
+        asset_lines.append('<texture name="tex_palette" type="2d" file="tex_palette.png"/>')
+        for emission, name in palette_materials.items():
+            asset_lines.append(
+                f'<material name="{name}" texture="tex_palette" texrepeat="1 1" texuniform="false" rgba="1 1 1 1" '
+                f'specular="0" shininess="0" reflectance="0" emission="{emission + ambient:.6g}"/>'
+            )
+    order = sorted(groups, key=lambda key: (key[0], _natural(key[1]), key[2]))
+    for n, (shell, material, cell) in enumerate(order):
+        merged = Triangles.concatenate(groups[(shell, material, cell)])
         # Vertices relative to the mesh's centre keep float32 precise in large worlds.
         flat = merged.vertices.reshape(-1, 3)
         origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
         name = f"{'shell' if shell else 'objects'}_{n}"
-        assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=material in textured or grained(material))
+        uv = material in textured or grained(material) or material.startswith("_palette_")
+        assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=uv)
         asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
         body.append(
             f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '

@@ -22,6 +22,10 @@ from worlds.furniture import Part
 NUMQUADS = 4
 NUMSLICES = 28
 NUMSTACKS = 16
+# A small cylinder's outline may fall this far (metres) inside its circle: a tenth of a pixel
+# at 0.5 m from the default camera (0.7 degrees a pixel).
+SAG_M = 0.0006
+MIN_SLICES = 8
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,14 +100,14 @@ def _box_local(steps: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
     return _quads(np.array(verts, float), np.array(norms, float), np.array(uvs, float))
 
 
-def _cylinder_local(stacks: int, rings: int) -> tuple[np.ndarray, ...]:
-    """The unit cylinder (radius 1, z -1..1): ``stacks`` bands of side quads, end disks of
-    ``rings`` rings, texture coordinates as MuJoCo's."""
+def _cylinder_local(stacks: int, rings: int, slices: int) -> tuple[np.ndarray, ...]:
+    """The unit cylinder (radius 1, z -1..1) of ``slices`` sides: ``stacks`` bands of side
+    quads, end disks of ``rings`` rings, texture coordinates as MuJoCo's."""
     verts, norms, uvs = [], [], []
-    ring = lambda j: 2.0 * math.pi * j / NUMSLICES  # noqa: E731
+    ring = lambda j: 2.0 * math.pi * j / slices  # noqa: E731
     for i in range(stacks):  # the side
         h1, h2 = 2 * i / stacks - 1, 2 * (i + 1) / stacks - 1
-        for j in range(NUMSLICES):
+        for j in range(slices):
             a1, a2 = ring(j), ring(j + 1)
             quad = [
                 (math.cos(a1), math.sin(a1), h1),
@@ -113,14 +117,14 @@ def _cylinder_local(stacks: int, rings: int) -> tuple[np.ndarray, ...]:
             ]
             verts.append(quad)
             norms.append([(x, y, 0.0) for x, y, _ in quad])
-            u1, u2 = j / NUMSLICES, (j + 1) / NUMSLICES
+            u1, u2 = j / slices, (j + 1) / slices
             uvs.append([(u1, (1 - h1) / 2), (u2, (1 - h1) / 2), (u2, (1 - h2) / 2), (u1, (1 - h2) / 2)])
     side = _quads(np.array(verts), np.array(norms), np.array(uvs))
-    disks = [_disk_local(sign, rings) for sign in (-1, 1)]
+    disks = [_disk_local(sign, rings, slices) for sign in (-1, 1)]
     return tuple(np.concatenate([d[k] for d in disks] + [side[k]]) for k in range(3))
 
 
-def _disk_local(sign: int, stacks: int) -> tuple[np.ndarray, ...]:
+def _disk_local(sign: int, stacks: int, slices: int) -> tuple[np.ndarray, ...]:
     def point(a, r):
         return (r * math.cos(a), r * math.sin(a), float(sign))
 
@@ -129,14 +133,14 @@ def _disk_local(sign: int, stacks: int) -> tuple[np.ndarray, ...]:
 
     tris, quads = [], []
     r1 = 1.0 / stacks
-    for j in range(NUMSLICES):
-        a1, a2 = 2 * math.pi * j / NUMSLICES, 2 * math.pi * (j + 1) / NUMSLICES
+    for j in range(slices):
+        a1, a2 = 2 * math.pi * j / slices, 2 * math.pi * (j + 1) / slices
         v1, v2, v3 = point(a1, r1), point(a2, r1), (0.0, 0.0, float(sign))
         tris.append([v1, v2, v3] if sign > 0 else [v3, v2, v1])
     for i in range(stacks - 1):
         ra, rb = (i + 1) / stacks, (i + 2) / stacks
-        for j in range(NUMSLICES):
-            a1, a2 = 2 * math.pi * j / NUMSLICES, 2 * math.pi * (j + 1) / NUMSLICES
+        for j in range(slices):
+            a1, a2 = 2 * math.pi * j / slices, 2 * math.pi * (j + 1) / slices
             q = [point(a1, rb), point(a2, rb), point(a2, ra), point(a1, ra)]
             quads.append(q if sign > 0 else q[::-1])
     normal = (0.0, 0.0, float(sign))
@@ -152,6 +156,14 @@ def _disk_local(sign: int, stacks: int) -> tuple[np.ndarray, ...]:
 
 
 _LOCAL: dict[tuple, tuple[np.ndarray, ...]] = {}
+
+
+def slices_within_sag(radius: float) -> int:
+    """The fewest sides (at least ``MIN_SLICES``, at most ``NUMSLICES``) of a polygon whose
+    edges lie within ``SAG_M`` of a circle of ``radius`` metres."""
+    if radius <= SAG_M:
+        return MIN_SLICES
+    return int(min(NUMSLICES, max(MIN_SLICES, math.ceil(math.pi / math.acos(1.0 - SAG_M / radius)))))
 
 
 def _local(shape: str, steps: tuple[int, ...]) -> tuple[np.ndarray, ...]:
@@ -174,13 +186,16 @@ def part_triangles(part: Part, *, texrepeat: float = 0.0, coarse_below: float = 
     no longer than ``coarse_below`` metres its faces have one quad instead of MuJoCo's
     ``NUMQUADS``: across so short a span the per-vertex lighting barely changes, and the
     vertices along longer edges stay where MuJoCo puts them. Likewise a cylinder no longer
-    than that has one band of side quads, and one no wider has end disks of one ring."""
+    than that has one band of side quads, and one no wider has end disks of one ring and only
+    as many sides as keep its outline within ``SAG_M`` of the circle (MuJoCo's ``NUMSLICES``
+    at most): a bottle 3 cm across needs 12, not 28."""
     if part.shape == "box":
         steps = tuple(1 if extent <= coarse_below else NUMQUADS for extent in part.size)
     else:
         steps = (
             1 if part.size[2] <= coarse_below else NUMSTACKS,
             1 if part.size[0] <= coarse_below else NUMSTACKS // 2,
+            slices_within_sag(part.size[0] / 2) if part.size[0] <= coarse_below else NUMSLICES,
         )
     v, n, t = _local(part.shape, steps)
     size = np.array(half_sizes(part))
