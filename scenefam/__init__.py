@@ -49,6 +49,7 @@ from scenefam.sensor import (
     to_gray,
     turn_panorama,
     view_from_panorama,
+    views_at_resolutions,
     views_from_panoramas,
 )
 
@@ -112,6 +113,7 @@ __all__ = [
     "to_gray",
     "turn_panorama",
     "view_from_panorama",
+    "views_at_resolutions",
     "views_from_panoramas",
     "ScenefamError",
     "NearestCurve",

@@ -314,6 +314,11 @@ def preprocess(
     """
     resolution = _checks.integer("resolution", resolution, minimum=2)
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
+    return _pixelate(_equalized(image, geometry, equalize, histeq), resolution, levels, geometry)
+
+
+def _equalized(image: ArrayLike, geometry: str, equalize: bool, histeq: str) -> np.ndarray:
+    """The gray camera image, equalised: the part of ``preprocess`` that does not depend on N."""
     _checks.choice("geometry", geometry, GEOMETRIES)
     _checks.choice("histeq", histeq, HISTEQ_MODES)
     img = to_gray(image)
@@ -324,6 +329,10 @@ def preprocess(
         full_mask = circular_mask(img.shape[0])
     if equalize:
         img = equalize_histogram_matlab(img) if histeq == "matlab" else equalize_histogram(img, mask=full_mask)
+    return img
+
+
+def _pixelate(img: np.ndarray, resolution: int, levels: int, geometry: str) -> np.ndarray:
     view = quantize(area_downsample(img, size=resolution), levels=levels)
     if geometry == "polar":
         view[~circular_mask(resolution)] = 0
@@ -424,11 +433,7 @@ def view_from_panorama(
     """The (N, N) view a sensor with ``config`` makes of a raw panorama covering
     ``elevation_deg`` after turning right by ``turn_deg`` (the full-resolution panorama is
     turned first, then imaged through the lens and preprocessed)."""
-    image = turn_panorama(panorama, turn_deg) if turn_deg else _checks.view("panorama", panorama)
-    if config.geometry == "polar":
-        image = polar_from_panorama(image, size=config.polar_size, lens=config.lens, elevation_deg=elevation_deg)
-    else:
-        image = band_from_panorama(image, lens=config.lens, elevation_deg=elevation_deg)
+    image = _camera_image(panorama, config, turn_deg, elevation_deg)
     return preprocess(
         image,
         resolution=config.resolution,
@@ -439,14 +444,45 @@ def view_from_panorama(
     )
 
 
+def _camera_image(
+    panorama: ArrayLike, config: SensorConfig, turn_deg: float, elevation_deg: Sequence[float]
+) -> np.ndarray:
+    """The image the camera records of a raw panorama: the donut through the lens, or the band."""
+    image = turn_panorama(panorama, turn_deg) if turn_deg else _checks.view("panorama", panorama)
+    if config.geometry == "polar":
+        return polar_from_panorama(image, size=config.polar_size, lens=config.lens, elevation_deg=elevation_deg)
+    return band_from_panorama(image, lens=config.lens, elevation_deg=elevation_deg)
+
+
 def views_from_panoramas(
     panoramas: ArrayLike, config: SensorConfig, *, elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
 ) -> np.ndarray:
     """A stack of views, one per raw panorama in ``panoramas`` (n, H, W) covering ``elevation_deg``."""
+    return views_at_resolutions(panoramas, config, [config.resolution], elevation_deg=elevation_deg)[config.resolution]
+
+
+def views_at_resolutions(
+    panoramas: ArrayLike,
+    config: SensorConfig,
+    resolutions: Sequence[int],
+    *,
+    elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
+) -> dict[int, np.ndarray]:
+    """``views_from_panoramas`` at each of ``resolutions`` (``config``'s own resolution aside),
+    as a dict N -> (n, N, N). The same views, for less: each panorama is imaged through the
+    lens and equalised once, since equalisation comes before pixelation and does not depend on N."""
     stack = _checks.views("panoramas", panoramas)
-    out = np.empty((stack.shape[0], config.resolution, config.resolution), np.uint8)
+    configs = {}
+    for n in resolutions:
+        n = _checks.integer("resolutions", n, minimum=2, maximum=config.polar_size)
+        configs[n] = dataclasses.replace(config, resolution=n)
+    out = {n: np.empty((stack.shape[0], n, n), np.uint8) for n in configs}
     for i, pano in enumerate(stack):
-        out[i] = view_from_panorama(pano, config, elevation_deg=elevation_deg)
+        image = _equalized(
+            _camera_image(pano, config, 0.0, elevation_deg), config.geometry, config.equalize, config.histeq
+        )
+        for n in configs:
+            out[n][i] = _pixelate(image, n, config.levels, config.geometry)
     return out
 
 

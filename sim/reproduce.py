@@ -91,6 +91,7 @@ def reproduce(
 
     import worlds
     from sim.experiments import experiment, experiments, run_experiment
+    from sim.experiments.base import SurveyCache
     from sim.render import RenderOptions
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
@@ -119,6 +120,7 @@ def reproduce(
         log(f"survey lab_corridor: {'rendered' if fresh else 'reused (up to date)'} {landscape}")
     landscape = Path(landscape)
     status = {}
+    surveys = SurveyCache()
     for spec in tqdm(chosen, desc="experiments", unit="exp"):
         name = spec.name
         options = dict(experiment_options.get(name, {}))
@@ -134,7 +136,7 @@ def reproduce(
         if previous.exists() and json.loads(previous.read_text()).get("key") == key:
             status[name] = "reused"
             continue
-        record = run_experiment(name, landscape, target, quick=quick, **options)
+        record = run_experiment(name, landscape, target, quick=quick, surveys=surveys, **options)
         record["key"] = key
         write_json(target / "results.json", record)
         status[name] = f"computed in {record['seconds']} s"

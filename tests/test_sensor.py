@@ -106,3 +106,19 @@ def test_views_from_panoramas(geometry, rng):
     views = scenefam.views_from_panoramas(panos, cfg)
     assert views.shape == (3, 10, 10) and views.max() <= 3
     np.testing.assert_array_equal(views[1], scenefam.view_from_panorama(panos[1], cfg))
+
+
+@pytest.mark.parametrize("geometry", sensor.GEOMETRIES)
+@pytest.mark.parametrize("histeq", sensor.HISTEQ_MODES)
+def test_views_at_resolutions_equal_one_resolution_at_a_time(geometry, histeq, rng):
+    panos = rng.integers(0, 256, (4, 30, 120), dtype=np.uint8)
+    cfg = scenefam.SensorConfig(resolution=40, levels=10, geometry=geometry, polar_size=60, histeq=histeq)
+    got = scenefam.views_at_resolutions(panos, cfg, [10, 20, 30])
+    assert list(got) == [10, 20, 30]
+    for n, views in got.items():
+        cfg_n = scenefam.SensorConfig(resolution=n, levels=10, geometry=geometry, polar_size=60, histeq=histeq)
+        np.testing.assert_array_equal(views, scenefam.views_from_panoramas(panos, cfg_n))
+    with pytest.raises(ValueError, match=r"resolutions=80 is out of range; allowed: 2\.\.60"):
+        scenefam.views_at_resolutions(panos, cfg, [10, 80])
+    with pytest.raises(TypeError, match="resolutions"):
+        scenefam.views_at_resolutions(panos, cfg, [10.5])

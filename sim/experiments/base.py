@@ -65,11 +65,21 @@ class SurveyViews:
         return _inside(self.lattice, *self.regions[name])
 
     def views(self, resolution: int, levels: int = 10, geometry: str = "polar") -> np.ndarray:
-        key = (resolution, levels, geometry)
-        if key not in self._views:
-            config = scenefam.SensorConfig(resolution=resolution, levels=levels, geometry=geometry)
-            self._views[key] = scenefam.views_from_panoramas(self.panoramas, config, elevation_deg=self.elevation_deg)
-        return self._views[key]
+        """The nodes' views at the default sensor with these settings, computed once (read-only:
+        experiments share them)."""
+        return self.views_at((resolution,), levels, geometry)[resolution]
+
+    def views_at(self, resolutions, levels: int = 10, geometry: str = "polar") -> dict[int, np.ndarray]:
+        """``views`` at each of ``resolutions``; those not yet computed are computed together,
+        each panorama imaged and equalised once for all of them."""
+        missing = [n for n in dict.fromkeys(resolutions) if (n, levels, geometry) not in self._views]
+        if missing:
+            config = scenefam.SensorConfig(resolution=missing[0], levels=levels, geometry=geometry)
+            computed = scenefam.views_at_resolutions(self.panoramas, config, missing, elevation_deg=self.elevation_deg)
+            for n, views in computed.items():
+                views.flags.writeable = False
+                self._views[(n, levels, geometry)] = views
+        return {n: self._views[(n, levels, geometry)] for n in resolutions}
 
     def camera(self) -> dict:
         """Camera settings whose panoramas match the survey's (with the default cube face)."""
@@ -79,6 +89,22 @@ class SurveyViews:
             "height": self.panoramas.shape[1],
             "elevation_deg": self.elevation_deg,
         }
+
+
+class SurveyCache:
+    """Survey views kept across experiments (``reproduce`` holds one for its run): a survey
+    file's panoramas are read, and its views at each sensor setting computed, once for each
+    choice of regions, rather than once per experiment. A file changed on disk is read again."""
+
+    def __init__(self) -> None:
+        self._surveys: dict[tuple, SurveyViews] = {}
+
+    def load(self, path, *, regions: tuple[str, ...] | None = None) -> SurveyViews:
+        stat = Path(path).stat()
+        key = (str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size, regions)
+        if key not in self._surveys:
+            self._surveys[key] = SurveyViews.load(path, regions=regions)
+        return self._surveys[key]
 
 
 def _inside(lattice: scenefam.Lattice, transects, points) -> np.ndarray:

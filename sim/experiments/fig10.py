@@ -61,6 +61,7 @@ def run(
     route = route_from_frames(lat, frame_xy, frame_heading)
     nearest = route.nodes
     rows, panels, outcome = [], [], {}
+    survey.views_at(resolutions)  # all resolutions in one pass over the panoramas
     for n in resolutions:
         config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar")
         # each frame at the cart's own heading

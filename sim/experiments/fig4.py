@@ -19,6 +19,7 @@ def run(survey, out: Path, *, resolutions=(10, 20, 30, 40, 50, 60, 70, 80), leve
     plt = _plt()
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
     rows, idf_p50, ridf_p50 = [], {}, {}
+    survey.views_at(resolutions, levels)  # all resolutions in one pass over the panoramas
     for n in resolutions:
         views = survey.views(n, levels)
         t = scenefam.idf(views, lat)

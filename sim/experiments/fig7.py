@@ -29,6 +29,7 @@ def run(
     route = route_from_waypoints(lat, ROUTE)
     grid = starts_outside_goal(lat, route, starts)
     rows, panels, counts = [], [], {}
+    survey.views_at(resolutions)  # all resolutions in one pass over the panoramas
     for n in resolutions:
         views, memory, source = route_setup(survey, route, n, interval=interval)
         threshold = familiarity_threshold(views, memory, divisor=divisor)

@@ -43,6 +43,7 @@ def run(
     route = route_from_waypoints(lat, OU)
     start, heading = int(route.nodes[0]), float(route.bearings_deg[0])
     rows, panels = [], []
+    survey.views_at(resolutions)  # all resolutions in one pass over the panoramas
     shown = (intervals[0], 4 if 4 in divisors else divisors[0])  # the setting drawn on the maps
     for n in resolutions:
         views = survey.views(n)

@@ -22,6 +22,7 @@ def run(
     lat = survey.lattice
     route = route_from_waypoints(lat, ROUTE)
     rows, panels, outcome = [], [], {}
+    survey.views_at(resolutions)  # all resolutions in one pass over the panoramas
     for n in resolutions:
         views, memory, source = route_setup(survey, route, n, interval=interval)
         threshold = familiarity_threshold(views, memory, divisor=divisor)

@@ -132,8 +132,9 @@ def experiment(name: str) -> Experiment:
     return known[name]
 
 
-def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, **kwargs) -> dict:
-    """Run one experiment on a survey file; write its results into ``out_dir``."""
+def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, surveys=None, **kwargs) -> dict:
+    """Run one experiment on a survey file; write its results into ``out_dir``. ``surveys``
+    (a ``SurveyCache``) shares the survey's panoramas and views with other experiments."""
     from sim.experiments.base import SurveyViews
 
     spec = experiment(name)
@@ -142,7 +143,8 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, **kwar
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     try:
-        survey = SurveyViews.load(landscape, regions=spec.regions)
+        load = SurveyViews.load if surveys is None else surveys.load
+        survey = load(landscape, regions=spec.regions)
         options = {**(spec.quick if quick else {}), **kwargs}
         result = spec.run(survey, out, **options)
     except BaseException:

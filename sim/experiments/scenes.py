@@ -76,10 +76,13 @@ def run(
         slope = float(np.median([scenefam.power_spectrum(p).slope for p in lab.panoramas[::45]]))
         for name in case_lenses:
             label, lens, histeq = LENS_SETTINGS[name]
+            config = scenefam.SensorConfig(
+                resolution=resolutions[0], levels=10, geometry="polar", lens=lens, histeq=histeq
+            )
+            by_n = scenefam.views_at_resolutions(lab.panoramas, config, resolutions, elevation_deg=lab.elevation_deg)
             idf, ridf = {}, {}
             for n in resolutions:
-                config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar", lens=lens, histeq=histeq)
-                views = scenefam.views_from_panoramas(lab.panoramas, config, elevation_deg=lab.elevation_deg)
+                views = by_n[n]
                 idf[n] = round(scenefam.idf(views, lab.lattice).p50, 4)
                 ridf[n] = round(scenefam.ridf(views, geometry="polar").p50, 2)
                 rows.append((level, detail, name, n, idf[n], ridf[n]))

@@ -14,6 +14,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import fcntl
+import functools
 import hashlib
 import io
 import json
@@ -228,7 +229,14 @@ def render_poses(
         workers = cores
     poses = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]]).astype(np.float64)
     chunks = [(i, poses[s : s + CHUNK]) for i, s in enumerate(range(0, len(poses), CHUNK))]
-    job = {"world": world.spec_hash(), "camera": camera.to_dict(), "gl": gl, "backend": renderer, "kind": kind}
+    job = {
+        "world": world.spec_hash(),
+        "camera": camera.to_dict(),
+        "gl": gl,
+        "backend": renderer,
+        "kind": kind,
+        "code": render_code_digest(),
+    }
     key = hashlib.sha256(json.dumps(job, sort_keys=True).encode() + poses.tobytes()).hexdigest()
     if out_path.exists() and _existing_job(out_path) == key:
         return out_path  # already rendered by the same job: nothing to do
@@ -347,6 +355,18 @@ def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, 
     }
     write_landscape(out_path, panoramas, nodes, kind=kind, metadata=metadata)
     shutil.rmtree(partial)
+
+
+@functools.cache
+def render_code_digest() -> str:
+    """The code that turns a spec into pixels (``worlds/`` and ``sim/render/``): a landscape
+    rendered by other code is rendered again rather than taken for up to date."""
+    root = Path(__file__).resolve().parents[2]
+    digest = hashlib.sha256()
+    for folder in ("worlds", "sim/render"):
+        for path in sorted((root / folder).glob("*.py")):
+            digest.update(path.relative_to(root).as_posix().encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def _existing_job(path: Path) -> str | None:
