@@ -2,9 +2,11 @@
 scheduler, or this process alone), each cell written once and atomically, one tidy table out.
 
 Cells: a *landscape* per (world, clutter, dressing, seed), rendered by one task into
-``DIR/landscapes/``; an *evaluation* per (landscape, resolution, gray levels), one task that
-loads the views once and runs every route's aliasing measures and every interval, threshold,
-policy and start against the shared per-node tables, written to ``DIR/cells/KEY.json``. A
+``DIR/landscapes/``, whose views at every (resolution, gray levels) the sweep evaluates are then
+computed by one task in one pass over its panoramas (into the landscape's views cache); an
+*evaluation* per (landscape, resolution, gray levels), one task that loads those views and runs
+every route's aliasing measures and every interval, threshold, policy and start against the
+shared per-node tables, written to ``DIR/cells/KEY.json``. A
 rerun skips every cell whose file exists and computes nothing; a cell whose inputs changed has
 another key and is redone.
 """
@@ -121,6 +123,29 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     return path
 
 
+def prepare_views(path: str, settings: list[tuple[int, int]]) -> str:
+    """Task: the views of one landscape at every (resolution, levels) its cells evaluate, into
+    the landscape's views cache: each panorama is read, imaged and equalised once for all of a
+    levels' resolutions, where each cell would otherwise do it for its own."""
+    import scenefam
+    from sim.agents.tracker import landscape_views_at
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(path) as land:
+        for levels in sorted({lv for _, lv in settings}):
+            resolutions = sorted({n for n, lv in settings if lv == levels})
+            config = scenefam.SensorConfig(resolution=resolutions[0], levels=levels)
+            landscape_views_at(land, config, resolutions)
+    return path
+
+
+def _settings_by_landscape(todo: list[dict]) -> dict[str, list[tuple[int, int]]]:
+    settings: dict[str, list[tuple[int, int]]] = {}
+    for cell in todo:
+        settings.setdefault(cell["landscape"]["key"], []).append((cell["resolution"], cell["levels"]))
+    return settings
+
+
 def run_sweep(
     sweep: Sweep,
     out_dir,
@@ -162,11 +187,12 @@ def run_sweep(
 def _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
     from tqdm import tqdm
 
-    rendered = {}
+    rendered, settings = {}, _settings_by_landscape(todo)
     for cell in tqdm(todo, desc=f"sweep {sweep.name}", unit="cell", disable=not progress):
         land = cell["landscape"]
         if land["key"] not in rendered:
-            rendered[land["key"]] = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl, camera=camera)
+            path = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl, camera=camera)
+            rendered[land["key"]] = prepare_views(path, settings[land["key"]])
         evaluate_cell(rendered[land["key"]], cell, sweep, str(cells_dir))
 
 
@@ -200,11 +226,11 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
     try:
         if dashboard is not None:
             log(f"Dask dashboard: {client.dashboard_link}")
-        renders, futures = {}, []
+        renders, futures, settings = {}, [], _settings_by_landscape(todo)
         for cell in todo:
             land = cell["landscape"]
             if land["key"] not in renders:
-                renders[land["key"]] = client.submit(
+                rendered = client.submit(
                     render_landscape,
                     land["spec"],
                     str(land_dir / land["file"]),
@@ -212,6 +238,9 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
                     camera=camera,
                     key=f"render-{land['key']}",
                     pure=False,
+                )
+                renders[land["key"]] = client.submit(
+                    prepare_views, rendered, settings[land["key"]], key=f"views-{land['key']}", pure=False
                 )
             futures.append(
                 client.submit(

@@ -231,6 +231,29 @@ def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(l
     assert len(list(folder.glob("*.npy"))) == 3 and not np.array_equal(again, first)
 
 
+def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape, tmp_path):
+    import shutil
+
+    from sim.agents.tracker import landscape_views, landscape_views_at
+
+    copy = tmp_path / "copy.h5"
+    shutil.copy(landscape, copy)
+    folder = tmp_path / "copy.h5.views"
+    config = scenefam.SensorConfig(resolution=10, levels=10)
+    with open_landscape(copy) as land:
+        both = landscape_views_at(land, config, [10, 20])
+        assert len(list(folder.glob("*.npy"))) == 2
+        stamps = {p: p.stat().st_mtime_ns for p in folder.glob("*.npy")}
+        for n in (10, 20):  # one resolution at a time finds the entry written for it
+            np.testing.assert_array_equal(
+                landscape_views(land, scenefam.SensorConfig(resolution=n, levels=10)), both[n]
+            )
+        assert {p: p.stat().st_mtime_ns for p in folder.glob("*.npy")} == stamps
+        for n in (10, 20):  # and equals the views computed with no cache at all
+            fresh = landscape_views(land, scenefam.SensorConfig(resolution=n, levels=10), cache=False)
+            np.testing.assert_array_equal(fresh, both[n])
+
+
 def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape, tmp_path):
     import shutil
 

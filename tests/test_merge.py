@@ -205,3 +205,17 @@ def test_small_cylinders_stay_within_their_sag():
             assert radius * (1 - np.cos(np.pi / n)) <= SAG_M < radius * (1 - np.cos(np.pi / (n - 1)))
     bottle = Part(name="bottle", shape="cylinder", center=(0.0, 0.0, 1.0), size=(0.03, 0.03, 0.25))
     assert len(part_triangles(bottle, coarse_below=0.5)) < len(part_triangles(bottle))
+
+
+def test_dressed_lab_survey_is_byte_identical_across_worker_counts(tmp_path):
+    # The merged, palette-textured model rendered by one process or by two gives the same file.
+    from sim.render.survey import survey
+    from worlds.spec import Region
+    from worlds.spec import Survey as SurveySpec
+
+    base = worlds.load_world("lab")
+    block = SurveySpec(origin=base.survey.origin, pitch=base.survey.pitch, regions=(Region("lab", (18, 19), (1, 45)),))
+    world = base.replace(survey=block)
+    one = survey(world, tmp_path / "one.h5", camera=CAMERA, gl="osmesa", workers=1, progress=False)
+    two = survey(world, tmp_path / "two.h5", camera=CAMERA, gl="osmesa", workers=2, progress=False)
+    assert one.read_bytes() == two.read_bytes()

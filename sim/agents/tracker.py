@@ -27,19 +27,33 @@ def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True) 
     (the render job and versions, or the file's size and time for a file without a job), the
     sensor configuration and the preprocessing code, so they are recomputed when any of those
     changes, and only then. A folder that cannot be written just means no cache."""
-    shape = (len(land), config.resolution, config.resolution)
+    return landscape_views_at(land, config, [config.resolution], cache=cache)[config.resolution]
 
-    def compute():
-        out = np.empty(shape, np.uint8)
+
+def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cache: bool = True) -> dict:
+    """``landscape_views`` at each of ``resolutions`` (``config``'s other settings), as a dict
+    N -> views: those not cached are computed together, block by block, each panorama imaged
+    and equalised once for all of them (``scenefam.views_at_resolutions``), and cached apart."""
+    configs = {n: dataclasses.replace(config, resolution=n) for n in resolutions}
+    shapes = {n: (len(land), n, n) for n in configs}
+    targets = {n: _views_cache_path(land, c) if cache else None for n, c in configs.items()}
+    got = {}
+    for n in configs:
+        found = _load_cached(targets[n], lambda arrays, n=n: arrays["views"].shape == shapes[n])
+        if found is not None:
+            got[n] = found["views"]
+    missing = [n for n in configs if n not in got]
+    if missing:
+        out = {n: np.empty(shapes[n], np.uint8) for n in missing}
         for start in range(0, len(land), 256):
             block = land.panoramas[start : start + 256]
-            out[start : start + len(block)] = scenefam.views_from_panoramas(
-                block, config, elevation_deg=land.elevation_deg
-            )
-        return {"views": out}
-
-    target = _views_cache_path(land, config) if cache else None
-    return _cached(target, compute, lambda got: got["views"].shape == shape, land.path)["views"]
+            views = scenefam.views_at_resolutions(block, config, missing, elevation_deg=land.elevation_deg)
+            for n in missing:
+                out[n][start : start + len(block)] = views[n]
+        for n in missing:
+            _store_cached(targets[n], {"views": out[n]}, land.path)
+            got[n] = out[n]
+    return {n: got[n] for n in resolutions}
 
 
 def landscape_table(
@@ -74,27 +88,37 @@ def landscape_table(
 def _cached(target: Path | None, compute, valid, source) -> dict:
     """Arrays from ``target`` (.npy for one array named ``views``, else .npz) if it exists and
     passes ``valid``, else ``compute()``'s, written there by rename when the folder allows."""
-    if target is not None and target.exists():
-        try:
-            with open(target, "rb") as file:  # numpy leaves a file open when a damaged .npz fails
-                got = {"views": np.load(file)} if target.suffix == ".npy" else dict(np.load(file))
-            if valid(got):
-                return got
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
-            pass  # a damaged cache entry is recomputed and replaced
-    got = compute()
-    if target is not None:
-        try:
-            target.parent.mkdir(exist_ok=True)
-            tmp = target.with_name(f"{target.stem}.{os.getpid()}.tmp{target.suffix}")
-            if target.suffix == ".npy":
-                np.save(tmp, got["views"])
-            else:
-                np.savez(tmp, **got)
-            os.replace(tmp, target)
-        except OSError as exc:
-            logging.getLogger(__name__).info("not cached beside %s: %s", source, exc)
+    got = _load_cached(target, valid)
+    if got is None:
+        got = compute()
+        _store_cached(target, got, source)
     return got
+
+
+def _load_cached(target: Path | None, valid) -> dict | None:
+    if target is None or not target.exists():
+        return None
+    try:
+        with open(target, "rb") as file:  # numpy leaves a file open when a damaged .npz fails
+            got = {"views": np.load(file)} if target.suffix == ".npy" else dict(np.load(file))
+        return got if valid(got) else None
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None  # a damaged cache entry is recomputed and replaced
+
+
+def _store_cached(target: Path | None, arrays: dict, source) -> None:
+    if target is None:
+        return
+    try:
+        target.parent.mkdir(exist_ok=True)
+        tmp = target.with_name(f"{target.stem}.{os.getpid()}.tmp{target.suffix}")
+        if target.suffix == ".npy":
+            np.save(tmp, arrays["views"])
+        else:
+            np.savez(tmp, **arrays)
+        os.replace(tmp, target)
+    except OSError as exc:
+        logging.getLogger(__name__).info("not cached beside %s: %s", source, exc)
 
 
 @functools.lru_cache(maxsize=4)
