@@ -385,3 +385,28 @@ def test_a_failed_experiment_leaves_no_empty_folder(tmp_path):
     with pytest.raises(Exception):
         run_experiment("fig7", tmp_path / "no_such.h5", tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_experiments_sharing_a_survey_cache_give_the_same_results(landscape, tmp_path):
+    import shutil
+
+    from sim.experiments.base import SurveyCache, SurveyViews
+
+    cache = SurveyCache()
+    lab = cache.load(landscape, regions=("lab",))
+    assert cache.load(landscape, regions=("lab",)) is lab  # read once
+    assert cache.load(landscape, regions=None) is not lab  # another choice of regions
+    views = lab.views(10)
+    assert not views.flags.writeable  # shared, so no experiment may change them
+    assert lab.views_at([10, 20])[10] is views
+    np.testing.assert_array_equal(lab.views(20), SurveyViews.load(landscape, regions=("lab",)).views(20))
+    for name in ("fig4", "fig7"):
+        alone = run_experiment(name, landscape, tmp_path / name / "alone", quick=True)
+        shared = run_experiment(name, landscape, tmp_path / name / "shared", quick=True, surveys=cache)
+        strip = lambda r: {k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
+        assert strip(alone) == strip(shared)
+    copy = tmp_path / "copy.h5"
+    shutil.copy(landscape, copy)
+    first = cache.load(copy)
+    copy.write_bytes(landscape.read_bytes())  # the file written again: read again
+    assert cache.load(copy) is not first
