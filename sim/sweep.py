@@ -86,7 +86,11 @@ def evaluation_cells(sweep: Sweep) -> list[dict]:
         k: getattr(sweep, k)
         for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies", "max_steps")
     }
-    code = _code_version()
+    from sim.render.survey import render_code_digest
+
+    # The renderer's code too: a landscape it renders differently is rendered again, and so
+    # must its cells be evaluated again.
+    code = {"evaluation": _code_version(), "render": render_code_digest()}
     cells = []
     for land in landscape_cells(sweep):
         inner["routes"] = [dataclasses.asdict(r) for r in sweep.routes_of(land["world"])]

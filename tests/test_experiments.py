@@ -36,6 +36,16 @@ def landscape(tmp_path_factory):
     return path
 
 
+@pytest.fixture
+def landscape_copy(landscape, tmp_path):
+    """A copy of the survey file of one's own, and the folder its views cache goes to."""
+    import shutil
+
+    copy = tmp_path / "copy.h5"
+    shutil.copy(landscape, copy)
+    return copy, tmp_path / "copy.h5.views"
+
+
 @pytest.mark.parametrize("name", ["fig5", "fig7", "fig8", "fig9"])
 def test_experiment_runs_and_reports(name, landscape, tmp_path):
     record = run_experiment(name, landscape, tmp_path, quick=True)
@@ -205,14 +215,10 @@ def test_memory_from_another_landscape(landscape, tmp_path, capsys):
     assert str(other) in err and str(landscape) in err and "different lattices" in err
 
 
-def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(landscape, tmp_path):
-    import shutil
-
+def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(landscape_copy):
     from sim.agents.tracker import landscape_views
 
-    copy = tmp_path / "copy.h5"
-    shutil.copy(landscape, copy)
-    folder = tmp_path / "copy.h5.views"
+    copy, folder = landscape_copy
     c10, c12 = (scenefam.SensorConfig(resolution=n, levels=10) for n in (10, 12))
     with open_landscape(copy) as land:
         first = landscape_views(land, c10)
@@ -231,14 +237,10 @@ def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(l
     assert len(list(folder.glob("*.npy"))) == 3 and not np.array_equal(again, first)
 
 
-def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape, tmp_path):
-    import shutil
-
+def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape_copy):
     from sim.agents.tracker import landscape_views, landscape_views_at
 
-    copy = tmp_path / "copy.h5"
-    shutil.copy(landscape, copy)
-    folder = tmp_path / "copy.h5.views"
+    copy, folder = landscape_copy
     config = scenefam.SensorConfig(resolution=10, levels=10)
     with open_landscape(copy) as land:
         both = landscape_views_at(land, config, [10, 20])
@@ -254,14 +256,10 @@ def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape, tmp
             np.testing.assert_array_equal(fresh, both[n])
 
 
-def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape, tmp_path):
-    import shutil
-
+def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape_copy):
     from sim.agents.tracker import landscape_table, landscape_views
 
-    copy = tmp_path / "copy.h5"
-    shutil.copy(landscape, copy)
-    folder = tmp_path / "copy.h5.views"
+    copy, folder = landscape_copy
     config = scenefam.SensorConfig(resolution=10, levels=10)
     with open_landscape(copy) as land:
         views = landscape_views(land, config)
