@@ -160,32 +160,72 @@ def _bookshelf(b: _Builder):
 
 def _cabinet_bank(b: _Builder):
     w, d, h = b.w, b.d, b.h
-    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.02, 0, h)
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - PLINTH_RECESS, 0, PLINTH_HEIGHT, rgb=PLINTH_RGB)
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.02, PLINTH_HEIGHT, h)
     doors = max(1, int(round(b.obj.param("doors", max(1, round(w / 0.5))))))
     dw = w / doors
     for k in range(doors):
         x0 = -w / 2 + k * dw
         b.box(x0 + 0.01, x0 + dw - 0.01, d / 2 - 0.02, d / 2, 0.08, h - 0.02, rgb=_gray(b, 0.55, 0.7))
         hx = x0 + (dw - 0.06 if k % 2 == 0 else 0.06)
-        b.box(hx - 0.01, hx + 0.01, d / 2, d / 2 + 0.025, h * 0.45, h * 0.6, rgb=(0.15, 0.15, 0.15))
+        b.box(hx - 0.01, hx + 0.01, d / 2, d / 2 + 0.025, h * 0.45, h * 0.6, rgb=HANDLE_RGB)
+
+
+# Base units as laboratory casework is built: a recessed dark plinth (toe kick), a drawer row
+# under the top and doors below it, each front with a gap around it and a handle.
+PLINTH_HEIGHT = 0.1
+PLINTH_RECESS = 0.06
+PLINTH_RGB = (0.08, 0.08, 0.08)
+HANDLE_RGB = (0.15, 0.15, 0.15)
+GAP_RGB = (0.05, 0.05, 0.05)  # the shadowed gap between fronts
+DRAWER_HEIGHT = 0.16
+FRONT_GAP = 0.006
+
+
+def _base_fronts(b: _Builder, y_face: float, sign: float, z_top: float) -> None:
+    """Drawers and doors on the face at local ``y_face`` (outward along ``sign`` y), between
+    the plinth and ``z_top``: 0.5-0.6 m wide fronts proud of a dark backing, handles on each."""
+    w = b.w
+    units = max(1, int(round(w / 0.6)))
+    uw = w / units
+    z_drawer = z_top - DRAWER_HEIGHT
+    back, front = sorted((y_face, y_face + sign * 0.02))
+    b.box(-w / 2, w / 2, *sorted((y_face - sign * 0.005, y_face)), PLINTH_HEIGHT, z_top, rgb=GAP_RGB)
+    grip = sorted((y_face + sign * 0.02, y_face + sign * 0.04))
+    for k in range(units):
+        x0, x1 = -w / 2 + k * uw + FRONT_GAP / 2, -w / 2 + (k + 1) * uw - FRONT_GAP / 2
+        b.box(x0, x1, back, front, z_drawer + FRONT_GAP / 2, z_top - FRONT_GAP / 2)
+        b.box(x0, x1, back, front, PLINTH_HEIGHT + FRONT_GAP / 2, z_drawer - FRONT_GAP / 2)
+        xc = (x0 + x1) / 2
+        b.box(xc - 0.06, xc + 0.06, *grip, z_drawer + 0.07, z_drawer + 0.09, rgb=HANDLE_RGB)
+        hx = x1 - 0.05 if k % 2 == 0 else x0 + 0.05
+        b.box(hx - 0.01, hx + 0.01, *grip, z_drawer - 0.25, z_drawer - 0.1, rgb=HANDLE_RGB)
 
 
 def _countertop(b: _Builder):
     w, d, h = b.w, b.d, b.h
-    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.05, 0, h - 0.04)
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.05 - PLINTH_RECESS, 0, PLINTH_HEIGHT, rgb=PLINTH_RGB)
+    b.box(-w / 2, w / 2, -d / 2, d / 2 - 0.07, PLINTH_HEIGHT, h - 0.04)
     b.box(-w / 2, w / 2, -d / 2, d / 2, h - 0.04, h, rgb=(0.12, 0.12, 0.12))
-    drawers = max(1, int(round(w / 0.6)))
-    for k in range(drawers):
-        x0 = -w / 2 + k * w / drawers
-        b.box(
-            x0 + 0.02, x0 + w / drawers - 0.02, d / 2 - 0.05, d / 2 - 0.03, h - 0.25, h - 0.07, rgb=_gray(b, 0.5, 0.7)
-        )
+    _base_fronts(b, d / 2 - 0.07, 1.0, h - 0.05)
 
 
 def _lab_bench(b: _Builder):
     w, d, h = b.w, b.d, b.h
-    b.box(-w / 2 + 0.05, w / 2 - 0.05, -d / 2 + 0.05, d / 2 - 0.05, 0, h - 0.04)
+    # An island: casework on both long sides under an overhanging dark top.
+    b.box(
+        -w / 2 + 0.05,
+        w / 2 - 0.05,
+        -d / 2 + 0.05 + PLINTH_RECESS,
+        d / 2 - 0.05 - PLINTH_RECESS,
+        0,
+        PLINTH_HEIGHT,
+        rgb=PLINTH_RGB,
+    )
+    b.box(-w / 2 + 0.05, w / 2 - 0.05, -d / 2 + 0.07, d / 2 - 0.07, PLINTH_HEIGHT, h - 0.04)
     b.box(-w / 2, w / 2, -d / 2, d / 2, h - 0.04, h, rgb=(0.1, 0.1, 0.1))
+    for sign in (1.0, -1.0):
+        _base_fronts(b, sign * (d / 2 - 0.07), sign, h - 0.05)
 
 
 def _fume_hood(b: _Builder):
