@@ -80,16 +80,19 @@ def landscape_cells(sweep: Sweep) -> list[dict]:
     return cells
 
 
-def evaluation_cells(sweep: Sweep) -> list[dict]:
-    """One entry per (landscape, resolution, levels), keyed by everything its rows depend on."""
+def evaluation_cells(sweep: Sweep, *, camera=None) -> list[dict]:
+    """One entry per (landscape, resolution, levels), keyed by everything its rows depend on,
+    the ``camera`` that renders the landscapes (default the default one) included."""
+    from sim.render.camera import PanoramaCamera
+    from sim.render.survey import render_code_digest
+
     inner = {
         k: getattr(sweep, k)
         for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies", "max_steps")
     }
-    from sim.render.survey import render_code_digest
-
-    # The renderer's code too: a landscape it renders differently is rendered again, and so
-    # must its cells be evaluated again.
+    # The camera and the renderer's code too: a landscape they render differently is rendered
+    # again, and so must its cells be evaluated again.
+    inner["camera"] = (camera or PanoramaCamera()).to_dict()
     code = {"evaluation": _code_version(), "render": render_code_digest()}
     cells = []
     for land in landscape_cells(sweep):
@@ -173,7 +176,7 @@ def run_sweep(
     cells_dir.mkdir(parents=True, exist_ok=True)
     land_dir.mkdir(parents=True, exist_ok=True)
     write_json(out / "sweep.json", sweep.to_dict())
-    cells = evaluation_cells(sweep)
+    cells = evaluation_cells(sweep, camera=camera)
     todo = [c for c in cells if not (cells_dir / f"{c['key']}.json").exists()]  # written whole, by rename
     if not todo:
         log(f"sweep {sweep.name}: all {len(cells)} cells already done in {out}; nothing to compute")

@@ -235,6 +235,12 @@ def test_routes_and_regions_per_world():
     assert sweep.n_runs() == 3 * 2 * 2 * (2 + 1)  # clutter x seeds x divisors x (lab's starts + the corridor's)
     cells = evaluation_cells(sweep)
     assert len(cells) == 12 and len({c["key"] for c in cells}) == 12
+    # Landscapes rendered by another camera are other cells; the default camera is the default.
+    from sim.render.camera import PanoramaCamera
+
+    assert [c["key"] for c in evaluation_cells(sweep, camera=PanoramaCamera())] == [c["key"] for c in cells]
+    other = evaluation_cells(sweep, camera=PanoramaCamera(face_size=64, width=256, height=64))
+    assert not {c["key"] for c in other} & {c["key"] for c in cells}
 
 
 def test_builtin_clutter_study_is_a_valid_sweep_in_both_scales():
