@@ -25,7 +25,7 @@ import numpy as np
 
 from scenefam.errors import ScenefamError
 from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
-from sim.sweepcell import COLUMNS, evaluate_cell
+from sim.sweepcell import COLUMNS, cell_sensor, evaluate_cell
 from sim.sweepspec import Sweep, survey_world
 
 logger = logging.getLogger(__name__)
@@ -134,15 +134,13 @@ def prepare_views(path: str, settings: list[tuple[int, int]]) -> str:
     """Task: the views of one landscape at every (resolution, levels) its cells evaluate, into
     the landscape's views cache: each panorama is read, imaged and equalised once for all of a
     levels' resolutions, where each cell would otherwise do it for its own."""
-    import scenefam
     from sim.agents.tracker import landscape_views_at
     from sim.io.landscape_file import open_landscape
 
     with open_landscape(path) as land:
         for levels in sorted({lv for _, lv in settings}):
             resolutions = sorted({n for n, lv in settings if lv == levels})
-            config = scenefam.SensorConfig(resolution=resolutions[0], levels=levels)
-            landscape_views_at(land, config, resolutions)
+            landscape_views_at(land, cell_sensor(resolutions[0], levels), resolutions)
     return path
 
 

@@ -41,6 +41,14 @@ COLUMNS = (
 )
 
 
+def cell_sensor(resolution: int, levels: int):
+    """The sensor an evaluation cell sees its landscape through (``prepare_views`` computes its
+    views with the same one, so the cell finds them cached)."""
+    import scenefam
+
+    return scenefam.SensorConfig(resolution=resolution, levels=levels)
+
+
 def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str) -> int:
     """Task: every row of one evaluation cell, written to ``cells_dir/KEY.json``; returns the rows' count."""
     import scenefam
@@ -62,7 +70,7 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
         "resolution": cell["resolution"],
         "levels": cell["levels"],
     }
-    config = scenefam.SensorConfig(resolution=cell["resolution"], levels=cell["levels"])
+    config = cell_sensor(cell["resolution"], cell["levels"])
     rows = []
     with open_landscape(landscape_path) as land:
         lattice = land.lattice()

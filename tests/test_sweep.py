@@ -65,6 +65,16 @@ def test_serial_table_holds_every_run_and_route_measure(serial, spec_file):
     assert (serial / "sweep.png").stat().st_size > 0
 
 
+def test_cells_read_the_views_the_views_task_cached(serial, spec_file):
+    # One entry per (resolution, levels) beside each landscape: a cell whose sensor differed from
+    # the views task's would have computed and cached views of its own.
+    sweep = load_sweep(spec_file)
+    folders = sorted((serial / "landscapes").glob("*.h5.views"))
+    assert len(folders) == 3 * 2
+    for folder in folders:
+        assert len(list(folder.glob("*.npy"))) == len(sweep.resolutions) * len(sweep.levels)
+
+
 def test_rerun_computes_nothing_and_says_so(serial, spec_file, capsys):
     stamps = {p: p.stat().st_mtime_ns for p in (serial / "cells").glob("*.json")}
     assert main(["sweep", str(spec_file), "-o", str(serial), "--scheduler", SERIAL]) == 0

@@ -48,12 +48,8 @@ def luma(rgb) -> float:
 def direct_irradiance(light: Light, falloff: float, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """The light's direct irradiance (gray, MuJoCo's units) at each point with its unit normal,
     as MuJoCo's fixed-function lighting computes it: intensity x cos(incidence) x beam x fall-off."""
-    to_light = np.asarray(light.position, np.float64) - points
-    distance = np.linalg.norm(to_light, axis=1)
-    unit = to_light / np.maximum(distance, 1e-9)[:, None]
-    incidence = np.clip((unit * normals).sum(axis=1), 0.0, None)
-    beam = np.clip(unit[:, 2], 0.0, None) if light.beam == "down" else 1.0  # cos of the angle from straight down
-    return luma(light.color) * light.intensity * incidence * beam * attenuation(distance, falloff)
+    incidence, beam, fall = _geometry(light, falloff, points, normals, either_side=False)
+    return luma(light.color) * light.intensity * incidence * beam * fall
 
 
 def lit_bound(world: World, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
@@ -63,13 +59,21 @@ def lit_bound(world: World, points: np.ndarray, normals: np.ndarray) -> np.ndarr
     lamp, so the incidence is taken as |cos|."""
     total = np.zeros(len(points))
     for light in world.lights:
-        to_light = np.asarray(light.position, np.float64) - points
-        distance = np.linalg.norm(to_light, axis=1)
-        unit = to_light / np.maximum(distance, 1e-9)[:, None]
-        incidence = np.abs((unit * normals).sum(axis=1))
-        beam = np.clip(unit[:, 2], 0.0, None) if light.beam == "down" else 1.0
-        total += max(light.color) * light.intensity * incidence * beam * attenuation(distance, world.light_falloff)
+        incidence, beam, fall = _geometry(light, world.light_falloff, points, normals, either_side=True)
+        total += max(light.color) * light.intensity * incidence * beam * fall
     return total
+
+
+def _geometry(light: Light, falloff: float, points: np.ndarray, normals: np.ndarray, *, either_side: bool):
+    """cos(incidence) (its magnitude with ``either_side``, else clipped at 0), the beam factor
+    (cos of the angle from straight down for a luminaire) and the fall-off of a light at each point."""
+    to_light = np.asarray(light.position, np.float64) - points
+    distance = np.linalg.norm(to_light, axis=1)
+    unit = to_light / np.maximum(distance, 1e-9)[:, None]
+    cos = (unit * normals).sum(axis=1)
+    incidence = np.abs(cos) if either_side else np.clip(cos, 0.0, None)
+    beam = np.clip(unit[:, 2], 0.0, None) if light.beam == "down" else 1.0
+    return incidence, beam, attenuation(distance, falloff)
 
 
 def _surfaces(space: Space, world: World):

@@ -256,6 +256,7 @@ def _merged(
         shell = part.name in shells
         # Furniture is grouped by floor cell as well, so that a face culls what lies behind it.
         cell = (0, 0) if shell else (math.floor(part.center[0] / CELL_M), math.floor(part.center[1] / CELL_M))
+        tris = None
         if not material and world.surface_detail <= 0:
             tris = part_triangles(part, texrepeat=0.0, coarse_below=COARSE_BELOW)
             flat = tris.vertices.reshape(-1, 3)
@@ -276,8 +277,9 @@ def _merged(
             material = colours.setdefault(look, f"_colour_{len(colours)}")
             if emission > 0:
                 emissive.add(material)
-        repeat = textured.get(material, 1.0 / GRAIN_TILE if grained(material) else 0.0)
-        tris = part_triangles(part, texrepeat=repeat, coarse_below=COARSE_BELOW)
+        if tris is None:  # a plain part lit above the limit keeps the triangles made above
+            repeat = textured.get(material, 1.0 / GRAIN_TILE if grained(material) else 0.0)
+            tris = part_triangles(part, texrepeat=repeat, coarse_below=COARSE_BELOW)
         groups.setdefault((shell, material, cell), []).append(tris)
     for (rgb, emission), name in colours.items():
         asset_lines.append(_plain_material(name, rgb, emission, ambient, world.surface_detail, merge=True))
