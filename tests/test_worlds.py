@@ -8,6 +8,7 @@ import worlds
 from sim.render.survey import survey_lattice
 from worlds.mesh import Occluders, to_trimesh
 from worlds.mjcf import to_mjcf
+from worlds.rig import rig_parts
 
 NAMES = worlds.builtin_names()
 
@@ -22,9 +23,12 @@ def test_builtin_world_builds_everywhere(name):
     mujoco = pytest.importorskip("mujoco")
     world = worlds.load_world(name)  # runs check_world
     parts = worlds.world_parts(world)
+    rig = sum(rig_parts(world), [])  # the survey rig's parts are geoms of their own
+    assert bool(rig) == (name in ("lab", "lab_corridor"))
     for merge in (False, True):
         model = mujoco.MjModel.from_xml_string(*to_mjcf(world, merge=merge))
-        assert (model.ngeom < len(parts)) if merge else (model.ngeom == len(parts) > 0)
+        geoms = len(parts) + len(rig)
+        assert (model.ngeom < geoms) if merge else (model.ngeom == geoms > 0)
     assert 1 <= model.nlight <= 8
     scene = to_trimesh(world)
     assert len(scene.geometry) == len(parts)

@@ -300,6 +300,31 @@ def _check_overlaps(world: World, problems: list) -> None:
         problems.append(("objects", f"... and {found - SHOWN} more overlapping pairs"))
 
 
+def _check_rigs(world: World, problems: list) -> None:
+    """A rail rig must reach every node of its region and stand on carts under the camera."""
+    from worlds import rig
+
+    survey = world.survey
+    for i, g in enumerate(survey.regions):
+        if g.rig != "rail":
+            continue
+        field = f"survey.regions[{i}] ({g.name}).rig"
+        centre = rig.track_centre(survey.origin[0], survey.pitch, g.points)
+        reach = max(abs(survey.origin[0] + (p - 1) * survey.pitch - centre) for p in g.points)
+        if reach > rig.half_reach() + 1e-9:
+            problems.append(
+                (
+                    field,
+                    f"'rail': points {g.points[0]}-{g.points[1]} reach {reach:.3f} m from the track's centre; "
+                    f"the {rig.BEAM_LENGTH_M} m track carries the camera at most {rig.half_reach():.3f} m either side",
+                )
+            )
+        try:
+            rig.rail_parts(world.camera_height, survey.pitch)
+        except rig.RigError as exc:
+            problems.append((field, f"'rail': {exc}"))
+
+
 def _check_survey(world: World, problems: list) -> None:
     regions = world.survey.regions
     owner = {}
@@ -315,6 +340,7 @@ def _check_survey(world: World, problems: list) -> None:
                     )
                     return
                 owner[(t, p)] = g.name
+    _check_rigs(world, problems)
     lattice = survey_grid(world)
     xy = lattice.xy
     inside = np.array([in_world(world, x, y) for x, y in xy])

@@ -30,6 +30,7 @@ import numpy as np
 from worlds.furniture import Part
 from worlds.lighting import ambient_level, attenuation_coefficients, lit_bound
 from worlds.model import shell_parts, world_parts
+from worlds.rig import rig_parts
 from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
 from worlds.textures import GRAIN_TILE, grain_image, png_bytes, texture_image
@@ -46,6 +47,9 @@ CELL_M = 2.0
 # Plain parts lit (emission, ambient and lamps, brightest channel) up to this share a palette texture.
 LIT_LIMIT = 0.95
 PALETTE_WIDTH = 4096  # texels in the one-row palette: at most this many plain colours
+# The survey rig's geoms are named rig_{frame}_...: the renderer moves the "track" ones to each
+# node's track and the "car" ones under the camera, and hides both where a pose has no rig.
+RIG_FRAMES = ("track", "car")
 
 
 def _f(values) -> str:
@@ -154,6 +158,7 @@ def to_mjcf(
         _merged(world, parts, textured, ambient, assets, asset_lines, body)
     else:
         _primitives(world, parts, ambient, asset_lines, body)
+    _rig(world, ambient, assets, asset_lines, body, merge=merge)
     body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
     xml = "\n".join(
         [
@@ -310,6 +315,36 @@ def _merged(
             f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '
             f'material={quoteattr(material)} contype="0" conaffinity="0"/>'
         )
+
+
+def _rig(world: World, ambient: float, assets, asset_lines: list[str], body: list[str], *, merge: bool) -> None:
+    """The survey rig (``worlds.rig``) in its own frames at the world's origin, one plain
+    material per colour: merged, one mesh per frame and colour; else one box per part."""
+    colours: dict[tuple, str] = {}
+    for frame, parts in zip(RIG_FRAMES, rig_parts(world)):
+        groups: dict[str, list[Part]] = {}
+        for part in parts:
+            groups.setdefault(colours.setdefault(part.rgb, f"_rig_{len(colours)}"), []).append(part)
+        for k, (material, group) in enumerate(groups.items()):
+            name = f"rig_{frame}_{k}"
+            if not merge:
+                for j, part in enumerate(group):
+                    body.append(
+                        f'<geom name="{name}_{j}" type="box" pos="{_f(part.center)}" '
+                        f'size="{_f(v / 2 for v in part.size)}" material="{material}" contype="0" conaffinity="0"/>'
+                    )
+                continue
+            merged = Triangles.concatenate([part_triangles(p, texrepeat=0.0, coarse_below=COARSE_BELOW) for p in group])
+            flat = merged.vertices.reshape(-1, 3)
+            origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
+            assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=False)
+            asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
+            body.append(
+                f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" material="{material}" '
+                'contype="0" conaffinity="0"/>'
+            )
+    for rgb, name in colours.items():
+        asset_lines.append(_plain_material(name, rgb, 0.0, ambient, 0.0, merge=merge))
 
 
 def _natural(name: str) -> tuple:

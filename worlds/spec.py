@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 SIDES = ("north", "south", "east", "west")
+RIGS = ("none", "rail")  # what carries the camera through a survey region (worlds.rig)
 TEXTURES = ("none", "noise", "wood", "books", "stripes", "brick", "concrete", "tiles", "carpet", "paper", "photo")
 ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"  # photographic textures (assets/README.md)
 
@@ -110,6 +111,7 @@ class Region:
     name: str
     transects: tuple[int, int]  # first, last (inclusive, 1-based)
     points: tuple[int, int]
+    rig: str = "none"  # the camera's support in view at these nodes (worlds.rig): "none" or "rail"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -433,7 +435,12 @@ def _region(r: _Reader) -> Region:
             raise r.error(key, f"{value!r} must be [first, last]: whole numbers, 1-based, first <= last")
         return (value[0], value[1])
 
-    g = Region(name=r.str("name", required=True), transects=span("transects"), points=span("points"))
+    g = Region(
+        name=r.str("name", required=True),
+        transects=span("transects"),
+        points=span("points"),
+        rig=r.str("rig", "none", choices=RIGS),
+    )
     r.finish()
     return g
 

@@ -7,7 +7,7 @@ import numpy as np
 from sim.render.base import Renderer
 from sim.render.camera import PanoramaCamera
 from sim.render.gl import configure_gl
-from worlds.mjcf import CAMERA, to_mjcf
+from worlds.mjcf import CAMERA, RIG_FRAMES, to_mjcf
 from worlds.spec import World
 
 _HIDDEN_GROUP = 5  # a geom group MuJoCo's default visual options do not draw
@@ -60,22 +60,36 @@ class MujocoRenderer(Renderer):
         self._option = mujoco.MjvOption()
         self._rects = [mujoco.MjrRect(k * size, 0, size, rows) for k in range(n_faces)]
         self._buffer_rect = mujoco.MjrRect(0, 0, n_faces * size, rows)
-        # World-frame bounding boxes of the geoms (all static), for culling each face's view.
+        # World-frame bounding boxes of the geoms (static but for the rig's), for culling each face's view.
         rot = self.data.geom_xmat.reshape(-1, 3, 3)
         local_centre, local_half = self.model.geom_aabb[:, :3], self.model.geom_aabb[:, 3:]
         self._centre = self.data.geom_xpos + np.einsum("gij,gj->gi", rot, local_centre)
         self._half = np.einsum("gij,gj->gi", np.abs(rot), local_half)
+        # The rig's geoms are moved to each pose's rig: their places at the origin are kept.
+        names = [self.model.geom(i).name for i in range(self.model.ngeom)]
+        self._rig = [np.array([i for i, n in enumerate(names) if n.startswith(f"rig_{f}_")], int) for f in RIG_FRAMES]
+        self._rig_home = [(self.data.geom_xpos[ids].copy(), self._centre[ids].copy()) for ids in self._rig]
         self._tangents = (1.0, rows / size)
         self._buffer = np.empty((rows, n_faces * size, 3), np.uint8)
 
-    def _faces_rgb(self, position, heading_deg):
+    def _faces_rgb(self, position, heading_deg, rig):
         mujoco = self._mujoco
         self._gl.make_current()
         cam = self._cam.fixedcamid
+        shown = np.ones(self.model.ngeom, bool)
+        # The track frame goes to the pose's rig, the car frame under the camera.
+        for ids, (xpos, centre), origin in zip(self._rig, self._rig_home, (rig, position * (1, 1, 0))):
+            if rig is None:
+                shown[ids] = False
+            else:
+                self.data.geom_xpos[ids] = xpos + origin
+                self._centre[ids] = centre + origin
+        self.model.geom_group[:] = np.where(shown, 0, _HIDDEN_GROUP)
         for k, (forward, right, up) in enumerate(self.camera.face_axes(heading_deg)):
             if self.cull:
                 # Geoms outside the face's view go to a group the scene leaves out.
-                self.model.geom_group[:] = np.where(self._in_view(position, forward, right, up), 0, _HIDDEN_GROUP)
+                in_view = shown & self._in_view(position, forward, right, up)
+                self.model.geom_group[:] = np.where(in_view, 0, _HIDDEN_GROUP)
             # The camera looks along its -z with +y up: columns are its axes in the world.
             self.data.cam_xpos[cam] = position
             self.data.cam_xmat[cam] = np.column_stack([right, up, -forward]).reshape(-1)

@@ -81,12 +81,21 @@ class PyrenderRenderer(Renderer):
         pyrender = _import_pyrender()
         import trimesh
 
-        from worlds.mesh import to_trimesh
+        from worlds.mesh import part_mesh, to_trimesh
+        from worlds.rig import rig_parts
 
         merged = trimesh.util.concatenate(list(to_trimesh(world).geometry.values()))
         sky = list(world.sky_color) + [1.0] if any(s.outdoor for s in world.spaces) else [0, 0, 0, 1]
         self.scene = pyrender.Scene(ambient_light=[ambient_level(world)] * 3, bg_color=sky)
         self.scene.add(pyrender.Mesh.from_trimesh(merged, smooth=False))
+        # The survey rig: the track's node goes to each pose's rig, the car's under the camera.
+        self._rig_nodes = [
+            self.scene.add(
+                pyrender.Mesh.from_trimesh(trimesh.util.concatenate([part_mesh(p, p.rgb) for p in parts]), smooth=False)
+            )
+            for parts in rig_parts(world)
+            if parts
+        ]
         for light in world.lights:
             pose = np.eye(4)  # a pyrender spot shines along its -z: straight down
             pose[:3, 3] = light.position
@@ -112,7 +121,13 @@ class PyrenderRenderer(Renderer):
             platform.delete_context = lambda: _destroy_egl_context_only(platform)
         self._out = np.empty((len(camera.faces), camera.face_rows, camera.face_size, 3), np.uint8)
 
-    def _faces_rgb(self, position, heading_deg):
+    def _faces_rgb(self, position, heading_deg, rig):
+        for node, origin in zip(self._rig_nodes, (rig, position * (1, 1, 0))):
+            node.mesh.is_visible = rig is not None
+            if rig is not None:
+                pose = np.eye(4)
+                pose[:3, 3] = origin
+                self.scene.set_pose(node, pose)
         for k, (forward, right, up) in enumerate(self.camera.face_axes(heading_deg)):
             pose = np.eye(4)
             pose[:3, :3] = np.column_stack([right, up, -forward])

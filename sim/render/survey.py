@@ -66,7 +66,12 @@ def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_n
             target = Path(partial) / f"chunk_{index:06d}.npy"
             tmp = target.with_suffix(".tmp.npy")
             try:
-                out = np.stack([renderer.panorama(x, y, h, z) for x, y, z, h in poses])
+                out = np.stack(
+                    [
+                        renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry))
+                        for x, y, z, h, rx, ry in poses
+                    ]
+                )
                 buffer = io.BytesIO()
                 np.save(buffer, out)
                 with open(tmp, "wb") as fh:  # plain writes: a full disk is an OSError with its errno
@@ -208,7 +213,8 @@ def render_poses(
     restart: bool = False,
     force_workers: bool = False,
 ) -> Path:
-    """Render the panorama of every row of ``nodes`` (columns of COLUMNS) into ``out_path``.
+    """Render the panorama of every row of ``nodes`` (columns of COLUMNS) into ``out_path``;
+    optional columns ``rig_x``, ``rig_y`` place the survey rig (``worlds.rig``; NaN: none).
 
     Finished chunks are kept in ``OUT.partial/`` for a resume; a ``.partial/`` left by a
     different job is refused, saying what differs, unless ``restart`` discards it. One writer
@@ -227,7 +233,10 @@ def render_poses(
     if workers > cores and not force_workers:  # each renders on one core: more only share them and cost memory
         logging.getLogger(__name__).warning("workers=%d capped at the %d cores", workers, cores)
         workers = cores
-    poses = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]]).astype(np.float64)
+    no_rig = np.full(len(nodes["x"]), np.nan)
+    poses = np.column_stack(
+        [nodes["x"], nodes["y"], nodes["z"], nodes["heading"], nodes.get("rig_x", no_rig), nodes.get("rig_y", no_rig)]
+    ).astype(np.float64)
     chunks = [(i, poses[s : s + CHUNK]) for i, s in enumerate(range(0, len(poses), CHUNK))]
     job = {
         "world": world.spec_hash(),
@@ -395,10 +404,16 @@ def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
 
 
 def survey_nodes(world: World, regions: list[str] | None = None) -> dict:
-    """The node table of a grid survey: every lattice node at camera height, heading north."""
+    """The node table of a grid survey: every lattice node at camera height, heading north,
+    with where its region's rig stands (``rig_x``, ``rig_y``; NaN without one)."""
+    from worlds.rig import survey_rig_origins
+
     lattice = survey_lattice(world, regions)
     n = len(lattice)
+    rig = survey_rig_origins(world, lattice.transects, lattice.points)
     return {
+        "rig_x": rig[:, 0],
+        "rig_y": rig[:, 1],
         "transect": lattice.transects,
         "point": lattice.points,
         "x": lattice.xy[:, 0],
