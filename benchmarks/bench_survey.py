@@ -27,23 +27,26 @@ from sim.render.survey import survey, survey_nodes  # noqa: E402
 
 
 def poses_of(world, count: int) -> np.ndarray:
-    """``count`` survey nodes (or trajectory frames) spread over the world, at their headings."""
+    """``count`` survey nodes (or trajectory frames) spread over the world, at their headings,
+    with where the survey rig stands (NaN: none): (x, y, z, heading, rig x, rig y)."""
     if world.survey is not None:
         nodes = survey_nodes(world)
-        xyzh = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]])
     else:
         from sim.render.survey import trajectory_nodes
 
         path = world.trajectories[0]
         nodes = trajectory_nodes(path.waypoints, camera_height=world.camera_height)
-        xyzh = np.column_stack([nodes["x"], nodes["y"], nodes["z"], nodes["heading"]])
-    return xyzh[np.linspace(0, len(xyzh) - 1, count).astype(int)]
+    no_rig = np.full(len(nodes["x"]), np.nan)
+    poses = np.column_stack(
+        [nodes[k] for k in ("x", "y", "z", "heading")] + [nodes.get(k, no_rig) for k in ("rig_x", "rig_y")]
+    )
+    return poses[np.linspace(0, len(poses) - 1, count).astype(int)]
 
 
 def timed(renderer: MujocoRenderer, poses) -> float:
     start = time.perf_counter()
-    for x, y, z, h in poses:
-        renderer.panorama(x, y, h, z)
+    for x, y, z, h, rx, ry in poses:
+        renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry))
     return time.perf_counter() - start
 
 
@@ -84,7 +87,7 @@ def bare_loop(renderer: MujocoRenderer, poses) -> float:
     with mujoco.Renderer(renderer.model, renderer.camera.face_rows, renderer.camera.face_size) as bare:
         out = np.empty((renderer.camera.face_rows, renderer.camera.face_size, 3), np.uint8)
         start = time.perf_counter()
-        for x, y, z, h in poses:
+        for x, y, z, h, *_ in poses:
             for forward, right, up in renderer.camera.face_axes(h):
                 renderer.data.cam_xpos[cam] = (x, y, z)
                 renderer.data.cam_xmat[cam] = np.column_stack([right, up, -forward]).reshape(-1)
