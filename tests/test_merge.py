@@ -15,6 +15,7 @@ from worlds.tessellate import part_triangles
 mujoco = pytest.importorskip("mujoco")
 from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
 from sim.render.survey import survey_nodes, trajectory_nodes  # noqa: E402
+from worlds.rig import rig_parts  # noqa: E402
 
 pytestmark = pytest.mark.render
 
@@ -27,17 +28,24 @@ def _poses(world, count=3):
     else:
         nodes = trajectory_nodes(world.trajectories[0].waypoints, camera_height=world.camera_height)
     pick = np.linspace(0, len(nodes["x"]) - 1, count + 2).astype(int)[1:-1]
-    return [(nodes["x"][i], nodes["y"][i], nodes["heading"][i] + 23.0 * k) for k, i in enumerate(pick)]
+    rigs = [
+        None if "rig_x" not in nodes or np.isnan(nodes["rig_x"][i]) else (nodes["rig_x"][i], nodes["rig_y"][i])
+        for i in pick
+    ]
+    return [
+        (nodes["x"][i], nodes["y"][i], nodes["heading"][i] + 23.0 * k, rig)
+        for k, (i, rig) in enumerate(zip(pick, rigs))
+    ]
 
 
 @pytest.mark.parametrize("name", worlds.builtin_names())
 def test_merged_world_agrees_with_its_primitives(name):
     world = worlds.load_world(name)
     with MujocoRenderer(world, CAMERA, merge=False) as plain, MujocoRenderer(world, CAMERA) as merged:
-        assert merged.model.ngeom < plain.model.ngeom == len(worlds.world_parts(world))
-        for x, y, heading in _poses(world):
-            a = plain.panorama(x, y, heading).astype(int)
-            b = merged.panorama(x, y, heading).astype(int)
+        assert merged.model.ngeom < plain.model.ngeom == len(worlds.world_parts(world)) + len(sum(rig_parts(world), []))
+        for x, y, heading, rig in _poses(world):
+            a = plain.panorama(x, y, heading, rig=rig).astype(int)
+            b = merged.panorama(x, y, heading, rig=rig).astype(int)
             diff = np.abs(a - b)
             assert diff.mean() < 1.0, (name, x, y, diff.mean(), diff.max())
             assert (diff > 16).mean() < 0.01  # what differs is a few edge pixels, not a surface
@@ -132,8 +140,8 @@ def test_part_triangles_follow_mujoco_box_layout():
 def test_culling_changes_no_pixel():
     world = worlds.load_world("lab")
     with MujocoRenderer(world, CAMERA, cull=False) as every, MujocoRenderer(world, CAMERA) as culled:
-        for x, y, heading in _poses(world, 4):
-            assert np.array_equal(every.panorama(x, y, heading), culled.panorama(x, y, heading))
+        for x, y, heading, rig in _poses(world, 4):  # the rig's geoms culled where they are moved
+            assert np.array_equal(every.panorama(x, y, heading, rig=rig), culled.panorama(x, y, heading, rig=rig))
 
 
 def test_merged_mjcf_is_deterministic():
@@ -149,7 +157,7 @@ def test_surface_grain_agrees_merged_and_unmerged():
     world = worlds.load_world("sec_f2a").replace(surface_detail=0.3)
     with MujocoRenderer(world, CAMERA, merge=False) as plain, MujocoRenderer(world, CAMERA) as merged:
         flat = MujocoRenderer(world.replace(surface_detail=0.0), CAMERA)
-        for x, y, heading in _poses(world):
+        for x, y, heading, _ in _poses(world):
             a = plain.panorama(x, y, heading).astype(int)
             b = merged.panorama(x, y, heading).astype(int)
             assert np.abs(a - b).mean() < 1.0
