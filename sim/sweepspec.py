@@ -362,8 +362,23 @@ def survey_world(world, region):
             f"{world.name}'s own survey (transects {own.transects.min()}-{own.transects.max()}, points "
             f"{own.points.min()}-{own.points.max()}), e.g. (transect {outside[0][0]}, point {outside[0][1]})"
         )
-    return world.replace(
-        survey=Survey(
-            origin=world.survey.origin, pitch=world.survey.pitch, regions=(Region("sweep", region[0], region[1]),)
+    # Each node keeps its own region's rig, the track where that region's stood.
+    from worlds.rig import track_point
+
+    cut = []
+    for g in world.survey.regions:
+        ts = (max(t0, g.transects[0]), min(t1, g.transects[1]))
+        ps = (max(p0, g.points[0]), min(p1, g.points[1]))
+        if ts[0] <= ts[1] and ps[0] <= ps[1]:
+            cut.append((g, ts, ps))
+    regions = tuple(
+        Region(
+            "sweep" if len(cut) == 1 else f"sweep_{g.name}",
+            ts,
+            ps,
+            rig=g.rig,
+            track_point=track_point(g) if g.rig != "none" else None,
         )
+        for g, ts, ps in cut
     )
+    return world.replace(survey=Survey(origin=world.survey.origin, pitch=world.survey.pitch, regions=regions))

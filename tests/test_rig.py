@@ -154,3 +154,32 @@ def test_pyrender_draws_the_rig_where_mujoco_does():
             masks.append(np.abs(r.panorama(*pose, rig=origin).astype(int) - r.panorama(*pose)) > 8)
     overlap = (masks[0] & masks[1]).sum() / max(masks[0].sum(), masks[1].sum())
     assert overlap > 0.7  # the same track in the same place; the backends differ in light, not geometry
+
+
+def test_a_cut_survey_keeps_each_nodes_rig_where_it_stood():
+    from sim.sweepspec import survey_world
+
+    whole = worlds.load_world("lab_corridor")
+    cut = survey_world(whole, ((38, 52), (5, 10)))
+    assert [(g.name, g.transects, g.points, g.rig) for g in cut.survey.regions] == [
+        ("sweep_lab", (38, 40), (5, 10), "rail"),
+        ("sweep_entry", (41, 47), (5, 10), "none"),
+        ("sweep_threshold", (48, 50), (5, 10), "none"),
+        ("sweep_corridor", (51, 52), (5, 10), "rail"),
+    ]
+    check_world(cut)
+    before, after = survey_nodes(whole), survey_nodes(cut)
+    where = {(t, p): k for k, (t, p) in enumerate(zip(before["transect"], before["point"]))}
+    same = [where[(t, p)] for t, p in zip(after["transect"], after["point"])]
+    for column in ("rig_x", "rig_y"):  # the track did not move because fewer nodes were shot
+        assert np.array_equal(after[column], before[column][same], equal_nan=True)
+
+
+def test_track_point_centres_the_track():
+    spec = _room()
+    spec["survey"]["regions"][0]["track_point"] = 2
+    nodes = survey_nodes(world_from_dict(spec))
+    assert np.allclose(nodes["rig_x"], 3.492 + 0.127)
+    spec["survey"]["regions"][0]["track_point"] = 0
+    with pytest.raises(WorldSpecError, match=r"track_point: 0 is below the minimum 1"):
+        world_from_dict(spec)

@@ -309,7 +309,7 @@ def _check_rigs(world: World, problems: list) -> None:
         if g.rig != "rail":
             continue
         field = f"survey.regions[{i}] ({g.name}).rig"
-        centre = rig.track_centre(survey.origin[0], survey.pitch, g.points)
+        centre = rig.track_centre(survey, g)
         reach = max(abs(survey.origin[0] + (p - 1) * survey.pitch - centre) for p in g.points)
         if reach > rig.half_reach() + 1e-9:
             problems.append(

@@ -4,7 +4,7 @@ beam carrying model-train track on cinder blocks and two lab carts) and the flat
 The paper's camera was never alone in its views: every survey image shows the track running
 east and west below the horizon, and the carts and blocks under it. A region's ``rig`` says how
 it was surveyed; the renderer places the rig at each node (``sim.render``): the track along the
-node's transect, centred on the region, and the flatcar under the camera.
+node's transect, centred on the region's ``track_point``, and the flatcar under the camera.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 from worlds.furniture import Part
 from worlds.spec import RIGS
 
-__all__ = ["RIGS", "RigError", "rail_parts", "rig_parts", "survey_rig_origins", "track_centre"]
+__all__ = ["RIGS", "RigError", "rail_parts", "rig_parts", "survey_rig_origins", "track_centre", "track_point"]
 
 # Gaffin & Brayfield (2016), Methods.
 BEAM_LENGTH_M = 6.1  # two 6.1 m aluminium C-channels fastened along their middle: an I-shaped beam
@@ -137,11 +137,15 @@ def rail_parts(camera_height: float, pitch: float) -> tuple[list[Part], list[Par
     return track, car
 
 
-def track_centre(origin_x: float, pitch: float, points: tuple[int, int]) -> float:
-    """The x of the track's centre for a region's points: the middle point's (the lower of two),
-    so that a tie lies under every node."""
-    middle = (points[0] + points[1]) // 2
-    return origin_x + (middle - 1) * pitch
+def track_point(region) -> int:
+    """The point a region's track is centred on: its ``track_point``, else its middle point (the
+    lower of two). A tie lies under every node either way."""
+    return region.track_point if region.track_point is not None else (region.points[0] + region.points[1]) // 2
+
+
+def track_centre(survey, region) -> float:
+    """The x of the track's centre for a region of ``survey``."""
+    return survey.origin[0] + (track_point(region) - 1) * survey.pitch
 
 
 def survey_rig_origins(world, transects: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -157,7 +161,7 @@ def survey_rig_origins(world, transects: np.ndarray, points: np.ndarray) -> np.n
             & (points >= g.points[0])
             & (points <= g.points[1])
         )
-        out[inside, 0] = track_centre(survey.origin[0], survey.pitch, g.points)
+        out[inside, 0] = track_centre(survey, g)
         out[inside, 1] = survey.origin[1] + (transects[inside] - 1) * survey.pitch
     return out
 

@@ -112,6 +112,7 @@ class Region:
     transects: tuple[int, int]  # first, last (inclusive, 1-based)
     points: tuple[int, int]
     rig: str = "none"  # the camera's support in view at these nodes (worlds.rig): "none" or "rail"
+    track_point: int | None = None  # the point the rig's track is centred on; None: the region's middle point
 
 
 @dataclasses.dataclass(frozen=True)
@@ -440,6 +441,7 @@ def _region(r: _Reader) -> Region:
         transects=span("transects"),
         points=span("points"),
         rig=r.str("rig", "none", choices=RIGS),
+        track_point=r.int("track_point", None, minimum=1),
     )
     r.finish()
     return g

@@ -4,6 +4,7 @@ through a few lens settings; IDF and RIDF p50 are plotted against resolution bes
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +50,6 @@ def run(
     import worlds
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey as run_survey
-    from worlds.spec import Region
     from worlds.spec import Survey as SurveySpec
 
     unknown = [name for name in lenses if name not in LENS_SETTINGS]
@@ -58,8 +58,11 @@ def run(
     cache = cache or out / "cache"
     options = render.survey_options(PanoramaCamera())
     base = worlds.load_world("lab")
+    lab_region = base.survey.regions[0]  # transects 1-40, points 1-45, the survey rig on its track
     region = SurveySpec(
-        origin=base.survey.origin, pitch=base.survey.pitch, regions=(Region("lab", (1, max_transect), (1, 45)),)
+        origin=base.survey.origin,
+        pitch=base.survey.pitch,
+        regions=(dataclasses.replace(lab_region, transects=(1, max_transect)),),
     )
     rows, results = [], {}
     cases = [(float(level), 0.0, tuple(lenses)) for level in dressings]
