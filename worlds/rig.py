@@ -50,6 +50,7 @@ class RigError(ValueError):
 
 
 def rail_top(camera_height: float) -> float:
+    """The rails' top: the lens rode this far above it."""
     return camera_height - LENS_ABOVE_RAIL_M
 
 
@@ -111,7 +112,7 @@ def rail_parts(camera_height: float, pitch: float) -> tuple[list[Part], list[Par
         )
     for side, sign in (("west", -1), ("east", 1)):
         x = sign * (half - SUPPORT_INSET_M)
-        bx, by, bz = BLOCK_M
+        bx, by, _ = BLOCK_M
         track.append(_box(f"rig/block_{side}", x - bx / 2, x + bx / 2, -by / 2, by / 2, cart, beam_bottom, CONCRETE))
         cx, cy = CART_M
         for shelf, (z0, z1) in (("top", (cart - 0.03, cart)), ("shelf", (CART_SHELF_M - 0.03, CART_SHELF_M))):
