@@ -69,6 +69,10 @@ class MujocoRenderer(Renderer):
         names = [self.model.geom(i).name for i in range(self.model.ngeom)]
         self._rig = [np.array([i for i, n in enumerate(names) if n.startswith(f"rig_{f}_")], int) for f in RIG_FRAMES]
         self._rig_home = [(self.data.geom_xpos[ids].copy(), self._centre[ids].copy()) for ids in self._rig]
+        self._with_rig = np.ones(self.model.ngeom, bool)
+        self._without_rig = self._with_rig.copy()
+        for ids in self._rig:
+            self._without_rig[ids] = False
         self._tangents = (1.0, rows / size)
         self._buffer = np.empty((rows, n_faces * size, 3), np.uint8)
 
@@ -76,15 +80,15 @@ class MujocoRenderer(Renderer):
         mujoco = self._mujoco
         self._gl.make_current()
         cam = self._cam.fixedcamid
-        shown = np.ones(self.model.ngeom, bool)
-        # The track frame goes to the pose's rig, the car frame under the camera.
-        for ids, (xpos, centre), origin in zip(self._rig, self._rig_home, (rig, position * (1, 1, 0))):
-            if rig is None:
-                shown[ids] = False
-            else:
+        if rig is None:
+            shown = self._without_rig
+        else:  # the track frame goes to the pose's rig, the car frame under the camera
+            shown = self._with_rig
+            for ids, (xpos, centre), origin in zip(self._rig, self._rig_home, (rig, position * (1, 1, 0))):
                 self.data.geom_xpos[ids] = xpos + origin
                 self._centre[ids] = centre + origin
-        self.model.geom_group[:] = np.where(shown, 0, _HIDDEN_GROUP)
+        if not self.cull:
+            self.model.geom_group[:] = np.where(shown, 0, _HIDDEN_GROUP)
         for k, (forward, right, up) in enumerate(self.camera.face_axes(heading_deg)):
             if self.cull:
                 # Geoms outside the face's view go to a group the scene leaves out.

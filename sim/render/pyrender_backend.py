@@ -89,12 +89,12 @@ class PyrenderRenderer(Renderer):
         self.scene = pyrender.Scene(ambient_light=[ambient_level(world)] * 3, bg_color=sky)
         self.scene.add(pyrender.Mesh.from_trimesh(merged, smooth=False))
         # The survey rig: the track's node goes to each pose's rig, the car's under the camera.
+        track, car = rig_parts(world)
         self._rig_nodes = [
             self.scene.add(
                 pyrender.Mesh.from_trimesh(trimesh.util.concatenate([part_mesh(p, p.rgb) for p in parts]), smooth=False)
             )
-            for parts in rig_parts(world)
-            if parts
+            for parts in ((track, car) if track else ())
         ]
         for light in world.lights:
             pose = np.eye(4)  # a pyrender spot shines along its -z: straight down
