@@ -3,9 +3,11 @@ IDF/RIDF catchments and quiver maps, over plain uint8 arrays (numpy, OpenCV and 
 
 from importlib import metadata as _metadata
 
+from scenefam import models
 from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, nearest_curve, neighbour_recall
 from scenefam.backends import BACKENDS, available_backends, resolve_backend
 from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf
+from scenefam.config import MAX_STEPS, TrackerConfig
 from scenefam.errors import ScenefamError
 from scenefam.imagestats import (
     Spectrum,
@@ -60,6 +62,9 @@ except _metadata.PackageNotFoundError:  # a source tree that was never installed
 
 __all__ = [
     "BACKENDS",
+    "MAX_STEPS",
+    "TrackerConfig",
+    "models",
     "HISTEQ_MODES",
     "LENSES",
     "LENS_PROFILES",

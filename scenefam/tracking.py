@@ -18,8 +18,8 @@ from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.lattice import Lattice
+from scenefam.models import Learned, MatchTable, NodeTable, PerfectMemory
 from scenefam.rotation import RotationMatch, rotations
-from scenefam.sad import sad_matrix
 
 #: Considered views, in order: front, 45 right, 45 left, 90 right, 90 left.
 OFFSETS = (0.0, 45.0, -45.0, 90.0, -90.0)
@@ -119,6 +119,58 @@ def route_from_frames(lattice: Lattice, frames_xy: ArrayLike, headings_deg: Arra
     return Route(nearest.astype(np.int64), headings % 360.0, ())
 
 
+@dataclasses.dataclass(frozen=True)
+class LearningWalk:
+    """Training beyond the route (the paper's Discussion): ``views`` places on a loop of
+    ``radius_m`` round the route's end, each view facing the goal, as an ant's learning walk
+    looks back at its nest; added to the memory after the route's views."""
+
+    radius_m: float = 0.5
+    views: int = 16
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.radius_m, (int, float)) and 0 < self.radius_m <= 10):
+            raise ValueError(f"learning walk radius_m={self.radius_m!r} must be a length in (0, 10] metres")
+        _checks.integer("learning walk views", self.views, minimum=1, maximum=360)
+
+    def places(self, goal_xy: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The walk's places (k, 2) metres, at compass bearings 0, 360/k, ... from the goal, and
+        each one's heading (k,): whole compass degrees towards the goal."""
+        gx, gy = (float(v) for v in goal_xy)
+        around = np.arange(self.views) * 360.0 / self.views
+        rad = np.radians(around)
+        xy = np.column_stack([gx + self.radius_m * np.sin(rad), gy + self.radius_m * np.cos(rad)])
+        return xy, np.floor((around + 180.0) % 360.0 + 0.5) % 360.0
+
+
+def learning_walk_route(lattice: Lattice, route: Route, walk: LearningWalk) -> Route:
+    """The walk on a lattice: each place's nearest node (places with no node within a lattice
+    pitch are dropped, as are repeats), facing the route's end, in whole compass degrees."""
+    goal = lattice.xy[route.nodes[-1]]
+    places, _ = walk.places(goal)
+    grid = lattice.xy
+    nodes: list[int] = []
+    for x, y in places:
+        d = np.hypot(grid[:, 0] - x, grid[:, 1] - y)
+        k = int(d.argmin())
+        if d[k] <= lattice.pitch and k not in nodes and k != route.nodes[-1]:
+            nodes.append(k)
+    towards = [np.degrees(np.arctan2(goal[0] - grid[k, 0], goal[1] - grid[k, 1])) % 360.0 for k in nodes]
+    bearings = np.floor(np.asarray(towards, float) + 0.5) % 360.0
+    return Route(np.asarray(nodes, np.int64), bearings, ())
+
+
+def training_memory(
+    views: ArrayLike, route: Route, *, geometry: str, lattice: Lattice, learning_walk: LearningWalk | None = None
+) -> np.ndarray:
+    """The route's memory (``route_memory``), followed by the learning walk's views if one is given."""
+    memory = route_memory(views, route, geometry=geometry)
+    if learning_walk is None:
+        return memory
+    walk = learning_walk_route(lattice, route, learning_walk)
+    return np.concatenate([memory, route_memory(views, walk, geometry=geometry)]) if len(walk) else memory
+
+
 def route_memory(views: ArrayLike, route: Route, *, geometry: str) -> np.ndarray:
     """The training views: each route node's view (stored facing north) turned to its bearing."""
     stack = _checks.views("views", views)
@@ -131,24 +183,35 @@ def route_memory(views: ArrayLike, route: Route, *, geometry: str) -> np.ndarray
 
 def familiarity_threshold(
     views: ArrayLike,
-    memory: ArrayLike,
+    memory: ArrayLike | Learned,
     *,
     divisor: float,
     reference: str = "mean_sad",
     familiarity: ArrayLike | None = None,
 ) -> float:
-    """The SAD a view must beat, divided by ``divisor`` (>= 2; higher is stricter) from
-    ``reference``: ``mean_sad``, the mean SAD of the surveyed views against the training views
-    (the paper's), or ``map_mean``, the mean of ``familiarity`` (the familiarity map: each
-    surveyed view's best match over rotations and memory)."""
-    if not divisor >= 2:
-        raise ValueError(f"divisor={divisor!r} must be at least 2 (the paper's threshold)")
+    """The score a view must beat, divided by ``divisor`` (>= 2; higher is stricter) from
+    ``reference``: ``mean_sad``, the mean score of the surveyed ``views`` against the memory
+    (the paper's: for perfect memory the mean SAD against every training view; for another
+    model, ``Learned.mean_score``), or ``map_mean``, the mean of ``familiarity`` (the familiarity
+    map: each surveyed view's best score over turns). ``memory`` is a learned model, or
+    training views for the paper's perfect memory."""
+    check_divisor("divisor", divisor)
     _checks.choice("reference", reference, THRESHOLD_REFERENCES)
     if reference == "map_mean":
         if familiarity is None:
             raise ValueError("reference='map_mean' needs familiarity= (the familiarity map's values)")
         return float(np.asarray(familiarity, dtype=np.float64).mean() / divisor)
-    return float(sad_matrix(views, memory).mean(dtype=np.float64) / divisor)
+    learned = memory if isinstance(memory, Learned) else PerfectMemory().learn(memory, geometry="polar")
+    return float(learned.mean_score(views) / divisor)
+
+
+def check_divisor(name: str, divisor: object) -> float:
+    """The threshold divisor: a finite number of at least 2 (the paper's rule)."""
+    if isinstance(divisor, bool) or not isinstance(divisor, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number; got {divisor!r}")
+    if not 2 <= divisor < np.inf:
+        raise ValueError(f"{name}={divisor!r} must be at least 2 and finite (the paper's threshold)")
+    return float(divisor)
 
 
 class ViewSource(Protocol):
@@ -157,8 +220,10 @@ class ViewSource(Protocol):
     def step(self, position: int, bearing_deg: float) -> int | None:
         """Where one step towards ``bearing_deg`` leads, or None if nowhere."""
 
-    def evaluate(self, position: int) -> tuple[float, float]:
-        """(smallest SAD over rotations and memory, the compass bearing it suggests)."""
+    def evaluate(self, position: int, context: Any) -> tuple[float, float, Any]:
+        """(best score over turns, the compass bearing it suggests, the model's context after
+        choosing this view); ``context`` is None at the start, and what the chosen view
+        returned after each step (a sequence model's place in the route)."""
 
     def route_distance(self, position: int) -> float:
         """Metres to the nearest route node."""
@@ -182,6 +247,7 @@ class Consideration:
     position: object
     familiarity: float
     bearing_deg: float
+    context: Any = None
 
 
 @dataclasses.dataclass
@@ -280,6 +346,7 @@ def _walk(
     positions, headings = [position], [heading]
     steps: list[TrackStep] = []
     T, D = 0, 0.0
+    context: Any = None
     success = source.at_goal(position)
     boxed_in, turned = False, False
     while not success and len(steps) < max_steps:
@@ -289,9 +356,9 @@ def _walk(
             target = source.step(position, heading + offset)
             if target is None:
                 continue
-            familiarity, bearing = source.evaluate(target)
+            familiarity, bearing, after = source.evaluate(target, context)
             T += 1
-            considered.append(Consideration(k + 1, target, float(familiarity), float(bearing)))
+            considered.append(Consideration(k + 1, target, float(familiarity), float(bearing), after))
             if familiarity < threshold:
                 chosen, passed = len(considered) - 1, True
                 break
@@ -311,7 +378,7 @@ def _walk(
         pick = considered[chosen]
         steps.append(TrackStep(position, heading, considered, chosen, passed))
         yield steps[-1]
-        position = pick.position
+        position, context = pick.position, pick.context
         heading = (pick.bearing_deg if heading_policy == "best_bearing" else heading + OFFSETS[pick.view - 1]) % 360.0
         D += source.route_distance(position)
         positions.append(position)
@@ -335,14 +402,23 @@ def _failure_mode(source: ViewSource, positions: list, exhausted: bool) -> str:
 
 
 class LandscapeSource:
-    """Views at lattice nodes, answered from a per-node table (the quiver map): a node's best
-    match depends only on the node, the memory and the sensor, never on the agent, so one
-    table serves every start point and threshold of a sweep."""
+    """Views at lattice nodes, answered from a per-node table (the quiver map, or a model's
+    ``NodeTable``): a node's best match depends only on the node, the memory and the sensor
+    (and a sequence model's context), never on the agent's heading, so one table serves every
+    start point and threshold of a sweep."""
 
-    def __init__(self, lattice: Lattice, table: RotationMatch, route: Route, *, route_xy: ArrayLike | None = None):
+    def __init__(
+        self,
+        lattice: Lattice,
+        table: RotationMatch | NodeTable,
+        route: Route,
+        *,
+        route_xy: ArrayLike | None = None,
+    ):
         """``route_xy`` (metres) replaces the route nodes' positions for distances and the goal:
         a free trajectory's own frame positions."""
-        self.lattice, self.table, self.route = lattice, table, route
+        self.lattice, self.route, self.table = lattice, route, table
+        self._lookup = (MatchTable(table) if isinstance(table, RotationMatch) else table).lookup
         self._grid, self._t0, self._p0 = lattice.grid()
         xy = lattice.xy
         route_xy = xy[route.nodes] if route_xy is None else np.asarray(route_xy, float)
@@ -362,8 +438,8 @@ class LandscapeSource:
             return int(self._grid[t, p])
         return None
 
-    def evaluate(self, node: int) -> tuple[float, float]:
-        return float(self.table.familiarity[node]), float(self.table.bearing_deg[node])
+    def evaluate(self, node: int, context: Any) -> tuple[float, float, Any]:
+        return self._lookup(node, context)
 
     def route_distance(self, node: int) -> float:
         return float(self._route_distance[node])

@@ -342,18 +342,23 @@ def _cmd_run(args) -> int:
         (xa, ya), (xb, yb) = waypoints[:2]
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
     _check_output("-o", args.output, folder=True)
-    config = RunConfig(
-        sensor=scenefam.SensorConfig(resolution=args.resolution, levels=args.levels),
+    tracker = _tracker(
+        args,
+        scenefam.SensorConfig(resolution=args.resolution, levels=args.levels),
         interval_deg=args.interval,
         divisor=args.threshold,
         views=args.views,
-        step_m=args.step,
-        learn_every_m=args.learn_every,
-        corner_radius_m=args.corner_radius,
         max_steps=args.max_steps,
         heading_policy=args.heading_policy,
         edge_policy=args.edge_policy,
     )
+    try:
+        config = RunConfig(
+            tracker=tracker, step_m=args.step, learn_every_m=args.learn_every, corner_radius_m=args.corner_radius
+        )
+    except ValueError as exc:
+        flag = {"step_m": "--step", "learn_every_m": "--learn-every", "corner_radius_m": "--corner-radius"}
+        raise ValueError(f"{flag[str(exc).split('=')[0]]}: {exc}") from None
     _refuse_overwrite(
         "--video",
         args.video,
@@ -378,6 +383,81 @@ def _cmd_run(args) -> int:
     )
     print(f"wrote {args.output}/run.json and run_map.png" + (f", and {args.video}" if args.video else ""))
     return 0
+
+
+def _model_args(parser) -> None:
+    """The familiarity model and the training's learning walk, as ``track`` and ``run`` take them."""
+    from scenefam.models import MODELS
+
+    parser.add_argument(
+        "--model",
+        choices=tuple(MODELS),
+        default="perfect_memory",
+        help="familiarity model: the paper's perfect memory, or another (docs: the models table)",
+    )
+    parser.add_argument(
+        "--model-option",
+        action="append",
+        metavar="KEY=VALUE",
+        default=[],
+        help="an option of the model, e.g. window=21 or policy=adaptive for sequence_memory; repeatable",
+    )
+    parser.add_argument(
+        "--learning-walk",
+        metavar="RADIUS[,VIEWS]",
+        help="also learn a loop of VIEWS views (16) RADIUS metres round the route's end, facing it",
+    )
+
+
+def _tracker(args, sensor, **settings):
+    """The one TrackerConfig of a command's flags; a bad value is named by its flag."""
+    import scenefam
+    from scenefam.models import make_model
+    from scenefam.tracking import LearningWalk
+
+    options = {}
+    for item in args.model_option:
+        key, eq, text = item.partition("=")
+        if not eq or not key.strip():
+            raise ValueError(f"--model-option {item!r} must be KEY=VALUE")
+        options[key.strip()] = _option_value(text.strip())
+    try:
+        model = make_model(args.model, **options)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"--model {args.model} --model-option: {exc}") from None
+    walk = None
+    if args.learning_walk:
+        parts = args.learning_walk.split(",")
+        try:
+            walk = LearningWalk(float(parts[0]), *(int(p) for p in parts[1:2]))
+            if len(parts) > 2:
+                raise ValueError("give RADIUS or RADIUS,VIEWS")
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"--learning-walk {args.learning_walk!r}: {exc}") from None
+    flags = {
+        "interval_deg": "--interval",
+        "divisor": "--threshold",
+        "views": "--views",
+        "max_steps": "--max-steps",
+    }
+    try:
+        return scenefam.TrackerConfig(sensor=sensor, model=model, learning_walk=walk, **settings)
+    except (TypeError, ValueError) as exc:
+        text = str(exc)
+        for field, flag in flags.items():
+            if text.startswith(field):
+                text = f"{flag}: {text}"
+                break
+        raise ValueError(text) from None
+
+
+def _option_value(text: str):
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 def _parse_nodes(text: str, what: str):
@@ -410,7 +490,7 @@ def _regions_text(land) -> str:
     )
 
 
-def _track_live(world_name, metadata, landscape, lattice, memory, route, config, interval, start_nodes, agent):
+def _track_live(world_name, metadata, landscape, lattice, learned, route, config, interval, start_nodes, agent):
     """The same runs with every considered view rendered live in the surveyed world, one
     lattice step at a time; positions come back as node indices, as the table's runs do."""
     import worlds
@@ -434,7 +514,7 @@ def _track_live(world_name, metadata, landscape, lattice, memory, route, config,
     results = []
     with LiveWorld(world, camera=camera) as live:
         source = LiveSource(
-            live, memory, lattice.xy[route.nodes], config=config, interval_deg=interval, lattice=lattice
+            live, learned, lattice.xy[route.nodes], config=config, interval_deg=interval, lattice=lattice
         )
         for node in start_nodes:
             result = track(source, start=tuple(lattice.xy[node]), **agent)
@@ -460,17 +540,6 @@ def _cmd_track(args) -> int:
     starts += _read_starts(args.starts) if args.starts else []
     if not starts:
         raise ValueError("give at least one start: --start TRANSECT,POINT (repeatable) or --starts FILE")
-    if not args.threshold >= 2:
-        raise ValueError(f"--threshold {args.threshold} must be at least 2")
-    try:
-        scenefam.angles_for_interval(args.interval)
-    except ValueError:
-        raise ValueError(
-            f"--interval {args.interval:g} must be a whole number of degrees that divides 360 "
-            "(1, 2, 3, 4, 5, 6, 8, 9, 10, ...)"
-        ) from None
-    if args.max_steps < 1:
-        raise ValueError(f"--max-steps {args.max_steps} must be at least 1")
     if args.heading is not None and not np.isfinite(args.heading):
         raise ValueError(f"--heading {args.heading} must be a finite compass bearing in degrees")
     polar = scenefam.SensorConfig.polar_size
@@ -486,6 +555,17 @@ def _cmd_track(args) -> int:
     _check_output("-o", args.output, folder=True)
     _check_output("--video", args.video, folder=False)
     config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry)
+    tracker = _tracker(
+        args,
+        config,
+        interval_deg=args.interval,
+        divisor=args.threshold,
+        views=args.views,
+        max_steps=args.max_steps,
+        heading_policy=args.heading_policy,
+        edge_policy=args.edge_policy,
+        threshold_reference=args.threshold_reference,
+    )
     with open_landscape(args.landscape) as land:
         lattice = land.lattice()
         metadata = land.metadata
@@ -500,28 +580,22 @@ def _cmd_track(args) -> int:
             with open_landscape(args.memory) as trained:
                 same_lattice(lattice, trained.lattice(), args.landscape, args.memory)
                 trained_views = landscape_views(trained, config)
-        setup = track_setup(
-            land,
-            route,
-            config,
-            interval_deg=args.interval,
-            divisor=args.threshold,
-            reference=args.threshold_reference,
-            memory_views=trained_views,
-        )
+        setup = track_setup(land, route, tracker, memory_views=trained_views)
     views, memory, threshold, source = setup.views, setup.memory, setup.threshold, setup.source
     heading = float(route.bearings_deg[0]) if args.heading is None else args.heading
-    agent = {
-        "heading_deg": heading,
-        "threshold": threshold,
-        "views": args.views,
-        "max_steps": args.max_steps,
-        "heading_policy": args.heading_policy,
-        "edge_policy": args.edge_policy,
-    }
+    agent = {"heading_deg": heading, "threshold": threshold, **tracker.agent()}
     if args.live:
         results = _track_live(
-            args.live, metadata, args.landscape, lattice, memory, route, config, args.interval, start_nodes, agent
+            args.live,
+            metadata,
+            args.landscape,
+            lattice,
+            setup.learned,
+            route,
+            config,
+            args.interval,
+            start_nodes,
+            agent,
         )
     else:
         results = [track(source, start=node, **agent) for node in start_nodes]
@@ -538,6 +612,9 @@ def _cmd_track(args) -> int:
         "heading_policy": args.heading_policy,
         "edge_policy": args.edge_policy,
         "views": args.views,
+        "tracker": tracker.to_dict(),
+        "memory_views": len(memory),
+        "memory_bytes": setup.learned.nbytes,
         "route": waypoints,
         "landscape": str(args.landscape),
         "memory": str(args.memory or args.landscape),
@@ -572,7 +649,7 @@ def _cmd_track(args) -> int:
         [
             {
                 "lattice": lattice,
-                "table": source.table,
+                "table": setup.match,
                 "route_xy": lattice.xy[route.nodes],
                 "runs": drawn,
                 "title": title,
@@ -590,7 +667,7 @@ def _cmd_track(args) -> int:
             views=views,
             memory=memory,
             route_xy=lattice.xy[route.nodes],
-            table=source.table,
+            table=setup.match,
             result=results[0],
             geometry=config.geometry,
             threshold=threshold,
@@ -793,6 +870,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="what the divisor divides: mean SAD of surveyed against training views (the paper's), "
         "or the mean of the familiarity map",
     )
+    _model_args(trk)
     trk.add_argument("-o", "--output", required=True, help="output folder")
     trk.add_argument(
         "--video",
@@ -836,6 +914,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-steps", type=int, default=300, help="steps before a run counts as exhausted")
     run.add_argument("--heading-policy", choices=HEADING_POLICIES, default="best_bearing", help="see scenefam track")
     run.add_argument("--edge-policy", choices=EDGE_POLICIES, default="stop", help="see scenefam track")
+    _model_args(run)
     run.add_argument(
         "--video",
         help="also write the run as an MP4: plan, familiarity monitor with the threshold, "

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.models import MODELS
 from sim.gui_session import GuiError, GuiSession, GuiSettings, landscape_names, parse_route_text
 
 logger = logging.getLogger(__name__)
@@ -70,6 +71,7 @@ class GuiApp:
         self.heading_policy = w.Select(label="heading after a step", options=["best_bearing", "step_direction"])
         self.edge_policy = w.Select(label="when boxed in", options=["stop", "turn_back", "wider_views"])
         self.reference = w.Select(label="threshold reference", options=["mean_sad", "map_mean"])
+        self.model = w.Select(label="familiarity model", options=list(MODELS))
         self.click_mode = w.RadioButtonGroup(label="a click places", options=list(CLICK_MODES), value="route")
         self.route_text = w.TextInput(
             label="route (transect,point; ...)", placeholder="5,10; 20,10; 30,30", css_classes=["w-route"]
@@ -161,7 +163,15 @@ class GuiApp:
         self.landscape.param.watch(self._later(lambda e: self._open(e.new)), "value")
         self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new)), "value")
         self.analysis.param.watch(self._later(lambda e: self._refresh_analysis()), "value")
-        for widget in (self.resolution, self.levels, self.geometry, self.interval, self.divisor, self.reference):
+        for widget in (
+            self.resolution,
+            self.levels,
+            self.geometry,
+            self.interval,
+            self.divisor,
+            self.reference,
+            self.model,
+        ):
             widget.param.watch(self._later(lambda e: self._settings_changed()), "value")
 
         asked = pn.state.session_args.get("landscape") if pn.state.session_args else None
@@ -184,6 +194,7 @@ class GuiApp:
             self.heading_policy,
             self.edge_policy,
             self.reference,
+            self.model,
             pn.pane.Markdown("a click on the map places"),
             self.click_mode,
             self.route_text,
@@ -231,6 +242,7 @@ class GuiApp:
             heading_policy=self.heading_policy.value,
             edge_policy=self.edge_policy.value,
             reference=self.reference.value,
+            model=self.model.value,
         ).checked()
 
     def _open(self, name) -> None:
@@ -433,7 +445,10 @@ class GuiApp:
         sad = run.monitor(node)
         self.monitor_src.data = {"x": np.arange(len(sad)), "y": sad}
         self.current_view.object = _png(run.setup.views[node], levels)
-        self.best_view.object = _png(run.setup.memory[int(run.setup.table.memory_index[node])], levels)
+        best = int(run.setup.match.memory_index[node])
+        if best < 0:  # a model without stored views: the training view nearest in SAD
+            best = int(np.argmin(sad))
+        self.best_view.object = _png(run.setup.memory[best], levels)
         if not self.path.data["x"]:
             x, y = run.setup.lattice.xy[node]
             self.path.data = {"x": [x], "y": [y]}
@@ -495,8 +510,8 @@ class GuiApp:
     def _trough(self, setup) -> None:
         import scenefam
 
-        self._colour(setup.table.familiarity)
-        east, north = scenefam.quiver_arrows(setup.table)
+        self._colour(setup.match.familiarity)
+        east, north = scenefam.quiver_arrows(setup.match)
         xy, scale = setup.lattice.xy, 0.1
         self.quiver.data = {
             "x0": xy[:, 0],
@@ -535,6 +550,7 @@ class GuiApp:
                 "heading_policy": s.heading_policy,
                 "edge_policy": s.edge_policy,
                 "views": s.views,
+                "tracker": s.tracker().to_dict(),
                 "route": [list(n) for n in self.session.waypoints],
                 "landscape": self.session.name,
             }
@@ -553,7 +569,7 @@ class GuiApp:
                 [
                     {
                         "lattice": lat,
-                        "table": run.setup.table,
+                        "table": run.setup.match,
                         "route_xy": lat.xy[run.setup.route.nodes],
                         "runs": [(*run_xy(lat, run.result), run.result.success)],
                         "title": self.status.object,
@@ -577,7 +593,7 @@ class GuiApp:
                 views=run.setup.views,
                 memory=run.setup.memory,
                 route_xy=lat.xy[run.setup.route.nodes],
-                table=run.setup.table,
+                table=run.setup.match,
                 result=run.result,
                 geometry=self.geometry.value,
                 threshold=run.setup.threshold,

@@ -11,12 +11,17 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
+from scenefam.config import MAX_STEPS
 from scenefam.errors import ScenefamError
-from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, THRESHOLD_REFERENCES, iter_track, route_from_waypoints
+from scenefam.models import MODELS, make_model
+from scenefam.tracking import iter_track, route_from_waypoints
 
 
 class GuiError(ScenefamError, ValueError):
     """A user's input the page refuses, said so that a user can act on it."""
+
+
+_LABELS = {"divisor": "threshold divisor", "interval_deg": "rotation interval", "views": "considered views"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,6 +38,7 @@ class GuiSettings:
     edge_policy: str = "stop"
     reference: str = "mean_sad"
     max_steps: int = 500
+    model: str = "perfect_memory"
 
     def checked(self) -> "GuiSettings":
         polar = scenefam.SensorConfig.polar_size
@@ -45,22 +51,39 @@ class GuiSettings:
             problems.append(f"geometry {self.geometry!r} must be polar or cylindrical")
         if not (1 <= self.interval <= 360 and 360 % self.interval == 0):
             problems.append(f"rotation interval = {self.interval} degrees must divide 360 (1, 2, 3, 4, 5, 6, 8, ...)")
-        if not self.divisor >= 2:
-            problems.append(f"threshold divisor = {self.divisor:g} must be at least 2")
         if self.views not in (3, 5):
             problems.append(f"considered views = {self.views} must be 3 or 5")
-        if self.heading_policy not in HEADING_POLICIES or self.edge_policy not in EDGE_POLICIES:
-            problems.append("unknown tracker policy")
-        if self.reference not in THRESHOLD_REFERENCES:
-            problems.append(f"threshold reference {self.reference!r} must be one of {', '.join(THRESHOLD_REFERENCES)}")
-        if not 1 <= self.max_steps <= 100_000:
-            problems.append(f"max steps = {self.max_steps} must be from 1 to 100000")
+        if not 1 <= self.max_steps <= MAX_STEPS:
+            problems.append(f"max steps = {self.max_steps} must be from 1 to {MAX_STEPS}")
+        if self.model not in MODELS:
+            problems.append(f"familiarity model {self.model!r} must be one of {', '.join(MODELS)}")
+        if not problems:
+            try:
+                self.tracker()
+            except (TypeError, ValueError) as exc:  # said with the panel's label for the field
+                text = str(exc)
+                label = next((lab for field, lab in _LABELS.items() if text.startswith(field)), None)
+                problems.append(f"{label}: {text}" if label else text)
         if problems:
             raise GuiError("; ".join(problems))
         return self
 
     def sensor(self) -> scenefam.SensorConfig:
         return scenefam.SensorConfig(resolution=self.resolution, levels=self.levels, geometry=self.geometry)
+
+    def tracker(self) -> scenefam.TrackerConfig:
+        """The one tracker config these settings make (its own checks name any bad value)."""
+        return scenefam.TrackerConfig(
+            sensor=self.sensor(),
+            model=make_model(self.model),
+            interval_deg=float(self.interval),
+            divisor=self.divisor,
+            views=self.views,
+            max_steps=self.max_steps,
+            heading_policy=self.heading_policy,
+            edge_policy=self.edge_policy,
+            threshold_reference=self.reference,
+        )
 
 
 def landscape_names(paths) -> dict[str, Path]:
@@ -172,26 +195,13 @@ class GuiSession:
         from sim.agents.tracker import track_setup
         from sim.io.landscape_file import open_landscape
 
-        settings = settings.checked()
+        tracker = settings.checked().tracker()
         route = self.route()
-        key = (
-            self.name,
-            settings.sensor(),
-            tuple(self.waypoints),
-            settings.interval,
-            settings.divisor,
-            settings.reference,
-        )
+        # the agent's own options do not change the setup
+        key = (self.name, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
         if key not in self._setups:
             with open_landscape(self.landscapes[self.name]) as land:
-                self._setups[key] = track_setup(
-                    land,
-                    route,
-                    settings.sensor(),
-                    interval_deg=settings.interval,
-                    divisor=settings.divisor,
-                    reference=settings.reference,
-                )
+                self._setups[key] = track_setup(land, route, tracker)
         return self._setups[key]
 
     def begin(self, setup, settings: GuiSettings) -> "Run":
@@ -205,10 +215,7 @@ class GuiSession:
             start=node,
             heading_deg=setup.heading_deg,
             threshold=setup.threshold,
-            views=settings.views,
-            max_steps=settings.max_steps,
-            heading_policy=settings.heading_policy,
-            edge_policy=settings.edge_policy,
+            **settings.tracker().agent(),
         )
         return Run(setup, start, node, walk, geometry=settings.geometry)
 
@@ -237,7 +244,7 @@ class Run:
         """The familiarity monitor: SAD of ``node``'s view, turned to its best bearing, against
         every training view in route order."""
         views, memory = self.setup.views, self.setup.memory
-        turn = float(self.setup.table.bearing_deg[node])
+        turn = float(self.setup.match.bearing_deg[node])
         turned = scenefam.rotations(views[node][None], [turn], geometry=self.geometry)[0]
         return scenefam.sad_matrix(turned, memory)[0]
 

@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 import scenefam
-from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES, TrackResult, familiarity_threshold, track
+from scenefam.tracking import TrackResult, familiarity_threshold, track
 from sim.agents.tracker import LiveSource, standing_room
 from sim.paths import CORNER_RADIUS_M
 from sim.render.camera import PanoramaCamera
@@ -20,49 +20,49 @@ from worlds.spec import World
 
 LEARN_EVERY_M = 0.127  # a training view every this many metres: the paper's survey pitch
 THRESHOLD_SAMPLES = 200  # free places whose views stand for the paper's "surveyed views"
+MAX_STEP_M = 10.0  # a step, a training spacing or a corner radius longer than this is no room's
 
 
 @dataclasses.dataclass(frozen=True)
 class RunConfig:
-    """What a live run is set to (frozen, recorded with the run); the agent's state lives in
-    the run itself."""
+    """What a live run is set to (frozen, recorded with the run): the tracker's settings and
+    how the route is learned and walked; the agent's state lives in the run itself."""
 
-    sensor: scenefam.SensorConfig = scenefam.SensorConfig(resolution=40, levels=10)
-    interval_deg: float = 1.0
-    divisor: float = 4.0
-    views: int = 5
+    tracker: scenefam.TrackerConfig = scenefam.TrackerConfig(
+        sensor=scenefam.SensorConfig(resolution=40, levels=10), max_steps=300
+    )
     step_m: float = 0.127
     learn_every_m: float = LEARN_EVERY_M
     corner_radius_m: float = CORNER_RADIUS_M
-    max_steps: int = 300
-    heading_policy: str = "best_bearing"
-    edge_policy: str = "stop"
     seed: int = 0
 
     def __post_init__(self):
-        scenefam.angles_for_interval(self.interval_deg)
-        if not self.divisor >= 2:
-            raise ValueError(f"divisor={self.divisor!r} must be at least 2 (the paper's threshold)")
+        if not isinstance(self.tracker, scenefam.TrackerConfig):
+            raise TypeError(f"tracker must be a scenefam.TrackerConfig; got {self.tracker!r}")
         for name in ("step_m", "learn_every_m"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name}={getattr(self, name)!r} must be a positive length in metres")
-        if self.heading_policy not in HEADING_POLICIES or self.edge_policy not in EDGE_POLICIES:
-            raise ValueError(
-                f"heading_policy={self.heading_policy!r} / edge_policy={self.edge_policy!r}: choose "
-                f"from {HEADING_POLICIES} / {EDGE_POLICIES}"
-            )
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and 0 < value <= MAX_STEP_M):
+                raise ValueError(f"{name}={value!r} must be a length in metres in (0, {MAX_STEP_M}]")
+        if not (isinstance(self.corner_radius_m, (int, float)) and 0 <= self.corner_radius_m <= MAX_STEP_M):
+            raise ValueError(f"corner_radius_m={self.corner_radius_m!r} must be a length in [0, {MAX_STEP_M}] metres")
+
+    @property
+    def sensor(self) -> scenefam.SensorConfig:
+        return self.tracker.sensor
 
     def to_dict(self) -> dict:
-        return {**dataclasses.asdict(self), "sensor": self.sensor.to_dict()}
+        return {**dataclasses.asdict(self), "tracker": self.tracker.to_dict()}
 
 
 @dataclasses.dataclass
 class Learned:
-    """The memory a drive along the route leaves: each view facing the direction of travel."""
+    """The memory a drive along the route leaves: each view facing the direction of travel
+    (then the learning walk's, if any, facing the goal; ``route_views`` counts the route's)."""
 
     views: np.ndarray
     xy: np.ndarray
     headings: np.ndarray
+    route_views: int = 0
 
 
 class _TimedWorld:
@@ -89,8 +89,16 @@ def learn_route(live: LiveWorld, waypoints, config: RunConfig) -> Learned:
         corner_radius=config.corner_radius_m,
     )
     xy = np.column_stack([nodes["x"], nodes["y"]])
-    views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in zip(xy, nodes["heading"])])
-    return Learned(views, xy, np.asarray(nodes["heading"]))
+    headings = np.asarray(nodes["heading"])
+    route_views = len(xy)
+    walk = config.tracker.learning_walk
+    if walk is not None:  # the walk's places where the camera can stand, after the route's
+        places, facing = walk.places(xy[-1])
+        free = standing_room(live.world)
+        keep = [k for k, p in enumerate(places) if free(tuple(p))]
+        xy, headings = np.concatenate([xy, places[keep]]), np.concatenate([headings, facing[keep]])
+    views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in zip(xy, headings)])
+    return Learned(views, xy, headings, route_views)
 
 
 def free_places(world: World, free, n: int, seed: int) -> np.ndarray:
@@ -136,31 +144,29 @@ def run_live(
         begin = time.perf_counter()
         learned = learn_route(teach, waypoints, config)
         learn_seconds = time.perf_counter() - begin
+    tracker = config.tracker
+    begin = time.perf_counter()
+    model = tracker.model.learn(learned.views, geometry=config.sensor.geometry)
+    learn_seconds += time.perf_counter() - begin
+    route_xy = learned.xy[: learned.route_views]
     with LiveWorld(target, camera=camera, gl=gl) as live:
         timed = _TimedWorld(live)
         source = LiveSource(
-            timed,
-            learned.views,
-            learned.xy,
-            config=config.sensor,
-            interval_deg=config.interval_deg,
-            step_m=config.step_m,
+            timed, model, route_xy, config=config.sensor, interval_deg=tracker.interval_deg, step_m=config.step_m
         )
         places = free_places(target, source.free, THRESHOLD_SAMPLES, config.seed)
         sampled = np.stack([timed.view(x, y, 0.0, config.sensor) for x, y in places])
-        threshold = familiarity_threshold(sampled, learned.views, divisor=config.divisor)
+        mapped = tracker.threshold_reference == "map_mean"
+        threshold = familiarity_threshold(
+            sampled,
+            model,
+            divisor=tracker.divisor,
+            reference=tracker.threshold_reference,
+            familiarity=model.search(sampled, interval_deg=tracker.interval_deg).familiarity if mapped else None,
+        )
         rendered_before, seconds_before = timed.views, timed.seconds
         begin = time.perf_counter()
-        result = track(
-            source,
-            start=(x0, y0),
-            heading_deg=heading0,
-            threshold=threshold,
-            views=config.views,
-            max_steps=config.max_steps,
-            heading_policy=config.heading_policy,
-            edge_policy=config.edge_policy,
-        )
+        result = track(source, start=(x0, y0), heading_deg=heading0, threshold=threshold, **tracker.agent())
         run_seconds = time.perf_counter() - begin
         render = timed.seconds - seconds_before
         if video is not None:
@@ -172,7 +178,7 @@ def run_live(
                 world=target,
                 config=config.sensor,
                 memory=learned.views,
-                route_xy=learned.xy,
+                route_xy=route_xy,
                 result=result,
                 threshold=threshold,
                 max_frames=video_max_frames,
@@ -184,6 +190,7 @@ def run_live(
         "waypoints": [list(map(float, w)) for w in waypoints],
         "start": [x0, y0, heading0],
         "memory_views": len(learned.views),
+        "memory_bytes": model.nbytes,
         "threshold_sad": threshold,
         "threshold_samples": len(places),
         "learned_xy": learned.xy.round(4).tolist(),

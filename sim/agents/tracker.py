@@ -15,7 +15,10 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, route_memory
+from scenefam.config import TrackerConfig
+from scenefam.models import Learned, PerfectMemory
+from scenefam.models.perfect import PerfectLearned
+from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, training_memory
 from sim.render.live import LiveWorld
 from worlds.check import NODE_CLEARANCE, in_world
 from worlds.model import world_parts
@@ -56,17 +59,18 @@ def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cach
     return {n: got[n] for n in resolutions}
 
 
-def landscape_table(
-    land, views, memory, *, config: scenefam.SensorConfig, interval_deg: float, cache: bool = True
-) -> scenefam.RotationMatch:
-    """The per-node table (quiver map) of an open landscape's ``views`` (from
-    ``landscape_views(land, config)``) against ``memory``; with ``cache`` kept beside the views,
-    keyed also by the memory's bytes, the interval and the rotation-search code, so a second
-    run on the same route (other starts, thresholds or policies) does not search again."""
-    memory = np.ascontiguousarray(memory)
+def landscape_table(land, views, learned, *, config: scenefam.SensorConfig, interval_deg: float, cache: bool = True):
+    """The per-node table of an open landscape's ``views`` (from ``landscape_views(land,
+    config)``) against a learned model. Perfect memory's is the quiver map, with ``cache`` kept
+    beside the views, keyed also by the memory's bytes, the interval and the rotation-search
+    code, so a second run on the same route (other starts, thresholds or policies) does not
+    search again. Another model's table searches each node when a run first asks for it."""
+    if not isinstance(learned, PerfectLearned) or learned.sequential:
+        return learned.table(views, interval_deg=interval_deg)
+    memory = np.ascontiguousarray(learned.memory)
 
     def compute():
-        match = scenefam.quiver_map(views, memory, interval_deg=interval_deg, geometry=config.geometry)
+        match = learned.search(views, interval_deg=interval_deg)
         return {name: getattr(match, name) for name in ("familiarity", "bearing_deg", "memory_index")}
 
     target = None
@@ -142,19 +146,30 @@ def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
 
 @dataclasses.dataclass(frozen=True)
 class TrackSetup:
-    """What every run on one landscape, route and sensor setting shares (``scenefam track``
-    and the GUI build it the same way, so their runs agree)."""
+    """What every run on one landscape, route and tracker setting shares (``scenefam track``
+    and the GUI build it the same way, so their runs agree). ``table`` is the quiver map
+    (``RotationMatch``) for perfect memory, else the model's per-node table."""
 
     lattice: scenefam.Lattice
     route: Route
     views: np.ndarray
     memory: np.ndarray
-    table: scenefam.RotationMatch
+    learned: Learned
+    table: object
     threshold: float
+    interval_deg: float
 
     @functools.cached_property
     def source(self) -> LandscapeSource:
         return LandscapeSource(self.lattice, self.table, self.route)
+
+    @functools.cached_property
+    def match(self) -> scenefam.RotationMatch:
+        """Every node's best score and bearing (the quiver map), for maps: the table itself
+        for perfect memory, a full search for another model."""
+        if isinstance(self.table, scenefam.RotationMatch):
+            return self.table
+        return self.learned.search(self.views, interval_deg=self.interval_deg)
 
     @property
     def heading_deg(self) -> float:
@@ -162,26 +177,29 @@ class TrackSetup:
         return float(self.route.bearings_deg[0])
 
 
-def track_setup(
-    land,
-    route: Route,
-    config: scenefam.SensorConfig,
-    *,
-    interval_deg: float,
-    divisor: float,
-    reference: str = "mean_sad",
-    memory_views=None,
-) -> TrackSetup:
-    """Views of an open landscape at ``config`` (cached beside it), the route memory (from
-    ``memory_views`` when training on another landscape), the per-node table (cached) and the
-    threshold."""
+def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None) -> TrackSetup:
+    """Views of an open landscape at the tracker's sensor (cached beside it), the training
+    memory (from ``memory_views`` when training on another landscape; the learning walk's
+    views after the route's), the learned model, its per-node table (cached for perfect
+    memory) and the threshold."""
+    config = tracker.sensor
     views = landscape_views(land, config)
-    memory = route_memory(views if memory_views is None else memory_views, route, geometry=config.geometry)
-    table = landscape_table(land, views, memory, config=config, interval_deg=interval_deg)
-    threshold = familiarity_threshold(
-        views, memory, divisor=divisor, reference=reference, familiarity=table.familiarity
+    lattice = land.lattice()
+    memory = training_memory(
+        views if memory_views is None else memory_views,
+        route,
+        geometry=config.geometry,
+        lattice=lattice,
+        learning_walk=tracker.learning_walk,
     )
-    return TrackSetup(land.lattice(), route, views, memory, table, threshold)
+    learned = tracker.model.learn(memory, geometry=config.geometry)
+    table = landscape_table(land, views, learned, config=config, interval_deg=tracker.interval_deg)
+    setup = TrackSetup(lattice, route, views, memory, learned, table, 0.0, tracker.interval_deg)
+    familiarity = setup.match.familiarity if tracker.threshold_reference == "map_mean" else None
+    threshold = familiarity_threshold(
+        views, learned, divisor=tracker.divisor, reference=tracker.threshold_reference, familiarity=familiarity
+    )
+    return dataclasses.replace(setup, threshold=threshold)
 
 
 def run_record(lattice: scenefam.Lattice, start, result) -> dict:
@@ -223,12 +241,14 @@ def same_lattice(a: scenefam.Lattice, b: scenefam.Lattice, name_a, name_b) -> No
 
 
 def landscape_source(
-    lattice, views, memory, route: Route, *, interval_deg: float, geometry: str, route_xy=None
+    lattice, views, memory, route: Route, *, interval_deg: float, geometry: str, route_xy=None, model=None
 ) -> LandscapeSource:
-    """A LandscapeSource whose per-node table is the quiver map of ``views`` against ``memory``
+    """A LandscapeSource whose per-node table is ``model``'s (default: perfect memory, whose
+    table is the quiver map of ``views`` against ``memory``) learned from ``memory``
     (``route_xy``: the route's own positions when it is a free path, not lattice nodes)."""
-    table = scenefam.quiver_map(views, memory, interval_deg=interval_deg, geometry=geometry)
-    return LandscapeSource(lattice, table, route, route_xy=route_xy)
+    learned = (model or PerfectMemory()).learn(memory, geometry=geometry)
+    table = learned.table(views, interval_deg=interval_deg)
+    return LandscapeSource(lattice, getattr(table, "match", table), route, route_xy=route_xy)
 
 
 def standing_room(world):
@@ -245,14 +265,15 @@ def standing_room(world):
 
 class LiveSource:
     """Considered views rendered on demand: each candidate place is rendered facing north and
-    searched over rotations against the memory. Steps are ``step_m`` long towards the
+    searched over rotations by the learned model (``learned``: a ``Learned``, or training
+    views for the paper's perfect memory). Steps are ``step_m`` long towards the
     considered bearing, or, with ``lattice``, one lattice step in its octant (so positions stay
     on that lattice's nodes). A step into geometry or out of the world leads nowhere."""
 
     def __init__(
         self,
         live: LiveWorld,
-        memory,
+        learned,
         route_xy,
         *,
         config: scenefam.SensorConfig,
@@ -262,7 +283,9 @@ class LiveSource:
     ):
         if not step_m > 0:
             raise ValueError(f"step_m={step_m!r} must be a positive length in metres")
-        self.live, self.memory, self.config = live, memory, config
+        if not isinstance(learned, Learned):  # training views: the paper's perfect memory
+            learned = PerfectMemory().learn(learned, geometry=config.geometry)
+        self.live, self.learned, self.config = live, learned, config
         self.interval, self.step_m, self.lattice = interval_deg, step_m, lattice
         self.route_xy = np.asarray(route_xy, float)
         self.pitch = lattice.pitch if lattice is not None else 0.127
@@ -279,15 +302,11 @@ class LiveSource:
             target = (x + self.step_m * np.sin(b), y + self.step_m * np.cos(b))
         return target if self.free(target) else None
 
-    def evaluate(self, position) -> tuple[float, float]:
+    def evaluate(self, position, context):
         key = self.key(position)
-        if key not in self._cache:
-            view = self.live.view(position[0], position[1], 0.0, self.config)
-            match = scenefam.rotation_search(
-                view[None], self.memory, interval_deg=self.interval, geometry=self.config.geometry
-            )
-            self._cache[key] = (float(match.familiarity[0]), float(match.bearing_deg[0]))
-        return self._cache[key]
+        if key not in self._cache:  # a revisited place is not rendered again
+            self._cache[key] = self.live.view(position[0], position[1], 0.0, self.config)
+        return self.learned.evaluate(self._cache[key], interval_deg=self.interval, context=context)
 
     def _offsets(self, position):
         return self.route_xy - np.asarray(position, float)

@@ -1,0 +1,97 @@
+"""``TrackerConfig``: everything a tracking run is set to (sensor, familiarity model, the
+paper's interval and divisor, the agent's policies, the training's learning walk), frozen
+and checked once, recorded whole in every results file. The CLI, the GUI, live runs and
+sweeps all build this one value."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from scenefam import _checks
+from scenefam.models import FamiliarityModel, PerfectMemory, model_from_dict
+from scenefam.rotation import angles_for_interval
+from scenefam.sensor import Lens, SensorConfig
+from scenefam.tracking import (
+    EDGE_POLICIES,
+    HEADING_POLICIES,
+    OFFSETS,
+    THRESHOLD_REFERENCES,
+    LearningWalk,
+    check_divisor,
+)
+
+#: The most steps one run may take: a run stores every step, so its record grows with them.
+MAX_STEPS = 100_000
+
+
+@dataclasses.dataclass(frozen=True)
+class TrackerConfig:
+    """A tracking run's settings. ``divisor`` >= 2 sets the threshold (the reference score over
+    it; higher is stricter), ``views`` is 3 or 5 considered views (any of 1..5 for studies),
+    ``interval_deg`` the rotation search's step."""
+
+    sensor: SensorConfig = SensorConfig(resolution=20, levels=10)
+    model: FamiliarityModel = PerfectMemory()
+    interval_deg: float = 1.0
+    divisor: float = 4.0
+    views: int = 5
+    max_steps: int = 500
+    heading_policy: str = "best_bearing"
+    edge_policy: str = "stop"
+    threshold_reference: str = "mean_sad"
+    learning_walk: LearningWalk | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.sensor, SensorConfig):
+            raise TypeError(f"sensor must be a SensorConfig; got {self.sensor!r}")
+        if not isinstance(self.model, FamiliarityModel):
+            raise TypeError(f"model must be a FamiliarityModel (see scenefam.models.MODELS); got {self.model!r}")
+        try:
+            angles_for_interval(self.interval_deg)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"interval_deg={self.interval_deg!r} must divide 360 degrees into whole steps (1, 2, 3, 4, 5, ...)"
+            ) from None
+        object.__setattr__(self, "divisor", check_divisor("divisor", self.divisor))
+        _checks.integer("views", self.views, minimum=1, maximum=len(OFFSETS))
+        _checks.integer("max_steps", self.max_steps, minimum=1, maximum=MAX_STEPS)
+        _checks.choice("heading_policy", self.heading_policy, HEADING_POLICIES)
+        _checks.choice("edge_policy", self.edge_policy, EDGE_POLICIES)
+        _checks.choice("threshold_reference", self.threshold_reference, THRESHOLD_REFERENCES)
+        if self.learning_walk is not None and not isinstance(self.learning_walk, LearningWalk):
+            raise TypeError(f"learning_walk must be a LearningWalk or None; got {self.learning_walk!r}")
+
+    def agent(self) -> dict[str, Any]:
+        """The agent's keyword options (``scenefam.tracking.track``), less start, heading and threshold."""
+        return {
+            "views": self.views,
+            "max_steps": self.max_steps,
+            "heading_policy": self.heading_policy,
+            "edge_policy": self.edge_policy,
+        }
+
+    def to_dict(self) -> dict:
+        return {
+            **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)},
+            "sensor": self.sensor.to_dict(),
+            "model": self.model.to_dict(),
+            "learning_walk": None if self.learning_walk is None else dataclasses.asdict(self.learning_walk),
+        }
+
+    @classmethod
+    def from_dict(cls, record: dict) -> "TrackerConfig":
+        """The config a results file records (``to_dict``)."""
+        values = dict(record)
+        sensor = dict(values.pop("sensor"))
+        lens = sensor.get("lens")
+        if isinstance(lens, dict):
+            band = lens.get("elevation_deg")
+            sensor["lens"] = Lens(**{**lens, "elevation_deg": None if band is None else tuple(band)})
+        walk = values.pop("learning_walk", None)
+        return cls(
+            sensor=SensorConfig(**sensor),
+            model=model_from_dict(values.pop("model")),
+            learning_walk=None if walk is None else LearningWalk(**walk),
+            **values,
+        )

@@ -1,0 +1,172 @@
+"""The seam every familiarity model plugs into: a frozen model (its options) learns a memory
+from ordered training views; the learned state scores views, every rotation in one call.
+
+Scores are oriented one way for every model: lower is more familiar (SAD, InfoMax's summed
+absolute output, the mushroom body's output activity, a spectral distance), so the agent, the
+threshold and the maps read any model as they read SAD. A sequential model also carries a
+context (its place in the route) from one step to the next; the agent passes it along.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from scenefam import _checks
+from scenefam.rotation import RotationMatch, angles_for_interval, rotations
+from scenefam.sensor import GEOMETRIES
+
+
+@dataclasses.dataclass(frozen=True)
+class FamiliarityModel(abc.ABC):
+    """A familiarity model's options (frozen, recorded with every result). ``learn`` returns
+    its learned state; the model itself never changes."""
+
+    name: ClassVar[str]
+    #: What a score counts (lower is always more familiar).
+    units: ClassVar[str]
+    #: Where the model comes from.
+    reference: ClassVar[str]
+
+    @abc.abstractmethod
+    def learn(self, memory: ArrayLike, *, geometry: str) -> "Learned":
+        """Learn the ordered training views ``memory`` (M, H, W) uint8, each facing the way
+        it was experienced."""
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, **dataclasses.asdict(self)}
+
+
+class Learned(abc.ABC):
+    """A model's learned state over views of one shape and geometry."""
+
+    #: Whether scores depend on a context the agent carries from step to step.
+    sequential: ClassVar[bool] = False
+
+    def __init__(self, model: FamiliarityModel, memory: np.ndarray, geometry: str):
+        self.model = model
+        self.geometry = _checks.choice("geometry", geometry, GEOMETRIES)
+        self.shape = memory.shape[1:]
+        self.size = int(memory.shape[0])
+
+    @property
+    @abc.abstractmethod
+    def nbytes(self) -> int:
+        """Bytes the learned state holds (the memory's size)."""
+
+    @abc.abstractmethod
+    def scores(self, views: ArrayLike) -> np.ndarray:
+        """Each of ``views`` (n, H, W) as it stands, unturned: (n,) float64."""
+
+    def rotation_scores(self, views: ArrayLike, angles_deg: ArrayLike) -> np.ndarray:
+        """Each view turned right by each angle: (n, len(angles)) float64. The default turns
+        every view once for all angles and scores the stack in one call."""
+        stack = self._views(views)
+        angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+        turned = rotations(stack, angles, geometry=self.geometry)
+        return self.scores(turned.reshape(-1, *self.shape)).reshape(len(stack), len(angles))
+
+    def search(self, views: ArrayLike, *, interval_deg: float = 1.0, chunk: int = 16) -> RotationMatch:
+        """Each view's best score over turns at ``interval_deg`` and the turn that gives it
+        (degrees right of the view's heading); ``memory_index`` is -1 for a model without
+        stored views. Ties go to the turn nearest the tied turns' circular mean, then the
+        smaller turn, right before left (``best_turns``)."""
+        stack = self._views(views)
+        angles = angles_for_interval(interval_deg)
+        chunk = _checks.integer("chunk", chunk, minimum=1)
+        best, bearing = [], []
+        for i in range(0, len(stack), chunk):
+            f, b = best_turns(self.rotation_scores(stack[i : i + chunk], angles), angles)
+            best.append(f)
+            bearing.append(b)
+        if not best:
+            return RotationMatch(np.empty(0), np.empty(0), np.empty(0, np.intp))
+        fam = np.concatenate(best)
+        return RotationMatch(fam, np.concatenate(bearing), np.full(len(fam), -1, np.intp))
+
+    def mean_score(self, views: ArrayLike) -> float:
+        """The threshold's reference: the mean score of ``views`` (the surveyed views), unturned."""
+        return float(self.scores(self._views(views)).mean(dtype=np.float64))
+
+    def initial_context(self) -> Any:
+        """The context an agent starts with (None for a model without one)."""
+        return None
+
+    def table(self, views: ArrayLike, *, interval_deg: float) -> "NodeTable":
+        """What a lattice agent reads: each node's best score and bearing, computed for a node
+        when it is first asked for (a run visits few of a survey's nodes)."""
+        return LazyTable(self, self._views(views), interval_deg)
+
+    def evaluate(self, view: ArrayLike, *, interval_deg: float, context: Any = None) -> tuple[float, float, Any]:
+        """One view (H, W): (score, bearing, the context after choosing it)."""
+        match = self.search(_checks.view("view", view)[None], interval_deg=interval_deg)
+        return float(match.familiarity[0]), float(match.bearing_deg[0]), context
+
+    def _views(self, views: ArrayLike) -> np.ndarray:
+        stack = _checks.views("views", views)
+        if stack.shape[1:] != self.shape:
+            raise ValueError(
+                f"views are {stack.shape[1:]} but the model learned views of {self.shape}; they must agree"
+            )
+        return stack
+
+
+class NodeTable(abc.ABC):
+    """Per lattice node: (score, bearing, next context) given the agent's context."""
+
+    @abc.abstractmethod
+    def lookup(self, node: int, context: Any) -> tuple[float, float, Any]: ...
+
+
+class MatchTable(NodeTable):
+    """A table computed for every node at once (a quiver map); context is ignored."""
+
+    def __init__(self, match: RotationMatch):
+        self.match = match
+
+    def lookup(self, node: int, context: Any) -> tuple[float, float, Any]:
+        return float(self.match.familiarity[node]), float(self.match.bearing_deg[node]), context
+
+
+class LazyTable(NodeTable):
+    """A context-free model's table, each node searched when first asked for and kept."""
+
+    def __init__(self, learned: Learned, views: np.ndarray, interval_deg: float):
+        self.learned, self.views, self.interval = learned, views, interval_deg
+        angles_for_interval(interval_deg)
+        self._found: dict[int, tuple[float, float]] = {}
+
+    def lookup(self, node: int, context: Any) -> tuple[float, float, Any]:
+        if node not in self._found:
+            m = self.learned.search(self.views[node : node + 1], interval_deg=self.interval)
+            self._found[node] = (float(m.familiarity[0]), float(m.bearing_deg[0]))
+        return (*self._found[node], context)
+
+
+def best_turns(scores: ArrayLike, angles_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of ``scores`` (n, R) over turns ``angles_deg``: the smallest score and its turn.
+
+    Ties are broken as ``scenefam.best_rotation`` breaks them, without a compass preference:
+    the tied turn nearest the circular mean of the tied turns, then the smaller turn, right
+    before left.
+    """
+    s = np.asarray(scores, dtype=np.float64)
+    angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+    best = s.min(axis=1)
+    tied = s == best[:, None]
+    rad = np.radians(angles)
+    c = (tied * np.cos(rad)).sum(axis=1)
+    si = (tied * np.sin(rad)).sum(axis=1)
+    spread = np.hypot(c, si) > 1e-9 * tied.sum(axis=1)
+    mean = np.where(spread, np.degrees(np.arctan2(si, c)), 0.0)
+    off = np.round(np.abs((angles[None, :] - mean[:, None] + 180.0) % 360.0 - 180.0), 9)
+    turn = (angles + 180.0) % 360.0 - 180.0
+    off = np.where(tied, off, np.inf)
+    nearest = off == off.min(axis=1)[:, None]
+    key = np.where(nearest, np.abs(turn)[None, :] * 2.0 + (turn < 0)[None, :], np.inf)
+    pick = key.argmin(axis=1)
+    return best, angles[pick]

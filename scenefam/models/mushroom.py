@@ -1,0 +1,112 @@
+"""The mushroom body of Ardin, Peng, Mangan, Lagogiannis & Webb (2016), as a rate model:
+view pixels drive projection neurons; each Kenyon cell sums a few random ones; the most
+driven share of cells is active (sparse code); learning depresses the active cells' weights
+onto one output neuron, whose activity is the view's novelty (low is familiar).
+
+What the rate version drops from the paper's spiking model: Izhikevich neuron dynamics and
+spike timing, the dopamine-gated STDP window, synaptic noise, and the Kenyon cells' fixed
+firing threshold (a k-winners rule keeps the active share exact instead).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import ClassVar
+
+import numba
+import numpy as np
+from numpy.typing import ArrayLike
+
+from scenefam import _checks
+from scenefam.models.base import FamiliarityModel, Learned
+from scenefam.models.infomax import input_pixels, standardise
+
+
+@dataclasses.dataclass(frozen=True)
+class MushroomBody(FamiliarityModel):
+    """``kenyon_cells`` and ``inputs_per_cell``: Ardin et al.'s 20,000 and 10.
+    ``active_fraction``: the share of cells active per view (scenefam's 1%; theirs followed
+    from a firing threshold). ``depression``: the share by which a learned active cell's
+    output weight falls (1: to zero after one view, the limit of their learning rule)."""
+
+    kenyon_cells: int = 20000
+    inputs_per_cell: int = 10
+    active_fraction: float = 0.01
+    depression: float = 1.0
+    seed: int = 0
+
+    name: ClassVar[str] = "mushroom_body"
+    units: ClassVar[str] = "output neuron activity (summed weights of active Kenyon cells)"
+    reference: ClassVar[str] = "Ardin, Peng, Mangan, Lagogiannis & Webb 2016"
+
+    def __post_init__(self) -> None:
+        _checks.integer("kenyon_cells", self.kenyon_cells, minimum=1, maximum=1_000_000)
+        _checks.integer("inputs_per_cell", self.inputs_per_cell, minimum=1, maximum=1000)
+        if not (isinstance(self.active_fraction, (int, float)) and 0 < self.active_fraction <= 1):
+            raise ValueError(f"active_fraction={self.active_fraction!r} must be in (0, 1]")
+        if not (isinstance(self.depression, (int, float)) and 0 < self.depression <= 1):
+            raise ValueError(f"depression={self.depression!r} must be in (0, 1]")
+        _checks.integer("seed", self.seed, minimum=0)
+
+    @property
+    def active_cells(self) -> int:
+        return max(1, int(round(self.active_fraction * self.kenyon_cells)))
+
+    def learn(self, memory: ArrayLike, *, geometry: str) -> "MushroomLearned":
+        mem = _checks.views("memory", memory)
+        if mem.shape[0] == 0:
+            raise ValueError("memory must hold at least one view; got 0")
+        pixels = input_pixels(mem.shape[1:], geometry)
+        rng = np.random.default_rng(self.seed)
+        connections = rng.integers(0, pixels.size, size=(self.kenyon_cells, self.inputs_per_cell)).astype(np.int32)
+        learned = MushroomLearned(self, mem, geometry, pixels, connections)
+        for active in learned.active(mem):
+            learned.weights[active] *= 1.0 - self.depression
+        return learned
+
+
+class MushroomLearned(Learned):
+    def __init__(self, model: MushroomBody, memory, geometry, pixels: np.ndarray, connections: np.ndarray):
+        super().__init__(model, memory, geometry)
+        self.pixels, self.connections = pixels, connections
+        self.weights = np.ones(model.kenyon_cells)
+        self.k = model.active_cells
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.weights.nbytes + self.connections.nbytes)
+
+    def drive(self, views: np.ndarray) -> np.ndarray:
+        """Each Kenyon cell's input for each view: (n, cells) float64."""
+        x = standardise(views.reshape(len(views), -1)[:, self.pixels])
+        out = np.empty((len(views), len(self.connections)))
+        _drive(x, self.connections, out)
+        return out
+
+    def active(self, views: np.ndarray) -> np.ndarray:
+        """Indices of the ``k`` most driven cells for each view: (n, k), exactly ``k`` (ties at
+        the boundary settled by the partition, deterministically)."""
+        drive = self.drive(self._views(views))
+        if self.k == drive.shape[1]:
+            return np.broadcast_to(np.arange(self.k), drive.shape)
+        return np.argpartition(-drive, self.k - 1, axis=1)[:, : self.k]
+
+    def scores(self, views: ArrayLike) -> np.ndarray:
+        stack = self._views(views)
+        out = np.empty(len(stack))
+        for i in range(0, len(stack), 256):
+            out[i : i + 256] = self.weights[self.active(stack[i : i + 256])].sum(axis=1)
+        return out
+
+
+@numba.njit(parallel=True, nogil=True, cache=True)
+def _drive(x: np.ndarray, connections: np.ndarray, out: np.ndarray) -> None:
+    n_views = x.shape[0]
+    n_cells, per = connections.shape
+    for v in numba.prange(n_views):
+        row = x[v]
+        for k in range(n_cells):
+            total = 0.0
+            for j in range(per):
+                total += row[connections[k, j]]
+            out[v, k] = total

@@ -1,0 +1,173 @@
+"""Perfect memory (the paper's: every training view kept, familiarity the smallest SAD over
+them and over turns) and sequence memory (the same, searched only in a window of route views
+around the agent's place in the route; Kagioulis, Philippides, Graham & Knight 2021)."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from scenefam import _checks
+from scenefam.models.base import FamiliarityModel, Learned, MatchTable, NodeTable, best_turns
+from scenefam.rotation import RotationMatch, angles_for_interval, rotation_search, rotations
+from scenefam.sad import min_sad, sad_matrix
+
+
+@dataclasses.dataclass(frozen=True)
+class PerfectMemory(FamiliarityModel):
+    """Every training view kept as it was seen; a view's score is its smallest SAD against
+    them (Gaffin & Brayfield 2016, after Baddeley et al. 2012's perfect memory)."""
+
+    name: ClassVar[str] = "perfect_memory"
+    units: ClassVar[str] = "SAD (gray levels summed over pixels)"
+    reference: ClassVar[str] = "Gaffin & Brayfield 2016; Baddeley, Graham, Husbands & Philippides 2012"
+
+    def learn(self, memory: ArrayLike, *, geometry: str) -> "PerfectLearned":
+        return PerfectLearned(self, _memory(memory), geometry)
+
+
+class PerfectLearned(Learned):
+    """The memory itself: the rotation search is the core's (``scenefam.rotation_search``), so
+    results equal the paper's algorithm exactly, memory indices and ties included."""
+
+    def __init__(self, model: FamiliarityModel, memory: np.ndarray, geometry: str):
+        super().__init__(model, memory, geometry)
+        self.memory = memory
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.memory.nbytes)
+
+    def scores(self, views: ArrayLike) -> np.ndarray:
+        return min_sad(self._views(views), self.memory)[0].astype(np.float64)
+
+    def rotation_scores(self, views: ArrayLike, angles_deg: ArrayLike) -> np.ndarray:
+        stack = self._views(views)
+        angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+        turned = rotations(stack, angles, geometry=self.geometry).reshape(-1, *self.shape)
+        return sad_matrix(turned, self.memory).min(axis=1).reshape(len(stack), len(angles)).astype(np.float64)
+
+    def search(self, views: ArrayLike, *, interval_deg: float = 1.0, chunk: int = 16) -> RotationMatch:
+        return rotation_search(
+            self._views(views), self.memory, interval_deg=interval_deg, geometry=self.geometry, chunk=chunk
+        )
+
+    def mean_score(self, views: ArrayLike) -> float:
+        """The paper's: the mean SAD of every surveyed view against every training view."""
+        return float(sad_matrix(self._views(views), self.memory).mean(dtype=np.float64))
+
+    def table(self, views: ArrayLike, *, interval_deg: float) -> NodeTable:
+        return MatchTable(self.search(views, interval_deg=interval_deg))
+
+    def per_memory(self, views: ArrayLike, *, interval_deg: float) -> tuple[np.ndarray, np.ndarray]:
+        """Each view's best SAD over turns against each memory view apart, and that turn: two
+        (n, M) arrays (ties as ``best_turns`` breaks them, for each memory view)."""
+        stack = self._views(views)
+        angles = angles_for_interval(interval_deg)
+        n, r, m = len(stack), len(angles), self.size
+        turned = rotations(stack, angles, geometry=self.geometry).reshape(-1, *self.shape)
+        per = sad_matrix(turned, self.memory).reshape(n, r, m).transpose(0, 2, 1).reshape(n * m, r)
+        best, bearing = best_turns(per, angles)
+        return best.reshape(n, m), bearing.reshape(n, m)
+
+
+WINDOW_POLICIES = ("fixed", "adaptive")
+
+
+@dataclasses.dataclass(frozen=True)
+class SequenceMemory(FamiliarityModel):
+    """Perfect memory searched only over ``window`` route views centred on the agent's place
+    in the route, which moves to each chosen view's best match; the agent starts at the
+    route's first view. ``adaptive``: the window widens by ``step`` (to ``max_window``) when a
+    chosen view matches worse than the one before, and narrows by ``step`` (to
+    ``min_window``) when it matches better. The window sizes are scenefam's defaults, not
+    values from Kagioulis et al."""
+
+    window: int = 15
+    policy: str = "fixed"
+    min_window: int = 7
+    max_window: int = 41
+    step: int = 4
+
+    name: ClassVar[str] = "sequence_memory"
+    units: ClassVar[str] = "SAD (gray levels summed over pixels)"
+    reference: ClassVar[str] = "Kagioulis, Philippides, Graham & Knight 2021"
+
+    def __post_init__(self) -> None:
+        _checks.choice("policy", self.policy, WINDOW_POLICIES)
+        for field in ("window", "min_window", "max_window", "step"):
+            _checks.integer(field, getattr(self, field), minimum=1)
+        if not self.min_window <= self.window <= self.max_window:
+            raise ValueError(
+                f"window={self.window} must lie in min_window..max_window ({self.min_window}..{self.max_window})"
+            )
+
+    def learn(self, memory: ArrayLike, *, geometry: str) -> "SequenceLearned":
+        return SequenceLearned(self, _memory(memory), geometry)
+
+
+class SequenceLearned(PerfectLearned):
+    """The ordered memory; context is (place in the route, window width, last chosen score)."""
+
+    sequential: ClassVar[bool] = True
+    model: SequenceMemory
+
+    def initial_context(self) -> tuple[int, int, float]:
+        return (0, self.model.window, np.inf)
+
+    def window(self, context: tuple[int, int, float]) -> tuple[int, int]:
+        """The memory indices [lo, hi) searched in ``context``."""
+        place, width, _ = context
+        lo = max(0, place - width // 2)
+        return lo, min(self.size, lo + width)
+
+    def choose(
+        self, best: np.ndarray, bearing: np.ndarray, context: tuple[int, int, float]
+    ) -> tuple[float, float, Any]:
+        """From one view's per-memory scores: the window's best (lowest index on a tie), its
+        turn and the context after choosing it."""
+        lo, hi = self.window(context)
+        k = lo + int(np.argmin(best[lo:hi]))
+        score = float(best[k])
+        _, width, last = context
+        if self.model.policy == "adaptive":
+            if score > last:
+                width = min(self.model.max_window, width + self.model.step)
+            elif score < last:
+                width = max(self.model.min_window, width - self.model.step)
+        return score, float(bearing[k]), (k, width, score)
+
+    def table(self, views: ArrayLike, *, interval_deg: float) -> NodeTable:
+        return SequenceTable(self, self._views(views), interval_deg)
+
+    def evaluate(self, view: ArrayLike, *, interval_deg: float, context: Any = None) -> tuple[float, float, Any]:
+        """One view's best match in the window of ``context`` (None: the route's start)."""
+        best, bearing = self.per_memory(_checks.view("view", view)[None], interval_deg=interval_deg)
+        return self.choose(best[0], bearing[0], self.initial_context() if context is None else context)
+
+
+class SequenceTable(NodeTable):
+    """Per node, the per-memory scores (computed when the node is first asked for); the window
+    is applied at each look-up."""
+
+    def __init__(self, learned: SequenceLearned, views: np.ndarray, interval_deg: float):
+        self.learned, self.views, self.interval = learned, views, interval_deg
+        angles_for_interval(interval_deg)
+        self._found: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def lookup(self, node: int, context: Any) -> tuple[float, float, Any]:
+        if node not in self._found:
+            best, bearing = self.learned.per_memory(self.views[node : node + 1], interval_deg=self.interval)
+            self._found[node] = (best[0], bearing[0])
+        context = self.learned.initial_context() if context is None else context
+        return self.learned.choose(*self._found[node], context)
+
+
+def _memory(memory: ArrayLike) -> np.ndarray:
+    mem = _checks.views("memory", memory)
+    if mem.shape[0] == 0:
+        raise ValueError("memory must hold at least one view; got 0")
+    return np.ascontiguousarray(mem)
