@@ -4,6 +4,7 @@ plots, whose changes must not redo a study."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -26,6 +27,7 @@ COLUMNS = (
     "views",
     "heading_policy",
     "edge_policy",
+    "model",
     "start_transect",
     "start_point",
     "success",
@@ -52,6 +54,7 @@ def cell_sensor(resolution: int, levels: int):
 def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str) -> int:
     """Task: every row of one evaluation cell, written to ``cells_dir/KEY.json``; returns the rows' count."""
     import scenefam
+    from scenefam.models import model_from_dict
     from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
     from sim.agents.tracker import landscape_table, landscape_views
     from sim.io.landscape_file import open_landscape
@@ -92,46 +95,49 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
                 }
             )
             heading = float(route.bearings_deg[0])
-            thresholds = {d: familiarity_threshold(views, memory, divisor=d) for d in sweep.divisors}
-            for interval in sweep.intervals:
-                table = landscape_table(land, views, memory, config=config, interval_deg=interval)
-                source = LandscapeSource(lattice, table, route)
-                for divisor, threshold in thresholds.items():
-                    for n_views in sweep.views:
-                        for hp in sweep.heading_policies:
-                            for ep in sweep.edge_policies:
-                                for start in spec_route.starts:
-                                    result = track(
-                                        source,
-                                        start=lattice.index(*start),
-                                        heading_deg=heading,
-                                        threshold=threshold,
-                                        views=n_views,
-                                        max_steps=sweep.max_steps,
-                                        heading_policy=hp,
-                                        edge_policy=ep,
-                                    )
-                                    rows.append(
-                                        {
-                                            **base,
-                                            "kind": "run",
-                                            "route": spec_route.name,
-                                            "route_nodes": len(route),
-                                            "interval_deg": interval,
-                                            "divisor": divisor,
-                                            "views": n_views,
-                                            "heading_policy": hp,
-                                            "edge_policy": ep,
-                                            "start_transect": start[0],
-                                            "start_point": start[1],
-                                            "success": bool(result.success),
-                                            "T": result.T,
-                                            "D_m": round(result.D, 4),
-                                            "steps": len(result.steps),
-                                            "end_distance_m": round(result.end_distance, 4),
-                                            "failure_mode": result.failure_mode or "",
-                                        }
-                                    )
+            for record in sweep.models:
+                model = model_from_dict(record)
+                learned = model.learn(memory, geometry=config.geometry)
+                thresholds = {d: familiarity_threshold(views, learned, divisor=d) for d in sweep.divisors}
+                for interval in sweep.intervals:
+                    table = landscape_table(land, views, learned, config=config, interval_deg=interval)
+                    source = LandscapeSource(lattice, table, route)
+                    for divisor, threshold in thresholds.items():
+                        for n_views, hp, ep, start in itertools.product(
+                            sweep.views, sweep.heading_policies, sweep.edge_policies, spec_route.starts
+                        ):
+                            result = track(
+                                source,
+                                start=lattice.index(*start),
+                                heading_deg=heading,
+                                threshold=threshold,
+                                views=n_views,
+                                max_steps=sweep.max_steps,
+                                heading_policy=hp,
+                                edge_policy=ep,
+                            )
+                            rows.append(
+                                {
+                                    **base,
+                                    "kind": "run",
+                                    "route": spec_route.name,
+                                    "route_nodes": len(route),
+                                    "interval_deg": interval,
+                                    "divisor": divisor,
+                                    "views": n_views,
+                                    "heading_policy": hp,
+                                    "edge_policy": ep,
+                                    "model": model.label(),
+                                    "start_transect": start[0],
+                                    "start_point": start[1],
+                                    "success": bool(result.success),
+                                    "T": result.T,
+                                    "D_m": round(result.D, 4),
+                                    "steps": len(result.steps),
+                                    "end_distance_m": round(result.end_distance, 4),
+                                    "failure_mode": result.failure_mode or "",
+                                }
+                            )
     rows = [{c: row.get(c) for c in COLUMNS} for row in rows]
     write_json(Path(cells_dir) / f"{cell['key']}.json", {"key": cell["key"], "rows": rows})
     return len(rows)

@@ -30,6 +30,7 @@ AXES = {
     "views": ("a number of considered views, 1 to 5", (5,)),
     "heading_policies": ("one of the tracker's heading policies", ("best_bearing",)),
     "edge_policies": ("one of the tracker's edge policies", ("stop",)),
+    "models": ("a familiarity model's name, or a table {name = NAME, option = value, ...}", ("perfect_memory",)),
 }
 TOP_KEYS = ("name", "description", "max_steps", "axes", "region", "regions", "routes", "quick")
 
@@ -75,6 +76,7 @@ class Sweep:
     region: tuple[tuple[int, int], tuple[int, int]] | None  # (transects, points) cut from each world's survey
     regions: tuple[tuple[str, tuple[tuple[int, int], tuple[int, int]]], ...] = ()  # per world, overriding region
     max_steps: int = 400
+    models: tuple[dict, ...] = ({"name": "perfect_memory"},)  # each a FamiliarityModel.to_dict()
 
     def region_of(self, world: str):
         return dict(self.regions).get(world, self.region)
@@ -232,6 +234,14 @@ def _value(source, field, axis, v):
         if not whole or not 1 <= v <= 5:
             raise bad(AXES[axis][0])
         return v
+    if axis == "models":
+        from scenefam.models import make_model
+
+        options = dict(v) if isinstance(v, dict) else {"name": v}
+        try:
+            return make_model(str(options.pop("name", "")), **options).to_dict()
+        except (TypeError, ValueError) as exc:
+            raise SweepSpecError(source, field, str(exc)) from None
     allowed = HEADING_POLICIES if axis == "heading_policies" else EDGE_POLICIES
     if v not in allowed:
         raise bad(f"one of {', '.join(allowed)}")

@@ -194,7 +194,9 @@ def test_bad_input_gets_a_message_never_a_traceback(server, browser, tmp_path):
     _wait(page, lambda: "sensor N = 1 must be from 2" in _message(page), "the refusal of N = 1")
     _set(page, ".w-resolution", 20)
     _set(page, ".w-divisor", 1)
-    _wait(page, lambda: "threshold divisor: divisor=1.0 must be at least 2" in _message(page), "the refusal of divisor 1")
+    _wait(
+        page, lambda: "threshold divisor: divisor=1.0 must be at least 2" in _message(page), "the refusal of divisor 1"
+    )
     page.screenshot(path=str(tmp_path / "refused.png"))
     assert "Traceback" not in page.content()
     page.close()

@@ -40,6 +40,15 @@ class FamiliarityModel(abc.ABC):
     def to_dict(self) -> dict:
         return {"name": self.name, **dataclasses.asdict(self)}
 
+    def label(self) -> str:
+        """The name, with the options that differ from the defaults: ``infomax(learning_rate=0.01)``."""
+        changed = [
+            f"{f.name}={getattr(self, f.name)!r}"
+            for f in dataclasses.fields(self)
+            if getattr(self, f.name) != f.default
+        ]
+        return f"{self.name}({', '.join(changed)})" if changed else self.name
+
 
 class Learned(abc.ABC):
     """A model's learned state over views of one shape and geometry."""

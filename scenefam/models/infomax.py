@@ -56,7 +56,8 @@ class InfoMax(FamiliarityModel):
             )
         weights = initial_weights(hidden, n_in, seed=self.seed)
         for i, x in enumerate(standardise(mem.reshape(len(mem), -1)[:, pixels])):
-            weights = infomax_update(weights, x, self.learning_rate)
+            with np.errstate(over="ignore", invalid="ignore"):  # divergence is reported below
+                weights = infomax_update(weights, x, self.learning_rate)
             if not np.isfinite(weights).all():
                 raise ValueError(
                     f"InfoMax diverged at training view {i + 1} of {len(mem)} with learning_rate="
