@@ -78,35 +78,63 @@ class MushroomLearned(Learned):
 
     def drive(self, views: np.ndarray) -> np.ndarray:
         """Each Kenyon cell's input for each view: (n, cells) float64."""
+        return self._drive(views).T
+
+    def _drive(self, views: np.ndarray) -> np.ndarray:
         x = standardise(views.reshape(len(views), -1)[:, self.pixels])
-        out = np.empty((len(views), len(self.connections)))
-        _drive(x, self.connections, out)
+        out = np.empty((len(self.connections), len(views)))
+        _drive(np.ascontiguousarray(x.T), self.connections, out)
         return out
 
     def active(self, views: np.ndarray) -> np.ndarray:
-        """Indices of the ``k`` most driven cells for each view: (n, k), exactly ``k`` (ties at
-        the boundary settled by the partition, deterministically)."""
+        """Indices of the ``k`` most driven cells for each view: (n, k), exactly ``k``; among
+        cells tied at the boundary, the lower indices."""
         drive = self.drive(self._views(views))
-        if self.k == drive.shape[1]:
-            return np.broadcast_to(np.arange(self.k), drive.shape)
-        return np.argpartition(-drive, self.k - 1, axis=1)[:, : self.k]
+        return np.sort(np.argsort(-drive, axis=1, kind="stable")[:, : self.k], axis=1)
 
     def scores(self, views: ArrayLike) -> np.ndarray:
+        """The output neuron's activity: the summed weights of each view's active cells (the
+        same active set as ``active``, found without sorting)."""
         stack = self._views(views)
         out = np.empty(len(stack))
-        for i in range(0, len(stack), 256):
-            out[i : i + 256] = self.weights[self.active(stack[i : i + 256])].sum(axis=1)
+        for i in range(0, len(stack), 512):  # bounds the (cells, views) drive array
+            _novelty(self._drive(stack[i : i + 512]), self.weights, self.k, out[i : i + 512])
         return out
 
 
 @numba.njit(parallel=True, nogil=True, cache=True)
-def _drive(x: np.ndarray, connections: np.ndarray, out: np.ndarray) -> None:
-    n_views = x.shape[0]
+def _drive(x_by_pixel: np.ndarray, connections: np.ndarray, out: np.ndarray) -> None:
+    # cell-major with views innermost, so each sampled pixel adds a contiguous row of views
     n_cells, per = connections.shape
+    n_views = x_by_pixel.shape[1]
+    for c in numba.prange(n_cells):
+        acc = out[c]
+        for v in range(n_views):
+            acc[v] = 0.0
+        for j in range(per):
+            src = x_by_pixel[connections[c, j]]
+            for v in range(n_views):
+                acc[v] += src[v]
+
+
+@numba.njit(parallel=True, nogil=True, cache=True)
+def _novelty(drive: np.ndarray, weights: np.ndarray, k: int, out: np.ndarray) -> None:
+    # per view: the k-th largest drive by partition, then the weights of the cells above it
+    # and of the lowest-indexed cells at it until k are active
+    n_cells, n_views = drive.shape
     for v in numba.prange(n_views):
-        row = x[v]
-        for k in range(n_cells):
-            total = 0.0
-            for j in range(per):
-                total += row[connections[k, j]]
-            out[v, k] = total
+        column = drive[:, v].copy()
+        kth = np.partition(column, n_cells - k)[n_cells - k]
+        total, above = 0.0, 0
+        for c in range(n_cells):
+            if drive[c, v] > kth:
+                total += weights[c]
+                above += 1
+        need = k - above
+        for c in range(n_cells):
+            if need == 0:
+                break
+            if drive[c, v] == kth:
+                total += weights[c]
+                need -= 1
+        out[v] = total
