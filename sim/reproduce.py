@@ -130,13 +130,14 @@ def reproduce(
             options["cache"] = cache
         # how many workers rendered it does not change a result
         keyed = {k: {**v.to_dict(), "workers": None} if k == "render" else v for k, v in options.items()}
-        key = _job_key(name, quick, keyed, landscape)
+        scaled = quick or spec.study  # our own studies run at their quick scale in reproduce
+        key = _job_key(name, scaled, keyed, landscape)
         target = out / name
         previous = target / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("key") == key:
             status[name] = "reused"
             continue
-        record = run_experiment(name, landscape, target, quick=quick, surveys=surveys, **options)
+        record = run_experiment(name, landscape, target, quick=scaled, surveys=surveys, **options)
         record["key"] = key
         write_json(target / "results.json", record)
         status[name] = f"computed in {record['seconds']} s"

@@ -121,8 +121,8 @@ def test_mushroom_body_active_fraction_and_learning(views):
     for row, cells in zip(drive, active):
         assert row[cells].min() >= np.delete(row, cells).max()
     # each cell sums its sampled pixels, as the connections say
-    x = standardise(views.reshape(len(views), -1)[:, input_pixels((10, 10), "polar")])
-    np.testing.assert_allclose(drive, x[:, learned.connections].sum(axis=2), atol=1e-9)
+    x = views.reshape(len(views), -1)[:, input_pixels((10, 10), "polar")].astype(int)
+    np.testing.assert_array_equal(drive, x[:, learned.connections].sum(axis=2))
     # learning silenced every cell a training view activates: its output is 0
     np.testing.assert_array_equal(learned.scores(views), 0.0)
     assert learned.weights.sum() == 3000 - len(np.unique(active))

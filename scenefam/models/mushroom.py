@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.models.base import FamiliarityModel, Learned
-from scenefam.models.infomax import input_pixels, standardise
+from scenefam.models.infomax import input_pixels
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,11 +77,14 @@ class MushroomLearned(Learned):
         return int(self.weights.nbytes + self.connections.nbytes)
 
     def drive(self, views: np.ndarray) -> np.ndarray:
-        """Each Kenyon cell's input for each view: (n, cells) float64."""
+        """Each Kenyon cell's input for each view, the sum of its pixels' gray levels: (n, cells)."""
         return self._drive(views).T
 
     def _drive(self, views: np.ndarray) -> np.ndarray:
-        x = standardise(views.reshape(len(views), -1)[:, self.pixels])
+        # Raw gray levels, summed exactly: scaling a view to zero mean and unit variance is
+        # monotone, so it would not change which cells are the most driven, and exact sums
+        # make ties between cells real ties (settled by index), not rounding noise.
+        x = views.reshape(len(views), -1)[:, self.pixels].astype(np.float64)
         out = np.empty((len(self.connections), len(views)))
         _drive(np.ascontiguousarray(x.T), self.connections, out)
         return out

@@ -31,6 +31,7 @@ BUILTIN = (
     "clutter",
     "scenes",
     "clutter_study",
+    "models",
 )
 
 
@@ -60,7 +61,9 @@ class Experiment:
     writes its files into ``out`` and returns what goes into results.json, with the lines of
     its summary under ``"lines"``. ``renders``: it renders
     scenes of its own, so it takes ``render`` (a ``RenderOptions``); ``cache``: it keeps what
-    it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run.
+    it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run;
+    ``study``: one of our own studies (not a figure of the paper), which ``reproduce`` runs at
+    that quick scale even in a full run (its full form: ``scenefam experiment NAME``).
     ``figure`` is the PNG the report shows, ``claim`` the paper's claim it tests, and ``rows``
     its lines in the report's table."""
 
@@ -71,6 +74,7 @@ class Experiment:
     regions: tuple[str, ...] | None = ("lab",)
     renders: bool = False
     cache: bool = False
+    study: bool = False
     quick: Mapping = dataclasses.field(default_factory=dict)
     rows: tuple[Row, ...] = ()
 

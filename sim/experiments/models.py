@@ -1,0 +1,245 @@
+"""The model-comparison study (ours): every familiarity model on the same worlds and routes:
+Fig 7's route from its starts, the same route trained in the lab and run in the lab
+rearranged, Fig 10's cart path recorded months later, and two of Fig 11's corridors."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+import scenefam
+from scenefam.models import make_model
+from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_frames, route_memory, track
+from sim.experiments.base import SurveyViews, months_later, save, starts_outside_goal
+from sim.experiments.fig7 import ROUTE
+from sim.experiments.fig10 import PATH
+from sim.experiments.registry import Experiment, Row
+from sim.io.files import write_csv
+from sim.paths import CORNER_RADIUS_M
+from sim.plots.maps import _plt
+from sim.render import RenderOptions
+
+MODELS_COMPARED = ("perfect_memory", "sequence_memory", "infomax", "mushroom_body")
+CORRIDORS = ("glc_f2", "brooks_walk")  # the paper's most alias-prone corridor, and its outdoor walkway
+REARRANGED = Path(__file__).resolve().parent / "worlds" / "lab_rearranged.toml"
+COLUMNS = (
+    "model",
+    "resolution",
+    "memory_views",
+    "memory_bytes",
+    "learn_s",
+    "query_views_per_s",
+    "fig7_successes",
+    "fig7_starts",
+    "fig7_T_mean",
+    "fig7_D_mean_m",
+    "rearranged_successes",
+    "rearranged_D_mean_m",
+    "fig10_success",
+    "fig10_T",
+    "fig10_D_m",
+    *(f"{c}_{k}" for c in CORRIDORS for k in ("aliasing_index", "false_minimum_rate")),
+)
+
+
+def run(
+    survey: SurveyViews,
+    out: Path,
+    *,
+    models=MODELS_COMPARED,
+    resolutions=(10, 20, 40),
+    starts: int = 56,
+    interval: float = 2.0,
+    divisor: float = 4.0,
+    frames: int = 50,
+    corridor_frames: int = 50,
+    max_steps: int = 400,
+    cache: Path | None = None,
+    render: RenderOptions = RenderOptions(),
+) -> dict:
+    """Each model at each resolution, trained on the same views, run by the same agent."""
+    import worlds
+    from scenefam.tracking import route_from_waypoints
+    from sim.agents.tracker import same_lattice
+    from sim.experiments.corridors import file_views, render_path
+    from sim.io.landscape_file import open_landscape
+    from sim.render.camera import PanoramaCamera
+    from sim.render.survey import path_length, render_trajectory
+    from sim.render.survey import survey as run_survey
+
+    for name in models:
+        make_model(name)  # an unknown name is refused before anything renders
+    cache = cache or out / "cache"
+    lat = survey.lattice
+    options = render.survey_options(PanoramaCamera(**survey.camera()))
+    rearranged = worlds.load_world(REARRANGED)
+    moved_file = run_survey(
+        rearranged, cache / f"lab_rearranged-{rearranged.spec_hash()[:10]}.h5", regions=["lab"], **options
+    )
+    moved = SurveyViews.load(moved_file, regions=("lab",))
+    same_lattice(lat, moved.lattice, "the lab survey", "the rearranged lab's survey")
+    later = months_later(worlds.load_world("lab"), seed=8)
+    traj_file = render_trajectory(
+        later,
+        PATH,
+        cache / f"models-cart-{later.spec_hash()[:10]}-f{frames}.h5",
+        speed=path_length(PATH, corner_radius=CORNER_RADIUS_M) / (frames - 1),
+        fps=1.0,
+        corner_radius=CORNER_RADIUS_M,
+        **options,
+        progress=False,
+    )
+    with open_landscape(traj_file) as traj:
+        frame_panos = traj.panoramas[()]
+        frame_xy = np.column_stack([traj.nodes["x"], traj.nodes["y"]])
+        frame_heading = np.asarray(traj.nodes["heading"])
+    corridor_files = {
+        name: render_path(
+            worlds.load_world(name),
+            cache / f"{name}-{worlds.load_world(name).spec_hash()[:10]}-f{corridor_frames}.h5",
+            frames=corridor_frames,
+            both_directions=False,
+            render=render,
+        )
+        for name in CORRIDORS
+    }
+    route = route_from_waypoints(lat, ROUTE)
+    grid = starts_outside_goal(lat, route, starts)
+    cart = route_from_frames(lat, frame_xy, frame_heading)
+    rows, results = [], {}
+    survey.views_at(resolutions)
+    moved.views_at(resolutions)
+    for n in resolutions:
+        config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar")
+        views, moved_views = survey.views(n), moved.views(n)
+        memory = route_memory(views, route, geometry="polar")
+        cart_memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=options["camera"].elevation_deg)
+        scenes = {name: file_views(f, config) for name, f in corridor_files.items()}
+        probe = views[:: max(1, len(views) // 64)][:64]
+        for name in models:
+            model = make_model(name)
+            begin = time.perf_counter()
+            learned = model.learn(memory, geometry="polar")
+            learn_s = time.perf_counter() - begin
+            begin = time.perf_counter()
+            learned.search(probe, interval_deg=interval)
+            query = len(probe) / (time.perf_counter() - begin)
+            runs = _runs(learned, lat, views, route, grid, interval, divisor, max_steps)
+            moved_runs = _runs(learned, lat, moved_views, route, grid, interval, divisor, max_steps)
+            cart_learned = model.learn(cart_memory, geometry="polar")
+            source = LandscapeSource(lat, cart_learned.table(views, interval_deg=interval), cart, route_xy=frame_xy)
+            cart_run = track(
+                source,
+                start=int(cart.nodes[0]),
+                heading_deg=float(frame_heading[0]),
+                threshold=familiarity_threshold(views, cart_learned, divisor=divisor),
+                views=3,
+                max_steps=max_steps,
+            )
+            aliasing = {c: _aliasing(model, v) for c, v in scenes.items()}
+            record = {
+                "memory_views": len(memory),
+                "memory_bytes": learned.nbytes,
+                "learn_s": round(learn_s, 4),
+                "query_views_per_s": round(query, 1),
+                "fig7_successes": sum(r.success for r in runs),
+                "fig7_starts": len(grid),
+                "fig7_T_mean": round(float(np.mean([r.T for r in runs])), 1),
+                "fig7_D_mean_m": round(float(np.mean([r.D for r in runs])), 3),
+                "rearranged_successes": sum(r.success for r in moved_runs),
+                "rearranged_D_mean_m": round(float(np.mean([r.D for r in moved_runs])), 3),
+                "fig10_success": bool(cart_run.success),
+                "fig10_T": cart_run.T,
+                "fig10_D_m": round(cart_run.D, 3),
+                **{f"{c}_{k}": v for c, a in aliasing.items() for k, v in a.items()},
+            }
+            results.setdefault(name, {})[n] = record
+            rows.append(tuple([name, n] + [record[c] for c in COLUMNS[2:]]))
+    write_csv(out / "results.csv", list(COLUMNS), rows)
+    _plot(out / "models.png", results, resolutions)
+    lines = [
+        f"Models: {', '.join(models)} at {', '.join(map(str, resolutions))} px; {interval:g} deg, threshold "
+        f"{divisor:g}; Fig 7's route from {len(grid)} starts, in the lab and in the lab rearranged (island "
+        f"bench 1 m north, bookshelves on other walls); Fig 10's cart path ({frames} frames, months later, "
+        f"views 1-3); {', '.join(CORRIDORS)} ({corridor_frames} scenes each)",
+        "model              N   Fig 7   rearranged   Fig 10   memory      learn s   views/s",
+    ]
+    for name in models:
+        for n in resolutions:
+            r = results[name][n]
+            lines.append(
+                f"{name:17s} {n:3d}   {r['fig7_successes']:2d}/{len(grid):<2d}   {r['rearranged_successes']:2d}/"
+                f"{len(grid):<2d}        {'yes' if r['fig10_success'] else 'no ':3s}      {r['memory_bytes']:>9,d}"
+                f"   {r['learn_s']:7.3f}   {r['query_views_per_s']:7.1f}"
+            )
+    return {"models": results, "starts": len(grid), "lines": lines}
+
+
+def _runs(learned, lat, views, route, grid, interval, divisor, max_steps):
+    source = LandscapeSource(lat, learned.table(views, interval_deg=interval), route)
+    threshold = familiarity_threshold(views, learned, divisor=divisor)
+    return [
+        track(source, start=lat.index(t, p), heading_deg=0.0, threshold=threshold, max_steps=max_steps) for t, p in grid
+    ]
+
+
+def _aliasing(model, scenes: np.ndarray) -> dict:
+    """Row i: a memory of scene i alone scoring every scene (scenes as they stand): the nearest-25
+    curve's aliasing index and the false-minimum rate, as Fig 11 reads them from SAD."""
+    matrix = np.stack([model.learn(scenes[i : i + 1], geometry="polar").scores(scenes) for i in range(len(scenes))])
+    curve = scenefam.nearest_curve(matrix, nearest=min(25, len(scenes) - 1))
+    return {
+        "aliasing_index": None if np.isnan(curve.aliasing_index) else round(float(curve.aliasing_index), 2),
+        "false_minimum_rate": round(scenefam.false_minimum_rate(matrix), 3),
+    }
+
+
+def _plot(path, results: dict, resolutions) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4))
+    marks = dict(zip(results, "osD^v<>"))
+    for name, by_n in results.items():
+        ns = list(by_n)
+        kw = {"marker": marks[name], "label": name}
+        axes[0].plot(ns, [by_n[n]["fig7_successes"] / by_n[n]["fig7_starts"] for n in ns], **kw)
+        axes[1].plot(ns, [by_n[n]["rearranged_successes"] / by_n[n]["fig7_starts"] for n in ns], **kw)
+        axes[2].plot(ns, [by_n[n]["fig10_D_m"] for n in ns], **kw)
+        for n in ns:
+            if by_n[n]["fig10_success"]:
+                axes[2].plot(n, by_n[n]["fig10_D_m"], marker=marks[name], color="k", ms=3, ls="none")
+        for c, style in zip(CORRIDORS, ("-", ":")):
+            axes[3].plot(ns, [by_n[n][f"{c}_false_minimum_rate"] for n in ns], ls=style, **{**kw, "label": None})
+    axes[0].set(title="Fig 7 route: share of starts that reach the end", ylim=(-0.05, 1.05))
+    axes[1].set(title="trained in the lab, run rearranged", ylim=(-0.05, 1.05))
+    axes[2].set(title="Fig 10 cart path: D (m; black dot: reached the end)", ylabel="D (m)")
+    axes[3].set(title=f"false-minimum rate: {CORRIDORS[0]} solid, {CORRIDORS[1]} dotted", ylim=(-0.05, 1.05))
+    for ax in axes:
+        ax.set(xlabel="sensor N (px)", xticks=list(resolutions))
+    axes[0].set_ylabel("share of starts")
+    axes[1].set_ylabel("share of starts")
+    axes[3].set_ylabel("share of scenes")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+SPEC = Experiment(
+    name="models",
+    run=run,
+    figure="models.png",
+    claim="(ours) Which familiarity model survives aliasing, rearrangement and change; the paper tests perfect "
+    "memory alone.",
+    renders=True,
+    cache=True,
+    study=True,
+    quick={"resolutions": (10, 20), "starts": 8, "frames": 12, "corridor_frames": 20, "max_steps": 300},
+    rows=(
+        Row("Fig 7 route, perfect memory, 20x20: successes", "models/perfect_memory/20/fig7_successes", "-"),
+        Row("Fig 7 route, InfoMax, 20x20: successes", "models/infomax/20/fig7_successes", "-"),
+        Row("Fig 7 route, mushroom body, 20x20: successes", "models/mushroom_body/20/fig7_successes", "-"),
+        Row("rearranged lab, perfect memory, 20x20: successes", "models/perfect_memory/20/rearranged_successes", "-"),
+        Row("rearranged lab, sequence memory, 20x20: successes", "models/sequence_memory/20/rearranged_successes", "-"),
+    ),
+)
