@@ -189,20 +189,28 @@ def familiarity_threshold(
     reference: str = "mean_sad",
     familiarity: ArrayLike | None = None,
 ) -> float:
-    """The score a view must beat, divided by ``divisor`` (>= 2; higher is stricter) from
-    ``reference``: ``mean_sad``, the mean score of the surveyed ``views`` against the memory
-    (the paper's: for perfect memory the mean SAD against every training view; for another
-    model, ``Learned.mean_score``), or ``map_mean``, the mean of ``familiarity`` (the familiarity
-    map: each surveyed view's best score over turns). ``memory`` is a learned model, or
-    training views for the paper's perfect memory."""
+    """The score a view must beat. With ``reference`` ``mean_sad`` (the paper's), the mean
+    score of the surveyed ``views`` against the memory, divided by ``divisor`` (>= 2; higher is
+    stricter), measured up from the model's floor (the mean score of its own training views):
+    ``floor + (mean - floor) / divisor``. For perfect memory the floor is 0 (a training view
+    matches itself), so this is the paper's mean SAD over the divisor, exactly; for a model
+    whose training views do not score 0 (InfoMax) a bare ``mean / divisor`` could lie below
+    anything it can score, and the floor keeps the divisor's meaning: the share of the way
+    from "unfamiliar on average" down to "as familiar as a training view". With ``map_mean``,
+    the mean of ``familiarity`` (the familiarity map: each surveyed view's best score over
+    turns), from the same floor. ``memory`` is a learned model, or training views for the
+    paper's perfect memory."""
     check_divisor("divisor", divisor)
     _checks.choice("reference", reference, THRESHOLD_REFERENCES)
+    learned = memory if isinstance(memory, Learned) else PerfectMemory().learn(memory, geometry="polar")
     if reference == "map_mean":
         if familiarity is None:
             raise ValueError("reference='map_mean' needs familiarity= (the familiarity map's values)")
-        return float(np.asarray(familiarity, dtype=np.float64).mean() / divisor)
-    learned = memory if isinstance(memory, Learned) else PerfectMemory().learn(memory, geometry="polar")
-    return float(learned.mean_score(views) / divisor)
+        mean = float(np.asarray(familiarity, dtype=np.float64).mean())
+    else:
+        mean = learned.mean_score(views)
+    floor = learned.floor
+    return float(mean / divisor) if floor == 0 else float(floor + (mean - floor) / divisor)
 
 
 def check_divisor(name: str, divisor: object) -> float:

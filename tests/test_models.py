@@ -222,7 +222,11 @@ def test_tracker_config_is_checked_once_and_round_trips():
 
 def test_threshold_goes_through_the_model(views):
     learned = InfoMax().learn(views, geometry="polar")
-    assert familiarity_threshold(views, learned, divisor=4) == pytest.approx(learned.scores(views).mean() / 4)
+    floor = learned.scores(views).mean()  # its training views score above 0
+    assert floor > 0 and learned.floor == pytest.approx(floor)
+    other = np.ascontiguousarray(views[:, ::-1])
+    mean = learned.scores(other).mean()
+    assert familiarity_threshold(other, learned, divisor=4) == pytest.approx(floor + (mean - floor) / 4)
     pm = familiarity_threshold(views, views[:3], divisor=2)
     assert pm == familiarity_threshold(views, PerfectMemory().learn(views[:3], geometry="polar"), divisor=2)
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import functools
 from typing import Any, ClassVar
 
 import numpy as np
@@ -61,6 +62,13 @@ class Learned(abc.ABC):
         self.geometry = _checks.choice("geometry", geometry, GEOMETRIES)
         self.shape = memory.shape[1:]
         self.size = int(memory.shape[0])
+        self.training_views = memory
+
+    @functools.cached_property
+    def floor(self) -> float:
+        """The mean score of the training views themselves, as they were learned: what a view
+        scores when it is exactly familiar (0 for perfect memory; above 0 for InfoMax)."""
+        return float(self.scores(self.training_views).mean(dtype=np.float64))
 
     @property
     @abc.abstractmethod

@@ -41,6 +41,11 @@ class PerfectLearned(Learned):
     def nbytes(self) -> int:
         return int(self.memory.nbytes)
 
+    @property
+    def floor(self) -> float:
+        """0: every training view is in the memory, so it matches itself exactly."""
+        return 0.0
+
     def scores(self, views: ArrayLike) -> np.ndarray:
         return min_sad(self._views(views), self.memory)[0].astype(np.float64)
 
