@@ -51,7 +51,8 @@ class TrackerConfig:
             angles_for_interval(self.interval_deg)
         except (TypeError, ValueError):
             raise ValueError(
-                f"interval_deg={self.interval_deg!r} must divide 360 degrees into whole steps (1, 2, 3, 4, 5, ...)"
+                f"interval_deg={self.interval_deg!r} must be a whole number of degrees that divides 360 "
+                "(1, 2, 3, 4, 5, 6, 8, 9, 10, ...), or a fraction of one that does"
             ) from None
         object.__setattr__(self, "divisor", check_divisor("divisor", self.divisor))
         _checks.integer("views", self.views, minimum=1, maximum=len(OFFSETS))

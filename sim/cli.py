@@ -434,20 +434,14 @@ def _tracker(args, sensor, **settings):
                 raise ValueError("give RADIUS or RADIUS,VIEWS")
         except (TypeError, ValueError) as exc:
             raise ValueError(f"--learning-walk {args.learning_walk!r}: {exc}") from None
-    flags = {
-        "interval_deg": "--interval",
-        "divisor": "--threshold",
-        "views": "--views",
-        "max_steps": "--max-steps",
-    }
+    flags = {"interval_deg": "--interval", "divisor": "--threshold", "views": "--views", "max_steps": "--max-steps"}
     try:
         return scenefam.TrackerConfig(sensor=sensor, model=model, learning_walk=walk, **settings)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError) as exc:  # said with the flag and the value as given
         text = str(exc)
-        for field, flag in flags.items():
-            if text.startswith(field):
-                text = f"{flag}: {text}"
-                break
+        field = text.split("=", 1)[0]
+        if field in flags and " " in text:
+            text = f"{flags[field]} {settings[field]:g} {text.split(' ', 1)[1]}"
         raise ValueError(text) from None
 
 

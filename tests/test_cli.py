@@ -118,7 +118,7 @@ def test_an_output_that_is_an_input_is_refused_and_the_input_kept(tmp_path, caps
         (["survey", "lab", "-o", "s.h5", "--regions", "band"], "'band' is not a region of lab; regions: lab"),
         (
             ["track", "L.h5", "--route", "1,1;2,1", "--start", "1,1", "--max-steps", "0", "-o", "out"],
-            "--max-steps: max_steps=0 is out of range; allowed: 1..100000",
+            "--max-steps 0 is out of range; allowed: 1..100000",
         ),
         (["demo", "--interval", "7", "-o", "d"], "interval_deg=7.0 must divide 360"),
         (["survey", "lab", "-o", "/proc/x.h5"], "/proc/x.h5"),

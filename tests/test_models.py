@@ -208,7 +208,7 @@ def test_tracker_config_is_checked_once_and_round_trips():
     for bad, words in (
         ({"divisor": 1.5}, "divisor=1.5 must be at least 2"),
         ({"divisor": float("inf")}, "divisor=inf must be at least 2 and finite"),
-        ({"interval_deg": 7}, "interval_deg=7 must divide 360"),
+        ({"interval_deg": 7}, "interval_deg=7 must be a whole number of degrees that divides 360"),
         ({"max_steps": 10**9}, "max_steps=1000000000 is out of range; allowed: 1..100000"),
         ({"views": 6}, "views=6 is out of range"),
         ({"heading_policy": "north"}, "heading_policy='north' is not allowed"),

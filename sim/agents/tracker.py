@@ -64,7 +64,10 @@ def landscape_table(land, views, learned, *, config: scenefam.SensorConfig, inte
     config)``) against a learned model. Perfect memory's is the quiver map, with ``cache`` kept
     beside the views, keyed also by the memory's bytes, the interval and the rotation-search
     code, so a second run on the same route (other starts, thresholds or policies) does not
-    search again. Another model's table searches each node when a run first asks for it."""
+    search again. Another model's table searches each node when a run first asks for it.
+    ``learned`` may also be training views, for the paper's perfect memory."""
+    if not isinstance(learned, Learned):
+        learned = PerfectMemory().learn(learned, geometry=config.geometry)
     if not isinstance(learned, PerfectLearned) or learned.sequential:
         return learned.table(views, interval_deg=interval_deg)
     memory = np.ascontiguousarray(learned.memory)
