@@ -6,7 +6,9 @@ ratio; the two are checked to agree before any time is reported.
 Naive formulations: perfect and sequence memory turn each view one angle at a time and take
 SAD against each memory view in a Python loop; InfoMax scores one turned view at a time and
 learns with the full (I - (y + u) u^T) W product; the mushroom body sums each cell's pixels
-with numpy indexing in integers and sorts the cells of each turned view.
+with numpy indexing in integers and sorts the cells of each turned view; the Fourier baseline
+(which searches no rotations) compares each ring's harmonic amplitudes against each memory
+view in Python loops.
 
 Run: .venv/bin/python benchmarks/bench_models.py [--resolution 20] [--repeats 3] [--json out.json]
 """
@@ -21,7 +23,8 @@ import time
 import numpy as np
 
 import scenefam
-from scenefam.models import InfoMax, MushroomBody, PerfectMemory, SequenceMemory
+from scenefam.models import FourierAmplitude, InfoMax, MushroomBody, PerfectMemory, SequenceMemory
+from scenefam.models.fourier import ring_samples
 from scenefam.models.infomax import initial_weights, standardise
 
 
@@ -85,6 +88,23 @@ def naive_mb_learn(memory, model):
         active = np.argsort(-x[learned.connections].sum(axis=1), kind="stable")[: learned.k]
         weights[active] *= 1.0 - model.depression
     return weights
+
+
+def naive_fourier_scores(learned, views):
+    """Per view, per memory view: ring by ring, the harmonics' amplitudes compared one at a time."""
+    rings = ring_samples(views, "polar")
+    memory_rings = ring_samples(learned.training_views, "polar")
+    k = learned.model.harmonics + 1
+    out = np.empty(len(views))
+    for i, v in enumerate(rings):
+        best = np.inf
+        for m in memory_rings:
+            total = 0.0
+            for ring_v, ring_m in zip(v, m):
+                total += np.abs(np.abs(np.fft.rfft(ring_v))[:k] - np.abs(np.fft.rfft(ring_m))[:k]).sum()
+            best = min(best, total)
+        out[i] = best
+    return out
 
 
 def main() -> None:
@@ -168,6 +188,16 @@ def main() -> None:
         len(views),
         timed(lambda: learned.rotation_scores(views, angles), args.repeats),
         timed(lambda: naive_mb_scores(learned, views, angles), 1),
+        close,
+    )
+    fa = FourierAmplitude()
+    learned = fa.learn(memory, geometry="polar")
+    report(
+        "fourier",
+        "search",
+        len(views),
+        timed(lambda: learned.search(views, interval_deg=args.interval).familiarity, args.repeats),
+        timed(lambda: naive_fourier_scores(learned, views), 1),
         close,
     )
     if args.json:

@@ -8,12 +8,27 @@ import numpy as np
 import pytest
 
 import scenefam
-from scenefam.models import MODELS, InfoMax, MushroomBody, PerfectMemory, SequenceMemory, best_turns, make_model
+from scenefam.models import (
+    MODELS,
+    FourierAmplitude,
+    InfoMax,
+    MushroomBody,
+    PerfectMemory,
+    SequenceMemory,
+    best_turns,
+    make_model,
+)
 from scenefam.models.infomax import infomax_update, initial_weights, input_pixels, standardise
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, track
 
 # InfoMax at a rate that learns 10 px views in one pass (its default suits 40 px: see the README)
-ALL = [PerfectMemory(), SequenceMemory(), InfoMax(learning_rate=0.01), MushroomBody(kenyon_cells=2000)]
+ALL = [
+    PerfectMemory(),
+    SequenceMemory(),
+    InfoMax(learning_rate=0.01),
+    MushroomBody(kenyon_cells=2000),
+    FourierAmplitude(),
+]
 
 
 @pytest.fixture
@@ -130,6 +145,24 @@ def test_mushroom_body_active_fraction_and_learning(views):
     assert half.learn(views[:1], geometry="polar").scores(views[:1])[0] == pytest.approx(30.0)
 
 
+def test_fourier_amplitudes_need_no_rotation_search(rng):
+    # cylindrical turns are exact column shifts: the amplitudes do not change at all, and the
+    # phase gives the turn back; the match is the view's own memory view
+    memory = rng.integers(0, 10, (6, 8, 36), dtype=np.uint8)
+    learned = FourierAmplitude(harmonics=5).learn(memory, geometry="cylindrical")
+    for angle in (-170.0, -40.0, 10.0, 90.0):
+        turned = scenefam.rotations(memory, [angle], geometry="cylindrical")[:, 0]
+        np.testing.assert_allclose(learned.scores(turned), 0.0, atol=1e-9)
+        match = learned.search(turned, interval_deg=10)
+        np.testing.assert_array_equal(match.memory_index, np.arange(6))
+        np.testing.assert_array_equal(match.bearing_deg, np.full(6, (-angle) % 360.0))
+    # the descriptor is the amplitudes of harmonics 0..5 of each row, and the score their L1 distance
+    spectrum = np.abs(np.fft.rfft(memory[1].astype(float), axis=1))[:, :6]
+    other = np.abs(np.fft.rfft(memory[2].astype(float), axis=1))[:, :6]
+    own = FourierAmplitude(harmonics=5).learn(memory[1:2], geometry="cylindrical")
+    assert own.scores(memory[2:3])[0] == pytest.approx(np.abs(spectrum - other).sum())
+
+
 def test_best_turns_breaks_ties_as_the_core_does():
     angles = np.arange(0, 360, 30.0)
     scores = np.array([[5, 1, 1, 1, 5, 5, 5, 5, 5, 5, 5, 5], [1] + [2] * 10 + [1], [3] * 12], float)
@@ -196,7 +229,7 @@ def test_make_model_names_bad_names_and_options():
         SequenceMemory(policy="grow")
     with pytest.raises(ValueError, match="active_fraction=0"):
         MushroomBody(active_fraction=0)
-    assert set(MODELS) == {"perfect_memory", "sequence_memory", "infomax", "mushroom_body"}
+    assert set(MODELS) == {"perfect_memory", "sequence_memory", "infomax", "mushroom_body", "fourier"}
     assert InfoMax(learning_rate=0.01).label() == "infomax(learning_rate=0.01)"
 
 

@@ -6,12 +6,15 @@ from __future__ import annotations
 from typing import Any
 
 from scenefam.models.base import FamiliarityModel, LazyTable, Learned, MatchTable, NodeTable, best_turns
+from scenefam.models.fourier import FourierAmplitude
 from scenefam.models.infomax import InfoMax
 from scenefam.models.mushroom import MushroomBody
 from scenefam.models.perfect import PerfectMemory, SequenceMemory
 
 #: Every model by the name results record.
-MODELS: dict[str, type[FamiliarityModel]] = {m.name: m for m in (PerfectMemory, SequenceMemory, InfoMax, MushroomBody)}
+MODELS: dict[str, type[FamiliarityModel]] = {
+    m.name: m for m in (PerfectMemory, SequenceMemory, InfoMax, MushroomBody, FourierAmplitude)
+}
 
 
 def make_model(name: str, **options: Any) -> FamiliarityModel:
@@ -40,6 +43,7 @@ def model_from_dict(record: dict) -> FamiliarityModel:
 __all__ = [
     "MODELS",
     "FamiliarityModel",
+    "FourierAmplitude",
     "InfoMax",
     "LazyTable",
     "Learned",

@@ -21,7 +21,7 @@ from sim.paths import CORNER_RADIUS_M
 from sim.plots.maps import _plt
 from sim.render import RenderOptions
 
-MODELS_COMPARED = ("perfect_memory", "sequence_memory", "infomax", "mushroom_body")
+MODELS_COMPARED = ("perfect_memory", "sequence_memory", "infomax", "mushroom_body", "fourier")
 CORRIDORS = ("glc_f2", "brooks_walk")  # the paper's most alias-prone corridor, and its outdoor walkway
 REARRANGED = Path(__file__).resolve().parent / "worlds" / "lab_rearranged.toml"
 COLUMNS = (
