@@ -136,7 +136,7 @@ class LearningWalk:
     def places(self, goal_xy: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """The walk's places (k, 2) metres, at compass bearings 0, 360/k, ... from the goal, and
         each one's heading (k,): whole compass degrees towards the goal."""
-        gx, gy = (float(v) for v in goal_xy)
+        gx, gy = np.asarray(goal_xy, dtype=np.float64).reshape(2)
         around = np.arange(self.views) * 360.0 / self.views
         rad = np.radians(around)
         xy = np.column_stack([gx + self.radius_m * np.sin(rad), gy + self.radius_m * np.cos(rad)])

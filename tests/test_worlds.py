@@ -13,8 +13,8 @@ from worlds.rig import rig_parts
 NAMES = worlds.builtin_names()
 
 
-def test_fourteen_builtin_worlds():
-    assert len(NAMES) == 14
+def test_fifteen_builtin_worlds():
+    assert len(NAMES) == 15
     assert {"lab", "lab_corridor", "glc_f2", "brooks_walk", "c_d_tnl", "d_e_tnl"} <= set(NAMES)
 
 
@@ -24,7 +24,7 @@ def test_builtin_world_builds_everywhere(name):
     world = worlds.load_world(name)  # runs check_world
     parts = worlds.world_parts(world)
     rig = sum(rig_parts(world), [])  # the survey rig's parts are geoms of their own
-    assert bool(rig) == (name in ("lab", "lab_corridor"))
+    assert bool(rig) == (name in ("lab", "lab_corridor", "lab_rearranged"))
     for merge in (False, True):
         model = mujoco.MjModel.from_xml_string(*to_mjcf(world, merge=merge))
         geoms = len(parts) + len(rig)

@@ -100,7 +100,9 @@ def infomax_update(weights: np.ndarray, x: np.ndarray, learning_rate: float) -> 
 
 
 class InfoMaxLearned(Learned):
-    def __init__(self, model, memory, geometry, weights: np.ndarray, pixels: np.ndarray):
+    def __init__(
+        self, model: InfoMax, memory: np.ndarray, geometry: str, weights: np.ndarray, pixels: np.ndarray
+    ) -> None:
         super().__init__(model, memory, geometry)
         self.weights, self.pixels = weights, pixels
 

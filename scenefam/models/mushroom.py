@@ -66,7 +66,9 @@ class MushroomBody(FamiliarityModel):
 
 
 class MushroomLearned(Learned):
-    def __init__(self, model: MushroomBody, memory, geometry, pixels: np.ndarray, connections: np.ndarray):
+    def __init__(
+        self, model: MushroomBody, memory: np.ndarray, geometry: str, pixels: np.ndarray, connections: np.ndarray
+    ) -> None:
         super().__init__(model, memory, geometry)
         self.pixels, self.connections = pixels, connections
         self.weights = np.ones(model.kenyon_cells)

@@ -23,7 +23,6 @@ from sim.render import RenderOptions
 
 MODELS_COMPARED = ("perfect_memory", "sequence_memory", "infomax", "mushroom_body", "fourier")
 CORRIDORS = ("glc_f2", "brooks_walk")  # the paper's most alias-prone corridor, and its outdoor walkway
-REARRANGED = Path(__file__).resolve().parent / "worlds" / "lab_rearranged.toml"
 COLUMNS = (
     "model",
     "resolution",
@@ -74,7 +73,7 @@ def run(
     cache = cache or out / "cache"
     lat = survey.lattice
     options = render.survey_options(PanoramaCamera(**survey.camera()))
-    rearranged = worlds.load_world(REARRANGED)
+    rearranged = worlds.load_world("lab_rearranged")
     moved_file = run_survey(
         rearranged, cache / f"lab_rearranged-{rearranged.spec_hash()[:10]}.h5", regions=["lab"], **options
     )
