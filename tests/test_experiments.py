@@ -182,6 +182,37 @@ def test_several_starts_share_one_table_and_equal_separate_runs(landscape, tmp_p
     assert rows[0].startswith("start_transect,start_point,success,T,D_m") and len(rows) == 4
 
 
+def test_track_takes_a_model_and_a_learning_walk_and_records_them(landscape, tmp_path, capsys):
+    plain = _track(landscape, tmp_path / "pm", "--start", "5,12")
+    explicit = _track(landscape, tmp_path / "pm2", "--start", "5,12", "--model", "perfect_memory")
+    assert explicit["runs"] == plain["runs"] and plain["tracker"]["model"] == {"name": "perfect_memory"}
+    record = _track(
+        landscape,
+        tmp_path / "seq",
+        "--start",
+        "5,12",
+        "--model",
+        "sequence_memory",
+        "--model-option",
+        "window=9",
+        "--model-option",
+        "min_window=5",
+        "--learning-walk",
+        "0.4,8",
+    )
+    assert record["tracker"]["model"]["name"] == "sequence_memory" and record["tracker"]["model"]["window"] == 9
+    assert record["tracker"]["learning_walk"] == {"radius_m": 0.4, "views": 8}
+    assert record["memory_views"] == plain["memory_views"] + 8  # the route's views, then the walk's
+    assert scenefam.TrackerConfig.from_dict(record["tracker"]).model.window == 9
+    for extra, words in (
+        (["--model-option", "rate=1"], "--model infomax --model-option: infomax has no option 'rate'"),
+        (["--model-option", "rate"], "--model-option 'rate' must be KEY=VALUE"),
+    ):
+        argv = ["track", str(landscape), "--route", "5,10;20,10", "--start", "5,12", "--model", "infomax"]
+        assert main([*argv, "-o", str(tmp_path / "bad"), *extra]) == 2
+        assert words in capsys.readouterr().err
+
+
 def test_memory_from_another_landscape(landscape, tmp_path, capsys):
     same = _track(landscape, tmp_path / "same", "--start", "5,12", "--memory", str(landscape))
     plain = _track(landscape, tmp_path / "plain", "--start", "5,12")

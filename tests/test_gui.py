@@ -217,3 +217,25 @@ def test_two_tabs_are_two_sessions(server, browser, landscape):
     _wait(second, lambda: "at least two points; it has 0" in _message(second), "the second tab's own empty route")
     first.close()
     second.close()
+
+
+@pytest.mark.parametrize("model", ["sequence_memory", "mushroom_body"])
+def test_the_gui_session_runs_a_model_as_scenefam_track_does(landscape, tmp_path, model):
+    from sim.gui_session import GuiError, GuiSession, GuiSettings
+
+    session = GuiSession({landscape.name: landscape})
+    session.open(landscape.name)
+    session.set_waypoints(ROUTE)
+    settings = GuiSettings(resolution=10, interval=4, model=model)
+    run = session.begin(session.setup(settings), settings)
+    while run.advance() is not None:
+        pass
+    argv = ["track", str(landscape), "--route", ";".join(f"{t},{p}" for t, p in ROUTE), "--start", "3,4"]
+    assert main([*argv, "--resolution", "10", "--interval", "4", "--model", model, "-o", str(tmp_path)]) == 0
+    cli = json.loads((tmp_path / "track.json").read_text())
+    shown = run.record()
+    for key in ("success", "T", "D", "steps", "path"):
+        assert shown[key] == cli[key], key
+    assert cli["tracker"]["model"]["name"] == model
+    with pytest.raises(GuiError, match="familiarity model 'hopfield' must be one of"):
+        GuiSettings(model="hopfield").checked()
