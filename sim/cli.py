@@ -5,56 +5,15 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from scenefam.errors import ScenefamError
+from sim.outputs import guard_output
 from sim.render import RENDERERS
 from sim.render.gl import GL_BACKENDS
-
-
-def _same_path(a, b) -> bool:
-    a, b = Path(a), Path(b)
-    try:
-        if a.exists() and b.exists():
-            return os.path.samefile(a, b)
-    except OSError:
-        return False
-    return a.resolve() == b.resolve()
-
-
-def _refuse_overwrite(flag: str, output, *inputs) -> None:
-    """Refuse, before any work, an output that is one of the command's inputs (after links are
-    resolved): writing it would destroy the input. ``inputs`` are (what, path) pairs."""
-    if output is None:
-        return
-    for what, path in inputs:
-        if path is not None and Path(path).exists() and _same_path(output, path):
-            raise ValueError(
-                f"{flag} {output} is the {what} itself; writing there would destroy it (choose another output)"
-            )
-
-
-def _check_output(flag: str, path, *, folder: bool) -> None:
-    """Refuse, before any work, an output that cannot be written: a folder wanted where a file
-    is (or the reverse), or a place whose nearest existing folder is not writable. Nothing is
-    created here, so a refused or failed command leaves nothing behind."""
-    if path is None:
-        return
-    p = Path(path)
-    if p.exists():
-        if folder and not p.is_dir():
-            raise ValueError(f"{flag} {path} is a file; give a folder")
-        if not folder and p.is_dir():
-            raise ValueError(f"{flag} {path} is a folder; give a file name")
-    existing = p if p.exists() else next((a for a in p.absolute().parents if a.exists()), Path("/"))
-    if not existing.is_dir():
-        raise ValueError(f"{flag} {path}: {existing} is a file, so nothing can be written below it")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise ValueError(f"{flag} {path}: {existing} is not writable")
 
 
 def _spec_file(name: str):
@@ -65,7 +24,7 @@ def _spec_file(name: str):
 def _cmd_demo(args) -> int:
     from sim.demo import run_demo
 
-    _check_output("-o", args.output, folder=True)
+    guard_output("-o", args.output, folder=True)
     results = run_demo(
         args.output,
         transects=args.transects,
@@ -120,7 +79,7 @@ def _cmd_world(args) -> int:
         return 0
     if args.output is None:
         raise ValueError("world show needs -o/--output PNG")
-    _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.name)))
+    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.name))])
     from sim.plots.maps import save_world_plan
 
     save_world_plan(world, args.output)
@@ -138,15 +97,18 @@ def _camera(args):
             f"--elevation {args.elevation!r} must be 'low,high' in degrees, e.g. -45,45 "
             "(give a negative value as --elevation=-30,30)"
         ) from None
-    return PanoramaCamera(face_size=args.face, width=args.width, height=args.height, elevation_deg=(lo, hi))
+    try:
+        return PanoramaCamera(face_size=args.face, width=args.width, height=args.height, elevation_deg=(lo, hi))
+    except ValueError as exc:  # said with the flag
+        flag = {"face_size": "--face", "width": "--width", "height": "--height"}.get(str(exc).split("=")[0])
+        raise ValueError(f"{flag}: {exc}" if flag else str(exc)) from None
 
 
 def _cmd_survey(args) -> int:
     import worlds
     from sim.render.survey import survey
 
-    _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.world)))
-    _check_output("-o", args.output, folder=False)
+    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
     world = worlds.load_world(args.world)
     regions = args.regions.split(",") if args.regions else None
     path = survey(
@@ -171,26 +133,32 @@ def _parse_points(text: str, flag: str = "--waypoints"):
         raise ValueError(f"{flag} {text!r} must be 'x,y;x,y;...' in metres") from None
     if len(pts) < 2 or any(len(p) != 2 for p in pts):
         raise ValueError(f"{flag} {text!r} must give at least two 'x,y' points")
+    if not np.isfinite(pts).all():
+        raise ValueError(f"{flag} {text!r}: every coordinate must be a finite number of metres")
     return pts
+
+
+def _inside(world, points, flag: str) -> None:
+    """Refuse points outside every space of ``world``, naming them and the spaces."""
+    from worlds.check import in_world
+
+    outside = [list(p) for p in points if not in_world(world, *p)]
+    if outside:
+        spaces = ", ".join(
+            f"{sp.name}: x {sp.min[0]:g}..{sp.max[0]:g}, y {sp.min[1]:g}..{sp.max[1]:g}" for sp in world.spaces
+        )
+        raise ValueError(f"{flag}: {outside} lie outside every space of {world.name} ({spaces})")
 
 
 def _cmd_trajectory(args) -> int:
     import worlds
     from sim.render.survey import render_trajectory
 
-    _refuse_overwrite("-o", args.output, ("world spec", _spec_file(args.world)))
-    _check_output("-o", args.output, folder=False)
+    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
     world = worlds.load_world(args.world)
     if args.waypoints:
-        from worlds.check import in_world
-
         waypoints = _parse_points(args.waypoints)
-        outside = [list(p) for p in waypoints if not in_world(world, *p)]
-        if outside:
-            spaces = ", ".join(
-                f"{sp.name}: x {sp.min[0]:g}..{sp.max[0]:g}, y {sp.min[1]:g}..{sp.max[1]:g}" for sp in world.spaces
-            )
-            raise ValueError(f"--waypoints: {outside} lie outside every space of {world.name} ({spaces})")
+        _inside(world, waypoints, "--waypoints")
     else:
         named = {t.name: t for t in world.trajectories}
         if args.name not in named:
@@ -234,9 +202,11 @@ def _cmd_landscape(args) -> int:
             )
         print(f"wrote {import_bob(args.source, args.target)}")
         return 0
-    _refuse_overwrite("target", args.target, ("landscape", args.source))
-    for flag, path in (("--json", args.json), ("--png", args.png)):
-        _refuse_overwrite(flag, path, ("landscape", args.source))
+    source = [("landscape", args.source)]
+    guard_output("target", args.target, folder=args.action == "export-bob", inputs=source)
+    png = Path(args.png) if args.png else (Path(args.json).with_suffix(".png") if args.json else None)
+    guard_output("--json", args.json, folder=False, inputs=source, derived=[] if args.png else [png])
+    guard_output("--png", args.png, folder=False, inputs=source)
     with open_landscape(args.source) as land:
         if args.action == "stats":
             import scenefam
@@ -251,7 +221,6 @@ def _cmd_landscape(args) -> int:
             )
             stats = landscape_stats(land, config=config, sample=args.sample)
             print("\n".join(format_stats(stats)))
-            png = Path(args.png) if args.png else (Path(args.json).with_suffix(".png") if args.json else None)
             write_stats(stats, json_path=Path(args.json) if args.json else None, png_path=png)
             for path in (args.json, png):
                 if path:
@@ -275,8 +244,7 @@ def _cmd_landscape(args) -> int:
 def _cmd_experiment(args) -> int:
     from sim.experiments import experiment, run_experiment
 
-    _refuse_overwrite("-o", args.output, ("landscape", args.landscape))
-    _check_output("-o", args.output, folder=True)
+    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)])
     spec = experiment(args.name)
     extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
     if spec.renders:
@@ -292,8 +260,7 @@ def _cmd_experiment(args) -> int:
 def _cmd_reproduce(args) -> int:
     from sim.reproduce import reproduce
 
-    _refuse_overwrite("-o", args.output, ("landscape", args.landscape))
-    _check_output("-o", args.output, folder=True)
+    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)])
     only = [name.strip() for name in args.only.split(",") if name.strip()] if args.only else None
     from sim.render import RenderOptions
 
@@ -317,12 +284,21 @@ def _cmd_run(args) -> int:
     world = worlds.load_world(args.world)
     if args.route is not None:
         waypoints = _parse_points(args.route, "--route")
+        _inside(world, waypoints, "--route")
     else:
         if world.survey is None:
             raise ValueError(f"--route-nodes: {world.name} has no survey lattice to name nodes on; use --route")
         nodes = _parse_nodes(args.route_nodes, "--route-nodes")
         if len(nodes) < 2:
             raise ValueError(f"--route-nodes {args.route_nodes!r} must give at least two 'transect,point' nodes")
+        from sim.render.survey import survey_lattice
+
+        lattice = survey_lattice(world)
+        for t, p in nodes:
+            try:
+                lattice.index(t, p)
+            except ValueError as exc:
+                raise ValueError(f"--route-nodes: {exc} of {world.name}'s survey") from None
         (ox, oy), pitch = world.survey.origin, world.survey.pitch
         waypoints = [(round(ox + (p - 1) * pitch, 6), round(oy + (t - 1) * pitch, 6)) for t, p in nodes]
     try:
@@ -331,6 +307,8 @@ def _cmd_run(args) -> int:
         start = ()
     if len(start) not in (2, 3) or not all(np.isfinite(start)):
         raise ValueError(f"--start {args.start!r} must be 'x,y' or 'x,y,heading' (metres, compass degrees)")
+    if args.perturb is not None and args.perturb < 0:
+        raise ValueError(f"--perturb {args.perturb} must be a seed >= 0")
     if args.run_world and args.perturb is not None:
         raise ValueError("give --run-world or --perturb, not both")
     run_world = worlds.load_world(args.run_world) if args.run_world else None
@@ -341,7 +319,6 @@ def _cmd_run(args) -> int:
     if len(start) == 2:  # face along the route's first leg
         (xa, ya), (xb, yb) = waypoints[:2]
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
-    _check_output("-o", args.output, folder=True)
     tracker = _tracker(
         args,
         scenefam.SensorConfig(resolution=args.resolution, levels=args.levels),
@@ -359,13 +336,12 @@ def _cmd_run(args) -> int:
     except ValueError as exc:
         flag = {"step_m": "--step", "learn_every_m": "--learn-every", "corner_radius_m": "--corner-radius"}
         raise ValueError(f"{flag[str(exc).split('=')[0]]}: {exc}") from None
-    _refuse_overwrite(
-        "--video",
-        args.video,
+    specs = [
         ("world spec", _spec_file(args.world)),
         ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
-    )
-    _check_output("--video", args.video, folder=False)
+    ]
+    guard_output("-o", args.output, folder=True, inputs=specs, writes=("run.json", "run_map.png"))
+    guard_output("--video", args.video, folder=False, inputs=specs)
     result, record = run_live(
         world,
         waypoints,
@@ -464,12 +440,19 @@ def _parse_nodes(text: str, what: str):
     return nodes
 
 
+MAX_STARTS_BYTES = 10_000_000  # a file of start nodes: a million lines is a mistake, not a study
+
+
 def _read_starts(path: str) -> list[tuple[int, int]]:
     """'transect,point' per line of ``--starts FILE`` (blank lines and # comments skipped)."""
+    from sim.io.inputs import regular_file
+
     try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
+        lines = regular_file(path, "--starts", max_bytes=MAX_STARTS_BYTES).read_text(encoding="utf-8").splitlines()
     except OSError as exc:
         raise ValueError(f"--starts {path}: cannot read it ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"--starts {path}: not UTF-8 text") from None
     text = ";".join(line.split("#", 1)[0].strip() for line in lines if line.split("#", 1)[0].strip())
     if not text:
         raise ValueError(f"--starts {path} holds no 'transect,point' lines")
@@ -542,12 +525,8 @@ def _cmd_track(args) -> int:
     if args.video_max_frames < 1:
         raise ValueError(f"--video-max-frames {args.video_max_frames} must be at least 1")
     inputs = (("landscape", args.landscape), ("--memory landscape", args.memory), ("--starts file", args.starts))
-    _refuse_overwrite("--video", args.video, *inputs)
-    _refuse_overwrite("-o", args.output, *inputs)
-    for name in ("track.json", "runs.csv", "track_map.png"):
-        _refuse_overwrite("-o", Path(args.output) / name, *inputs)
-    _check_output("-o", args.output, folder=True)
-    _check_output("--video", args.video, folder=False)
+    guard_output("--video", args.video, folder=False, inputs=inputs)
+    guard_output("-o", args.output, folder=True, inputs=inputs, writes=("track.json", "runs.csv", "track_map.png"))
     config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry)
     tracker = _tracker(
         args,
@@ -981,7 +960,15 @@ def _cmd_sweep(args) -> int:
     if args.workers is not None and args.scheduler is not None:
         raise ValueError("--workers sizes the LocalCluster; with --scheduler the workers are the scheduler's")
     sweep = load_sweep(args.sweep, quick=args.quick)
-    _check_output("-o", args.output, folder=True)
+    from sim.sweep import OUTPUTS
+
+    guard_output(
+        "-o",
+        args.output,
+        folder=True,
+        inputs=[("sweep spec", args.sweep if Path(args.sweep).is_file() else None)],
+        writes=OUTPUTS,
+    )
     done = run_sweep(sweep, args.output, scheduler=args.scheduler, workers=args.workers, gl=args.gl)
     print(
         f"sweep {sweep.name}: {done['computed']} cells computed, {done['cells'] - done['computed']} reused; "

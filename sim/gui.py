@@ -32,6 +32,16 @@ def _need_panel():
     return pn
 
 
+_PLAIN = ["pre { white-space: pre-wrap; font-family: inherit; margin: 0; }"]  # wrapped, in the page's font
+_MESSAGE_STYLE = {
+    "color": "#842029",
+    "background": "#f8d7da",
+    "border": "1px solid #f5c2c7",
+    "border-radius": "4px",
+    "padding": "8px 12px",
+}
+
+
 def _png(view: np.ndarray, levels: int, size: int = 160) -> bytes:
     import cv2
 
@@ -90,8 +100,12 @@ class GuiApp:
             "png": w.FileDownload(callback=self._export_png, filename="run_map.png", label="map PNG"),
             "mp4": w.FileDownload(callback=self._export_mp4, filename="run.mp4", label="MP4"),
         }
-        self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["gui-message"])
-        self.status = pn.pane.Markdown("Place a route: click on the map.", css_classes=["run-status"])
+        # Plain-text panes (escaped, never parsed as HTML or Markdown): messages and statuses
+        # carry text a user or a URL gave (a route, a landscape's name).
+        self.message = pn.pane.Str(
+            "", visible=False, css_classes=["gui-message"], styles=_MESSAGE_STYLE, stylesheets=_PLAIN
+        )
+        self.status = pn.pane.Str("Place a route: click on the map.", css_classes=["run-status"], stylesheets=_PLAIN)
         self.progress = w.Progress(active=False, visible=False, width=200)
 
         self.nodes = ColumnDataSource({"x": [], "y": [], "value": [], "t": [], "p": []})

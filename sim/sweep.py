@@ -30,6 +30,18 @@ from sim.sweepspec import Sweep, survey_world
 
 logger = logging.getLogger(__name__)
 
+#: What a sweep writes in its output folder (the output guard keeps inputs out of their way).
+OUTPUTS = (
+    "sweep.json",
+    "landscapes",
+    "cells",
+    "results.parquet",
+    "results.csv",
+    "summary.json",
+    "summary.txt",
+    "sweep.png",
+)
+
 SERIAL = "serial"  # --scheduler value: run every task in this process, no Dask
 # What an evaluation cell's rows are computed by: a change to any of them redoes every cell.
 _CODE_FILES = (
@@ -272,11 +284,12 @@ def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler,
 
 
 def _dashboard() -> str | None:
+    """Where the local cluster's dashboard listens: this machine only, never every interface."""
     try:
         import bokeh  # noqa: F401  (Dask's dashboard needs it)
     except ImportError:
         return None
-    return ":0"
+    return "127.0.0.1:0"  # loopback only, as the link it prints says; any free port
 
 
 def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:

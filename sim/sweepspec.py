@@ -117,6 +117,8 @@ def load_sweep(name_or_path, *, quick: bool = False) -> Sweep:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise SweepSpecError(source, "file", f"not valid UTF-8 TOML: {exc}") from None
+    except RecursionError:
+        raise SweepSpecError(source, "file", "nests arrays or tables too deeply to be a sweep spec") from None
     return sweep_from_dict(data, source=source, quick=quick)
 
 
@@ -317,6 +319,15 @@ def _region(source, field, region):
                 source, f"{field}.{key}", f"{span!r} must be [first, last], whole numbers, 1 <= first <= last"
             )
         spans.append((span[0], span[1]))
+    from worlds.spec import MAX_SURVEY_NODES
+
+    nodes = (spans[0][1] - spans[0][0] + 1) * (spans[1][1] - spans[1][0] + 1)
+    if nodes > MAX_SURVEY_NODES:  # checked before any node is listed
+        raise SweepSpecError(
+            source,
+            field,
+            f"asks for {nodes:,} nodes, above the limit {MAX_SURVEY_NODES:,} (worlds.spec.MAX_SURVEY_NODES)",
+        )
     return tuple(spans)
 
 

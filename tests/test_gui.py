@@ -202,6 +202,26 @@ def test_bad_input_gets_a_message_never_a_traceback(server, browser, tmp_path):
     page.close()
 
 
+def test_text_from_a_url_or_a_field_is_shown_as_text_never_run(server, browser):
+    from urllib.parse import quote
+
+    attack = '<img src=x onerror="window.__x=1">'
+    page = _page(browser, f"{server}?landscape={quote(attack)}")
+    _wait(page, lambda: "unknown landscape" in _message(page), "the refusal of a tag as a landscape")
+    assert attack in _message(page)  # the tag, as text
+    assert page.evaluate("() => window.__x") is None
+    page.close()
+    page = _page(browser, server)
+    _set(page, ".w-route", f"3,4; {attack}")
+    _wait(page, lambda: "is not 'transect,point'" in _message(page), "the refusal of a tag in the route")
+    assert attack in _message(page)
+    _set(page, ".w-route", "<b>bold</b>")
+    _wait(page, lambda: "<b>bold</b>" in _message(page), "the route's text shown as typed")
+    assert page.evaluate("() => window.__x") is None
+    assert page.locator(".gui-message").evaluate("e => (e.shadowRoot || e).querySelectorAll('img, b').length") == 0
+    page.close()
+
+
 def test_two_tabs_are_two_sessions(server, browser, landscape):
     from sim.io.landscape_file import open_landscape
 

@@ -424,20 +424,6 @@ def test_a_worker_that_cannot_start_fails_the_survey_cleanly(tmp_path):
     assert not (tmp_path / "x.h5.partial").exists() and not (tmp_path / "x.h5").exists()
 
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 1 MiB tmpfs (needs root and the right to mount)."""
-    mount = tmp_path / "small"
-    mount.mkdir()
-    if os.geteuid() != 0:
-        pytest.skip("mounting a small tmpfs needs root")
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)], capture_output=True)
-    if done.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
-    yield mount
-    subprocess.run(["umount", str(mount)], check=True)
-
-
 def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file(small_disk):
     from sim.io.landscape_file import COLUMNS
 

@@ -18,6 +18,11 @@ MAX_LIGHTS = 8
 MIN_LENGTH_M, MAX_LENGTH_M = 0.001, 1000.0
 # Two pieces of one type sharing more than this share of the smaller one's volume are one placed twice.
 MAX_OVERLAP = 0.5
+# Closed, solid pieces: two of these (of any types) sharing that much volume are in each other.
+SOLID = frozenset(
+    ("bookshelf", "cabinet_bank", "card_catalog", "countertop", "fume_hood", "lab_bench", "locker_bank", "refrigerator")
+)
+CEILING_TOLERANCE = 0.01  # metres an indoor object may reach above its space's ceiling (rounding)
 SHOWN = 3  # problems of one kind listed one by one; the rest are counted
 
 
@@ -95,6 +100,23 @@ def in_world(world: World, x: float, y: float) -> bool:
                 if s.min[1] + o.start <= y <= s.min[1] + o.start + o.width and x0 <= x <= x0 + t:
                     return True
     return False
+
+
+def in_world_many(world: World, xy: np.ndarray) -> np.ndarray:
+    """``in_world`` for (n, 2) positions at once: a boolean per position."""
+    x, y = np.asarray(xy, float)[:, 0], np.asarray(xy, float)[:, 1]
+    out = np.zeros(len(x), bool)
+    for s in world.spaces:
+        out |= (x >= s.min[0]) & (x <= s.max[0]) & (y >= s.min[1]) & (y <= s.max[1])
+        t = s.wall_thickness
+        for o in s.openings:
+            if o.wall in ("north", "south"):
+                y0 = s.max[1] if o.wall == "north" else s.min[1] - t
+                out |= (x >= s.min[0] + o.start) & (x <= s.min[0] + o.start + o.width) & (y >= y0) & (y <= y0 + t)
+            else:
+                x0 = s.max[0] if o.wall == "east" else s.min[0] - t
+                out |= (y >= s.min[1] + o.start) & (y <= s.min[1] + o.start + o.width) & (x >= x0) & (x <= x0 + t)
+    return out
 
 
 def check_world(world: World) -> None:
@@ -271,6 +293,13 @@ def _check_overlaps(world: World, problems: list) -> None:
                     f"{z0:g} m puts it at or above the ceiling of {space.name!r} ({ceiling:g} m)",
                 )
             )
+        elif space is not None and not space.outdoor and z0 + h > ceiling + CEILING_TOLERANCE:
+            problems.append(
+                (
+                    f"objects[{i}] ({obj.name}).size",
+                    f"its top at {z0 + h:g} m is above the ceiling of {space.name!r} ({ceiling:g} m)",
+                )
+            )
         lo = np.array([obj.position[0] - hx, obj.position[1] - hy, z0])
         boxes.append((i, obj, lo, lo + np.array([2 * hx, 2 * hy, h])))
     found = 0
@@ -288,8 +317,9 @@ def _check_overlaps(world: World, problems: list) -> None:
                 object_size(oj),
             )
             # a bench under a tree's canopy or a box on a bench overlaps by design; two pieces of one
-            # type in one place do not
-            if same or (oi.type == oj.type and inter > MAX_OVERLAP * smaller):
+            # type, or two solid pieces, in one place do not
+            alike = oi.type == oj.type or (oi.type in SOLID and oj.type in SOLID)
+            if same or (alike and inter > MAX_OVERLAP * smaller):
                 found += 1
                 if found <= SHOWN:
                     what = "is identical to" if same else f"shares {inter / smaller:.0%} of its volume with"
@@ -298,6 +328,12 @@ def _check_overlaps(world: World, problems: list) -> None:
                     )
     if found > SHOWN:
         problems.append(("objects", f"... and {found - SHOWN} more overlapping pairs"))
+    for a, sa in enumerate(world.spaces):
+        for sb in world.spaces[:a]:
+            w = min(sa.max[0], sb.max[0]) - max(sa.min[0], sb.min[0])
+            d = min(sa.max[1], sb.max[1]) - max(sa.min[1], sb.min[1])
+            if w > 1e-6 and d > 1e-6:
+                problems.append((f"spaces[{a}] ({sa.name})", f"overlaps space {sb.name!r} by {w:g} x {d:g} m"))
 
 
 def _check_rigs(world: World, problems: list) -> None:
@@ -327,23 +363,18 @@ def _check_rigs(world: World, problems: list) -> None:
 
 def _check_survey(world: World, problems: list) -> None:
     regions = world.survey.regions
-    owner = {}
+    # pairs of rectangles, not node by node: a region of 490,000 nodes is checked at once
     for i, g in enumerate(regions):
-        for t in range(g.transects[0], g.transects[1] + 1):
-            for p in range(g.points[0], g.points[1] + 1):
-                if (t, p) in owner:
-                    problems.append(
-                        (
-                            f"survey.regions[{i}] ({g.name})",
-                            f"overlaps region {owner[(t, p)]!r} at transect {t}, point {p}",
-                        )
-                    )
-                    return
-                owner[(t, p)] = g.name
+        for h in regions[:i]:
+            t, p = max(g.transects[0], h.transects[0]), max(g.points[0], h.points[0])
+            if t <= min(g.transects[1], h.transects[1]) and p <= min(g.points[1], h.points[1]):
+                where = f"overlaps region {h.name!r} at transect {t}, point {p}"
+                problems.append((f"survey.regions[{i}] ({g.name})", where))
+                return
     _check_rigs(world, problems)
     lattice = survey_grid(world)
     xy = lattice.xy
-    inside = np.array([in_world(world, x, y) for x, y in xy])
+    inside = in_world_many(world, xy)
     outside = np.flatnonzero(~inside)
     for k in outside[:SHOWN]:
         problems.append(
@@ -362,8 +393,14 @@ def _check_survey(world: World, problems: list) -> None:
         )
     z = world.camera_height
     points = np.column_stack([xy, np.full(len(xy), z)])
+    by_x = np.argsort(xy[:, 0], kind="stable")
+    xs = xy[by_x, 0]
     for part in world_parts(world):
-        hits = np.flatnonzero(part.contains_many(points, NODE_CLEARANCE) & inside)
+        # only the nodes within the part's reach are tested, found in the nodes sorted by x
+        reach = float(np.hypot(*part.size[:2])) / 2 + max(part.size) + NODE_CLEARANCE
+        near = by_x[np.searchsorted(xs, part.center[0] - reach) : np.searchsorted(xs, part.center[0] + reach, "right")]
+        near = near[np.abs(xy[near, 1] - part.center[1]) <= reach]
+        hits = np.sort(near[part.contains_many(points[near], NODE_CLEARANCE) & inside[near]])
         for k in hits[:3]:
             problems.append(
                 (

@@ -12,6 +12,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,7 @@ ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"  # photographic text
 MAX_SPEC_BYTES = 1_000_000  # a spec file (and each file it extends)
 MAX_REPEAT_COUNT = 10_000  # copies one [[repeat]] or [[lights]] entry makes
 MAX_CLUTTER_OBJECTS = 5_000  # [clutter] max_objects
+MAX_LIGHT_INTENSITY = 100.0  # a lamp's nominal intensity (the lab's are 0.14-0.3): above it, a typo
 MAX_SURVEY_NODES = 500_000  # nodes over all survey regions (the paper's whole survey: 2,816)
 
 
@@ -402,7 +404,7 @@ def _lights(r: _Reader) -> list[Light]:
     """One light, or ``count`` of them ``step`` metres apart."""
     li = Light(
         position=r.vec("position", 3, required=True),
-        intensity=r.float("intensity", 0.5, minimum=0.0),
+        intensity=r.float("intensity", 0.5, minimum=0.0, maximum=MAX_LIGHT_INTENSITY),
         color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True),
         beam=r.str("beam", "down", choices=("down", "omni")),
     )
@@ -500,6 +502,21 @@ def _area(r: _Reader) -> ClutterArea:
     return a
 
 
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+
+
+def _world_name(r: "_Reader") -> str:
+    """A world's name becomes file names (surveys, caches, sweep landscapes): a plain token."""
+    name = r.str("name", required=True)
+    if not _NAME.fullmatch(name) or ".." in name:
+        raise r.error(
+            "name",
+            f"{name!r} must be a plain name: 1 to 64 letters, digits, '_', '-' or '.', starting with a letter "
+            "or digit, no '..' (it names files)",
+        )
+    return name
+
+
 def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     """Build a World from a parsed TOML dict; WorldSpecError names any bad field."""
     r = _Reader(source, "", data)
@@ -528,7 +545,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         dressing_table.finish()
     survey_table = r.table_of("survey")
     world = World(
-        name=r.str("name", required=True),
+        name=_world_name(r),
         description=r.str("description", ""),
         seed=r.int("seed", 0, minimum=0),
         camera_height=r.float("camera_height", 1.28, positive=True),
@@ -583,17 +600,32 @@ def _spec_text(path: Path) -> str:
         raise WorldSpecError(str(path), "(file)", f"is not UTF-8 text (byte {exc.start})") from None
 
 
+def spec_files(path) -> tuple[Path, ...]:
+    """A spec file and every file it extends, the file itself first: what reading it reads."""
+    files: list[Path] = []
+    _read_toml(Path(path), files=files)
+    return tuple(files)
+
+
 def _read_toml(
-    path: Path, chain: tuple[str, ...] = (), root: Path | None = None, changes: list[str] | None = None
+    path: Path,
+    chain: tuple[str, ...] = (),
+    root: Path | None = None,
+    changes: list[str] | None = None,
+    files: list[Path] | None = None,
 ) -> dict:
     """Parse a spec file, resolving ``extends`` (a built-in name, or a relative path inside the
     first spec's folder): this file is merged over that spec (``merge_spec``); ``changes``, if
-    given, receives what each file changed, outermost last."""
+    given, receives what each file changed, outermost last; ``files`` the files read."""
     root = root or path.resolve().parent
+    if files is not None:
+        files.append(path)
     try:
         data = tomllib.loads(_spec_text(path))
     except tomllib.TOMLDecodeError as exc:
         raise WorldSpecError(str(path), "(syntax)", f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise WorldSpecError(str(path), "(syntax)", "nests arrays or tables too deeply to be a world spec") from None
     base_name = data.pop("extends", None)
     if base_name is None:
         return data
@@ -626,7 +658,7 @@ def _read_toml(
             )
     if str(base_path) in chain:
         raise WorldSpecError(str(path), "extends", f"{base_name!r} extends itself through {' -> '.join(chain)}")
-    base = _read_toml(base_path, chain + (str(base_path),), root, changes)
+    base = _read_toml(base_path, chain + (str(base_path),), root, changes, files)
     merged, made = merge_spec(base, data, source=str(path))
     if changes is not None:
         changes.extend(f"{path.name} over {base_name}: {line}" for line in made)

@@ -116,9 +116,9 @@ def _load_cached(target: Path | None, valid) -> dict | None:
 def _store_cached(target: Path | None, arrays: dict, source) -> None:
     if target is None:
         return
+    tmp = target.with_name(f"{target.stem}.{os.getpid()}.tmp{target.suffix}")
     try:
         target.parent.mkdir(exist_ok=True)
-        tmp = target.with_name(f"{target.stem}.{os.getpid()}.tmp{target.suffix}")
         if target.suffix == ".npy":
             np.save(tmp, arrays["views"])
         else:
@@ -126,6 +126,7 @@ def _store_cached(target: Path | None, arrays: dict, source) -> None:
         os.replace(tmp, target)
     except OSError as exc:
         logging.getLogger(__name__).info("not cached beside %s: %s", source, exc)
+        tmp.unlink(missing_ok=True)  # a full disk leaves no half-written entry behind
 
 
 @functools.lru_cache(maxsize=4)

@@ -12,9 +12,11 @@ import cv2
 import numpy as np
 
 from sim.io.files import atomic_path, write_text
+from sim.io.inputs import regular_file
 from sim.io.landscape_file import COLUMNS, Landscape, LandscapeError, write_landscape
 
 ENTRIES = "database_entries.csv"
+MAX_ENTRIES_BYTES = 100_000_000  # a million entries
 ROUTE_HEADER = ["X [mm]", "Y [mm]", "Z [mm]", "Heading [degrees]", "Filename"]
 GRID_HEADER = ROUTE_HEADER + ["Grid X", "Grid Y", "Grid Z"]
 
@@ -55,6 +57,10 @@ def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
     entries = folder / ENTRIES
     if not entries.exists():
         raise LandscapeError(f"{folder}: no {ENTRIES} (not a BoB image database)")
+    try:
+        regular_file(entries, "BoB entries", max_bytes=MAX_ENTRIES_BYTES, inside=folder)
+    except ValueError as exc:
+        raise LandscapeError(str(exc)) from None
     with open(entries, newline="") as fh:
         reader = csv.reader(fh, skipinitialspace=True)
         header = [h.strip() for h in next(reader)]

@@ -24,6 +24,7 @@ from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
 from scenefam.sensor import PANORAMA_ELEVATION_DEG
 from sim.io.files import atomic_path
+from sim.io.inputs import regular_file
 
 FORMAT = "scenefam-landscape"
 VERSION = 1
@@ -94,8 +95,10 @@ class Landscape:
         import h5py
 
         self.path = Path(path)
-        if not self.path.exists():
-            raise LandscapeError(f"{self.path}: no such file")
+        try:
+            regular_file(self.path, "landscape")
+        except ValueError as exc:
+            raise LandscapeError(str(exc)) from None
         try:
             self._file = h5py.File(self.path, "r")
         except OSError as exc:
@@ -125,7 +128,7 @@ class Landscape:
         self.kind = str(f.attrs["kind"])
         self.nodes = {c: f[f"nodes/{c}"][()] for c in COLUMNS}
         self.metadata = {k: _decode(v) for k, v in f.attrs.items()}
-        self.panoramas = f["panoramas"]
+        self.panoramas = _Panoramas(f["panoramas"], self.path)
 
     def __len__(self) -> int:
         return int(self.metadata["count"])
@@ -184,6 +187,23 @@ def _decode(value):
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+class _Panoramas:
+    """The panoramas dataset, read lazily; a damaged chunk is an error naming the file."""
+
+    def __init__(self, dataset, path: Path):
+        self._dataset, self._path = dataset, path
+        self.shape, self.dtype = dataset.shape, dataset.dtype
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __getitem__(self, key):
+        try:
+            return self._dataset[key]
+        except OSError as exc:
+            raise LandscapeError(f"{self._path}: its panoramas cannot be read (a damaged file?): {exc}") from None
 
 
 def open_landscape(path) -> Landscape:

@@ -3,6 +3,8 @@ the current view to each memory view), the current view and its best-matching me
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 import scenefam
@@ -114,6 +116,32 @@ def _monitor(ax_mon, ax_cur, ax_best, current, memory, heading, threshold, *, vm
     ax_best.set(title=f"best match: memory view {best}", xticks=[], yticks=[])
 
 
+def _complete_mp4(path: Path) -> bool:
+    """Whether ``path`` holds whole MP4 boxes, starting with ``ftyp`` and with the ``moov``
+    index that the writer puts last (a truncated file has neither the index nor whole boxes)."""
+    try:
+        size = path.stat().st_size
+        seen, at = [], 0
+        with open(path, "rb") as fh:
+            while at < size:
+                fh.seek(at)
+                head = fh.read(16)
+                if len(head) < 8:
+                    return False
+                length, kind = int.from_bytes(head[:4], "big"), head[4:8]
+                if length == 1 and len(head) == 16:
+                    length = int.from_bytes(head[8:16], "big")
+                elif length == 0:
+                    length = size - at
+                if length < 8 or at + length > size:
+                    return False
+                seen.append(kind)
+                at += length
+    except OSError:
+        return False
+    return bool(seen) and seen[0] == b"ftyp" and b"moov" in seen
+
+
 def _write_frames(path, count: int, draw, *, fps: float, max_frames: int) -> int:
     """Draw ``draw(k, ax_map, ax_monitor, ax_current, ax_best)`` for the first ``max_frames`` of
     ``count`` frames into an MP4 at ``path`` (atomically); returns the frame count. The monitor
@@ -143,6 +171,11 @@ def _write_frames(path, count: int, draw, *, fps: float, max_frames: int) -> int
                 writer.append_data(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
         finally:
             writer.close()
-        tmp.with_suffix(".mp4").replace(tmp)
+        made = tmp.with_suffix(".mp4")
+        if not _complete_mp4(made):  # ffmpeg can end quietly on a full disk, leaving a stub
+            size = made.stat().st_size if made.exists() else 0
+            made.unlink(missing_ok=True)
+            raise OSError(f"{path}: the MP4 writer left an incomplete video ({size} bytes); is the disk full?")
+        made.replace(tmp)
     plt.close(fig)
     return frames

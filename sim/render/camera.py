@@ -33,6 +33,14 @@ FACES = (
 SIDE_FACES_REACH_DEG = 60.0  # bands within this of the horizon need only the four side faces
 
 
+# Limits on one panorama, checked before anything is allocated: a cube face beyond GL's usual
+# texture limit, a side OpenCV cannot resample (its remap takes under 32,767), or more pixels
+# than any sensor here needs (8 MiB a panorama).
+MAX_FACE_SIZE = 4096
+MAX_PANORAMA_SIDE = 16384
+MAX_PANORAMA_PIXELS = 4096 * 2048
+
+
 @dataclasses.dataclass(frozen=True)
 class PanoramaCamera:
     """Cube faces of ``face_size`` pixels, resampled to ``height`` x ``width`` covering
@@ -48,6 +56,21 @@ class PanoramaCamera:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 2:
                 raise ValueError(f"{name}={value!r} must be an integer >= 2")
+        for name in ("width", "height"):
+            if getattr(self, name) > MAX_PANORAMA_SIDE:
+                raise ValueError(
+                    f"{name}={getattr(self, name)} is above the limit {MAX_PANORAMA_SIDE} "
+                    "(sim.render.camera.MAX_PANORAMA_SIDE)"
+                )
+        if self.face_size > MAX_FACE_SIZE:
+            raise ValueError(
+                f"face_size={self.face_size} is above the limit {MAX_FACE_SIZE} (sim.render.camera.MAX_FACE_SIZE)"
+            )
+        if self.width * self.height > MAX_PANORAMA_PIXELS:
+            raise ValueError(
+                f"width={self.width} x height={self.height} is {self.width * self.height:,} pixels a panorama, above "
+                f"the limit {MAX_PANORAMA_PIXELS:,} (sim.render.camera.MAX_PANORAMA_PIXELS)"
+            )
         lo, hi = self.elevation_deg
         if not -90.0 <= lo < hi <= 90.0:
             raise ValueError(f"elevation_deg={self.elevation_deg!r} must be (low, high) within -90..90 with low < high")

@@ -32,6 +32,7 @@ import numpy as np
 
 from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
+from sim.io.files import write_json
 from sim.io.landscape_file import COLUMNS, write_landscape
 from sim.paths import CORNER_RADIUS_M, smooth_path
 from sim.render.camera import PanoramaCamera
@@ -39,6 +40,7 @@ from worlds.check import survey_grid
 from worlds.spec import World
 
 CHUNK = 16
+MAX_OUTPUT_BYTES = 16 * 2**30  # one survey's or trajectory's panoramas, before any is rendered
 MAX_TRAJECTORY_FRAMES = 200_000  # frames of one trajectory: about 2 hours of the paper's 30 fps video
 MAX_ATTEMPTS = 3  # renders of one chunk (the first and two retries) before the survey fails
 CHUNK_TIMEOUT_S = 600.0  # a worker silent this long on one chunk is taken for hung and killed
@@ -233,6 +235,13 @@ def render_poses(
     if workers > cores and not force_workers:  # each renders on one core: more only share them and cost memory
         logging.getLogger(__name__).warning("workers=%d capped at the %d cores", workers, cores)
         workers = cores
+    size = len(nodes["x"]) * camera.width * camera.height
+    if size > MAX_OUTPUT_BYTES:
+        raise ValueError(
+            f"{len(nodes['x']):,} panoramas of {camera.width} x {camera.height} make {size / 2**30:.1f} GiB, above "
+            f"the limit {MAX_OUTPUT_BYTES / 2**30:.0f} GiB (sim.render.survey.MAX_OUTPUT_BYTES); fewer nodes or a "
+            "smaller camera"
+        )
     no_rig = np.full(len(nodes["x"]), np.nan)
     poses = np.column_stack(
         [nodes["x"], nodes["y"], nodes["z"], nodes["heading"], nodes.get("rig_x", no_rig), nodes.get("rig_y", no_rig)]
@@ -295,9 +304,18 @@ def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
     """Make or check ``partial``; True when this call made it."""
     stamp = partial / "job.json"
     if partial.exists():
-        previous = json.loads(stamp.read_text()) if stamp.exists() else {}
-        if previous.get("key") == key:
+        try:
+            previous = json.loads(stamp.read_text())
+        except (OSError, ValueError):
+            previous = None  # missing or unreadable (a disk that filled while it was made)
+        if previous is not None and previous.get("key") == key:
             return False
+        if previous is None and not restart:
+            raise ValueError(
+                f"{partial} holds partial results whose record {stamp.name} cannot be read; "
+                "--restart discards them, or choose another output"
+            )
+        previous = previous or {}
         if not restart:
             differs = [
                 f"{k}: {previous.get('job', {}).get(k)!r} then, {v!r} now"
@@ -310,7 +328,7 @@ def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
             )
         shutil.rmtree(partial)
     partial.mkdir(parents=True)
-    stamp.write_text(json.dumps({"key": key, "job": job}))
+    write_json(stamp, {"key": key, "job": job})  # by rename: a stamp is whole or absent
     return True
 
 
@@ -457,9 +475,15 @@ def trajectory_nodes(
     facing the direction of travel, its corners rounded on ``corner_radius`` metres (a cart
     turns; 0 keeps sharp corners), with an optional sinusoidal heading wobble of ``wobble_deg``
     at ``wobble_hz`` (phase from ``seed``). ``both_directions`` appends the run back."""
-    if not speed > 0 or not fps > 0:
-        raise ValueError(f"speed={speed} and fps={fps} must both be positive")
+    for name, value in (("speed", speed), ("fps", fps)):
+        if not 0 < value < np.inf:
+            raise ValueError(f"{name}={value} must be a positive finite number")
+    for name, value in (("wobble_deg", wobble_deg), ("wobble_hz", wobble_hz), ("corner_radius", corner_radius)):
+        if not 0 <= value < np.inf:
+            raise ValueError(f"{name}={value} must be a finite number >= 0")
     pts = np.asarray(waypoints, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.isfinite(pts).all():
+        raise ValueError(f"waypoints must be at least two finite (x, y) points in metres; got {pts.tolist()}")
     frames = (2 if both_directions else 1) * (smooth_path(pts, corner_radius=corner_radius).length / (speed / fps) + 1)
     if not frames <= MAX_TRAJECTORY_FRAMES:
         raise ValueError(
