@@ -14,6 +14,7 @@ another key and is redone.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import hashlib
 import json
 import logging
@@ -23,9 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scenefam.errors import ScenefamError
 from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
-from sim.sweepcell import COLUMNS, cell_sensor, evaluate_cell
+from sim.sweepcell import COLUMNS, DESCRIPTIONS, cell_sensor, evaluate_cell
 from sim.sweepspec import Sweep, survey_world
 
 logger = logging.getLogger(__name__)
@@ -128,16 +128,11 @@ def evaluation_cells(sweep: Sweep, *, camera=None) -> list[dict]:
 
 def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     """Task: survey ``world`` into ``path`` (resumable, atomic; a finished file is reused)."""
-    import multiprocessing
-
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
 
-    if multiprocessing.current_process().daemon:
-        raise ScenefamError(
-            "this Dask worker is a daemon process and cannot start a render process: start workers "
-            "with DASK_DISTRIBUTED__WORKER__DAEMON=False (dask worker ADDRESS --nthreads 1)"
-        )
+    # on a daemonic worker (as `dask worker` and cluster managers start them) survey renders in
+    # the worker's own process; elsewhere in one render process of its own
     survey(world, path, camera=camera or PanoramaCamera(), gl=gl, workers=1, progress=False)
     return path
 
@@ -183,19 +178,28 @@ def run_sweep(
     """
     out = Path(out_dir)
     land_dir, cells_dir = out / "landscapes", out / "cells"
-    cells_dir.mkdir(parents=True, exist_ok=True)
-    land_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out / "sweep.json", sweep.to_dict())
     cells = evaluation_cells(sweep, camera=camera)
     todo = [c for c in cells if not (cells_dir / f"{c['key']}.json").exists()]  # written whole, by rename
-    if not todo:
-        log(f"sweep {sweep.name}: all {len(cells)} cells already done in {out}; nothing to compute")
-    else:
-        log(f"sweep {sweep.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
-        if scheduler == SERIAL:
-            _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress)
+    # connect before anything is written: a scheduler that does not answer leaves no folder
+    client = _connect(scheduler, workers, log) if todo and scheduler != SERIAL else None
+    try:
+        cells_dir.mkdir(parents=True, exist_ok=True)
+        land_dir.mkdir(parents=True, exist_ok=True)
+        write_json(out / "sweep.json", sweep.to_dict())
+        if not todo:
+            log(f"sweep {sweep.name}: all {len(cells)} cells already done in {out}; nothing to compute")
         else:
-            _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler, workers, log)
+            log(f"sweep {sweep.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
+            if client is None:
+                _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress)
+            else:
+                _run_dask(client, todo, sweep, land_dir, cells_dir, gl, camera, progress)
+    finally:
+        if client is not None:
+            cluster = client.cluster
+            client.close()
+            if cluster is not None:
+                cluster.close()
     rows = [row for c in cells for row in json.loads((cells_dir / f"{c['key']}.json").read_text())["rows"]]
     files = write_results(out, sweep, rows)
     return {"cells": len(cells), "computed": len(todo), "rows": len(rows), "files": files}
@@ -213,74 +217,88 @@ def _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
         evaluate_cell(rendered[land["key"]], cell, sweep, str(cells_dir))
 
 
-def _run_dask(todo, sweep, land_dir, cells_dir, gl, camera, progress, scheduler, workers, log) -> None:
+CONNECT_TIMEOUT_S = 5  # how long a scheduler address may take to answer before the sweep gives up
+
+
+def _connect(scheduler: str | None, workers: int | None, log):
+    """A Dask client: on a LocalCluster of ``workers`` processes (None), or connected to the
+    scheduler at ``scheduler`` within ``CONNECT_TIMEOUT_S``; a bad address is refused naming
+    ``--scheduler``."""
     try:
-        import dask
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster
     except ImportError:
         raise ImportError(
             "sweeps on Dask need the 'sweep' extra: pip install 'scenefam[sweep]' (or run with --scheduler serial)"
         ) from None
-    from tqdm import tqdm
-
     if not logger.isEnabledFor(logging.INFO):  # Dask's INFO chatter only with -v
         logging.getLogger("distributed").setLevel(logging.WARNING)
-    cluster, dashboard = None, _dashboard()
+    dashboard = _dashboard()
     if scheduler is None:
-        n = workers or os.cpu_count() or 1
-        # Render tasks start a render process of their own, which a daemonic worker may not.
-        with dask.config.set({"distributed.worker.daemon": False}):
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=dashboard,
-                silence_logs=logging.WARNING,
-            )
+        # workers as Dask starts them (daemonic): render tasks render in the worker's process
+        cluster = LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=dashboard,
+            silence_logs=logging.WARNING,
+        )
         client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    try:
         if dashboard is not None:
             log(f"Dask dashboard: {client.dashboard_link}")
-        renders, futures, settings = {}, [], _settings_by_landscape(todo)
-        for cell in todo:
-            land = cell["landscape"]
-            if land["key"] not in renders:
-                rendered = client.submit(
-                    render_landscape,
-                    land["spec"],
-                    str(land_dir / land["file"]),
-                    gl=gl,
-                    camera=camera,
-                    key=f"render-{land['key']}",
-                    pure=False,
-                )
-                renders[land["key"]] = client.submit(
-                    prepare_views, rendered, settings[land["key"]], key=f"views-{land['key']}", pure=False
-                )
-            futures.append(
-                client.submit(
-                    evaluate_cell,
-                    renders[land["key"]],
-                    cell,
-                    sweep,
-                    str(cells_dir),
-                    key=f"evaluate-{cell['key']}",
-                    pure=False,
-                )
+        return client
+    if "://" not in scheduler and ":" not in scheduler:
+        near = difflib.get_close_matches(scheduler, [SERIAL], n=1, cutoff=0.6)
+        hint = f"; did you mean {SERIAL!r}?" if near else ""
+        raise ValueError(
+            f"--scheduler {scheduler!r} is neither {SERIAL!r} nor a scheduler address (tcp://HOST:PORT){hint}"
+        )
+    try:
+        return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ValueError(
+            f"--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT_S} s ({exc}); give a "
+            f"running scheduler's address, or --scheduler {SERIAL}"
+        ) from None
+
+
+def _run_dask(client, todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    renders, futures, settings = {}, [], _settings_by_landscape(todo)
+    for cell in todo:
+        land = cell["landscape"]
+        if land["key"] not in renders:
+            rendered = client.submit(
+                render_landscape,
+                land["spec"],
+                str(land_dir / land["file"]),
+                gl=gl,
+                camera=camera,
+                key=f"render-{land['key']}",
+                pure=False,
             )
-        bar = tqdm(total=len(futures), desc=f"sweep {sweep.name}", unit="cell", disable=not progress)
-        try:
-            for future in as_completed(futures):
-                future.result()  # raises the task's own error, with its traceback
-                bar.update(1)
-        finally:
-            bar.close()
+            renders[land["key"]] = client.submit(
+                prepare_views, rendered, settings[land["key"]], key=f"views-{land['key']}", pure=False
+            )
+        futures.append(
+            client.submit(
+                evaluate_cell,
+                renders[land["key"]],
+                cell,
+                sweep,
+                str(cells_dir),
+                key=f"evaluate-{cell['key']}",
+                pure=False,
+            )
+        )
+    bar = tqdm(total=len(futures), desc=f"sweep {sweep.name}", unit="cell", disable=not progress)
+    try:
+        for future in as_completed(futures):
+            future.result()  # raises the task's own error, with its traceback
+            bar.update(1)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        bar.close()
 
 
 def _dashboard() -> str | None:
@@ -300,7 +318,7 @@ def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:
     table = pa.Table.from_pylist(rows, schema=_schema())
     with atomic_path(out / "results.parquet") as tmp:
         pq.write_table(table, tmp)
-    write_csv(out / "results.csv", list(COLUMNS), [["" if r[c] is None else r[c] for c in COLUMNS] for r in rows])
+    write_csv(out / "results.csv", list(COLUMNS), [[_csv(r[c]) for c in COLUMNS] for r in rows])
     summary = summarise(rows)
     write_json(out / "summary.json", {"sweep": sweep.name, "groups": summary})
     write_text(out / "summary.txt", _summary_text(sweep, summary))
@@ -308,65 +326,102 @@ def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:
     return ["results.parquet", "results.csv", "summary.json", "summary.txt", "sweep.png"]
 
 
+INTEGER_COLUMNS = ("seed", "resolution", "levels", "interval_deg", "views", "start_transect", "start_point", "T")
+INTEGER_COLUMNS += ("steps", "route_nodes")
+
+
 def _schema():
+    """The table's types, each column's description and unit as field metadata, and pandas
+    metadata that makes ``pandas.read_parquet`` read the integer columns as nullable integers."""
     import pyarrow as pa
 
     types = {
+        **{c: pa.int64() for c in INTEGER_COLUMNS},
         "clutter": pa.float64(),
         "dressing": pa.float64(),
-        "seed": pa.int64(),
-        "resolution": pa.int64(),
-        "levels": pa.int64(),
-        "interval_deg": pa.int64(),
         "divisor": pa.float64(),
-        "views": pa.int64(),
-        "start_transect": pa.int64(),
-        "start_point": pa.int64(),
         "success": pa.bool_(),
-        "T": pa.int64(),
         "D_m": pa.float64(),
-        "steps": pa.int64(),
         "end_distance_m": pa.float64(),
-        "route_nodes": pa.int64(),
         "aliasing_index": pa.float64(),
         "false_minimum_rate": pa.float64(),
+        "nearest_curve": pa.list_(pa.float64()),
     }
-    return pa.schema([(c, types.get(c, pa.string())) for c in COLUMNS])
+    fields = [
+        pa.field(c, types.get(c, pa.string()), metadata={"description": DESCRIPTIONS[c][0], "unit": DESCRIPTIONS[c][1]})
+        for c in COLUMNS
+    ]
+    pandas_type = {c: ("int64", "Int64") for c in INTEGER_COLUMNS} | {"success": ("bool", "boolean")}
+    pandas = {
+        "index_columns": [],
+        "column_indexes": [],
+        "columns": [
+            {
+                "name": c,
+                "field_name": c,
+                "pandas_type": pandas_type.get(c, ("object", "object"))[0],
+                "numpy_type": pandas_type.get(c, ("object", "object"))[1],
+                "metadata": None,
+            }
+            for c in COLUMNS
+        ],
+    }
+    return pa.schema(fields, metadata={"pandas": json.dumps(pandas), "scenefam.columns": json.dumps(DESCRIPTIONS)})
+
+
+def _csv(value):
+    """A value as results.csv holds it: empty for null, a list as JSON text."""
+    return "" if value is None else json.dumps(value) if isinstance(value, list) else value
 
 
 def summarise(rows: list[dict]) -> list[dict]:
-    """Per (world, resolution, clutter): success rate with a 95% Wilson interval over every run
-    (seeds, starts, settings), and the aliasing index and false-minimum rate over seeds and
-    routes with a 95% normal interval of their mean."""
-    groups: dict = {}
+    """Per (world, resolution, clutter, model): the success rate with a 95% Wilson interval over
+    every run (seeds, starts, settings); and, from the route rows of that world, resolution and
+    clutter (they measure SAD along the route, whatever the model), the aliasing index and the
+    false-minimum rate over seeds and routes with a 95% normal interval of their mean, given only
+    where there are at least 2 values. Numbers rounded to 4 decimals."""
+    routes: dict = {}
+    runs_by: dict = {}
     for r in rows:
-        groups.setdefault((r["world"], r["resolution"], r["clutter"]), []).append(r)
+        where = (r["world"], r["resolution"], r["clutter"])
+        if r["kind"] == "route":
+            routes.setdefault(where, []).append(r)
+        else:
+            runs_by.setdefault((*where, r["model"]), []).append(r)
+    keys = set(runs_by) | {(*w, None) for w in routes if not any(k[:3] == w for k in runs_by)}
     out = []
-    for (world, n, clutter), members in sorted(groups.items()):
-        runs = [r for r in members if r["kind"] == "run"]
+    for world, n, clutter, model in sorted(keys, key=lambda k: (k[0], k[1], -1 if k[2] is None else k[2], str(k[3]))):
+        runs = runs_by.get((world, n, clutter, model), [])
         wins = sum(r["success"] for r in runs)
         lo, hi = _wilson(wins, len(runs))
         entry = {
             "world": world,
             "resolution": n,
             "clutter": clutter,
+            "model": model,
             "runs": len(runs),
             "successes": wins,
-            "success_rate": wins / len(runs) if runs else None,
-            "success_ci95": [lo, hi],
+            "success_rate": _round(wins / len(runs)) if runs else None,
+            "success_ci95": [_round(lo), _round(hi)] if runs else None,
         }
         for measure in ("aliasing_index", "false_minimum_rate"):
-            values = [r[measure] for r in members if r["kind"] == "route" and r[measure] is not None]
+            values = [r[measure] for r in routes.get((world, n, clutter), []) if r[measure] is not None]
             mean = float(np.mean(values)) if values else None
-            half = float(1.96 * np.std(values, ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
-            entry[measure] = mean
-            lo, hi = (mean - half, mean + half) if values else (None, None)
-            if values and measure == "false_minimum_rate":  # a share: its interval stays within [0, 1]
-                lo, hi = max(0.0, lo), min(1.0, hi)
-            entry[f"{measure}_ci95"] = [lo, hi] if values else None
+            entry[measure] = _round(mean)
+            entry[f"{measure}_ci95"] = None  # one value has no interval
+            if len(values) >= 2:
+                half = float(1.96 * np.std(values, ddof=1) / np.sqrt(len(values)))
+                lo, hi = mean - half, mean + half
+                if measure == "false_minimum_rate":  # a share: its interval stays within [0, 1]
+                    lo, hi = max(0.0, lo), min(1.0, hi)
+                entry[f"{measure}_ci95"] = [_round(lo), _round(hi)]
             entry[f"{measure}_n"] = len(values)
         out.append(entry)
     return out
+
+
+def _round(value):
+    return None if value is None else round(float(value), 4)
 
 
 def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float | None, float | None]:
@@ -382,47 +437,61 @@ def _summary_text(sweep: Sweep, summary: list[dict]) -> str:
     lines = [
         f"sweep {sweep.name}: {sweep.description}".rstrip(": "),
         "",
-        "world  resolution  clutter  success (95% CI)  aliasing index  false-minimum rate",
+        "world  resolution  clutter  model  success (95% CI)  aliasing index  false-minimum rate",
     ]
+
+    def interval(ci):
+        return "" if ci is None else f" ({ci[0]:.2f}-{ci[1]:.2f})"
+
     for g in summary:
-        rate = (
-            "-"
-            if g["success_rate"] is None
-            else (f"{g['successes']}/{g['runs']} ({g['success_ci95'][0]:.2f}-{g['success_ci95'][1]:.2f})")
-        )
+        rate = "-" if g["success_rate"] is None else f"{g['successes']}/{g['runs']}{interval(g['success_ci95'])}"
         ai = "-" if g["aliasing_index"] is None else f"{g['aliasing_index']:.0f} (n={g['aliasing_index_n']})"
         fm = "-" if g["false_minimum_rate"] is None else f"{g['false_minimum_rate']:.3f}"
-        lines.append(f"{g['world']}  {g['resolution']}  {g['clutter']:.2f}  {rate}  {ai}  {fm}")
+        clutter = "spec" if g["clutter"] is None else f"{g['clutter']:.2f}"
+        lines.append(f"{g['world']}  {g['resolution']}  {clutter}  {g['model'] or '-'}  {rate}  {ai}  {fm}")
     return "\n".join(lines) + "\n"
 
 
 def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
-    """Success, aliasing index and false-minimum rate against clutter, a line per world and
-    resolution, with their 95% intervals."""
+    """Success, aliasing index and false-minimum rate against clutter: one panel row per world,
+    a line per resolution and model, each marker dodged sideways and its 95% interval drawn as
+    an error bar (so equal lines and single points stay visible)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    lines: dict = {}
-    for g in summary:
-        lines.setdefault((g["world"], g["resolution"]), []).append(g)
-    for (world, n), members in lines.items():
-        members = sorted(members, key=lambda g: g["clutter"])
-        x = [g["clutter"] for g in members]
-        label = f"{world} {n}x{n}"
-        for ax, key in zip(axes, ("success_rate", "aliasing_index", "false_minimum_rate")):
-            y = np.array([np.nan if g[key] is None else g[key] for g in members], float)
-            ci = [g["success_ci95"] if key == "success_rate" else g[f"{key}_ci95"] for g in members]
-            lo = np.array([np.nan if c is None or c[0] is None else c[0] for c in ci], float)
-            hi = np.array([np.nan if c is None or c[1] is None else c[1] for c in ci], float)
-            ax.plot(x, y, "o-", label=label)
-            ax.fill_between(x, lo, hi, alpha=0.2)
-    axes[0].set(title="recapitulation success (95% CI)", xlabel="clutter", ylim=(-0.02, 1.02))
-    axes[1].set(title="aliasing index along the routes, where minima exist (95% CI)", xlabel="clutter")
-    axes[2].set(title="false-minimum rate along the routes (95% CI)", xlabel="clutter")
-    axes[0].legend(fontsize=8)
+    worlds = sorted({g["world"] for g in summary})
+    fig, axes = plt.subplots(len(worlds), 3, figsize=(15, 3.8 * len(worlds)), squeeze=False)
+    series = sorted({(g["resolution"], g["model"] or "") for g in summary})
+    markers = "osD^v<>pP*X"
+    for row, world in zip(axes, worlds):
+        for k, (n, model) in enumerate(series):
+            members = sorted(
+                (g for g in summary if g["world"] == world and (g["resolution"], g["model"] or "") == (n, model)),
+                key=lambda g: -1 if g["clutter"] is None else g["clutter"],
+            )
+            if not members:
+                continue
+            dodge = 0.012 * (k - (len(series) - 1) / 2)
+            x = np.array([0.0 if g["clutter"] is None else g["clutter"] for g in members]) + dodge
+            label = f"{n}x{n}" + (f" {model}" if model else "")
+            for ax, key in zip(row, ("success_rate", "aliasing_index", "false_minimum_rate")):
+                y = np.array([np.nan if g[key] is None else g[key] for g in members], float)
+                ci = [g["success_ci95"] if key == "success_rate" else g[f"{key}_ci95"] for g in members]
+                lo = np.array([np.nan if c is None else c[0] for c in ci], float)
+                hi = np.array([np.nan if c is None else c[1] for c in ci], float)
+                ax.errorbar(
+                    x, y, yerr=[y - lo, hi - y], marker=markers[k % len(markers)], ls="-", capsize=3, label=label
+                )
+        row[0].set(title=f"{world}: recapitulation success (95% CI)", ylabel="share of runs that succeed")
+        row[0].set_ylim(-0.02, 1.02)
+        row[1].set(title=f"{world}: aliasing index along the routes", ylabel="aliasing index (SAD)")
+        row[2].set(title=f"{world}: false-minimum rate along the routes", ylabel="share of route views")
+        row[2].set_ylim(-0.02, 1.02)
+        for ax in row:
+            ax.set_xlabel("clutter level (markers dodged sideways)")
+        row[0].legend(fontsize=8)
     fig.suptitle(f"sweep {sweep.name}")
     fig.tight_layout()
     save_figure(fig, path, dpi=110)

@@ -5,7 +5,6 @@ plots, whose changes must not redo a study."""
 from __future__ import annotations
 
 import itertools
-import json
 import math
 from pathlib import Path
 
@@ -40,7 +39,44 @@ COLUMNS = (
     "aliasing_index",
     "false_minimum_rate",
     "nearest_curve",
+    "missing",
 )
+
+
+#: The data dictionary: each column's meaning and unit (also in results.parquet's schema).
+DESCRIPTIONS = {
+    "sweep": ("the sweep's name", ""),
+    "kind": ("'run' (one tracking run) or 'route' (measures along a route's training views)", ""),
+    "world": ("the world, as axes.worlds names it", ""),
+    "clutter": ("the world's clutter level (null: the spec's own)", "0..1"),
+    "dressing": ("the world's dressing level (null: the spec's own)", "0..1"),
+    "seed": ("the world's seed (clutter layout, textures)", ""),
+    "resolution": ("sensor side N (views are N x N)", "pixels"),
+    "levels": ("gray levels L of the views", ""),
+    "route": ("the route's name", ""),
+    "interval_deg": ("rotation search step (null on route rows)", "degrees"),
+    "divisor": ("threshold divisor (null on route rows)", ""),
+    "views": ("considered views per step, 1-5 (null on route rows)", ""),
+    "heading_policy": ("after a step, face the best bearing or the step's direction (null on route rows)", ""),
+    "edge_policy": ("what a run does when no considered view leads anywhere (null on route rows)", ""),
+    "model": ("the familiarity model, with its options that differ from the defaults (null on route rows)", ""),
+    "start_transect": ("the run's start node: transect, 1-based (null on route rows)", ""),
+    "start_point": ("the run's start node: point, 1-based (null on route rows)", ""),
+    "success": ("the run ended within 2 lattice points of the route's end (null on route rows)", ""),
+    "T": ("views considered in the run: the paper's time proxy (null on route rows)", "views"),
+    "D_m": ("sum over the chosen views of the distance to the nearest route node (null on route rows)", "m"),
+    "steps": ("steps taken; T counts the views considered on the way (null on route rows)", "steps"),
+    "end_distance_m": ("distance from where the run ended to the route's end (null on route rows)", "m"),
+    "failure_mode": ("how a failed run ended (null for a success and on route rows)", ""),
+    "route_nodes": ("nodes on the route", "nodes"),
+    "aliasing_index": ("Fig 11's aliasing index of the route's nearest-curve (null: see missing)", "SAD"),
+    "false_minimum_rate": (
+        "share of route views whose best match lies beyond their neighbours (null: see missing)",
+        "0..1",
+    ),
+    "nearest_curve": ("mean SAD of route views against those k = 0..25 steps away (route rows)", "SAD"),
+    "missing": ("why a value of this row is null where that is not plain from its kind", ""),
+}
 
 
 def cell_sensor(resolution: int, levels: int):
@@ -83,6 +119,11 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
             memory = route_memory(views, route, geometry=config.geometry)
             along = scenefam.sad_all_pairs(memory)
             curve = scenefam.nearest_curve(along, nearest=min(25, len(route) - 1))
+            missing = []
+            if math.isnan(curve.aliasing_index):
+                missing.append("aliasing_index: the nearest-curve has no local minimum along this route")
+            if len(route) < 4:
+                missing.append(f"false_minimum_rate: a route of {len(route)} nodes (it needs 4)")
             rows.append(
                 {
                     **base,
@@ -91,7 +132,8 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
                     "route_nodes": len(route),
                     "aliasing_index": None if math.isnan(curve.aliasing_index) else curve.aliasing_index,
                     "false_minimum_rate": scenefam.false_minimum_rate(along) if len(route) >= 4 else None,
-                    "nearest_curve": json.dumps([round(float(v), 3) for v in curve.mean]),
+                    "nearest_curve": [round(float(v), 3) for v in curve.mean],
+                    "missing": "; ".join(missing) or None,
                 }
             )
             heading = float(route.bearings_deg[0])
@@ -135,7 +177,7 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
                                     "D_m": round(result.D, 4),
                                     "steps": len(result.steps),
                                     "end_distance_m": round(result.end_distance, 4),
-                                    "failure_mode": result.failure_mode or "",
+                                    "failure_mode": result.failure_mode,
                                 }
                             )
     rows = [{c: row.get(c) for c in COLUMNS} for row in rows]

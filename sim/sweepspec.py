@@ -144,11 +144,6 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
     max_steps = data.get("max_steps", 400)
     if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
         raise SweepSpecError(source, "max_steps", f"{max_steps!r} must be a whole number >= 1")
-    unknown = [w for w in regions if w not in values["worlds"]]
-    if unknown:
-        raise SweepSpecError(
-            source, f"regions.{unknown[0]}", f"is not one of axes.worlds ({', '.join(values['worlds'])})"
-        )
     sweep = Sweep(
         name=name,
         description=str(data.get("description", "")),
@@ -166,7 +161,12 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
             f"asks for {sweep.n_runs():,} tracking runs, above the limit "
             f"{MAX_CELLS:,} (sim.sweepspec.MAX_CELLS); split the study",
         )
-    _check_worlds(sweep)
+    _check_worlds(sweep)  # the worlds first: a renamed world is reported as itself, not by its region
+    unknown = [w for w in regions if w not in values["worlds"]]
+    if unknown:
+        raise SweepSpecError(
+            source, f"regions.{unknown[0]}", f"is not one of axes.worlds ({', '.join(values['worlds'])})"
+        )
     return sweep
 
 

@@ -5,12 +5,14 @@ before any work with the file, the field and the value."""
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sim.cli import main
@@ -65,6 +67,47 @@ def test_serial_table_holds_every_run_and_route_measure(serial, spec_file):
     assert (serial / "sweep.png").stat().st_size > 0
 
 
+def test_the_table_is_typed_and_explains_itself(serial):
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    frame = pd.read_parquet(serial / "results.parquet")
+    for column in ("T", "steps", "views", "start_transect", "start_point", "route_nodes", "resolution"):
+        assert str(frame[column].dtype) == "Int64", column  # nullable integers, not floats
+    routes, runs = frame[frame.kind == "route"], frame[frame.kind == "run"]
+    assert routes["T"].isna().all() and runs["T"].notna().all()
+    assert runs.loc[runs.success.astype(bool), "failure_mode"].isna().all()  # null, not ''
+    assert routes["failure_mode"].isna().all() and routes["model"].isna().all()
+    assert all(isinstance(c, (list, np.ndarray)) and len(c) > 1 for c in routes["nearest_curve"])
+    assert (routes["aliasing_index"].isna() == routes["missing"].fillna("").str.contains("aliasing_index")).all()
+    schema = pq.read_schema(serial / "results.parquet")
+    assert schema.field("T").metadata[b"unit"] == b"views"
+    assert b"the paper's time proxy" in schema.field("T").metadata[b"description"]
+    assert b"T" in schema.metadata[b"scenefam.columns"]
+    summary = json.loads((serial / "summary.json").read_text())["groups"]
+    for g in summary:
+        assert g["aliasing_index_ci95"] is None or g["aliasing_index_n"] >= 2  # no interval from one value
+        lo, hi = g["success_ci95"]
+        assert lo <= g["success_rate"] <= hi and hi <= 1 and round(hi, 4) == hi
+
+
+def test_a_scheduler_that_does_not_answer_fails_fast_and_writes_nothing(spec_file, tmp_path, capsys):
+    from sim.cli import main
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]  # closed again: nothing listens there
+    out = tmp_path / "out"
+    begin = time.monotonic()
+    assert main(["sweep", str(spec_file), "-o", str(out), "--scheduler", f"tcp://127.0.0.1:{port}"]) == 2
+    assert time.monotonic() - begin < 10
+    err = capsys.readouterr().err
+    assert f"--scheduler tcp://127.0.0.1:{port}: no Dask scheduler answered within 5 s" in err
+    assert "--scheduler serial" in err and not out.exists()
+    assert main(["sweep", str(spec_file), "-o", str(out), "--scheduler", "seriall"]) == 2
+    assert "did you mean 'serial'?" in capsys.readouterr().err and not out.exists()
+
+
 def test_cells_read_the_views_the_views_task_cached(serial, spec_file):
     # One entry per (resolution, levels) beside each landscape: a cell whose sensor differed from
     # the views task's would have computed and cached views of its own.
@@ -117,7 +160,8 @@ def _dask(*args, env, cwd):
 
 
 def test_scheduler_with_two_workers_survives_a_killed_worker(serial, spec_file, tmp_path):
-    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    # workers exactly as `dask worker ADDRESS` starts them: daemonic, no setting of ours
+    env = {k: v for k, v in os.environ.items() if not k.startswith("DASK_")}
     address_file = tmp_path / "scheduler.json"
     procs = [
         _dask(
@@ -183,6 +227,11 @@ BAD = [
     ({"axes": {"worlds": ["lab"], "clutterr": [0.5]}}, "axes.clutterr", "did you mean 'clutter'"),
     ({"axes": {"worlds": ["lab"], "seeds": []}}, "axes.seeds", "non-empty list"),
     ({"axes": {"worlds": ["no_such_world"]}}, "axes.worlds[0]", "'no_such_world'"),
+    (  # a renamed world is reported as itself, before the region that still names its old name
+        {"axes": {"worlds": ["labb"]}, "regions": {"lab": {"transects": [1, 2], "points": [1, 2]}}},
+        "axes.worlds[0]",
+        "'labb'",
+    ),
     ({"axes": {"worlds": ["lab"], "clutter": [0.5, 1.5]}}, "axes.clutter[1]", "1.5 is not allowed"),
     ({"axes": {"worlds": ["lab"], "intervals": [7]}}, "axes.intervals[0]", "divides 360"),
     ({"axes": {"worlds": ["lab"], "edge_policies": ["jump"]}}, "axes.edge_policies[0]", "turn_back"),

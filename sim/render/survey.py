@@ -25,6 +25,7 @@ import os
 import shutil
 import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -65,25 +66,51 @@ def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_n
         conn.send(("ready", None))
         while (task := conn.recv()) is not None:
             index, poses = task
-            target = Path(partial) / f"chunk_{index:06d}.npy"
-            tmp = target.with_suffix(".tmp.npy")
             try:
-                out = np.stack(
-                    [
-                        renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry))
-                        for x, y, z, h, rx, ry in poses
-                    ]
-                )
-                buffer = io.BytesIO()
-                np.save(buffer, out)
-                with open(tmp, "wb") as fh:  # plain writes: a full disk is an OSError with its errno
-                    fh.write(buffer.getbuffer())
-                os.replace(tmp, target)
+                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npy")
             except Exception as exc:  # a full disk, a renderer error: the same again on a retry
-                tmp.unlink(missing_ok=True)
                 conn.send(("failed", f"{type(exc).__name__}: {exc}"))
                 return
             conn.send(("done", index))
+
+
+def _render_chunk(renderer, poses, target: Path) -> None:
+    """Render one chunk's poses into ``target`` (.npy, by rename; nothing left on failure)."""
+    tmp = target.with_suffix(".tmp.npy")
+    try:
+        out = np.stack(
+            [renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses]
+        )
+        buffer = io.BytesIO()
+        np.save(buffer, out)
+        with open(tmp, "wb") as fh:  # plain writes: a full disk is an OSError with its errno
+            fh.write(buffer.getbuffer())
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+_HERE = threading.Lock()  # one in-process render at a time: a GL context per process, not per thread
+
+
+def _render_here(todo: list, args: tuple, on_done) -> None:
+    """Render every chunk of ``todo`` in this process, one renderer for all of them: for a
+    daemonic process (a Dask worker as ``dask worker`` or a cluster manager starts it), which
+    may not start render processes of its own."""
+    from sim.render import make_renderer
+
+    world, camera, gl, renderer_name, partial = args
+    os.environ.setdefault("LP_NUM_THREADS", "0")  # rasterise in the calling thread
+    with _HERE, make_renderer(world, renderer_name, camera=camera, gl=gl) as renderer:
+        for index, poses in todo:
+            try:
+                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npy")
+            except Exception as exc:
+                raise RenderWorkerError(
+                    f"chunk {index} (poses {index * CHUNK}..{index * CHUNK + len(poses) - 1}) failed: "
+                    f"{type(exc).__name__}: {exc}"
+                ) from exc
+            on_done(index)
 
 
 def _ending(exitcode: int | None, hung: bool) -> str:
@@ -345,10 +372,12 @@ def _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers
             disable=not progress,
         )
         sizes = {i: len(p) for i, p in chunks}
+        args = (world, camera, gl, renderer, str(partial))
         try:
-            _render_chunks(
-                todo, workers, (world, camera, gl, renderer, str(partial)), lambda index: bar.update(sizes[index])
-            )
+            if multiprocessing.current_process().daemon:  # no children allowed: render here
+                _render_here(todo, args, lambda index: bar.update(sizes[index]))
+            else:
+                _render_chunks(todo, workers, args, lambda index: bar.update(sizes[index]))
         finally:
             bar.close()
 
