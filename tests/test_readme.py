@@ -58,3 +58,12 @@ def test_sweep_spec_example_is_a_valid_sweep():
     spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
     full, quick = sweep_from_dict(spec, source="README.md"), sweep_from_dict(spec, source="README.md", quick=True)
     assert full.n_runs() == 3 * 3 * 2 * 2 * 2 and quick.clutter == (0.0, 1.0)
+
+
+def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():
+    from sim.sweepcell import COLUMNS, DESCRIPTIONS
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "DESIGN.md").read_text()
+    for column in COLUMNS:
+        meaning, unit = DESCRIPTIONS[column]
+        assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
