@@ -197,25 +197,30 @@ def _aliasing(model, scenes: np.ndarray) -> dict:
 
 def _plot(path, results: dict, resolutions) -> None:
     plt = _plt()
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4))
-    marks = dict(zip(results, "osD^v<>"))
-    for name, by_n in results.items():
-        ns = list(by_n)
-        kw = {"marker": marks[name], "label": name}
-        axes[0].plot(ns, [by_n[n]["fig7_successes"] / by_n[n]["fig7_starts"] for n in ns], **kw)
-        axes[1].plot(ns, [by_n[n]["rearranged_successes"] / by_n[n]["fig7_starts"] for n in ns], **kw)
-        axes[2].plot(ns, [by_n[n]["fig10_D_m"] for n in ns], **kw)
-        for n in ns:
-            if by_n[n]["fig10_success"]:
-                axes[2].plot(n, by_n[n]["fig10_D_m"], marker=marks[name], color="k", ms=3, ls="none")
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4.4))
+    names = list(results)
+    for k, name in enumerate(names):
+        by_n = results[name]
+        ns = np.array([int(n) for n in by_n], float)
+        x = ns * (1 + 0.02 * (k - (len(names) - 1) / 2))  # dodged, so equal lines stay visible
+        rows = list(by_n.values())
+        kw = {"marker": "osD^v<>"[k % 7], "color": f"C{k}", "label": name}
+        axes[0].plot(x, [r["fig7_successes"] / r["fig7_starts"] for r in rows], **kw)
+        axes[1].plot(x, [r["rearranged_successes"] / r["fig7_starts"] for r in rows], **kw)
+        axes[2].plot(x, [r["fig10_D_m"] for r in rows], **kw)
+        reached = [(xi, r["fig10_D_m"]) for xi, r in zip(x, rows) if r["fig10_success"]]
+        if reached:
+            axes[2].plot(*zip(*reached), "o", color="k", ms=3, ls="none")
         for c, style in zip(CORRIDORS, ("-", ":")):
-            axes[3].plot(ns, [by_n[n][f"{c}_false_minimum_rate"] for n in ns], ls=style, **{**kw, "label": None})
-    axes[0].set(title="Fig 7 route: share of starts that reach the end", ylim=(-0.05, 1.05))
-    axes[1].set(title="trained in the lab, run rearranged", ylim=(-0.05, 1.05))
-    axes[2].set(title="Fig 10 cart path: D (m; black dot: reached the end)", ylabel="D (m)")
-    axes[3].set(title=f"false-minimum rate: {CORRIDORS[0]} solid, {CORRIDORS[1]} dotted", ylim=(-0.05, 1.05))
+            axes[3].plot(x, [r[f"{c}_false_minimum_rate"] for r in rows], ls=style, **{**kw, "label": None})
+    axes[0].set(title="Fig 7's route:\nshare of starts reaching the end", ylim=(-0.05, 1.05))
+    axes[1].set(title="trained in the lab, run in lab_rearranged:\nshare of starts reaching the end")
+    axes[1].set_ylim(-0.05, 1.05)
+    axes[2].set(title="Fig 10's cart path, months later:\nD (black dot: reached the end)", ylabel="D (m)")
+    axes[3].set(title=f"false-minimum rate\n{CORRIDORS[0]} solid, {CORRIDORS[1]} dotted", ylim=(-0.05, 1.05))
     for ax in axes:
-        ax.set(xlabel="sensor N (px)", xticks=list(resolutions))
+        ax.set(xlabel="sensor N (px)", xscale="log", xticks=list(resolutions), xticklabels=list(map(str, resolutions)))
+        ax.minorticks_off()
     axes[0].set_ylabel("share of starts")
     axes[1].set_ylabel("share of starts")
     axes[3].set_ylabel("share of scenes")
