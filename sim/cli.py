@@ -319,16 +319,7 @@ def _cmd_run(args) -> int:
     if len(start) == 2:  # face along the route's first leg
         (xa, ya), (xb, yb) = waypoints[:2]
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
-    tracker = _tracker(
-        args,
-        scenefam.SensorConfig(resolution=args.resolution, levels=args.levels),
-        interval_deg=args.interval,
-        divisor=args.threshold,
-        views=args.views,
-        max_steps=args.max_steps,
-        heading_policy=args.heading_policy,
-        edge_policy=args.edge_policy,
-    )
+    tracker = _tracker(args, scenefam.SensorConfig(resolution=args.resolution, levels=args.levels))
     try:
         config = RunConfig(
             tracker=tracker, step_m=args.step, learn_every_m=args.learn_every, corner_radius_m=args.corner_radius
@@ -385,8 +376,9 @@ def _model_args(parser) -> None:
     )
 
 
-def _tracker(args, sensor, **settings):
-    """The one TrackerConfig of a command's flags; a bad value is named by its flag."""
+def _tracker(args, sensor):
+    """The one TrackerConfig of a command's flags (``track``'s and ``run``'s share their names);
+    a bad value is named by its flag."""
     import scenefam
     from scenefam.models import make_model
     from scenefam.tracking import LearningWalk
@@ -411,6 +403,15 @@ def _tracker(args, sensor, **settings):
         except (TypeError, ValueError) as exc:
             raise ValueError(f"--learning-walk {args.learning_walk!r}: {exc}") from None
     flags = {"interval_deg": "--interval", "divisor": "--threshold", "views": "--views", "max_steps": "--max-steps"}
+    settings = {
+        "interval_deg": args.interval,
+        "divisor": args.threshold,
+        "views": args.views,
+        "max_steps": args.max_steps,
+        "heading_policy": args.heading_policy,
+        "edge_policy": args.edge_policy,
+        "threshold_reference": getattr(args, "threshold_reference", "mean_sad"),  # run has no such flag
+    }
     try:
         return scenefam.TrackerConfig(sensor=sensor, model=model, learning_walk=walk, **settings)
     except (TypeError, ValueError) as exc:  # said with the flag and the value as given
@@ -528,17 +529,7 @@ def _cmd_track(args) -> int:
     guard_output("--video", args.video, folder=False, inputs=inputs)
     guard_output("-o", args.output, folder=True, inputs=inputs, writes=("track.json", "runs.csv", "track_map.png"))
     config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry)
-    tracker = _tracker(
-        args,
-        config,
-        interval_deg=args.interval,
-        divisor=args.threshold,
-        views=args.views,
-        max_steps=args.max_steps,
-        heading_policy=args.heading_policy,
-        edge_policy=args.edge_policy,
-        threshold_reference=args.threshold_reference,
-    )
+    tracker = _tracker(args, config)
     with open_landscape(args.landscape) as land:
         lattice = land.lattice()
         metadata = land.metadata

@@ -19,6 +19,30 @@ from sim.render import RenderOptions
 PATH = [(6.06, 1.64), (6.06, 5.45), (1.45, 5.45), (1.45, 1.6), (2.25, 1.3)]
 
 
+def cart_path(world, target: Path, *, frames: int, corner_radius: float, options: dict):
+    """The pushed cart's ``frames`` frames along ``PATH`` in ``world``, rendered into ``target``
+    (reused when up to date): (panoramas, (n, 2) positions, headings)."""
+    from sim.io.landscape_file import open_landscape
+    from sim.render.survey import path_length, render_trajectory
+
+    render_trajectory(
+        world,
+        PATH,
+        target,
+        speed=path_length(PATH, corner_radius=corner_radius) / (frames - 1),
+        fps=1.0,
+        corner_radius=corner_radius,
+        **options,
+        progress=False,
+    )
+    with open_landscape(target) as traj:
+        return (
+            traj.panoramas[()],
+            np.column_stack([traj.nodes["x"], traj.nodes["y"]]),
+            np.asarray(traj.nodes["heading"]),
+        )
+
+
 def run(
     survey: SurveyViews,
     out: Path,
@@ -35,29 +59,16 @@ def run(
     laboratory ("months later"), the cart turning its corners on ``corner_radius`` metres,
     recapitulated on the original survey with views 1-3."""
     import worlds
-    from sim.io.landscape_file import open_landscape
     from sim.render.camera import PanoramaCamera
-    from sim.render.survey import path_length, render_trajectory
+    from sim.render.survey import path_length
 
     lat = survey.lattice
     later = months_later(worlds.load_world(world_name), seed=8)
     length = path_length(PATH, corner_radius=corner_radius)
-    traj_file = out / "fig10_trajectory.h5"
     options = render.survey_options(PanoramaCamera(**survey.camera()))
-    render_trajectory(
-        later,
-        PATH,
-        traj_file,
-        speed=length / (frames - 1),
-        fps=1.0,
-        corner_radius=corner_radius,
-        **options,
-        progress=False,
+    frame_panos, frame_xy, frame_heading = cart_path(
+        later, out / "fig10_trajectory.h5", frames=frames, corner_radius=corner_radius, options=options
     )
-    with open_landscape(traj_file) as traj:
-        frame_panos = traj.panoramas[()]
-        frame_xy = np.column_stack([traj.nodes["x"], traj.nodes["y"]])
-        frame_heading = traj.nodes["heading"]
     route = route_from_frames(lat, frame_xy, frame_heading)
     nearest = route.nodes
     rows, panels, outcome = [], [], {}

@@ -14,7 +14,7 @@ from scenefam.models import make_model
 from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_frames, route_memory, track
 from sim.experiments.base import SurveyViews, months_later, save, starts_outside_goal
 from sim.experiments.fig7 import ROUTE
-from sim.experiments.fig10 import PATH
+from sim.experiments.fig10 import cart_path
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.paths import CORNER_RADIUS_M
@@ -63,9 +63,7 @@ def run(
     from scenefam.tracking import route_from_waypoints
     from sim.agents.tracker import same_lattice
     from sim.experiments.corridors import file_views, render_path
-    from sim.io.landscape_file import open_landscape
     from sim.render.camera import PanoramaCamera
-    from sim.render.survey import path_length, render_trajectory
     from sim.render.survey import survey as run_survey
 
     for name in models:
@@ -80,20 +78,13 @@ def run(
     moved = SurveyViews.load(moved_file, regions=("lab",))
     same_lattice(lat, moved.lattice, "the lab survey", "the rearranged lab's survey")
     later = months_later(worlds.load_world("lab"), seed=8)
-    traj_file = render_trajectory(
+    frame_panos, frame_xy, frame_heading = cart_path(
         later,
-        PATH,
         cache / f"models-cart-{later.spec_hash()[:10]}-f{frames}.h5",
-        speed=path_length(PATH, corner_radius=CORNER_RADIUS_M) / (frames - 1),
-        fps=1.0,
+        frames=frames,
         corner_radius=CORNER_RADIUS_M,
-        **options,
-        progress=False,
+        options=options,
     )
-    with open_landscape(traj_file) as traj:
-        frame_panos = traj.panoramas[()]
-        frame_xy = np.column_stack([traj.nodes["x"], traj.nodes["y"]])
-        frame_heading = np.asarray(traj.nodes["heading"])
     corridor_files = {
         name: render_path(
             worlds.load_world(name),

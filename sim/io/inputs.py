@@ -16,7 +16,7 @@ def regular_file(path, what: str, *, max_bytes: int | None = None, inside=None) 
     try:
         info = p.stat()
     except FileNotFoundError:
-        raise ValueError(f"{what} {p}: no such file") from None
+        raise ValueError(f"{what} {p}: cannot read it (no such file)") from None
     except OSError as exc:
         raise ValueError(f"{what} {p}: cannot be read ({exc.strerror})") from None
     if not stat.S_ISREG(info.st_mode):
