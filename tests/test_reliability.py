@@ -46,10 +46,12 @@ def no_hang():
     signal.signal(signal.SIGALRM, old)
 
 
-def _landscape(path, n=4):
+def _landscape(path, n=12):
+    """A survey file of ``n`` noise panoramas on a lattice 4 points wide."""
     nodes = {c: np.zeros(n) for c in COLUMNS}
-    nodes["transect"], nodes["point"] = np.ones(n), np.arange(1, n + 1)
-    write_landscape(path, np.zeros((n, 8, 16), np.uint8), nodes, kind="survey", metadata={})
+    nodes["transect"], nodes["point"] = np.arange(n) // 4 + 1, np.arange(n) % 4 + 1
+    panoramas = np.random.default_rng(0).integers(0, 255, (n, 8, 16), dtype=np.uint8)
+    write_landscape(path, panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0, 0]}})
     return path
 
 
@@ -125,6 +127,15 @@ def test_an_existing_output_file_may_be_written_again(tmp_path):
     guard_output("-o", done, folder=False)  # the folder holding it is what must be writable
     with pytest.raises(ValueError, match="is a file, so nothing can be written below it"):
         guard_output("-o", done / "x.h5", folder=False)
+
+
+def test_a_finished_video_is_written_again_to_the_same_path(tmp_path, capsys):
+    _landscape(tmp_path / "L.h5")
+    argv = ["track", str(tmp_path / "L.h5"), "--route", "1,1;3,4", "--start", "2,1", "--resolution", "10"]
+    video = tmp_path / "v.mp4"
+    for k in range(2):  # the second run used to stop at "v.mp4 is a file, so nothing can be written below it"
+        assert main([*argv, "-o", str(tmp_path / f"o{k}"), "--video", str(video)]) == 0, capsys.readouterr().err
+    assert video.read_bytes()[4:8] == b"ftyp"
 
 
 def test_an_unreadable_stamp_is_named_and_discarded_by_restart(tmp_path):
