@@ -122,24 +122,35 @@ def _drive(x_by_pixel: np.ndarray, connections: np.ndarray, out: np.ndarray) -> 
                 acc[v] += src[v]
 
 
-@numba.njit(parallel=True, nogil=True, cache=True)
+@numba.njit(nogil=True, cache=True)
 def _novelty(drive: np.ndarray, weights: np.ndarray, k: int, out: np.ndarray) -> None:
-    # per view: the k-th largest drive by partition, then the weights of the cells above it
-    # and of the lowest-indexed cells at it until k are active
+    # Drives are whole gray-level sums, so the k-th largest of each view comes from a histogram
+    # of its drives; then the weights of the cells above it and of the lowest-indexed cells at
+    # it until k are active. Cell-major passes read the (cells, views) array in order.
     n_cells, n_views = drive.shape
-    for v in numba.prange(n_views):
-        column = drive[:, v].copy()
-        kth = np.partition(column, n_cells - k)[n_cells - k]
-        total, above = 0.0, 0
-        for c in range(n_cells):
-            if drive[c, v] > kth:
-                total += weights[c]
-                above += 1
-        need = k - above
-        for c in range(n_cells):
-            if need == 0:
-                break
-            if drive[c, v] == kth:
-                total += weights[c]
-                need -= 1
-        out[v] = total
+    top = 0
+    for c in range(n_cells):
+        for v in range(n_views):
+            top = max(top, int(drive[c, v]))
+    counts = np.zeros((n_views, top + 1), np.int64)
+    for c in range(n_cells):
+        for v in range(n_views):
+            counts[v, int(drive[c, v])] += 1
+    kth = np.empty(n_views, np.int64)
+    need = np.empty(n_views, np.int64)  # how many cells at the k-th value are active
+    for v in range(n_views):
+        above = 0
+        level = top
+        while above + counts[v, level] < k:
+            above += counts[v, level]
+            level -= 1
+        kth[v], need[v] = level, k - above
+    out[:] = 0.0
+    for c in range(n_cells):
+        for v in range(n_views):
+            d = int(drive[c, v])
+            if d > kth[v]:
+                out[v] += weights[c]
+            elif d == kth[v] and need[v] > 0:
+                out[v] += weights[c]
+                need[v] -= 1
