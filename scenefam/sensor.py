@@ -304,13 +304,15 @@ def quantize(image: ArrayLike, *, levels: int) -> np.ndarray:
 
 
 def preprocess(
-    image: ArrayLike, *, resolution: int, levels: int, geometry: str, equalize: bool = True, histeq: str = "masked"
+    image: ArrayLike, *, resolution: int, levels: int, geometry: str, equalize: bool = True, histeq: str = "matlab"
 ) -> np.ndarray:
     """A camera image already in ``geometry`` (a square donut, or an unwrapped panorama) to a view.
 
     Colour images are converted to gray; a polar image must be square (see ``crop_square``).
-    ``histeq`` is the equalisation (``SensorConfig.histeq``): ``masked`` equalises the pixels
-    inside the inscribed circle of a polar image, ``matlab`` the whole image as MATLAB does.
+    ``histeq`` is the equalisation (``SensorConfig.histeq``, whose default it shares, so an
+    image of one's own is equalised as the pipeline equalises a render): ``matlab`` the whole
+    image as MATLAB's ``histeq`` does (the paper's), ``masked`` the pixels inside the inscribed
+    circle of a polar image.
     """
     resolution = _checks.integer("resolution", resolution, minimum=2)
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)

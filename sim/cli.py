@@ -70,6 +70,15 @@ def _cmd_world(args) -> int:
     world = worlds.load_world(args.name)  # checks it
     if args.action == "check":
         print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
+        if world.survey is not None:  # the lattice a sweep author writes routes and starts on
+            ox, oy = world.survey.origin
+            for g in world.survey.regions:
+                n = (g.transects[1] - g.transects[0] + 1) * (g.points[1] - g.points[0] + 1)
+                print(
+                    f"  region {g.name}: transects {g.transects[0]}-{g.transects[1]}, points {g.points[0]}-"
+                    f"{g.points[1]} ({n} nodes), pitch {world.survey.pitch:g} m, transect 1 point 1 at "
+                    f"({ox:g}, {oy:g}) m"
+                )
         if args.explain:
             from worlds.spec import BUILTIN_DIR, explain_extends
 

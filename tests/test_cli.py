@@ -55,6 +55,10 @@ def test_world_show_draws_a_plan_and_check_reports(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["world", "check", "glc_f2"]) == 0
     assert "glc_f2: ok" in capsys.readouterr().out
+    assert main(["world", "check", "lab_corridor"]) == 0  # each region's lattice, for writing routes
+    out = capsys.readouterr().out
+    assert "region lab: transects 1-40, points 1-45 (1800 nodes), pitch 0.127 m" in out
+    assert "region corridor: transects 51-70, points 1-45 (900 nodes)" in out
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\nspaces = 3\n')
     assert main(["world", "check", str(bad)]) == 2

@@ -24,9 +24,18 @@ def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
         polar = scenefam.polar_from_panorama(room.panorama(float(x), 1.0), size=160)
         cv2.imwrite(str(folder / f"view_{k:02d}.png"), polar)
     monkeypatch.chdir(tmp_path)
-    exec(compile(code, "README.md", "exec"), {})
+    names: dict = {}
+    exec(compile(code, "README.md", "exec"), names)
     out = capsys.readouterr().out
     assert "most distinctive view: view_" in out and "RIDF p50 = " in out
+    # the example's defaults are the pipeline's: its views equal views made with SensorConfig's settings
+    config = scenefam.SensorConfig(resolution=40, levels=10)
+    for f, view in zip(names["files"], names["views"]):
+        image = scenefam.crop_square(cv2.imread(str(f), cv2.IMREAD_GRAYSCALE))
+        pipeline = scenefam.preprocess(
+            image, resolution=40, levels=10, geometry="polar", equalize=config.equalize, histeq=config.histeq
+        )
+        np.testing.assert_array_equal(view, pipeline)
 
 
 def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
