@@ -294,7 +294,8 @@ class LiveSource:
         self.route_xy = np.asarray(route_xy, float)
         self.pitch = lattice.pitch if lattice is not None else 0.127
         self.free = standing_room(live.world)
-        self._cache: dict = {}
+        self._views: dict = {}
+        self._found: dict = {}
 
     def step(self, position, bearing_deg: float):
         x, y = position
@@ -308,9 +309,13 @@ class LiveSource:
 
     def evaluate(self, position, context):
         key = self.key(position)
-        if key not in self._cache:  # a revisited place is not rendered again
-            self._cache[key] = self.live.view(position[0], position[1], 0.0, self.config)
-        return self.learned.evaluate(self._cache[key], interval_deg=self.interval, context=context)
+        if key not in self._views:  # a revisited place is not rendered again
+            self._views[key] = self.live.view(position[0], position[1], 0.0, self.config)
+        if self.learned.sequential:  # the answer depends on the context: searched each time
+            return self.learned.evaluate(self._views[key], interval_deg=self.interval, context=context)
+        if key not in self._found:  # nor searched again, when the answer cannot change
+            self._found[key] = self.learned.evaluate(self._views[key], interval_deg=self.interval)[:2]
+        return (*self._found[key], context)
 
     def _offsets(self, position):
         return self.route_xy - np.asarray(position, float)
