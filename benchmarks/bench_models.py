@@ -17,25 +17,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
 import numpy as np
+from bench_sad import timed  # the same timer: a warm-up call, then the median of the repeats
 
 import scenefam
 from scenefam.models import FourierAmplitude, InfoMax, MushroomBody, PerfectMemory, SequenceMemory
 from scenefam.models.fourier import ring_samples
 from scenefam.models.infomax import initial_weights, standardise
-
-
-def timed(fn, repeats: int):
-    result = fn()  # JIT compilation and first touch stay out of the timings
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
 
 
 def turned(views, angles):

@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.config import MAX_STEPS
 from scenefam.errors import ScenefamError
 from scenefam.models import MODELS, make_model
 from scenefam.tracking import iter_track, route_from_waypoints
@@ -21,7 +20,12 @@ class GuiError(ScenefamError, ValueError):
     """A user's input the page refuses, said so that a user can act on it."""
 
 
-_LABELS = {"divisor": "threshold divisor", "interval_deg": "rotation interval", "views": "considered views"}
+_LABELS = {
+    "divisor": "threshold divisor",
+    "interval_deg": "rotation interval",
+    "views": "considered views",
+    "max_steps": "max steps",
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,8 +57,6 @@ class GuiSettings:
             problems.append(f"rotation interval = {self.interval} degrees must divide 360 (1, 2, 3, 4, 5, 6, 8, ...)")
         if self.views not in (3, 5):
             problems.append(f"considered views = {self.views} must be 3 or 5")
-        if not 1 <= self.max_steps <= MAX_STEPS:
-            problems.append(f"max steps = {self.max_steps} must be from 1 to {MAX_STEPS}")
         if self.model not in MODELS:
             problems.append(f"familiarity model {self.model!r} must be one of {', '.join(MODELS)}")
         if not problems:

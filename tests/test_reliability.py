@@ -85,8 +85,8 @@ def test_a_huge_sweep_region_is_refused_before_anything_is_listed():
 def test_a_world_name_that_is_a_path_is_refused(tmp_path, capsys, name):
     spec = tmp_path / "w.toml"
     spec.write_text(f"name = {json.dumps(name)}\n{ROOM}")
-    _fails(capsys, ["world", "check", str(spec)], "name: ")
-    assert "must be a plain name" in (main(["world", "check", str(spec)]) == 2 and capsys.readouterr().err)
+    err = _fails(capsys, ["world", "check", str(spec)], "name: ")
+    assert "must be a plain name" in err
 
 
 # 3. an output may not replace an input, a spec it extends, or a built-in spec
@@ -112,10 +112,10 @@ def test_outputs_never_replace_their_inputs(tmp_path, capsys, monkeypatch):
 
 # 4. the local cluster's dashboard listens on the loopback address it prints
 def test_the_sweep_dashboard_listens_on_loopback_only():
+    pytest.importorskip("bokeh", reason="without bokeh a sweep starts no dashboard at all")
     from sim.sweep import _dashboard
 
-    address = _dashboard()
-    assert address is None or address.startswith("127.0.0.1:")
+    assert _dashboard() == "127.0.0.1:0"  # any free port, on the loopback address only
 
 
 # 5. a finished file may be written again; an unreadable stamp is discarded by --restart
@@ -283,7 +283,8 @@ def test_messages_name_the_file_and_the_flag(tmp_path, capsys):
     with open_landscape(damaged) as land, pytest.raises(LandscapeError, match="damaged.h5: its panoramas cannot be"):
         land.panoramas[()]
     (tmp_path / "folder").mkdir()
-    _fails(capsys, ["world", "show", "lab", "-o", str(tmp_path / "folder")], "-o ")
+    err = _fails(capsys, ["world", "show", "lab", "-o", str(tmp_path / "folder")], "-o ")
+    assert "folder is a folder; give a file name" in err
     bob = tmp_path / "bob"
     bob.mkdir()
     outside = tmp_path / "elsewhere.csv"

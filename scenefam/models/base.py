@@ -51,6 +51,14 @@ class FamiliarityModel(abc.ABC):
         return f"{self.name}({', '.join(changed)})" if changed else self.name
 
 
+def training_views(memory: ArrayLike) -> np.ndarray:
+    """The training views a model learns: a stack of at least one uint8 view, contiguous."""
+    mem = _checks.views("memory", memory)
+    if mem.shape[0] == 0:
+        raise ValueError("memory must hold at least one view; got 0")
+    return np.ascontiguousarray(mem)
+
+
 class Learned(abc.ABC):
     """A model's learned state over views of one shape and geometry."""
 

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
-from scenefam.models.base import FamiliarityModel, Learned
+from scenefam.models.base import FamiliarityModel, Learned, training_views
 from scenefam.rotation import RotationMatch, angles_for_interval
 
 
@@ -33,9 +33,7 @@ class FourierAmplitude(FamiliarityModel):
         _checks.integer("harmonics", self.harmonics, minimum=1, maximum=1024)
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "FourierLearned":
-        mem = _checks.views("memory", memory)
-        if mem.shape[0] == 0:
-            raise ValueError("memory must hold at least one view; got 0")
+        mem = training_views(memory)
         return FourierLearned(self, mem, geometry)
 
 

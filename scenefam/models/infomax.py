@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
-from scenefam.models.base import FamiliarityModel, Learned
+from scenefam.models.base import FamiliarityModel, Learned, training_views
 from scenefam.sensor import circular_mask
 
 
@@ -43,9 +43,7 @@ class InfoMax(FamiliarityModel):
         _checks.integer("seed", self.seed, minimum=0)
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "InfoMaxLearned":
-        mem = _checks.views("memory", memory)
-        if mem.shape[0] == 0:
-            raise ValueError("memory must hold at least one view; got 0")
+        mem = training_views(memory)
         pixels = input_pixels(mem.shape[1:], geometry)
         n_in = int(pixels.size)
         hidden = n_in if self.hidden is None else self.hidden

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
-from scenefam.models.base import FamiliarityModel, Learned
+from scenefam.models.base import FamiliarityModel, Learned, training_views
 from scenefam.models.infomax import input_pixels
 
 
@@ -53,9 +53,7 @@ class MushroomBody(FamiliarityModel):
         return max(1, int(round(self.active_fraction * self.kenyon_cells)))
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "MushroomLearned":
-        mem = _checks.views("memory", memory)
-        if mem.shape[0] == 0:
-            raise ValueError("memory must hold at least one view; got 0")
+        mem = training_views(memory)
         pixels = input_pixels(mem.shape[1:], geometry)
         rng = np.random.default_rng(self.seed)
         connections = rng.integers(0, pixels.size, size=(self.kenyon_cells, self.inputs_per_cell)).astype(np.int32)

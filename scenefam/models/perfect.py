@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
-from scenefam.models.base import FamiliarityModel, Learned, MatchTable, NodeTable, best_turns
+from scenefam.models.base import FamiliarityModel, Learned, MatchTable, NodeTable, best_turns, training_views
 from scenefam.rotation import RotationMatch, angles_for_interval, rotation_search, rotations
 from scenefam.sad import min_sad, sad_matrix
 
@@ -26,16 +26,17 @@ class PerfectMemory(FamiliarityModel):
     reference: ClassVar[str] = "Gaffin & Brayfield 2016; Baddeley, Graham, Husbands & Philippides 2012"
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "PerfectLearned":
-        return PerfectLearned(self, _memory(memory), geometry)
+        return PerfectLearned(self, training_views(memory), geometry)
 
 
 class PerfectLearned(Learned):
     """The memory itself: the rotation search is the core's (``scenefam.rotation_search``), so
     results equal the paper's algorithm exactly, memory indices and ties included."""
 
-    def __init__(self, model: FamiliarityModel, memory: np.ndarray, geometry: str):
-        super().__init__(model, memory, geometry)
-        self.memory = memory
+    @property
+    def memory(self) -> np.ndarray:
+        """The training views themselves: perfect memory's whole learned state."""
+        return self.training_views
 
     @property
     def nbytes(self) -> int:
@@ -111,7 +112,7 @@ class SequenceMemory(FamiliarityModel):
             )
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "SequenceLearned":
-        return SequenceLearned(self, _memory(memory), geometry)
+        return SequenceLearned(self, training_views(memory), geometry)
 
 
 class SequenceLearned(PerfectLearned):
@@ -169,10 +170,3 @@ class SequenceTable(NodeTable):
             self._found[node] = (best[0], bearing[0])
         context = self.learned.initial_context() if context is None else context
         return self.learned.choose(*self._found[node], context)
-
-
-def _memory(memory: ArrayLike) -> np.ndarray:
-    mem = _checks.views("memory", memory)
-    if mem.shape[0] == 0:
-        raise ValueError("memory must hold at least one view; got 0")
-    return np.ascontiguousarray(mem)

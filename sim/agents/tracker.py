@@ -70,7 +70,7 @@ def landscape_table(land, views, learned, *, config: scenefam.SensorConfig, inte
         learned = PerfectMemory().learn(learned, geometry=config.geometry)
     if not isinstance(learned, PerfectLearned) or learned.sequential:
         return learned.table(views, interval_deg=interval_deg)
-    memory = np.ascontiguousarray(learned.memory)
+    memory = learned.memory
 
     def compute():
         match = learned.search(views, interval_deg=interval_deg)
