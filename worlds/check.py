@@ -7,10 +7,18 @@ import dataclasses
 import numpy as np
 
 from worlds.furniture import TYPES, base_height, object_size
-from worlds.model import OUTDOOR_APRON, world_parts
+from worlds.model import world_parts
 from worlds.spec import World, WorldSpecError
 
 NODE_CLEARANCE = 0.03  # metres between a survey node's camera and any surface
+
+
+def node_clearance(world: World) -> float:
+    """The clearance a camera keeps from every surface: ``NODE_CLEARANCE``, or half the camera's
+    height where that is less (an ant's eye 1 cm above the ground is not in the ground)."""
+    return min(NODE_CLEARANCE, world.camera_height / 2)
+
+
 OUTSIDE_TOLERANCE = 0.02
 MAX_LIGHTS = 8
 # Lengths outside these are typos (a room of 1e300 m renders black; 1e-300 m textures break the
@@ -197,7 +205,7 @@ def check_world(world: World) -> None:
         corners = [(obj.position[0] + a * hx, obj.position[1] + b * hy) for a in (-1, 1) for b in (-1, 1)]
         # Outdoor ground runs on beyond the walkway strip itself.
         if not any(
-            all(sp.contains(x, y, -(OUTDOOR_APRON if sp.outdoor else OUTSIDE_TOLERANCE)) for x, y in corners)
+            all(sp.contains(x, y, -(sp.apron if sp.outdoor else OUTSIDE_TOLERANCE)) for x, y in corners)
             for sp in world.spaces
         ):
             problems.append(
@@ -392,21 +400,22 @@ def _check_survey(world: World, problems: list) -> None:
             )
         )
     z = world.camera_height
+    clearance = node_clearance(world)
     points = np.column_stack([xy, np.full(len(xy), z)])
     by_x = np.argsort(xy[:, 0], kind="stable")
     xs = xy[by_x, 0]
     for part in world_parts(world):
         # only the nodes within the part's reach are tested, found in the nodes sorted by x
-        reach = float(np.hypot(*part.size[:2])) / 2 + max(part.size) + NODE_CLEARANCE
+        reach = float(np.hypot(*part.size[:2])) / 2 + max(part.size) + clearance
         near = by_x[np.searchsorted(xs, part.center[0] - reach) : np.searchsorted(xs, part.center[0] + reach, "right")]
         near = near[np.abs(xy[near, 1] - part.center[1]) <= reach]
-        hits = np.sort(near[part.contains_many(points[near], NODE_CLEARANCE) & inside[near]])
+        hits = np.sort(near[part.contains_many(points[near], clearance) & inside[near]])
         for k in hits[:3]:
             problems.append(
                 (
                     "survey",
                     f"node (transect {lattice.transects[k]}, point {lattice.points[k]}) at "
                     f"[{xy[k, 0]:.3f}, {xy[k, 1]:.3f}, {z}] collides with {part.name} "
-                    f"(within {NODE_CLEARANCE} m)",
+                    f"(within {clearance:g} m)",
                 )
             )

@@ -1,11 +1,14 @@
-"""World to a ``trimesh.Scene`` (for pyrender and geometric queries), and line-of-sight tests."""
+"""World to a ``trimesh.Scene`` (for pyrender and geometric queries), line-of-sight tests, and
+which points lie inside a mesh's closed bodies."""
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 
 from worlds.furniture import Part
-from worlds.model import world_parts
+from worlds.model import mesh_soups, mesh_soups_of, world_parts
 from worlds.spec import World
 
 
@@ -43,7 +46,63 @@ def to_trimesh(world: World):
     for part in world_parts(world):
         colour = part.rgb if part.rgb is not None else world.material(part.material).color
         scene.add_geometry(part_mesh(part, colour), geom_name=part.name)
+    for mesh, soups in mesh_soups(world):
+        for k, soup in enumerate(soups):
+            scene.add_geometry(soup_mesh(soup), geom_name=f"{mesh.name}/{k}")
     return scene
+
+
+def soup_mesh(soup):
+    """A soup as a trimesh with a colour per face, in both windings (the files mix them); a
+    texture is drawn as its mean colour (pyrender is the second renderer; MuJoCo draws it)."""
+    import trimesh
+
+    tris = np.concatenate([soup.triangles, soup.triangles[:, ::-1]])
+    colours = soup.colours if soup.texture is None else soup.colours * soup.texture.reshape(-1, 3).mean(0) / 255
+    mesh = trimesh.Trimesh(tris.reshape(-1, 3), np.arange(3 * len(tris)).reshape(-1, 3), process=False)
+    rgba = np.column_stack([np.round(np.concatenate([colours, colours]) * 255), np.full(len(tris), 255)])
+    mesh.visual.face_colors = rgba.astype(np.uint8)
+    return mesh
+
+
+@functools.lru_cache(maxsize=16)
+def _closed_bodies(meshes) -> list[np.ndarray]:
+    """The triangles (n, 3, 3) of each watertight body of the world's meshes: the only mesh
+    geometry a point can be inside (a blade of grass or a scanned wall has no inside)."""
+    import trimesh
+
+    bodies = []
+    for mesh in meshes:
+        for soup in mesh_soups_of(mesh):
+            whole = trimesh.Trimesh(soup.triangles.reshape(-1, 3), np.arange(3 * len(soup)).reshape(-1, 3))
+            bodies += [b.triangles for b in whole.split(only_watertight=True)]
+    return bodies
+
+
+def inside_meshes(world: World, points) -> np.ndarray:
+    """For (n, 3) points, whether each lies inside a closed body of the world's meshes: a ray
+    straight up from it crosses that body's surface an odd number of times."""
+    points = np.asarray(points, np.float64).reshape(-1, 3)
+    out = np.zeros(len(points), bool)
+    for tris in _closed_bodies(world.meshes):
+        a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
+        lo, hi = tris[:, :, :2].min(1), tris[:, :, :2].max(1)
+        for k, p in enumerate(points):
+            near = np.flatnonzero((lo <= p[:2]).all(1) & (hi >= p[:2]).all(1))
+            if near.size == 0:
+                continue
+            # barycentric coordinates of the point's x, y in each nearby triangle seen from above
+            v0, v1 = (b - a)[near, :2], (c - a)[near, :2]
+            v2 = p[:2] - a[near, :2]
+            det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
+            ok = np.abs(det) > 1e-15
+            det = np.where(ok, det, 1.0)
+            u = (v2[:, 0] * v1[:, 1] - v2[:, 1] * v1[:, 0]) / det
+            v = (v0[:, 0] * v2[:, 1] - v0[:, 1] * v2[:, 0]) / det
+            hit = ok & (u >= 0) & (v >= 0) & (u + v < 1)
+            z = a[near, 2] + u * (b - a)[near, 2] + v * (c - a)[near, 2]
+            out[k] ^= bool(np.count_nonzero(hit & (z > p[2])) % 2)
+    return out
 
 
 class Occluders:

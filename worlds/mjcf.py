@@ -29,7 +29,7 @@ import numpy as np
 
 from worlds.furniture import Part
 from worlds.lighting import ambient_level, attenuation_coefficients, lit_bound
-from worlds.model import shell_parts, world_parts
+from worlds.model import mesh_soups, shell_parts, world_parts
 from worlds.rig import rig_parts
 from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles
@@ -37,8 +37,9 @@ from worlds.textures import GRAIN_TILE, grain_image, png_bytes, texture_image
 
 SHADOW_MAP = 256  # texels: shadows cost about 12x the render time even at this size (README)
 CAMERA = "panorama"  # the one camera every renderer moves to each face
-# MuJoCo scales its clipping planes by the model extent; fixing the extent makes znear 1 mm.
+# MuJoCo scales its clipping planes by the model extent, fixed here so that they are known.
 EXTENT = 10.0
+NEAR_M = 0.01  # the near clip in metres, or a quarter of the camera height where that is less
 DEFAULT_RGB = (0.5, 0.5, 0.5)
 # Box edges no longer than this (metres) get one quad; longer ones MuJoCo's grid.
 COARSE_BELOW = 0.5
@@ -50,6 +51,8 @@ PALETTE_WIDTH = 4096  # texels in the one-row palette: at most this many plain c
 # The survey rig's geoms are named rig_{frame}_...: the renderer moves the "track" ones to each
 # node's track and the "car" ones under the camera, and hides both where a pose has no rig.
 RIG_FRAMES = ("track", "car")
+MESH_PALETTE_SIDE = 256  # a mesh's triangle colours, quantised to 8 bits, as texels of a square palette
+SKY_FACE = 64  # texels per side of each face of a graded sky's cube map
 
 
 def _f(values) -> str:
@@ -111,11 +114,8 @@ def to_mjcf(
     assets: dict[str, bytes] = {}
     asset_lines = []
     parts = world_parts(world)
-    if any(s.outdoor for s in world.spaces):
-        sky = _f(world.sky_color)
-        asset_lines.append(
-            f'<texture name="sky" type="skybox" builtin="flat" rgb1="{sky}" rgb2="{sky}" width="16" height="16"/>'
-        )
+    if open_air(world):
+        _sky(world, assets, asset_lines)
     ambient = ambient_level(world)
     textured: dict[str, float] = {}  # textured material -> texrepeat
     for name, mat in world.materials:
@@ -150,6 +150,10 @@ def to_mjcf(
             f'diffuse="{diffuse}" specular="0 0 0" ambient="0 0 0" castshadow="{shadow}" '
             f'attenuation="{falloff}" {beam}/>'
         )
+    if not world.lights:
+        # MuJoCo lights a model that has no light of its own (about 0.3 of every plain colour):
+        # one dark lamp keeps an unlit world to its materials' emission alone.
+        body.append('<light name="dark" pos="0 0 1" diffuse="0 0 0" specular="0 0 0" ambient="0 0 0"/>')
     grain = world.surface_detail > 0
     if grain:
         assets["tex_grain.png"] = png_bytes(grain_image(world.surface_detail, world.seed))
@@ -158,6 +162,7 @@ def to_mjcf(
         _merged(world, parts, textured, ambient, assets, asset_lines, body)
     else:
         _primitives(world, parts, ambient, asset_lines, body)
+    _meshes(world, ambient, assets, asset_lines, body)
     _rig(world, ambient, assets, asset_lines, body, merge=merge)
     body.append(f'<camera name="{CAMERA}" pos="0 0 0" fovy="{fovy_deg:.9g}"/>')
     xml = "\n".join(
@@ -171,7 +176,7 @@ def to_mjcf(
             f'    <quality shadowsize="{SHADOW_MAP if world.shadows else 0}" offsamples="0" numquads="{NUMQUADS}" '
             f'numslices="{NUMSLICES}" '
             f'numstacks="{NUMSTACKS}"/>',
-            '    <map znear="0.001" zfar="60"/>',
+            f'    <map znear="{min(NEAR_M, world.camera_height / 4) / EXTENT:.6g}" zfar="60"/>',
             "  </visual>",
             "  <asset>",
             *("    " + line for line in asset_lines),
@@ -184,6 +189,129 @@ def to_mjcf(
         ]
     )
     return xml, assets
+
+
+def open_air(world: World) -> bool:
+    """Whether the sky shows: an outdoor space or a mesh world."""
+    return bool(world.meshes) or any(s.outdoor for s in world.spaces)
+
+
+def sky_colour(world: World, elevation_deg) -> np.ndarray:
+    """The sky's colour (..., 3) at elevations in degrees: ``sky_color`` at and below the horizon,
+    graded linearly in elevation to ``sky_zenith`` straight up (uniform without a zenith colour)."""
+    e = np.clip(np.asarray(elevation_deg, np.float64) / 90.0, 0.0, 1.0)[..., None]
+    zenith = world.sky_zenith if world.sky_zenith is not None else world.sky_color
+    return np.asarray(world.sky_color) + e * (np.asarray(zenith) - np.asarray(world.sky_color))
+
+
+def _sky(world: World, assets: dict[str, bytes], asset_lines: list[str]) -> None:
+    if world.sky_zenith is None:
+        sky = _f(world.sky_color)
+        asset_lines.append(
+            f'<texture name="sky" type="skybox" builtin="flat" rgb1="{sky}" rgb2="{sky}" width="16" height="16"/>'
+        )
+        return
+    # A cube map in MuJoCo's cross layout: the side faces graded by each texel's elevation, the
+    # top and bottom faces by their distance from the face's centre.
+    n = SKY_FACE
+    c = (np.arange(n) + 0.5) / n * 2 - 1
+    u, v = np.meshgrid(c, -c)  # v up the image
+    side = sky_colour(world, np.degrees(np.arctan2(v, np.hypot(u, 1.0))))
+    top = sky_colour(world, np.degrees(np.arctan2(1.0, np.hypot(u, v))))
+    bottom = sky_colour(world, -np.degrees(np.arctan2(1.0, np.hypot(u, v))))
+    image = np.zeros((3 * n, 4 * n, 3))
+    image[:n, n : 2 * n] = top
+    image[2 * n :, n : 2 * n] = bottom
+    for k in range(4):
+        image[n : 2 * n, k * n : (k + 1) * n] = side
+    assets["tex_sky.png"] = png_bytes(np.round(image * 255).astype(np.uint8))
+    asset_lines.append(
+        '<texture name="sky" type="skybox" file="tex_sky.png" gridsize="3 4" gridlayout=".U..LFRB.D.."/>'
+    )
+
+
+def _meshes(world: World, ambient: float, assets: dict[str, bytes], asset_lines: list[str], body: list[str]) -> None:
+    """The spec's meshes: each triangle drawn in both windings (scans and the ant world mix
+    them, and MuJoCo culls back faces), cut by floor cells; plain colours as texels of one
+    palette (a triangle's three corners sample its texel's centre, so its colour is exact to
+    8 bits), textures as their own materials."""
+    plain: list[tuple[Triangles, np.ndarray]] = []
+    textured: list[tuple[Triangles, np.ndarray, np.ndarray]] = []
+    for mesh, soups in mesh_soups(world):
+        for soup in soups:
+            tris, keep = _two_sided(soup.triangles, soup.uv)
+            colours = np.concatenate([soup.colours[keep], soup.colours[keep]])
+            if soup.texture is None:
+                plain.append((tris, colours))
+            else:
+                textured.append((tris, colours[0], soup.texture))
+    geoms: list[tuple[str, Triangles]] = []
+    if plain:
+        tris = Triangles.concatenate([t for t, _ in plain])
+        quantised = np.round(np.concatenate([c for _, c in plain]) * 255).astype(np.uint8)
+        palette, texel = np.unique(quantised, axis=0, return_inverse=True)
+        side = MESH_PALETTE_SIDE
+        if len(palette) > side * side:
+            raise ValueError(f"{world.name}: meshes with {len(palette)} colours; the palette holds {side * side}")
+        rows = max(1, -(-len(palette) // side))
+        image = np.zeros((rows, side, 3), np.uint8)
+        image.reshape(-1, 3)[: len(palette)] = palette
+        texel = texel.reshape(-1)
+        uv = np.empty((len(tris), 3, 2))
+        uv[:, :, 0] = ((texel % side + 0.5) / side)[:, None]
+        uv[:, :, 1] = ((texel // side + 0.5) / rows)[:, None]
+        assets["tex_meshpalette.png"] = png_bytes(image)
+        asset_lines.append('<texture name="tex_meshpalette" type="2d" file="tex_meshpalette.png"/>')
+        asset_lines.append(
+            '<material name="_meshpalette" texture="tex_meshpalette" texrepeat="1 1" texuniform="false" '
+            f'rgba="1 1 1 1" specular="0" shininess="0" reflectance="0" emission="{ambient:.6g}"/>'
+        )
+        geoms += [("_meshpalette", cut) for cut in _by_cell(Triangles(tris.vertices, tris.normals, uv))]
+    for k, (tris, colour, texture) in enumerate(textured):
+        assets[f"tex_mesh_{k}.png"] = png_bytes(texture)
+        asset_lines.append(f'<texture name="tex_mesh_{k}" type="2d" file="tex_mesh_{k}.png"/>')
+        asset_lines.append(
+            f'<material name="_meshtex_{k}" texture="tex_mesh_{k}" texrepeat="1 1" texuniform="false" '
+            f'rgba="{_f(colour)} 1" specular="0" shininess="0" reflectance="0" emission="{ambient:.6g}"/>'
+        )
+        geoms += [(f"_meshtex_{k}", cut) for cut in _by_cell(tris)]
+    for n, (material, tris) in enumerate(geoms):
+        flat = tris.vertices.reshape(-1, 3)
+        origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
+        name = f"mesh_{n}"
+        assets[f"{name}.msh"] = msh_bytes(tris, origin)
+        asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
+        body.append(
+            f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" material="{material}" '
+            'contype="0" conaffinity="0"/>'
+        )
+
+
+def _two_sided(triangles: np.ndarray, uv: np.ndarray | None) -> tuple[Triangles, np.ndarray]:
+    """Triangles and the same triangles wound the other way, each with its face normal, and
+    which triangles were kept (those of no area are dropped)."""
+    normal = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    length = np.linalg.norm(normal, axis=1)
+    keep = length > 1e-12
+    triangles, normal = triangles[keep], normal[keep] / length[keep, None]
+    uv = np.zeros((len(triangles), 3, 2)) if uv is None else uv[keep]
+    back = triangles[:, ::-1]
+    normals = np.repeat(normal[:, None], 3, axis=1)
+    both = Triangles(
+        np.concatenate([triangles, back]), np.concatenate([normals, -normals]), np.concatenate([uv, uv[:, ::-1]])
+    )
+    return both, keep
+
+
+def _by_cell(tris: Triangles) -> list[Triangles]:
+    """``tris`` cut by the floor cell of each triangle's centroid (``CELL_M``), cells in order."""
+    centre = tris.vertices.mean(axis=1)
+    cell = np.floor(centre[:, :2] / CELL_M).astype(np.int64)
+    keys, which = np.unique(cell, axis=0, return_inverse=True)
+    which = which.reshape(-1)
+    return [
+        Triangles(tris.vertices[which == k], tris.normals[which == k], tris.uv[which == k]) for k in range(len(keys))
+    ]
 
 
 def _plain_material(name: str, rgb, emission: float, ambient: float, grain: float, *, merge: bool) -> str:

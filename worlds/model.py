@@ -1,15 +1,21 @@
 """A world's geometry: the shell of every space (floor, walls cut by openings, ceiling) and the
-parts of every object, clutter included, as one list of primitive parts."""
+parts of every object, clutter included, as one list of primitive parts; and its meshes'
+triangles in world coordinates."""
 
 from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
 
 from worlds.clutter import clutter_objects
 from worlds.dressing import surface_parts, wall_objects
 from worlds.furniture import Part, object_parts
-from worlds.spec import Object, Space, World
+from worlds.meshfile import Soup, read_mesh, transform_soups
+from worlds.spec import Mesh, Object, Space, World
 
 FLOOR_THICKNESS = 0.05
-OUTDOOR_APRON = 40.0  # metres of ground beyond an outdoor space's edges
 
 
 def all_objects(world: World) -> list[Object]:
@@ -65,7 +71,7 @@ def _wall_parts(space: Space, side: str) -> list[Part]:
 
 def shell_parts(space: Space) -> list[Part]:
     (x0, y0), (x1, y1) = space.min, space.max
-    grow = OUTDOOR_APRON if space.outdoor else space.wall_thickness
+    grow = space.apron if space.outdoor else space.wall_thickness
     floor = Part(
         name=f"{space.name}/floor",
         shape="box",
@@ -97,3 +103,23 @@ def world_parts(world: World) -> list[Part]:
         parts.extend(object_parts(obj, material=obj.material, seed=world.seed, ceiling=ceiling))
         parts.extend(surface_parts(world, obj, ceiling=ceiling))
     return parts
+
+
+@functools.lru_cache(maxsize=16)
+def mesh_soups_of(mesh: Mesh) -> tuple[Soup, ...]:
+    """One mesh entry's soups in world coordinates, coloured; read once per process."""
+    soups = transform_soups(
+        read_mesh(mesh.path, format=mesh.format), scale=mesh.scale, yaw_deg=mesh.yaw, offset=mesh.offset
+    )
+    tint = np.asarray(mesh.tint)
+    out = []
+    for soup in soups:
+        base = np.broadcast_to(np.asarray(mesh.color), soup.colours.shape) if mesh.color is not None else soup.colours
+        out.append(dataclasses.replace(soup, colours=np.ascontiguousarray(base * tint)))
+    return tuple(out)
+
+
+def mesh_soups(world: World) -> list[tuple[Mesh, tuple[Soup, ...]]]:
+    """Each of the world's meshes with its triangles in world coordinates and their colours
+    (the file's or the entry's, times its tint); read once per process."""
+    return [(mesh, mesh_soups_of(mesh)) for mesh in world.meshes]

@@ -12,6 +12,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import re
 import tomllib
 from pathlib import Path
@@ -30,6 +31,8 @@ MAX_REPEAT_COUNT = 10_000  # copies one [[repeat]] or [[lights]] entry makes
 MAX_CLUTTER_OBJECTS = 5_000  # [clutter] max_objects
 MAX_LIGHT_INTENSITY = 100.0  # a lamp's nominal intensity (the lab's are 0.14-0.3): above it, a typo
 MAX_SURVEY_NODES = 500_000  # nodes over all survey regions (the paper's whole survey: 2,816)
+MAX_MESHES = 64  # [[meshes]] entries in one world
+UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}  # a mesh file's length unit
 
 
 class WorldSpecError(ValueError):
@@ -73,6 +76,7 @@ class Space:
     walls: tuple[str, ...] = SIDES
     openings: tuple[Opening, ...] = ()
     outdoor: bool = False
+    apron: float = 40.0  # outdoor: metres of ground beyond the space's edges (0: the ground ends at them)
 
     def wall_length(self, side: str) -> float:
         """Interior length of a wall: x extent for the north and south walls, y for east and west."""
@@ -125,6 +129,29 @@ class Survey:
 
 
 @dataclasses.dataclass(frozen=True)
+class Mesh:
+    """A triangle mesh read from a file (``worlds.meshfile``): scaled by ``units``, turned ``yaw``
+    compass degrees about the origin, then moved by ``offset``; each triangle coloured by the
+    file (or ``color``), times ``tint``. ``sha256`` is the file's, so a spec's hash follows its
+    data; ``path`` (the file as found) is where it was read and is not part of the spec."""
+
+    name: str
+    file: str  # as the spec gives it: relative to the spec's folder, absolute, or with ${VARIABLES}
+    sha256: str
+    format: str = "auto"
+    units: str = "m"
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw: float = 0.0
+    color: tuple[float, float, float] | None = None
+    tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    path: str = ""
+
+    @property
+    def scale(self) -> float:
+        return UNITS[self.units]
+
+
+@dataclasses.dataclass(frozen=True)
 class Trajectory:
     name: str
     waypoints: tuple[tuple[float, float], ...]
@@ -164,7 +191,9 @@ class World:
     camera_height: float = 1.28
     ambient: float | str = "room"  # uniform light; "room": the rooms' inter-reflected light (worlds.lighting)
     sky_color: tuple[float, float, float] = (0.75, 0.85, 0.95)
+    sky_zenith: tuple[float, float, float] | None = None  # a sky graded from sky_color (horizon) to this
     objects: tuple[Object, ...] = ()
+    meshes: tuple[Mesh, ...] = ()
     lights: tuple[Light, ...] = ()
     survey: Survey | None = None
     trajectories: tuple[Trajectory, ...] = ()
@@ -185,6 +214,8 @@ class World:
         """A plain, JSON-ready dict of the spec (without its source path)."""
         data = _plain(dataclasses.asdict(self))
         data.pop("source")
+        for mesh in data["meshes"]:
+            mesh.pop("path")  # where the file lies here: the same data elsewhere is the same world
         return data
 
     def spec_hash(self) -> str:
@@ -355,8 +386,11 @@ def _space(r: _Reader) -> Space:
         walls=tuple(walls),
         openings=tuple(_opening(o) for o in r.tables("openings")),
         outdoor=r.bool("outdoor", False),
+        apron=r.float("apron", 40.0, minimum=0.0, maximum=1000.0),
     )
     r.finish()
+    if "apron" in r.table and not s.outdoor:
+        raise r.error("apron", "is only for an outdoor space (outdoor = true)")
     if not (s.max[0] > s.min[0] and s.max[1] > s.min[1]):
         raise r.error("max", f"{list(s.max)} must exceed min {list(s.min)} in x and y (a positive size)")
     if not s.outdoor and not s.ceiling_material:
@@ -466,6 +500,59 @@ def _survey(r: _Reader) -> Survey:
     return s
 
 
+_VARIABLE = re.compile(r"\$(\w+)|\$\{([^}]*)\}")
+
+
+def _mesh_path(r: _Reader, file: str) -> Path:
+    """The file a mesh entry names: ${VARIABLES} from the environment, ``~``, then relative to the
+    spec's folder; a regular file within the size limit."""
+    from worlds.meshfile import MAX_MESH_FILE_BYTES
+
+    for match in _VARIABLE.finditer(file):
+        name = match.group(1) or match.group(2)
+        if not os.environ.get(name):
+            raise r.error(
+                "file",
+                f"{file!r} needs the environment variable {name}, which is not set: set it to the folder "
+                f"that holds the data (export {name}=/path/to/data)",
+            )
+    text = os.path.expanduser(os.path.expandvars(file))
+    path = Path(text)
+    if not path.is_absolute():
+        spec = Path(r.source)
+        path = (spec.parent if spec.suffix == ".toml" else Path.cwd()) / path
+    if not path.is_file():
+        raise r.error(
+            "file", f"{file!r}: {path} " + ("does not exist" if not path.exists() else "is not a regular file")
+        )
+    size = path.stat().st_size
+    if size > MAX_MESH_FILE_BYTES:
+        raise r.error("file", f"{path} is {size:,} bytes, above the limit {MAX_MESH_FILE_BYTES:,}")
+    return path
+
+
+def _mesh(r: _Reader) -> Mesh:
+    from worlds.meshfile import FORMATS
+
+    file = r.str("file", required=True)
+    path = _mesh_path(r, file)
+    color = r._get("color", "file", False)[0]
+    m = Mesh(
+        name=r.str("name", required=True),
+        file=file,
+        sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
+        format=r.str("format", "auto", choices=FORMATS),
+        units=r.str("units", "m", choices=tuple(UNITS)),
+        offset=r.vec("offset", 3, (0.0, 0.0, 0.0)),
+        yaw=r.float("yaw", 0.0, minimum=-360.0, maximum=360.0),
+        color=None if color == "file" else r.vec("color", 3, unit=True),
+        tint=r.vec("tint", 3, (1.0, 1.0, 1.0), unit=True),
+        path=str(path),
+    )
+    r.finish()
+    return m
+
+
 def _trajectory(r: _Reader) -> Trajectory:
     pts = r._get("waypoints", None, True)[0]
     if not isinstance(pts, list) or len(pts) < 2 or not all(isinstance(p, list) and len(p) == 2 for p in pts):
@@ -554,7 +641,9 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         shadows=r.bool("shadows", False),
         surface_detail=r.float("surface_detail", 0.0, minimum=0.0, maximum=0.8),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
+        sky_zenith=r.vec("sky_zenith", 3, None, unit=True),
         spaces=tuple(_space(s) for s in r.tables("spaces")),
+        meshes=tuple(_mesh(m) for m in r.tables("meshes")),
         materials=materials,
         objects=tuple(objects),
         lights=tuple(light for table in r.tables("lights") for light in _lights(table)),
@@ -569,7 +658,14 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     )
     r.finish()
     if not world.spaces:
-        raise WorldSpecError(source, "spaces", "a world needs at least one space ([[spaces]])")
+        raise WorldSpecError(
+            source, "spaces", "a world needs at least one space ([[spaces]]; an outdoor one for a mesh's ground)"
+        )
+    if len(world.meshes) > MAX_MESHES:
+        raise WorldSpecError(source, "meshes", f"{len(world.meshes)} entries; at most {MAX_MESHES}")
+    names = [m.name for m in world.meshes]
+    if len(set(names)) < len(names):
+        raise WorldSpecError(source, "meshes", f"names must differ; got {names}")
     return world
 
 

@@ -20,7 +20,8 @@ from scenefam.models import Learned, PerfectMemory
 from scenefam.models.perfect import PerfectLearned
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, training_memory
 from sim.render.live import LiveWorld
-from worlds.check import NODE_CLEARANCE, in_world
+from worlds.check import in_world, node_clearance
+from worlds.mesh import inside_meshes
 from worlds.model import world_parts
 
 
@@ -258,11 +259,16 @@ def landscape_source(
 def standing_room(world):
     """A test ``free((x, y))``: whether the camera, at the world's camera height, can stand
     there (inside the world and clear of its geometry)."""
-    z = world.camera_height
+    z, clearance = world.camera_height, node_clearance(world)
     parts = [p for p in world_parts(world) if p.center[2] - max(p.size) <= z <= p.center[2] + max(p.size)]
+    solid = bool(world.meshes)
 
     def free(position) -> bool:
-        return in_world(world, *position) and not any(p.contains((*position, z), NODE_CLEARANCE) for p in parts)
+        return (
+            in_world(world, *position)
+            and not any(p.contains((*position, z), clearance) for p in parts)
+            and not (solid and inside_meshes(world, [(*position, z)])[0])
+        )
 
     return free
 
