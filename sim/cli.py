@@ -70,6 +70,15 @@ def _cmd_world(args) -> int:
     world = worlds.load_world(args.name)  # checks it
     if args.action == "check":
         print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
+        from worlds.model import mesh_soups
+
+        for mesh, soups in mesh_soups(world):
+            tris = np.concatenate([s.triangles for s in soups]).reshape(-1, 3)
+            lo, hi = tris.min(0), tris.max(0)
+            print(
+                f"  mesh {mesh.name}: {len(tris) // 3:,} triangles from {mesh.path}, x {lo[0]:.2f}..{hi[0]:.2f}, "
+                f"y {lo[1]:.2f}..{hi[1]:.2f}, z {lo[2]:.2f}..{hi[2]:.2f} m, sha256 {mesh.sha256[:12]}"
+            )
         if world.survey is not None:  # the lattice a sweep author writes routes and starts on
             ox, oy = world.survey.origin
             for g in world.survey.regions:
@@ -165,7 +174,15 @@ def _cmd_trajectory(args) -> int:
 
     guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
     world = worlds.load_world(args.world)
-    if args.waypoints:
+    if args.waypoints and args.route_file:
+        raise ValueError("give --waypoints or --route-file, not both")
+    if args.route_file:
+        from sim.io.routes import read_route
+
+        route = read_route(args.route_file)
+        _inside(world, route.xy, "--route-file")
+        waypoints = route.xy[np.concatenate([[True], np.hypot(*np.diff(route.xy, axis=0).T) > 0])]
+    elif args.waypoints:
         waypoints = _parse_points(args.waypoints)
         _inside(world, waypoints, "--waypoints")
     else:
@@ -288,10 +305,23 @@ def _cmd_run(args) -> int:
     import worlds
     from sim.agents.live_run import RunConfig, run_live, write_run
 
-    if (args.route is None) == (args.route_nodes is None):
-        raise ValueError("give the route as --route 'x,y;...' (metres) or --route-nodes 'transect,point;...'")
+    given = [
+        f
+        for f, v in (("--route", args.route), ("--route-nodes", args.route_nodes), ("--route-file", args.route_file))
+        if v
+    ]
+    if len(given) != 1:
+        raise ValueError(
+            "give the route one way: --route 'x,y;...' (metres), --route-nodes 'transect,point;...' or "
+            f"--route-file FILE (BoB's .bin or a CSV); got {', '.join(given) or 'none'}"
+        )
     world = worlds.load_world(args.world)
-    if args.route is not None:
+    if args.route_file is not None:
+        from sim.io.routes import read_route
+
+        waypoints = read_route(args.route_file)
+        _inside(world, waypoints.xy, "--route-file")
+    elif args.route is not None:
         waypoints = _parse_points(args.route, "--route")
         _inside(world, waypoints, "--route")
     else:
@@ -326,12 +356,16 @@ def _cmd_run(args) -> int:
 
         run_world = months_later(world, seed=args.perturb)
     if len(start) == 2:  # face along the route's first leg
-        (xa, ya), (xb, yb) = waypoints[:2]
+        (xa, ya), (xb, yb) = _first_leg(waypoints)
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
     tracker = _tracker(args, scenefam.SensorConfig(resolution=args.resolution, levels=args.levels))
     try:
         config = RunConfig(
-            tracker=tracker, step_m=args.step, learn_every_m=args.learn_every, corner_radius_m=args.corner_radius
+            tracker=tracker,
+            step_m=args.step,
+            learn_every_m=args.learn_every,
+            corner_radius_m=args.corner_radius,
+            route_headings=args.route_headings,
         )
     except ValueError as exc:
         flag = {"step_m": "--step", "learn_every_m": "--learn-every", "corner_radius_m": "--corner-radius"}
@@ -339,6 +373,7 @@ def _cmd_run(args) -> int:
     specs = [
         ("world spec", _spec_file(args.world)),
         ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
+        ("--route-file", args.route_file),
     ]
     guard_output("-o", args.output, folder=True, inputs=specs, writes=("run.json", "run_map.png"))
     guard_output("--video", args.video, folder=False, inputs=specs)
@@ -359,6 +394,13 @@ def _cmd_run(args) -> int:
     )
     print(f"wrote {args.output}/run.json and run_map.png" + (f", and {args.video}" if args.video else ""))
     return 0
+
+
+def _first_leg(route):
+    """The first two distinct places of waypoints or a recorded route."""
+    xy = np.asarray(getattr(route, "xy", route), float)
+    moved = np.flatnonzero(np.hypot(*(xy - xy[0]).T) > 0)
+    return xy[0], xy[moved[0]]
 
 
 def _model_args(parser) -> None:
@@ -719,6 +761,7 @@ def build_parser() -> argparse.ArgumentParser:
     traj = sub.add_parser("trajectory", help="render frames along a free path, facing the direction of travel")
     render_options(traj)
     traj.add_argument("--waypoints", help="'x,y;x,y;...' in metres")
+    traj.add_argument("--route-file", help="a recorded route to render along: BoB's route .bin or a CSV x,y[,heading]")
     traj.add_argument("--name", default="centre", help="a trajectory named in the world spec (default: centre)")
     traj.add_argument("--speed", type=float, default=0.5, help="m/s")
     traj.add_argument("--fps", type=float, default=30.0, help="frames per second")
@@ -866,6 +909,17 @@ def build_parser() -> argparse.ArgumentParser:
         "--route-nodes",
         metavar="T,P;...",
         help="or the waypoints as lattice nodes 'transect,point;...' of the world's survey",
+    )
+    run.add_argument(
+        "--route-file",
+        help="a recorded route, learned as it was walked: BoB's route .bin (cm, degrees) or a CSV x,y[,heading] "
+        "(metres, compass degrees)",
+    )
+    run.add_argument(
+        "--route-headings",
+        choices=("travel", "route"),
+        default="travel",
+        help="a --route-file's learned views face the direction of travel, or the route's own headings",
     )
     run.add_argument("--start", required=True, help="'x,y' or 'x,y,heading' (default heading: along the first leg)")
     run.add_argument("--run-world", help="run in this world instead (a rearranged copy, given as a spec)")

@@ -4,6 +4,7 @@ tests marked ``render`` fail, and the fast tier runs)."""
 
 import os
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,13 @@ try:
     configure_gl(os.environ.get("SCENEFAM_TEST_GL", "auto"))
 except ValueError as exc:  # no GL libraries: the fast tier (the core, worlds, specs) still runs
     GL_PROBLEM = str(exc)
+
+
+# BoB robotics' ant-world data (third-party, GPL-2.0) lies beside the repository for developers and
+# CI; it is read from there, never copied. The built-in antworld finds it through this variable.
+ANTWORLD_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "antworld"
+if not os.environ.get("SCENEFAM_ANTWORLD") and ANTWORLD_DATA.is_dir():
+    os.environ["SCENEFAM_ANTWORLD"] = str(ANTWORLD_DATA)
 
 
 def pytest_runtest_setup(item):

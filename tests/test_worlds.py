@@ -13,8 +13,8 @@ from worlds.rig import rig_parts
 NAMES = worlds.builtin_names()
 
 
-def test_fifteen_builtin_worlds():
-    assert len(NAMES) == 15
+def test_sixteen_builtin_worlds():
+    assert len(NAMES) == 16
     assert {"lab", "lab_corridor", "glc_f2", "brooks_walk", "c_d_tnl", "d_e_tnl"} <= set(NAMES)
 
 

@@ -1,13 +1,15 @@
-"""A top-down plan of a world: walls, furniture footprints, and the survey lattice labelled by
-transect and point (every fifth, and each region's first and last)."""
+"""A top-down plan of a world: walls, furniture footprints, meshes seen from above, and the
+survey lattice labelled by transect and point (every fifth, and each region's first and last)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from worlds.check import survey_grid
-from worlds.model import world_parts
+from worlds.model import mesh_soups, world_parts
 from worlds.spec import World
+
+MAX_PLAN_TRIANGLES = 200_000  # a scan's triangles beyond this are drawn as the highest ones
 
 
 def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
@@ -23,6 +25,7 @@ def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
         if "/wall_" in part.name:
             colour = (0.25, 0.25, 0.25)
         ax.add_patch(Polygon(part.corners_xy(), closed=True, facecolor=colour, edgecolor="k", linewidth=0.2))
+    triangles = _mesh_plan(ax, world)
     for space in world.spaces:
         (x0, y0), (x1, y1) = space.min, space.max
         ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "k:", lw=0.6)
@@ -49,7 +52,24 @@ def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
         aspect="equal",
         xlabel="x east (m)",
         ylabel="y north (m)",
-        title=f"{world.name}: {len(parts)} parts"
+        title=f"{world.name}: {len(parts)} parts" + (f", {triangles:,} mesh triangles" if triangles else "")
         + (f", {len(survey_grid(world))} survey nodes" if world.survey else ""),
     )
     ax.autoscale_view()
+
+
+def _mesh_plan(ax, world: World) -> int:
+    """The meshes' triangles from above in their colours, the highest drawn last; how many the
+    meshes hold."""
+    from matplotlib.collections import PolyCollection
+
+    soups = [soup for _, group in mesh_soups(world) for soup in group]
+    if not soups:
+        return 0
+    tris = np.concatenate([s.triangles for s in soups])
+    colours = np.concatenate([s.colours for s in soups])
+    order = np.argsort(tris[:, :, 2].max(axis=1), kind="stable")[-MAX_PLAN_TRIANGLES:]
+    ax.add_collection(
+        PolyCollection(tris[order, :, :2], facecolors=colours[order], edgecolors="none", linewidths=0, zorder=1)
+    )
+    return len(tris)

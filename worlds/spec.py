@@ -32,6 +32,7 @@ MAX_CLUTTER_OBJECTS = 5_000  # [clutter] max_objects
 MAX_LIGHT_INTENSITY = 100.0  # a lamp's nominal intensity (the lab's are 0.14-0.3): above it, a typo
 MAX_SURVEY_NODES = 500_000  # nodes over all survey regions (the paper's whole survey: 2,816)
 MAX_MESHES = 64  # [[meshes]] entries in one world
+GRAYS = ("luminance", "green")  # the camera's gray: Rec. 601 luminance, or the green channel alone
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}  # a mesh file's length unit
 
 
@@ -192,6 +193,7 @@ class World:
     ambient: float | str = "room"  # uniform light; "room": the rooms' inter-reflected light (worlds.lighting)
     sky_color: tuple[float, float, float] = (0.75, 0.85, 0.95)
     sky_zenith: tuple[float, float, float] | None = None  # a sky graded from sky_color (horizon) to this
+    gray: str = "luminance"  # how the camera's gray is made from colour: "luminance", or "green" (one channel)
     objects: tuple[Object, ...] = ()
     meshes: tuple[Mesh, ...] = ()
     lights: tuple[Light, ...] = ()
@@ -642,6 +644,7 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         surface_detail=r.float("surface_detail", 0.0, minimum=0.0, maximum=0.8),
         sky_color=r.vec("sky_color", 3, (0.75, 0.85, 0.95), unit=True),
         sky_zenith=r.vec("sky_zenith", 3, None, unit=True),
+        gray=r.str("gray", "luminance", choices=GRAYS),
         spaces=tuple(_space(s) for s in r.tables("spaces")),
         meshes=tuple(_mesh(m) for m in r.tables("meshes")),
         materials=materials,

@@ -12,6 +12,7 @@ import numpy as np
 import scenefam
 from scenefam.tracking import TrackResult, familiarity_threshold, track
 from sim.agents.tracker import LiveSource, standing_room
+from sim.io.routes import HEADING_SOURCES, RecordedRoute
 from sim.paths import CORNER_RADIUS_M
 from sim.render.camera import PanoramaCamera
 from sim.render.live import LiveWorld
@@ -35,8 +36,13 @@ class RunConfig:
     learn_every_m: float = LEARN_EVERY_M
     corner_radius_m: float = CORNER_RADIUS_M
     seed: int = 0
+    route_headings: str = "travel"  # a recorded route's views face the direction of travel, or its own headings
 
     def __post_init__(self):
+        if self.route_headings not in HEADING_SOURCES:
+            raise ValueError(
+                f"route_headings={self.route_headings!r} is not allowed; choose one of: {', '.join(HEADING_SOURCES)}"
+            )
         if not isinstance(self.tracker, scenefam.TrackerConfig):
             raise TypeError(f"tracker must be a scenefam.TrackerConfig; got {self.tracker!r}")
         for name in ("step_m", "learn_every_m"):
@@ -79,17 +85,36 @@ class _TimedWorld:
         return out
 
 
-def learn_route(live: LiveWorld, waypoints, config: RunConfig) -> Learned:
-    """Drive the route (corners rounded as a cart turns) and keep a view every ``learn_every_m``."""
-    nodes = trajectory_nodes(
-        waypoints,
-        camera_height=live.world.camera_height,
-        speed=config.learn_every_m,
-        fps=1.0,
-        corner_radius=config.corner_radius_m,
-    )
-    xy = np.column_stack([nodes["x"], nodes["y"]])
-    headings = np.asarray(nodes["heading"])
+def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Where the drive along ``route`` keeps a view, and its heading: every ``learn_every_m``
+    along waypoints driven with rounded corners, or along a recorded route as it was walked.
+    A route with a view the camera cannot take (outside the world, or inside its furniture or
+    a mesh's closed body) is refused, naming the first such places."""
+    if isinstance(route, RecordedRoute):
+        xy, headings = route.poses(every_m=config.learn_every_m, headings=config.route_headings)
+    else:
+        nodes = trajectory_nodes(
+            route,
+            camera_height=world.camera_height,
+            speed=config.learn_every_m,
+            fps=1.0,
+            corner_radius=config.corner_radius_m,
+        )
+        xy, headings = np.column_stack([nodes["x"], nodes["y"]]), np.asarray(nodes["heading"])
+    free = standing_room(world)
+    blocked = [k for k, p in enumerate(xy) if not free(tuple(p))]
+    if blocked:
+        places = ", ".join(f"({xy[k, 0]:.3f}, {xy[k, 1]:.3f})" for k in blocked[:3])
+        raise ValueError(
+            f"route: {len(blocked)} of its {len(xy)} learned views lie outside {world.name} or inside its "
+            f"geometry, first at {places} m; the camera cannot stand there"
+        )
+    return xy, headings
+
+
+def learn_route(live: LiveWorld, route, config: RunConfig) -> Learned:
+    """Drive the route (``route_poses``) and keep a view every ``learn_every_m``."""
+    xy, headings = route_poses(live.world, route, config)
     route_views = len(xy)
     walk = config.tracker.learning_walk
     if walk is not None:  # the walk's places where the camera can stand, after the route's
@@ -119,7 +144,7 @@ def free_places(world: World, free, n: int, seed: int) -> np.ndarray:
 
 def run_live(
     world: World,
-    waypoints,
+    route,
     *,
     start,
     config: RunConfig = RunConfig(),
@@ -129,10 +154,11 @@ def run_live(
     video=None,
     video_max_frames: int = 600,
 ) -> tuple[TrackResult, dict]:
-    """Learn ``waypoints`` (x, y metres) by driving them in ``world``, then run the agent from
-    ``start`` (x, y, heading) in ``run_world`` (default: the same world). Returns the result and
-    a record of the run (memory, threshold, speeds). With ``video`` (a path), also the run's MP4:
-    the plan, the familiarity monitor with the threshold, the current and best-matching views."""
+    """Learn ``route`` (waypoints (x, y) in metres, or a ``RecordedRoute``) by driving it in
+    ``world``, then run the agent from ``start`` (x, y, heading) in ``run_world`` (default: the
+    same world). Returns the result and a record of the run (memory, threshold, speeds). With
+    ``video`` (a path), also the run's MP4: the plan, the familiarity monitor with the threshold,
+    the current and best-matching views."""
     x0, y0, heading0 = (float(v) for v in start)
     target = run_world or world
     if not standing_room(target)((x0, y0)):
@@ -142,7 +168,7 @@ def run_live(
         )
     with LiveWorld(world, camera=camera, gl=gl) as teach:
         begin = time.perf_counter()
-        learned = learn_route(teach, waypoints, config)
+        learned = learn_route(teach, route, config)
         learn_seconds = time.perf_counter() - begin
     tracker = config.tracker
     begin = time.perf_counter()
@@ -187,7 +213,11 @@ def run_live(
         "config": config.to_dict(),
         "world": world.name,
         "run_world": target.name,
-        "waypoints": [list(map(float, w)) for w in waypoints],
+        **(
+            {"route_file": route.source, "route_points": len(route.xy)}
+            if isinstance(route, RecordedRoute)
+            else {"waypoints": [list(map(float, w)) for w in route]}
+        ),
         "start": [x0, y0, heading0],
         "memory_views": len(learned.views),
         "memory_bytes": model.nbytes,

@@ -41,6 +41,8 @@ class Renderer(abc.ABC):
                 raise ValueError(f"rig={tuple(rig[:2])!r} must be a finite (x, y), or None for no rig")
         rgb = self._faces_rgb(pos, float(heading_deg), rig)
         n, rows, s = len(self.camera.faces), self.camera.face_rows, self.camera.face_size
+        if self.world.gray == "green":
+            return np.ascontiguousarray(rgb[..., 1])
         return cv2.cvtColor(rgb.reshape(n * rows, s, 3), cv2.COLOR_RGB2GRAY).reshape(n, rows, s)
 
     def panorama(
