@@ -42,7 +42,10 @@ def _poses(world, count=3):
 def test_merged_world_agrees_with_its_primitives(name):
     world = worlds.load_world(name)
     with MujocoRenderer(world, CAMERA, merge=False) as plain, MujocoRenderer(world, CAMERA) as merged:
-        assert merged.model.ngeom < plain.model.ngeom == len(worlds.world_parts(world)) + len(sum(rig_parts(world), []))
+        meshes = sum(plain.model.geom(i).name.startswith("mesh_") for i in range(plain.model.ngeom))
+        primitives = len(worlds.world_parts(world)) + len(sum(rig_parts(world), []))
+        assert plain.model.ngeom == primitives + meshes  # a mesh world's meshes are meshes in either form
+        assert merged.model.ngeom < plain.model.ngeom or (world.meshes and primitives == 1)
         for x, y, heading, rig in _poses(world):
             a = plain.panorama(x, y, heading, rig=rig).astype(int)
             b = merged.panorama(x, y, heading, rig=rig).astype(int)

@@ -248,7 +248,9 @@ def test_the_ant_world_surveys_a_square_metre_and_an_ant_route_is_learned_live(t
     camera = PanoramaCamera(face_size=32, width=128, height=32)
     base = worlds.load_world("antworld")
     square = base.replace(
-        survey=base.survey.__class__(origin=(5.5, 4.0), regions=(base.survey.regions[0].__class__("m2", (1, 8), (1, 8)),))
+        survey=base.survey.__class__(
+            origin=(5.5, 4.0), regions=(base.survey.regions[0].__class__("m2", (1, 8), (1, 8)),)
+        )
     )
     path = survey(square, tmp_path / "ant.h5", camera=camera, workers=1)
     with h5py.File(path) as f:

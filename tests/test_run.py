@@ -47,7 +47,7 @@ def test_a_start_inside_geometry_is_refused_before_rendering(lab, tmp_path, caps
     assert main(["run", "lab", "--route", "1.45,1.6;1.45,5.45", "--start", "20,20", "-o", str(tmp_path / "o")]) == 2
     assert "outside every space" in capsys.readouterr().err and not (tmp_path / "o").exists()
     assert main(["run", "lab", "--start", "1,1", "-o", str(tmp_path / "o")]) == 2
-    assert "--route 'x,y;...' (metres) or --route-nodes" in capsys.readouterr().err
+    assert "give the route one way: --route 'x,y;...' (metres), --route-nodes" in capsys.readouterr().err
 
 
 def test_run_command_writes_the_run_and_its_map(tmp_path, capsys):

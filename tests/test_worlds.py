@@ -8,6 +8,7 @@ import worlds
 from sim.render.survey import survey_lattice
 from worlds.mesh import Occluders, to_trimesh
 from worlds.mjcf import to_mjcf
+from worlds.model import mesh_soups
 from worlds.rig import rig_parts
 
 NAMES = worlds.builtin_names()
@@ -27,11 +28,16 @@ def test_builtin_world_builds_everywhere(name):
     assert bool(rig) == (name in ("lab", "lab_corridor", "lab_rearranged"))
     for merge in (False, True):
         model = mujoco.MjModel.from_xml_string(*to_mjcf(world, merge=merge))
+        meshes = sum(model.geom(i).name.startswith("mesh_") for i in range(model.ngeom))
+        assert bool(meshes) == bool(world.meshes)
         geoms = len(parts) + len(rig)
-        assert (model.ngeom < geoms) if merge else (model.ngeom == geoms > 0)
+        if merge and geoms > 1:
+            assert model.ngeom - meshes < geoms
+        else:
+            assert model.ngeom - meshes == geoms > 0
     assert 1 <= model.nlight <= 8
     scene = to_trimesh(world)
-    assert len(scene.geometry) == len(parts)
+    assert len(scene.geometry) == len(parts) + sum(len(s) for _, s in mesh_soups(world))
     if world.trajectories:
         length = sum(
             np.hypot(*np.subtract(b, a))

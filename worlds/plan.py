@@ -52,7 +52,8 @@ def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
         aspect="equal",
         xlabel="x east (m)",
         ylabel="y north (m)",
-        title=f"{world.name}: {len(parts)} parts" + (f", {triangles:,} mesh triangles" if triangles else "")
+        title=f"{world.name}: {len(parts)} parts"
+        + (f", {triangles:,} mesh triangles" if triangles else "")
         + (f", {len(survey_grid(world))} survey nodes" if world.survey else ""),
     )
     ax.autoscale_view()
