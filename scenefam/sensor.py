@@ -488,6 +488,66 @@ def views_at_resolutions(
     return out
 
 
+def _intermediate_size(size: int, resolution: int) -> int:
+    """The side at which a polar image is turned: the smallest multiple of ``resolution`` that
+    divides ``size`` and is at least 4x it (so a turn resamples sub-pixels, not view pixels),
+    else ``size`` itself."""
+    for m in range(4 * resolution, size, resolution):
+        if size % m == 0:
+            return m
+    return size
+
+
+def turned_views(
+    panorama: ArrayLike,
+    config: SensorConfig,
+    angles_deg: ArrayLike,
+    *,
+    elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
+) -> np.ndarray:
+    """Views of one raw panorama after turning right by each angle, as a turning camera makes
+    them (``rotation_mode="sensor"``): (len(angles), N, N) uint8. The camera image is made and
+    equalised once (a turn changes which way the scene lies in the image, not its histogram);
+    a polar image is area-averaged to an intermediate side (``_intermediate_size``: at least
+    4 N) and turned there, bilinearly about its centre; a cylindrical one is shifted by the
+    turn's fraction of its full width, linearly between columns; then each is area-averaged
+    to N and quantised. Turn 0 is ``view_from_panorama`` exactly, and a turn by a multiple of
+    90 degrees (polar) or of 360 / width (cylindrical) is the paper's rotation of that view."""
+    angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+    if not np.isfinite(angles).all():
+        raise ValueError("angles_deg must be finite")
+    image = _equalized(
+        _camera_image(panorama, config, 0.0, elevation_deg), config.geometry, config.equalize, config.histeq
+    ).astype(np.float32)
+    n, levels = config.resolution, config.levels
+    out = np.empty((len(angles), n, n), np.uint8)
+    if config.geometry == "cylindrical":
+        width = image.shape[1]
+        for k, a in enumerate(angles):
+            shift = a / 360.0 * width
+            whole = int(np.floor(shift))
+            frac = np.float32(shift - whole)
+            left = np.roll(image, -whole, axis=1)
+            turned = left if frac < 1e-9 else (1 - frac) * left + frac * np.roll(left, -1, axis=1)
+            out[k] = quantize(area_downsample(turned, size=n), levels=levels)
+        return out
+    m = _intermediate_size(image.shape[0], n)
+    small = area_downsample(image, size=m) if m != image.shape[0] else image
+    centre = ((m - 1) / 2.0, (m - 1) / 2.0)
+    mask = ~circular_mask(n)
+    for k, a in enumerate(angles):
+        if a % 360.0 == 0.0:
+            turned = small
+        else:
+            # Turning right moves what stood at azimuth a to a - angle: the image turns anticlockwise.
+            matrix = cv2.getRotationMatrix2D(centre, float(a), 1.0)
+            turned = cv2.warpAffine(small, matrix, (m, m), flags=cv2.INTER_LINEAR, borderValue=0.0)
+        view = quantize(area_downsample(turned, size=n), levels=levels)
+        view[mask] = 0
+        out[k] = view
+    return out
+
+
 def sensor_rotations(
     panorama: ArrayLike,
     config: SensorConfig,

@@ -358,7 +358,8 @@ def _cmd_run(args) -> int:
     if len(start) == 2:  # face along the route's first leg
         (xa, ya), (xb, yb) = _first_leg(waypoints)
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
-    tracker = _tracker(args, scenefam.SensorConfig(resolution=args.resolution, levels=args.levels))
+    sensor = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, rotation_mode=args.rotation)
+    tracker = _tracker(args, sensor)
     try:
         config = RunConfig(
             tracker=tracker,
@@ -935,6 +936,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--interval", type=float, default=1.0, help="rotation interval in degrees (divides 360)")
     run.add_argument("--threshold", type=float, default=4.0, help="threshold divisor (>= 2)")
     run.add_argument("--views", type=int, default=5, choices=range(1, 6), metavar="{1..5}", help="considered views")
+    run.add_argument(
+        "--rotation",
+        choices=("sensor", "paper"),
+        default="sensor",
+        help="how the search turns a considered view: the camera turns (sensor, the default: the panorama is "
+        "turned, then imaged) or the pixelated view is rotated as the paper's MATLAB did (paper)",
+    )
     run.add_argument("--step", type=float, default=0.127, help="step length in metres")
     run.add_argument("--learn-every", type=float, default=0.127, help="metres between training views")
     run.add_argument("--corner-radius", type=float, default=CORNER_RADIUS_M, help="the cart's corner radius (m)")

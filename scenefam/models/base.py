@@ -131,6 +131,19 @@ class Learned(abc.ABC):
         match = self.search(_checks.view("view", view)[None], interval_deg=interval_deg)
         return float(match.familiarity[0]), float(match.bearing_deg[0]), context
 
+    def evaluate_turned(
+        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None
+    ) -> tuple[float, float, Any]:
+        """One place seen turned right by each of ``angles_deg``, by the camera itself
+        (``scenefam.turned_views``: ``rotation_mode="sensor"``), as (len(angles), H, W):
+        (score, bearing, context), each turned view scored as it stands; ties as ``best_turns``."""
+        stack = self._views(turned)
+        angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+        if len(angles) != len(stack):
+            raise ValueError(f"{len(stack)} turned views but {len(angles)} angles; give one angle per view")
+        best, bearing = best_turns(self.scores(stack)[None], angles)
+        return float(best[0]), float(bearing[0]), context
+
     def _views(self, views: ArrayLike) -> np.ndarray:
         stack = _checks.views("views", views)
         if stack.shape[1:] != self.shape:

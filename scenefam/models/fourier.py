@@ -8,7 +8,7 @@ cross-correlation of the view with its best memory view, over all rings at once.
 from __future__ import annotations
 
 import dataclasses
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -78,6 +78,19 @@ class FourierLearned(Learned):
     def scores(self, views: ArrayLike) -> np.ndarray:
         spectra = np.fft.rfft(ring_samples(self._views(views), self.geometry), axis=-1)
         return self._distances(spectra).min(axis=1)
+
+    def evaluate_turned(
+        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None
+    ) -> tuple[float, float, Any]:
+        """Rotation-invariant: the unturned view (the turn at angle 0) is enough; its bearing
+        comes from the phases, on the angles' grid."""
+        stack = self._views(turned)
+        angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+        zero = np.flatnonzero(np.isclose(np.mod(angles, 360.0), 0.0))
+        if len(angles) != len(stack) or not len(zero):
+            raise ValueError("give one angle per turned view, 0 among them")
+        step = 360.0 / len(angles)
+        return self.evaluate(stack[zero[0]], interval_deg=step, context=context)
 
     def search(self, views: ArrayLike, *, interval_deg: float = 1.0, chunk: int = 64) -> RotationMatch:
         """No rotation search: the best memory view by amplitudes, then the turn from the phases,

@@ -29,8 +29,10 @@ class RunConfig:
     """What a live run is set to (frozen, recorded with the run): the tracker's settings and
     how the route is learned and walked; the agent's state lives in the run itself."""
 
+    # A live camera turns: its views at each turn are the turned panorama imaged again, not the
+    # pixelated view rotated (docs/DESIGN.md, "The live agent"), so the sensor rotation mode.
     tracker: scenefam.TrackerConfig = scenefam.TrackerConfig(
-        sensor=scenefam.SensorConfig(resolution=40, levels=10), max_steps=300
+        sensor=scenefam.SensorConfig(resolution=40, levels=10, rotation_mode="sensor"), max_steps=300
     )
     step_m: float = 0.127
     learn_every_m: float = LEARN_EVERY_M
@@ -75,11 +77,19 @@ class _TimedWorld:
     """A LiveWorld that counts the time spent rendering and preprocessing views."""
 
     def __init__(self, live: LiveWorld):
-        self.live, self.world, self.seconds, self.views = live, live.world, 0.0, 0
+        self.live, self.world, self.camera = live, live.world, live.camera
+        self.seconds, self.views = 0.0, 0
 
     def view(self, x, y, heading, config):
         begin = time.perf_counter()
         out = self.live.view(x, y, heading, config)
+        self.seconds += time.perf_counter() - begin
+        self.views += 1
+        return out
+
+    def panorama(self, x, y, heading):
+        begin = time.perf_counter()
+        out = self.live.panorama(x, y, heading)
         self.seconds += time.perf_counter() - begin
         self.views += 1
         return out

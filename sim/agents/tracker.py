@@ -18,6 +18,7 @@ import scenefam
 from scenefam.config import TrackerConfig
 from scenefam.models import Learned, PerfectMemory
 from scenefam.models.perfect import PerfectLearned
+from scenefam.rotation import angles_for_interval
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, training_memory
 from sim.render.live import LiveWorld
 from worlds.check import in_world, node_clearance
@@ -300,6 +301,7 @@ class LiveSource:
         self.route_xy = np.asarray(route_xy, float)
         self.pitch = lattice.pitch if lattice is not None else 0.127
         self.free = standing_room(live.world)
+        self._angles = angles_for_interval(interval_deg)
         self._views: dict = {}
         self._found: dict = {}
 
@@ -316,12 +318,25 @@ class LiveSource:
     def evaluate(self, position, context):
         key = self.key(position)
         if key not in self._views:  # a revisited place is not rendered again
-            self._views[key] = self.live.view(position[0], position[1], 0.0, self.config)
+            self._views[key] = self._look(position)
         if self.learned.sequential:  # the answer depends on the context: searched each time
-            return self.learned.evaluate(self._views[key], interval_deg=self.interval, context=context)
+            return self._answer(self._views[key], context)
         if key not in self._found:  # nor searched again, when the answer cannot change
-            self._found[key] = self.learned.evaluate(self._views[key], interval_deg=self.interval)[:2]
+            self._found[key] = self._answer(self._views[key], None)[:2]
         return (*self._found[key], context)
+
+    def _look(self, position):
+        """The view at a place facing north; turning the camera (``rotation_mode="sensor"``),
+        the views it makes there turned right by each angle of the search."""
+        if self.config.rotation_mode == "paper":
+            return self.live.view(position[0], position[1], 0.0, self.config)
+        panorama = self.live.panorama(position[0], position[1], 0.0)
+        return scenefam.turned_views(panorama, self.config, self._angles, elevation_deg=self.live.camera.elevation_deg)
+
+    def _answer(self, look, context):
+        if self.config.rotation_mode == "paper":
+            return self.learned.evaluate(look, interval_deg=self.interval, context=context)
+        return self.learned.evaluate_turned(look, self._angles, context=context)
 
     def _offsets(self, position):
         return self.route_xy - np.asarray(position, float)
