@@ -32,7 +32,9 @@ def octant_step(bearing_deg: float) -> tuple[int, int]:
     return _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
 
 
-FAILURE_MODES = ("oscillation", "loop_back", "budget_exhausted", "boxed_in")
+# How a failed run ended: every failure but ``boxed_in`` spent the whole step budget
+# (``TrackResult.budget_used``), and the mode says what it was doing meanwhile.
+FAILURE_MODES = ("oscillation", "loop_back", "wandering", "boxed_in")
 #: After a step the agent faces the bearing its chosen view suggested (the paper's agent), or
 #: the direction it stepped.
 HEADING_POLICIES = ("best_bearing", "step_direction")
@@ -277,8 +279,11 @@ class TrackResult:
     headings: list[float]
     steps: list[TrackStep]
     failure_mode: str | None
+    budget_used: bool = False  # the run spent every step it was allowed
+    oscillation_at: Any = None  # where an oscillating run shuttled (the most visited recent place)
 
     def summary(self) -> dict:
+        at = self.oscillation_at
         return {
             "success": self.success,
             "T": self.T,
@@ -286,7 +291,21 @@ class TrackResult:
             "steps": len(self.steps),
             "end_distance_m": round(self.end_distance, 6),
             "failure_mode": self.failure_mode,
+            "budget_used": self.budget_used,
+            "oscillation_at": None if at is None else [round(float(v), 4) for v in np.atleast_1d(at)],
         }
+
+    def failure_text(self) -> str:
+        """How the run ended, in words: "reached the end", or what it did and where."""
+        if self.success:
+            return "reached the end"
+        if self.failure_mode == "boxed_in":
+            return f"boxed in after {len(self.steps)} steps: no considered view led anywhere"
+        where = ""
+        if self.oscillation_at is not None:
+            where = " at (" + ", ".join(f"{float(v):g}" for v in np.atleast_1d(self.oscillation_at)) + ")"
+        doing = {"oscillation": f"oscillating{where}", "loop_back": "running back down the route"}
+        return f"used its whole budget of {len(self.steps)} steps, {doing.get(self.failure_mode, 'wandering')}"
 
 
 def track(
@@ -392,21 +411,34 @@ def _walk(
         positions.append(position)
         headings.append(heading)
         success = source.at_goal(position)
-    failure = None if success else "boxed_in" if boxed_in else _failure_mode(source, positions, len(steps) >= max_steps)
-    return TrackResult(success, T, D, source.goal_distance(position), positions, headings, steps, failure)
+    failure, at = (None, None) if success else ("boxed_in", None) if boxed_in else _failure_mode(source, positions)
+    return TrackResult(
+        success,
+        T,
+        D,
+        source.goal_distance(position),
+        positions,
+        headings,
+        steps,
+        failure,
+        budget_used=not success and len(steps) >= max_steps,
+        oscillation_at=at,
+    )
 
 
-def _failure_mode(source: ViewSource, positions: list, exhausted: bool) -> str:
+def _failure_mode(source: ViewSource, positions: list) -> tuple[str, Any]:
+    """What a run that spent its budget was doing at the end, and where it oscillated."""
     recent = positions[-12:]
-    if len({source.key(p) for p in recent}) <= 3:
-        return "oscillation"
+    keys = [source.key(p) for p in recent]
+    if len(set(keys)) <= 3:
+        return "oscillation", recent[max(range(len(keys)), key=keys.count)]
     progress = [source.route_progress(p) for p in positions]
     near = [source.route_distance(p) for p in positions]
     best = int(np.argmax(progress))
     # Having come along the route, it turned and ran back down it towards the start.
     if best < len(progress) - 1 and progress[best] - progress[-1] >= 5 and np.median(near[best:]) <= 0.3:
-        return "loop_back"
-    return "budget_exhausted" if exhausted else "oscillation"
+        return "loop_back", None
+    return "wandering", None
 
 
 class LandscapeSource:

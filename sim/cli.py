@@ -54,7 +54,11 @@ def _cmd_worlds(args) -> int:
     import worlds
 
     for name in worlds.builtin_names():
-        w = worlds.load_world(name, check=False)
+        try:
+            w = worlds.load_world(name, check=False)
+        except worlds.WorldSpecError as exc:  # a world of third-party data not present here
+            print(f"{name:14s}     - nodes  (cannot be read here: {exc})")
+            continue
         nodes = (
             sum((g.transects[1] - g.transects[0] + 1) * (g.points[1] - g.points[0] + 1) for g in w.survey.regions)
             if w.survey

@@ -37,7 +37,7 @@ def test_backends_lists_the_choice(capsys):
 def test_worlds_lists_all_builtins(capsys):
     assert main(["worlds"]) == 0
     out = capsys.readouterr().out
-    assert len(out.strip().splitlines()) == 15 and "lab_corridor    2816 nodes" in out
+    assert len(out.strip().splitlines()) == 16 and "lab_corridor    2816 nodes" in out
 
 
 def test_verbose_works_before_and_after_the_command():

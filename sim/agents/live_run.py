@@ -301,7 +301,7 @@ def write_run(out, result: TrackResult, record: dict, *, world: World, run_world
         "-",
         color="red" if result.success else "darkred",
         lw=1.2,
-        label="agent path (reached the end)" if result.success else f"agent path ({result.failure_mode})",
+        label=f"agent path ({result.failure_text()})",
     )
     ax.plot(*path[0], "^", color="red", ms=7, label="start")
     ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
