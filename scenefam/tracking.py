@@ -305,7 +305,7 @@ class TrackResult:
         if self.oscillation_at is not None:
             where = " at (" + ", ".join(f"{float(v):g}" for v in np.atleast_1d(self.oscillation_at)) + ")"
         doing = {"oscillation": f"oscillating{where}", "loop_back": "running back down the route"}
-        return f"used its whole budget of {len(self.steps)} steps, {doing.get(self.failure_mode, 'wandering')}"
+        return f"used its whole budget of {len(self.steps)} steps, {doing.get(self.failure_mode or '', 'wandering')}"
 
 
 def track(

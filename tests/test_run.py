@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+import scenefam
 import worlds
 from sim.agents.live_run import RunConfig, run_live
 from sim.cli import main
@@ -148,3 +149,39 @@ def test_track_live_on_the_lattice_equals_track_on_the_survey(tmp_path, capsys):
     assert all(r["T"] > 3 for r in table)
     assert main(["track", *common, "--live", "lab", "-o", str(tmp_path / "other")]) == 2  # not the surveyed world
     assert "is not the one" in capsys.readouterr().err
+
+
+def test_a_20px_live_run_round_a_right_angle_reaches_the_end_from_off_the_route(lab):
+    config = RunConfig(
+        tracker=scenefam.TrackerConfig(
+            sensor=scenefam.SensorConfig(resolution=20, levels=10, rotation_mode="sensor"), max_steps=300
+        )
+    )
+    result, _ = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), config=config, camera=SMALL)  # 0.3 m east of its start
+    assert result.success and result.end_distance <= REACH and not result.budget_used
+
+
+def test_the_camera_turning_matches_a_diagonal_memory_where_the_rotated_view_does_not(lab):
+    """At one place, the view learned facing 45 degrees against the view there facing north: the
+    camera turned 45 degrees matches it within a few gray levels; the pixelated view rotated as
+    the paper's MATLAB did is nowhere near (the cause of the live agent's failures at 20 px)."""
+    from scenefam.models import PerfectMemory
+    from sim.render.live import LiveWorld
+
+    sensor = scenefam.SensorConfig(resolution=20, levels=10)
+    with LiveWorld(lab, camera=SMALL) as live:
+        learned = PerfectMemory().learn(live.view(3.0, 3.0, 45.0, sensor)[None], geometry="polar")
+        north = live.panorama(3.0, 3.0, 0.0)
+    turned = scenefam.turned_views(north, sensor, [45.0], elevation_deg=SMALL.elevation_deg)
+    camera_sad = learned.scores(turned)[0]
+    paper = learned.search(scenefam.view_from_panorama(north, sensor, elevation_deg=SMALL.elevation_deg)[None])
+    assert camera_sad * 3 < paper.familiarity[0]
+
+
+def test_a_run_out_of_steps_says_it_used_its_budget(lab):
+    config = RunConfig(
+        tracker=scenefam.TrackerConfig(sensor=scenefam.SensorConfig(resolution=10, levels=10), max_steps=3)
+    )
+    result, _ = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), config=config, camera=SMALL)
+    assert not result.success and result.budget_used and result.summary()["budget_used"] is True
+    assert result.failure_text().startswith("used its whole budget of 3 steps")

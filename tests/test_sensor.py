@@ -122,3 +122,49 @@ def test_views_at_resolutions_equal_one_resolution_at_a_time(geometry, histeq, r
         scenefam.views_at_resolutions(panos, cfg, [10, 80])
     with pytest.raises(TypeError, match="resolutions"):
         scenefam.views_at_resolutions(panos, cfg, [10.5])
+
+
+@pytest.mark.parametrize("geometry", ["polar", "cylindrical"])
+def test_turned_views_are_the_view_at_turn_zero_and_the_papers_rotation_where_that_is_exact(geometry, rng):
+    from scenefam.rotation import rotate
+
+    pano = (rng.random((40, 400)) * 255).astype(np.uint8)  # 400 columns: 20 px views take 20 each
+    config = scenefam.SensorConfig(resolution=20, levels=10, geometry=geometry, polar_size=200)
+    view = scenefam.view_from_panorama(pano, config)
+    exact = (90.0, 180.0, 270.0) if geometry == "polar" else (18.0, 54.0, 342.0)  # whole view pixels
+    turned = scenefam.turned_views(pano, config, (0.0, 360.0, *exact))
+    assert np.array_equal(turned[0], view) and np.array_equal(turned[1], view)
+    for k, angle in enumerate(exact):
+        assert np.array_equal(turned[2 + k], rotate(view, angle, geometry=geometry)), angle
+
+
+def test_turned_views_follow_a_turned_panorama_closer_than_the_papers_rotation(rng):
+    """A smooth scene (a bright sector, a dark one): the camera turned by a non-right angle is
+    matched by turned_views far better than by rotating the pixelated view."""
+    from scenefam.rotation import rotate
+
+    azimuth = np.arange(512) * 360 / 512
+    row = np.where((azimuth > 20) & (azimuth < 140), 220.0, 40.0) + 20 * np.sin(np.radians(3 * azimuth))
+    pano = np.repeat(row[None, :], 128, axis=0).astype(np.uint8)
+    pano[:40] = 200  # a light ceiling band
+    config = scenefam.SensorConfig(resolution=20, levels=10)
+    for angle in (30.0, 45.0, 137.0):
+        truth = scenefam.view_from_panorama(pano, config, turn_deg=angle)
+        ours = scenefam.turned_views(pano, config, [angle])[0]
+        paper = rotate(scenefam.view_from_panorama(pano, config), angle, geometry="polar")
+        ours_sad = np.abs(ours.astype(int) - truth).sum()
+        assert ours_sad < np.abs(paper.astype(int) - truth).sum() / 2, angle
+
+
+def test_evaluate_turned_is_the_naive_best_over_memory_and_turns(rng):
+    from scenefam.models import PerfectMemory, SequenceMemory
+
+    memory = rng.integers(0, 10, (6, 8, 8)).astype(np.uint8)
+    turned = rng.integers(0, 10, (12, 8, 8)).astype(np.uint8)
+    angles = np.arange(12) * 30.0
+    sad = np.abs(turned[:, None].astype(int) - memory[None]).sum(axis=(2, 3))  # (turns, memory)
+    score, bearing, _ = PerfectMemory().learn(memory, geometry="cylindrical").evaluate_turned(turned, angles)
+    assert score == sad.min() and bearing in angles[np.flatnonzero(sad.min(axis=1) == sad.min())]
+    seq = SequenceMemory(window=3, min_window=1).learn(memory, geometry="cylindrical")
+    s_score, _, (place, _, _) = seq.evaluate_turned(turned, angles, context=(4, 3, np.inf))
+    assert s_score == sad[:, 3:6].min() and 3 <= place < 6  # only the window around place 4

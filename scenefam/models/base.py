@@ -185,6 +185,31 @@ class LazyTable(NodeTable):
         return (*self._found[node], context)
 
 
+class TurnedTable(NodeTable):
+    """Per node, the camera turned at that node (``rotation_mode="sensor"``): the node's raw
+    panorama turned and imaged at every angle (``scenefam.turned_views``), each searched when
+    first asked for; a sequence model's window is applied at each look-up."""
+
+    def __init__(self, learned: Learned, panoramas: np.ndarray, config: Any, interval_deg: float, elevation_deg):
+        self.learned, self.panoramas, self.config = learned, panoramas, config
+        self.angles, self.elevation = angles_for_interval(interval_deg), tuple(elevation_deg)
+        self._turned: dict[int, np.ndarray] = {}
+        self._found: dict[int, tuple[float, float]] = {}
+
+    def lookup(self, node: int, context: Any) -> tuple[float, float, Any]:
+        from scenefam.sensor import turned_views
+
+        if self.learned.sequential or node not in self._found:
+            if node not in self._turned:
+                self._turned[node] = turned_views(
+                    self.panoramas[node], self.config, self.angles, elevation_deg=self.elevation
+                )
+            if self.learned.sequential:
+                return self.learned.evaluate_turned(self._turned[node], self.angles, context=context)
+            self._found[node] = self.learned.evaluate_turned(self._turned.pop(node), self.angles)[:2]
+        return (*self._found[node], context)
+
+
 def best_turns(scores: ArrayLike, angles_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Per row of ``scores`` (n, R) over turns ``angles_deg``: the smallest score and its turn.
 

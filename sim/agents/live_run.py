@@ -152,6 +152,22 @@ def free_places(world: World, free, n: int, seed: int) -> np.ndarray:
     return np.asarray(out)
 
 
+def live_threshold(live, source: LiveSource, learned, tracker: scenefam.TrackerConfig, *, seed: int):
+    """The threshold of a live run and the places it was measured at: the views, facing north,
+    at ``THRESHOLD_SAMPLES`` free places of the world stand for the paper's surveyed views."""
+    places = free_places(live.world, source.free, THRESHOLD_SAMPLES, seed)
+    sampled = np.stack([live.view(x, y, 0.0, tracker.sensor) for x, y in places])
+    mapped = tracker.threshold_reference == "map_mean"
+    threshold = familiarity_threshold(
+        sampled,
+        learned,
+        divisor=tracker.divisor,
+        reference=tracker.threshold_reference,
+        familiarity=learned.search(sampled, interval_deg=tracker.interval_deg).familiarity if mapped else None,
+    )
+    return threshold, places
+
+
 def run_live(
     world: World,
     route,
@@ -190,16 +206,7 @@ def run_live(
         source = LiveSource(
             timed, model, route_xy, config=config.sensor, interval_deg=tracker.interval_deg, step_m=config.step_m
         )
-        places = free_places(target, source.free, THRESHOLD_SAMPLES, config.seed)
-        sampled = np.stack([timed.view(x, y, 0.0, config.sensor) for x, y in places])
-        mapped = tracker.threshold_reference == "map_mean"
-        threshold = familiarity_threshold(
-            sampled,
-            model,
-            divisor=tracker.divisor,
-            reference=tracker.threshold_reference,
-            familiarity=model.search(sampled, interval_deg=tracker.interval_deg).familiarity if mapped else None,
-        )
+        threshold, places = live_threshold(timed, source, model, tracker, seed=config.seed)
         rendered_before, seconds_before = timed.views, timed.seconds
         begin = time.perf_counter()
         result = track(source, start=(x0, y0), heading_deg=heading0, threshold=threshold, **tracker.agent())

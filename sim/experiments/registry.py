@@ -32,6 +32,7 @@ BUILTIN = (
     "scenes",
     "clutter_study",
     "models",
+    "live",
 )
 
 
