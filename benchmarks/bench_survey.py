@@ -2,7 +2,8 @@
 per part, every geom drawn on every face: the formulation before merging) beside the merged
 one (a few meshes, geoms outside each face culled), on lab_corridor and on the densest
 built-in world (when that is another); then a bare MuJoCo loop over the same faces, scaling from 1 to 2 worker
-processes, and the wall time of the full 2816-node lab_corridor survey.
+processes, the Seville ant world against a bare loop over the same mesh (where its data is), and
+the wall time of the full 2816-node lab_corridor survey.
 
 Run: .venv/bin/python benchmarks/bench_survey.py [--nodes 120] [--skip-full] [--gl osmesa]
 """
@@ -96,6 +97,25 @@ def bare_loop(renderer: MujocoRenderer, poses) -> float:
         return time.perf_counter() - start
 
 
+def antworld(camera, args) -> None:
+    """The Seville ant world (BoB's mesh, read from $SCENEFAM_ANTWORLD): our pipeline beside a
+    bare MuJoCo loop over the same model, at the survey's nodes."""
+    if not os.environ.get("SCENEFAM_ANTWORLD"):
+        print("antworld: skipped (set SCENEFAM_ANTWORLD to BoB's antworld folder)")
+        return
+    ant = worlds.load_world("antworld")
+    with MujocoRenderer(ant, camera, gl=args.gl) as renderer:
+        poses = poses_of(ant, args.nodes)
+        timed(renderer, poses[:5])
+        bare = statistics.median(bare_loop(renderer, poses) for _ in range(3))
+        ours = statistics.median(timed(renderer, poses) for _ in range(3))
+        geoms = renderer.model.ngeom
+    print(
+        f"antworld (5,000 triangles in {geoms} geoms): bare mujoco.Renderer loop {args.nodes / bare:.1f} panoramas/s, "
+        f"our pipeline {args.nodes / ours:.1f}/s ({bare / ours:.2f}x)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--nodes", type=int, default=120, help="poses per measurement")
@@ -129,6 +149,7 @@ def main() -> None:
         f"merged lab_corridor: bare mujoco.Renderer loop {args.nodes / bare:.1f} panoramas/s, "
         f"our pipeline {args.nodes / ours:.1f}/s ({bare / ours:.2f}x)"
     )
+    antworld(camera, args)
     if args.skip_full:
         return
     with tempfile.TemporaryDirectory() as tmp:

@@ -14,6 +14,7 @@ import functools
 import hashlib
 import html
 import json
+import os
 import time
 from pathlib import Path
 
@@ -101,6 +102,10 @@ def reproduce(
         if not wanted:
             raise ValueError("only: name at least one experiment")
     chosen = [spec for spec in experiments().values() if only is None or spec.name in wanted]
+    absent = [spec for spec in chosen if spec.data and not os.environ.get(spec.data)]
+    for spec in absent:
+        log(f"{spec.name}: left out: it reads third-party data from ${spec.data}, which is not set")
+    chosen = [spec for spec in chosen if spec not in absent]
 
     out = Path(out_dir)
     cache = out / "cache"

@@ -190,9 +190,12 @@ class TurnedTable(NodeTable):
     panorama turned and imaged at every angle (``scenefam.turned_views``), each searched when
     first asked for; a sequence model's window is applied at each look-up."""
 
-    def __init__(self, learned: Learned, panoramas: np.ndarray, config: Any, interval_deg: float, elevation_deg):
+    def __init__(
+        self, learned: Learned, panoramas: Any, config: Any, interval_deg: float, elevation_deg: tuple[float, float]
+    ) -> None:
         self.learned, self.panoramas, self.config = learned, panoramas, config
-        self.angles, self.elevation = angles_for_interval(interval_deg), tuple(elevation_deg)
+        self.angles = angles_for_interval(interval_deg)
+        self.elevation = (float(elevation_deg[0]), float(elevation_deg[1]))
         self._turned: dict[int, np.ndarray] = {}
         self._found: dict[int, tuple[float, float]] = {}
 

@@ -189,6 +189,12 @@ def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None
     views after the route's), the learned model, its per-node table (cached for perfect
     memory) and the threshold."""
     config = tracker.sensor
+    if config.rotation_mode != "paper":
+        raise ValueError(
+            f"rotation_mode={config.rotation_mode!r}: scenefam track and the GUI turn survey views as the paper did "
+            "(rotation_mode='paper'); the camera turning is for live runs (scenefam run), and for the lattice "
+            "through scenefam.models.base.TurnedTable"
+        )
     views = landscape_views(land, config)
     lattice = land.lattice()
     memory = training_memory(

@@ -33,6 +33,7 @@ BUILTIN = (
     "clutter_study",
     "models",
     "live",
+    "antroutes",
 )
 
 
@@ -66,7 +67,8 @@ class Experiment:
     ``study``: one of our own studies (not a figure of the paper), which ``reproduce`` runs at
     that quick scale even in a full run (its full form: ``scenefam experiment NAME``).
     ``figure`` is the PNG the report shows, ``claim`` the paper's claim it tests, and ``rows``
-    its lines in the report's table."""
+    its lines in the report's table. ``data``: the environment variable naming the folder of
+    third-party data it reads; ``reproduce`` leaves it out, saying so, where that is not set."""
 
     name: str
     run: Callable[..., dict]
@@ -78,6 +80,7 @@ class Experiment:
     study: bool = False
     quick: Mapping = dataclasses.field(default_factory=dict)
     rows: tuple[Row, ...] = ()
+    data: str = ""
 
     def __post_init__(self):
         if not self.name.isidentifier():
