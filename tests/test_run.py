@@ -169,12 +169,13 @@ def test_the_camera_turning_matches_a_diagonal_memory_where_the_rotated_view_doe
     from sim.render.live import LiveWorld
 
     sensor = scenefam.SensorConfig(resolution=20, levels=10)
-    with LiveWorld(lab, camera=SMALL) as live:
+    camera = PanoramaCamera()  # the survey's: 512 azimuths, so the panorama is finer than any view
+    with LiveWorld(lab, camera=camera) as live:
         learned = PerfectMemory().learn(live.view(3.0, 3.0, 45.0, sensor)[None], geometry="polar")
         north = live.panorama(3.0, 3.0, 0.0)
-    turned = scenefam.turned_views(north, sensor, [45.0], elevation_deg=SMALL.elevation_deg)
+    turned = scenefam.turned_views(north, sensor, [45.0], elevation_deg=camera.elevation_deg)
     camera_sad = learned.scores(turned)[0]
-    paper = learned.search(scenefam.view_from_panorama(north, sensor, elevation_deg=SMALL.elevation_deg)[None])
+    paper = learned.search(scenefam.view_from_panorama(north, sensor, elevation_deg=camera.elevation_deg)[None])
     assert camera_sad * 3 < paper.familiarity[0]
 
 

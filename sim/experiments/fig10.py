@@ -120,7 +120,8 @@ def run(
             + ("" if o["success"] else f", ended {o['end_distance_m']:.1f} m from the end")
             for n, o in outcome.items()
         ),
-        "paper: recapitulated at every resolution; more accurately at higher resolutions than at 10x10",
+        "paper: recapitulated from 10x10 up (its 5x5 could not make the first turn, S8 Video); more accurately "
+        "at higher resolutions than at 10x10",
     ]
     return {"runs": outcome, "corner_radius_m": corner_radius, "lines": lines}
 
@@ -138,8 +139,9 @@ SPEC = Experiment(
             "success, 40x40 (views 1-3)",
             "runs/40/success",
             "recapitulated",
-            "recapitulated at every resolution",
-            lambda r: all(v["success"] for v in r["runs"].values()),
+            # The paper's own 5 x 5 sensor "was unable to make the first turn" (S8 Video): from 10 x 10 up.
+            "recapitulated from 10x10 up",
+            lambda r: all(v["success"] for n, v in r["runs"].items() if int(n) >= 10),
         ),
     ),
 )
