@@ -74,6 +74,7 @@ def run(
     from sim.agents.tracker import LiveSource, standing_room
     from sim.io.routes import read_route
     from sim.render.camera import PanoramaCamera
+    from sim.render.gl import in_process_gl
     from sim.render.live import LiveWorld
 
     for name in models:
@@ -88,7 +89,7 @@ def run(
     config = RunConfig(learn_every_m=LEARN_EVERY_M, step_m=STEP_M)
     free = standing_room(world)
     rows = []
-    with LiveWorld(world, camera=camera, gl=render.gl) as live:
+    with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
         places = free_places(world, free, THRESHOLD_SAMPLES, seed=0)
         sampled = np.stack([live.panorama(x, y, 0.0) for x, y in places])
         for path in files:

@@ -112,6 +112,7 @@ def run(
     from sim.agents.live_run import RunConfig, live_threshold, route_poses
     from sim.agents.tracker import LiveSource, standing_room
     from sim.render.camera import PanoramaCamera
+    from sim.render.gl import in_process_gl
     from sim.render.live import LiveWorld
 
     world = worlds.load_world(WORLD)
@@ -121,7 +122,7 @@ def run(
     survey.views_at(resolutions)
     free = standing_room(world)
     rows = []
-    with LiveWorld(world, camera=camera, gl=render.gl) as live:
+    with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
         for r, waypoints in enumerate(plans):
             config = RunConfig()
             xy, headings = route_poses(world, waypoints, config)

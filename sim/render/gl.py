@@ -96,3 +96,15 @@ def configure_gl(gl: str = "auto") -> str:
     os.environ["PYOPENGL_PLATFORM"] = name
     _chosen = name
     return name
+
+
+def in_process_gl(gl: str) -> str:
+    """The platform for rendering in this process, in a job whose worker processes take ``gl``:
+    ``gl`` itself, or, where this process already renders with another (one platform a
+    process), that one, logged. For studies that render live views in the calling process
+    beside surveys rendered by workers."""
+    check_gl(gl)
+    if _chosen is not None and gl not in ("auto", _chosen):
+        logger.info("this process renders with gl=%r; its workers use gl=%r", _chosen, gl)
+        return _chosen
+    return gl
