@@ -15,6 +15,7 @@ from scenefam.sensor import Lens, SensorConfig
 from scenefam.tracking import (
     EDGE_POLICIES,
     HEADING_POLICIES,
+    NAVIGATORS,
     OFFSETS,
     THRESHOLD_REFERENCES,
     LearningWalk,
@@ -41,6 +42,7 @@ class TrackerConfig:
     edge_policy: str = "stop"
     threshold_reference: str = "mean_sad"
     learning_walk: LearningWalk | None = None
+    navigator: str = "paper"  # how the agent moves (scenefam.tracking.NAVIGATORS)
 
     def __post_init__(self) -> None:
         if not isinstance(self.sensor, SensorConfig):
@@ -60,6 +62,7 @@ class TrackerConfig:
         _checks.choice("heading_policy", self.heading_policy, HEADING_POLICIES)
         _checks.choice("edge_policy", self.edge_policy, EDGE_POLICIES)
         _checks.choice("threshold_reference", self.threshold_reference, THRESHOLD_REFERENCES)
+        _checks.choice("navigator", self.navigator, NAVIGATORS)
         if self.learning_walk is not None and not isinstance(self.learning_walk, LearningWalk):
             raise TypeError(f"learning_walk must be a LearningWalk or None; got {self.learning_walk!r}")
 
@@ -70,6 +73,7 @@ class TrackerConfig:
             "max_steps": self.max_steps,
             "heading_policy": self.heading_policy,
             "edge_policy": self.edge_policy,
+            "navigator": self.navigator,
         }
 
     def to_dict(self) -> dict:

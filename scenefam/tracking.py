@@ -32,6 +32,11 @@ def octant_step(bearing_deg: float) -> tuple[int, int]:
     return _OCTANTS[int(np.floor(((bearing_deg % 360.0) + 22.5) / 45.0)) % 8]
 
 
+#: How the agent moves. ``paper``: Gaffin & Brayfield's, judging up to five views one step
+#: ahead and taking the first familiar one. ``scan``: the field's usual route follower (e.g.
+#: Baddeley et al. 2012; Zeil et al. 2003's rotational image difference): at its own place, the
+#: best-matching heading over every turn, then one step along it; the threshold is only recorded.
+NAVIGATORS = ("paper", "scan")
 # How a failed run ended: every failure but ``boxed_in`` spent the whole step budget
 # (``TrackResult.budget_used``), and the mode says what it was doing meanwhile.
 FAILURE_MODES = ("oscillation", "loop_back", "wandering", "boxed_in")
@@ -318,10 +323,12 @@ def track(
     max_steps: int = 500,
     heading_policy: str = "best_bearing",
     edge_policy: str = "stop",
+    navigator: str = "paper",
 ) -> TrackResult:
     """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
     of the route's end, or ``max_steps`` steps are spent. ``heading_policy`` and ``edge_policy``
-    settle two choices the paper leaves open (``HEADING_POLICIES``, ``EDGE_POLICIES``)."""
+    settle two choices the paper leaves open (``HEADING_POLICIES``, ``EDGE_POLICIES``);
+    ``navigator`` is how it moves (``NAVIGATORS``: the paper's agent, or scanning)."""
     walk = iter_track(
         source,
         start=start,
@@ -331,6 +338,7 @@ def track(
         max_steps=max_steps,
         heading_policy=heading_policy,
         edge_policy=edge_policy,
+        navigator=navigator,
     )
     while True:
         try:
@@ -349,6 +357,7 @@ def iter_track(
     max_steps: int = 500,
     heading_policy: str = "best_bearing",
     edge_policy: str = "stop",
+    navigator: str = "paper",
 ) -> Generator[TrackStep, None, TrackResult]:
     """``track`` one step at a time: a generator that yields each ``TrackStep`` as it is taken
     and returns the ``TrackResult`` (``StopIteration.value``), for displays that follow a run."""
@@ -356,7 +365,40 @@ def iter_track(
     max_steps = _checks.integer("max_steps", max_steps, minimum=1)
     _checks.choice("heading_policy", heading_policy, HEADING_POLICIES)
     _checks.choice("edge_policy", edge_policy, EDGE_POLICIES)
+    _checks.choice("navigator", navigator, NAVIGATORS)
+    if navigator == "scan":
+        return _scan(source, start, float(heading_deg) % 360.0, threshold, max_steps)
     return _walk(source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy)
+
+
+def _scan(
+    source: ViewSource, start: int, heading: float, threshold: float, max_steps: int
+) -> Generator[TrackStep, None, TrackResult]:
+    """The scanning agent: each step judges the view at its own place over every turn (one
+    considered view, numbered 1) and steps along the bearing it suggests."""
+    position: Any = start
+    positions, headings = [position], [heading]
+    steps: list[TrackStep] = []
+    T, D = 0, 0.0
+    context: Any = None
+    success = source.at_goal(position)
+    boxed_in = False
+    while not success and len(steps) < max_steps:
+        familiarity, bearing, after = source.evaluate(position, context)
+        T += 1
+        target = source.step(position, bearing)
+        if target is None:
+            boxed_in = True
+            break
+        here = Consideration(1, position, float(familiarity), float(bearing), after)
+        steps.append(TrackStep(position, heading, [here], 0, bool(familiarity < threshold)))
+        yield steps[-1]
+        position, context, heading = target, after, float(bearing) % 360.0
+        D += source.route_distance(position)
+        positions.append(position)
+        headings.append(heading)
+        success = source.at_goal(position)
+    return _result(source, success, boxed_in, T, D, positions, headings, steps, max_steps)
 
 
 def _walk(
@@ -411,12 +453,27 @@ def _walk(
         positions.append(position)
         headings.append(heading)
         success = source.at_goal(position)
+    return _result(source, success, boxed_in, T, D, positions, headings, steps, max_steps)
+
+
+def _result(
+    source: ViewSource,
+    success: bool,
+    boxed_in: bool,
+    T: int,
+    D: float,
+    positions: list,
+    headings: list[float],
+    steps: list[TrackStep],
+    max_steps: int,
+) -> TrackResult:
+    """The run's result and, for a failure, how it ended."""
     failure, at = (None, None) if success else ("boxed_in", None) if boxed_in else _failure_mode(source, positions)
     return TrackResult(
         success,
         T,
         D,
-        source.goal_distance(position),
+        source.goal_distance(positions[-1]),
         positions,
         headings,
         steps,

@@ -426,6 +426,13 @@ def _model_args(parser) -> None:
         help="an option of the model, e.g. window=21 or policy=adaptive for sequence_memory; repeatable",
     )
     parser.add_argument(
+        "--navigator",
+        choices=("paper", "scan"),
+        default="paper",
+        help="how the agent moves: the paper's (up to 5 views one step ahead, the first familiar one wins) or "
+        "scan (the best heading over every turn at its own place, then a step along it)",
+    )
+    parser.add_argument(
         "--learning-walk",
         metavar="RADIUS[,VIEWS]",
         help="also learn a loop of VIEWS views (16) RADIUS metres round the route's end, facing it",
@@ -467,6 +474,7 @@ def _tracker(args, sensor):
         "heading_policy": args.heading_policy,
         "edge_policy": args.edge_policy,
         "threshold_reference": getattr(args, "threshold_reference", "mean_sad"),  # run has no such flag
+        "navigator": args.navigator,
     }
     try:
         return scenefam.TrackerConfig(sensor=sensor, model=model, learning_walk=walk, **settings)

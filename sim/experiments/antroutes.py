@@ -1,6 +1,7 @@
 """The ant-route study (ours): the real routes of foraging ants in the field's Seville ant world
 (BoB robotics' data, read from $SCENEFAM_ANTWORLD), each learned by walking it as the ant did and
-recapitulated live from starts beside its beginning, by every familiarity model."""
+recapitulated live, from its start (as the field tests this world) and from starts beside it, by
+every familiarity model, with the paper's agent and with the field's scanning agent."""
 
 from __future__ import annotations
 
@@ -25,12 +26,15 @@ DATA = "SCENEFAM_ANTWORLD"
 # within a step of the lab's 12.7 cm: views are learned every 5 cm and the agent steps 5 cm.
 LEARN_EVERY_M = 0.05
 STEP_M = 0.05
+NAVIGATORS = ("paper", "scan")
 COLUMNS = (
     "route",
     "length_m",
+    "navigator",
     "model",
     "resolution",
     "start",
+    "offset_m",
     "success",
     "completed",
     "T",
@@ -59,16 +63,18 @@ def run(
     out: Path,
     *,
     routes: int | None = None,
-    starts: int = 2,
+    starts: int = 3,
     offset_m: float = 0.1,
     models=MODELS_COMPARED,
+    navigators=NAVIGATORS,
     resolutions=(10, 20),
     interval: float = 2.0,
     divisor: float = 4.0,
     max_steps: int = 400,
     render: RenderOptions = RenderOptions(),
 ) -> dict:
-    """Every route (the first ``routes``; all by default), start, model and resolution."""
+    """Every route (the first ``routes``; all by default), start (its own start, then
+    ``offset_m`` left and right of it: ``starts`` of them), navigator, model and resolution."""
     import worlds
     from sim.agents.live_run import THRESHOLD_SAMPLES, RunConfig, free_places, route_poses
     from sim.agents.tracker import LiveSource, standing_room
@@ -101,27 +107,30 @@ def run(
                 sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode="sensor")
                 memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
                 reference = scenefam.views_from_panoramas(sampled, sensor, elevation_deg=camera.elevation_deg)
-                for name in models:
+                for name, navigator in ((m, v) for m in models for v in navigators):
                     tracker = scenefam.TrackerConfig(
                         sensor=sensor,
                         model=make_model(name),
                         interval_deg=interval,
                         divisor=divisor,
                         max_steps=max_steps,
+                        navigator=navigator,
                     )
                     learned = tracker.model.learn(memory, geometry=sensor.geometry)
                     threshold = familiarity_threshold(reference, learned, divisor=divisor)
                     source = LiveSource(live, learned, xy, config=sensor, interval_deg=interval, step_m=STEP_M)
-                    for k, s in enumerate(begins):
+                    for k, (s, offset) in enumerate(begins):
                         result = track(source, start=s[:2], heading_deg=s[2], threshold=threshold, **tracker.agent())
                         reached = max(source.route_progress(p) for p in result.positions)
                         rows.append(
                             (
                                 path.stem,
                                 round(route.length_m, 2),
+                                navigator,
                                 name,
                                 n,
                                 k,
+                                offset,
                                 bool(result.success),
                                 round((reached + 1) / len(xy), 3),
                                 result.T,
@@ -134,72 +143,94 @@ def run(
     write_csv(out / "results.csv", list(COLUMNS), rows)
     table = [dict(zip(COLUMNS, r)) for r in rows]
     summary = {
-        name: {
-            n: {
-                "successes": sum(t["success"] for t in table if t["model"] == name and t["resolution"] == n),
-                "runs": sum(1 for t in table if t["model"] == name and t["resolution"] == n),
-                "completed_mean": round(
-                    float(np.mean([t["completed"] for t in table if t["model"] == name and t["resolution"] == n])), 3
-                ),
+        navigator: {
+            name: {
+                n: {
+                    where: _tally(
+                        [
+                            t
+                            for t in table
+                            if (t["navigator"], t["model"], t["resolution"]) == (navigator, name, n)
+                            and (t["offset_m"] == 0) == (where == "from_start")
+                        ]
+                    )
+                    for where in ("from_start", "beside_start")
+                }
+                for n in resolutions
             }
-            for n in resolutions
+            for name in models
         }
-        for name in models
+        for navigator in navigators
     }
-    _plot(out / "antroutes.png", table, summary, [p.stem for p in files], models, resolutions)
+    _plot(out / "antroutes.png", table, [p.stem for p in files], models, navigators, resolutions)
     lines = [
         f"Ant routes: {len(files)} real routes in the Seville ant world, learned every {LEARN_EVERY_M * 100:g} cm as "
-        f"walked, {starts} starts {offset_m:g} m beside each start, {STEP_M * 100:g} cm steps, the camera turning; "
-        f"{interval:g} deg, threshold {divisor:g}, {max_steps} steps at most",
-        "model              N   reached the end   mean share of the route covered",
+        f"walked, from each route's start and up to {max(0, starts - 1)} starts {offset_m:g} m beside it, "
+        f"{STEP_M * 100:g} cm steps, the camera turning; {interval:g} deg, threshold {divisor:g}, {max_steps} steps",
+        "navigator  model              N   from the start: reached, covered   beside it: reached, covered",
     ]
-    for name in models:
-        for n in resolutions:
-            s = summary[name][n]
-            lines.append(f"{name:17s} {n:3d}   {s['successes']:3d}/{s['runs']:<3d}           {s['completed_mean']:.2f}")
-    return {"models": summary, "routes": len(files), "lines": lines}
+    for navigator in navigators:
+        for name in models:
+            for n in resolutions:
+                a, b = (summary[navigator][name][n][w] for w in ("from_start", "beside_start"))
+                lines.append(
+                    f"{navigator:9s}  {name:17s} {n:3d}   {a['successes']:3d}/{a['runs']:<3d} {_share(a)}"
+                    f"                    {b['successes']:3d}/{b['runs']:<3d} {_share(b)}"
+                )
+    return {"navigators": summary, "routes": len(files), "lines": lines}
 
 
-def _starts(xy, headings, count: int, offset_m: float, free) -> list[tuple[float, float, float]]:
-    """Starts ``offset_m`` left and right of the route's first learned place, facing its way."""
-    out = []
-    for side in (-90.0, 90.0)[:count]:
+def _share(tally: dict) -> str:
+    return "-" if tally["covered"] is None else f"{tally['covered']:.2f}"
+
+
+def _tally(rows: list[dict]) -> dict:
+    return {
+        "successes": sum(t["success"] for t in rows),
+        "runs": len(rows),
+        "covered": round(float(np.mean([t["completed"] for t in rows])), 3) if rows else None,
+    }
+
+
+def _starts(xy, headings, count: int, offset_m: float, free) -> list[tuple[tuple[float, float, float], float]]:
+    """The route's first learned place, then places ``offset_m`` left and right of it, facing
+    the route's way (``count`` of them), each with its offset."""
+    out = [((float(xy[0, 0]), float(xy[0, 1]), float(headings[0])), 0.0)]
+    for side in (-90.0, 90.0):
         b = math.radians(headings[0] + side)
         p = (float(xy[0, 0] + offset_m * math.sin(b)), float(xy[0, 1] + offset_m * math.cos(b)))
         if free(p):
-            out.append((*p, float(headings[0])))
-    return out
+            out.append(((*p, float(headings[0])), offset_m))
+    return out[:count]
 
 
-def _plot(path, table, summary, names, models, resolutions) -> None:
+def _plot(path, table, names, models, navigators, resolutions) -> None:
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(14, 4.6), gridspec_kw={"width_ratios": [3, 1]})
-    width = 0.8 / (len(models) * len(resolutions))
-    for j, (name, n) in enumerate((m, n) for m in models for n in resolutions):
-        share = [
-            np.mean([t["completed"] for t in table if t["route"] == r and t["model"] == name and t["resolution"] == n])
-            for r in names
-        ]
-        axes[0].bar(np.arange(len(names)) + (j + 0.5) * width - 0.4, share, width, label=f"{name} {n} px")
-    axes[0].set(
-        xticks=range(len(names)),
-        ylim=(0, 1.05),
-        ylabel="share of the route covered (1: reached the end)",
-        title="each ant route, mean over starts",
-    )
-    axes[0].set_xticklabels(names, rotation=60, fontsize=7)
-    axes[0].legend(fontsize=6, ncol=2)
-    for k, name in enumerate(models):
-        axes[1].plot(
-            list(resolutions),
-            [summary[name][n]["successes"] / max(1, summary[name][n]["runs"]) for n in resolutions],
-            marker="osD^v"[k % 5],
-            label=name,
+    fig, axes = plt.subplots(1, len(navigators), figsize=(7 * len(navigators), 4.6), squeeze=False)
+    groups = [(m, n) for m in models for n in resolutions]
+    width = 0.8 / len(groups)
+    for ax, navigator in zip(axes[0], navigators):
+        for j, (name, n) in enumerate(groups):
+            share = [
+                np.mean(
+                    [
+                        t["completed"]
+                        for t in table
+                        if (t["route"], t["navigator"], t["model"], t["resolution"]) == (r, navigator, name, n)
+                    ]
+                    or [np.nan]
+                )
+                for r in names
+            ]
+            ax.bar(np.arange(len(names)) + (j + 0.5) * width - 0.4, share, width, label=f"{name} {n} px")
+        ax.set(
+            xticks=range(len(names)),
+            ylim=(0, 1.05),
+            ylabel="share of the route covered (1: reached the end)",
+            title=f"{navigator} agent: each ant route, mean over its starts",
         )
-    axes[1].set(
-        xticks=list(resolutions), ylim=(-0.05, 1.05), xlabel="sensor N (px)", ylabel="share of runs reaching the end"
-    )
-    axes[1].legend(fontsize=7)
+        ax.set_xticklabels(names, rotation=60, fontsize=7)
+        ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     save(fig, path)
 
@@ -213,11 +244,16 @@ SPEC = Experiment(
     renders=True,
     study=True,
     data=DATA,
-    quick={"routes": 2, "starts": 1, "resolutions": (10,), "models": ("perfect_memory",), "max_steps": 200},
+    quick={"routes": 2, "starts": 1, "resolutions": (20,), "models": ("perfect_memory",), "max_steps": 200},
     rows=(
         Row(
-            "ant routes, perfect memory, 10x10: mean share of route covered",
-            "models/perfect_memory/10/completed_mean",
+            "ant routes from their start, scanning agent, perfect memory, 20x20: share of route covered",
+            "navigators/scan/perfect_memory/20/from_start/covered",
+            "-",
+        ),
+        Row(
+            "ant routes from their start, paper's agent, perfect memory, 20x20: share of route covered",
+            "navigators/paper/perfect_memory/20/from_start/covered",
             "-",
         ),
     ),
