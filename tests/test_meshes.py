@@ -258,11 +258,23 @@ def test_the_ant_world_surveys_a_square_metre_and_an_ant_route_is_learned_live(t
     assert pano.shape == (64, 32, 128)
     assert len(np.unique(pano)) > 20  # sky, ground and tussocks of many greys
     route = read_route(ANTWORLD / "ant1_route1.bin")
+    # The field's test of this world: released at the route's start, the scanning agent with
+    # views learned every 5 cm as the ant walked (1 cm eye, 20 px, the camera turning).
     config = RunConfig(
-        tracker=scenefam.TrackerConfig(sensor=scenefam.SensorConfig(resolution=20, levels=10), max_steps=60),
-        learn_every_m=0.1,
-        step_m=0.1,
+        tracker=scenefam.TrackerConfig(
+            sensor=scenefam.SensorConfig(resolution=20, levels=10, rotation_mode="sensor"),
+            interval_deg=2.0,
+            max_steps=250,
+            navigator="scan",
+        ),
+        learn_every_m=0.05,
+        step_m=0.05,
     )
-    result, record = run_live(base, route, start=(6.3, 8.45, 219.3), config=config, camera=camera)
-    assert record["route_file"].endswith("ant1_route1.bin") and record["memory_views"] == 83
-    assert len(result.steps) > 0
+    xy, headings = route.poses(every_m=0.05)
+    start = (*xy[0], headings[0])
+    result, record = run_live(
+        base, route, start=start, config=config, camera=PanoramaCamera(face_size=64, width=256, height=64)
+    )
+    assert record["route_file"].endswith("ant1_route1.bin") and record["memory_views"] == len(xy) == 164
+    assert result.success and result.end_distance < 0.3  # 8.1 m of the ant's route, to its end
+    assert result.D / len(result.steps) < 0.05  # within 5 cm of the route on average

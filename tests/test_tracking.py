@@ -269,3 +269,19 @@ def test_iter_track_yields_the_steps_track_takes():
     assert steps == whole.steps and end.value.value == whole
     with pytest.raises(ValueError, match="heading_policy"):
         iter_track(source, start=0, heading_deg=0.0, threshold=1.0, heading_policy="north")  # checked at once
+
+
+def test_the_scanning_navigator_steps_along_the_bearing_at_its_own_place():
+    lat = scenefam.Lattice.rectangle(12, 9)
+    route = route_from_waypoints(lat, [(1, 5), (12, 5)])
+    source = LandscapeSource(lat, corridor_table(lat, route.nodes), route)
+    run = track(source, start=lat.index(1, 3), heading_deg=0.0, threshold=50.0, navigator="scan")
+    # east to the route (the bearing off it), then north along it to within 2 nodes of the end
+    expected = [(1, 3), (1, 4), (1, 5)] + [(t, 5) for t in range(2, 11)]
+    assert [(int(lat.transects[n]), int(lat.points[n])) for n in run.positions] == expected
+    assert run.success and run.T == len(run.steps) == len(expected) - 1  # one view a step: its own place's
+    assert all(s.considered[0].position == s.position for s in run.steps)
+    assert run.D == pytest.approx(lat.pitch)  # one step off the route, at (1, 4)
+    assert [s.passed for s in run.steps[:2]] == [False, False] and all(s.passed for s in run.steps[2:])
+    with pytest.raises(ValueError, match="navigator='walk' is not allowed"):
+        track(source, start=lat.index(1, 3), heading_deg=0.0, threshold=50.0, navigator="walk")
