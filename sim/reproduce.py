@@ -102,9 +102,9 @@ def reproduce(
         if not wanted:
             raise ValueError("only: name at least one experiment")
     chosen = [spec for spec in experiments().values() if only is None or spec.name in wanted]
-    absent = [spec for spec in chosen if spec.data and not os.environ.get(spec.data)]
+    absent = [spec for spec in chosen if spec.data and not Path(os.environ.get(spec.data) or "/nonexistent").is_dir()]
     for spec in absent:
-        log(f"{spec.name}: left out: it reads third-party data from ${spec.data}, which is not set")
+        log(f"{spec.name}: left out: it reads third-party data from ${spec.data}, which names no folder here")
     chosen = [spec for spec in chosen if spec not in absent]
 
     out = Path(out_dir)

@@ -3,6 +3,8 @@ refuse bad input before any work. The laboratory landscape here is a ray-cast bo
 the lab_corridor lattice's nodes (no renderer); Fig 10 renders its cart path for real."""
 
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -380,7 +382,10 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     first = reproduce(tmp_path, quick=True, landscape=landscape, render=render, log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
-    for name in experiments():
+    for name, spec in experiments().items():
+        if spec.data and not Path(os.environ.get(spec.data) or "/nonexistent").is_dir():
+            assert f"## {name}" not in report  # third-party data it reads is not here: left out
+            continue
         assert f"## {name}" in report and (tmp_path / name / "results.json").exists()
     assert (tmp_path / "report.html").read_text().startswith("<!doctype html>")
     claims = [r for r in first["rows"] if r["claim"]]

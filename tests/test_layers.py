@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from builtin_worlds import builtin_params
 
 import worlds
 from sim.render.survey import survey_lattice
@@ -35,7 +36,7 @@ def test_a_lower_layer_imports_nothing_above_it(package):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("name", worlds.builtin_names())
+@pytest.mark.parametrize("name", builtin_params())
 def test_a_worlds_survey_grid_and_the_cores_lattice_agree(name):
     world = worlds.load_world(name)
     if world.survey is None:

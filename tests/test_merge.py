@@ -4,6 +4,7 @@ a gray level, culling changes no pixel, and the merged MJCF is deterministic."""
 
 import numpy as np
 import pytest
+from builtin_worlds import builtin_params
 
 import worlds
 from sim.render.camera import PanoramaCamera
@@ -38,7 +39,7 @@ def _poses(world, count=3):
     ]
 
 
-@pytest.mark.parametrize("name", worlds.builtin_names())
+@pytest.mark.parametrize("name", builtin_params())
 def test_merged_world_agrees_with_its_primitives(name):
     world = worlds.load_world(name)
     with MujocoRenderer(world, CAMERA, merge=False) as plain, MujocoRenderer(world, CAMERA) as merged:

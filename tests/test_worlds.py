@@ -3,6 +3,7 @@ are deterministic; clutter follows its level and seed; the lab's geometry answer
 
 import numpy as np
 import pytest
+from builtin_worlds import builtin_params
 
 import worlds
 from sim.render.survey import survey_lattice
@@ -19,7 +20,7 @@ def test_sixteen_builtin_worlds():
     assert {"lab", "lab_corridor", "glc_f2", "brooks_walk", "c_d_tnl", "d_e_tnl"} <= set(NAMES)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", builtin_params())
 def test_builtin_world_builds_everywhere(name):
     mujoco = pytest.importorskip("mujoco")
     world = worlds.load_world(name)  # runs check_world
