@@ -28,7 +28,7 @@ def main(out: str) -> None:
     plt = _plt()
     fig, (plan, view) = plt.subplots(1, 2, figsize=(15, 5.2), gridspec_kw={"width_ratios": [1, 2.4]})
     plan_axes(plan, world, lattice_labels=False)
-    plan.plot(route.xy[:, 0], route.xy[:, 1], "-", color="tab:red", lw=1.2, label="ant1_route1")
+    plan.plot(route.xy[:, 0], route.xy[:, 1], "-", color="tab:orange", lw=1.6, label="ant1_route1")
     plan.plot(*xy[k], "o", color="k", ms=5, label="the panorama's place")
     plan.legend(loc="lower left", fontsize=7)
     view.imshow(pano, cmap="gray", vmin=0, vmax=255, extent=(0, 360, -45, 45), aspect="auto")
