@@ -212,9 +212,7 @@ def test_bad_route_files_are_refused_naming_the_file(tmp_path, name, content, wo
     assert words in str(err.value)
 
 
-@pytest.mark.render
-def test_a_route_through_furniture_is_refused_naming_the_places(tmp_path):
-    pytest.importorskip("mujoco")
+def test_a_route_through_furniture_is_refused_naming_the_places():
     from sim.agents.live_run import RunConfig, route_poses
 
     world = worlds.load_world("lab_corridor")

@@ -152,11 +152,17 @@ def free_places(world: World, free, n: int, seed: int) -> np.ndarray:
     return np.asarray(out)
 
 
+def reference_panoramas(live, free, *, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """``THRESHOLD_SAMPLES`` free places of the world and the panoramas there, facing north: what
+    stands for the paper's surveyed views, rendered once and imaged at any sensor."""
+    places = free_places(live.world, free, THRESHOLD_SAMPLES, seed)
+    return places, np.stack([live.panorama(x, y, 0.0) for x, y in places])
+
+
 def live_threshold(live, source: LiveSource, learned, tracker: scenefam.TrackerConfig, *, seed: int):
-    """The threshold of a live run and the places it was measured at: the views, facing north,
-    at ``THRESHOLD_SAMPLES`` free places of the world stand for the paper's surveyed views."""
-    places = free_places(live.world, source.free, THRESHOLD_SAMPLES, seed)
-    sampled = np.stack([live.view(x, y, 0.0, tracker.sensor) for x, y in places])
+    """The threshold of a live run and the places it was measured at (``reference_panoramas``)."""
+    places, panoramas = reference_panoramas(live, source.free, seed=seed)
+    sampled = scenefam.views_from_panoramas(panoramas, tracker.sensor, elevation_deg=live.camera.elevation_deg)
     mapped = tracker.threshold_reference == "map_mean"
     threshold = familiarity_threshold(
         sampled,

@@ -323,13 +323,13 @@ class LiveSource:
 
     def evaluate(self, position, context):
         key = self.key(position)
-        if key not in self._views:  # a revisited place is not rendered again
+        if not self.learned.sequential:  # the answer cannot change: a revisited place is looked up
+            if key not in self._found:
+                self._found[key] = self._answer(self._look(position), None)[:2]
+            return (*self._found[key], context)
+        if key not in self._views:  # the answer depends on the context: the views are kept, not rendered again
             self._views[key] = self._look(position)
-        if self.learned.sequential:  # the answer depends on the context: searched each time
-            return self._answer(self._views[key], context)
-        if key not in self._found:  # nor searched again, when the answer cannot change
-            self._found[key] = self._answer(self._views[key], None)[:2]
-        return (*self._found[key], context)
+        return self._answer(self._views[key], context)
 
     def _look(self, position):
         """The view at a place facing north; turning the camera (``rotation_mode="sensor"``),

@@ -76,7 +76,7 @@ def run(
     """Every route (the first ``routes``; all by default), start (its own start, then
     ``offset_m`` left and right of it: ``starts`` of them), navigator, model and resolution."""
     import worlds
-    from sim.agents.live_run import THRESHOLD_SAMPLES, RunConfig, free_places, route_poses
+    from sim.agents.live_run import RunConfig, reference_panoramas, route_poses
     from sim.agents.tracker import LiveSource, standing_room
     from sim.io.routes import read_route
     from sim.render.camera import PanoramaCamera
@@ -96,8 +96,13 @@ def run(
     free = standing_room(world)
     rows = []
     with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
-        places = free_places(world, free, THRESHOLD_SAMPLES, seed=0)
-        sampled = np.stack([live.panorama(x, y, 0.0) for x, y in places])
+        _, sampled = reference_panoramas(live, free, seed=0)
+        reference = {
+            n: scenefam.views_from_panoramas(
+                sampled, scenefam.SensorConfig(resolution=n, levels=10), elevation_deg=camera.elevation_deg
+            )
+            for n in resolutions
+        }
         for path in files:
             route = read_route(path)
             xy, headings = route_poses(world, route, config)
@@ -106,7 +111,6 @@ def run(
             for n in resolutions:
                 sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode="sensor")
                 memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
-                reference = scenefam.views_from_panoramas(sampled, sensor, elevation_deg=camera.elevation_deg)
                 for name, navigator in ((m, v) for m in models for v in navigators):
                     tracker = scenefam.TrackerConfig(
                         sensor=sensor,
@@ -117,7 +121,7 @@ def run(
                         navigator=navigator,
                     )
                     learned = tracker.model.learn(memory, geometry=sensor.geometry)
-                    threshold = familiarity_threshold(reference, learned, divisor=divisor)
+                    threshold = familiarity_threshold(reference[n], learned, divisor=divisor)
                     source = LiveSource(live, learned, xy, config=sensor, interval_deg=interval, step_m=STEP_M)
                     for k, (s, offset) in enumerate(begins):
                         result = track(source, start=s[:2], heading_deg=s[2], threshold=threshold, **tracker.agent())

@@ -109,7 +109,7 @@ def run(
 ) -> dict:
     """Every route, start, resolution and agent; results.csv, live.png and the rates."""
     import worlds
-    from sim.agents.live_run import RunConfig, live_threshold, route_poses
+    from sim.agents.live_run import RunConfig, reference_panoramas, route_poses
     from sim.agents.tracker import LiveSource, standing_room
     from sim.render.camera import PanoramaCamera
     from sim.render.gl import in_process_gl
@@ -123,6 +123,8 @@ def run(
     free = standing_room(world)
     rows = []
     with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
+        _, sampled = reference_panoramas(live, free, seed=seed)
+        reference = {n: _views(sampled, n, camera) for n in resolutions}
         for r, waypoints in enumerate(plans):
             config = RunConfig()
             xy, headings = route_poses(world, waypoints, config)
@@ -131,10 +133,10 @@ def run(
             begins = [s for s in starts_off(waypoints, starts) if free(s[:2])]
             length = float(sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:])))
             for n in resolutions:
+                memory = _views(panoramas, n, camera)  # the rotation mode does not change a view
                 for agent in agents:
                     mode = "paper" if agent.endswith("paper_rotation") else "sensor"
                     sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode=mode)
-                    memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
                     tracker = scenefam.TrackerConfig(
                         sensor=sensor, interval_deg=interval, divisor=divisor, max_steps=max_steps
                     )
@@ -164,7 +166,7 @@ def run(
                         source = LiveSource(
                             live, learned, xy, config=sensor, interval_deg=interval, step_m=config.step_m
                         )
-                        threshold, _ = live_threshold(live, source, learned, tracker, seed=seed)
+                        threshold = familiarity_threshold(reference[n], learned, divisor=divisor)
                         runs = [
                             (s, track(source, start=s[:2], heading_deg=s[2], threshold=threshold, **tracker.agent()))
                             for s in begins
@@ -212,6 +214,11 @@ def run(
         lines.append(f"{agent:22s} " + "".join(f"{_fmt(rates[agent][n]):>11s}" for n in resolutions))
     lines.append("failures by mode: " + "; ".join(f"{a}: {modes[a]}" for a in agents))
     return {"rates": rates, "failure_modes": modes, "routes": len(plans), "lines": lines}
+
+
+def _views(panoramas, n: int, camera) -> np.ndarray:
+    sensor = scenefam.SensorConfig(resolution=n, levels=10)
+    return scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
 
 
 def _nearest(lat, start) -> int:
