@@ -119,8 +119,11 @@ def _surfaces(space: Space, world: World):
 def indirect_light(world: World) -> float:
     """The split-flux estimate of the uniform inter-reflected light in the world's rooms (gray,
     MuJoCo's units): first-bounce reflected flux / (surface area x (1 - mean reflectance)),
-    over every indoor space with the lights that hang in it. 0 if no room holds a light."""
-    reflected, area, weighted = 0.0, 0.0, 0.0
+    over every indoor space with the lights that hang in it, and the daylight that comes in
+    through the windows (``worlds.daylight``). 0 if no room holds a light."""
+    from worlds.daylight import daylight_flux
+
+    reflected, area, weighted, floor_rho = 0.0, 0.0, 0.0, []
     for space in world.spaces:
         if space.outdoor:
             continue
@@ -135,9 +138,15 @@ def indirect_light(world: World) -> float:
                 reflected += rho * float(np.sum(irradiance)) * da
             area += points.shape[0] * da
             weighted += rho * points.shape[0] * da
-    if area == 0.0 or reflected == 0.0:
+        floor_rho.append(luma(world.material(space.floor_material).color))
+    if area == 0.0:
         return 0.0
     mean_rho = weighted / area
+    direct, diffuse = daylight_flux(world)
+    # The sun lands mostly on the floor; the sky's light on every surface alike.
+    reflected += float(np.mean(floor_rho)) * direct + mean_rho * diffuse
+    if reflected == 0.0:
+        return 0.0
     return reflected / (area * (1.0 - mean_rho))
 
 

@@ -102,6 +102,10 @@ def world_parts(world: World) -> list[Part]:
         ceiling = space.height if space is not None and not space.outdoor else 3.0
         parts.extend(object_parts(obj, material=obj.material, seed=world.seed, ceiling=ceiling))
         parts.extend(surface_parts(world, obj, ceiling=ceiling))
+    if world.sun is not None:
+        from worlds.daylight import sunlit_parts
+
+        parts.extend(sunlit_parts(world, parts))
     return parts
 
 

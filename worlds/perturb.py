@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 
 from worlds.model import all_objects
-from worlds.spec import Light, World
+from worlds.spec import World
 
 
 def perturb(
@@ -49,8 +49,8 @@ def perturb(
                 objects[i] = dataclasses.replace(obj, position=(round(float(x), 4), round(float(y), 4)))
                 break
     lights = tuple(
-        Light(
-            position=li.position,
+        dataclasses.replace(
+            li,
             intensity=round(float(li.intensity * rng.uniform(lo, hi)), 6),
             color=tuple(round(float(np.clip(c + rng.uniform(-light_tint, light_tint), 0, 1)), 6) for c in li.color),
         )

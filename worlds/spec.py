@@ -111,6 +111,46 @@ class Light:
     intensity: float = 0.5
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     beam: str = "down"  # "down": a ceiling luminaire, Lambertian, nothing above the horizontal; "omni": a bare lamp
+    group: str = ""  # the bank it belongs to, as conditions switch and dim it ("" : none)
+
+
+@dataclasses.dataclass(frozen=True)
+class Daylight:
+    """The sun and sky outside a world's windows (``worlds.daylight``): where the world lies,
+    how it is turned, and how strong a clear sky's light is; ``apertures`` are the window or
+    door objects daylight comes in through."""
+
+    latitude: float = 35.2  # degrees north: Norman, Oklahoma, where the paper's lab is
+    north: float = 0.0  # compass bearing of the world's +y axis
+    day: int = 172  # day of the year (172: the June solstice)
+    sun: float = 6.0  # direct normal irradiance of the sun at the zenith, in the lamps' units
+    sky: float = 0.1  # diffuse sky over direct normal irradiance (ASHRAE clear sky: about 0.06-0.14)
+    apertures: tuple[str, ...] = ()
+
+
+@dataclasses.dataclass(frozen=True)
+class Condition:
+    """A named change of a world's light (``worlds.conditions``): lamp groups off or dimmed,
+    the lamps' colour temperature, and daylight at an hour of the day (local solar time; None:
+    no daylight, as the base world)."""
+
+    name: str
+    lamps_off: tuple[str, ...] = ()
+    dim: tuple[tuple[str, float], ...] = ()  # (group, factor); group "*" is every lamp
+    color_temperature: float | None = None  # kelvin; None: the lamps' own colour
+    hour: float | None = None
+    day: int | None = None  # overrides the daylight's day of the year
+
+
+@dataclasses.dataclass(frozen=True)
+class Sun:
+    """The sun of an applied condition: compass azimuth and elevation (degrees) in the world's
+    frame, direct normal irradiance and the diffuse sky's irradiance on a vertical aperture."""
+
+    azimuth: float
+    elevation: float
+    direct: float
+    sky: float
 
 
 @dataclasses.dataclass(frozen=True)
@@ -201,6 +241,10 @@ class World:
     trajectories: tuple[Trajectory, ...] = ()
     clutter_zones: tuple[ClutterZone, ...] = ()
     clutter_areas: tuple[ClutterArea, ...] = ()
+    daylight: Daylight | None = None
+    conditions: tuple[Condition, ...] = ()
+    condition: str = ""  # the condition this world is under ("": its base light)
+    sun: Sun | None = None  # the applied condition's sun, when it has daylight
     source: str = "<spec>"
 
     def material(self, name: str) -> Material:
@@ -443,11 +487,65 @@ def _lights(r: _Reader) -> list[Light]:
         intensity=r.float("intensity", 0.5, minimum=0.0, maximum=MAX_LIGHT_INTENSITY),
         color=r.vec("color", 3, (1.0, 1.0, 1.0), unit=True),
         beam=r.str("beam", "down", choices=("down", "omni")),
+        group=_group_name(r, "group", r.str("group", "")),
     )
     count = r.int("count", 1, minimum=1, maximum=MAX_REPEAT_COUNT, limit="worlds.spec.MAX_REPEAT_COUNT")
     step = r.vec("step", 3, (0.0, 0.0, 0.0))
     r.finish()
     return [dataclasses.replace(li, position=tuple(p + k * d for p, d in zip(li.position, step))) for k in range(count)]
+
+
+_GROUP = re.compile(r"[A-Za-z0-9_-]{0,32}")
+MAX_CONDITIONS = 64
+
+
+def _group_name(r: _Reader, key: str, value: str) -> str:
+    if not _GROUP.fullmatch(value) or value == "*":
+        raise r.error(key, f"{value!r} must be a lamp group name: up to 32 letters, digits, '_' or '-'")
+    return value
+
+
+def _daylight(r: _Reader) -> Daylight:
+    d = Daylight(
+        latitude=r.float("latitude", 35.2, minimum=-90.0, maximum=90.0),
+        north=r.float("north", 0.0, minimum=-360.0, maximum=360.0),
+        day=r.int("day", 172, minimum=1, maximum=366),
+        sun=r.float("sun", 6.0, minimum=0.0, maximum=MAX_LIGHT_INTENSITY),
+        sky=r.float("sky", 0.1, minimum=0.0, maximum=1.0),
+        apertures=tuple(_names(r, "apertures")),
+    )
+    r.finish()
+    return d
+
+
+def _names(r: _Reader, key: str) -> list[str]:
+    value, _ = r._get(key, [], False)
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise r.error(key, f"must be a list of names; got {value!r}")
+    return value
+
+
+def _condition(r: _Reader) -> Condition:
+    name = r.str("name", required=True)
+    if not _NAME.fullmatch(name):
+        raise r.error("name", f"{name!r} must be a plain name: letters, digits, '_', '-' or '.'")
+    dim_value, present = r._get("dim", {}, False)
+    if isinstance(dim_value, (int, float)) and not isinstance(dim_value, bool):
+        dim_value = {"*": dim_value}
+    if not isinstance(dim_value, dict):
+        raise r.error("dim", f"must be a factor 0..1 for every lamp, or a table of group = factor; got {dim_value!r}")
+    dim_reader = _Reader(r.source, r.field("dim"), dim_value)
+    dim = tuple((g, dim_reader.float(g, minimum=0.0, maximum=1.0)) for g in sorted(dim_value))
+    c = Condition(
+        name=name,
+        lamps_off=tuple(_names(r, "lamps_off")),
+        dim=dim,
+        color_temperature=r.float("color_temperature", None, minimum=1000.0, maximum=40000.0),
+        hour=r.float("hour", None, minimum=0.0, maximum=24.0),
+        day=r.int("day", None, minimum=1, maximum=366),
+    )
+    r.finish()
+    return c
 
 
 def _ambient(r: _Reader) -> float | str:
@@ -657,9 +755,13 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
         clutter_zones=zones,
         clutter_areas=areas,
         dressing=dressing,
+        daylight=_daylight(daylight_table) if (daylight_table := r.table_of("daylight")) is not None else None,
+        conditions=tuple(_condition(c) for c in r.tables("conditions")),
         source=source,
     )
+    chosen = r.str("condition", "")
     r.finish()
+    _check_conditions(world)
     if not world.spaces:
         raise WorldSpecError(
             source, "spaces", "a world needs at least one space ([[spaces]]; an outdoor one for a mesh's ground)"
@@ -669,7 +771,43 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     names = [m.name for m in world.meshes]
     if len(set(names)) < len(names):
         raise WorldSpecError(source, "meshes", f"names must differ; got {names}")
+    if chosen:
+        from worlds.conditions import apply_condition
+
+        world = apply_condition(world, chosen)
     return world
+
+
+def _check_conditions(world: World) -> None:
+    """Every condition names lamp groups the world has, and daylight only where the world says
+    where the sun is and which objects let it in."""
+    source = world.source
+    if len(world.conditions) > MAX_CONDITIONS:
+        raise WorldSpecError(source, "conditions", f"{len(world.conditions)} entries; at most {MAX_CONDITIONS}")
+    names = [c.name for c in world.conditions]
+    if len(set(names)) < len(names):
+        raise WorldSpecError(source, "conditions", f"names must differ; got {names}")
+    groups = sorted({li.group for li in world.lights if li.group})
+    for k, c in enumerate(world.conditions):
+        field = f"conditions[{k}] ({c.name})"
+        for key, named in (("lamps_off", list(c.lamps_off)), ("dim", [g for g, _ in c.dim if g != "*"])):
+            for g in named:
+                if g not in groups:
+                    raise WorldSpecError(
+                        source,
+                        f"{field}.{key}",
+                        f"lamp group {g!r} does not exist; this world's groups: {', '.join(groups) or 'none'}",
+                    )
+        if (c.hour is not None or c.day is not None) and world.daylight is None:
+            raise WorldSpecError(source, f"{field}.hour", "daylight needs the world's [daylight] table")
+    if world.daylight is not None:
+        objects = {o.name: o for o in world.objects}
+        for a in world.daylight.apertures:
+            if a not in objects or objects[a].type not in ("window", "door"):
+                known = ", ".join(sorted(n for n, o in objects.items() if o.type in ("window", "door"))) or "none"
+                raise WorldSpecError(
+                    source, "daylight.apertures", f"{a!r} is not a window or door of this world (those: {known})"
+                )
 
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
