@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
+from scenefam.filters import FILTERS, apply_filter
 
 GEOMETRIES = ("polar", "cylindrical")
 ROTATION_MODES = ("paper", "sensor")
@@ -38,7 +39,10 @@ class SensorConfig:
     ``lens`` is how the elevations reach the image (see ``Lens``; a name from ``LENSES`` or a
     ``Lens``). ``histeq`` is ``"masked"`` (equalise the pixels inside the donut, stretched
     to 0..255) or ``"matlab"`` (MATLAB's ``histeq`` with its default 64-bin flat target, over
-    the whole square crop as the paper ran it, black corners included).
+    the whole square crop as the paper ran it, black corners included). ``filter`` (one of
+    ``scenefam.filters.FILTERS``; ``"none"``, the paper's) is applied to the camera image before
+    the equalisation, at the scale ``filter_sigma`` in pixels of that image (``polar_size``
+    across: 8 px of 400 is about 2 degrees of elevation through the paper's lens).
     """
 
     resolution: int = 100
@@ -49,6 +53,8 @@ class SensorConfig:
     polar_size: int = 400
     lens: "Lens | str" = "bloggie"
     histeq: str = "matlab"
+    filter: str = "none"
+    filter_sigma: float = 8.0
 
     def __post_init__(self) -> None:
         _checks.integer("polar_size", self.polar_size, minimum=2, maximum=MAX_POLAR_SIZE)
@@ -58,6 +64,11 @@ class SensorConfig:
         _checks.choice("geometry", self.geometry, GEOMETRIES)
         _checks.choice("rotation_mode", self.rotation_mode, ROTATION_MODES)
         _checks.choice("histeq", self.histeq, HISTEQ_MODES)
+        _checks.choice("filter", self.filter, FILTERS)
+        if isinstance(self.filter_sigma, bool) or not isinstance(self.filter_sigma, (int, float)):
+            raise TypeError(f"filter_sigma must be a number of pixels; got {self.filter_sigma!r}")
+        if not 0.3 <= self.filter_sigma <= 200:
+            raise ValueError(f"filter_sigma={self.filter_sigma!r} is not allowed; give 0.3..200 pixels")
         if isinstance(self.lens, str):
             _checks.choice("lens", self.lens, tuple(LENSES))
             object.__setattr__(self, "lens", LENSES[self.lens])
@@ -304,7 +315,15 @@ def quantize(image: ArrayLike, *, levels: int) -> np.ndarray:
 
 
 def preprocess(
-    image: ArrayLike, *, resolution: int, levels: int, geometry: str, equalize: bool = True, histeq: str = "matlab"
+    image: ArrayLike,
+    *,
+    resolution: int,
+    levels: int,
+    geometry: str,
+    equalize: bool = True,
+    histeq: str = "matlab",
+    filter: str = "none",
+    filter_sigma: float = 8.0,
 ) -> np.ndarray:
     """A camera image already in ``geometry`` (a square donut, or an unwrapped panorama) to a view.
 
@@ -312,15 +331,18 @@ def preprocess(
     ``histeq`` is the equalisation (``SensorConfig.histeq``, whose default it shares, so an
     image of one's own is equalised as the pipeline equalises a render): ``matlab`` the whole
     image as MATLAB's ``histeq`` does (the paper's), ``masked`` the pixels inside the inscribed
-    circle of a polar image.
+    circle of a polar image. ``filter`` and ``filter_sigma`` are ``SensorConfig``'s: a filter
+    of ``scenefam.filters`` applied before the equalisation.
     """
     resolution = _checks.integer("resolution", resolution, minimum=2)
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
-    return _pixelate(_equalized(image, geometry, equalize, histeq), resolution, levels, geometry)
+    return _pixelate(_equalized(image, geometry, equalize, histeq, filter, filter_sigma), resolution, levels, geometry)
 
 
-def _equalized(image: ArrayLike, geometry: str, equalize: bool, histeq: str) -> np.ndarray:
-    """The gray camera image, equalised: the part of ``preprocess`` that does not depend on N."""
+def _equalized(
+    image: ArrayLike, geometry: str, equalize: bool, histeq: str, filter: str = "none", filter_sigma: float = 8.0
+) -> np.ndarray:
+    """The gray camera image, filtered and equalised: the part of ``preprocess`` that does not depend on N."""
     _checks.choice("geometry", geometry, GEOMETRIES)
     _checks.choice("histeq", histeq, HISTEQ_MODES)
     img = to_gray(image)
@@ -329,6 +351,7 @@ def _equalized(image: ArrayLike, geometry: str, equalize: bool, histeq: str) -> 
         if img.shape[0] != img.shape[1]:
             raise ValueError(f"a polar image must be square; got shape {img.shape} (use crop_square)")
         full_mask = circular_mask(img.shape[0])
+    img = apply_filter(img, filter, sigma=filter_sigma, mask=full_mask)
     if equalize:
         img = equalize_histogram_matlab(img) if histeq == "matlab" else equalize_histogram(img, mask=full_mask)
     return img
@@ -443,6 +466,8 @@ def view_from_panorama(
         geometry=config.geometry,
         equalize=config.equalize,
         histeq=config.histeq,
+        filter=config.filter,
+        filter_sigma=config.filter_sigma,
     )
 
 
@@ -481,7 +506,12 @@ def views_at_resolutions(
     out = {n: np.empty((stack.shape[0], n, n), np.uint8) for n in configs}
     for i, pano in enumerate(stack):
         image = _equalized(
-            _camera_image(pano, config, 0.0, elevation_deg), config.geometry, config.equalize, config.histeq
+            _camera_image(pano, config, 0.0, elevation_deg),
+            config.geometry,
+            config.equalize,
+            config.histeq,
+            config.filter,
+            config.filter_sigma,
         )
         for n in configs:
             out[n][i] = _pixelate(image, n, config.levels, config.geometry)
@@ -517,7 +547,12 @@ def turned_views(
     if not np.isfinite(angles).all():
         raise ValueError("angles_deg must be finite")
     image = _equalized(
-        _camera_image(panorama, config, 0.0, elevation_deg), config.geometry, config.equalize, config.histeq
+        _camera_image(panorama, config, 0.0, elevation_deg),
+        config.geometry,
+        config.equalize,
+        config.histeq,
+        config.filter,
+        config.filter_sigma,
     ).astype(np.float32)
     n, levels = config.resolution, config.levels
     out = np.empty((len(angles), n, n), np.uint8)

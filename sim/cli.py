@@ -131,12 +131,19 @@ def _cmd_survey(args) -> int:
     from sim.render.survey import survey
 
     guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
-    world = worlds.load_world(args.world)
+    world = _world_under(args)
     regions = args.regions.split(",") if args.regions else None
+    heights = None
+    if args.heights:
+        try:
+            heights = [float(v) for v in args.heights.split(",")]
+        except ValueError:
+            raise ValueError(f"--heights {args.heights!r} must be camera heights in metres, 'h,h,...'") from None
     path = survey(
         world,
         args.output,
         regions=regions,
+        heights=heights,
         camera=_camera(args),
         gl=args.gl,
         renderer=args.renderer,
@@ -146,6 +153,21 @@ def _cmd_survey(args) -> int:
     )
     print(f"wrote {path}")
     return 0
+
+
+def _world_under(args, name: str | None = None):
+    """The world ``args.world`` (or ``name``), under ``args.condition`` where one is given."""
+    import worlds
+    from worlds.conditions import apply_condition
+
+    world = worlds.load_world(name or args.world)
+    condition = getattr(args, "condition", None)
+    if condition:
+        try:
+            world = apply_condition(world, condition)
+        except ValueError as exc:
+            raise ValueError(f"--condition: {exc}") from None
+    return world
 
 
 def _parse_points(text: str, flag: str = "--waypoints"):
@@ -177,7 +199,7 @@ def _cmd_trajectory(args) -> int:
     from sim.render.survey import render_trajectory
 
     guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
-    world = worlds.load_world(args.world)
+    world = _world_under(args)
     if args.waypoints and args.route_file:
         raise ValueError("give --waypoints or --route-file, not both")
     if args.route_file:
@@ -354,15 +376,26 @@ def _cmd_run(args) -> int:
         raise ValueError(f"--perturb {args.perturb} must be a seed >= 0")
     if args.run_world and args.perturb is not None:
         raise ValueError("give --run-world or --perturb, not both")
+    if args.condition and args.perturb is not None:
+        raise ValueError("give --condition or --perturb, not both")
     run_world = worlds.load_world(args.run_world) if args.run_world else None
     if args.perturb is not None:
         from sim.experiments import months_later
 
         run_world = months_later(world, seed=args.perturb)
+    if args.condition:
+        run_world = _world_under(args, args.run_world) if args.run_world else _world_under(args)
+    world, run_world = _at_heights(world, run_world, args.train_height, args.camera_height)
     if len(start) == 2:  # face along the route's first leg
         (xa, ya), (xb, yb) = _first_leg(waypoints)
         start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
-    sensor = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, rotation_mode=args.rotation)
+    sensor = scenefam.SensorConfig(
+        resolution=args.resolution,
+        levels=args.levels,
+        rotation_mode=args.rotation,
+        filter=args.filter,
+        filter_sigma=args.filter_sigma,
+    )
     tracker = _tracker(args, sensor)
     try:
         config = RunConfig(
@@ -401,6 +434,31 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _at_heights(world, run_world, train_height, camera_height):
+    """The learning world at ``--train-height`` and the run world at ``--camera-height`` (None:
+    each world's own camera height), each checked against the world's floor and ceilings."""
+    from worlds.check import check_world
+
+    for flag, value in (("--train-height", train_height), ("--camera-height", camera_height)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{flag} {value} must be a camera height in metres above the floor")
+    if train_height is not None:
+        world = _raised(world, train_height, "--train-height")
+    if camera_height is not None:
+        run_world = _raised(run_world or world, camera_height, "--camera-height")
+    if run_world is not None:
+        check_world(run_world)
+    return world, run_world
+
+
+def _raised(world, height: float, flag: str):
+    """``world`` with its camera at ``height`` metres; one above a ceiling is refused naming ``flag``."""
+    for space in world.spaces:
+        if not space.outdoor and height >= space.height:
+            raise ValueError(f"{flag} {height} m is not below space {space.name!r}'s ceiling at {space.height} m")
+    return world.replace(camera_height=float(height))
+
+
 def _first_leg(route):
     """The first two distinct places of waypoints or a recorded route."""
     xy = np.asarray(getattr(route, "xy", route), float)
@@ -409,9 +467,21 @@ def _first_leg(route):
 
 
 def _model_args(parser) -> None:
-    """The familiarity model and the training's learning walk, as ``track`` and ``run`` take them."""
+    """The familiarity model, the sensor's filter and the training's learning walk, as ``track``
+    and ``run`` take them."""
+    from scenefam.filters import FILTERS
     from scenefam.models import MODELS
 
+    parser.add_argument(
+        "--filter",
+        choices=FILTERS,
+        default="none",
+        help="filter the camera image before equalisation (scenefam.filters): none (the paper's), local mean "
+        "removal, difference of Gaussians, local contrast normalisation, CLAHE or gradient magnitude",
+    )
+    parser.add_argument(
+        "--filter-sigma", type=float, default=8.0, help="the filter's scale in pixels of the 400 px camera image"
+    )
     parser.add_argument(
         "--model",
         choices=tuple(MODELS),
@@ -592,9 +662,15 @@ def _cmd_track(args) -> int:
     inputs = (("landscape", args.landscape), ("--memory landscape", args.memory), ("--starts file", args.starts))
     guard_output("--video", args.video, folder=False, inputs=inputs)
     guard_output("-o", args.output, folder=True, inputs=inputs, writes=("track.json", "runs.csv", "track_map.png"))
-    config = scenefam.SensorConfig(resolution=args.resolution, levels=args.levels, geometry=args.geometry)
+    config = scenefam.SensorConfig(
+        resolution=args.resolution,
+        levels=args.levels,
+        geometry=args.geometry,
+        filter=args.filter,
+        filter_sigma=args.filter_sigma,
+    )
     tracker = _tracker(args, config)
-    with open_landscape(args.landscape) as land:
+    with open_landscape(args.landscape, height=args.camera_height) as land:
         lattice = land.lattice()
         metadata = land.metadata
         try:
@@ -604,9 +680,9 @@ def _cmd_track(args) -> int:
             raise ValueError(f"--route: {exc}" + (f". {args.landscape} covers {regions}" if regions else "")) from None
         start_nodes = [lattice.index(*start) for start in starts]
         trained_views = None
-        if args.memory:
-            with open_landscape(args.memory) as trained:
-                same_lattice(lattice, trained.lattice(), args.landscape, args.memory)
+        if args.memory or args.train_height is not None:
+            with open_landscape(args.memory or args.landscape, height=args.train_height) as trained:
+                same_lattice(lattice, trained.lattice(), args.landscape, args.memory or args.landscape)
                 trained_views = landscape_views(trained, config)
         setup = track_setup(land, route, tracker, memory_views=trained_views)
     views, memory, threshold, source = setup.views, setup.memory, setup.threshold, setup.source
@@ -646,6 +722,8 @@ def _cmd_track(args) -> int:
         "route": waypoints,
         "landscape": str(args.landscape),
         "memory": str(args.memory or args.landscape),
+        "camera_height_m": land.height,
+        "train_height_m": trained.height if trained_views is not None else land.height,
         "runs": runs,
     }
     write_json(out / "track.json", record)
@@ -769,6 +847,12 @@ def build_parser() -> argparse.ArgumentParser:
     surv = sub.add_parser("survey", help="render every survey node of a world (heading north); resumable")
     render_options(surv)
     surv.add_argument("--regions", help="comma-separated survey regions (default: all)")
+    surv.add_argument(
+        "--heights",
+        metavar="H,H,...",
+        help="camera heights in metres, one lattice level each (default: the world's camera height)",
+    )
+    surv.add_argument("--condition", help="survey the world under this condition of its spec (lamps, daylight)")
     surv.set_defaults(func=_cmd_survey)
 
     traj = sub.add_parser("trajectory", help="render frames along a free path, facing the direction of travel")
@@ -786,6 +870,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     traj.add_argument("--wobble", type=float, default=0.0, help="heading wobble amplitude in degrees")
     traj.add_argument("--both-directions", action="store_true", help="also run back from the end")
+    traj.add_argument("--condition", help="render the world under this condition of its spec (lamps, daylight)")
     traj.set_defaults(func=_cmd_trajectory)
 
     land = sub.add_parser(
@@ -875,6 +960,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     trk.add_argument("--max-steps", type=int, default=500, help="steps before a run counts as exhausted")
     trk.add_argument(
+        "--camera-height",
+        type=float,
+        default=None,
+        help="the level of a survey at several heights the agent sees (metres; one of its heights)",
+    )
+    trk.add_argument(
+        "--train-height",
+        type=float,
+        default=None,
+        help="train on the route views of this level instead (of --memory's file, or the landscape's own)",
+    )
+    trk.add_argument(
         "--live",
         metavar="WORLD",
         help="render every considered view live in WORLD (the world the landscape was surveyed in, "
@@ -936,6 +1033,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--start", required=True, help="'x,y' or 'x,y,heading' (default heading: along the first leg)")
     run.add_argument("--run-world", help="run in this world instead (a rearranged copy, given as a spec)")
+    run.add_argument(
+        "--condition", help="run under this condition of the world's spec (lamps off, dimmed, daylight at an hour)"
+    )
+    run.add_argument("--camera-height", type=float, default=None, help="the run's camera height in metres")
+    run.add_argument(
+        "--train-height", type=float, default=None, help="the camera height the route is learned at, in metres"
+    )
     run.add_argument(
         "--perturb",
         type=int,

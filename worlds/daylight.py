@@ -155,7 +155,7 @@ def _boxes(parts: list[Part]) -> tuple[np.ndarray, np.ndarray]:
 
 def _blocked(points: np.ndarray, toward: np.ndarray, length: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Whether the segment from each point along ``toward`` for ``length`` metres crosses any box
-    (slab test; a box the point lies on the surface of does not count)."""
+    (slab test): a box the point lies inside counts, one whose face it lies on and leaves does not."""
     out = np.zeros(len(points), bool)
     inv = 1.0 / np.where(np.abs(toward) < 1e-12, 1e-12, toward)
     for start in range(0, len(points), 256):
@@ -164,7 +164,7 @@ def _blocked(points: np.ndarray, toward: np.ndarray, length: np.ndarray, lo: np.
         t1 = (hi[None] - p) * inv
         near = np.minimum(t0, t1).max(axis=2)
         far = np.maximum(t0, t1).min(axis=2)
-        hit = (near < far) & (far > 1e-6) & (near > 1e-4) & (near < length[start : start + 256, None])
+        hit = (near < far) & (far > 1e-6) & (near < length[start : start + 256, None])
         out[start : start + 256] = hit.any(axis=1)
     return out
 
@@ -241,7 +241,7 @@ def _surfaces_below(world: World, parts: list[Part], lo: np.ndarray, hi: np.ndar
             out.append((0.0, (*space.min, *space.max), rgb))
     for k, p in enumerate(parts):
         top = float(hi[k, 2])
-        if 0.05 < top < head and p.shape == "box" and p.yaw % 90 == 0 and not p.name.startswith("shell/"):
+        if 0.05 < top < head and p.shape == "box" and p.yaw % 90 == 0:
             rgb = world.material(p.material).color if p.material else (p.rgb or (0.5, 0.5, 0.5))
             out.append((top, (lo[k, 0], lo[k, 1], hi[k, 0], hi[k, 1]), rgb))
     return out

@@ -9,6 +9,9 @@ Layout: ``/panoramas`` (n, H, W) uint8, one chunk per panorama; ``/nodes/<column
 transect, point (0 on trajectories), x, y, z (m), heading (compass degrees), time (s; NaN on
 surveys), direction (0 forward, 1 back); attributes ``format``, ``version``, ``kind``, ``world``
 (the spec as JSON), ``world_hash``, ``renderer``, ``gl``, ``camera`` (JSON), ``versions`` (JSON).
+
+A survey at several camera heights (a 3-D lattice: transect, point, level) stores each level as
+a block of rows with its ``z``; it is opened one level at a time (``open_landscape(path, height=)``).
 """
 
 from __future__ import annotations
@@ -87,14 +90,20 @@ def write_landscape(path, panoramas: np.ndarray, nodes: dict, *, kind: str, meta
             os.fsync(fh.fileno())
 
 
+HEIGHT_TOLERANCE_M = 1e-6
+
+
 class Landscape:
     """An open landscape file: ``panoramas`` is read lazily (an h5py dataset), ``nodes`` and
-    ``metadata`` are loaded. Use as a context manager, or call ``close()``."""
+    ``metadata`` are loaded. Use as a context manager, or call ``close()``. A survey at several
+    heights is opened at one of them, ``height`` (metres; ``heights`` lists them all); a file of
+    one height opens at it whatever ``height`` is None."""
 
-    def __init__(self, path):
+    def __init__(self, path, *, height: float | None = None):
         import h5py
 
         self.path = Path(path)
+        self._height = height
         try:
             regular_file(self.path, "landscape")
         except ValueError as exc:
@@ -126,12 +135,39 @@ class Landscape:
         if f["panoramas"].shape[0] != n or any(f[f"nodes/{c}"].shape != (n,) for c in COLUMNS):
             raise LandscapeError(f"{where}: holds {f['panoramas'].shape[0]} panoramas for {n} nodes (truncated?)")
         self.kind = str(f.attrs["kind"])
-        self.nodes = {c: f[f"nodes/{c}"][()] for c in COLUMNS}
+        nodes = {c: f[f"nodes/{c}"][()] for c in COLUMNS}
         self.metadata = {k: _decode(v) for k, v in f.attrs.items()}
-        self.panoramas = _Panoramas(f["panoramas"], self.path)
+        rows = slice(0, n)
+        self.heights: tuple[float, ...] = ()
+        if self.kind == "survey" and n:
+            self.heights = tuple(float(z) for z in np.unique(np.round(nodes["z"], 6)))
+            rows = self._level_rows(nodes["z"])
+        self.nodes = {c: v[rows] for c, v in nodes.items()}
+        self.panoramas = _Panoramas(f["panoramas"], self.path, rows)
+
+    def _level_rows(self, z: np.ndarray) -> slice:
+        """The rows of the level asked for: a survey of one height is that level whatever is asked."""
+        if len(self.heights) == 1 and self._height is None:
+            return slice(0, len(z))
+        listed = ", ".join(f"{h:g}" for h in self.heights)
+        if self._height is None:
+            raise LandscapeError(
+                f"{self.path}: a survey at {len(self.heights)} camera heights ({listed} m): give height, one of them"
+            )
+        at = np.flatnonzero(np.abs(z - float(self._height)) <= HEIGHT_TOLERANCE_M)
+        if not len(at):
+            raise LandscapeError(f"{self.path}: height={self._height} m is not one of its camera heights ({listed} m)")
+        if at[-1] - at[0] + 1 != len(at):
+            raise LandscapeError(f"{self.path}: the nodes at height {self._height} m are not one block of rows")
+        return slice(int(at[0]), int(at[-1]) + 1)
+
+    @property
+    def height(self) -> float | None:
+        """The camera height of the opened level (a survey), or None (a trajectory)."""
+        return float(self.nodes["z"][0]) if self.kind == "survey" and len(self.nodes["z"]) else None
 
     def __len__(self) -> int:
-        return int(self.metadata["count"])
+        return len(self.panoramas)
 
     def verify(self, *, block: int = 256) -> None:
         """Read every panorama (every compressed chunk) and raise LandscapeError at the first one
@@ -192,19 +228,33 @@ def _decode(value):
 class _Panoramas:
     """The panoramas dataset, read lazily; a damaged chunk is an error naming the file."""
 
-    def __init__(self, dataset, path: Path):
-        self._dataset, self._path = dataset, path
-        self.shape, self.dtype = dataset.shape, dataset.dtype
+    def __init__(self, dataset, path: Path, rows: slice):
+        self._dataset, self._path, self._start = dataset, path, rows.start
+        self.shape, self.dtype = (rows.stop - rows.start, *dataset.shape[1:]), dataset.dtype
 
     def __len__(self) -> int:
         return self.shape[0]
 
     def __getitem__(self, key):
+        n = self.shape[0]
+        if key is Ellipsis or (isinstance(key, tuple) and not key):
+            key = slice(None)
         try:
-            return self._dataset[key]
+            if isinstance(key, slice):
+                start, stop, step = key.indices(n)
+                return self._dataset[self._start + start : self._start + max(start, stop) : step]
+            if isinstance(key, (int, np.integer)):
+                if not -n <= key < n:
+                    raise IndexError(f"panorama {key} is out of range for {n}")
+                return self._dataset[self._start + int(key) % n]
+            index = np.asarray(key)
+            if index.dtype == bool:
+                index = np.flatnonzero(index)
+            return self._dataset[self._start + index.astype(np.int64)] if len(index) else self._dataset[0:0]
         except OSError as exc:
             raise LandscapeError(f"{self._path}: its panoramas cannot be read (a damaged file?): {exc}") from None
 
 
-def open_landscape(path) -> Landscape:
-    return Landscape(path)
+def open_landscape(path, *, height: float | None = None) -> Landscape:
+    """Open a landscape file (at camera ``height``, for a survey at several heights)."""
+    return Landscape(path, height=height)

@@ -36,7 +36,8 @@ class Renderer(abc.ABC):
             raise RuntimeError(f"{self.name} renderer is closed")
         pos = np.array([x, y, self.world.camera_height if z is None else z], float)
         if rig is not None:
-            rig = np.array([rig[0], rig[1], 0.0], float)
+            # The rig carries the camera: at another height it stands that much taller or lower.
+            rig = np.array([rig[0], rig[1], pos[2] - self.world.camera_height], float)
             if not np.isfinite(rig).all():
                 raise ValueError(f"rig={tuple(rig[:2])!r} must be a finite (x, y), or None for no rig")
         rgb = self._faces_rgb(pos, float(heading_deg), rig)

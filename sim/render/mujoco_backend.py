@@ -84,7 +84,9 @@ class MujocoRenderer(Renderer):
             shown = self._without_rig
         else:  # the track frame goes to the pose's rig, the car frame under the camera
             shown = self._with_rig
-            for ids, (xpos, centre), origin in zip(self._rig, self._rig_home, (rig, position * (1, 1, 0))):
+            for ids, (xpos, centre), origin in zip(
+                self._rig, self._rig_home, (rig, (position[0], position[1], 0.0 if rig is None else rig[2]))
+            ):
                 self.data.geom_xpos[ids] = xpos + origin
                 self._centre[ids] = centre + origin
         if not self.cull:

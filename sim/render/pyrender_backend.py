@@ -122,7 +122,7 @@ class PyrenderRenderer(Renderer):
         self._out = np.empty((len(camera.faces), camera.face_rows, camera.face_size, 3), np.uint8)
 
     def _faces_rgb(self, position, heading_deg, rig):
-        for node, origin in zip(self._rig_nodes, (rig, position * (1, 1, 0))):
+        for node, origin in zip(self._rig_nodes, (rig, (position[0], position[1], 0.0 if rig is None else rig[2]))):
             node.mesh.is_visible = rig is not None
             if rig is not None:
                 pose = np.eye(4)

@@ -450,35 +450,74 @@ def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
     return Lattice(grid.transects, grid.points, pitch=grid.pitch, origin=grid.origin)
 
 
-def survey_nodes(world: World, regions: list[str] | None = None) -> dict:
-    """The node table of a grid survey: every lattice node at camera height, heading north,
-    with where its region's rig stands (``rig_x``, ``rig_y``; NaN without one)."""
+MAX_LEVELS = 64  # camera heights in one survey
+
+
+def check_heights(world: World, heights, lattice: Lattice) -> tuple[float, ...]:
+    """Survey heights as floats, each above the floor and below the ceiling of every indoor
+    space a node of ``lattice`` stands in; refused naming ``heights`` otherwise."""
+    from worlds.check import node_clearance
+
+    try:
+        values = tuple(float(h) for h in heights)
+    except (TypeError, ValueError):
+        raise ValueError(f"heights={heights!r} must be a list of camera heights in metres") from None
+    if not 1 <= len(values) <= MAX_LEVELS or len(set(values)) < len(values):
+        raise ValueError(f"heights={list(values)} must be 1 to {MAX_LEVELS} different camera heights in metres")
+    clearance = node_clearance(world)
+    for h in values:
+        if not np.isfinite(h) or h < clearance:
+            raise ValueError(f"heights: {h} m is below the floor (a camera stands at least {clearance:g} m above it)")
+        for space in world.spaces:
+            if space.outdoor or not any(space.contains(x, y) for x, y in lattice.xy):
+                continue
+            if h > space.height - clearance:
+                raise ValueError(
+                    f"heights: {h} m is above the ceiling of space {space.name!r} ({space.height} m, "
+                    f"less {clearance:g} m of clearance)"
+                )
+    return values
+
+
+def survey_nodes(world: World, regions: list[str] | None = None, *, heights=None) -> dict:
+    """The node table of a grid survey: every lattice node at each of ``heights`` (None: the
+    world's camera height), level by level, heading north, with where its region's rig stands
+    (``rig_x``, ``rig_y``; NaN without one)."""
     from worlds.rig import survey_rig_origins
 
     lattice = survey_lattice(world, regions)
+    levels = check_heights(world, [world.camera_height] if heights is None else heights, lattice)
     n = len(lattice)
     rig = survey_rig_origins(world, lattice.transects, lattice.points)
-    return {
+    one = {
         "rig_x": rig[:, 0],
         "rig_y": rig[:, 1],
         "transect": lattice.transects,
         "point": lattice.points,
         "x": lattice.xy[:, 0],
         "y": lattice.xy[:, 1],
-        "z": np.full(n, world.camera_height),
         "heading": np.zeros(n),
         "time": np.full(n, np.nan),
         "direction": np.zeros(n, np.int8),
     }
+    table = {k: np.concatenate([v] * len(levels)) for k, v in one.items()}
+    table["z"] = np.repeat(np.asarray(levels, np.float64), n)
+    return table
 
 
-def survey(world: World, out_path, *, regions: list[str] | None = None, **kwargs) -> Path:
-    """Render every survey node of ``world`` (optionally some regions) into a landscape file."""
+def survey(world: World, out_path, *, regions: list[str] | None = None, heights=None, **kwargs) -> Path:
+    """Render every survey node of ``world`` (optionally some regions; at each of ``heights``,
+    None: the world's camera height) into a landscape file."""
     lattice_meta = (
         {"lattice": {"pitch": world.survey.pitch, "origin": list(world.survey.origin)}} if world.survey else {}
     )
     return render_poses(
-        world, survey_nodes(world, regions), out_path, kind="survey", extra_metadata=lattice_meta, **kwargs
+        world,
+        survey_nodes(world, regions, heights=heights),
+        out_path,
+        kind="survey",
+        extra_metadata=lattice_meta,
+        **kwargs,
     )
 
 
