@@ -127,7 +127,6 @@ def _camera(args):
 
 
 def _cmd_survey(args) -> int:
-    import worlds
     from sim.render.survey import survey
 
     guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
@@ -195,7 +194,6 @@ def _inside(world, points, flag: str) -> None:
 
 
 def _cmd_trajectory(args) -> int:
-    import worlds
     from sim.render.survey import render_trajectory
 
     guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
