@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.lattice import Lattice
-from scenefam.rotation import self_rotation_sad
+from scenefam.rotation import rotations, self_rotation_sad
 from scenefam.sad import sad_all_pairs
 
 # North, south, east, west as (d transect, d point).
@@ -101,14 +101,25 @@ def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> Ca
     return idf_from_sad(sad_all_pairs(stack, backend=backend), lattice)
 
 
-def ridf(views: ArrayLike, *, geometry: str, interval_deg: float = 1.0) -> CatchmentCurve:
-    """RIDF: each view against itself turned right by 0..360 degrees, normalised by the
-    maximum, folded into a rightward and a leftward curve over 0..180, averaged."""
+def ridf(
+    views: ArrayLike, *, geometry: str, interval_deg: float = 1.0, reference: ArrayLike | None = None
+) -> CatchmentCurve:
+    """RIDF: each view turned right by 0..360 degrees against itself (or against the view of
+    ``reference`` at the same index: the same places seen under other conditions), normalised
+    by the maximum, folded into a rightward and a leftward curve over 0..180, averaged."""
     step = _checks.rotation_interval("interval_deg", interval_deg)
     if abs(180.0 / step - round(180.0 / step)) > 1e-9:
         raise ValueError(f"interval_deg={interval_deg!r} must divide 180 so the curves fold at 180 degrees")
     n_steps = round(360.0 / step)
-    raw = self_rotation_sad(views, np.arange(n_steps) * step, geometry=geometry).astype(np.float64)
+    angles = np.arange(n_steps) * step
+    if reference is None:
+        raw = self_rotation_sad(views, angles, geometry=geometry).astype(np.float64)
+    else:
+        stack, ref = _checks.views("views", views), _checks.views("reference", reference)
+        if ref.shape != stack.shape:
+            raise ValueError(f"reference has shape {ref.shape}; it must match views {stack.shape}")
+        turned = rotations(stack, angles, geometry=geometry).astype(np.int32)  # (n, angles, N, N)
+        raw = np.abs(turned - ref[:, None].astype(np.int32)).sum(axis=(2, 3)).astype(np.float64)
     normaliser = float(raw.max())
     norm = raw / normaliser if normaliser > 0 else raw
     half = n_steps // 2

@@ -1,12 +1,13 @@
 """The sweep engine: a sweep's surveys and evaluations as Dask tasks (a LocalCluster, any Dask
 scheduler, or this process alone), each cell written once and atomically, one tidy table out.
 
-Cells: a *landscape* per (world, clutter, dressing, seed), rendered by one task into
-``DIR/landscapes/``, whose views at every (resolution, gray levels) the sweep evaluates are then
-computed by one task in one pass over its panoramas (into the landscape's views cache); an
-*evaluation* per (landscape, resolution, gray levels), one task that loads those views and runs
-every route's aliasing measures and every interval, threshold, policy and start against the
-shared per-node tables, written to ``DIR/cells/KEY.json``. A
+Cells: a *landscape* per (world, clutter, dressing, seed, condition), rendered by one task into
+``DIR/landscapes/``, whose views at every (resolution, gray levels, filter) the sweep evaluates
+are then computed by one task in one pass over its panoramas (into the landscape's views cache);
+an *evaluation* per (landscape, resolution, gray levels, filter), one task that loads those
+views, and those of the base landscape the routes are learned in (the world's base light and
+camera height), and runs every route's measures and every model, interval, threshold, policy
+and start against the shared per-node tables, written to ``DIR/cells/KEY.json``. A
 rerun skips every cell whose file exists and computes nothing; a cell whose inputs changed has
 another key and is redone.
 """
@@ -26,7 +27,7 @@ import numpy as np
 
 from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
 from sim.sweepcell import COLUMNS, DESCRIPTIONS, cell_sensor, evaluate_cell
-from sim.sweepspec import Sweep, survey_world
+from sim.sweepspec import Sweep, condition_label, condition_world, survey_world
 
 logger = logging.getLogger(__name__)
 
@@ -63,7 +64,29 @@ def _code_version() -> str:
 
 
 def landscape_cells(sweep: Sweep) -> list[dict]:
-    """One entry per (world, clutter, dressing, seed): the world to render and its file name."""
+    """One entry per (world, clutter, dressing, seed, condition): the world to render, its file
+    name, and under ``memory`` the base entry (no condition, the world's camera height) whose
+    survey the routes are learned in (itself, for the base condition)."""
+    cells = []
+    for base in _base_cells(sweep):
+        for entry in sweep.conditions:
+            world = condition_world(base["spec"], entry)
+            key = world.spec_hash()[:16]
+            cells.append(
+                {
+                    **base,
+                    "condition": condition_label(entry),
+                    "camera_height": world.camera_height,
+                    "spec": world,
+                    "file": f"{world.name}-{key}.h5",
+                    "key": key,
+                    "memory": base,
+                }
+            )
+    return cells
+
+
+def _base_cells(sweep: Sweep) -> list[dict]:
     import worlds
 
     cells = []
@@ -111,18 +134,28 @@ def evaluation_cells(sweep: Sweep, *, camera=None) -> list[dict]:
         inner["routes"] = [dataclasses.asdict(r) for r in sweep.routes_of(land["world"])]
         for n in sweep.resolutions:
             for levels in sweep.levels:
-                blob = json.dumps(
-                    {"landscape": land["key"], "resolution": n, "levels": levels, "inner": inner, "code": code},
-                    sort_keys=True,
-                )
-                cells.append(
-                    {
-                        "landscape": land,
-                        "resolution": n,
-                        "levels": levels,
-                        "key": hashlib.sha256(blob.encode()).hexdigest()[:20],
-                    }
-                )
+                for filter_name in sweep.filters:
+                    blob = json.dumps(
+                        {
+                            "landscape": land["key"],
+                            "memory": land["memory"]["key"],
+                            "resolution": n,
+                            "levels": levels,
+                            "filter": filter_name,
+                            "inner": inner,
+                            "code": code,
+                        },
+                        sort_keys=True,
+                    )
+                    cells.append(
+                        {
+                            "landscape": land,
+                            "resolution": n,
+                            "levels": levels,
+                            "filter": filter_name,
+                            "key": hashlib.sha256(blob.encode()).hexdigest()[:20],
+                        }
+                    )
     return cells
 
 
@@ -137,24 +170,28 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
     return path
 
 
-def prepare_views(path: str, settings: list[tuple[int, int]]) -> str:
-    """Task: the views of one landscape at every (resolution, levels) its cells evaluate, into
-    the landscape's views cache: each panorama is read, imaged and equalised once for all of a
-    levels' resolutions, where each cell would otherwise do it for its own."""
+def prepare_views(path: str, settings: list[tuple[int, int, str]]) -> str:
+    """Task: the views of one landscape at every (resolution, levels, filter) its cells
+    evaluate, into the landscape's views cache: each panorama is read, imaged and equalised once
+    for all of a (levels, filter)'s resolutions, where each cell would otherwise do it for its own."""
     from sim.agents.tracker import landscape_views_at
     from sim.io.landscape_file import open_landscape
 
     with open_landscape(path) as land:
-        for levels in sorted({lv for _, lv in settings}):
-            resolutions = sorted({n for n, lv in settings if lv == levels})
-            landscape_views_at(land, cell_sensor(resolutions[0], levels), resolutions)
+        for levels, filter_name in sorted({(lv, f) for _, lv, f in settings}):
+            resolutions = sorted({n for n, lv, f in settings if (lv, f) == (levels, filter_name)})
+            landscape_views_at(land, cell_sensor(resolutions[0], levels, filter_name), resolutions)
     return path
 
 
-def _settings_by_landscape(todo: list[dict]) -> dict[str, list[tuple[int, int]]]:
-    settings: dict[str, list[tuple[int, int]]] = {}
+def _settings_by_landscape(todo: list[dict]) -> dict[str, list[tuple[int, int, str]]]:
+    """The (resolution, levels, filter) each landscape's views are needed at: its own cells',
+    and those of the cells whose routes are learned in it."""
+    settings: dict[str, list[tuple[int, int, str]]] = {}
     for cell in todo:
-        settings.setdefault(cell["landscape"]["key"], []).append((cell["resolution"], cell["levels"]))
+        setting = (cell["resolution"], cell["levels"], cell["filter"])
+        settings.setdefault(cell["landscape"]["key"], []).append(setting)
+        settings.setdefault(cell["landscape"]["memory"]["key"], []).append(setting)
     return settings
 
 
@@ -210,11 +247,12 @@ def _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
 
     rendered, settings = {}, _settings_by_landscape(todo)
     for cell in tqdm(todo, desc=f"sweep {sweep.name}", unit="cell", disable=not progress):
+        for land in (cell["landscape"]["memory"], cell["landscape"]):
+            if land["key"] not in rendered:
+                path = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl, camera=camera)
+                rendered[land["key"]] = prepare_views(path, settings[land["key"]])
         land = cell["landscape"]
-        if land["key"] not in rendered:
-            path = render_landscape(land["spec"], str(land_dir / land["file"]), gl=gl, camera=camera)
-            rendered[land["key"]] = prepare_views(path, settings[land["key"]])
-        evaluate_cell(rendered[land["key"]], cell, sweep, str(cells_dir))
+        evaluate_cell(rendered[land["key"]], rendered[land["memory"]["key"]], cell, sweep, str(cells_dir))
 
 
 CONNECT_TIMEOUT_S = 5  # how long a scheduler address may take to answer before the sweep gives up
@@ -267,24 +305,26 @@ def _run_dask(client, todo, sweep, land_dir, cells_dir, gl, camera, progress) ->
 
     renders, futures, settings = {}, [], _settings_by_landscape(todo)
     for cell in todo:
+        for land in (cell["landscape"]["memory"], cell["landscape"]):
+            if land["key"] not in renders:
+                rendered = client.submit(
+                    render_landscape,
+                    land["spec"],
+                    str(land_dir / land["file"]),
+                    gl=gl,
+                    camera=camera,
+                    key=f"render-{land['key']}",
+                    pure=False,
+                )
+                renders[land["key"]] = client.submit(
+                    prepare_views, rendered, settings[land["key"]], key=f"views-{land['key']}", pure=False
+                )
         land = cell["landscape"]
-        if land["key"] not in renders:
-            rendered = client.submit(
-                render_landscape,
-                land["spec"],
-                str(land_dir / land["file"]),
-                gl=gl,
-                camera=camera,
-                key=f"render-{land['key']}",
-                pure=False,
-            )
-            renders[land["key"]] = client.submit(
-                prepare_views, rendered, settings[land["key"]], key=f"views-{land['key']}", pure=False
-            )
         futures.append(
             client.submit(
                 evaluate_cell,
                 renders[land["key"]],
+                renders[land["memory"]["key"]],
                 cell,
                 sweep,
                 str(cells_dir),
@@ -339,6 +379,9 @@ def _schema():
         **{c: pa.int64() for c in INTEGER_COLUMNS},
         "clutter": pa.float64(),
         "dressing": pa.float64(),
+        "camera_height_m": pa.float64(),
+        "ridf_p50_deg": pa.float64(),
+        "ridf_depth": pa.float64(),
         "divisor": pa.float64(),
         "success": pa.bool_(),
         "D_m": pa.float64(),
@@ -374,45 +417,57 @@ def _csv(value):
     return "" if value is None else json.dumps(value) if isinstance(value, list) else value
 
 
+SUMMARY_MEASURES = ("aliasing_index", "false_minimum_rate", "ridf_p50_deg", "ridf_depth")
+
+
 def summarise(rows: list[dict]) -> list[dict]:
-    """Per (world, resolution, clutter, model): the success rate with a 95% Wilson interval over
-    every run (seeds, starts, settings); and, from the route rows of that world, resolution and
-    clutter (they measure SAD along the route, whatever the model), the aliasing index and the
-    false-minimum rate over seeds and routes with a 95% normal interval of their mean, given only
-    where there are at least 2 values. Numbers rounded to 4 decimals."""
+    """Per (world, resolution, clutter, condition, filter, model): the success rate with a 95%
+    Wilson interval over every run (seeds, starts, settings), and the mean D; and, from the
+    route rows of that world, resolution, clutter, condition and filter (they measure SAD along
+    the route, whatever the model), the aliasing index, the false-minimum rate and the RIDF's
+    half-width and depth over seeds and routes with a 95% normal interval of their mean, given
+    only where there are at least 2 values. Numbers rounded to 4 decimals."""
     routes: dict = {}
     runs_by: dict = {}
     for r in rows:
-        where = (r["world"], r["resolution"], r["clutter"])
+        where = (r["world"], r["resolution"], r["clutter"], r.get("condition") or "base", r.get("filter") or "none")
         if r["kind"] == "route":
             routes.setdefault(where, []).append(r)
         else:
             runs_by.setdefault((*where, r["model"]), []).append(r)
-    keys = set(runs_by) | {(*w, None) for w in routes if not any(k[:3] == w for k in runs_by)}
+    keys = set(runs_by) | {(*w, None) for w in routes if not any(k[:5] == w for k in runs_by)}
     out = []
-    for world, n, clutter, model in sorted(keys, key=lambda k: (k[0], k[1], -1 if k[2] is None else k[2], str(k[3]))):
-        runs = runs_by.get((world, n, clutter, model), [])
+
+    def order(k):
+        return (k[0], k[1], -1 if k[2] is None else k[2], k[3] != "base", k[3], k[4], str(k[5]))
+
+    for world, n, clutter, condition, filter_name, model in sorted(keys, key=order):
+        runs = runs_by.get((world, n, clutter, condition, filter_name, model), [])
         wins = sum(r["success"] for r in runs)
         lo, hi = _wilson(wins, len(runs))
         entry = {
             "world": world,
             "resolution": n,
             "clutter": clutter,
+            "condition": condition,
+            "filter": filter_name,
             "model": model,
             "runs": len(runs),
             "successes": wins,
             "success_rate": _round(wins / len(runs)) if runs else None,
             "success_ci95": [_round(lo), _round(hi)] if runs else None,
+            "D_mean_m": _round(np.mean([r["D_m"] for r in runs])) if runs else None,
         }
-        for measure in ("aliasing_index", "false_minimum_rate"):
-            values = [r[measure] for r in routes.get((world, n, clutter), []) if r[measure] is not None]
+        for measure in SUMMARY_MEASURES:
+            where = (world, n, clutter, condition, filter_name)
+            values = [r[measure] for r in routes.get(where, []) if r.get(measure) is not None]
             mean = float(np.mean(values)) if values else None
             entry[measure] = _round(mean)
             entry[f"{measure}_ci95"] = None  # one value has no interval
             if len(values) >= 2:
                 half = float(1.96 * np.std(values, ddof=1) / np.sqrt(len(values)))
                 lo, hi = mean - half, mean + half
-                if measure == "false_minimum_rate":  # a share: its interval stays within [0, 1]
+                if measure in ("false_minimum_rate", "ridf_depth"):  # a share: its interval stays within [0, 1]
                     lo, hi = max(0.0, lo), min(1.0, hi)
                 entry[f"{measure}_ci95"] = [_round(lo), _round(hi)]
             entry[f"{measure}_n"] = len(values)
@@ -437,7 +492,8 @@ def _summary_text(sweep: Sweep, summary: list[dict]) -> str:
     lines = [
         f"sweep {sweep.name}: {sweep.description}".rstrip(": "),
         "",
-        "world  resolution  clutter  model  success (95% CI)  aliasing index  false-minimum rate",
+        "world  resolution  clutter  condition  filter  model  success (95% CI)  aliasing index  false-minimum rate"
+        "  RIDF p50 (deg)  RIDF depth",
     ]
 
     def interval(ci):
@@ -448,8 +504,20 @@ def _summary_text(sweep: Sweep, summary: list[dict]) -> str:
         ai = "-" if g["aliasing_index"] is None else f"{g['aliasing_index']:.0f} (n={g['aliasing_index_n']})"
         fm = "-" if g["false_minimum_rate"] is None else f"{g['false_minimum_rate']:.3f}"
         clutter = "spec" if g["clutter"] is None else f"{g['clutter']:.2f}"
-        lines.append(f"{g['world']}  {g['resolution']}  {clutter}  {g['model'] or '-'}  {rate}  {ai}  {fm}")
+        p50 = "-" if g["ridf_p50_deg"] is None else f"{g['ridf_p50_deg']:.1f}"
+        depth = "-" if g["ridf_depth"] is None else f"{g['ridf_depth']:.3f}"
+        lines.append(
+            f"{g['world']}  {g['resolution']}  {clutter}  {g['condition']}  {g['filter']}  {g['model'] or '-'}  "
+            f"{rate}  {ai}  {fm}  {p50}  {depth}"
+        )
     return "\n".join(lines) + "\n"
+
+
+def _series_label(g: dict) -> str:
+    extra = [
+        v for v in (g["condition"] if g["condition"] != "base" else "", g["filter"] if g["filter"] != "none" else "")
+    ]
+    return " ".join(v for v in (g["model"] or "", *extra) if v)
 
 
 def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
@@ -463,12 +531,13 @@ def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
 
     worlds = sorted({g["world"] for g in summary})
     fig, axes = plt.subplots(len(worlds), 3, figsize=(15, 3.8 * len(worlds)), squeeze=False)
-    series = sorted({(g["resolution"], g["model"] or "") for g in summary})
+    # conditions and filters beyond one are drawn as their own series (a conditions study plots its own figure)
+    series = sorted({(g["resolution"], _series_label(g)) for g in summary})
     markers = "osD^v<>pP*X"
     for row, world in zip(axes, worlds):
         for k, (n, model) in enumerate(series):
             members = sorted(
-                (g for g in summary if g["world"] == world and (g["resolution"], g["model"] or "") == (n, model)),
+                (g for g in summary if g["world"] == world and (g["resolution"], _series_label(g)) == (n, model)),
                 key=lambda g: -1 if g["clutter"] is None else g["clutter"],
             )
             if not members:

@@ -18,6 +18,9 @@ COLUMNS = (
     "clutter",
     "dressing",
     "seed",
+    "condition",
+    "camera_height_m",
+    "filter",
     "resolution",
     "levels",
     "route",
@@ -39,6 +42,8 @@ COLUMNS = (
     "aliasing_index",
     "false_minimum_rate",
     "nearest_curve",
+    "ridf_p50_deg",
+    "ridf_depth",
     "missing",
 )
 
@@ -51,6 +56,9 @@ DESCRIPTIONS = {
     "clutter": ("the world's clutter level (null: the spec's own)", "0..1"),
     "dressing": ("the world's dressing level (null: the spec's own)", "0..1"),
     "seed": ("the world's seed (clutter layout, textures)", ""),
+    "condition": ("the light and height the views are tracked in ('base': the world's own; routes learn in it)", ""),
+    "camera_height_m": ("the camera height the views are tracked at (routes learn at the world's)", "m"),
+    "filter": ("the sensor's filter before equalisation (scenefam.filters)", ""),
     "resolution": ("sensor side N (views are N x N)", "pixels"),
     "levels": ("gray levels L of the views", ""),
     "route": ("the route's name", ""),
@@ -75,20 +83,27 @@ DESCRIPTIONS = {
         "0..1",
     ),
     "nearest_curve": ("mean SAD of route views against those k = 0..25 steps away (route rows)", "SAD"),
+    "ridf_p50_deg": (
+        "half-width of the RIDF of the tracked views at the route's nodes against the views learned there (route rows)",
+        "degrees",
+    ),
+    "ridf_depth": ("1 - that RIDF's value at 0 degrees: how much of its dip remains (1: all; route rows)", "0..1"),
     "missing": ("why a value of this row is null where that is not plain from its kind", ""),
 }
 
 
-def cell_sensor(resolution: int, levels: int):
+def cell_sensor(resolution: int, levels: int, filter_name: str = "none"):
     """The sensor an evaluation cell sees its landscape through (``prepare_views`` computes its
     views with the same one, so the cell finds them cached)."""
     import scenefam
 
-    return scenefam.SensorConfig(resolution=resolution, levels=levels)
+    return scenefam.SensorConfig(resolution=resolution, levels=levels, filter=filter_name)
 
 
-def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str) -> int:
-    """Task: every row of one evaluation cell, written to ``cells_dir/KEY.json``; returns the rows' count."""
+def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Sweep, cells_dir: str) -> int:
+    """Task: every row of one evaluation cell, written to ``cells_dir/KEY.json``; returns the
+    rows' count. Routes are learned from ``memory_path``'s views (the world's base survey) and
+    tracked on ``landscape_path``'s (the same lattice under the cell's condition)."""
     import scenefam
     from scenefam.models import model_from_dict
     from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
@@ -106,17 +121,27 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
         "clutter": land_cell["clutter"],
         "dressing": land_cell["dressing"],
         "seed": land_cell["seed"],
+        "condition": land_cell["condition"],
+        "camera_height_m": land_cell["camera_height"],
+        "filter": cell["filter"],
         "resolution": cell["resolution"],
         "levels": cell["levels"],
     }
-    config = cell_sensor(cell["resolution"], cell["levels"])
+    config = cell_sensor(cell["resolution"], cell["levels"], cell["filter"])
     rows = []
+    with open_landscape(memory_path) as learned_in:
+        learned_views = landscape_views(learned_in, config)
     with open_landscape(landscape_path) as land:
         lattice = land.lattice()
         views = landscape_views(land, config)
+        if learned_views.shape != views.shape:
+            raise ValueError(f"{memory_path} and {landscape_path} do not hold the same lattice")
         for spec_route in sweep.routes_of(land_cell["world"]):
             route = route_from_waypoints(lattice, list(spec_route.waypoints))
-            memory = route_memory(views, route, geometry=config.geometry)
+            memory = route_memory(learned_views, route, geometry=config.geometry)
+            # the same places, each facing north, as learned and as tracked
+            at = route.nodes
+            ridf = scenefam.ridf(views[at], geometry=config.geometry, interval_deg=2.0, reference=learned_views[at])
             along = scenefam.sad_all_pairs(memory)
             curve = scenefam.nearest_curve(along, nearest=min(25, len(route) - 1))
             missing = []
@@ -133,6 +158,8 @@ def evaluate_cell(landscape_path: str, cell: dict, sweep: Sweep, cells_dir: str)
                     "aliasing_index": None if math.isnan(curve.aliasing_index) else curve.aliasing_index,
                     "false_minimum_rate": scenefam.false_minimum_rate(along) if len(route) >= 4 else None,
                     "nearest_curve": [round(float(v), 3) for v in curve.mean],
+                    "ridf_p50_deg": None if math.isnan(ridf.p50) else round(ridf.p50, 3),
+                    "ridf_depth": round(1.0 - float(ridf.mean[0]), 4),
                     "missing": "; ".join(missing) or None,
                 }
             )

@@ -31,6 +31,11 @@ AXES = {
     "heading_policies": ("one of the tracker's heading policies", ("best_bearing",)),
     "edge_policies": ("one of the tracker's edge policies", ("stop",)),
     "models": ("a familiarity model's name, or a table {name = NAME, option = value, ...}", ("perfect_memory",)),
+    "filters": ("one of the sensor's filters (scenefam.filters.FILTERS)", ("none",)),
+    "conditions": (
+        'a condition of every world ("" for its base light), or a table {condition = NAME, height = METRES}',
+        ({"condition": "", "height": None},),
+    ),
 }
 TOP_KEYS = ("name", "description", "max_steps", "axes", "region", "regions", "routes", "quick")
 
@@ -77,6 +82,10 @@ class Sweep:
     regions: tuple[tuple[str, tuple[tuple[int, int], tuple[int, int]]], ...] = ()  # per world, overriding region
     max_steps: int = 400
     models: tuple[dict, ...] = ({"name": "perfect_memory"},)  # each a FamiliarityModel.to_dict()
+    filters: tuple[str, ...] = ("none",)
+    # Each: the condition and camera height (None: the world's) the views are tracked in; the
+    # route is always learned in the world's base light at its own camera height.
+    conditions: tuple[dict, ...] = ({"condition": "", "height": None},)
 
     def region_of(self, world: str):
         return dict(self.regions).get(world, self.region)
@@ -236,6 +245,25 @@ def _value(source, field, axis, v):
         if not whole or not 1 <= v <= 5:
             raise bad(AXES[axis][0])
         return v
+    if axis == "filters":
+        from scenefam.filters import FILTERS
+
+        if v not in FILTERS:
+            raise bad(f"one of {', '.join(FILTERS)}")
+        return v
+    if axis == "conditions":
+        entry = {"condition": v} if isinstance(v, str) else v
+        if not isinstance(entry, dict):
+            raise bad(AXES[axis][0])
+        _known(source, f"{field}.", entry, ("condition", "height"))
+        condition, height = entry.get("condition", ""), entry.get("height")
+        if not isinstance(condition, str):
+            raise SweepSpecError(source, f"{field}.condition", f"{condition!r} must be a condition's name")
+        if height is not None and (
+            isinstance(height, bool) or not isinstance(height, (int, float)) or not 0 < height < math.inf
+        ):
+            raise SweepSpecError(source, f"{field}.height", f"{height!r} must be a camera height in metres")
+        return {"condition": condition, "height": None if height is None else float(height)}
     if axis == "models":
         from scenefam.models import make_model
 
@@ -344,6 +372,11 @@ def _check_worlds(sweep: Sweep) -> None:
             lattice = survey_lattice(world)
         except (ValueError, OSError) as exc:
             raise SweepSpecError(sweep.source, field, f"{name!r}: {exc}") from None
+        for i, entry in enumerate(sweep.conditions):
+            try:
+                condition_world(world, entry)
+            except ValueError as exc:
+                raise SweepSpecError(sweep.source, f"axes.conditions[{i}]", f"on {name}: {exc}") from None
         for j, route in enumerate(sweep.routes):
             if not route.applies_to(name):
                 continue
@@ -361,6 +394,26 @@ def _check_worlds(sweep: Sweep) -> None:
                         f"{list(start)} is not a survey node "
                         f"of {name}{' in its region' if sweep.region_of(name) else ''}",
                     ) from None
+
+
+def condition_label(entry: dict) -> str:
+    """How a conditions-axis entry reads in tables: the condition's name, ``base``, and the height."""
+    name = entry["condition"] or "base"
+    return name if entry["height"] is None else f"{name} @ {entry['height']:g} m"
+
+
+def condition_world(world, entry: dict):
+    """``world`` under a conditions-axis entry: its condition applied, its camera at the height
+    (checked against the floor and every ceiling over the survey)."""
+    from sim.render.survey import check_heights, survey_lattice
+    from worlds.conditions import apply_condition
+
+    if entry["condition"]:
+        world = apply_condition(world, entry["condition"])
+    if entry["height"] is not None:
+        check_heights(world, [entry["height"]], survey_lattice(world))
+        world = world.replace(camera_height=entry["height"])
+    return world
 
 
 def survey_world(world, region):

@@ -145,7 +145,14 @@ def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
         stat = path.stat()
         made = [stat.st_size, stat.st_mtime_ns]
     blob = json.dumps(
-        {"landscape": made, "sensor": config.to_dict(), "code": _code_digest("sensor")}, sort_keys=True, default=str
+        {
+            "landscape": made,
+            "height": land.height,  # a survey at several heights: one level's views
+            "sensor": config.to_dict(),
+            "code": [_code_digest("sensor"), _code_digest("filters")],
+        },
+        sort_keys=True,
+        default=str,
     )
     return path.with_name(path.name + ".views") / f"{hashlib.sha256(blob.encode()).hexdigest()[:24]}.npy"
 
