@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.filters import FILTERS
 from scenefam.models import MODELS
 from sim.gui_session import GuiError, GuiSession, GuiSettings, landscape_names, parse_route_text
 
@@ -82,6 +83,9 @@ class GuiApp:
         self.edge_policy = w.Select(label="when boxed in", options=["stop", "turn_back", "wider_views"])
         self.reference = w.Select(label="threshold reference", options=["mean_sad", "map_mean"])
         self.model = w.Select(label="familiarity model", options=list(MODELS))
+        self.filter = w.Select(label="filter before equalisation", options=list(FILTERS), value="none")
+        # a survey at several camera heights is shown one level at a time
+        self.level = w.Select(label="camera height (m)", options=[], visible=False, css_classes=["w-level"])
         self.click_mode = w.RadioButtonGroup(label="a click places", options=list(CLICK_MODES), value="route")
         self.route_text = w.TextInput(
             label="route (transect,point; ...)", placeholder="5,10; 20,10; 30,30", css_classes=["w-route"]
@@ -175,6 +179,7 @@ class GuiApp:
         ):
             self.buttons[key].on_click(self._later(handler))
         self.landscape.param.watch(self._later(lambda e: self._open(e.new)), "value")
+        self.level.param.watch(self._later(lambda e: self._open_level(e.new)), "value")
         self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new)), "value")
         self.analysis.param.watch(self._later(lambda e: self._refresh_analysis()), "value")
         for widget in (
@@ -185,6 +190,7 @@ class GuiApp:
             self.divisor,
             self.reference,
             self.model,
+            self.filter,
         ):
             widget.param.watch(self._later(lambda e: self._settings_changed()), "value")
 
@@ -192,12 +198,18 @@ class GuiApp:
         first = asked[0].decode("utf-8", "replace") if asked else (sorted(landscapes)[0] if landscapes else None)
         self._guard(self._open, first)
 
+    def _open_level(self, text) -> None:
+        if self._syncing or not text or self.session.name is None or float(text) == self.session.height:
+            return
+        self._open(self.session.name, float(text))
+
     # -- layout ---------------------------------------------------------------------------
     def layout(self):
         pn = self.pn
         controls = pn.Column(
             "## scenefam",
             self.landscape,
+            self.level,
             self.resolution,
             self.levels,
             self.geometry,
@@ -209,6 +221,7 @@ class GuiApp:
             self.edge_policy,
             self.reference,
             self.model,
+            self.filter,
             pn.pane.Markdown("a click on the map places"),
             self.click_mode,
             self.route_text,
@@ -257,13 +270,22 @@ class GuiApp:
             edge_policy=self.edge_policy.value,
             reference=self.reference.value,
             model=self.model.value,
+            filter=self.filter.value,
         ).checked()
 
-    def _open(self, name) -> None:
+    def _open(self, name, height: float | None = None) -> None:
         self._stop()
-        self.session.open(name)
+        self.session.open(name, height=height)
         if self.landscape.value != name:
             self.landscape.value = name
+        levels = {f"{h:g}": h for h in self.session.heights}
+        self._syncing = True
+        try:
+            self.level.options = list(levels)
+            self.level.value = f"{self.session.height:g}" if self.session.height is not None else None
+        finally:
+            self._syncing = False
+        self.level.visible = len(levels) > 1
         lat = self.session.lattice
         self.nodes.data = {
             "x": lat.xy[:, 0],

@@ -12,6 +12,7 @@ import numpy as np
 
 import scenefam
 from scenefam.errors import ScenefamError
+from scenefam.filters import FILTERS
 from scenefam.models import MODELS, make_model
 from scenefam.tracking import iter_track, route_from_waypoints
 
@@ -43,6 +44,7 @@ class GuiSettings:
     reference: str = "mean_sad"
     max_steps: int = 500
     model: str = "perfect_memory"
+    filter: str = "none"
 
     def checked(self) -> "GuiSettings":
         polar = scenefam.SensorConfig.polar_size
@@ -57,6 +59,8 @@ class GuiSettings:
             problems.append(f"rotation interval = {self.interval} degrees must divide 360 (1, 2, 3, 4, 5, 6, 8, ...)")
         if self.views not in (3, 5):
             problems.append(f"considered views = {self.views} must be 3 or 5")
+        if self.filter not in FILTERS:
+            problems.append(f"filter {self.filter!r} must be one of {', '.join(FILTERS)}")
         if self.model not in MODELS:
             problems.append(f"familiarity model {self.model!r} must be one of {', '.join(MODELS)}")
         if not problems:
@@ -71,7 +75,9 @@ class GuiSettings:
         return self
 
     def sensor(self) -> scenefam.SensorConfig:
-        return scenefam.SensorConfig(resolution=self.resolution, levels=self.levels, geometry=self.geometry)
+        return scenefam.SensorConfig(
+            resolution=self.resolution, levels=self.levels, geometry=self.geometry, filter=self.filter
+        )
 
     def tracker(self) -> scenefam.TrackerConfig:
         """The one tracker config these settings make (its own checks name any bad value)."""
@@ -119,21 +125,29 @@ class GuiSession:
     def __init__(self, landscapes: dict[str, Path]):
         self.landscapes = dict(landscapes)
         self.name: str | None = None
+        self.height: float | None = None  # the level shown of a survey at several camera heights
+        self.heights: tuple[float, ...] = ()
         self.lattice = None
         self.waypoints: list[tuple[int, int]] = []
         self.start: tuple[int, int] | None = None
         self._setups: dict = {}
         self._views: dict = {}
 
-    def open(self, name: str) -> None:
-        """Open one of the landscapes given (by file name); anything else, a path included, is refused."""
-        from sim.io.landscape_file import open_landscape
+    def open(self, name: str, *, height: float | None = None) -> None:
+        """Open one of the landscapes given (by file name; anything else, a path included, is
+        refused) at one of its camera heights (None: the lowest)."""
+        from sim.io.landscape_file import LandscapeError, open_landscape, survey_heights
 
         if name not in self.landscapes:
             raise GuiError(f"unknown landscape {name!r}: this page serves only {', '.join(sorted(self.landscapes))}")
-        with open_landscape(self.landscapes[name]) as land:
-            lattice = land.lattice()
-        self.name, self.lattice = name, lattice
+        try:
+            heights = survey_heights(self.landscapes[name])
+            level = heights[0] if height is None and heights else height
+            with open_landscape(self.landscapes[name], height=level) as land:
+                lattice = land.lattice()
+        except LandscapeError as exc:
+            raise GuiError(str(exc)) from None
+        self.name, self.lattice, self.height, self.heights = name, lattice, level, heights
         self.waypoints, self.start = [], None
 
     def _need_open(self):
@@ -186,9 +200,9 @@ class GuiSession:
         from sim.agents.tracker import landscape_views
         from sim.io.landscape_file import open_landscape
 
-        key = (self.name, settings.sensor())
+        key = (self.name, self.height, settings.sensor())
         if key not in self._views:
-            with open_landscape(self.landscapes[self.name]) as land:
+            with open_landscape(self.landscapes[self.name], height=self.height) as land:
                 self._views[key] = landscape_views(land, settings.sensor())
         return self._views[key]
 
@@ -200,9 +214,9 @@ class GuiSession:
         tracker = settings.checked().tracker()
         route = self.route()
         # the agent's own options do not change the setup
-        key = (self.name, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
+        key = (self.name, self.height, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
         if key not in self._setups:
-            with open_landscape(self.landscapes[self.name]) as land:
+            with open_landscape(self.landscapes[self.name], height=self.height) as land:
                 self._setups[key] = track_setup(land, route, tracker)
         return self._setups[key]
 

@@ -138,11 +138,15 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
     region, regions = data.get("region"), dict(_table(source, "regions", data.get("regions", {})))
     if quick and "quick" in data:
         q = _table(source, "quick", data["quick"])
-        _known(source, "quick.", q, ("axes", "region", "regions", "max_steps"))
+        _known(source, "quick.", q, ("axes", "region", "regions", "max_steps", "routes"))
         axes.update(_table(source, "quick.axes", q.get("axes", {})))
         region = q.get("region", region)
         regions.update(_table(source, "quick.regions", q.get("regions", {})))
-        data = {**data, "max_steps": q.get("max_steps", data.get("max_steps", 400))}
+        data = {
+            **data,
+            "max_steps": q.get("max_steps", data.get("max_steps", 400)),
+            "routes": q.get("routes", data.get("routes")),
+        }
     _known(source, "axes.", axes, tuple(AXES))
     if "worlds" not in axes:
         raise SweepSpecError(source, "axes.worlds", "is missing; name at least one world")

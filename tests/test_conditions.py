@@ -456,3 +456,13 @@ def test_a_survey_at_two_heights_stores_both_and_track_picks_the_one_asked(tmp_p
     record = __import__("json").loads((tmp_path / "t" / "track.json").read_text())
     assert record["camera_height_m"] == 1.6 and record["train_height_m"] == 1.0
     assert main([*args, "-o", str(tmp_path / "u")]) == 2  # several heights: --camera-height is needed
+    # the GUI's session shows one level at a time, the lowest first
+    from sim.gui_session import GuiSession, GuiSettings
+
+    session = GuiSession({"two.h5": out})
+    session.open("two.h5")
+    assert session.heights == (1.0, 1.6) and session.height == 1.0
+    settings = GuiSettings(resolution=10, filter="dog")
+    low = session.views(settings)
+    session.open("two.h5", height=1.6)
+    assert session.height == 1.6 and not np.array_equal(session.views(settings), low)

@@ -34,6 +34,7 @@ BUILTIN = (
     "models",
     "live",
     "antroutes",
+    "conditions_study",
 )
 
 

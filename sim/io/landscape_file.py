@@ -255,6 +255,20 @@ class _Panoramas:
             raise LandscapeError(f"{self._path}: its panoramas cannot be read (a damaged file?): {exc}") from None
 
 
+def survey_heights(path) -> tuple[float, ...]:
+    """The camera heights of a survey file's levels (one for most surveys; none for a trajectory)."""
+    import h5py
+
+    try:
+        f = h5py.File(regular_file(Path(path), "landscape"), "r")
+    except OSError as exc:
+        raise LandscapeError(f"{path}: not a readable HDF5 file: {exc}") from None
+    with f:
+        if f.attrs.get("kind") != "survey" or "nodes/z" not in f:
+            return ()
+        return tuple(float(z) for z in np.unique(np.round(f["nodes/z"][()], 6)))
+
+
 def open_landscape(path, *, height: float | None = None) -> Landscape:
     """Open a landscape file (at camera ``height``, for a survey at several heights)."""
     return Landscape(path, height=height)

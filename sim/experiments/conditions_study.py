@@ -1,0 +1,199 @@
+"""The conditions study (ours): routes learned in the lab's own light at its camera height,
+recapitulated under changed light and height, for every filter of the sensor and every model.
+It runs the built-in sweep ``conditions-study`` and plots success, D and the RIDF against the
+size of each change (the mean gray difference it makes to the raw panoramas along the route)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from sim.experiments.base import SurveyViews, save
+from sim.experiments.registry import Experiment, Row
+from sim.io.files import write_csv
+from sim.render import RenderOptions
+
+
+def run(
+    survey: SurveyViews,
+    out: Path,
+    *,
+    quick: bool = False,
+    cache: Path | None = None,
+    render: RenderOptions = RenderOptions(),
+) -> dict:
+    """The built-in conditions-study sweep on a LocalCluster (its landscapes and cells kept in
+    ``cache``, resumable), then this study's table and figure. ``survey`` is unused: the study
+    renders the lab under each condition itself."""
+    import shutil
+
+    from sim.sweep import run_sweep
+    from sim.sweepspec import load_sweep
+
+    sweep = load_sweep("conditions-study", quick=quick)
+    folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
+    done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
+    shutil.copyfile(folder / "results.csv", out / "sweep_results.csv")
+    groups = json.loads((folder / "summary.json").read_text())["groups"]
+    sizes = change_sizes(sweep, folder)
+    conditions = list(sizes)
+    filters = list(sweep.filters)
+    models = sorted({g["model"] for g in groups if g["model"]})
+    by_filter, by_model = _tables(groups, conditions, filters, models)
+    changed = [c for c in conditions if c != "base"]
+    best = max(
+        filters,
+        key=lambda f: (
+            np.mean([by_filter[f][c]["success_rate"] for c in changed]),
+            np.mean([by_filter[f][c]["ridf_depth"] for c in changed]),
+        ),
+    )
+    rows = [
+        (
+            f,
+            c,
+            sizes[c],
+            by_filter[f][c]["success_rate"],
+            by_filter[f][c]["D_mean_m"],
+            by_filter[f][c]["ridf_p50_deg"],
+            by_filter[f][c]["ridf_depth"],
+        )
+        for f in filters
+        for c in conditions
+    ]
+    write_csv(
+        out / "results.csv",
+        ["filter", "condition", "change_gray", "success_rate", "D_mean_m", "ridf_p50_deg", "ridf_depth"],
+        rows,
+    )
+    _plot(out / "conditions.png", sizes, by_filter, by_model, filters, models, best)
+    lines = [
+        f"conditions study ({'quick' if quick else 'full'}): {sweep.description}",
+        f"{done['cells']} cells, {done['rows']} rows; {done['computed']} computed now; models: {', '.join(models)}",
+        "success (all models) by filter; change = mean |gray difference| of the raw panoramas along the route",
+        "condition        change  " + "  ".join(f"{f:>10s}" for f in filters),
+        *(
+            f"{c:15s}  {sizes[c]:6.1f}  " + "  ".join(f"{by_filter[f][c]['success_rate']:10.2f}" for f in filters)
+            for c in conditions
+        ),
+        f"best filter under change (mean success over the changed conditions): {best}",
+    ]
+    return {
+        "by_filter": by_filter,
+        "by_model": by_model,
+        "change_gray": sizes,
+        "best_filter": best,
+        "quick": quick,
+        "lines": lines,
+    }
+
+
+def change_sizes(sweep, folder: Path) -> dict[str, float]:
+    """Each condition's size: the mean absolute difference (gray levels) between its raw
+    panoramas and the base survey's at the nodes of the sweep's routes, in the sweep's order."""
+    from scenefam.tracking import route_from_waypoints
+    from sim.io.landscape_file import open_landscape
+    from sim.sweep import landscape_cells
+
+    sizes = {}
+    for cell in landscape_cells(sweep):
+        with (
+            open_landscape(folder / "landscapes" / cell["memory"]["file"]) as base,
+            open_landscape(folder / "landscapes" / cell["file"]) as changed,
+        ):
+            lattice = base.lattice()
+            nodes = np.unique(
+                np.concatenate(
+                    [route_from_waypoints(lattice, list(r.waypoints)).nodes for r in sweep.routes_of(cell["world"])]
+                )
+            )
+            a = base.panoramas[nodes].astype(np.int16)
+            b = changed.panoramas[nodes].astype(np.int16)
+        sizes[cell["condition"]] = round(float(np.mean(np.abs(a - b))), 3)
+    return sizes
+
+
+def _tables(groups, conditions, filters, models):
+    """Success, D and the RIDF by filter and condition (runs pooled over models); success by
+    model, filter and condition."""
+    by_filter: dict = {f: {} for f in filters}
+    by_model: dict = {m: {f: {} for f in filters} for m in models}
+    for f in filters:
+        for c in conditions:
+            mine = [g for g in groups if g["filter"] == f and g["condition"] == c and g["model"]]
+            runs = sum(g["runs"] for g in mine)
+            wins = sum(g["successes"] for g in mine)
+            d = [g["D_mean_m"] * g["runs"] for g in mine if g["D_mean_m"] is not None]
+            route = mine[0] if mine else {}
+            by_filter[f][c] = {
+                "success_rate": round(wins / runs, 4) if runs else None,
+                "successes": wins,
+                "runs": runs,
+                "D_mean_m": round(sum(d) / runs, 4) if runs else None,
+                "ridf_p50_deg": route.get("ridf_p50_deg"),
+                "ridf_depth": route.get("ridf_depth"),
+            }
+            for g in mine:
+                by_model[g["model"]][f][c] = g["success_rate"]
+    return by_filter, by_model
+
+
+def _plot(path, sizes, by_filter, by_model, filters, models, best) -> None:
+    from sim.plots.maps import _plt
+
+    plt = _plt()
+    conditions = list(sizes)
+    order = sorted(conditions, key=lambda c: sizes[c])
+    x = np.array([sizes[c] for c in order])
+    fig, axes = plt.subplots(2, 3, figsize=(17, 9))
+    panels = (
+        (axes[0, 0], "success_rate", "share of runs reaching the end\n(all models)"),
+        (axes[0, 1], "D_mean_m", "mean D (m): distance off the route\n(all models)"),
+        (axes[1, 0], "ridf_depth", "RIDF depth at the route's nodes\n(1: the whole rotational dip remains)"),
+        (axes[1, 1], "ridf_p50_deg", "RIDF half-width p50 (deg)"),
+    )
+    for ax, key, title in panels:
+        for k, f in enumerate(filters):
+            y = [np.nan if by_filter[f][c][key] is None else by_filter[f][c][key] for c in order]
+            ax.plot(x, y, marker="osD^v<>"[k % 7], lw=2.5 if f == best else 1.2, label=f)
+        ax.set(title=title, xlabel="size of the change: mean |gray difference| of the raw panoramas")
+        if key in ("success_rate", "ridf_depth"):
+            ax.set_ylim(-0.03, 1.03)
+    axes[0, 0].legend(title="filter (bold: best)", fontsize=8)
+    for c in order:
+        axes[0, 0].annotate(c, (sizes[c], 1.0), rotation=60, fontsize=7, ha="left", va="bottom")
+    for ax, chosen in ((axes[0, 2], "none"), (axes[1, 2], best)):
+        for k, m in enumerate(models):
+            y = [by_model[m][chosen].get(c, np.nan) for c in order]
+            ax.plot(x, [np.nan if v is None else v for v in y], marker="osD^v<>"[k % 7], label=m)
+        ax.set(
+            title=f"success by model, filter {chosen}", xlabel="size of the change (gray levels)", ylim=(-0.03, 1.03)
+        )
+        ax.legend(fontsize=8)
+    fig.suptitle("Conditions study: routes learned in the lab's own light at 1.28 m, tracked under each change")
+    fig.tight_layout()
+    save(fig, path)
+
+
+SPEC = Experiment(
+    name="conditions_study",
+    run=run,
+    regions=(),  # it renders its own scenes and reads no survey node
+    figure="conditions.png",
+    claim="(ours) Routes learned under one light and height, recapitulated under another: lamps off by bank, "
+    "dimmed, warm, daylight at three hours, the camera 0.2 m lower or higher; which filter makes views robust "
+    "(`scenefam sweep conditions-study`).",
+    renders=True,
+    cache=True,
+    study=True,
+    quick={"quick": True},
+    rows=(
+        Row("base light, no filter: share of runs reaching the end", "by_filter/none/base/success_rate", "-"),
+        Row("north bank off, no filter: share reaching the end", "by_filter/none/north_off/success_rate", "-"),
+        Row("daylight 09:00, no filter: share reaching the end", "by_filter/none/h09/success_rate", "-"),
+        Row("camera 0.2 m lower, no filter: share reaching the end", "by_filter/none/base @ 1.08 m/success_rate", "-"),
+        Row("best filter under change", "best_filter", "-"),
+    ),
+)
