@@ -6,11 +6,13 @@ images; each returns uint8 on the 0-255 scale, by a fixed map stated in its docs
 sensor's equalisation and quantisation follow as they do for a raw image.
 
 Smoothing is a Gaussian truncated at ``TRUNCATE`` sigma and normalised over the mask (a
-normalised convolution: the black outside a polar image's circle does not darken its rim).
+normalised convolution: the black outside a polar image's circle does not darken its rim),
+computed in float32 (a camera image's 8-bit levels need no more).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import cv2
@@ -46,16 +48,27 @@ def _mask(image: np.ndarray, mask: ArrayLike | None) -> np.ndarray:
 
 
 def local_mean(image: ArrayLike, *, sigma: float, mask: ArrayLike | None = None) -> np.ndarray:
-    """The Gaussian-weighted mean of the masked pixels around each pixel (float64; 0 off the mask)."""
-    img = np.asarray(image, np.float64)
+    """The Gaussian-weighted mean of the masked pixels around each pixel (float32; 0 off the mask)."""
+    img = np.asarray(image, np.float32)
     if img.ndim != 2:
         raise ValueError(f"image must be 2-D; got shape {img.shape}")
     sigma = _sigma(sigma)
-    m = _mask(img, mask).astype(np.float64)
-    k = gaussian_kernel(sigma)
-    num = cv2.sepFilter2D(img * m, cv2.CV_64F, k, k, borderType=cv2.BORDER_CONSTANT)
-    den = cv2.sepFilter2D(m, cv2.CV_64F, k, k, borderType=cv2.BORDER_CONSTANT)
-    return np.where(m > 0, num / np.maximum(den, 1e-12), 0.0)
+    m = _mask(img, mask)
+    k = gaussian_kernel(sigma).astype(np.float32)
+    num = cv2.sepFilter2D(np.where(m, img, np.float32(0)), cv2.CV_32F, k, k, borderType=cv2.BORDER_CONSTANT)
+    num *= _inverse_weight(m.tobytes(), m.shape, sigma)
+    return num
+
+
+@functools.lru_cache(maxsize=16)
+def _inverse_weight(mask_bytes: bytes, shape: tuple[int, int], sigma: float) -> np.ndarray:
+    """1 / (the mask's own Gaussian sum) on the mask, 0 off it: the same for every image a lens makes."""
+    m = np.frombuffer(mask_bytes, bool).reshape(shape)
+    k = gaussian_kernel(sigma).astype(np.float32)
+    den = cv2.sepFilter2D(m.astype(np.float32), cv2.CV_32F, k, k, borderType=cv2.BORDER_CONSTANT)
+    out = np.where(m, 1.0 / np.maximum(den, 1e-12), 0.0).astype(np.float32)
+    out.flags.writeable = False
+    return out
 
 
 def _sigma(sigma: float) -> float:
@@ -65,43 +78,51 @@ def _sigma(sigma: float) -> float:
 
 
 def _to_uint8(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    return np.where(mask, np.clip(np.rint(values), 0, 255), 0).astype(np.uint8)
+    """Round to the nearest level, clip to 0..255, 0 off the mask (``values`` is overwritten)."""
+    np.rint(values, out=values)
+    np.clip(values, 0, 255, out=values)
+    out = values.astype(np.uint8)
+    out[~mask] = 0
+    return out
 
 
 def remove_local_mean(image: ArrayLike, *, sigma: float, mask: ArrayLike | None = None) -> np.ndarray:
     """``128 + (I - mean_sigma(I)) / 2``: the image less its local mean, mapped to 0-255."""
-    img = np.asarray(image, np.float64)
+    img = np.asarray(image, np.float32)
     m = _mask(img, mask)
-    return _to_uint8(128.0 + 0.5 * (img - local_mean(img, sigma=sigma, mask=m)), m)
+    return _to_uint8(np.float32(128.0) + np.float32(0.5) * (img - local_mean(img, sigma=sigma, mask=m)), m)
 
 
 def difference_of_gaussians(image: ArrayLike, *, sigma: float, mask: ArrayLike | None = None) -> np.ndarray:
     """``128 + (mean_{r sigma}(I) - mean_sigma(I)) / 2`` with ``r = DOG_CENTRE_RATIO``: a band-pass
     between the centre scale ``r sigma`` and the surround scale ``sigma``, mapped to 0-255."""
-    img = np.asarray(image, np.float64)
+    img = np.asarray(image, np.float32)
     m = _mask(img, mask)
     centre = local_mean(img, sigma=max(0.3, DOG_CENTRE_RATIO * _sigma(sigma)), mask=m)
-    return _to_uint8(128.0 + 0.5 * (centre - local_mean(img, sigma=sigma, mask=m)), m)
+    return _to_uint8(np.float32(128.0) + np.float32(0.5) * (centre - local_mean(img, sigma=sigma, mask=m)), m)
 
 
 def normalize_local_contrast(image: ArrayLike, *, sigma: float, mask: ArrayLike | None = None) -> np.ndarray:
     """``128 + LCN_GAIN (I - mean) / sqrt(var + LCN_FLOOR^2)``, mean and variance local at ``sigma``."""
-    img = np.asarray(image, np.float64)
+    img = np.asarray(image, np.float32)
     m = _mask(img, mask)
     mean = local_mean(img, sigma=sigma, mask=m)
-    var = np.clip(local_mean(img * img, sigma=sigma, mask=m) - mean * mean, 0.0, None)
-    return _to_uint8(128.0 + LCN_GAIN * (img - mean) / np.sqrt(var + LCN_FLOOR**2), m)
+    var = local_mean(img * img, sigma=sigma, mask=m) - mean * mean
+    np.clip(var, 0.0, None, out=var)
+    var += np.float32(LCN_FLOOR**2)
+    return _to_uint8(np.float32(128.0) + np.float32(LCN_GAIN) * (img - mean) / np.sqrt(var), m)
 
 
 def gradient_magnitude(image: ArrayLike, *, mask: ArrayLike | None = None) -> np.ndarray:
     """The 3 x 3 Sobel gradient's magnitude over ``4 sqrt(2)`` (the largest a 0-255 image can
     give maps to 255); beyond the border and off the mask count as 0, as the lens records them."""
-    img = np.asarray(image, np.float64)
+    img = np.asarray(image, np.float32)
     m = _mask(img, mask)
-    src = img * m
-    gx = cv2.Sobel(src, cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_CONSTANT)
-    gy = cv2.Sobel(src, cv2.CV_64F, 0, 1, ksize=3, borderType=cv2.BORDER_CONSTANT)
-    return _to_uint8(np.hypot(gx, gy) / (4.0 * math.sqrt(2.0)), m)
+    src = np.where(m, img, np.float32(0))
+    # integer sums below 2^24: exact in float32
+    gx = cv2.Sobel(src, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_CONSTANT)
+    gy = cv2.Sobel(src, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_CONSTANT)
+    return _to_uint8(cv2.magnitude(gx, gy) * np.float32(1.0 / (4.0 * math.sqrt(2.0))), m)
 
 
 def clahe(image: ArrayLike, *, tiles: int = CLAHE_TILES, clip: float = CLAHE_CLIP) -> np.ndarray:
@@ -126,18 +147,22 @@ def clahe(image: ArrayLike, *, tiles: int = CLAHE_TILES, clip: float = CLAHE_CLI
     limit = clip * th * tw / 256.0
     excess = np.clip(hist - limit, 0.0, None).sum(axis=1, keepdims=True)
     hist = np.minimum(hist, limit) + excess / 256.0
-    lut = np.clip(np.cumsum(hist, axis=1) * (255.0 / (th * tw)), 0, 255).reshape(tiles, tiles, 256)
+    lut = np.clip(np.cumsum(hist, axis=1) * (255.0 / (th * tw)), 0, 255).ravel()
     # Tile-centre coordinates of every pixel: which tiles surround it and how far between.
     fy = (np.arange(h) + 0.5) / th - 0.5
     fx = (np.arange(w) + 0.5) / tw - 0.5
-    y0 = np.clip(np.floor(fy).astype(int), 0, tiles - 1)
-    x0 = np.clip(np.floor(fx).astype(int), 0, tiles - 1)
+    y0 = np.clip(np.floor(fy).astype(np.int32), 0, tiles - 1)
+    x0 = np.clip(np.floor(fx).astype(np.int32), 0, tiles - 1)
     y1, x1 = np.minimum(y0 + 1, tiles - 1), np.minimum(x0 + 1, tiles - 1)
     ay = np.clip(fy - y0, 0.0, 1.0)[:, None]
     ax = np.clip(fx - x0, 0.0, 1.0)[None, :]
-    v = img.astype(np.int64)
-    top = (1 - ax) * lut[y0[:, None], x0[None, :], v] + ax * lut[y0[:, None], x1[None, :], v]
-    bottom = (1 - ax) * lut[y1[:, None], x0[None, :], v] + ax * lut[y1[:, None], x1[None, :], v]
+    v = img.astype(np.int32)
+
+    def at(ty, tx):  # each pixel's level through the map of tile (ty, tx)
+        return np.take(lut, ((ty[:, None] * tiles + tx[None, :]) << 8) + v)
+
+    top = (1 - ax) * at(y0, x0) + ax * at(y0, x1)
+    bottom = (1 - ax) * at(y1, x0) + ax * at(y1, x1)
     return np.rint((1 - ay) * top + ay * bottom).astype(np.uint8)[:rows, :cols]
 
 

@@ -294,8 +294,9 @@ def _cmd_landscape(args) -> int:
 def _cmd_experiment(args) -> int:
     from sim.experiments import experiment, run_experiment
 
-    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)])
     spec = experiment(args.name)
+    # a study that renders its own scenes reads no survey
+    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)] if spec.regions != () else [])
     extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
     if spec.renders:
         from sim.render import RenderOptions

@@ -530,7 +530,8 @@ def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
     import matplotlib.pyplot as plt
 
     worlds = sorted({g["world"] for g in summary})
-    fig, axes = plt.subplots(len(worlds), 3, figsize=(15, 3.8 * len(worlds)), squeeze=False)
+    tall = 1 + len({(g["resolution"], _series_label(g)) for g in summary}) // 20  # room for a long legend
+    fig, axes = plt.subplots(len(worlds), 3, figsize=(15 * tall, 3.8 * len(worlds) * tall), squeeze=False)
     # conditions and filters beyond one are drawn as their own series (a conditions study plots its own figure)
     series = sorted({(g["resolution"], _series_label(g)) for g in summary})
     markers = "osD^v<>pP*X"
@@ -560,7 +561,7 @@ def plot_summary(path: Path, sweep: Sweep, summary: list[dict]) -> None:
         row[2].set_ylim(-0.02, 1.02)
         for ax in row:
             ax.set_xlabel("clutter level (markers dodged sideways)")
-        row[0].legend(fontsize=8)
+        row[0].legend(fontsize=7, ncol=max(1, len(series) // 10))
     fig.suptitle(f"sweep {sweep.name}")
     fig.tight_layout()
     save_figure(fig, path, dpi=110)

@@ -248,6 +248,11 @@ BAD = [
         "routes[0].starts[0]",
         "[2, 2]",
     ),
+    ({"axes": {"worlds": ["lab"], "filters": ["sharpen"]}}, "axes.filters[0]", "one of none, local_mean"),
+    ({"axes": {"worlds": ["lab"], "conditions": ["dusk"]}}, "axes.conditions[0]", "condition='dusk' is not a condition"),
+    ({"axes": {"worlds": ["lab"], "conditions": [{"height": 3.5}]}}, "axes.conditions[0]", "above the ceiling"),
+    ({"axes": {"worlds": ["lab"], "conditions": [{"height": -1}]}}, "axes.conditions[0].height", "camera height"),
+    ({"axes": {"worlds": ["lab"], "conditions": [{"hour": 9}]}}, "axes.conditions[0].hour", "unknown key"),
     ({"regions": {"glc_f2": {"transects": [2, 4], "points": [1, 50]}}}, "regions.glc_f2", "not one of axes.worlds"),
     ({"axes": {"worlds": ["lab", "glc_f2"]}}, "axes.worlds[1]", "nodes outside glc_f2's own survey"),
     (
@@ -308,3 +313,44 @@ def test_builtin_clutter_study_is_a_valid_sweep_in_both_scales():
     assert quick.n_runs() < full.n_runs()
     assert all(len(r.waypoints) >= 4 and r.starts for r in full.routes_of("lab"))
     assert set(full.worlds) == {"lab", "glc_f2"} and all(full.routes_of(w) for w in full.worlds)
+
+
+def test_conditions_are_tracked_against_routes_learned_in_the_base_survey(tmp_path):
+    import tomllib
+
+    data = tomllib.loads(TINY)
+    data["axes"] = {
+        "worlds": ["lab"],
+        "resolutions": [10],
+        "filters": ["none", "dog"],
+        "conditions": ["", "north_off", {"height": 1.18}],
+    }
+    sweep = sweep_from_dict(data, source="study.toml")
+    cells = evaluation_cells(sweep)
+    assert len(cells) == 3 * 2 and len({c["key"] for c in cells}) == 6
+    memory = {c["landscape"]["memory"]["key"] for c in cells}
+    base = [c for c in cells if c["landscape"]["condition"] == "base"]
+    assert len(memory) == 1 and all(c["landscape"]["key"] in memory for c in base)  # all learn in the base survey
+    assert {c["landscape"]["condition"] for c in cells} == {"base", "north_off", "base @ 1.18 m"}
+    run_sweep(sweep, tmp_path, scheduler=SERIAL, progress=False, log=lambda _: None)
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    routes = {(r["condition"], r["filter"]): r for r in rows if r["kind"] == "route"}
+    assert set(routes) == {(c, f) for c in ("base", "north_off", "base @ 1.18 m") for f in ("none", "dog")}
+    assert float(routes[("base", "none")]["ridf_depth"]) == 1.0  # the same views: the whole dip
+    assert float(routes[("base @ 1.18 m", "none")]["ridf_depth"]) < 1.0
+    assert {r["camera_height_m"] for r in rows} == {"1.28", "1.18"}
+    summary = (tmp_path / "summary.txt").read_text()
+    assert "north_off" in summary and "RIDF depth" in summary
+
+
+def test_builtin_conditions_study_is_a_valid_sweep_in_both_scales():
+    from scenefam.filters import FILTERS
+    from scenefam.models import MODELS
+
+    full, quick = load_sweep("conditions-study"), load_sweep("conditions-study", quick=True)
+    assert set(full.filters) == set(FILTERS) and {m["name"] for m in full.models} == set(MODELS)
+    heights = {c["height"] for c in full.conditions} - {None}
+    assert min(heights) == pytest.approx(1.08) and max(heights) == pytest.approx(1.48)
+    assert quick.n_runs() < full.n_runs() and quick.region is not None

@@ -37,7 +37,7 @@ def run(
     done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
     shutil.copyfile(folder / "results.csv", out / "sweep_results.csv")
     groups = json.loads((folder / "summary.json").read_text())["groups"]
-    sizes = change_sizes(sweep, folder)
+    sizes, offsets = change_sizes(sweep, folder)
     conditions = list(sizes)
     filters = list(sweep.filters)
     models = sorted({g["model"] for g in groups if g["model"]})
@@ -68,7 +68,7 @@ def run(
         ["filter", "condition", "change_gray", "success_rate", "D_mean_m", "ridf_p50_deg", "ridf_depth"],
         rows,
     )
-    _plot(out / "conditions.png", sizes, by_filter, by_model, filters, models, best)
+    _plot(out / "conditions.png", sizes, offsets, by_filter, by_model, filters, models, best)
     lines = [
         f"conditions study ({'quick' if quick else 'full'}): {sweep.description}",
         f"{done['cells']} cells, {done['rows']} rows; {done['computed']} computed now; models: {', '.join(models)}",
@@ -84,20 +84,22 @@ def run(
         "by_filter": by_filter,
         "by_model": by_model,
         "change_gray": sizes,
+        "height_offset_m": offsets,
         "best_filter": best,
         "quick": quick,
         "lines": lines,
     }
 
 
-def change_sizes(sweep, folder: Path) -> dict[str, float]:
-    """Each condition's size: the mean absolute difference (gray levels) between its raw
-    panoramas and the base survey's at the nodes of the sweep's routes, in the sweep's order."""
+def change_sizes(sweep, folder: Path) -> tuple[dict[str, float], dict[str, float]]:
+    """Each condition's size, in the sweep's order: the mean absolute difference (gray levels)
+    between its raw panoramas and the base survey's at the nodes of the sweep's routes; and its
+    camera height less the base's (metres)."""
     from scenefam.tracking import route_from_waypoints
     from sim.io.landscape_file import open_landscape
     from sim.sweep import landscape_cells
 
-    sizes = {}
+    sizes, offsets = {}, {}
     for cell in landscape_cells(sweep):
         with (
             open_landscape(folder / "landscapes" / cell["memory"]["file"]) as base,
@@ -112,7 +114,8 @@ def change_sizes(sweep, folder: Path) -> dict[str, float]:
             a = base.panoramas[nodes].astype(np.int16)
             b = changed.panoramas[nodes].astype(np.int16)
         sizes[cell["condition"]] = round(float(np.mean(np.abs(a - b))), 3)
-    return sizes
+        offsets[cell["condition"]] = round(cell["camera_height"] - cell["memory"]["spec"].camera_height, 3)
+    return sizes, offsets
 
 
 def _tables(groups, conditions, filters, models):
@@ -140,39 +143,49 @@ def _tables(groups, conditions, filters, models):
     return by_filter, by_model
 
 
-def _plot(path, sizes, by_filter, by_model, filters, models, best) -> None:
+def _plot(path, sizes, offsets, by_filter, by_model, filters, models, best) -> None:
+    """Three rows of four panels: under changed light (x: the size of the change in gray
+    levels) and at another camera height (x: metres from the learning height), success, D and
+    the RIDF by filter (runs pooled over models), then success by model (no filter, best filter)."""
     from sim.plots.maps import _plt
 
     plt = _plt()
-    conditions = list(sizes)
-    order = sorted(conditions, key=lambda c: sizes[c])
-    x = np.array([sizes[c] for c in order])
-    fig, axes = plt.subplots(2, 3, figsize=(17, 9))
-    panels = (
-        (axes[0, 0], "success_rate", "share of runs reaching the end\n(all models)"),
-        (axes[0, 1], "D_mean_m", "mean D (m): distance off the route\n(all models)"),
-        (axes[1, 0], "ridf_depth", "RIDF depth at the route's nodes\n(1: the whole rotational dip remains)"),
-        (axes[1, 1], "ridf_p50_deg", "RIDF half-width p50 (deg)"),
+    light = sorted((c for c in sizes if offsets[c] == 0), key=lambda c: sizes[c])
+    heights = sorted((c for c in sizes if offsets[c] != 0 or c == "base"), key=lambda c: offsets[c])
+    groups = (("light", light, [sizes[c] for c in light]), ("height", heights, [offsets[c] for c in heights]))
+    xlabels = {
+        "light": "changed light: mean |gray difference| of the raw panoramas",
+        "height": "camera height - learning height (m)",
+    }
+    fig, axes = plt.subplots(3, 4, figsize=(20, 12.5))
+    measures = (
+        ("success_rate", "share of runs reaching the end"),
+        ("D_mean_m", "mean D (m)"),
+        ("ridf_depth", "RIDF depth at the route (1: as learned)"),
+        ("ridf_p50_deg", "RIDF half-width p50 (deg)"),
     )
-    for ax, key, title in panels:
-        for k, f in enumerate(filters):
-            y = [np.nan if by_filter[f][c][key] is None else by_filter[f][c][key] for c in order]
-            ax.plot(x, y, marker="osD^v<>"[k % 7], lw=2.5 if f == best else 1.2, label=f)
-        ax.set(title=title, xlabel="size of the change: mean |gray difference| of the raw panoramas")
-        if key in ("success_rate", "ridf_depth"):
-            ax.set_ylim(-0.03, 1.03)
+    for row, (kind, names, x) in enumerate(groups):
+        for col, (key, title) in enumerate(measures):
+            ax = axes[row, col]
+            for k, f in enumerate(filters):
+                y = [np.nan if by_filter[f][c][key] is None else by_filter[f][c][key] for c in names]
+                ax.plot(x, y, marker="osD^v<>"[k % 7], lw=2.5 if f == best else 1.2, label=f)
+            ax.set(title=f"{title}\n({kind}; filters, models pooled)", xlabel=xlabels[kind])
+            if key in ("success_rate", "ridf_depth"):
+                ax.set_ylim(-0.03, 1.08)
+        for c, xc in zip(names, x):
+            axes[row, 0].annotate(c, (xc, 1.02), rotation=35, fontsize=7, ha="left", va="bottom")
     axes[0, 0].legend(title="filter (bold: best)", fontsize=8)
-    for c in order:
-        axes[0, 0].annotate(c, (sizes[c], 1.0), rotation=60, fontsize=7, ha="left", va="bottom")
-    for ax, chosen in ((axes[0, 2], "none"), (axes[1, 2], best)):
+    for col, ((kind, names, x), chosen) in enumerate((g, f) for f in ("none", best) for g in groups):
+        ax = axes[2, col]
         for k, m in enumerate(models):
-            y = [by_model[m][chosen].get(c, np.nan) for c in order]
+            y = [by_model[m][chosen].get(c) for c in names]
             ax.plot(x, [np.nan if v is None else v for v in y], marker="osD^v<>"[k % 7], label=m)
-        ax.set(
-            title=f"success by model, filter {chosen}", xlabel="size of the change (gray levels)", ylim=(-0.03, 1.03)
-        )
+        ax.set(title=f"success by model, filter {chosen}\n({kind})", xlabel=xlabels[kind], ylim=(-0.03, 1.03))
         ax.legend(fontsize=8)
-    fig.suptitle("Conditions study: routes learned in the lab's own light at 1.28 m, tracked under each change")
+    fig.suptitle(
+        "Conditions study: routes learned in the lab's own light at its camera height, tracked under each change"
+    )
     fig.tight_layout()
     save(fig, path)
 

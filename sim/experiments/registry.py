@@ -153,7 +153,7 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, survey
     start = time.perf_counter()
     try:
         load = SurveyViews.load if surveys is None else surveys.load
-        survey = load(landscape, regions=spec.regions)
+        survey = None if spec.regions == () else load(landscape, regions=spec.regions)  # () reads no survey
         options = {**(spec.quick if quick else {}), **kwargs}
         result = spec.run(survey, out, **options)
     except BaseException:
