@@ -158,7 +158,7 @@ def clahe(image: ArrayLike, *, tiles: int = CLAHE_TILES, clip: float = CLAHE_CLI
     ax = np.clip(fx - x0, 0.0, 1.0)[None, :]
     v = img.astype(np.int32)
 
-    def at(ty, tx):  # each pixel's level through the map of tile (ty, tx)
+    def at(ty: np.ndarray, tx: np.ndarray) -> np.ndarray:  # each pixel's level through tile (ty, tx)'s map
         return np.take(lut, ((ty[:, None] * tiles + tx[None, :]) << 8) + v)
 
     top = (1 - ax) * at(y0, x0) + ax * at(y0, x1)

@@ -249,7 +249,11 @@ BAD = [
         "[2, 2]",
     ),
     ({"axes": {"worlds": ["lab"], "filters": ["sharpen"]}}, "axes.filters[0]", "one of none, local_mean"),
-    ({"axes": {"worlds": ["lab"], "conditions": ["dusk"]}}, "axes.conditions[0]", "condition='dusk' is not a condition"),
+    (
+        {"axes": {"worlds": ["lab"], "conditions": ["dusk"]}},
+        "axes.conditions[0]",
+        "condition='dusk' is not a condition",
+    ),
     ({"axes": {"worlds": ["lab"], "conditions": [{"height": 3.5}]}}, "axes.conditions[0]", "above the ceiling"),
     ({"axes": {"worlds": ["lab"], "conditions": [{"height": -1}]}}, "axes.conditions[0].height", "camera height"),
     ({"axes": {"worlds": ["lab"], "conditions": [{"hour": 9}]}}, "axes.conditions[0].hour", "unknown key"),
