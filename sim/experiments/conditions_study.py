@@ -81,14 +81,21 @@ def run(
         f"best filter under change (mean success over the changed conditions): {best}",
     ]
     return {
-        "by_filter": by_filter,
-        "by_model": by_model,
-        "change_gray": sizes,
-        "height_offset_m": offsets,
+        "by_filter": {f: {slug(c): v for c, v in by_c.items()} for f, by_c in by_filter.items()},
+        "by_model": {
+            m: {f: {slug(c): v for c, v in by_c.items()} for f, by_c in t.items()} for m, t in by_model.items()
+        },
+        "change_gray": {slug(c): v for c, v in sizes.items()},
+        "height_offset_m": {slug(c): v for c, v in offsets.items()},
         "best_filter": best,
         "quick": quick,
         "lines": lines,
     }
+
+
+def slug(condition: str) -> str:
+    """A condition's label as a results.json key: ``base @ 1.08 m`` is ``base_at_1.08m``."""
+    return condition.replace(" @ ", "_at_").replace(" m", "m")
 
 
 def change_sizes(sweep, folder: Path) -> tuple[dict[str, float], dict[str, float]]:
@@ -206,7 +213,7 @@ SPEC = Experiment(
         Row("base light, no filter: share of runs reaching the end", "by_filter/none/base/success_rate", "-"),
         Row("north bank off, no filter: share reaching the end", "by_filter/none/north_off/success_rate", "-"),
         Row("daylight 09:00, no filter: share reaching the end", "by_filter/none/h09/success_rate", "-"),
-        Row("camera 0.2 m lower, no filter: share reaching the end", "by_filter/none/base @ 1.08 m/success_rate", "-"),
+        Row("camera 0.2 m lower, no filter: share reaching the end", "by_filter/none/base_at_1.08m/success_rate", "-"),
         Row("best filter under change", "best_filter", "-"),
     ),
 )
