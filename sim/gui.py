@@ -23,6 +23,46 @@ logger = logging.getLogger(__name__)
 TICK_MS = 40  # one agent step per tick while running
 ANALYSES = ("none", "familiarity landscape", "volcano of a node", "route trough and quiver")
 CLICK_MODES = ("route", "start", "volcano node")
+RUN_COLUMNS = {
+    "run": "run",
+    "settings": "settings",
+    "start": "start",
+    "success": "reached the end",
+    "T": "T",
+    "D": "D (m)",
+    "end": "end distance (m)",
+}
+RUN_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#ff7f0e", "#2ca02c", "#7f7f7f")
+
+
+def _takes_progress(work) -> bool:
+    """Whether a background job takes a ``progress(done, total)`` callback."""
+    import inspect
+
+    return len(inspect.signature(work).parameters) == 1
+
+
+def plan_patches(world) -> dict:
+    """The room's plan as Bokeh patches: walls dark gray, every other part from above in its
+    colour, lightened so the lattice's shading stays legible; none without a world."""
+    if world is None:
+        return {"xs": [], "ys": [], "color": [], "line": []}
+    from worlds.model import world_parts
+
+    xs, ys, colours, lines = [], [], [], []
+    parts = [p for p in world_parts(world) if not p.name.endswith(("/floor", "/ceiling"))]
+    for part in sorted(parts, key=lambda p: -(p.center[2] + p.size[2] / 2)):  # low parts drawn last, on top
+        corners = part.corners_xy()
+        rgb = part.rgb if part.rgb is not None else world.material(part.material).color
+        if "/wall_" in part.name:
+            rgb = (0.3, 0.3, 0.3)
+        else:
+            rgb = tuple(0.45 + 0.55 * c for c in rgb)
+        xs.append(list(corners[:, 0]))
+        ys.append(list(corners[:, 1]))
+        colours.append("#%02x%02x%02x" % tuple(int(round(255 * c)) for c in rgb))
+        lines.append("#555555")
+    return {"xs": xs, "ys": ys, "color": colours, "line": lines}
 
 
 def _need_panel():
@@ -59,7 +99,18 @@ class GuiApp:
     def __init__(self, landscapes: dict[str, Path]):
         pn = _need_panel()
         from bokeh.events import Tap
-        from bokeh.models import ColumnDataSource, LinearColorMapper, PointDrawTool, Span
+        from bokeh.models import (
+            Arrow,
+            ColorBar,
+            ColumnDataSource,
+            DataTable,
+            Legend,
+            LinearColorMapper,
+            PointDrawTool,
+            Span,
+            TableColumn,
+            VeeHead,
+        )
         from bokeh.plotting import figure
 
         self.pn = pn
@@ -68,6 +119,7 @@ class GuiApp:
         self.doc = pn.state.curdoc
         pn.state.on_session_destroyed(lambda _: self.executor.shutdown(wait=False, cancel_futures=True))
         self.run, self.timer, self.busy, self.volcano_node = None, None, 0, None
+        self.runs: list[dict] = []  # the tab's finished runs, kept to compare
         self._syncing = False
 
         w = pn.widgets
@@ -91,6 +143,8 @@ class GuiApp:
             label="route (transect,point; ...)", placeholder="5,10; 20,10; 30,30", css_classes=["w-route"]
         )
         self.analysis = w.Select(label="analysis", options=list(ANALYSES), value="none")
+        self.speed = w.IntSlider(label="steps per second", start=1, end=50, value=1000 // TICK_MS)
+        self.run_pick = w.Select(label="run to export", options=[], css_classes=["w-run-pick"])
         buttons = [
             ("run", "Run", "primary"),
             ("pause", "Pause", "default"),
@@ -99,20 +153,26 @@ class GuiApp:
             ("clear", "Clear route", "warning"),
         ]
         self.buttons = {k: w.Button(label=label, color=kind, css_classes=[f"btn-{k}"]) for k, label, kind in buttons}
+        # Disabled until a run has ended: a download before then would save an empty file.
         self.exports = {
-            "json": w.FileDownload(callback=self._export_json, filename="run.json", label="run.json"),
-            "png": w.FileDownload(callback=self._export_png, filename="run_map.png", label="map PNG"),
-            "mp4": w.FileDownload(callback=self._export_mp4, filename="run.mp4", label="MP4"),
+            "json": w.FileDownload(callback=self._export_json, filename="run.json", label="run.json", disabled=True),
+            "png": w.FileDownload(callback=self._export_png, filename="run_map.png", label="map PNG", disabled=True),
+            "mp4": w.FileDownload(callback=self._export_mp4, filename="run.mp4", label="MP4", disabled=True),
         }
+        # The MP4 takes seconds to write: it is made in the background, with its progress, then downloaded.
+        self.make_mp4 = w.Button(label="make the MP4", disabled=True, css_classes=["btn-make-mp4"])
         # Plain-text panes (escaped, never parsed as HTML or Markdown): messages and statuses
         # carry text a user or a URL gave (a route, a landscape's name).
         self.message = pn.pane.Str(
             "", visible=False, css_classes=["gui-message"], styles=_MESSAGE_STYLE, stylesheets=_PLAIN
         )
         self.status = pn.pane.Str("Place a route: click on the map.", css_classes=["run-status"], stylesheets=_PLAIN)
-        self.progress = w.Progress(active=False, visible=False, width=200)
+        self.progress = w.Progress(active=False, visible=False, width=300, max=100)
 
-        self.nodes = ColumnDataSource({"x": [], "y": [], "value": [], "t": [], "p": []})
+        self.nodes = ColumnDataSource({"x": [], "y": [], "value": [], "alpha": [], "t": [], "p": []})
+        self.plan = ColumnDataSource({"xs": [], "ys": [], "color": [], "line": []})
+        self.past_runs = ColumnDataSource({"xs": [], "ys": [], "color": [], "label": []})
+        self.runs_src = ColumnDataSource({k: [] for k in RUN_COLUMNS})
         self.quiver = ColumnDataSource({"x0": [], "y0": [], "x1": [], "y1": []})
         self.route_line = ColumnDataSource({"x": [], "y": []})
         self.waypoint_src = ColumnDataSource({"x": [], "y": []})
@@ -130,6 +190,8 @@ class GuiApp:
             x_axis_label="x east (m)",
             y_axis_label="y north (m)",
         )
+        # The room's plan under the lattice: walls dark, furniture in its colours.
+        fig.patches("xs", "ys", source=self.plan, fill_color="color", line_color="line", line_width=0.5)
         self.rects = fig.rect(
             "x",
             "y",
@@ -138,15 +200,36 @@ class GuiApp:
             source=self.nodes,
             line_color=None,
             fill_color={"field": "value", "transform": self.mapper},
+            fill_alpha="alpha",
         )
-        fig.scatter("x", "y", source=self.nodes, size=2, color="#999999")
-        fig.segment("x0", "y0", "x1", "y1", source=self.quiver, color="#d62728")
-        fig.line("x", "y", source=self.route_line, line_width=3, color="#1f77b4", legend_label="training path")
+        dots = fig.scatter("x", "y", source=self.nodes, size=2, color="#999999")
+        for renderer in (self.rects, dots):  # a click picks a node; it never fades the others
+            renderer.selection_glyph = renderer.nonselection_glyph = None
+        fig.add_layout(
+            Arrow(
+                end=VeeHead(size=5, fill_color="#d62728", line_color="#d62728"),
+                x_start="x0",
+                y_start="y0",
+                x_end="x1",
+                y_end="y1",
+                source=self.quiver,
+                line_color="#d62728",
+            )
+        )
+        items = [
+            ("earlier runs", [fig.multi_line("xs", "ys", source=self.past_runs, line_width=2, line_color="color")]),
+            ("training path", [fig.line("x", "y", source=self.route_line, line_width=3, color="#1f77b4")]),
+        ]
         points = fig.scatter("x", "y", source=self.waypoint_src, size=10, color="#1f77b4")
-        fig.scatter("x", "y", source=self.considered, size=4, color="black", legend_label="considered views")
-        fig.line("x", "y", source=self.path, line_width=2, color="#d62728", legend_label="agent path")
-        fig.scatter("x", "y", source=self.start_src, size=12, marker="triangle", color="#2ca02c", legend_label="start")
-        fig.legend.location, fig.legend.label_text_font_size = "top_left", "8pt"
+        items += [
+            ("considered views", [fig.scatter("x", "y", source=self.considered, size=4, color="black")]),
+            ("agent path", [fig.line("x", "y", source=self.path, line_width=2, color="#d62728")]),
+            ("start", [fig.scatter("x", "y", source=self.start_src, size=12, marker="triangle", color="#2ca02c")]),
+        ]
+        # Beside the map, not over it: a legend inside would swallow the clicks on its corner.
+        fig.add_layout(Legend(items=items, label_text_font_size="8pt"), "below")
+        self.colour_bar = ColorBar(color_mapper=self.mapper, title="", width=12, visible=False)
+        fig.add_layout(self.colour_bar, "right")
         drag = PointDrawTool(renderers=[points], add=False)
         fig.add_tools(drag)
         fig.on_event(Tap, self._tap)
@@ -163,12 +246,23 @@ class GuiApp:
             y_axis_label="SAD",
             tools="",
         )
-        monitor.line("x", "y", source=self.monitor_src, color="black")
-        self.threshold_line = Span(location=0, dimension="width", line_color="#d62728", line_dash="dashed")
+        monitor.line("x", "y", source=self.monitor_src, color="black", legend_label="SAD to each training view")
+        self.threshold_src = ColumnDataSource({"x": [], "y": []})
+        monitor.line("x", "y", source=self.threshold_src, color="#d62728", line_dash="dashed", legend_label="threshold")
+        monitor.legend.label_text_font_size, monitor.legend.location = "7pt", "top_right"
+        self.threshold_line = Span(
+            location=0, dimension="width", line_color="#d62728", line_dash="dashed", visible=False
+        )
         monitor.add_layout(self.threshold_line)
         self.monitor = monitor
         self.current_view = pn.pane.PNG(None, width=160, height=160)
         self.best_view = pn.pane.PNG(None, width=160, height=160)
+        self.current_label = pn.pane.Str("", css_classes=["current-label"], stylesheets=_PLAIN)
+        self.best_label = pn.pane.Str("", css_classes=["best-label"], stylesheets=_PLAIN)
+        columns = [TableColumn(field=k, title=title) for k, title in RUN_COLUMNS.items()]
+        self.runs_table = DataTable(
+            source=self.runs_src, columns=columns, width=640, height=150, index_position=None, name="runs"
+        )
 
         for key, handler in (
             ("run", self._on_run),
@@ -182,6 +276,9 @@ class GuiApp:
         self.level.param.watch(self._later(lambda e: self._open_level(e.new)), "value")
         self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new)), "value")
         self.analysis.param.watch(self._later(lambda e: self._refresh_analysis()), "value")
+        self.speed.param.watch(self._later(lambda e: self._restart_ticking()), "value")
+        self.make_mp4.on_click(self._later(lambda e: self._make_mp4()))
+        self.run_pick.param.watch(self._later(lambda e: self._picked()), "value")
         for widget in (
             self.resolution,
             self.levels,
@@ -196,7 +293,11 @@ class GuiApp:
 
         asked = pn.state.session_args.get("landscape") if pn.state.session_args else None
         first = asked[0].decode("utf-8", "replace") if asked else (sorted(landscapes)[0] if landscapes else None)
-        self._guard(self._open, first)
+        if not self._guard(self._open, first) and landscapes and first != sorted(landscapes)[0]:
+            # A bad ?landscape= says why and shows the first one, so the menu can leave it.
+            said = self.message.object
+            self._guard(self._open, sorted(landscapes)[0])
+            self._say(f"{said}; showing {sorted(landscapes)[0]}")
 
     def _open_level(self, text) -> None:
         if self._syncing or not text or self.session.name is None or float(text) == self.session.height:
@@ -228,12 +329,32 @@ class GuiApp:
             pn.Row(self.buttons["run"], self.buttons["pause"], self.buttons["step"]),
             pn.Row(self.buttons["reset"], self.buttons["clear"]),
             self.analysis,
-            pn.pane.Markdown("export the run"),
-            pn.Row(*self.exports.values()),
+            self.speed,
+            pn.pane.Markdown("export a run"),
+            self.run_pick,
+            pn.Row(self.exports["json"], self.exports["png"]),
+            pn.Row(self.make_mp4, self.exports["mp4"]),
             width=330,
         )
-        centre = pn.Column(self.message, self.status, self.progress, self.monitor, pn.pane.Bokeh(self.map))
-        views = pn.Column("### current view", self.current_view, "### best-matching training view", self.best_view)
+        # The map comes first and its place never moves: what appears and goes (the progress
+        # bar, a message) lies below it.
+        centre = pn.Column(
+            self.monitor,
+            pn.pane.Bokeh(self.map),
+            self.status,
+            self.progress,
+            self.message,
+            pn.pane.Markdown("runs of this tab"),
+            pn.pane.Bokeh(self.runs_table),
+        )
+        views = pn.Column(
+            "### current view",
+            self.current_view,
+            self.current_label,
+            "### best-matching training view",
+            self.best_view,
+            self.best_label,
+        )
         return pn.Row(controls, centre, views)
 
     # -- input ----------------------------------------------------------------------------
@@ -291,14 +412,26 @@ class GuiApp:
             "x": lat.xy[:, 0],
             "y": lat.xy[:, 1],
             "value": np.ones(len(lat)),
+            "alpha": np.zeros(len(lat)),
             "t": lat.transects,
             "p": lat.points,
         }
+        self.plan.data = plan_patches(self.session.world)
         self.run = None
+        self.runs = []
+        self._show_runs()
         self._draw_route()
         self._clear_run_display()
         self._say(None)
         self.status.object = f"{name}: {len(lat)} nodes. Place a route: click on the map."
+        self._refresh_analysis()
+        try:  # the views of the opened landscape, made ready while the user places a route
+            settings = self.settings()
+        except GuiError:
+            return
+        self._background(
+            "the landscape's views", lambda progress: self.session.views(settings, progress=progress), None, quiet=True
+        )
 
     def _tap(self, event) -> None:
         if self.session.lattice is None:
@@ -345,7 +478,7 @@ class GuiApp:
             detail = f"; {len(route)} route nodes, bearings " + ", ".join(
                 f"{b:.0f}" for b in dict.fromkeys(np.round(route.bearings_deg))
             )
-        self.status.object = f"route: {n} points{detail}"
+        self.status.object = f"route: {n} point{'s' if n != 1 else ''}{detail}"
         if self.analysis.value == "route trough and quiver":
             self._refresh_analysis()
 
@@ -376,11 +509,20 @@ class GuiApp:
         self.start_src.data = {"x": [s.node_xy(start)[0]] if start else [], "y": [s.node_xy(start)[1]] if start else []}
 
     # -- heavy work off the page's thread -------------------------------------------------
-    def _background(self, label: str, work, then) -> None:
-        """``then(work())``, with ``work`` on the tab's worker thread (requests queue in order)."""
+    def _background(self, label: str, work, then, *, quiet: bool = False) -> None:
+        """``then(work())``, with ``work`` on the tab's worker thread (requests queue in order).
+        ``work`` may take a ``progress(done, total, what)``: the bar then shows the fraction done.
+        The status line says what is being done and, at the end, "done" or "stopped" (a
+        ``quiet`` job, prepared ahead for the user, shows only the bar)."""
         self.busy += 1
-        self.progress.visible, self.progress.active = True, True
-        self.status.object = f"working: {label} ..."
+        self.progress.visible, self.progress.active, self.progress.value = True, True, -1
+        if not quiet:
+            self.status.object = f"working: {label} ..."
+
+        def fraction(done: int, total: int, what: str) -> None:  # from the worker: the page updates on its tick
+            value = int(100 * done / max(1, total))
+            text = None if quiet else f"working: {what}, {done} of {total}"
+            self.doc.add_next_tick_callback(lambda: self._progress(value, text))
 
         def done(future):
             def back():
@@ -390,24 +532,37 @@ class GuiApp:
                 try:
                     result = future.result()
                 except (GuiError, ValueError) as exc:
+                    if not quiet:
+                        self.status.object = f"stopped: {label}"
                     self._say(str(exc))
                     return
                 except Exception as exc:  # shown, and logged with its traceback for the developer
                     logger.exception("scenefam gui: %s failed", label)
+                    if not quiet:
+                        self.status.object = f"stopped: {label}"
                     self._say(f"{label} failed: {exc}")
                     return
-                self._guard(then, result)
+                if then is not None and self._guard(then, result) and not quiet:
+                    self._say(None)  # what went wrong before is put right
+                if not quiet and str(self.status.object).startswith("working:"):
+                    self.status.object = f"done: {label}"
 
             self.doc.add_next_tick_callback(back)
 
-        self.executor.submit(work).add_done_callback(done)
+        self.executor.submit(lambda: work(fraction) if _takes_progress(work) else work()).add_done_callback(done)
+
+    def _progress(self, value: int, text: str | None) -> None:
+        if self.busy:
+            self.progress.active, self.progress.value = False, value
+            if text is not None:
+                self.status.object = text
 
     def _prepared(self, then) -> None:
         settings = self.settings()
         self.session.route()  # refuse a short or broken route before any work
         self._background(
             f"views at {settings.resolution}x{settings.resolution} and the per-node table",
-            lambda: self.session.setup(settings),
+            lambda progress: self.session.setup(settings, progress=progress),
             then,
         )
 
@@ -416,6 +571,7 @@ class GuiApp:
         if self.run is not None and self.run.result is None:
             self._start_ticking()
             return
+        # no run yet, or the last one has ended: a new run from the start
         self._guard(self._prepared, lambda setup: (self._begin(setup), self._start_ticking()))
 
     def _on_step(self, _=None) -> None:
@@ -445,12 +601,19 @@ class GuiApp:
         self._clear_run_display()
         self.run = self.session.begin(setup, self.settings())
         self.threshold_line.location = setup.threshold
+        self.threshold_src.data = {"x": [0, max(1, len(setup.memory) - 1)], "y": [setup.threshold] * 2}
+        self.monitor.title.text = f"familiarity monitor: threshold {setup.threshold:.0f} SAD"
         self._show_position()
         self._refresh_analysis()
 
     def _start_ticking(self) -> None:
         if self.timer is None:
-            self.timer = self.doc.add_periodic_callback(self._tick, TICK_MS)
+            self.timer = self.doc.add_periodic_callback(self._tick, max(20, 1000 // int(self.speed.value)))
+
+    def _restart_ticking(self) -> None:
+        if self.timer is not None:
+            self._stop()
+            self._start_ticking()
 
     def _stop(self) -> None:
         if self.timer is not None:
@@ -485,6 +648,10 @@ class GuiApp:
         if best < 0:  # a model without stored views: the training view nearest in SAD
             best = int(np.argmin(sad))
         self.best_view.object = _png(run.setup.memory[best], levels)
+        t, p = run.setup.lattice.transects[node], run.setup.lattice.points[node]
+        heading = float(run.setup.match.bearing_deg[node])
+        self.current_label.object = f"node t{t} p{p} ({node}), best bearing {heading:.0f} deg"
+        self.best_label.object = f"training view {best} of {len(run.setup.memory)}, SAD {float(sad[best]):.0f}"
         if not self.path.data["x"]:
             x, y = run.setup.lattice.xy[node]
             self.path.data = {"x": [x], "y": [y]}
@@ -497,19 +664,103 @@ class GuiApp:
             f"finished: {verdict}; T = {r.T}, D = {r.D:.3f} m, {len(r.steps)} steps, "
             f"{r.end_distance:.2f} m from the route's end"
         )
+        s = self.settings()
+        xy = self.run.setup.lattice.xy[np.asarray(r.positions, int)]
+        self.runs.append(
+            {
+                "run": self.run,
+                "settings": s,
+                "xy": xy,
+                "row": {
+                    "run": str(len(self.runs) + 1),
+                    "settings": f"{s.resolution}px {s.model} {s.filter} {s.interval}deg /{s.divisor:g} {s.views}v",
+                    "start": "t{} p{}".format(*self.run.start),
+                    "success": "yes" if r.success else f"no ({r.failure_mode})",
+                    "T": str(r.T),
+                    "D": f"{r.D:.2f}",
+                    "end": f"{r.end_distance:.2f}",
+                },
+            }
+        )
+        self._show_runs()
+
+    def _show_runs(self) -> None:
+        """The runs table, each earlier run's path in its own colour, and the export menu."""
+        rows = [r["row"] for r in self.runs]
+        self.runs_src.data = {k: [row[k] for row in rows] for k in RUN_COLUMNS}
+        colours = [RUN_COLOURS[k % len(RUN_COLOURS)] for k in range(len(self.runs))]
+        self.past_runs.data = {
+            "xs": [list(r["xy"][:, 0]) for r in self.runs[:-1]],
+            "ys": [list(r["xy"][:, 1]) for r in self.runs[:-1]],
+            "color": colours[:-1],
+            "label": [r["row"]["run"] for r in self.runs[:-1]],
+        }
+        options = [f"run {r['row']['run']}" for r in self.runs]
+        self.run_pick.options = options
+        self.run_pick.value = options[-1] if options else None
+        self._picked()
+
+    def _picked(self) -> None:
+        """The export buttons for the run the menu names: the MP4 once it has been made."""
+        chosen = self._chosen()
+        self.exports["json"].disabled = self.exports["png"].disabled = chosen is None
+        self.make_mp4.disabled = chosen is None or "mp4" in chosen
+        self.exports["mp4"].disabled = chosen is None or "mp4" not in chosen
+
+    def _chosen(self) -> dict | None:
+        picked = str(self.run_pick.value or "")
+        return next((r for r in self.runs if f"run {r['row']['run']}" == picked), None)
+
+    def _make_mp4(self) -> None:
+        from sim.plots.video import write_run_video
+
+        chosen = self._chosen()
+        if chosen is None:
+            raise GuiError("run the agent to its end first")
+        run, s = chosen["run"], chosen["settings"]
+        trough = self.analysis.value == "route trough and quiver"  # the video shades the map as the page does
+        self.make_mp4.disabled = True
+
+        def work(progress):
+            lat = run.setup.lattice
+            with tempfile.TemporaryDirectory() as tmp:
+                target = Path(tmp) / "run.mp4"
+                write_run_video(
+                    target,
+                    lattice=lat,
+                    views=run.setup.views,
+                    memory=run.setup.memory,
+                    route_xy=lat.xy[run.setup.route.nodes],
+                    table=run.setup.match if trough else None,
+                    result=run.result,
+                    geometry=s.geometry,
+                    threshold=run.setup.threshold,
+                    max_frames=300,
+                    progress=lambda done, total: progress(done, total, "MP4 frames"),
+                )
+                return target.read_bytes()
+
+        def made(data: bytes) -> None:
+            chosen["mp4"] = data
+            self._picked()
+
+        self._background(f"the MP4 of run {chosen['row']['run']}", work, made)
 
     def _clear_run_display(self) -> None:
-        for src in (self.considered, self.path, self.monitor_src):
+        for src in (self.considered, self.path, self.monitor_src, self.threshold_src):
             src.data = {"x": [], "y": []}
         self.current_view.object = self.best_view.object = None
+        self.current_label.object = self.best_label.object = ""
 
     # -- analyses -------------------------------------------------------------------------
     def _refresh_analysis(self) -> None:
         choice = self.analysis.value
         self.quiver.data = {"x0": [], "y0": [], "x1": [], "y1": []}
         if choice == "none" or self.session.lattice is None:
-            if self.session.lattice is not None:
-                self._colour(np.ones(len(self.session.lattice)), low=0.0)  # the palette's white end
+            if self.session.lattice is not None:  # the plan shows through
+                n = len(self.session.lattice)
+                self.nodes.data = {**self.nodes.data, "value": np.ones(n), "alpha": np.zeros(n)}
+                self.colour_bar.visible = False
             return
         settings = self.settings()
         if choice == "familiarity landscape":
@@ -517,8 +768,8 @@ class GuiApp:
 
             self._background(
                 "the familiarity landscape",
-                lambda: scenefam.familiarity_landscape(self.session.views(settings)),
-                self._colour,
+                lambda progress: scenefam.familiarity_landscape(self.session.views(settings, progress=progress)),
+                lambda v: self._colour(v, title="mean SAD to every view (dark: familiar)"),
             )
         elif choice == "volcano of a node":
             if self.volcano_node is None:
@@ -526,27 +777,32 @@ class GuiApp:
             import scenefam
 
             k = self.session.lattice.index(*self.volcano_node)
+
+            def volcano(progress):
+                views = self.session.views(settings, progress=progress)
+                return scenefam.sad_one_to_many(views[k], views).astype(float)
+
             self._background(
                 f"the volcano of t{self.volcano_node[0]} p{self.volcano_node[1]}",
-                lambda: scenefam.sad_one_to_many(self.session.views(settings)[k], self.session.views(settings)).astype(
-                    float
-                ),
-                self._colour,
+                volcano,
+                lambda v: self._colour(v, title=f"SAD to t{self.volcano_node[0]} p{self.volcano_node[1]}'s view"),
             )
         else:
             self.session.route()
             self._prepared(self._trough)
 
-    def _colour(self, values, *, low: float | None = None) -> None:
+    def _colour(self, values, *, title: str) -> None:
+        """Shade the nodes by ``values`` (SAD: low, familiar, is dark) with the colour bar's ``title``."""
         values = np.asarray(values, float)
-        self.nodes.data = {**self.nodes.data, "value": values}
-        lo, hi = float(values.min()) if low is None else low, float(values.max())
+        self.nodes.data = {**self.nodes.data, "value": values, "alpha": np.full(len(values), 0.85)}
+        lo, hi = float(values.min()), float(values.max())
         self.mapper.low, self.mapper.high = lo, (hi if hi > lo else lo + 1)
+        self.colour_bar.title, self.colour_bar.visible = title, True
 
     def _trough(self, setup) -> None:
         import scenefam
 
-        self._colour(setup.match.familiarity)
+        self._colour(setup.match.familiarity, title="familiarity: least SAD over memory and turns (dark: familiar)")
         east, north = scenefam.quiver_arrows(setup.match)
         xy, scale = setup.lattice.xy, 0.1
         self.quiver.data = {
@@ -558,24 +814,24 @@ class GuiApp:
 
     # -- exports --------------------------------------------------------------------------
     def _ended_run(self):
-        if self.run is None or self.run.result is None:
+        """The run the export menu names (the latest by default)."""
+        if not self.runs:
             raise GuiError("run the agent to its end first")
-        return self.run
+        return self._chosen() or self.runs[-1]
 
     def _export(self, write):
         """The bytes ``write(run, folder)`` leaves in the file it returns, for a run that has
         ended; otherwise the page says why and the download is empty."""
         try:
-            run = self._ended_run()
+            chosen = self._ended_run()
         except GuiError as exc:
             self._say(str(exc))
             return io.BytesIO(b"")
         with tempfile.TemporaryDirectory() as tmp:
-            return io.BytesIO(write(run, Path(tmp)).read_bytes())
+            return io.BytesIO(write(chosen["run"], chosen["settings"], Path(tmp)).read_bytes())
 
     def _export_json(self):
-        def write(run, folder):
-            s = self.settings()
+        def write(run, s, folder):
             record = {
                 **run.record(),
                 "threshold_sad": run.setup.threshold,
@@ -598,17 +854,21 @@ class GuiApp:
     def _export_png(self):
         from sim.plots.maps import run_xy, save_maps
 
-        def write(run, folder):
-            lat = run.setup.lattice
+        def write(run, s, folder):
+            lat, r = run.setup.lattice, run.result
+            trough = self.analysis.value == "route trough and quiver"
+            verdict = "success" if r.success else f"failed ({r.failure_mode})"
             save_maps(
                 folder / "map.png",
                 [
                     {
                         "lattice": lat,
-                        "table": run.setup.match,
+                        "table": run.setup.match if trough else None,
+                        "arrows": trough,
                         "route_xy": lat.xy[run.setup.route.nodes],
-                        "runs": [(*run_xy(lat, run.result), run.result.success)],
-                        "title": self.status.object,
+                        "runs": [(*run_xy(lat, r), r.success)],
+                        "title": f"{self.session.name}, {s.resolution}x{s.resolution} {s.model}: {verdict}\n"
+                        f"T = {r.T}, D = {r.D:.2f} m, {len(r.steps)} steps, {r.end_distance:.2f} m from the end",
                     }
                 ],
                 ncols=1,
@@ -619,25 +879,11 @@ class GuiApp:
         return self._export(write)
 
     def _export_mp4(self):
-        from sim.plots.video import write_run_video
-
-        def write(run, folder):
-            lat = run.setup.lattice
-            write_run_video(
-                folder / "run.mp4",
-                lattice=lat,
-                views=run.setup.views,
-                memory=run.setup.memory,
-                route_xy=lat.xy[run.setup.route.nodes],
-                table=run.setup.match,
-                result=run.result,
-                geometry=self.geometry.value,
-                threshold=run.setup.threshold,
-                max_frames=300,
-            )
-            return folder / "run.mp4"
-
-        return self._export(write)
+        chosen = self._chosen()
+        if chosen is None or "mp4" not in chosen:
+            self._say("make the MP4 first (the button beside the download)")
+            return io.BytesIO(b"")
+        return io.BytesIO(chosen["mp4"])
 
 
 def find_landscapes(root: Path = Path("runs")) -> list[Path]:

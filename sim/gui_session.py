@@ -196,17 +196,35 @@ class GuiSession:
         """The start placed on the map, or the route's first point."""
         return self.start if self.start is not None else self.waypoints[0]
 
-    def views(self, settings: GuiSettings) -> np.ndarray:
+    @property
+    def world(self):
+        """The world the open landscape was surveyed in (its file's record), for the plan; None
+        for a file that does not hold one (an imported camera database)."""
+        from sim.io.landscape_file import open_landscape
+        from worlds.spec import WorldSpecError, world_from_record
+
+        if self.name is None:
+            return None
+        with open_landscape(self.landscapes[self.name], height=self.height) as land:
+            record = land.metadata.get("world")
+        if not isinstance(record, dict) or "spaces" not in record:
+            return None
+        try:
+            return world_from_record(record, source=self.name)
+        except WorldSpecError:
+            return None
+
+    def views(self, settings: GuiSettings, *, progress=None) -> np.ndarray:
         from sim.agents.tracker import landscape_views
         from sim.io.landscape_file import open_landscape
 
         key = (self.name, self.height, settings.sensor())
         if key not in self._views:
             with open_landscape(self.landscapes[self.name], height=self.height) as land:
-                self._views[key] = landscape_views(land, settings.sensor())
+                self._views[key] = landscape_views(land, settings.sensor(), progress=progress)
         return self._views[key]
 
-    def setup(self, settings: GuiSettings):
+    def setup(self, settings: GuiSettings, *, progress=None):
         """The shared setup of a run (``sim.agents.tracker.track_setup``, as ``scenefam track`` makes it)."""
         from sim.agents.tracker import track_setup
         from sim.io.landscape_file import open_landscape
@@ -217,7 +235,7 @@ class GuiSession:
         key = (self.name, self.height, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
         if key not in self._setups:
             with open_landscape(self.landscapes[self.name], height=self.height) as land:
-                self._setups[key] = track_setup(land, route, tracker)
+                self._setups[key] = track_setup(land, route, tracker, progress=progress)
         return self._setups[key]
 
     def begin(self, setup, settings: GuiSettings) -> "Run":

@@ -39,7 +39,7 @@ def landscape(tmp_path_factory):
         panoramas,
         nodes,
         kind="survey",
-        metadata={"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}},
+        metadata={"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}, "world": world.to_dict()},
     )
     return path
 
@@ -51,7 +51,9 @@ def server(landscape):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    thread = serve([landscape], port=port, threaded=True)
+    other = landscape.with_name("room_b.h5")  # a second file, for the landscape menu
+    shutil.copyfile(landscape, other)
+    thread = serve([landscape, other], port=port, threaded=True)
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         with socket.socket() as s:
@@ -169,9 +171,11 @@ def test_route_placed_by_clicks_runs_as_scenefam_track(server, browser, landscap
     for key in ("success", "T", "D", "steps", "path", "end_distance_m", "failure_mode"):
         assert shown[key] == cli[key], key
     assert f"T = {cli['T']}" in _status(page)
+    page.locator(".btn-make-mp4 button").click()
+    _wait(page, lambda: _status(page).startswith("done: the MP4"), "the MP4 to be made", timeout=120)
     for label, magic in (("map PNG", b"\x89PNG"), ("MP4", b"ftyp")):
         with page.expect_download() as download:
-            page.get_by_text(label).click()
+            page.get_by_text(label, exact=True).click()
         assert magic in Path(download.value.path()).read_bytes()[:16], label
     page.close()
 
@@ -259,3 +263,183 @@ def test_the_gui_session_runs_a_model_as_scenefam_track_does(landscape, tmp_path
     assert cli["tracker"]["model"]["name"] == model
     with pytest.raises(GuiError, match="familiarity model 'hopfield' must be one of"):
         GuiSettings(model="hopfield").checked()
+
+
+def _map_box(page):
+    """The map's plotting frame on the page: (left, top, width, height) in CSS pixels."""
+    return page.evaluate(
+        """() => { const v = Bokeh.index.query_one(v => v.model.name == 'map');
+        const r = v.el.getBoundingClientRect();
+        return [r.left + v.frame.bbox.left, r.top + v.frame.bbox.top, v.frame.bbox.width, v.frame.bbox.height]; }"""
+    )
+
+
+def _shot(page, box) -> np.ndarray:
+    import cv2
+
+    left, top, width, height = box
+    png = page.screenshot(clip={"x": left, "y": top, "width": width, "height": height})
+    return cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR).astype(int)
+
+
+def _choose(page, label, value):
+    page.get_by_label(label, exact=True).select_option(value)
+
+
+def _page_xy(page, xy):
+    return page.evaluate(
+        """([x, y]) => { const v = Bokeh.index.query_one(v => v.model.name == 'map');
+        const r = v.el.getBoundingClientRect();
+        return [r.left + v.frame.x_scale.compute(x), r.top + v.frame.y_scale.compute(y)]; }""",
+        list(xy),
+    )
+
+
+def test_a_click_leaves_the_analysis_colouring_as_it_was(server, browser, landscape, tmp_path):
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(landscape) as land:
+        lattice = land.lattice()
+    page = _page(browser, server)
+    _choose(page, "analysis", "familiarity landscape")
+    _wait(page, lambda: _status(page) == "done: the familiarity landscape", "the landscape's shading")
+    time.sleep(0.5)
+    box = _map_box(page)
+    before = _shot(page, box)
+    _click_node(page, lattice.xy[lattice.index(3, 4)])
+    _wait(page, lambda: "route: 1 point" in _status(page), "the click's waypoint")
+    time.sleep(0.5)
+    after = _shot(page, box)
+    page.screenshot(path=str(tmp_path / "clicked.png"))
+    # away from the click (the waypoint's dot), the shading is what it was
+    cx, cy = (np.array(_page_xy(page, lattice.xy[lattice.index(3, 4)])) - box[:2]).astype(int)
+    far = np.ones(before.shape[:2], bool)
+    far[max(0, cy - 20) : cy + 20, max(0, cx - 20) : cx + 20] = False
+    assert np.abs(before - after)[far].mean() < 1.0
+    assert before[far].std() > 10  # and there is shading to keep: the nodes are not faded to white
+    page.close()
+
+
+def test_every_status_line_ends_in_done_or_an_error(server, browser, landscape):
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(landscape) as land:
+        lattice = land.lattice()
+    page = _page(browser, server)
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    _wait(page, lambda: "route: 3 points" in _status(page), "the typed route")
+    for analysis in ("familiarity landscape", "route trough and quiver"):
+        _choose(page, "analysis", analysis)
+        _wait(page, lambda: _status(page).startswith("done: "), f"the {analysis} to be done")
+    page.get_by_role("button", name="volcano node", exact=True).click()
+    time.sleep(0.5)
+    _click_node(page, lattice.xy[lattice.index(8, 12)])
+    _wait(page, lambda: _status(page) == "done: the volcano of t8 p12", "the volcano to be done")
+    _set(page, ".w-resolution", 1)
+    _wait(page, lambda: "sensor N = 1" in _message(page), "the refusal of N = 1")
+    assert not _status(page).startswith("working")
+    page.close()
+
+
+def test_an_error_goes_once_it_is_put_right_and_runs_run_again(server, browser):
+    page = _page(browser, server)
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    _set(page, ".w-divisor", 1)
+    _wait(page, lambda: "must be at least 2" in _message(page), "the refusal of divisor 1")
+    _set(page, ".w-divisor", 4)
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "the run to end", timeout=120)
+    assert _message(page) == ""
+    first = _status(page)
+    _set(page, ".w-resolution", 10)
+    page.locator(".btn-run button").click()  # a run after a finished run runs again
+    _wait(page, lambda: _status(page).startswith("finished") and _status(page) != first, "a second run", timeout=120)
+
+    def rows():
+        return page.evaluate("() => Bokeh.index.query_one(v => v.model.name == 'runs').model.source.data['run']")
+
+    _wait(page, lambda: len(rows()) == 2, "both runs in the runs table")
+    assert rows() == ["1", "2"]
+
+    def earlier():
+        return page.evaluate(
+            "() => Bokeh.index.query_one(v => v.model.name == 'map').model.renderers"
+            ".filter(r => r.glyph && r.glyph.type == 'MultiLine').map(r => r.data_source.data.xs.length)"
+        )
+
+    _wait(page, lambda: earlier() == [1], "the first run's path beside the second's")
+    page.close()
+
+
+def test_a_bad_landscape_in_the_url_can_be_left_from_the_menu(server, browser):
+    page = _page(browser, f"{server}?landscape=nothere.h5")
+    _wait(page, lambda: "unknown landscape 'nothere.h5'" in _message(page), "the refusal")
+    assert "showing room.h5" in _message(page) and _status(page).startswith("room.h5: 384 nodes")
+    _choose(page, "landscape", "room_b.h5")
+    _wait(page, lambda: _status(page).startswith("room_b.h5: 384 nodes"), "the other landscape")
+    page.close()
+
+
+def test_the_map_shows_the_room_and_the_exported_map_has_a_colour_bar(server, browser, landscape, tmp_path):
+    import cv2
+
+    from sim.gui import plan_patches
+    from worlds.spec import world_from_record
+
+    page = _page(browser, server)
+    page.screenshot(path=str(tmp_path / "plan.png"))
+    # the island bench, drawn from above under the (unshaded) lattice
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(landscape) as land:
+        world = world_from_record(land.metadata["world"])
+    island = next(o for o in world.objects if o.name == "island")
+    patches = plan_patches(world)
+    x, y = island.position
+    colour = next(
+        c
+        for xs, ys, c in zip(patches["xs"][::-1], patches["ys"][::-1], patches["color"][::-1])
+        if min(xs) < x < max(xs) and min(ys) < y < max(ys)
+    )
+    box = _map_box(page)
+    px, py = (np.array(_page_xy(page, (x + 0.2, y + 0.1))) - box[:2]).astype(int)
+    seen = _shot(page, box)[py, px][::-1]  # BGR to RGB
+    want = np.array([int(colour[k : k + 2], 16) for k in (1, 3, 5)])
+    assert np.abs(seen - want).max() <= 12, (seen, want)
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    _choose(page, "analysis", "route trough and quiver")
+    _wait(page, lambda: _status(page).startswith("done"), "the trough")
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "the run to end", timeout=120)
+    with page.expect_download() as download:
+        page.get_by_text("map PNG", exact=True).click()
+    image = cv2.imread(download.value.path(), cv2.IMREAD_GRAYSCALE).astype(int)
+    # a colour bar: a column whose grays step from light to dark (its levels) without turning back
+    bars = []
+    for c in range(image.shape[1] // 2, image.shape[1]):
+        col = image[:, c]
+        inner = col[(col > 5) & (col < 250)]
+        steps = np.diff(inner)
+        if len(inner) > 200 and np.ptp(inner) > 180 and min((steps < -2).sum(), (steps > 2).sum()) <= 2:
+            bars.append(c)
+    assert bars, "no colour bar in the exported map"
+    page.close()
+
+
+def test_maps_draw_familiar_nodes_dark(tmp_path):
+    import cv2
+
+    import scenefam
+    from sim.plots.maps import save_maps
+
+    t, p = np.meshgrid(np.arange(1, 11), np.arange(1, 11), indexing="ij")
+    lattice = scenefam.Lattice(t.ravel(), p.ravel(), pitch=0.127)
+    fam = np.hypot(*(lattice.xy - lattice.xy[0]).T)  # most familiar at node 0, the south-west corner
+    table = scenefam.RotationMatch(fam, np.zeros(len(fam)), np.zeros(len(fam), int))
+    save_maps(tmp_path / "m.png", [{"lattice": lattice, "table": table, "arrows": False, "title": "t"}], ncols=1)
+    image = cv2.imread(str(tmp_path / "m.png"), cv2.IMREAD_GRAYSCALE)
+    h, w = image.shape
+    dark = np.argwhere(image[:, : int(0.6 * w)] < 40)  # the map, left of its colour bar
+    assert len(dark)
+    # the familiar south-west corner is dark (rows grow southwards), the rest of the map is not
+    assert np.median(dark[:, 0]) > h / 2 and np.median(dark[:, 1]) < 0.35 * w

@@ -1004,3 +1004,39 @@ def load_world_file(path: str | Path) -> World:
     """Read and parse a TOML world spec (the structural checks run in ``check_world``)."""
     p = Path(path)
     return world_from_dict(_read_toml(p, (str(p),)), source=str(p))
+
+
+def world_from_record(record: dict, *, source: str = "<record>") -> World:
+    """The World whose ``to_dict()`` is ``record`` (as a landscape file stores it), rebuilt
+    field by field; its meshes carry no ``path`` (the record leaves it out), so a mesh world
+    rebuilt this way can be drawn as a plan of its parts but not rendered."""
+    import types
+    import typing
+
+    def build(tp, value):
+        if value is None:
+            return None
+        origin, args = typing.get_origin(tp), typing.get_args(tp)
+        if dataclasses.is_dataclass(tp) and isinstance(value, dict):
+            hints = typing.get_type_hints(tp)
+            names = {f.name for f in dataclasses.fields(tp)}
+            return tp(**{k: build(hints[k], v) for k, v in value.items() if k in names})
+        if origin in (typing.Union, types.UnionType):
+            for arg in args:
+                if arg is type(None):
+                    continue
+                if (dataclasses.is_dataclass(arg) and isinstance(value, dict)) or (
+                    typing.get_origin(arg) is tuple and isinstance(value, list)
+                ):
+                    return build(arg, value)
+            return tuple(value) if isinstance(value, list) else value
+        if origin is tuple and isinstance(value, list):
+            if len(args) == 2 and args[1] is Ellipsis:
+                return tuple(build(args[0], v) for v in value)
+            return tuple(build(a, v) for a, v in zip(args, value))
+        return value
+
+    try:
+        return build(World, {**record, "source": source})
+    except (TypeError, KeyError) as exc:
+        raise WorldSpecError(source, "world", f"is not a world record: {exc}") from None

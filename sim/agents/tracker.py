@@ -26,19 +26,23 @@ from worlds.mesh import inside_meshes
 from worlds.model import world_parts
 
 
-def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True) -> np.ndarray:
+def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True, progress=None) -> np.ndarray:
     """Sensor views of every panorama of an open landscape file, in file order. With ``cache``
     they are kept beside the file (``FILE.views/KEY.npy``), keyed by what made the panoramas
     (the render job and versions, or the file's size and time for a file without a job), the
     sensor configuration and the preprocessing code, so they are recomputed when any of those
     changes, and only then. A folder that cannot be written just means no cache."""
-    return landscape_views_at(land, config, [config.resolution], cache=cache)[config.resolution]
+    return landscape_views_at(land, config, [config.resolution], cache=cache, progress=progress)[config.resolution]
 
 
-def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cache: bool = True) -> dict:
+BLOCK = 256  # panoramas or nodes computed at a time, between progress reports
+
+
+def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cache: bool = True, progress=None) -> dict:
     """``landscape_views`` at each of ``resolutions`` (``config``'s other settings), as a dict
     N -> views: those not cached are computed together, block by block, each panorama imaged
-    and equalised once for all of them (``scenefam.views_at_resolutions``), and cached apart."""
+    and equalised once for all of them (``scenefam.views_at_resolutions``), and cached apart.
+    ``progress(done, total, what)`` hears of each block."""
     configs = {n: dataclasses.replace(config, resolution=n) for n in resolutions}
     shapes = {n: (len(land), n, n) for n in configs}
     targets = {n: _views_cache_path(land, c) if cache else None for n, c in configs.items()}
@@ -50,24 +54,29 @@ def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cach
     missing = [n for n in configs if n not in got]
     if missing:
         out = {n: np.empty(shapes[n], np.uint8) for n in missing}
-        for start in range(0, len(land), 256):
-            block = land.panoramas[start : start + 256]
+        for start in range(0, len(land), BLOCK):
+            block = land.panoramas[start : start + BLOCK]
             views = scenefam.views_at_resolutions(block, config, missing, elevation_deg=land.elevation_deg)
             for n in missing:
                 out[n][start : start + len(block)] = views[n]
+            if progress is not None:
+                progress(start + len(block), len(land), "views")
         for n in missing:
             _store_cached(targets[n], {"views": out[n]}, land.path)
             got[n] = out[n]
     return {n: got[n] for n in resolutions}
 
 
-def landscape_table(land, views, learned, *, config: scenefam.SensorConfig, interval_deg: float, cache: bool = True):
+def landscape_table(
+    land, views, learned, *, config: scenefam.SensorConfig, interval_deg: float, cache: bool = True, progress=None
+):
     """The per-node table of an open landscape's ``views`` (from ``landscape_views(land,
     config)``) against a learned model. Perfect memory's is the quiver map, with ``cache`` kept
     beside the views, keyed also by the memory's bytes, the interval and the rotation-search
     code, so a second run on the same route (other starts, thresholds or policies) does not
     search again. Another model's table searches each node when a run first asks for it.
-    ``learned`` may also be training views, for the paper's perfect memory."""
+    ``learned`` may also be training views, for the paper's perfect memory. ``progress(done,
+    total, what)`` hears of each block of nodes searched."""
     if not isinstance(learned, Learned):
         learned = PerfectMemory().learn(learned, geometry=config.geometry)
     if not isinstance(learned, PerfectLearned) or learned.sequential:
@@ -75,8 +84,15 @@ def landscape_table(land, views, learned, *, config: scenefam.SensorConfig, inte
     memory = learned.memory
 
     def compute():
-        match = learned.search(views, interval_deg=interval_deg)
-        return {name: getattr(match, name) for name in ("familiarity", "bearing_deg", "memory_index")}
+        names = ("familiarity", "bearing_deg", "memory_index")
+        parts: dict = {name: [] for name in names}
+        for start in range(0, len(views), BLOCK):  # node by node, so blocks give the whole table's answer
+            match = learned.search(views[start : start + BLOCK], interval_deg=interval_deg)
+            for name in names:
+                parts[name].append(getattr(match, name))
+            if progress is not None:
+                progress(min(start + BLOCK, len(views)), len(views), "per-node table")
+        return {name: np.concatenate(parts[name]) for name in names}
 
     target = None
     if cache:
@@ -190,11 +206,12 @@ class TrackSetup:
         return float(self.route.bearings_deg[0])
 
 
-def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None) -> TrackSetup:
+def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None, progress=None) -> TrackSetup:
     """Views of an open landscape at the tracker's sensor (cached beside it), the training
     memory (from ``memory_views`` when training on another landscape; the learning walk's
     views after the route's), the learned model, its per-node table (cached for perfect
-    memory) and the threshold."""
+    memory) and the threshold. ``progress(done, total, what)`` hears how the views and the
+    table come along."""
     config = tracker.sensor
     if config.rotation_mode != "paper":
         raise ValueError(
@@ -202,7 +219,7 @@ def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None
             "(rotation_mode='paper'); the camera turning is for live runs (scenefam run), and for the lattice "
             "through scenefam.models.base.TurnedTable"
         )
-    views = landscape_views(land, config)
+    views = landscape_views(land, config, progress=progress)
     lattice = land.lattice()
     memory = training_memory(
         views if memory_views is None else memory_views,
@@ -212,7 +229,7 @@ def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None
         learning_walk=tracker.learning_walk,
     )
     learned = tracker.model.learn(memory, geometry=config.geometry)
-    table = landscape_table(land, views, learned, config=config, interval_deg=tracker.interval_deg)
+    table = landscape_table(land, views, learned, config=config, interval_deg=tracker.interval_deg, progress=progress)
     setup = TrackSetup(lattice, route, views, memory, learned, table, 0.0, tracker.interval_deg)
     familiarity = setup.match.familiarity if tracker.threshold_reference == "map_mean" else None
     threshold = familiarity_threshold(

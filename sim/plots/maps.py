@@ -1,5 +1,6 @@
 """Run maps in the paper's style: lattice nodes, the training path in blue, agent paths in red,
-considered views as dots, over contour shading of familiarity with quiver arrows."""
+considered views as dots, over contour shading of familiarity (dark: familiar, as the paper
+draws it, with a colour bar in SAD) with quiver arrows."""
 
 from __future__ import annotations
 
@@ -17,23 +18,33 @@ def _plt():
     return plt
 
 
+FAMILIARITY_LABEL = "familiarity: least SAD over memory and turns (dark: familiar)"
+
+
 def draw_map(
     ax,
     lattice: scenefam.Lattice,
-    table: scenefam.RotationMatch,
+    table: scenefam.RotationMatch | None,
     *,
     route_xy=None,
     runs=(),
     title: str = "",
     arrows: bool = True,
     legend: bool = True,
+    colour_bar: bool = True,
 ) -> None:
-    """One map panel. ``runs`` holds (positions_xy, considered_xy, success) per agent run."""
+    """One map panel. ``runs`` holds (positions_xy, considered_xy, success) per agent run;
+    ``table`` (None: the bare lattice) shades the nodes, low SAD dark, with a colour bar."""
     xy = lattice.xy
-    fam = np.asarray(table.familiarity, float)
-    ax.tricontourf(xy[:, 0], xy[:, 1], fam, levels=14, cmap="Greys")
+    if table is not None:
+        fam = np.asarray(table.familiarity, float)
+        shading = ax.tricontourf(xy[:, 0], xy[:, 1], fam, levels=14, cmap="Greys_r")
+        if colour_bar:
+            bar = ax.figure.colorbar(shading, ax=ax, shrink=0.8, pad=0.02)
+            bar.set_label(FAMILIARITY_LABEL, fontsize=7)
+            bar.ax.tick_params(labelsize=6)
     ax.plot(xy[:, 0], xy[:, 1], ".", ms=1.0, color="0.6")
-    if arrows:
+    if arrows and table is not None:
         east, north = scenefam.quiver_arrows(table)
         ax.quiver(xy[:, 0], xy[:, 1], east, north, color="tab:red", scale=45, width=0.002, alpha=0.6)
     if route_xy is not None:
@@ -89,7 +100,7 @@ def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     fig.tight_layout()
-    save_figure(fig, path, dpi=100)
+    save_figure(fig, path, dpi=100, bbox_inches="tight")  # a long title is kept whole
     plt.close(fig)
 
 

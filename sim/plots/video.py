@@ -29,15 +29,17 @@ def write_run_video(
     views,
     memory,
     route_xy,
-    table: scenefam.RotationMatch,
+    table: scenefam.RotationMatch | None,
     result,
     geometry: str,
     fps: float = 4.0,
     threshold: float | None = None,
     max_frames: int = MAX_FRAMES,
+    progress=None,
 ) -> int:
     """Write one frame per agent position, the first ``max_frames`` of them; the familiarity
-    monitor draws ``threshold`` (the SAD a view must beat) when given. Returns the frame count."""
+    monitor draws ``threshold`` (the SAD a view must beat) when given; ``progress(done, total)``
+    hears of each frame written. Returns the frame count."""
     xy = lattice.xy
     positions = np.asarray(result.positions, int)
 
@@ -53,11 +55,12 @@ def write_run_video(
             arrows=False,
             runs=[(xy[positions[: k + 1]], np.asarray(considered).reshape(-1, 2), result.success)],
             title=f"step {k}: T = {sum(len(s.considered) for s in result.steps[:k])}",
+            colour_bar=k == 0,  # the bar's axes outlive the map's clearing
         )
         current = scenefam.rotate(views[node], heading, geometry=geometry)
         _monitor(ax_mon, ax_cur, ax_best, current, memory, heading, threshold, vmax=int(views.max()))
 
-    return _write_frames(path, len(positions), draw, fps=fps, max_frames=max_frames)
+    return _write_frames(path, len(positions), draw, fps=fps, max_frames=max_frames, progress=progress)
 
 
 def write_live_video(
@@ -142,7 +145,7 @@ def _complete_mp4(path: Path) -> bool:
     return bool(seen) and seen[0] == b"ftyp" and b"moov" in seen
 
 
-def _write_frames(path, count: int, draw, *, fps: float, max_frames: int) -> int:
+def _write_frames(path, count: int, draw, *, fps: float, max_frames: int, progress=None) -> int:
     """Draw ``draw(k, ax_map, ax_monitor, ax_current, ax_best)`` for the first ``max_frames`` of
     ``count`` frames into an MP4 at ``path`` (atomically); returns the frame count. The monitor
     and view axes are cleared for each frame; the map is ``draw``'s to clear or keep."""
@@ -169,6 +172,8 @@ def _write_frames(path, count: int, draw, *, fps: float, max_frames: int) -> int
                 draw(k, *axes)
                 fig.canvas.draw()
                 writer.append_data(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+                if progress is not None:
+                    progress(k + 1, frames)
         finally:
             writer.close()
         made = tmp.with_suffix(".mp4")
