@@ -23,6 +23,7 @@ logger = logging.getLogger(__name__)
 TICK_MS = 40  # one agent step per tick while running
 ANALYSES = ("none", "familiarity landscape", "volcano of a node", "route trough and quiver")
 CLICK_MODES = ("route", "start", "volcano node")
+QUIVER_SHOWN = 0.5  # arrows are drawn at nodes at least this familiar (0: the least, 1: the most)
 RUN_COLUMNS = {
     "run": "run",
     "settings": "settings",
@@ -207,13 +208,15 @@ class GuiApp:
             renderer.selection_glyph = renderer.nonselection_glyph = None
         fig.add_layout(
             Arrow(
-                end=VeeHead(size=5, fill_color="#d62728", line_color="#d62728"),
+                end=VeeHead(size=3, fill_color="#d62728", line_color="#d62728", line_alpha=0.7, fill_alpha=0.7),
                 x_start="x0",
                 y_start="y0",
                 x_end="x1",
                 y_end="y1",
                 source=self.quiver,
                 line_color="#d62728",
+                line_width=0.7,
+                line_alpha=0.7,
             )
         )
         items = [
@@ -802,14 +805,17 @@ class GuiApp:
     def _trough(self, setup) -> None:
         import scenefam
 
-        self._colour(setup.match.familiarity, title="familiarity: least SAD over memory and turns (dark: familiar)")
+        self._colour(setup.match.familiarity, title="least SAD over memory and turns (dark: familiar)")
         east, north = scenefam.quiver_arrows(setup.match)
-        xy, scale = setup.lattice.xy, 0.1
+        # An arrow's head has a fixed size on the screen: only the nodes familiar enough for a
+        # visible shaft get one, so the trough's shading shows between them.
+        shown = np.hypot(east, north) >= QUIVER_SHOWN
+        xy, scale = setup.lattice.xy[shown], 0.1
         self.quiver.data = {
             "x0": xy[:, 0],
             "y0": xy[:, 1],
-            "x1": xy[:, 0] + scale * east,
-            "y1": xy[:, 1] + scale * north,
+            "x1": xy[:, 0] + scale * east[shown],
+            "y1": xy[:, 1] + scale * north[shown],
         }
 
     # -- exports --------------------------------------------------------------------------
