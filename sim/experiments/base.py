@@ -183,3 +183,19 @@ def save(fig, path) -> None:
 
     save_figure(fig, path, dpi=100)
     _plt().close(fig)
+
+
+def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, render) -> tuple:
+    """Run (or resume) the built-in sweep ``name`` at its quick or full scale on a LocalCluster,
+    its landscapes and cells kept in ``cache/sweep-NAME[-quick]``: (the sweep, that folder, what
+    ``run_sweep`` returned, the summary's groups)."""
+    import json
+
+    from sim.sweep import run_sweep
+    from sim.sweepspec import load_sweep
+
+    sweep = load_sweep(name, quick=quick)
+    folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
+    done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
+    groups = json.loads((folder / "summary.json").read_text())["groups"]
+    return sweep, folder, done, groups

@@ -3,10 +3,9 @@ cluttered, on a Dask LocalCluster."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from sim.experiments.base import SurveyViews
+from sim.experiments.base import SurveyViews, builtin_sweep
 from sim.experiments.registry import Experiment, Row
 from sim.render import RenderOptions
 
@@ -25,15 +24,9 @@ def run(
     study renders its own lab at each clutter level and seed."""
     import shutil
 
-    from sim.sweep import run_sweep
-    from sim.sweepspec import load_sweep
-
-    sweep = load_sweep("clutter-study", quick=quick)
-    folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
-    done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
+    sweep, folder, done, groups = builtin_sweep("clutter-study", out, quick=quick, cache=cache, render=render)
     for name in ("sweep.png", "summary.txt", "results.csv"):
         shutil.copyfile(folder / name, out / name)
-    groups = json.loads((folder / "summary.json").read_text())["groups"]
     table = {}
     for g in groups:
         for measure in ("success_rate", "aliasing_index", "false_minimum_rate"):

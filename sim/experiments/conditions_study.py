@@ -5,12 +5,11 @@ size of each change (the mean gray difference it makes to the raw panoramas alon
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from sim.experiments.base import SurveyViews, save
+from sim.experiments.base import SurveyViews, builtin_sweep, save
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.render import RenderOptions
@@ -29,14 +28,8 @@ def run(
     renders the lab under each condition itself."""
     import shutil
 
-    from sim.sweep import run_sweep
-    from sim.sweepspec import load_sweep
-
-    sweep = load_sweep("conditions-study", quick=quick)
-    folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
-    done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
+    sweep, folder, done, groups = builtin_sweep("conditions-study", out, quick=quick, cache=cache, render=render)
     shutil.copyfile(folder / "results.csv", out / "sweep_results.csv")
-    groups = json.loads((folder / "summary.json").read_text())["groups"]
     sizes, offsets = change_sizes(sweep, folder)
     conditions = list(sizes)
     filters = list(sweep.filters)
