@@ -350,15 +350,15 @@ def test_an_error_goes_once_it_is_put_right_and_runs_run_again(server, browser):
     page.locator(".btn-run button").click()
     _wait(page, lambda: _status(page).startswith("finished"), "the run to end", timeout=120)
     assert _message(page) == ""
-    first = _status(page)
-    _set(page, ".w-resolution", 10)
-    page.locator(".btn-run button").click()  # a run after a finished run runs again
-    _wait(page, lambda: _status(page).startswith("finished") and _status(page) != first, "a second run", timeout=120)
 
     def rows():
         return page.evaluate("() => Bokeh.index.query_one(v => v.model.name == 'runs').model.source.data['run']")
 
-    _wait(page, lambda: len(rows()) == 2, "both runs in the runs table")
+    _wait(page, lambda: len(rows()) == 1, "the first run in the runs table")
+    _set(page, ".w-resolution", 10)
+    page.locator(".btn-run button").click()  # a run after a finished run runs again
+    _wait(page, lambda: len(rows()) == 2, "a second run, beside the first in the runs table", timeout=120)
+    assert _status(page).startswith("finished")
     assert rows() == ["1", "2"]
 
     def earlier():

@@ -339,7 +339,8 @@ def test_conditions_are_tracked_against_routes_learned_in_the_base_survey(tmp_pa
     run_sweep(sweep, tmp_path, scheduler=SERIAL, progress=False, log=lambda _: None)
     import csv
 
-    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    with (tmp_path / "results.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
     routes = {(r["condition"], r["filter"]): r for r in rows if r["kind"] == "route"}
     assert set(routes) == {(c, f) for c in ("base", "north_off", "base @ 1.18 m") for f in ("none", "dog")}
     assert float(routes[("base", "none")]["ridf_depth"]) == 1.0  # the same views: the whole dip
