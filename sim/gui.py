@@ -36,34 +36,24 @@ RUN_COLUMNS = {
 RUN_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#ff7f0e", "#2ca02c", "#7f7f7f")
 
 
-def _takes_progress(work) -> bool:
-    """Whether a background job takes a ``progress(done, total)`` callback."""
-    import inspect
-
-    return len(inspect.signature(work).parameters) == 1
-
-
 def plan_patches(world) -> dict:
-    """The room's plan as Bokeh patches: walls dark gray, every other part from above in its
-    colour, lightened so the lattice's shading stays legible; none without a world."""
+    """The room's plan (``worlds.plan.plan_footprints``) as Bokeh patches: walls dark, every
+    other part in its colour lightened, so the lattice's shading stays legible; none without a world."""
     if world is None:
         return {"xs": [], "ys": [], "color": [], "line": []}
     from worlds.model import world_parts
+    from worlds.plan import plan_footprints
 
-    xs, ys, colours, lines = [], [], [], []
-    parts = [p for p in world_parts(world) if not p.name.endswith(("/floor", "/ceiling"))]
-    for part in sorted(parts, key=lambda p: -(p.center[2] + p.size[2] / 2)):  # low parts drawn last, on top
-        corners = part.corners_xy()
-        rgb = part.rgb if part.rgb is not None else world.material(part.material).color
-        if "/wall_" in part.name:
-            rgb = (0.3, 0.3, 0.3)
-        else:
-            rgb = tuple(0.45 + 0.55 * c for c in rgb)
-        xs.append(list(corners[:, 0]))
-        ys.append(list(corners[:, 1]))
-        colours.append("#%02x%02x%02x" % tuple(int(round(255 * c)) for c in rgb))
-        lines.append("#555555")
-    return {"xs": xs, "ys": ys, "color": colours, "line": lines}
+    footprints = plan_footprints(world, world_parts(world))
+    return {
+        "xs": [list(c[:, 0]) for c, _, _ in footprints],
+        "ys": [list(c[:, 1]) for c, _, _ in footprints],
+        "color": [
+            "#%02x%02x%02x" % tuple(round(255 * (v if wall else 0.45 + 0.55 * v)) for v in rgb)
+            for _, rgb, wall in footprints
+        ],
+        "line": ["#555555"] * len(footprints),
+    }
 
 
 def _need_panel():
@@ -108,7 +98,6 @@ class GuiApp:
             Legend,
             LinearColorMapper,
             PointDrawTool,
-            Span,
             TableColumn,
             VeeHead,
         )
@@ -253,10 +242,6 @@ class GuiApp:
         self.threshold_src = ColumnDataSource({"x": [], "y": []})
         monitor.line("x", "y", source=self.threshold_src, color="#d62728", line_dash="dashed", legend_label="threshold")
         monitor.legend.label_text_font_size, monitor.legend.location = "7pt", "top_right"
-        self.threshold_line = Span(
-            location=0, dimension="width", line_color="#d62728", line_dash="dashed", visible=False
-        )
-        monitor.add_layout(self.threshold_line)
         self.monitor = monitor
         self.current_view = pn.pane.PNG(None, width=160, height=160)
         self.best_view = pn.pane.PNG(None, width=160, height=160)
@@ -513,8 +498,8 @@ class GuiApp:
 
     # -- heavy work off the page's thread -------------------------------------------------
     def _background(self, label: str, work, then, *, quiet: bool = False) -> None:
-        """``then(work())``, with ``work`` on the tab's worker thread (requests queue in order).
-        ``work`` may take a ``progress(done, total, what)``: the bar then shows the fraction done.
+        """``then(work(progress))``, with ``work`` on the tab's worker thread (requests queue in order).
+        ``work(progress)`` reports ``progress(done, total, what)``: the bar shows the fraction done.
         The status line says what is being done and, at the end, "done" or "stopped" (a
         ``quiet`` job, prepared ahead for the user, shows only the bar)."""
         self.busy += 1
@@ -552,7 +537,7 @@ class GuiApp:
 
             self.doc.add_next_tick_callback(back)
 
-        self.executor.submit(lambda: work(fraction) if _takes_progress(work) else work()).add_done_callback(done)
+        self.executor.submit(work, fraction).add_done_callback(done)
 
     def _progress(self, value: int, text: str | None) -> None:
         if self.busy:
@@ -603,7 +588,6 @@ class GuiApp:
     def _begin(self, setup) -> None:
         self._clear_run_display()
         self.run = self.session.begin(setup, self.settings())
-        self.threshold_line.location = setup.threshold
         self.threshold_src.data = {"x": [0, max(1, len(setup.memory) - 1)], "y": [setup.threshold] * 2}
         self.monitor.title.text = f"familiarity monitor: threshold {setup.threshold:.0f} SAD"
         self._show_position()

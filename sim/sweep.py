@@ -430,7 +430,7 @@ def summarise(rows: list[dict]) -> list[dict]:
     routes: dict = {}
     runs_by: dict = {}
     for r in rows:
-        where = (r["world"], r["resolution"], r["clutter"], r.get("condition") or "base", r.get("filter") or "none")
+        where = (r["world"], r["resolution"], r["clutter"], r["condition"], r["filter"])
         if r["kind"] == "route":
             routes.setdefault(where, []).append(r)
         else:
@@ -460,7 +460,7 @@ def summarise(rows: list[dict]) -> list[dict]:
         }
         for measure in SUMMARY_MEASURES:
             where = (world, n, clutter, condition, filter_name)
-            values = [r[measure] for r in routes.get(where, []) if r.get(measure) is not None]
+            values = [r[measure] for r in routes.get(where, []) if r[measure] is not None]
             mean = float(np.mean(values)) if values else None
             entry[measure] = _round(mean)
             entry[f"{measure}_ci95"] = None  # one value has no interval

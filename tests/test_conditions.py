@@ -1,6 +1,7 @@
 """Conditions that change: lamp groups, colour temperature, daylight by the hour, preprocessing
 filters against plainly written references, and surveys at several camera heights."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -180,7 +181,7 @@ def test_furniture_between_the_window_and_the_floor_shades_the_patch():
 def test_no_sun_comes_in_from_the_wrong_side_or_at_night():
     assert world_sun(_window_room(12.0), hour=23.0).direct == 0.0
     world = _window_room(12.0)
-    north = world.replace(objects=(world.objects[0].__class__(**{**vars(world.objects[0]), "facing": 180.0}),))
+    north = world.replace(objects=(dataclasses.replace(world.objects[0], facing=180.0),))
     assert sunlit_parts(north, []) == []  # a window facing south into the room: the sun is behind the wall
 
 

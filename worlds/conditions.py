@@ -15,6 +15,7 @@ import functools
 
 import numpy as np
 
+from worlds.daylight import world_sun
 from worlds.lighting import luma
 from worlds.spec import Condition, World
 
@@ -73,8 +74,6 @@ def apply_condition(world: World, condition: str | Condition) -> World:
     ``"*"``: every lamp), their colour that of a black body at ``color_temperature`` at the same
     luma, and the sun of ``hour`` (``worlds.daylight``). A world already under a condition is
     refused: conditions apply to a base world."""
-    from worlds.daylight import world_sun
-
     if world.condition:
         raise ValueError(f"world {world.name!r} is already under condition {world.condition!r}")
     c = condition_of(world, condition) if isinstance(condition, str) else condition

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from worlds.furniture import TYPES, Part, base_height, object_size
+from worlds.furniture import Part, base_height, object_size
 from worlds.spec import Object, Sun, World
 
 PATCH_CELL_M = 0.02  # the side of the cells a sunlit patch is drawn in
@@ -120,7 +120,7 @@ def apertures(world: World) -> list[Aperture]:
 
 def _aperture(obj: Object) -> Aperture:
     w, d, h = object_size(obj)
-    base = base_height(obj, 3.0) if TYPES[obj.type].mount != "ceiling" else 0.0
+    base = base_height(obj, math.nan)  # windows and doors hang on walls: no ceiling enters
     f = math.radians(obj.facing)
     inward = np.array([math.sin(f), math.cos(f), 0.0])
     right = np.array([math.cos(f), -math.sin(f), 0.0])

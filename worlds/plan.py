@@ -12,19 +12,29 @@ from worlds.spec import World
 MAX_PLAN_TRIANGLES = 200_000  # a scan's triangles beyond this are drawn as the highest ones
 
 
+WALL_RGB = (0.25, 0.25, 0.25)
+
+
+def plan_footprints(world: World, parts) -> list[tuple[np.ndarray, tuple[float, float, float], bool]]:
+    """Each of ``parts`` (the world's, floors and ceilings left out) seen from above, tallest first
+    so low ones (the bench, rugs of clutter) lie on top: (corners (4, 2), colour, whether a wall)."""
+    out = []
+    for part in sorted(parts, key=lambda p: -(p.center[2] + p.size[2] / 2)):
+        if part.name.endswith(("/floor", "/ceiling")):
+            continue
+        wall = "/wall_" in part.name
+        colour = WALL_RGB if wall else part.rgb if part.rgb is not None else world.material(part.material).color
+        out.append((part.corners_xy(), colour, wall))
+    return out
+
+
 def plan_axes(ax, world: World, *, lattice_labels: bool = True) -> None:
     """Draw the plan of ``world`` (parts from above, spaces, survey nodes, trajectories) on ``ax``."""
     from matplotlib.patches import Polygon
 
     parts = world_parts(world)
-    # Tall parts first so low ones (the bench, rugs of clutter) stay visible on top.
-    for part in sorted(parts, key=lambda p: -(p.center[2] + p.size[2] / 2)):
-        if part.name.endswith(("/floor", "/ceiling")):
-            continue
-        colour = part.rgb if part.rgb is not None else world.material(part.material).color
-        if "/wall_" in part.name:
-            colour = (0.25, 0.25, 0.25)
-        ax.add_patch(Polygon(part.corners_xy(), closed=True, facecolor=colour, edgecolor="k", linewidth=0.2))
+    for corners, colour, _ in plan_footprints(world, parts):
+        ax.add_patch(Polygon(corners, closed=True, facecolor=colour, edgecolor="k", linewidth=0.2))
     triangles = _mesh_plan(ax, world)
     for space in world.spaces:
         (x0, y0), (x1, y1) = space.min, space.max

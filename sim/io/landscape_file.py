@@ -140,7 +140,7 @@ class Landscape:
         rows = slice(0, n)
         self.heights: tuple[float, ...] = ()
         if self.kind == "survey" and n:
-            self.heights = tuple(float(z) for z in np.unique(np.round(nodes["z"], 6)))
+            self.heights = _levels(nodes["z"])
             rows = self._level_rows(nodes["z"])
         self.nodes = {c: v[rows] for c, v in nodes.items()}
         self.panoramas = _Panoramas(f["panoramas"], self.path, rows)
@@ -255,6 +255,11 @@ class _Panoramas:
             raise LandscapeError(f"{self._path}: its panoramas cannot be read (a damaged file?): {exc}") from None
 
 
+def _levels(z) -> tuple[float, ...]:
+    """The distinct camera heights of a node table's ``z`` column, to the micrometre, lowest first."""
+    return tuple(float(h) for h in np.unique(np.round(z, 6)))
+
+
 def survey_heights(path) -> tuple[float, ...]:
     """The camera heights of a survey file's levels (one for most surveys; none for a trajectory)."""
     import h5py
@@ -266,7 +271,7 @@ def survey_heights(path) -> tuple[float, ...]:
     with f:
         if f.attrs.get("kind") != "survey" or "nodes/z" not in f:
             return ()
-        return tuple(float(z) for z in np.unique(np.round(f["nodes/z"][()], 6)))
+        return _levels(f["nodes/z"][()])
 
 
 def open_landscape(path, *, height: float | None = None) -> Landscape:
