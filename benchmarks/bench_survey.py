@@ -1,9 +1,11 @@
 """Survey benchmark: panoramas per second per process for the unmerged scene (one primitive
-per part, every geom drawn on every face: the formulation before merging) beside the merged
-one (a few meshes, geoms outside each face culled), on lab_corridor and on the densest
-built-in world (when that is another); then a bare MuJoCo loop over the same faces, scaling from 1 to 2 worker
-processes, the Seville ant world against a bare loop over the same mesh (where its data is), and
-the wall time of the full 2816-node lab_corridor survey.
+per part, every geom drawn on every face), the merged one lit by GL's lamps as before (a few
+meshes, geoms outside each face culled), the same with the palettes sampled nearest, and the
+default, its lamps baked into the meshes (``sim.render.baked_light``), on lab_corridor and on the
+densest built-in world (when that is another); then a bare MuJoCo loop over the same faces, the
+Seville ant world against a bare loop over the same mesh (where its data is), the baked render
+against the lit one on every built-in world, scaling from 1 to 2 worker processes, and the wall
+time of the full 2816-node lab_corridor survey.
 
 Run: .venv/bin/python benchmarks/bench_survey.py [--nodes 120] [--skip-full] [--gl osmesa]
 """
@@ -27,9 +29,10 @@ from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
 from sim.render.survey import survey, survey_nodes  # noqa: E402
 
 
-def poses_of(world, count: int) -> np.ndarray:
-    """``count`` survey nodes (or trajectory frames) spread over the world, at their headings,
-    with where the survey rig stands (NaN: none): (x, y, z, heading, rig x, rig y)."""
+def poses_of(world, count: int, *, runs: int = 4) -> np.ndarray:
+    """``count`` survey nodes (or trajectory frames) in ``runs`` runs of consecutive nodes spread
+    over the world, as survey workers render them (the rig's track moves once a transect), at
+    their headings, with where the survey rig stands (NaN: none): (x, y, z, heading, rig x, rig y)."""
     if world.survey is not None:
         nodes = survey_nodes(world)
     else:
@@ -41,7 +44,10 @@ def poses_of(world, count: int) -> np.ndarray:
     poses = np.column_stack(
         [nodes[k] for k in ("x", "y", "z", "heading")] + [nodes.get(k, no_rig) for k in ("rig_x", "rig_y")]
     )
-    return poses[np.linspace(0, len(poses) - 1, count).astype(int)]
+    length = count // runs
+    starts = np.linspace(0, len(poses) - length, runs).astype(int)
+    picked = np.concatenate([np.arange(a, a + length) for a in starts] + [np.arange(count - runs * length)])
+    return poses[picked]
 
 
 def timed(renderer: MujocoRenderer, poses) -> float:
@@ -55,10 +61,10 @@ def compare(world, camera, gl: str, count: int, repeats: int) -> dict[str, float
     """Panoramas/s of each form, measured interleaved so drift hits all alike."""
     poses = poses_of(world, count)
     forms = {
-        "unmerged": dict(merge=False, cull=False),
-        "unmerged, culled": dict(merge=False, cull=True),
-        "merged, not culled": dict(merge=True, cull=False),
-        "merged (default)": dict(merge=True, cull=True),
+        "unmerged": dict(merge=False, cull=False, light="lamps", nearest_palettes=False),
+        "merged, lit (before)": dict(light="lamps", nearest_palettes=False),
+        "merged, lit, nearest": dict(light="lamps"),
+        "merged, baked (default)": dict(),
     }
     renderers = {name: MujocoRenderer(world, camera, gl=gl, **kw) for name, kw in forms.items()}
     try:
@@ -74,9 +80,35 @@ def compare(world, camera, gl: str, count: int, repeats: int) -> dict[str, float
             r.close()
     rates = {name: count / statistics.median(t) for name, t in times.items()}
     for name, rate in rates.items():
-        print(f"  {name:20s} {rate:7.1f} panoramas/s  ({geoms[name]} geoms)")
-    print(f"  merged / unmerged: {rates['merged (default)'] / rates['unmerged']:.2f}x")
+        print(f"  {name:24s} {rate:7.1f} panoramas/s  ({geoms[name]} geoms)")
+    print(f"  merged lit / unmerged: {rates['merged, lit (before)'] / rates['unmerged']:.2f}x")
+    print(f"  baked / merged lit (before): {rates['merged, baked (default)'] / rates['merged, lit (before)']:.2f}x")
     return rates
+
+
+def agreement(camera, gl: str, count: int) -> None:
+    """The baked render against the lit one (as before) on every built-in world: the mean
+    absolute difference over ``count`` nodes and the worst pixel, in gray levels."""
+    print(f"baked against lit (before), {count} nodes a world:")
+    for name in worlds.builtin_names():
+        try:
+            world = worlds.load_world(name)
+        except worlds.WorldSpecError as exc:  # a world on third-party data that is not here
+            print(f"  {name:16s} skipped ({exc})")
+            continue
+        poses = poses_of(world, count)
+        with (
+            MujocoRenderer(world, camera, gl=gl, light="lamps", nearest_palettes=False) as lit,
+            MujocoRenderer(world, camera, gl=gl) as new,
+        ):
+            diff = [
+                np.abs(lit.panorama(x, y, h, z, rig=rig).astype(int) - new.panorama(x, y, h, z, rig=rig).astype(int))
+                for x, y, z, h, rig in (
+                    (x, y, z, h, None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses
+                )
+            ]
+            how = new.light
+        print(f"  {name:16s} {how:6s} mean |difference| {np.mean(diff):.4f}, worst pixel {max(d.max() for d in diff)}")
 
 
 def bare_loop(renderer: MujocoRenderer, poses) -> float:
@@ -122,6 +154,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--gl", default="osmesa")
     parser.add_argument("--skip-full", action="store_true", help="skip the survey runs")
+    parser.add_argument("--agreement-nodes", type=int, default=20, help="nodes a world for the agreement check")
     args = parser.parse_args()
 
     camera = PanoramaCamera()
@@ -150,6 +183,7 @@ def main() -> None:
         f"our pipeline {args.nodes / ours:.1f}/s ({bare / ours:.2f}x)"
     )
     antworld(camera, args)
+    agreement(camera, args.gl, args.agreement_nodes)
     if args.skip_full:
         return
     with tempfile.TemporaryDirectory() as tmp:

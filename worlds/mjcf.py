@@ -53,6 +53,9 @@ PALETTE_WIDTH = 4096  # texels in the one-row palette: at most this many plain c
 RIG_FRAMES = ("track", "car")
 MESH_PALETTE_SIDE = 256  # a mesh's triangle colours, quantised to 8 bits, as texels of a square palette
 SKY_FACE = 64  # texels per side of each face of a graded sky's cube map
+# Textures each triangle samples at one texel's centre (its colour): a renderer may sample them
+# nearest, without mipmaps, for the same pixels at less cost.
+PALETTE_TEXTURES = ("tex_palette", "tex_meshpalette")
 
 
 def _f(values) -> str:
@@ -85,16 +88,18 @@ def _look(world: World, part: Part, textured) -> tuple[str, tuple[float, float, 
     return "", part.rgb or DEFAULT_RGB, part.emission
 
 
-def msh_bytes(tris: Triangles, origin: np.ndarray, *, texcoords: bool = True) -> bytes:
+def msh_bytes(tris: Triangles, origin: np.ndarray) -> bytes:
     """MuJoCo's binary MSH mesh: a header of four int32 counts, then float32 vertices, normals
-    and (when ``texcoords``) texture coordinates, one per triangle corner, then int32 faces.
+    and texture coordinates, one per triangle corner, then int32 faces. The coordinates are
+    written even for an untextured material: MuJoCo draws a mesh without them with normals of
+    its own, not the ones given, and the baked lamps (``sim.render.baked_light``) live in those.
     MuJoCo wants at least four vertices: a lone triangle is written twice."""
     if len(tris) == 1:
         tris = Triangles.concatenate([tris, tris])
     n = len(tris)
     verts = (tris.vertices - origin).reshape(-1, 3).astype("<f4")
     normals = tris.normals.reshape(-1, 3).astype("<f4")
-    uv = tris.uv.reshape(-1, 2).astype("<f4") if texcoords else np.zeros((0, 2), "<f4")
+    uv = tris.uv.reshape(-1, 2).astype("<f4")
     faces = np.arange(3 * n, dtype="<i4")
     return (
         struct.pack("<4i", 3 * n, 3 * n, len(uv), n)
@@ -436,8 +441,7 @@ def _merged(
         flat = merged.vertices.reshape(-1, 3)
         origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
         name = f"{'shell' if shell else 'objects'}_{n}"
-        uv = material in textured or grained(material) or material.startswith("_palette_")
-        assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=uv)
+        assets[f"{name}.msh"] = msh_bytes(merged, origin)
         asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
         body.append(
             f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" '
@@ -465,7 +469,7 @@ def _rig(world: World, ambient: float, assets, asset_lines: list[str], body: lis
             merged = Triangles.concatenate([part_triangles(p, texrepeat=0.0, coarse_below=COARSE_BELOW) for p in group])
             flat = merged.vertices.reshape(-1, 3)
             origin = np.round((flat.min(0) + flat.max(0)) / 2, 3)
-            assets[f"{name}.msh"] = msh_bytes(merged, origin, texcoords=False)
+            assets[f"{name}.msh"] = msh_bytes(merged, origin)
             asset_lines.append(f'<mesh name="{name}" file="{name}.msh" inertia="shell"/>')
             body.append(
                 f'<geom name="{name}" type="mesh" mesh="{name}" pos="{_f(origin)}" material="{material}" '
