@@ -101,13 +101,13 @@ class BakedLight:
         """Each corner's ``s``: the lamps' direct light in units of the common colour."""
         to_lamp = self._pos[None, :, :] - points[:, None, :]  # (corners, lamps, 3)
         d = np.linalg.norm(to_lamp, axis=2)
-        l = to_lamp / np.maximum(d, 1e-12)[:, :, None]
+        unit = to_lamp / np.maximum(d, 1e-12)[:, :, None]
         a0, a1, a2 = self._att.T
         att = 1.0 / (a0 + a1 * d + a2 * d * d)
-        cos = -np.einsum("clk,lk->cl", l, self._dir)
+        cos = -np.einsum("clk,lk->cl", unit, self._dir)
         spot = np.where(cos >= self._cos_cut, np.maximum(cos, 0.0) ** self._exponent, 0.0)
         spot = np.where(self._cut_off, spot, 1.0)
-        facing = np.maximum(np.einsum("clk,ck->cl", l, normals), 0.0)
+        facing = np.maximum(np.einsum("clk,ck->cl", unit, normals), 0.0)
         return (self._strength * att * spot * facing).sum(axis=1)
 
     def _write(self, data, geom: int, s: np.ndarray, index: np.ndarray | None = None) -> None:

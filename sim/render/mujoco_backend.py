@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 import logging
+
+import numpy as np
 
 from sim.render.baked_light import BakedLight, why_not_bakeable
 from sim.render.base import Renderer
