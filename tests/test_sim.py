@@ -575,3 +575,15 @@ def test_more_workers_than_cores_are_capped(tmp_path, caplog):
             progress=False,
         )
     assert "capped" not in caplog.text
+
+
+def test_a_survey_record_leaves_mujoco_unimported():
+    # A survey's parent process records mujoco's version; importing mujoco for it would bind the
+    # process to GL's default platform before a study rendering in that process chooses one.
+    code = (
+        "import sys; from sim.render.survey import _versions; v = _versions(); "
+        "assert 'mujoco' not in sys.modules, 'mujoco imported'; print(v['mujoco'])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().count(".") >= 1

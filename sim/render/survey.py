@@ -213,16 +213,17 @@ def _render_chunks(todo: list, n_workers: int, args: tuple, on_done) -> None:
 
 
 def _versions() -> dict:
-    import h5py
-    import mujoco
+    from importlib.metadata import version
 
     import scenefam
 
+    # Read from the installed metadata: importing mujoco here would bind this process to its
+    # default GL platform before a study that renders in it chooses one (sim.render.gl).
     return {
         "python": sys.version.split()[0],
         "numpy": np.__version__,
-        "mujoco": mujoco.__version__,
-        "h5py": h5py.__version__,
+        "mujoco": version("mujoco"),
+        "h5py": version("h5py"),
         "scenefam": scenefam.__version__,
     }
 
