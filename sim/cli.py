@@ -321,6 +321,7 @@ def _cmd_reproduce(args) -> int:
         landscape=args.landscape,
         render=RenderOptions(gl=args.gl, workers=args.workers),
         only=only,
+        jobs=args.jobs,
     )
     return 0
 
@@ -919,6 +920,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
     rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
+    rep.add_argument("--jobs", type=int, default=None, help="experiments run at once (default: the cores)")
     rep.set_defaults(func=_cmd_reproduce)
 
     trk = sub.add_parser(

@@ -9,6 +9,7 @@ paper states against ours, each cell citing the result file it was read from.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import hashlib
@@ -82,21 +83,25 @@ def reproduce(
     landscape=None,
     render=None,
     only=None,
+    jobs: int | None = None,
     log=print,
     **experiment_options,
 ) -> dict:
     """Render (or reuse) the survey, run (or reuse) every experiment (or those named in
     ``only``, in the registry's order), write the report. ``render`` (a ``RenderOptions``)
-    is how the survey and the experiments that render do it."""
+    is how the survey and the experiments that render do it. ``jobs``: experiments run at
+    once, each in a process of its own (``None``: the cores; 1: one after another, here)."""
     from tqdm import tqdm
 
     import worlds
-    from sim.experiments import experiment, experiments, run_experiment
-    from sim.experiments.base import SurveyCache
+    from sim.experiments import experiment, experiments
+    from sim.experiments.registry import BUILTIN
     from sim.render import RenderOptions
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
 
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"jobs={jobs!r} must be a whole number >= 1, or None for the cores")
     if only is not None:
         wanted = {experiment(name).name for name in only}
         if not wanted:
@@ -125,8 +130,8 @@ def reproduce(
         log(f"survey lab_corridor: {'rendered' if fresh else 'reused (up to date)'} {landscape}")
     landscape = Path(landscape)
     status = {}
-    surveys = SurveyCache()
-    for spec in tqdm(chosen, desc="experiments", unit="exp"):
+    todo = []
+    for spec in chosen:
         name = spec.name
         options = dict(experiment_options.get(name, {}))
         if spec.renders:
@@ -137,15 +142,23 @@ def reproduce(
         keyed = {k: {**v.to_dict(), "workers": None} if k == "render" else v for k, v in options.items()}
         scaled = quick or spec.study  # our own studies run at their quick scale in reproduce
         key = _job_key(name, scaled, keyed, landscape)
-        target = out / name
-        previous = target / "results.json"
+        previous = out / name / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("key") == key:
             status[name] = "reused"
-            continue
-        record = run_experiment(name, landscape, target, quick=scaled, surveys=surveys, **options)
-        record["key"] = key
-        write_json(target / "results.json", record)
-        status[name] = f"computed in {record['seconds']} s"
+        else:
+            todo.append((name, key, (name, landscape, out / name, scaled, options)))
+    jobs = min(os.cpu_count() or 1, len(todo)) if jobs is None else min(jobs, max(len(todo), 1))
+    registered = [name for name, *_ in todo if name not in BUILTIN]
+    if jobs > 1 and registered:  # a new process knows the built-in experiments only
+        log(f"experiments run one after another: {', '.join(registered)} registered in this process only")
+        jobs = 1
+    bar = tqdm(total=len(chosen), initial=len(chosen) - len(todo), desc="experiments", unit="exp")
+    with bar, _lanes(jobs) as submit:
+        for (name, key, _), record in zip(todo, submit([task for *_, task in todo])):
+            record["key"] = key
+            write_json(out / name / "results.json", record)
+            status[name] = f"computed in {record['seconds']} s"
+            bar.update()
     for spec in chosen:
         log(f"{spec.name}: {status[spec.name]}")
     results = {spec.name: json.loads((out / spec.name / "results.json").read_text()) for spec in chosen}
@@ -155,6 +168,53 @@ def reproduce(
     seconds = time.perf_counter() - start
     log(f"wrote {out / 'report.md'} and {out / 'report.html'} in {seconds:.0f} s")
     return {"status": status, "rows": rows, "seconds": seconds}
+
+
+_LANE_SURVEYS = None  # the surveys one lane has loaded, kept for the experiments it runs next
+
+
+def _run_one(name, landscape, target, quick, options) -> dict:
+    """One experiment, in a lane: its surveys stay loaded for the lane's next experiment."""
+    global _LANE_SURVEYS
+    from sim.experiments import run_experiment
+    from sim.experiments.base import SurveyCache
+
+    if _LANE_SURVEYS is None:
+        _LANE_SURVEYS = SurveyCache()
+    return run_experiment(name, landscape, target, quick=quick, surveys=_LANE_SURVEYS, **options)
+
+
+def _quiet_lane() -> None:
+    # The parent's bar counts experiments: bars of two at once would only garble the terminal.
+    os.environ["TQDM_DISABLE"] = "1"
+
+
+@contextlib.contextmanager
+def _lanes(jobs: int):
+    """``submit(tasks)``: the records of ``_run_one(*task)`` for each task, in their order,
+    as each is done in turn. One lane runs them here; more run them in as many processes,
+    each experiment rendering with its own workers, so that one core does not idle while an
+    experiment computes on the other (a survey in the cache another lane is writing is
+    waited for, then reused: ``wait_for_writer``)."""
+    if jobs <= 1:
+        yield lambda tasks: (_run_one(*task) for task in tasks)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    context = multiprocessing.get_context("spawn")  # a fresh interpreter: no GL or threads inherited
+    with ProcessPoolExecutor(jobs, mp_context=context, initializer=_quiet_lane) as pool:
+
+        def submit(tasks):
+            futures = [pool.submit(_run_one, *task) for task in tasks]
+            try:
+                for future in futures:
+                    yield future.result()
+            finally:
+                for future in futures:
+                    future.cancel()
+
+        yield submit
 
 
 def _table(chosen, results: dict) -> list[dict]:

@@ -304,3 +304,19 @@ def test_a_failed_cache_write_leaves_no_half_written_entry(tmp_path, monkeypatch
     target = tmp_path / "L.h5.views" / "k.npy"
     tracker._store_cached(target, {"views": np.zeros((2, 3, 3), np.uint8)}, tmp_path / "L.h5")
     assert list((tmp_path / "L.h5.views").iterdir()) == []
+
+
+def test_deflated_panoramas_write_the_same_file_byte_for_byte(tmp_path):
+    from sim.io.landscape_file import deflate_panoramas
+
+    rng = np.random.default_rng(3)
+    # smooth with noise, as a panorama is: the deflate stream has both runs and literals
+    panoramas = (np.linspace(0, 200, 48 * 180).reshape(1, 48, 180) + rng.integers(0, 40, (12, 48, 180))).astype(
+        np.uint8
+    )
+    nodes = {c: np.arange(12) for c in COLUMNS}
+    write_landscape(tmp_path / "a.h5", panoramas, nodes, kind="trajectory", metadata={"m": 1})
+    write_landscape(tmp_path / "b.h5", deflate_panoramas(panoramas), nodes, kind="trajectory", metadata={"m": 1})
+    assert (tmp_path / "a.h5").read_bytes() == (tmp_path / "b.h5").read_bytes()
+    with open_landscape(tmp_path / "b.h5") as land:
+        assert np.array_equal(land.panoramas[:], panoramas)

@@ -154,11 +154,11 @@ def test_killed_survey_resumes_to_the_same_file(tmp_path):
     )
     partial = Path(str(out) + ".partial")
     deadline = time.time() + 120
-    while time.time() < deadline and not list(partial.glob("chunk_*.npy")):
+    while time.time() < deadline and not list(partial.glob("chunk_*.npz")):
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert list(partial.glob("chunk_*.npy")) and not out.exists()  # killed half-way
+    assert list(partial.glob("chunk_*.npz")) and not out.exists()  # killed half-way
     r = run_cli(*args[3:])
     assert r.returncode == 0, r.stderr
     assert not partial.exists()
@@ -185,7 +185,7 @@ def _render_workers():
 
 def _kill_workers(stop: threading.Event, killed: list, *, once: bool, after=None):
     while not stop.is_set() and not (once and killed):
-        if after is None or list(after.glob("chunk_*.npy")):
+        if after is None or list(after.glob("chunk_*.npz")):
             for pid in _render_workers():
                 try:
                     os.kill(pid, signal.SIGKILL)
@@ -475,9 +475,9 @@ def test_a_full_disk_while_rendering_fails_in_one_line_and_resumes_cleanly(small
     )
     assert r.returncode == 2 and "No space left on device" in r.stderr and "Traceback" not in r.stderr
     partial = Path(str(out) + ".partial")
-    assert not list(partial.glob("*.tmp.npy"))  # no half-written chunk left
+    assert not list(partial.glob("*.tmp.npz"))  # no half-written chunk left
     # a chunk cut short (as a crash mid-write would leave it) is rendered again, not trusted
-    chunk = sorted(partial.glob("chunk_*.npy"))[0]
+    chunk = sorted(partial.glob("chunk_*.npz"))[0]
     chunk.write_bytes(chunk.read_bytes()[:100])
     from sim.render.survey import _chunk_ok
 
@@ -549,14 +549,14 @@ def test_ctrl_c_ends_a_survey_at_once_with_one_line_and_keeps_its_chunks(tmp_pat
     )
     partial = Path(str(out) + ".partial")
     deadline = time.time() + 120
-    while time.time() < deadline and not list(partial.glob("chunk_*.npy")):
+    while time.time() < deadline and not list(partial.glob("chunk_*.npz")):
         time.sleep(0.05)
     sent = time.time()
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=60)[1]
     assert proc.returncode == 130 and time.time() - sent < 10
     assert err.strip().splitlines()[-1].startswith("scenefam: interrupted") and "Traceback" not in err
-    assert list(partial.glob("chunk_*.npy")) and not out.exists() and not Path(str(out) + ".lock").exists()
+    assert list(partial.glob("chunk_*.npz")) and not out.exists() and not Path(str(out) + ".lock").exists()
 
 
 def test_more_workers_than_cores_are_capped(tmp_path, caplog):

@@ -248,7 +248,7 @@ SPEC = Experiment(
     renders=True,
     study=True,
     data=DATA,
-    quick={"routes": 2, "starts": 1, "resolutions": (20,), "models": ("perfect_memory",), "max_steps": 200},
+    quick={"routes": 1, "starts": 1, "resolutions": (20,), "models": ("perfect_memory",), "max_steps": 200},
     rows=(
         Row(
             "ant routes from their start, scanning agent, perfect memory, 20x20: share of route covered",

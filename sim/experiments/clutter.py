@@ -138,6 +138,7 @@ SPEC = Experiment(
     claim="(New) How aliasing and recapitulation change as one corridor goes from bare to densely furnished.",
     renders=True,
     cache=True,
+    study=True,
     quick={"levels": (0.0, 1.0), "seeds": (0,), "frames": 12, "resolution": 10},
     rows=(
         Row("false-minimum rate, clutter 0", "levels/0.0/false_minimum_rate", "(new)"),

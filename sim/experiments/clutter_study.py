@@ -49,6 +49,7 @@ SPEC = Experiment(
     "from off-route starts, and aliasing along the routes (a sweep, `scenefam sweep clutter-study`).",
     renders=True,
     cache=True,
+    study=True,
     quick={"quick": True},
     rows=(
         Row("success rate, glc_f2 corridor 10x10, clutter 0", "success_rate/glc_f2/10/0.0", "(new)"),

@@ -278,7 +278,7 @@ SPEC = Experiment(
     regions=("lab",),
     renders=True,
     study=True,
-    quick={"routes": 3, "starts": 1, "resolutions": (20,), "max_steps": 150, "agents": ("live", "lattice")},
+    quick={"routes": 2, "starts": 1, "resolutions": (20,), "max_steps": 150, "agents": ("live", "lattice")},
     rows=(
         Row("live agent, 20x20: share of runs reaching the end", "rates/live/20/rate", "-"),
         Row("lattice agent, driven memory, 20x20: share", "rates/lattice/20/rate", "-"),

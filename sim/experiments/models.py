@@ -229,7 +229,7 @@ SPEC = Experiment(
     renders=True,
     cache=True,
     study=True,
-    quick={"resolutions": (10, 20), "starts": 8, "corridor_frames": 20, "max_steps": 300},
+    quick={"resolutions": (20,), "starts": 4, "corridor_frames": 12, "max_steps": 300},
     rows=(
         Row("Fig 7 route, perfect memory, 20x20: successes", "models/perfect_memory/20/fig7_successes", "-"),
         Row("Fig 7 route, InfoMax, 20x20: successes", "models/infomax/20/fig7_successes", "-"),

@@ -172,6 +172,7 @@ SPEC = Experiment(
     "against the paper's curve.",
     renders=True,
     cache=True,
+    study=True,
     quick={"lenses": ("before", "bloggie"), "resolutions": (10, 20), "surface_details": (), "max_transect": 12},
     rows=(
         Row("RIDF p50 80/10 ratio, dressed lab, default lens", "settings/d1_bloggie/ridf_ratio", "0.45"),

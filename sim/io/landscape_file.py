@@ -16,9 +16,11 @@ a block of rows with its ``z``; it is opened one level at a time (``open_landsca
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import os
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -48,16 +50,40 @@ class LandscapeError(ScenefamError, ValueError):
     """A file that is not a complete scenefam landscape, with what is wrong."""
 
 
-def write_landscape(path, panoramas: np.ndarray, nodes: dict, *, kind: str, metadata: dict) -> None:
-    """Write a landscape file atomically. ``nodes`` maps every column of COLUMNS to an array."""
+DEFLATE_LEVEL = 4  # the file's gzip filter, as h5py applies it to each panorama (one chunk each)
+
+
+@dataclasses.dataclass(frozen=True)
+class DeflatedPanoramas:
+    """Panoramas (n, height, width) uint8 compressed one by one as the file stores them
+    (``deflate_panoramas``): render workers compress, the parent writes the bytes as they are."""
+
+    shape: tuple[int, int, int]
+    chunks: tuple[bytes, ...]
+
+
+def deflate_panoramas(panoramas: np.ndarray) -> DeflatedPanoramas:
+    """``panoramas`` as the file's gzip filter would compress them: the same bytes."""
+    panoramas = np.ascontiguousarray(panoramas)
+    return DeflatedPanoramas(panoramas.shape, tuple(zlib.compress(p.tobytes(), DEFLATE_LEVEL) for p in panoramas))
+
+
+def write_landscape(path, panoramas: np.ndarray | DeflatedPanoramas, nodes: dict, *, kind: str, metadata: dict) -> None:
+    """Write a landscape file atomically. ``nodes`` maps every column of COLUMNS to an array;
+    ``panoramas`` is an array, or ``DeflatedPanoramas`` (the same file, byte for byte)."""
     import h5py
 
     if kind not in KINDS:
         raise ValueError(f"kind={kind!r} is not allowed; choose one of: {', '.join(KINDS)}")
-    panoramas = np.asarray(panoramas)
-    n = panoramas.shape[0]
-    if panoramas.ndim != 3 or panoramas.dtype != np.uint8:
-        raise ValueError(f"panoramas must be (n, height, width) uint8; got {panoramas.shape} {panoramas.dtype}")
+    if not isinstance(panoramas, DeflatedPanoramas):
+        panoramas = np.asarray(panoramas)
+        if panoramas.ndim != 3 or panoramas.dtype != np.uint8:
+            raise ValueError(f"panoramas must be (n, height, width) uint8; got {panoramas.shape} {panoramas.dtype}")
+        panoramas = deflate_panoramas(panoramas)
+    shape = panoramas.shape
+    if len(shape) != 3 or len(panoramas.chunks) != shape[0]:
+        raise ValueError(f"deflated panoramas of shape {shape} hold {len(panoramas.chunks)} chunks")
+    n = shape[0]
     missing = set(COLUMNS) - set(nodes)
     if missing:
         raise ValueError(f"nodes lacks columns {sorted(missing)}")
@@ -65,15 +91,20 @@ def write_landscape(path, panoramas: np.ndarray, nodes: dict, *, kind: str, meta
     # ordinary OSError (ENOSPC) here, where libhdf5 writing to the disk itself could crash.
     buffer = io.BytesIO()
     with h5py.File(buffer, "w", track_order=False) as f:
-        f.create_dataset(
+        # Each panorama is one chunk, written as compressed already: the bytes the gzip filter
+        # would write, without a second pass in this process.
+        dataset = f.create_dataset(
             "panoramas",
-            data=panoramas,
-            chunks=(1, *panoramas.shape[1:]),
+            shape=shape,
+            dtype=np.uint8,
+            chunks=(1, *shape[1:]),
             compression="gzip",
-            compression_opts=4,
+            compression_opts=DEFLATE_LEVEL,
             shuffle=False,
             track_times=False,
         )
+        for i, chunk in enumerate(panoramas.chunks):
+            dataset.id.write_direct_chunk((i, 0, 0), chunk)
         group = f.create_group("nodes", track_order=False)
         for name, dtype in COLUMNS.items():
             column = np.asarray(nodes[name], dtype=dtype)

@@ -49,12 +49,14 @@ class RenderOptions:
             raise ValueError(f"workers={self.workers!r} must be a whole number >= 1, or None for the cores")
 
     def survey_options(self, default_camera: PanoramaCamera) -> dict:
-        """Keyword arguments for ``sim.render.survey.survey`` and ``render_trajectory``."""
+        """Keyword arguments for ``sim.render.survey.survey`` and ``render_trajectory``: an
+        experiment waits for another writing the same cached file, then reuses it."""
         return {
             "camera": self.camera or default_camera,
             "gl": self.gl,
             "renderer": self.renderer,
             "workers": self.workers,
+            "wait_for_writer": True,
         }
 
     def to_dict(self) -> dict:

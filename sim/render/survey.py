@@ -27,6 +27,7 @@ import signal
 import sys
 import threading
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ import numpy as np
 from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
 from sim.io.files import write_json
-from sim.io.landscape_file import COLUMNS, write_landscape
+from sim.io.landscape_file import COLUMNS, DeflatedPanoramas, deflate_panoramas, write_landscape
 from sim.paths import CORNER_RADIUS_M, smooth_path
 from sim.render.camera import PanoramaCamera
 from worlds.check import survey_grid
@@ -67,7 +68,7 @@ def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_n
         while (task := conn.recv()) is not None:
             index, poses = task
             try:
-                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npy")
+                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npz")
             except Exception as exc:  # a full disk, a renderer error: the same again on a retry
                 conn.send(("failed", f"{type(exc).__name__}: {exc}"))
                 return
@@ -75,19 +76,35 @@ def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_n
 
 
 def _render_chunk(renderer, poses, target: Path) -> None:
-    """Render one chunk's poses into ``target`` (.npy, by rename; nothing left on failure)."""
-    tmp = target.with_suffix(".tmp.npy")
+    """Render one chunk's poses into ``target`` (.npz, by rename; nothing left on failure),
+    compressed as the landscape file stores them, so the parent only copies the bytes."""
+    tmp = target.with_suffix(".tmp.npz")
     try:
         out = np.stack(
             [renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses]
         )
+        deflated = deflate_panoramas(out)
         buffer = io.BytesIO()
-        np.save(buffer, out)
+        np.savez(
+            buffer,
+            shape=np.array(deflated.shape),
+            sizes=np.array([len(c) for c in deflated.chunks], np.int64),
+            data=np.frombuffer(b"".join(deflated.chunks), np.uint8),
+        )
         with open(tmp, "wb") as fh:  # plain writes: a full disk is an OSError with its errno
             fh.write(buffer.getbuffer())
         os.replace(tmp, target)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def _load_chunk(path: Path) -> DeflatedPanoramas:
+    with np.load(path) as saved:
+        shape, sizes, data = tuple(int(v) for v in saved["shape"]), saved["sizes"], saved["data"].tobytes()
+    if len(sizes) != shape[0] or int(sizes.sum()) != len(data):
+        raise ValueError(f"{path}: {len(sizes)} sizes for {shape[0]} panoramas, {len(data)} bytes for {sizes.sum()}")
+    ends = np.cumsum(sizes)
+    return DeflatedPanoramas(shape, tuple(data[e - n : e] for e, n in zip(ends.tolist(), sizes.tolist())))
 
 
 _HERE = threading.Lock()  # one in-process render at a time: a GL context per process, not per thread
@@ -104,7 +121,7 @@ def _render_here(todo: list, args: tuple, on_done) -> None:
     with _HERE, make_renderer(world, renderer_name, camera=camera, gl=gl) as renderer:
         for index, poses in todo:
             try:
-                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npy")
+                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npz")
             except Exception as exc:
                 raise RenderWorkerError(
                     f"chunk {index} (poses {index * CHUNK}..{index * CHUNK + len(poses) - 1}) failed: "
@@ -242,13 +259,15 @@ def render_poses(
     extra_metadata: dict | None = None,
     restart: bool = False,
     force_workers: bool = False,
+    wait_for_writer: bool = False,
 ) -> Path:
     """Render the panorama of every row of ``nodes`` (columns of COLUMNS) into ``out_path``;
     optional columns ``rig_x``, ``rig_y`` place the survey rig (``worlds.rig``; NaN: none).
 
     Finished chunks are kept in ``OUT.partial/`` for a resume; a ``.partial/`` left by a
     different job is refused, saying what differs, unless ``restart`` discards it. One writer
-    at a time: a second job on the same output is refused while the first holds its lock.
+    at a time: a second job on the same output is refused while the first holds its lock, or
+    with ``wait_for_writer`` waits for it and takes its file where it is the same job.
     ``workers`` above the cores are capped at them unless ``force_workers``."""
     from sim.render import check_renderer
     from sim.render.gl import check_gl
@@ -287,14 +306,16 @@ def render_poses(
     if out_path.exists() and _existing_job(out_path) == key:
         return out_path  # already rendered by the same job: nothing to do
     partial = out_path.with_name(out_path.name + ".partial")
-    with _output_lock(out_path):
+    with _output_lock(out_path, wait=wait_for_writer):
+        if out_path.exists() and _existing_job(out_path) == key:
+            return out_path  # written by the job this one waited for
         for stale in out_path.parent.glob(f".{out_path.name}.*"):  # a final write killed part-way
             stale.unlink()
         fresh = _prepare_partial(partial, key, {**job, "poses": len(poses), "chunks": len(chunks)}, restart)
         try:
             _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers, kind, progress)
         except BaseException:
-            if fresh and not list(partial.glob("chunk_*.npy")):
+            if fresh and not list(partial.glob("chunk_*.npz")):
                 shutil.rmtree(partial, ignore_errors=True)  # failed before rendering anything: leave nothing
             raise
         _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata)
@@ -306,13 +327,13 @@ class OutputLockedError(ScenefamError, RuntimeError):
 
 
 @contextlib.contextmanager
-def _output_lock(out_path: Path):
+def _output_lock(out_path: Path, *, wait: bool = False):
     lock_path = out_path.with_name(out_path.name + ".lock")
     lock_path.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
         except BlockingIOError:
             holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "another process"
             raise OutputLockedError(
@@ -363,7 +384,7 @@ def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
 def _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers, kind, progress) -> None:
     from tqdm import tqdm
 
-    todo = [c for c in chunks if not _chunk_ok(partial / f"chunk_{c[0]:06d}.npy", len(c[1]))]
+    todo = [c for c in chunks if not _chunk_ok(partial / f"chunk_{c[0]:06d}.npz", len(c[1]))]
     if todo:
         bar = tqdm(
             total=len(poses),
@@ -388,16 +409,18 @@ def _chunk_ok(path: Path, rows: int) -> bool:
     if not path.exists():
         return False
     try:
-        if np.load(path, mmap_mode="r").shape[0] == rows:
+        if _load_chunk(path).shape[0] == rows:
             return True
-    except (OSError, ValueError, EOFError):
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile):
         pass
     path.unlink()
     return False
 
 
 def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata) -> None:
-    panoramas = np.concatenate([np.load(partial / f"chunk_{i:06d}.npy") for i, _ in chunks])
+    parts = [_load_chunk(partial / f"chunk_{i:06d}.npz") for i, _ in chunks]
+    shape = (sum(p.shape[0] for p in parts), camera.height, camera.width)
+    panoramas = DeflatedPanoramas(shape, tuple(c for p in parts for c in p.chunks))
     gl_name = _gl_used(gl)
     metadata = {
         "world": world.to_dict(),
