@@ -16,7 +16,21 @@ from scenefam import _checks
 class NearestCurve:
     """Mean and SD of SAD between scenes ``offset`` steps apart along a path (offset 0 is 0),
     with the local minima of the mean (interior offsets lower than both neighbours), and the
-    aliasing index: the lowest local minimum minus the nearest-scene SAD (NaN without minima)."""
+    aliasing index: the lowest local minimum minus the nearest-scene SAD (NaN without minima).
+
+    Parameters
+    ----------
+    offsets : numpy.ndarray
+        Steps apart along the path, 0..nearest.
+    mean : numpy.ndarray
+        The mean SAD at each offset.
+    sd : numpy.ndarray
+        Its standard deviation.
+    minima : numpy.ndarray
+        The offsets of the mean's local minima.
+    aliasing_index : float
+        The lowest local minimum minus the nearest-scene SAD (NaN without minima).
+    """
 
     offsets: np.ndarray
     mean: np.ndarray
@@ -26,7 +40,20 @@ class NearestCurve:
 
 
 def nearest_curve(matrix: ArrayLike, *, nearest: int = 25) -> NearestCurve:
-    """From a path's (n, n) SAD matrix, the curve over offsets 0..``nearest``."""
+    """From a path's (n, n) SAD matrix, the curve over offsets 0..``nearest``.
+
+    Parameters
+    ----------
+    matrix : array_like, (n, n)
+        A path's SAD matrix, scenes in path order.
+    nearest : int, default 25
+        The largest offset.
+
+    Returns
+    -------
+    NearestCurve
+        The mean and SD of SAD at each offset 0..``nearest``, its local minima and the aliasing index.
+    """
     sad = np.asarray(matrix, dtype=np.float64)
     n = sad.shape[0]
     if sad.ndim != 2 or sad.shape[1] != n:
@@ -43,7 +70,18 @@ def nearest_curve(matrix: ArrayLike, *, nearest: int = 25) -> NearestCurve:
 
 
 def local_minima(curve: ArrayLike) -> np.ndarray:
-    """Indices of interior samples strictly below both neighbours (offset 0 excluded)."""
+    """Indices of interior samples strictly below both neighbours (offset 0 excluded).
+
+    Parameters
+    ----------
+    curve : array_like
+        A curve over offsets 0, 1, ...
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The offsets of its interior local minima.
+    """
     c = np.asarray(curve, dtype=np.float64)
     if c.size < 3:
         return np.empty(0, np.int64)
@@ -53,7 +91,20 @@ def local_minima(curve: ArrayLike) -> np.ndarray:
 
 def false_minimum_rate(matrix: ArrayLike, *, neighbourhood: int = 1) -> float:
     """Share of scenes whose best match beyond ``neighbourhood`` steps beats their best true
-    neighbour (a scene at most ``neighbourhood`` steps away)."""
+    neighbour (a scene at most ``neighbourhood`` steps away).
+
+    Parameters
+    ----------
+    matrix : array_like, (n, n)
+        A path's SAD matrix.
+    neighbourhood : int, default 1
+        Scenes at most this many steps away count as true neighbours.
+
+    Returns
+    -------
+    float
+        The share of scenes whose best match lies beyond the neighbourhood.
+    """
     sad = np.asarray(matrix, dtype=np.float64)
     n = sad.shape[0]
     if n < 2 * neighbourhood + 2:
@@ -66,7 +117,20 @@ def false_minimum_rate(matrix: ArrayLike, *, neighbourhood: int = 1) -> float:
 
 
 def neighbour_recall(ranked_nodes: Sequence[int], neighbours: Sequence[int]) -> float:
-    """Share of a focal scene's most similar scenes that are its lattice neighbours."""
+    """Share of a focal scene's most similar scenes that are its lattice neighbours.
+
+    Parameters
+    ----------
+    ranked_nodes : sequence of int
+        The most similar scenes' nodes, best first.
+    neighbours : sequence of int
+        The focal scene's lattice neighbours.
+
+    Returns
+    -------
+    float
+        The share of the ranked nodes that are neighbours.
+    """
     ranked = list(ranked_nodes)
     if not ranked:
         return float("nan")

@@ -47,7 +47,13 @@ def _unavailable_reason(name: str) -> str | None:
 
 
 def available_backends() -> tuple[str, ...]:
-    """The backends this machine can run, fastest first."""
+    """The backends this machine can run, fastest first.
+
+    Returns
+    -------
+    tuple of str
+        The SAD kernels this machine can run, fastest first.
+    """
     return tuple(name for name in BACKENDS if _unavailable_reason(name) is None)
 
 
@@ -55,6 +61,16 @@ def resolve_backend(backend: str | None = None) -> str:
     """The backend to use: ``backend`` if given, else ``$SCENEFAM_SAD_BACKEND``, else auto.
 
     Raises ValueError for an unknown name or one this machine cannot run.
+
+    Parameters
+    ----------
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    str
+        The backend's name.
     """
     requested = backend if backend is not None else os.environ.get(_ENV, "auto")
     if requested == "auto":

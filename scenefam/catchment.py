@@ -20,7 +20,21 @@ _DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1))
 @dataclasses.dataclass(frozen=True)
 class CatchmentCurve:
     """A mean rising curve: ``mean[k]`` at ``x[k]`` (metres for IDF, degrees for RIDF),
-    averaged over ``count[k]`` folded curves, each normalised by ``normaliser``."""
+    averaged over ``count[k]`` folded curves, each normalised by ``normaliser``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Distances in metres (IDF) or turns in degrees (RIDF).
+    mean : numpy.ndarray
+        The mean normalised curve at each ``x``.
+    count : numpy.ndarray
+        How many folded curves each mean averages.
+    p50 : float
+        Where the mean first rises half way to its maximum.
+    normaliser : float
+        What each curve was divided by.
+    """
 
     x: np.ndarray
     mean: np.ndarray
@@ -31,7 +45,20 @@ class CatchmentCurve:
 
 def p50(x: ArrayLike, curve: ArrayLike) -> float:
     """Where ``curve`` first rises half way from its start to its maximum, linearly
-    interpolated between samples; NaN for a flat curve."""
+    interpolated between samples; NaN for a flat curve.
+
+    Parameters
+    ----------
+    x : array_like
+        The samples' positions (distances or angles), rising.
+    curve : array_like
+        The curve at those positions.
+
+    Returns
+    -------
+    float
+        Where the curve first rises half way to its maximum; NaN for a flat curve.
+    """
     xs = np.asarray(x, dtype=np.float64)
     ys = np.asarray(curve, dtype=np.float64)
     if xs.shape != ys.shape or xs.ndim != 1 or xs.size == 0:
@@ -48,7 +75,22 @@ def p50(x: ArrayLike, curve: ArrayLike) -> float:
 def fold_slices(values: ArrayLike, transect_index: int, point_index: int) -> list[np.ndarray]:
     """The four half-slices through a focal cell of a 2-D (transect, point) grid of values:
     north, south, east and west, each starting at the focal value and running outward until
-    the grid's edge or a missing (NaN) cell."""
+    the grid's edge or a missing (NaN) cell.
+
+    Parameters
+    ----------
+    values : array_like, 2-D
+        A (transect, point) grid of values, NaN where missing.
+    transect_index : int
+        The focal cell's row (0-based).
+    point_index : int
+        The focal cell's column (0-based).
+
+    Returns
+    -------
+    list of numpy.ndarray
+        The north, south, east and west half-slices, each from the focal value outward.
+    """
     grid = np.asarray(values, dtype=np.float64)
     curves = []
     for dt, dp in _DIRECTIONS:
@@ -63,7 +105,20 @@ def fold_slices(values: ArrayLike, transect_index: int, point_index: int) -> lis
 
 def idf_from_sad(matrix: ArrayLike, lattice: Lattice) -> CatchmentCurve:
     """IDF from an all-pairs SAD matrix of a lattice's views (no rotation): every node's row,
-    normalised by the matrix maximum, folded into 4 rising curves, averaged by distance."""
+    normalised by the matrix maximum, folded into 4 rising curves, averaged by distance.
+
+    Parameters
+    ----------
+    matrix : array_like, (n, n)
+        The all-pairs SAD matrix of the lattice's views.
+    lattice : Lattice
+        The survey lattice the views were taken on.
+
+    Returns
+    -------
+    CatchmentCurve
+        The IDF against distance in metres, with its p50.
+    """
     sad = np.asarray(matrix)
     n = len(lattice)
     if sad.shape != (n, n):
@@ -94,7 +149,22 @@ def idf_from_sad(matrix: ArrayLike, lattice: Lattice) -> CatchmentCurve:
 
 
 def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> CatchmentCurve:
-    """IDF of the views taken at a lattice's nodes (views[i] at node i, all facing one way)."""
+    """IDF of the views taken at a lattice's nodes (views[i] at node i, all facing one way).
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views at the lattice's nodes, ``views[i]`` at node i, all facing one way.
+    lattice : Lattice
+        The survey lattice.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    CatchmentCurve
+        The IDF against distance in metres, with its p50.
+    """
     stack = _checks.views("views", views)
     if stack.shape[0] != len(lattice):
         raise ValueError(f"views holds {stack.shape[0]} views but the lattice has {len(lattice)} nodes")
@@ -106,7 +176,24 @@ def ridf(
 ) -> CatchmentCurve:
     """RIDF: each view turned right by 0..360 degrees against itself (or against the view of
     ``reference`` at the same index: the same places seen under other conditions), normalised
-    by the maximum, folded into a rightward and a leftward curve over 0..180, averaged."""
+    by the maximum, folded into a rightward and a leftward curve over 0..180, averaged.
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+    interval_deg : float, default 1.0
+        The rotation step in degrees.
+    reference : array_like, (n, H, W) uint8, optional
+        Views of the same places under other conditions to compare against (default: the views themselves).
+
+    Returns
+    -------
+    CatchmentCurve
+        The RIDF against the turn in degrees (0..180), with its p50.
+    """
     step = _checks.rotation_interval("interval_deg", interval_deg)
     if abs(180.0 / step - round(180.0 / step)) > 1e-9:
         raise ValueError(f"interval_deg={interval_deg!r} must divide 180 so the curves fold at 180 degrees")

@@ -30,7 +30,33 @@ MAX_STEPS = 100_000
 class TrackerConfig:
     """A tracking run's settings. ``divisor`` >= 2 sets the threshold (the reference score over
     it; higher is stricter), ``views`` is 3 or 5 considered views (any of 1..5 for studies),
-    ``interval_deg`` the rotation search's step."""
+    ``interval_deg`` the rotation search's step.
+
+    Parameters
+    ----------
+    sensor : SensorConfig, default 20 x 20 px, 10 levels
+        The agent's sensor.
+    model : FamiliarityModel, default PerfectMemory()
+        The familiarity model (``scenefam.models``).
+    interval_deg : float, default 1.0
+        The rotation search's step in degrees.
+    divisor : float, default 4.0
+        The threshold is the reference score over it (>= 2; higher is stricter).
+    views : int, default 5
+        Considered views: 3 or 5 (any of 1..5 for studies).
+    max_steps : int, default 500
+        The step budget.
+    heading_policy : {'best_bearing', 'step_direction'}, default 'best_bearing'
+        What the agent faces after a step.
+    edge_policy : {'stop', 'turn_back', 'wider_views'}, default 'stop'
+        What it does where no considered view leads anywhere.
+    threshold_reference : {'mean_sad', 'map_mean'}, default 'mean_sad'
+        The score the threshold divides.
+    learning_walk : LearningWalk or None, default None
+        Views learned around the route's start as well.
+    navigator : {'paper', 'scan'}, default 'paper'
+        How the agent moves.
+    """
 
     sensor: SensorConfig = SensorConfig(resolution=20, levels=10)
     model: FamiliarityModel = PerfectMemory()
@@ -67,7 +93,13 @@ class TrackerConfig:
             raise TypeError(f"learning_walk must be a LearningWalk or None; got {self.learning_walk!r}")
 
     def agent(self) -> dict[str, Any]:
-        """The agent's keyword options (``scenefam.tracking.track``), less start, heading and threshold."""
+        """The agent's keyword options (``scenefam.tracking.track``), less start, heading and threshold.
+
+        Returns
+        -------
+        dict
+            Keyword options for ``scenefam.tracking.track``.
+        """
         return {
             "views": self.views,
             "max_steps": self.max_steps,
@@ -86,7 +118,18 @@ class TrackerConfig:
 
     @classmethod
     def from_dict(cls, record: dict) -> "TrackerConfig":
-        """The config a results file records (``to_dict``)."""
+        """The config a results file records (``to_dict``).
+
+        Parameters
+        ----------
+        record : dict
+            What ``to_dict`` wrote.
+
+        Returns
+        -------
+        TrackerConfig
+            The config it records.
+        """
         values = dict(record)
         sensor = dict(values.pop("sensor"))
         lens = sensor.get("lens")

@@ -16,7 +16,21 @@ from scenefam import _checks
 @dataclasses.dataclass(frozen=True)
 class Spectrum:
     """Radially averaged power spectrum: ``frequency`` (cycles per pixel) and ``power``, the
-    fitted ``slope`` (power ~ 1 / f**slope) over ``fit_range`` and its ``intercept`` (log10)."""
+    fitted ``slope`` (power ~ 1 / f**slope) over ``fit_range`` and its ``intercept`` (log10).
+
+    Parameters
+    ----------
+    frequency : numpy.ndarray
+        Spatial frequencies, cycles per pixel.
+    power : numpy.ndarray
+        The radially averaged power at each.
+    slope : float
+        The fitted slope: power ~ 1 / f**slope.
+    intercept : float
+        The fit's intercept (log10).
+    fit_range : tuple of two floats
+        The frequencies the fit covers.
+    """
 
     frequency: np.ndarray
     power: np.ndarray
@@ -31,7 +45,22 @@ def power_spectrum(
     """The radially averaged power spectrum of a 2-D image and the slope of its log-log fit
     over ``fit_range`` (cycles per pixel, 0 < low < high <= 0.5). The mean (or, with ``mask``,
     the mean of the masked pixels) is removed, pixels outside ``mask`` are set to it, and a
-    Hann window tapers the edges so they do not add power at every frequency."""
+    Hann window tapers the edges so they do not add power at every frequency.
+
+    Parameters
+    ----------
+    image : array_like, 2-D
+        A gray image.
+    fit_range : tuple of two floats, default (0.02, 0.25)
+        Spatial frequencies (cycles per pixel) the log-log fit covers.
+    mask : array_like of bool, optional
+        The pixels that carry the image (default: all).
+
+    Returns
+    -------
+    Spectrum
+        The frequencies, the radially averaged power at each, and the fit's slope and intercept.
+    """
     img = np.asarray(image, dtype=np.float64)
     if img.ndim != 2 or min(img.shape) < 8:
         raise ValueError(f"image must be 2-D and at least 8 x 8; got shape {img.shape}")
@@ -65,7 +94,22 @@ def power_spectrum(
 def band_shares(image: ArrayLike, elevation: ArrayLike, bands: Sequence[tuple[float, float]]) -> list[dict]:
     """For each elevation band (low, high) in degrees: its share of the image's pixels and of
     its variance (squared deviations from the mean of all pixels with an elevation).
-    ``elevation`` gives each pixel's elevation (NaN where the image sees nothing)."""
+    ``elevation`` gives each pixel's elevation (NaN where the image sees nothing).
+
+    Parameters
+    ----------
+    image : array_like, 2-D
+        The image.
+    elevation : array_like, same shape as image
+        Each pixel's elevation in degrees (NaN where the image sees nothing).
+    bands : sequence of (float, float)
+        Elevation bands (low, high) in degrees.
+
+    Returns
+    -------
+    list of dict
+        Per band: ``band_deg`` (its bounds), ``pixel_share`` and ``variance_share``.
+    """
     img = np.asarray(image, dtype=np.float64)
     el = np.asarray(elevation, dtype=np.float64)
     if el.shape != img.shape:
@@ -93,7 +137,20 @@ def band_shares(image: ArrayLike, elevation: ArrayLike, bands: Sequence[tuple[fl
 def angular_structure(panorama: ArrayLike, lags_deg: ArrayLike) -> np.ndarray:
     """The angular structure function of an equirectangular panorama: for each azimuth lag,
     the mean squared difference between pixels that far apart on the same row (the panorama
-    wraps round). Lags are rounded to whole columns."""
+    wraps round). Lags are rounded to whole columns.
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W)
+        An equirectangular panorama.
+    lags_deg : array_like
+        Azimuth lags in degrees.
+
+    Returns
+    -------
+    numpy.ndarray, float64
+        The mean squared difference at each lag, one value per lag.
+    """
     pano = np.asarray(panorama, dtype=np.float64)
     if pano.ndim != 2:
         raise ValueError(f"panorama must be 2-D; got shape {pano.shape}")
@@ -107,7 +164,22 @@ def angular_structure(panorama: ArrayLike, lags_deg: ArrayLike) -> np.ndarray:
 
 def mean_and_contrast(image: ArrayLike, *, mask: ArrayLike | None = None) -> tuple[float, float]:
     """Mean gray level and RMS contrast (standard deviation over the mean) of the pixels in
-    ``mask`` (all by default)."""
+    ``mask`` (all by default).
+
+    Parameters
+    ----------
+    image : array_like
+        A gray image.
+    mask : array_like of bool, optional
+        The pixels to measure (default: all).
+
+    Returns
+    -------
+    mean : float
+        The mean gray level.
+    contrast : float
+        The RMS contrast: standard deviation over the mean.
+    """
     img = np.asarray(image, dtype=np.float64)
     valid = np.ones(img.shape, bool) if mask is None else np.asarray(mask, bool)
     values = img[valid]
@@ -119,7 +191,20 @@ def mean_and_contrast(image: ArrayLike, *, mask: ArrayLike | None = None) -> tup
 
 def panorama_elevation(shape: tuple[int, ...], elevation_deg: Sequence[float]) -> np.ndarray:
     """Each pixel's elevation (degrees) in an equirectangular panorama of ``shape`` covering
-    ``elevation_deg`` (rows top-down, centred on their elevations)."""
+    ``elevation_deg`` (rows top-down, centred on their elevations).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The panorama's shape (H, W, ...).
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees it covers.
+
+    Returns
+    -------
+    numpy.ndarray, (H, W) float64
+        Each pixel's elevation in degrees.
+    """
     rows, cols = (_checks.integer("shape[0]", shape[0], minimum=1), _checks.integer("shape[1]", shape[1], minimum=1))
     lo, hi = (float(v) for v in elevation_deg)
     el = hi - (np.arange(rows) + 0.5) * (hi - lo) / rows

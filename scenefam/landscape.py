@@ -11,7 +11,18 @@ from scenefam.sad import sad_all_pairs
 
 
 def familiarity_landscape_from_sad(matrix: ArrayLike) -> np.ndarray:
-    """Mean SAD of each view against every other view, from an all-pairs matrix."""
+    """Mean SAD of each view against every other view, from an all-pairs matrix.
+
+    Parameters
+    ----------
+    matrix : array_like, (n, n)
+        An all-pairs SAD matrix with a zero diagonal.
+
+    Returns
+    -------
+    numpy.ndarray, (n,) float64
+        Each view's mean SAD against every other view.
+    """
     sad = np.asarray(matrix)
     if sad.ndim != 2 or sad.shape[0] != sad.shape[1] or sad.shape[0] < 2:
         raise ValueError(f"matrix must be a square all-pairs SAD matrix of at least 2 views; got {sad.shape}")
@@ -19,7 +30,20 @@ def familiarity_landscape_from_sad(matrix: ArrayLike) -> np.ndarray:
 
 
 def familiarity_landscape(views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
-    """Fig 3: mean SAD of each view (n, H, W) against all the others, (n,) float64."""
+    """Fig 3: mean SAD of each view (n, H, W) against all the others, (n,) float64.
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views, all facing one way.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    numpy.ndarray, (n,) float64
+        Each view's mean SAD against all the others.
+    """
     return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), backend=backend))
 
 
@@ -30,13 +54,44 @@ def quiver_map(
 
     ``bearing_deg`` is then the compass bearing the node's view suggests, ``familiarity``
     its SAD (lower is more familiar).
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        Each node's view, facing north.
+    memory : array_like, (M, H, W) uint8
+        The memory's views.
+    interval_deg : float, default 1.0
+        The rotation step in degrees.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    RotationMatch
+        Per node, the compass bearing its view suggests and its SAD (lower is more familiar).
     """
     return rotation_search(views, memory, interval_deg=interval_deg, geometry=geometry, backend=backend)
 
 
 def quiver_arrows(match: RotationMatch) -> tuple[np.ndarray, np.ndarray]:
     """East and north arrow components: unit bearing, length 1 for the most familiar node
-    falling to 0 for the least."""
+    falling to 0 for the least.
+
+    Parameters
+    ----------
+    match : RotationMatch
+        The quiver map's matches, one per node.
+
+    Returns
+    -------
+    east : numpy.ndarray
+        Each arrow's east component.
+    north : numpy.ndarray
+        Each arrow's north component.
+    """
     fam = np.asarray(match.familiarity, dtype=np.float64)
     span = fam.max() - fam.min() if fam.size else 0.0
     length = (fam.max() - fam) / span if span > 0 else np.ones_like(fam)

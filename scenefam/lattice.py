@@ -17,7 +17,19 @@ PITCH_M = 0.127
 @dataclasses.dataclass(frozen=True)
 class Lattice:
     """Nodes ``(transects[i], points[i])``; node (t, p) stands at
-    x = origin_x + (p - 1) * pitch, y = origin_y + (t - 1) * pitch (metres)."""
+    x = origin_x + (p - 1) * pitch, y = origin_y + (t - 1) * pitch (metres).
+
+    Parameters
+    ----------
+    transects : numpy.ndarray of int
+        Each node's transect, 1-based, south to north.
+    points : numpy.ndarray of int
+        Each node's point, 1-based, west to east.
+    pitch : float, default 0.127
+        The spacing in metres.
+    origin : tuple of two floats, default (0.0, 0.0)
+        Where node (1, 1) stands, (x, y) in metres.
+    """
 
     transects: np.ndarray
     points: np.ndarray
@@ -53,7 +65,28 @@ class Lattice:
         pitch: float = PITCH_M,
         origin: tuple[float, float] = (0.0, 0.0),
     ) -> "Lattice":
-        """A full block of nodes, transect-major (all points of transect 1 first)."""
+        """A full block of nodes, transect-major (all points of transect 1 first).
+
+        Parameters
+        ----------
+        n_transects : int
+            Transects in the block.
+        n_points : int
+            Points on each.
+        first_transect : int, default 1
+            The block's first transect.
+        first_point : int, default 1
+            Its first point.
+        pitch : float, default 0.127
+            The spacing in metres.
+        origin : tuple of two floats, default (0.0, 0.0)
+            Where node (1, 1) stands.
+
+        Returns
+        -------
+        Lattice
+            The block, transect-major.
+        """
         t, p = np.meshgrid(np.arange(n_transects) + first_transect, np.arange(n_points) + first_point, indexing="ij")
         return cls(t.reshape(-1), p.reshape(-1), pitch=pitch, origin=origin)
 
@@ -70,14 +103,37 @@ class Lattice:
 
     def grid(self) -> tuple[np.ndarray, int, int]:
         """A dense (transect, point) table of node indices, -1 where no node exists, and the
-        first transect and point it starts at."""
+        first transect and point it starts at.
+
+        Returns
+        -------
+        table : numpy.ndarray of int
+            Node indices by (transect, point), -1 where none.
+        first_transect : int
+            The transect of the table's first row.
+        first_point : int
+            The point of its first column.
+        """
         t0, p0 = int(self.transects.min()), int(self.points.min())
         table = -np.ones((int(self.transects.max()) - t0 + 1, int(self.points.max()) - p0 + 1), np.int64)
         table[self.transects - t0, self.points - p0] = np.arange(len(self))
         return table, t0, p0
 
     def index(self, transect: int, point: int) -> int:
-        """The index of node (transect, point); ValueError naming it if it does not exist."""
+        """The index of node (transect, point); ValueError naming it if it does not exist.
+
+        Parameters
+        ----------
+        transect : int
+            The node's transect.
+        point : int
+            The node's point.
+
+        Returns
+        -------
+        int
+            The node's index.
+        """
         hit = np.flatnonzero((self.transects == transect) & (self.points == point))
         if hit.size == 0:
             raise ValueError(
@@ -88,7 +144,18 @@ class Lattice:
         return int(hit[0])
 
     def neighbours(self, i: int) -> np.ndarray:
-        """Indices of the existing 8-neighbours of node ``i``."""
+        """Indices of the existing 8-neighbours of node ``i``.
+
+        Parameters
+        ----------
+        i : int
+            A node's index.
+
+        Returns
+        -------
+        numpy.ndarray of int
+            The indices of its existing 8-neighbours.
+        """
         table, t0, p0 = self.grid()
         t, p = self.transects[i] - t0, self.points[i] - p0
         out = []

@@ -22,7 +22,18 @@ from scenefam.sensor import GEOMETRIES, circular_mask
 
 
 def angles_for_interval(interval_deg: float) -> np.ndarray:
-    """The rotation angles 0, step, ..., 360 - step for a step that divides 360."""
+    """The rotation angles 0, step, ..., 360 - step for a step that divides 360.
+
+    Parameters
+    ----------
+    interval_deg : float
+        The step in degrees; it must divide 360.
+
+    Returns
+    -------
+    numpy.ndarray, float64
+        The angles 0, step, ..., 360 - step.
+    """
     step = _checks.rotation_interval("interval_deg", interval_deg)
     return np.arange(round(360.0 / step)) * step
 
@@ -32,6 +43,20 @@ def rotation_indices(shape: tuple[int, int], angles_deg: ArrayLike, *, geometry:
 
     Entry ``[k, p]`` is the flat source pixel of output pixel ``p``, or ``H*W`` where the
     output pixel takes 0 (outside the polar mask, or sourced from outside it).
+
+    Parameters
+    ----------
+    shape : tuple of two int
+        The views' shape (H, W).
+    angles_deg : array_like
+        The turns in degrees, right positive.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+
+    Returns
+    -------
+    numpy.ndarray, (len(angles), H*W) int32
+        Each output pixel's flat source pixel, ``H*W`` where it takes 0.
     """
     _checks.choice("geometry", geometry, GEOMETRIES)
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
@@ -107,7 +132,22 @@ def _padded(stack: np.ndarray) -> np.ndarray:
 
 
 def rotations(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str) -> np.ndarray:
-    """Every view of ``views`` (n, H, W) turned right by every angle: (n, len(angles), H, W)."""
+    """Every view of ``views`` (n, H, W) turned right by every angle: (n, len(angles), H, W).
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views.
+    angles_deg : array_like
+        The turns in degrees, right positive.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+
+    Returns
+    -------
+    numpy.ndarray, (n, len(angles), H, W) uint8
+        Every view turned by every angle.
+    """
     stack = _checks.views("views", views)
     n, height, width = stack.shape
     indices = rotation_indices((height, width), angles_deg, geometry=geometry)
@@ -117,7 +157,22 @@ def rotations(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str) -> np.n
 
 
 def rotate(view: ArrayLike, angle_deg: float, *, geometry: str) -> np.ndarray:
-    """One view turned right by ``angle_deg`` (paper mode)."""
+    """One view turned right by ``angle_deg`` (paper mode).
+
+    Parameters
+    ----------
+    view : array_like, (H, W) uint8
+        The view.
+    angle_deg : float
+        The turn in degrees, right positive.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+
+    Returns
+    -------
+    numpy.ndarray, (H, W) uint8
+        The view after the agent turns right by ``angle_deg``.
+    """
     v = _checks.view("view", view)
     return rotations(v[None], [angle_deg], geometry=geometry)[0, 0]
 
@@ -141,6 +196,20 @@ def self_rotation_sad(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str)
     """SAD of each view against itself turned right by each angle: (n, len(angles)) int32.
 
     The RIDF's raw curves; gather and difference are fused so no rotated copy is stored.
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views.
+    angles_deg : array_like
+        The turns in degrees, right positive.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+
+    Returns
+    -------
+    numpy.ndarray, (n, len(angles)) int32
+        Each view's SAD against itself turned by each angle.
     """
     stack = _checks.views("views", views)
     n, height, width = stack.shape
@@ -153,7 +222,17 @@ def self_rotation_sad(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str)
 @dataclasses.dataclass(frozen=True)
 class RotationMatch:
     """Per view: the smallest SAD over rotations and memory, the turn that gives it
-    (degrees, right of the view's own heading) and the memory view matched."""
+    (degrees, right of the view's own heading) and the memory view matched.
+
+    Parameters
+    ----------
+    familiarity : numpy.ndarray, (n,) int32
+        Each view's smallest SAD (lower is more familiar).
+    bearing_deg : numpy.ndarray, (n,) float64
+        The turn right that gives it, degrees.
+    memory_index : numpy.ndarray, (n,) int64
+        The memory view matched.
+    """
 
     familiarity: np.ndarray
     bearing_deg: np.ndarray
@@ -168,6 +247,22 @@ def best_rotation(
     Ties between equal SADs are broken without a compass preference: the tied angle nearest
     the circular mean of all tied angles (the middle of a run of equal rotations, as a coarse
     view gives), then the smaller turn, right before left, then the lowest memory index.
+
+    Parameters
+    ----------
+    rotated : array_like, (n, R, H, W) uint8
+        Each view turned through R angles.
+    memory : array_like, (M, H, W) uint8
+        The memory's views.
+    angles_deg : array_like, (R,)
+        The angle of each turned copy, degrees right.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    RotationMatch
+        Per view, the smallest SAD, the turn that gives it and the memory view matched.
     """
     stack = np.asarray(rotated)
     if stack.ndim != 4:
@@ -212,7 +307,28 @@ def rotation_search(
     chunk: int = 16,
 ) -> RotationMatch:
     """Paper-mode search: turn each of ``views`` through 360 degrees at ``interval_deg`` and
-    find its best match in ``memory`` (in chunks of ``chunk`` views to bound memory use)."""
+    find its best match in ``memory`` (in chunks of ``chunk`` views to bound memory use).
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views to match.
+    memory : array_like, (M, H, W) uint8
+        The memory's views.
+    interval_deg : float, default 1.0
+        The rotation step in degrees.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    chunk : int, default 16
+        Views turned at a time (bounds the memory used).
+
+    Returns
+    -------
+    RotationMatch
+        Per view, the smallest SAD, the turn that gives it and the memory view matched.
+    """
     stack = _checks.views("views", views)
     mem = _checks.views("memory", memory)
     _checks.same_view_shape("views", stack, "memory", mem)

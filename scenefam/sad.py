@@ -15,7 +15,20 @@ def _rows(stack: np.ndarray) -> np.ndarray:
 
 
 def sad(view_a: ArrayLike, view_b: ArrayLike) -> int:
-    """SAD of two views of the same shape."""
+    """SAD of two views of the same shape.
+
+    Parameters
+    ----------
+    view_a : array_like
+        A view.
+    view_b : array_like
+        Another of the same shape.
+
+    Returns
+    -------
+    int
+        The sum of absolute differences.
+    """
     a = _checks.view("view_a", view_a)
     b = _checks.view("view_b", view_b)
     _checks.same_view_shape("view_a", a, "view_b", b)
@@ -26,6 +39,20 @@ def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = 
     """SAD of every view of ``views_a`` (m, H, W) against every view of ``views_b`` (n, H, W).
 
     Returns an (m, n) int32 array. ``backend`` names a kernel (see ``scenefam.backends``).
+
+    Parameters
+    ----------
+    views_a : array_like, (m, H, W) uint8
+        The first views.
+    views_b : array_like, (n, H, W) uint8
+        The second views.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    numpy.ndarray, (m, n) int32
+        The SAD of every pair.
     """
     a = _checks.views("views_a", views_a)
     b = _checks.views("views_b", views_b)
@@ -34,7 +61,22 @@ def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = 
 
 
 def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
-    """SAD of one view (H, W) against each of ``views`` (n, H, W): an (n,) int32 array."""
+    """SAD of one view (H, W) against each of ``views`` (n, H, W): an (n,) int32 array.
+
+    Parameters
+    ----------
+    view : array_like, (H, W) uint8
+        One view.
+    views : array_like, (n, H, W) uint8
+        The views to compare it with.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    numpy.ndarray, (n,) int32
+        The SAD against each.
+    """
     v = _checks.view("view", view)
     stack = _checks.views("views", views)
     _checks.same_view_shape("view", v, "views", stack)
@@ -45,6 +87,18 @@ def sad_all_pairs(views: ArrayLike, *, backend: str | None = None) -> np.ndarray
     """The symmetric (n, n) int32 SAD matrix of ``views`` against themselves (zero diagonal).
 
     Only one triangle is computed; the other is its mirror.
+
+    Parameters
+    ----------
+    views : array_like, (n, H, W) uint8
+        The views.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    numpy.ndarray, (n, n) int32
+        The symmetric SAD matrix, zero on the diagonal.
     """
     rows = _rows(_checks.views("views", views))
     return run_sad(rows, rows, symmetric=True, backend=resolve_backend(backend))
@@ -54,6 +108,22 @@ def min_sad(views: ArrayLike, memory: ArrayLike, *, backend: str | None = None) 
     """For each of ``views``, the smallest SAD against ``memory`` and the index that gives it.
 
     Returns ``(values, indices)``, both (m,); ties go to the lowest memory index.
+
+    Parameters
+    ----------
+    views : array_like, (m, H, W) uint8
+        The views to match.
+    memory : array_like, (n, H, W) uint8
+        The memory's views.
+    backend : str or None
+        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+
+    Returns
+    -------
+    values : numpy.ndarray, (m,) int32
+        Each view's smallest SAD against the memory.
+    indices : numpy.ndarray, (m,) int64
+        The memory index that gives it (ties: the lowest).
     """
     stack = _checks.views("views", views)
     mem = _checks.views("memory", memory)

@@ -43,6 +43,29 @@ class SensorConfig:
     ``scenefam.filters.FILTERS``; ``"none"``, the paper's) is applied to the camera image before
     the equalisation, at the scale ``filter_sigma`` in pixels of that image (``polar_size``
     across: 8 px of 400 is about 2 degrees of elevation through the paper's lens).
+
+    Parameters
+    ----------
+    resolution : int, default 100
+        The view's side N in pixels.
+    levels : int, default 10
+        The number of gray levels L.
+    geometry : {'polar', 'cylindrical'}, default 'polar'
+        A donut image, or the lens's band unwrapped.
+    rotation_mode : {'paper', 'sensor'}, default 'paper'
+        Turn the N x N view itself (the paper's), or the camera before the view is made.
+    equalize : bool, default True
+        Equalise the camera image's histogram.
+    polar_size : int, default 400
+        The side of the full-resolution donut image.
+    lens : Lens or str, default 'bloggie'
+        The lens, or a name from ``LENSES``.
+    histeq : {'matlab', 'masked'}, default 'matlab'
+        The equalisation.
+    filter : str, default 'none'
+        A filter of ``scenefam.filters.FILTERS``.
+    filter_sigma : float, default 8.0
+        The filter's scale in pixels of the camera image.
     """
 
     resolution: int = 100
@@ -106,6 +129,21 @@ class Lens:
     inner part of the donut, as a fraction of its radius, where the lens images its own mount
     (black). ``donut_radius`` is the donut's outer radius as a fraction of the square crop's
     half side (the rest of the crop is black).
+
+    Parameters
+    ----------
+    elevation_deg : tuple of two floats or None, default (-30.0, 30.0)
+        The band imaged (None: the panorama's whole band).
+    profile : {'equidistant', 'equal_area', 'spherical_mirror', 'bloggie'}, default 'equidistant'
+        How radius maps to elevation.
+    blind_radius : float, default 0.0
+        The blind centre, as a fraction of the donut's radius.
+    donut_radius : float, default 1.0
+        The donut's outer radius, as a fraction of the crop's half side.
+    mirror_distance : float, default 4.0
+        For ``spherical_mirror``: the pinhole's distance from the mirror's centre, in mirror radii.
+    rim : {'high', 'low'}, default 'high'
+        Which end of the band the rim images.
     """
 
     elevation_deg: tuple[float, float] | None = (-30.0, 30.0)
@@ -139,7 +177,18 @@ class Lens:
         return d
 
     def band(self, panorama_elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG) -> tuple[float, float]:
-        """The band imaged, within a panorama covering ``panorama_elevation_deg``."""
+        """The band imaged, within a panorama covering ``panorama_elevation_deg``.
+
+        Parameters
+        ----------
+        panorama_elevation_deg : sequence of two floats, default (-45.0, 45.0)
+            The elevations the panorama covers.
+
+        Returns
+        -------
+        tuple of two floats
+            The band imaged, (low, high) degrees.
+        """
         plo, phi = (float(v) for v in panorama_elevation_deg)
         if self.elevation_deg is None:
             return plo, phi
@@ -155,7 +204,20 @@ class Lens:
         self, rho: ArrayLike, panorama_elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
     ) -> np.ndarray:
         """Elevation (degrees) seen at donut radius ``rho`` (fraction of the donut radius, from
-        ``blind_radius`` to 1); NaN outside the imaged ring."""
+        ``blind_radius`` to 1); NaN outside the imaged ring.
+
+        Parameters
+        ----------
+        rho : array_like
+            Donut radii as fractions of its radius.
+        panorama_elevation_deg : sequence of two floats, default (-45.0, 45.0)
+            The elevations the panorama covers.
+
+        Returns
+        -------
+        numpy.ndarray
+            The elevation seen at each radius, degrees; NaN outside the ring.
+        """
         lo, hi = self.band(panorama_elevation_deg)
         inner, outer = (lo, hi) if self.rim == "high" else (hi, lo)
         rho = np.asarray(rho, np.float64)
@@ -222,7 +284,18 @@ LENSES: dict[str, Lens] = {
 
 
 def to_gray(image: ArrayLike) -> np.ndarray:
-    """A uint8 grayscale copy of an image: 2-D as it is, RGB or RGBA by ITU-R BT.601 luma."""
+    """A uint8 grayscale copy of an image: 2-D as it is, RGB or RGBA by ITU-R BT.601 luma.
+
+    Parameters
+    ----------
+    image : array_like
+        A 2-D image, or RGB or RGBA.
+
+    Returns
+    -------
+    numpy.ndarray, uint8
+        The gray image.
+    """
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4):
         img = cv2.cvtColor(np.ascontiguousarray(img[..., :3]), cv2.COLOR_RGB2GRAY)
@@ -234,7 +307,18 @@ def to_gray(image: ArrayLike) -> np.ndarray:
 
 
 def crop_square(image: ArrayLike) -> np.ndarray:
-    """The centred square crop of an image (the paper's first step on its donut images)."""
+    """The centred square crop of an image (the paper's first step on its donut images).
+
+    Parameters
+    ----------
+    image : array_like
+        An image, 2-D or with colour channels.
+
+    Returns
+    -------
+    numpy.ndarray
+        Its centred square crop.
+    """
     img = np.asarray(image)
     h, w = img.shape[:2]
     side = min(h, w)
@@ -244,7 +328,18 @@ def crop_square(image: ArrayLike) -> np.ndarray:
 
 def circular_mask(size: int) -> np.ndarray:
     """Boolean (size, size): True where a pixel's centre lies within the inscribed circle
-    (read-only: one array per size is shared by every caller)."""
+    (read-only: one array per size is shared by every caller).
+
+    Parameters
+    ----------
+    size : int
+        The side in pixels.
+
+    Returns
+    -------
+    numpy.ndarray, (size, size) bool
+        True inside the inscribed circle (read-only).
+    """
     return _circular_mask(_checks.integer("size", size, minimum=1))
 
 
@@ -261,6 +356,18 @@ def equalize_histogram(image: ArrayLike, *, mask: ArrayLike | None = None) -> np
 
     The cumulative histogram is stretched so the darkest present level maps to 0 and the
     brightest to 255; pixels outside the mask are set to 0.
+
+    Parameters
+    ----------
+    image : array_like, uint8
+        The image.
+    mask : array_like of bool, optional
+        The pixels equalised (default: all).
+
+    Returns
+    -------
+    numpy.ndarray, uint8
+        The equalised image; pixels outside the mask are 0.
     """
     img = _checks.view("image", image)
     valid = np.ones(img.shape, bool) if mask is None else np.asarray(mask, bool)
@@ -282,7 +389,20 @@ def equalize_histogram_matlab(image: ArrayLike, *, bins: int = 64) -> np.ndarray
     """MATLAB's ``histeq(I)`` for a uint8 image: the transformation to a flat histogram of
     ``bins`` levels (64 by default) that minimises the difference between the cumulative
     histograms, as MATLAB computes it, applied to every pixel (the whole image; MATLAB has no
-    mask). Output levels are ``round(255 * k / (bins - 1))``."""
+    mask). Output levels are ``round(255 * k / (bins - 1))``.
+
+    Parameters
+    ----------
+    image : array_like, uint8
+        The image, any shape.
+    bins : int, default 64
+        The number of output levels, as MATLAB's ``histeq(I, n)``.
+
+    Returns
+    -------
+    numpy.ndarray, uint8
+        The equalised image, same shape.
+    """
     img = _checks.view("image", image)
     bins = _checks.integer("bins", bins, minimum=2, maximum=256)
     counts = cv2.calcHist([np.ascontiguousarray(img)], [0], None, [256], [0, 256]).ravel().astype(np.float64)
@@ -299,7 +419,20 @@ def equalize_histogram_matlab(image: ArrayLike, *, bins: int = 64) -> np.ndarray
 
 
 def area_downsample(image: ArrayLike, *, size: int) -> np.ndarray:
-    """Area-average an image to (size, size) float32 (exact block means for whole ratios)."""
+    """Area-average an image to (size, size) float32 (exact block means for whole ratios).
+
+    Parameters
+    ----------
+    image : array_like, 2-D
+        The image.
+    size : int
+        The output side in pixels.
+
+    Returns
+    -------
+    numpy.ndarray, (size, size) float32
+        The area-averaged image.
+    """
     size = _checks.integer("size", size, minimum=1)
     img = np.asarray(image, dtype=np.float32)
     if img.ndim != 2:
@@ -308,7 +441,20 @@ def area_downsample(image: ArrayLike, *, size: int) -> np.ndarray:
 
 
 def quantize(image: ArrayLike, *, levels: int) -> np.ndarray:
-    """Quantise values on the 0-255 scale to ``levels`` gray levels 0 .. levels-1 (uint8)."""
+    """Quantise values on the 0-255 scale to ``levels`` gray levels 0 .. levels-1 (uint8).
+
+    Parameters
+    ----------
+    image : array_like
+        Values on the 0-255 scale.
+    levels : int
+        The number of gray levels.
+
+    Returns
+    -------
+    numpy.ndarray, uint8
+        Levels 0 .. levels-1, same shape.
+    """
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
     img = np.asarray(image, dtype=np.float64)
     return np.clip(np.floor(img * (levels / 256.0)), 0, levels - 1).astype(np.uint8)
@@ -333,6 +479,30 @@ def preprocess(
     image as MATLAB's ``histeq`` does (the paper's), ``masked`` the pixels inside the inscribed
     circle of a polar image. ``filter`` and ``filter_sigma`` are ``SensorConfig``'s: a filter
     of ``scenefam.filters`` applied before the equalisation.
+
+    Parameters
+    ----------
+    image : array_like
+        A camera image already in ``geometry``: a square donut, or an unwrapped panorama; colour is converted to gray.
+    resolution : int
+        The view's side N in pixels.
+    levels : int
+        The number of gray levels L.
+    geometry : {'polar', 'cylindrical'}
+        The views' geometry.
+    equalize : bool, default True
+        Equalise the histogram before pixelation.
+    histeq : {'matlab', 'masked'}, default 'matlab'
+        How: MATLAB's ``histeq`` over the whole image (the paper's), or the pixels inside the inscribed circle.
+    filter : str, default 'none'
+        A filter of ``scenefam.filters`` applied before the equalisation.
+    filter_sigma : float, default 8.0
+        The filter's scale in pixels of the camera image.
+
+    Returns
+    -------
+    numpy.ndarray, (N, N) uint8
+        The view, gray levels 0 .. L-1 (0 outside the mask of a polar view).
     """
     resolution = _checks.integer("resolution", resolution, minimum=2)
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
@@ -374,7 +544,24 @@ def polar_from_panorama(
     """Resample a raw panorama covering ``elevation_deg`` into the (size, size) donut image the
     ``lens`` makes of it, bilinearly, heading up. Pixels the lens does not image (its blind
     centre, outside its donut) are 0. The default lens lays the panorama's whole band linearly
-    from the centre to the inscribed circle."""
+    from the centre to the inscribed circle.
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W) uint8
+        A raw panorama, column 0 along the heading.
+    size : int
+        The side of the donut image in pixels.
+    lens : Lens or str, default 'panorama'
+        The lens, or the name of one of ``LENSES``.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (size, size) uint8
+        The donut image, heading up; 0 where the lens images nothing.
+    """
     pano = _checks.view("panorama", panorama)
     size = _checks.integer("size", size, minimum=2)
     lens = _lens(lens)
@@ -396,7 +583,22 @@ def polar_elevation(
     size: int, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
 ) -> np.ndarray:
     """Each pixel's elevation (degrees; NaN where the lens images nothing) in a (size, size)
-    donut image made through ``lens`` of a panorama covering ``elevation_deg``."""
+    donut image made through ``lens`` of a panorama covering ``elevation_deg``.
+
+    Parameters
+    ----------
+    size : int
+        The side of the donut image in pixels.
+    lens : Lens or str
+        The lens, or the name of one of ``LENSES``.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (size, size) float64
+        Each pixel's elevation in degrees, NaN where the lens images nothing.
+    """
     size = _checks.integer("size", size, minimum=2)
     offset = np.arange(size) + 0.5 - size / 2
     rho = np.hypot(offset[None, :], offset[:, None]) / (size / 2) / _lens(lens).donut_radius
@@ -420,7 +622,22 @@ def band_from_panorama(
     panorama: ArrayLike, *, lens: "Lens | str", elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
 ) -> np.ndarray:
     """The rows of a raw panorama covering ``elevation_deg`` that fall in the lens's band, as
-    a cylindrical image (rows linear in elevation, the panorama's own row spacing)."""
+    a cylindrical image (rows linear in elevation, the panorama's own row spacing).
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W) uint8
+        A raw panorama.
+    lens : Lens or str
+        The lens, or the name of one of ``LENSES``.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, uint8
+        The rows inside the lens's band, top row first.
+    """
     pano = _checks.view("panorama", panorama)
     plo, phi = (float(v) for v in elevation_deg)
     lo, hi = _lens(lens).band((plo, phi))
@@ -436,7 +653,20 @@ def band_from_panorama(
 
 def turn_panorama(panorama: ArrayLike, turn_deg: float) -> np.ndarray:
     """The raw panorama after the agent turns right by ``turn_deg``: a circular column shift,
-    exact for whole columns and linearly interpolated between them otherwise."""
+    exact for whole columns and linearly interpolated between them otherwise.
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W)
+        A raw panorama.
+    turn_deg : float
+        The turn in degrees, right positive.
+
+    Returns
+    -------
+    numpy.ndarray
+        The panorama the agent sees after the turn.
+    """
     pano = _checks.view("panorama", panorama)
     shift = turn_deg / 360.0 * pano.shape[1]
     whole = int(np.floor(shift))
@@ -457,7 +687,24 @@ def view_from_panorama(
 ) -> np.ndarray:
     """The (N, N) view a sensor with ``config`` makes of a raw panorama covering
     ``elevation_deg`` after turning right by ``turn_deg`` (the full-resolution panorama is
-    turned first, then imaged through the lens and preprocessed)."""
+    turned first, then imaged through the lens and preprocessed).
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W) uint8
+        A raw panorama.
+    config : SensorConfig
+        The sensor: resolution, gray levels, geometry, lens, equalisation and filter.
+    turn_deg : float, default 0.0
+        The agent's turn before the view is made, degrees right.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (N, N) uint8
+        The view.
+    """
     image = _camera_image(panorama, config, turn_deg, elevation_deg)
     return preprocess(
         image,
@@ -484,7 +731,22 @@ def _camera_image(
 def views_from_panoramas(
     panoramas: ArrayLike, config: SensorConfig, *, elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG
 ) -> np.ndarray:
-    """A stack of views, one per raw panorama in ``panoramas`` (n, H, W) covering ``elevation_deg``."""
+    """A stack of views, one per raw panorama in ``panoramas`` (n, H, W) covering ``elevation_deg``.
+
+    Parameters
+    ----------
+    panoramas : array_like, (n, H, W) uint8
+        Raw panoramas.
+    config : SensorConfig
+        The sensor: resolution, gray levels, geometry, lens, equalisation and filter.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (n, N, N) uint8
+        One view per panorama.
+    """
     return views_at_resolutions(panoramas, config, [config.resolution], elevation_deg=elevation_deg)[config.resolution]
 
 
@@ -497,7 +759,24 @@ def views_at_resolutions(
 ) -> dict[int, np.ndarray]:
     """``views_from_panoramas`` at each of ``resolutions`` (``config``'s own resolution aside),
     as a dict N -> (n, N, N). The same views, for less: each panorama is imaged through the
-    lens and equalised once, since equalisation comes before pixelation and does not depend on N."""
+    lens and equalised once, since equalisation comes before pixelation and does not depend on N.
+
+    Parameters
+    ----------
+    panoramas : array_like, (n, H, W) uint8
+        Raw panoramas.
+    config : SensorConfig
+        The sensor: resolution, gray levels, geometry, lens, equalisation and filter.
+    resolutions : sequence of int
+        The sides N to make views at.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    dict of int to numpy.ndarray
+        For each N, the (n, N, N) uint8 views.
+    """
     stack = _checks.views("panoramas", panoramas)
     configs = {}
     for n in resolutions:
@@ -542,7 +821,24 @@ def turned_views(
     4 N) and turned there, bilinearly about its centre; a cylindrical one is shifted by the
     turn's fraction of its full width, linearly between columns; then each is area-averaged
     to N and quantised. Turn 0 is ``view_from_panorama`` exactly, and a turn by a multiple of
-    90 degrees (polar) or of 360 / width (cylindrical) is the paper's rotation of that view."""
+    90 degrees (polar) or of 360 / width (cylindrical) is the paper's rotation of that view.
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W) uint8
+        A raw panorama.
+    config : SensorConfig
+        The sensor: resolution, gray levels, geometry, lens, equalisation and filter.
+    angles_deg : array_like
+        The turns in degrees, right positive.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (len(angles), N, N) uint8
+        The views a turning camera makes.
+    """
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     if not np.isfinite(angles).all():
         raise ValueError("angles_deg must be finite")
@@ -591,7 +887,24 @@ def sensor_rotations(
     elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
 ) -> np.ndarray:
     """Views of one raw panorama after turning right by each angle (``sensor`` rotation mode):
-    (len(angles), N, N), what a turning agent really sees."""
+    (len(angles), N, N), what a turning agent really sees.
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W) uint8
+        A raw panorama.
+    config : SensorConfig
+        The sensor: resolution, gray levels, geometry, lens, equalisation and filter.
+    angles_deg : array_like
+        The turns in degrees, right positive.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (len(angles), N, N) uint8
+        The views after each turn.
+    """
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     return np.stack(
         [view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg) for a in angles]

@@ -1,4 +1,5 @@
-"""The README's example for users with their own images runs as written."""
+"""The README's and the documentation's examples run as written, and the documentation builds
+with warnings as errors."""
 
 import re
 from pathlib import Path
@@ -13,10 +14,20 @@ from sim.synthetic import BoxRoom
 from worlds.mjcf import to_mjcf
 
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_readme_example_runs_and_says_what_it_prints(capsys):
+    readme = (ROOT / "README.md").read_text()
+    code = re.search(r"```python\n(.*?)```", readme, re.S).group(1)
+    exec(compile(code, "README.md", "exec"), {})
+    assert capsys.readouterr().out.strip() == "2 330.0"
+    assert len(readme.splitlines()) <= 200
+
+
 def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    section = readme.split("## Use the core with your own images", 1)[1]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    page = (ROOT / "docs" / "own-images.md").read_text()
+    code = re.search(r"```python\n(.*?)```", page, re.S).group(1)
     folder = tmp_path / "my_images"
     folder.mkdir()
     room = BoxRoom(width=2.0, depth=2.0, seed=1)
@@ -25,7 +36,7 @@ def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
         cv2.imwrite(str(folder / f"view_{k:02d}.png"), polar)
     monkeypatch.chdir(tmp_path)
     names: dict = {}
-    exec(compile(code, "README.md", "exec"), names)
+    exec(compile(code, "own-images.md", "exec"), names)
     out = capsys.readouterr().out
     assert "most distinctive view: view_" in out and "RIDF p50 = " in out
     # the example's defaults are the pipeline's: its views equal views made with SensorConfig's settings
@@ -40,14 +51,13 @@ def test_own_images_example_runs(tmp_path, monkeypatch, capsys):
 
 def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
     pytest.importorskip("mujoco")
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    section = readme.split("## Write your own world", 1)[1].split("\n## ", 1)[0]
+    section = (ROOT / "docs" / "own-world.md").read_text()
     spec = re.search(r"```toml\n(.*?)```", section, re.S).group(1)
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     (tmp_path / "my_corridor.toml").write_text(spec)
     monkeypatch.chdir(tmp_path)
     scope = {}
-    exec(compile(code, "README.md", "exec"), scope)
+    exec(compile(code, "own-world.md", "exec"), scope)
     assert "240 survey nodes" in capsys.readouterr().out
     import mujoco
 
@@ -62,17 +72,16 @@ def test_sweep_spec_example_is_a_valid_sweep():
 
     from sim.sweepspec import sweep_from_dict
 
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    section = readme.split("## Sweeps:", 1)[1].split("\n## ", 1)[0]
+    section = (ROOT / "docs" / "sweeps.md").read_text()
     spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
-    full, quick = sweep_from_dict(spec, source="README.md"), sweep_from_dict(spec, source="README.md", quick=True)
+    full, quick = sweep_from_dict(spec, source="sweeps.md"), sweep_from_dict(spec, source="sweeps.md", quick=True)
     assert full.n_runs() == 3 * 3 * 2 * 2 * 2 and quick.clutter == (0.0, 1.0)
 
 
 def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():
     from sim.sweepcell import COLUMNS, DESCRIPTIONS
 
-    text = (Path(__file__).resolve().parents[1] / "docs" / "DESIGN.md").read_text()
+    text = (ROOT / "docs" / "DESIGN.md").read_text()
     for column in COLUMNS:
         meaning, unit = DESCRIPTIONS[column]
         assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
