@@ -221,48 +221,83 @@ def _table(chosen, results: dict) -> list[dict]:
     rows = []
     for spec in chosen:
         record = results[spec.name]
+        # A figure of the paper run at our quick scale is not the paper's experiment: its numbers
+        # are shown with their scale, and no claim is judged from them.
+        judged = spec.study or not record.get("quick")
         for row in spec.rows:
             value = _get(record, row.path)
             verdict = None
-            if row.holds is not None:
+            if row.holds is not None and judged:
                 try:
                     verdict = bool(row.holds(_stringkeys(record)))
                 except (KeyError, TypeError):
                     verdict = None  # not measured at this scale
+            total = _get(record, row.of) if isinstance(row.of, str) else row.of
+            if callable(total):
+                total = total(_stringkeys(record))
             rows.append(
                 {
                     "experiment": spec.name,
-                    "quantity": row.label + _scale(record),
-                    "paper": row.paper,
-                    "ours": _fmt(value),
+                    "quantity": row.label,
+                    "paper": _rate(row.paper, row.paper_of),
+                    "ours": _rate(value, total) + ("" if judged or value is None else _scale(record)),
                     "value": value,
                     "source": f"{spec.name}/results.json:{row.path}",
                     "claim": row.claim or "",
                     "holds": verdict,
+                    "judged": judged,
                 }
             )
     return rows
 
 
+def wilson_interval(successes: int, total: int, *, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a binomial proportion (95 % by default), as shares."""
+    if total <= 0:
+        raise ValueError(f"total={total!r} must be a whole number >= 1")
+    p = successes / total
+    centre = (p + z * z / (2 * total)) / (1 + z * z / total)
+    half = z * ((p * (1 - p) / total + z * z / (4 * total * total)) ** 0.5) / (1 + z * z / total)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _rate(value, total) -> str:
+    """A count as a rate of its total, with its 95 % interval; anything else as it is."""
+    count = value
+    if isinstance(value, str):
+        try:
+            count = int(value)
+        except ValueError:
+            return value
+    if total is None or isinstance(count, bool) or not isinstance(count, int) or not isinstance(total, int):
+        return _fmt(value)
+    low, high = wilson_interval(count, total)
+    return f"{count} of {total} = {count / total:.0%} (95 % CI {low:.0%}-{high:.0%})"
+
+
 def _scale(record: dict) -> str:
-    """What a row was measured at when that is not the paper's scale (the quick run's smaller
-    sensor or fewer starts), so that a number is never read against the paper's as a like."""
+    """What a row was measured at where that is not the paper's scale (the quick run's smaller
+    sensor or fewer starts; a row that names its resolution was measured at it), said in the
+    same cell as the number."""
     options = record.get("options") or {}
     notes = []
-    if record.get("quick") and isinstance(options.get("resolution"), int):
+    if isinstance(options.get("resolution"), int):
         notes.append(f"{options['resolution']}x{options['resolution']}")
-    if record.get("quick") and isinstance(options.get("starts"), int):
+    if isinstance(options.get("starts"), int):
         notes.append(f"{options['starts']} starts")
-    return f" (ours at {', '.join(notes)})" if notes else ""
+    return f" (ours at quick scale{': ' + ', '.join(notes) if notes else ''})"
 
 
 def _tally(rows: list[dict]) -> str:
     claims = [r for r in rows if r["claim"]]
     held = sum(r["holds"] is True for r in claims)
     failed = sum(r["holds"] is False for r in claims)
+    unjudged = sum(not r["judged"] for r in claims)
+    absent = len(claims) - held - failed - unjudged
     return (
-        f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, {failed} do not hold and "
-        f"{len(claims) - held - failed} are not measured at this scale."
+        f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, {failed} do not hold, "
+        f"{unjudged} are not judged at this scale (a quick run's numbers are not the paper's experiment) and "
+        f"{absent} are not measured."
     )
 
 
@@ -276,8 +311,10 @@ def _stringkeys(value):
 def _verdict(row: dict) -> str:
     if not row["claim"]:
         return "-"
+    if not row["judged"]:
+        return f"{row['claim']}: not judged at this scale"
     if row["holds"] is None:
-        return f"{row['claim']}: not measured at this scale"
+        return f"{row['claim']}: not measured"
     return f"{row['claim']}: **{'holds' if row['holds'] else 'does not hold'}**"
 
 
@@ -351,7 +388,16 @@ def paper_page(out_dir) -> str:
         for r in rows
     ]
     for spec in chosen:
-        lines += ["", f"## {spec.name}", "", f"Paper's claim: {spec.claim}", "", "```text", _summary(out, spec.name), "```"]
+        lines += [
+            "",
+            f"## {spec.name}",
+            "",
+            f"Paper's claim: {spec.claim}",
+            "",
+            "```text",
+            _summary(out, spec.name),
+            "```",
+        ]
     return "\n".join(lines) + "\n"
 
 

@@ -390,8 +390,15 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     assert (tmp_path / "report.html").read_text().startswith("<!doctype html>")
     claims = [r for r in first["rows"] if r["claim"]]
     held = sum(r["holds"] is True for r in claims)
+    # A quick run judges none of the paper's claims: its figures are not the paper's experiments.
+    unjudged = [r for r in claims if not r["judged"]]
+    assert unjudged and all(r["holds"] is None and r["experiment"].startswith("fig") for r in unjudged)
     assert f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, " in report
-    assert "(ours at 10x10)" in report and "(ours at 8 starts)" in report  # the quick scale, said where it differs
+    assert f"{len(unjudged)} are not judged at this scale" in report
+    assert "not judged at this scale" in report and "**does not hold**" not in report
+    # The scale is said in the cell of the number; rates stand beside rates.
+    assert "(ours at quick scale: 20x20)" in report and "(ours at quick scale: 8 starts)" in report
+    assert "| successes, 10x10 | 39 of 56 = 70% (95 % CI 57%-80%) | " in report
     # Every number in the table comes from the result file its row cites.
     cited = re.findall(
         r"^\| (\w+) \| [^|]+ \| [^|]+ \| ([^|]+) \| [^|]+ \| `(\w+)/results\.json:([\w./]+)` \|$", report, re.M

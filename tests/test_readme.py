@@ -13,7 +13,6 @@ import worlds
 from sim.synthetic import BoxRoom
 from worlds.mjcf import to_mjcf
 
-
 ROOT = Path(__file__).resolve().parents[1]
 
 

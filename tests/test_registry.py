@@ -205,3 +205,18 @@ def test_render_options_refuse_bad_values_naming_them(field, value, words):
 
     with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)")):
         RenderOptions(**{field: value})
+
+
+def test_a_count_is_reported_as_a_rate_with_its_interval():
+    from sim.reproduce import _rate, wilson_interval
+
+    low, high = wilson_interval(4, 8)
+    assert (round(low, 3), round(high, 3)) == (0.215, 0.785)  # Wilson's 95 % interval of 4 in 8
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+    assert _rate(4, 8) == "4 of 8 = 50% (95 % CI 22%-78%)"
+    assert _rate("39", 56) == "39 of 56 = 70% (95 % CI 57%-80%)"  # the paper's count, from its text
+    assert _rate("~1.2e4", None) == "~1.2e4" and _rate(0.5, 8) == "0.5"
+    with pytest.raises(ValueError, match="total=0"):
+        wilson_interval(0, 0)
+    with pytest.raises(ValueError, match="paper_of needs of"):
+        Row("x", "x", "39", paper_of=56)

@@ -94,15 +94,17 @@ SPEC = Experiment(
     claim="A simple route is recovered from most of 56 start points at every resolution.",
     quick={"resolutions": (10, 20), "starts": 8},
     rows=(
-        Row("successes of 56, 10x10", "successes/10", "39"),
-        Row("successes of 56, 20x20", "successes/20", "40"),
-        Row("successes of 56, 40x40", "successes/40", "35"),
+        Row("successes, 10x10", "successes/10", "39", of="starts", paper_of=56),
+        Row("successes, 20x20", "successes/20", "40", of="starts", paper_of=56),
+        Row("successes, 40x40", "successes/40", "35", of="starts", paper_of=56),
         Row(
-            "successes of 56, 80x80",
+            "successes, 80x80",
             "successes/80",
             "34",
             "most starts succeed at every resolution",
             lambda r: all(v > r["starts"] / 2 for v in r["successes"].values()),
+            of="starts",
+            paper_of=56,
         ),
     ),
 )

@@ -107,6 +107,10 @@ def run(
     return {"per_resolution": per_n, "per_interval": per_interval, "runs": len(rows), "lines": lines}
 
 
+def _runs_per_resolution(record: dict) -> int:
+    return record["runs"] // len(record["per_resolution"])
+
+
 SPEC = Experiment(
     name="fig8",
     run=run,
@@ -114,10 +118,10 @@ SPEC = Experiment(
     claim="A complex 'ou' route is recapitulated in some settings; none succeed at a 4 degree interval.",
     quick={"resolutions": (10,), "intervals": (2, 4), "divisors": (2, 4)},
     rows=(
-        Row("successes, 10x10 (of 20)", "per_resolution/10", "5"),
-        Row("successes, 20x20 (of 20)", "per_resolution/20", "6"),
-        Row("successes, 40x40 (of 20)", "per_resolution/40", "4"),
-        Row("successes, 80x80 (of 20)", "per_resolution/80", "6"),
+        Row("successes, 10x10", "per_resolution/10", "5", of=_runs_per_resolution, paper_of=20),
+        Row("successes, 20x20", "per_resolution/20", "6", of=_runs_per_resolution, paper_of=20),
+        Row("successes, 40x40", "per_resolution/40", "4", of=_runs_per_resolution, paper_of=20),
+        Row("successes, 80x80", "per_resolution/80", "6", of=_runs_per_resolution, paper_of=20),
         Row(
             "successes at a 4 degree interval",
             "per_interval/4",

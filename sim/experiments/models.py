@@ -231,10 +231,22 @@ SPEC = Experiment(
     study=True,
     quick={"resolutions": (20,), "starts": 4, "corridor_frames": 12, "max_steps": 300},
     rows=(
-        Row("Fig 7 route, perfect memory, 20x20: successes", "models/perfect_memory/20/fig7_successes", "-"),
-        Row("Fig 7 route, InfoMax, 20x20: successes", "models/infomax/20/fig7_successes", "-"),
-        Row("Fig 7 route, mushroom body, 20x20: successes", "models/mushroom_body/20/fig7_successes", "-"),
-        Row("rearranged lab, perfect memory, 20x20: successes", "models/perfect_memory/20/rearranged_successes", "-"),
-        Row("rearranged lab, sequence memory, 20x20: successes", "models/sequence_memory/20/rearranged_successes", "-"),
+        Row(
+            "Fig 7 route, perfect memory, 20x20: successes", "models/perfect_memory/20/fig7_successes", "-", of="starts"
+        ),
+        Row("Fig 7 route, InfoMax, 20x20: successes", "models/infomax/20/fig7_successes", "-", of="starts"),
+        Row("Fig 7 route, mushroom body, 20x20: successes", "models/mushroom_body/20/fig7_successes", "-", of="starts"),
+        Row(
+            "rearranged lab, perfect memory, 20x20: successes",
+            "models/perfect_memory/20/rearranged_successes",
+            "-",
+            of="starts",
+        ),
+        Row(
+            "rearranged lab, sequence memory, 20x20: successes",
+            "models/sequence_memory/20/rearranged_successes",
+            "-",
+            of="starts",
+        ),
     ),
 )

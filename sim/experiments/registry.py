@@ -42,17 +42,24 @@ BUILTIN = (
 class Row:
     """One line of the report's table: a number from the experiment's results.json (``path``,
     keys joined by ``/``) beside the paper's value, and optionally the paper's qualitative
-    ``claim`` with ``holds(record) -> bool`` saying whether ours bears it out."""
+    ``claim`` with ``holds(record) -> bool`` saying whether ours bears it out. A count of
+    successes names what it is out of, ``of`` (a path in the results, a number, or a function of
+    the results) and
+    ``paper_of`` (the paper's), so that the report sets a rate beside a rate."""
 
     label: str
     path: str
     paper: str
     claim: str | None = None
     holds: Callable[[dict], bool] | None = None
+    of: str | int | Callable[[dict], int] | None = None
+    paper_of: int | None = None
 
     def __post_init__(self):
         if (self.claim is None) != (self.holds is None):
             raise ValueError(f"row {self.label!r}: give both claim and holds, or neither")
+        if self.paper_of is not None and self.of is None:
+            raise ValueError(f"row {self.label!r}: paper_of needs of, what our count is out of")
 
 
 @dataclasses.dataclass(frozen=True)
