@@ -265,7 +265,7 @@ def test_a_final_write_killed_part_way_leaves_no_temporary_after_the_rerun(tmp_p
 
 
 def test_a_second_writer_of_the_same_output_is_refused(tmp_path):
-    from sim.render.survey import OutputLockedError, _output_lock
+    from sim.render.jobs import OutputLockedError, _output_lock
 
     out = tmp_path / "s.h5"
     with _output_lock(out):
@@ -479,7 +479,7 @@ def test_a_full_disk_while_rendering_fails_in_one_line_and_resumes_cleanly(small
     # a chunk cut short (as a crash mid-write would leave it) is rendered again, not trusted
     chunk = sorted(partial.glob("chunk_*.npz"))[0]
     chunk.write_bytes(chunk.read_bytes()[:100])
-    from sim.render.survey import _chunk_ok
+    from sim.render.jobs import _chunk_ok
 
     assert not _chunk_ok(chunk, 16) and not chunk.exists()
 
@@ -581,7 +581,7 @@ def test_a_survey_record_leaves_mujoco_unimported():
     # A survey's parent process records mujoco's version; importing mujoco for it would bind the
     # process to GL's default platform before a study rendering in that process chooses one.
     code = (
-        "import sys; from sim.render.survey import _versions; v = _versions(); "
+        "import sys; from sim.render.jobs import _versions; v = _versions(); "
         "assert 'mujoco' not in sys.modules, 'mujoco imported'; print(v['mujoco'])"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)

@@ -1,0 +1,465 @@
+"""Rendering many poses into a landscape file by worker processes: chunks, retries, resume and
+the one-writer lock.
+
+Work is split into chunks rendered by worker processes (each owns one renderer and one GL
+context, single-threaded rasteriser, so parallelism is by process). Every finished chunk is
+saved atomically in ``FILE.partial/``, compressed as the file stores it; a run that is killed
+and started again renders only the missing chunks, and the final file is byte-identical to an
+uninterrupted run. The parent hands each worker one chunk at a time, so a worker that dies or
+hangs costs only its own chunk: that chunk is given to a fresh worker, up to ``MAX_ATTEMPTS``
+times, and then the job fails naming the chunk and how its worker ended.
+"""
+
+from __future__ import annotations
+
+import collections
+import contextlib
+import fcntl
+import functools
+import hashlib
+import io
+import json
+import logging
+import multiprocessing
+import multiprocessing.connection
+import os
+import shutil
+import signal
+import sys
+import threading
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from scenefam.errors import ScenefamError
+from sim.io.files import write_json
+from sim.io.landscape_file import DeflatedPanoramas, deflate_panoramas, write_landscape
+from sim.render.camera import PanoramaCamera
+from worlds.spec import World
+
+CHUNK = 16
+MAX_OUTPUT_BYTES = 16 * 2**30  # one survey's or trajectory's panoramas, before any is rendered
+MAX_ATTEMPTS = 3  # renders of one chunk (the first and two retries) before the survey fails
+CHUNK_TIMEOUT_S = 600.0  # a worker silent this long on one chunk is taken for hung and killed
+
+
+class RenderWorkerError(ScenefamError, RuntimeError):
+    """A render worker could not start, or a chunk's workers kept dying or hanging."""
+
+
+def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_name: str, partial: str) -> None:
+    """A render worker: build one renderer, then render the chunks the parent sends until None."""
+    os.environ["LP_NUM_THREADS"] = "0"  # rasterise in the calling thread: one core per worker, no hand-off
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    try:
+        from sim.render import make_renderer
+
+        renderer = make_renderer(world, renderer_name, camera=camera, gl=gl)
+    except Exception as exc:
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+        return
+    with renderer:
+        conn.send(("ready", None))
+        while (task := conn.recv()) is not None:
+            index, poses = task
+            try:
+                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npz")
+            except Exception as exc:  # a full disk, a renderer error: the same again on a retry
+                conn.send(("failed", f"{type(exc).__name__}: {exc}"))
+                return
+            conn.send(("done", index))
+
+
+def _render_chunk(renderer, poses, target: Path) -> None:
+    """Render one chunk's poses into ``target`` (.npz, by rename; nothing left on failure),
+    compressed as the landscape file stores them, so the parent only copies the bytes."""
+    tmp = target.with_suffix(".tmp.npz")
+    try:
+        out = np.stack(
+            [renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses]
+        )
+        deflated = deflate_panoramas(out)
+        buffer = io.BytesIO()
+        np.savez(
+            buffer,
+            shape=np.array(deflated.shape),
+            sizes=np.array([len(c) for c in deflated.chunks], np.int64),
+            data=np.frombuffer(b"".join(deflated.chunks), np.uint8),
+        )
+        with open(tmp, "wb") as fh:  # plain writes: a full disk is an OSError with its errno
+            fh.write(buffer.getbuffer())
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _load_chunk(path: Path) -> DeflatedPanoramas:
+    # The file is opened here: np.load leaves a file it opened itself open when it is no zip.
+    with open(path, "rb") as fh, np.load(fh) as saved:
+        shape, sizes, data = tuple(int(v) for v in saved["shape"]), saved["sizes"], saved["data"].tobytes()
+    if len(sizes) != shape[0] or int(sizes.sum()) != len(data):
+        raise ValueError(f"{path}: {len(sizes)} sizes for {shape[0]} panoramas, {len(data)} bytes for {sizes.sum()}")
+    ends = np.cumsum(sizes)
+    return DeflatedPanoramas(shape, tuple(data[e - n : e] for e, n in zip(ends.tolist(), sizes.tolist())))
+
+
+_HERE = threading.Lock()  # one in-process render at a time: a GL context per process, not per thread
+
+
+def _render_here(todo: list, args: tuple, on_done) -> None:
+    """Render every chunk of ``todo`` in this process, one renderer for all of them: for a
+    daemonic process (a Dask worker as ``dask worker`` or a cluster manager starts it), which
+    may not start render processes of its own."""
+    from sim.render import make_renderer
+
+    world, camera, gl, renderer_name, partial = args
+    os.environ.setdefault("LP_NUM_THREADS", "0")  # rasterise in the calling thread
+    with _HERE, make_renderer(world, renderer_name, camera=camera, gl=gl) as renderer:
+        for index, poses in todo:
+            try:
+                _render_chunk(renderer, poses, Path(partial) / f"chunk_{index:06d}.npz")
+            except Exception as exc:
+                raise RenderWorkerError(
+                    f"chunk {index} (poses {index * CHUNK}..{index * CHUNK + len(poses) - 1}) failed: "
+                    f"{type(exc).__name__}: {exc}"
+                ) from exc
+            on_done(index)
+
+
+def _ending(exitcode: int | None, hung: bool) -> str:
+    if hung:
+        return f"hung (no answer in {CHUNK_TIMEOUT_S:g} s; killed)"
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"killed by signal {-exitcode}"
+    return f"exited with code {exitcode}"
+
+
+def _render_chunks(todo: list, n_workers: int, args: tuple, on_done) -> None:
+    """Render every (index, poses) chunk of ``todo`` on up to ``n_workers`` processes."""
+    context = multiprocessing.get_context("spawn")
+    queue = collections.deque(index for index, _ in todo)
+    poses = dict(todo)
+    attempts = collections.Counter()
+    idle_deaths = [0]
+    workers = {}  # connection -> [process, chunk index or None, time the chunk was sent]
+
+    def start():
+        parent, child = context.Pipe()
+        proc = context.Process(target=_worker_main, args=(child, *args), daemon=True)
+        proc.start()
+        child.close()
+        workers[parent] = [proc, None, None]
+
+    def name(index):
+        return f"chunk {index} (poses {index * CHUNK}..{index * CHUNK + len(poses[index]) - 1})"
+
+    def give(conn):
+        state = workers[conn]
+        index = queue.popleft() if queue else None
+        state[1:] = [index, time.monotonic() if index is not None else None]
+        if index is not None:
+            attempts[index] += 1
+        try:
+            conn.send(None if index is None else (index, poses[index]))
+        except OSError:  # it died since its last message: the chunk goes back, as for any death
+            lost(conn)
+
+    def lost(conn, hung=False):
+        proc, index, _ = workers.pop(conn)
+        if hung:
+            proc.kill()
+        proc.join(5)
+        conn.close()
+        if index is None:  # died starting up, or between chunks
+            idle_deaths[0] += 1
+            if idle_deaths[0] > MAX_ATTEMPTS * n_workers:
+                raise RenderWorkerError(
+                    f"render workers keep dying before they render anything; the last one "
+                    f"{_ending(proc.exitcode, hung)}"
+                )
+            if queue and len(workers) < n_workers:
+                start()
+            return
+        if attempts[index] >= MAX_ATTEMPTS:
+            raise RenderWorkerError(
+                f"{name(index)} failed {attempts[index]} times; its last worker {_ending(proc.exitcode, hung)}"
+            )
+        queue.appendleft(index)
+        start()
+
+    try:
+        for _ in range(min(n_workers, len(queue))):
+            start()
+        while workers:
+            now = time.monotonic()
+            for conn, (proc, index, since) in list(workers.items()):
+                if index is not None and now - since > CHUNK_TIMEOUT_S:
+                    lost(conn, hung=True)
+            ready = multiprocessing.connection.wait(list(workers), timeout=1.0)
+            for conn in ready:
+                if conn not in workers:
+                    continue
+                try:
+                    kind, value = conn.recv()
+                except (EOFError, ConnectionError):
+                    lost(conn)
+                    continue
+                if kind == "error":
+                    raise RenderWorkerError(f"a render worker could not start: {value}")
+                if kind == "failed":
+                    raise RenderWorkerError(f"{name(workers[conn][1])} failed: {value}")
+                if kind == "done":
+                    on_done(value)
+                give(conn)
+                if conn in workers and workers[conn][1] is None:  # told to stop: let it exit
+                    proc = workers.pop(conn)[0]
+                    proc.join(5)
+                    conn.close()
+    finally:
+        for conn, (proc, _, _) in workers.items():
+            proc.kill()
+            proc.join(5)
+            conn.close()
+
+
+def _versions() -> dict:
+    from importlib.metadata import version
+
+    import scenefam
+
+    # Read from the installed metadata: importing mujoco here would bind this process to its
+    # default GL platform before a study that renders in it chooses one (sim.render.gl).
+    return {
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "mujoco": version("mujoco"),
+        "h5py": version("h5py"),
+        "scenefam": scenefam.__version__,
+    }
+
+
+def render_poses(
+    world: World,
+    nodes: dict,
+    out_path,
+    *,
+    kind: str,
+    camera: PanoramaCamera = PanoramaCamera(),
+    gl: str = "auto",
+    renderer: str = "mujoco",
+    workers: int | None = None,
+    progress: bool = True,
+    extra_metadata: dict | None = None,
+    restart: bool = False,
+    force_workers: bool = False,
+    wait_for_writer: bool = False,
+) -> Path:
+    """Render the panorama of every row of ``nodes`` (columns of COLUMNS) into ``out_path``;
+    optional columns ``rig_x``, ``rig_y`` place the survey rig (``worlds.rig``; NaN: none).
+
+    Finished chunks are kept in ``OUT.partial/`` for a resume; a ``.partial/`` left by a
+    different job is refused, saying what differs, unless ``restart`` discards it. One writer
+    at a time: a second job on the same output is refused while the first holds its lock, or
+    with ``wait_for_writer`` waits for it and takes its file where it is the same job.
+    ``workers`` above the cores are capped at them unless ``force_workers``."""
+    from sim.render import check_renderer
+    from sim.render.gl import check_gl
+
+    out_path = Path(out_path)
+    check_gl(gl)
+    check_renderer(renderer)
+    cores = os.cpu_count() or 1
+    workers = cores if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers={workers!r} must be a whole number >= 1")
+    if workers > cores and not force_workers:  # each renders on one core: more only share them and cost memory
+        logging.getLogger(__name__).warning("workers=%d capped at the %d cores", workers, cores)
+        workers = cores
+    size = len(nodes["x"]) * camera.width * camera.height
+    if size > MAX_OUTPUT_BYTES:
+        raise ValueError(
+            f"{len(nodes['x']):,} panoramas of {camera.width} x {camera.height} make {size / 2**30:.1f} GiB, above "
+            f"the limit {MAX_OUTPUT_BYTES / 2**30:.0f} GiB (sim.render.jobs.MAX_OUTPUT_BYTES); fewer nodes or a "
+            "smaller camera"
+        )
+    no_rig = np.full(len(nodes["x"]), np.nan)
+    poses = np.column_stack(
+        [nodes["x"], nodes["y"], nodes["z"], nodes["heading"], nodes.get("rig_x", no_rig), nodes.get("rig_y", no_rig)]
+    ).astype(np.float64)
+    chunks = [(i, poses[s : s + CHUNK]) for i, s in enumerate(range(0, len(poses), CHUNK))]
+    job = {
+        "world": world.spec_hash(),
+        "camera": camera.to_dict(),
+        "gl": gl,
+        "backend": renderer,
+        "kind": kind,
+        "code": render_code_digest(),
+    }
+    key = hashlib.sha256(json.dumps(job, sort_keys=True).encode() + poses.tobytes()).hexdigest()
+    if out_path.exists() and _existing_job(out_path) == key:
+        return out_path  # already rendered by the same job: nothing to do
+    partial = out_path.with_name(out_path.name + ".partial")
+    with _output_lock(out_path, wait=wait_for_writer):
+        if out_path.exists() and _existing_job(out_path) == key:
+            return out_path  # written by the job this one waited for
+        for stale in out_path.parent.glob(f".{out_path.name}.*"):  # a final write killed part-way
+            stale.unlink()
+        fresh = _prepare_partial(partial, key, {**job, "poses": len(poses), "chunks": len(chunks)}, restart)
+        try:
+            _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers, kind, progress)
+        except BaseException:
+            if fresh and not list(partial.glob("chunk_*.npz")):
+                shutil.rmtree(partial, ignore_errors=True)  # failed before rendering anything: leave nothing
+            raise
+        _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata)
+    return out_path
+
+
+class OutputLockedError(ScenefamError, RuntimeError):
+    """Another job is writing the same output."""
+
+
+@contextlib.contextmanager
+def _output_lock(out_path: Path, *, wait: bool = False):
+    lock_path = out_path.with_name(out_path.name + ".lock")
+    lock_path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "another process"
+            raise OutputLockedError(
+                f"{out_path} is being written by another job (pid {holder}); wait for it, or choose another output"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        try:
+            yield
+        finally:
+            os.unlink(lock_path)
+    finally:
+        os.close(fd)
+
+
+def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
+    """Make or check ``partial``; True when this call made it."""
+    stamp = partial / "job.json"
+    if partial.exists():
+        try:
+            previous = json.loads(stamp.read_text())
+        except (OSError, ValueError):
+            previous = None  # missing or unreadable (a disk that filled while it was made)
+        if previous is not None and previous.get("key") == key:
+            return False
+        if previous is None and not restart:
+            raise ValueError(
+                f"{partial} holds partial results whose record {stamp.name} cannot be read; "
+                "--restart discards them, or choose another output"
+            )
+        previous = previous or {}
+        if not restart:
+            differs = [
+                f"{k}: {previous.get('job', {}).get(k)!r} then, {v!r} now"
+                for k, v in job.items()
+                if previous.get("job", {}).get(k) != v
+            ] or ["the poses"]
+            raise ValueError(
+                f"{partial} holds partial results of a different job ({'; '.join(differs)}); "
+                "--restart discards them, or choose another output"
+            )
+        shutil.rmtree(partial)
+    partial.mkdir(parents=True)
+    write_json(stamp, {"key": key, "job": job})  # by rename: a stamp is whole or absent
+    return True
+
+
+def _render_missing(partial, chunks, poses, world, camera, gl, renderer, workers, kind, progress) -> None:
+    from tqdm import tqdm
+
+    todo = [c for c in chunks if not _chunk_ok(partial / f"chunk_{c[0]:06d}.npz", len(c[1]))]
+    if todo:
+        bar = tqdm(
+            total=len(poses),
+            initial=len(poses) - sum(len(c[1]) for c in todo),
+            unit="pano",
+            desc=f"{kind} {world.name}",
+            disable=not progress,
+        )
+        sizes = {i: len(p) for i, p in chunks}
+        args = (world, camera, gl, renderer, str(partial))
+        try:
+            if multiprocessing.current_process().daemon:  # no children allowed: render here
+                _render_here(todo, args, lambda index: bar.update(sizes[index]))
+            else:
+                _render_chunks(todo, workers, args, lambda index: bar.update(sizes[index]))
+        finally:
+            bar.close()
+
+
+def _chunk_ok(path: Path, rows: int) -> bool:
+    """Whether a saved chunk is whole; a truncated one (a full disk, a crash) is removed."""
+    if not path.exists():
+        return False
+    try:
+        if _load_chunk(path).shape[0] == rows:
+            return True
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile):
+        pass
+    path.unlink()
+    return False
+
+
+def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata) -> None:
+    parts = [_load_chunk(partial / f"chunk_{i:06d}.npz") for i, _ in chunks]
+    shape = (sum(p.shape[0] for p in parts), camera.height, camera.width)
+    panoramas = DeflatedPanoramas(shape, tuple(c for p in parts for c in p.chunks))
+    gl_name = _gl_used(gl)
+    metadata = {
+        "world": world.to_dict(),
+        "world_hash": world.spec_hash(),
+        "world_name": world.name,
+        "renderer": renderer,
+        "gl": gl_name,
+        "camera": camera.to_dict(),
+        "versions": _versions(),
+        "job": key,
+        **(extra_metadata or {}),
+    }
+    write_landscape(out_path, panoramas, nodes, kind=kind, metadata=metadata)
+    shutil.rmtree(partial)
+
+
+@functools.cache
+def render_code_digest() -> str:
+    """The code that turns a spec into pixels (``worlds/`` and ``sim/render/``): a landscape
+    rendered by other code is rendered again rather than taken for up to date."""
+    root = Path(__file__).resolve().parents[2]
+    digest = hashlib.sha256()
+    for folder in ("worlds", "sim/render"):
+        for path in sorted((root / folder).glob("*.py")):
+            digest.update(path.relative_to(root).as_posix().encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _existing_job(path: Path) -> str | None:
+    """The job key a complete landscape file was written by, or None if it is unreadable."""
+    from sim.io.landscape_file import LandscapeError, open_landscape
+
+    try:
+        with open_landscape(path) as land:
+            return land.metadata.get("job")
+    except LandscapeError:
+        return None
+
+
+def _gl_used(gl: str) -> str:
+    """The platform the workers used: an explicit name, or what auto resolves to here."""
+    from sim.render.gl import usable_backends
+
+    return gl if gl != "auto" else usable_backends()[0]
