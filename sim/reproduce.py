@@ -71,7 +71,8 @@ def _code_digest() -> str:
     digest = hashlib.sha256()
     for package in ("scenefam", "worlds", "sim"):
         for path in sorted((root / package).rglob("*")):
-            if path.suffix in (".py", ".toml") and path.name not in ("gui.py", "gui_session.py", "cli.py"):
+            interface = path.name in ("gui.py", "gui_session.py") or path.parent.name == "cli"
+            if path.suffix in (".py", ".toml") and not interface:
                 digest.update(path.relative_to(root).as_posix().encode() + path.read_bytes())
     return digest.hexdigest()[:16]
 

@@ -141,14 +141,14 @@ def test_bad_arguments_get_one_line_before_any_work(tmp_path, monkeypatch, capsy
 
 
 def test_user_errors_are_one_line_and_bugs_keep_their_traceback(monkeypatch, capsys):
-    import sim.cli
+    import sim.cli.worlds
     from scenefam import ScenefamError
     from sim.render.survey import OutputLockedError
 
     def locked(args):
         raise OutputLockedError("another job is writing out.h5")
 
-    monkeypatch.setattr(sim.cli, "_cmd_backends", locked)
+    monkeypatch.setattr(sim.cli.worlds, "_cmd_backends", locked)
     assert main(["backends"]) == 2
     assert capsys.readouterr().err == "scenefam: error: another job is writing out.h5\n"
     assert issubclass(OutputLockedError, ScenefamError)
@@ -156,6 +156,6 @@ def test_user_errors_are_one_line_and_bugs_keep_their_traceback(monkeypatch, cap
     def buggy(args):
         raise TypeError("kernel() takes 5 positional arguments but 6 were given")
 
-    monkeypatch.setattr(sim.cli, "_cmd_backends", buggy)
+    monkeypatch.setattr(sim.cli.worlds, "_cmd_backends", buggy)
     with pytest.raises(TypeError, match="positional arguments"):
         main(["backends"])

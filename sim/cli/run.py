@@ -1,0 +1,248 @@
+"""Commands that run the agent live: ``run`` (learn a route by driving it, then recapitulate) and ``gui``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+
+import numpy as np
+
+from sim.cli.common import (
+    _at_heights,
+    _camera,
+    _inside,
+    _model_args,
+    _parse_nodes,
+    _parse_points,
+    _spec_file,
+    _tracker,
+    _world_under,
+)
+from sim.outputs import guard_output
+from sim.render.gl import GL_BACKENDS
+
+
+def _cmd_run(args) -> int:
+    import scenefam
+    import worlds
+    from sim.agents.live_run import RunConfig, run_live, write_run
+
+    given = [
+        f
+        for f, v in (("--route", args.route), ("--route-nodes", args.route_nodes), ("--route-file", args.route_file))
+        if v
+    ]
+    if len(given) != 1:
+        raise ValueError(
+            "give the route one way: --route 'x,y;...' (metres), --route-nodes 'transect,point;...' or "
+            f"--route-file FILE (BoB's .bin or a CSV); got {', '.join(given) or 'none'}"
+        )
+    world = worlds.load_world(args.world)
+    if args.route_file is not None:
+        from sim.io.routes import read_route
+
+        waypoints = read_route(args.route_file)
+        _inside(world, waypoints.xy, "--route-file")
+    elif args.route is not None:
+        waypoints = _parse_points(args.route, "--route")
+        _inside(world, waypoints, "--route")
+    else:
+        if world.survey is None:
+            raise ValueError(f"--route-nodes: {world.name} has no survey lattice to name nodes on; use --route")
+        nodes = _parse_nodes(args.route_nodes, "--route-nodes")
+        if len(nodes) < 2:
+            raise ValueError(f"--route-nodes {args.route_nodes!r} must give at least two 'transect,point' nodes")
+        from sim.render.survey import survey_lattice
+
+        lattice = survey_lattice(world)
+        for t, p in nodes:
+            try:
+                lattice.index(t, p)
+            except ValueError as exc:
+                raise ValueError(f"--route-nodes: {exc} of {world.name}'s survey") from None
+        (ox, oy), pitch = world.survey.origin, world.survey.pitch
+        waypoints = [(round(ox + (p - 1) * pitch, 6), round(oy + (t - 1) * pitch, 6)) for t, p in nodes]
+    try:
+        start = tuple(float(v) for v in args.start.split(","))
+    except ValueError:
+        start = ()
+    if len(start) not in (2, 3) or not all(np.isfinite(start)):
+        raise ValueError(f"--start {args.start!r} must be 'x,y' or 'x,y,heading' (metres, compass degrees)")
+    if args.perturb is not None and args.perturb < 0:
+        raise ValueError(f"--perturb {args.perturb} must be a seed >= 0")
+    if args.run_world and args.perturb is not None:
+        raise ValueError("give --run-world or --perturb, not both")
+    if args.condition and args.perturb is not None:
+        raise ValueError("give --condition or --perturb, not both")
+    run_world = worlds.load_world(args.run_world) if args.run_world else None
+    if args.perturb is not None:
+        from sim.experiments import months_later
+
+        run_world = months_later(world, seed=args.perturb)
+    if args.condition:
+        run_world = _world_under(args, args.run_world) if args.run_world else _world_under(args)
+    world, run_world = _at_heights(world, run_world, args.train_height, args.camera_height)
+    if len(start) == 2:  # face along the route's first leg
+        (xa, ya), (xb, yb) = _first_leg(waypoints)
+        start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
+    sensor = scenefam.SensorConfig(
+        resolution=args.resolution,
+        levels=args.levels,
+        rotation_mode=args.rotation,
+        filter=args.filter,
+        filter_sigma=args.filter_sigma,
+    )
+    tracker = _tracker(args, sensor)
+    try:
+        config = RunConfig(
+            tracker=tracker,
+            step_m=args.step,
+            learn_every_m=args.learn_every,
+            corner_radius_m=args.corner_radius,
+            route_headings=args.route_headings,
+        )
+    except ValueError as exc:
+        flag = {"step_m": "--step", "learn_every_m": "--learn-every", "corner_radius_m": "--corner-radius"}
+        raise ValueError(f"{flag[str(exc).split('=')[0]]}: {exc}") from None
+    specs = [
+        ("world spec", _spec_file(args.world)),
+        ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
+        ("--route-file", args.route_file),
+    ]
+    guard_output("-o", args.output, folder=True, inputs=specs, writes=("run.json", "run_map.png"))
+    guard_output("--video", args.video, folder=False, inputs=specs)
+    result, record = run_live(
+        world,
+        waypoints,
+        start=start,
+        config=config,
+        run_world=run_world,
+        camera=_camera(args),
+        gl=args.gl,
+        video=args.video,
+        video_max_frames=args.video_max_frames,
+    )
+    write_run(args.output, result, record, world=world, run_world=run_world)
+    print(
+        json.dumps({**result.summary(), "steps_per_second": record["steps_per_second"], "seconds": record["seconds"]})
+    )
+    print(f"wrote {args.output}/run.json and run_map.png" + (f", and {args.video}" if args.video else ""))
+    return 0
+
+
+def _first_leg(route):
+    """The first two distinct places of waypoints or a recorded route."""
+    xy = np.asarray(getattr(route, "xy", route), float)
+    moved = np.flatnonzero(np.hypot(*(xy - xy[0]).T) > 0)
+    return xy[0], xy[moved[0]]
+
+
+def _cmd_gui(args) -> int:
+    from sim.gui import find_landscapes, serve
+
+    if not 1 <= args.port <= 65535:
+        raise ValueError(f"--port {args.port} must be from 1 to 65535")
+    paths = args.landscapes or find_landscapes()
+    if args.host != "127.0.0.1":
+        logging.getLogger(__name__).warning("serving on %s: other machines can reach this page", args.host)
+    print(f"scenefam gui: http://{args.host}:{args.port}/ offering " + ", ".join(str(p) for p in paths))
+    serve(paths, port=args.port, address=args.host, show=args.show)
+    return 0
+
+
+def add_parsers(sub) -> None:
+    """This group's commands, on the ``scenefam`` parser's subparsers."""
+    from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES
+    from sim.paths import CORNER_RADIUS_M
+    from sim.plots.video import MAX_FRAMES
+
+    run = sub.add_parser(
+        "run",
+        help="learn a route by driving it through a world, then run the agent there live at continuous poses",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    run.add_argument("world", help="the world the route is learned in: a built-in name or a .toml spec")
+    run.add_argument("--route", help="waypoints 'x,y;x,y;...' in metres, driven with rounded corners")
+    run.add_argument(
+        "--route-nodes",
+        metavar="T,P;...",
+        help="or the waypoints as lattice nodes 'transect,point;...' of the world's survey",
+    )
+    run.add_argument(
+        "--route-file",
+        help="a recorded route, learned as it was walked: BoB's route .bin (cm, degrees) or a CSV x,y[,heading] "
+        "(metres, compass degrees)",
+    )
+    run.add_argument(
+        "--route-headings",
+        choices=("travel", "route"),
+        default="travel",
+        help="a --route-file's learned views face the direction of travel, or the route's own headings",
+    )
+    run.add_argument("--start", required=True, help="'x,y' or 'x,y,heading' (default heading: along the first leg)")
+    run.add_argument("--run-world", help="run in this world instead (a rearranged copy, given as a spec)")
+    run.add_argument(
+        "--condition", help="run under this condition of the world's spec (lamps off, dimmed, daylight at an hour)"
+    )
+    run.add_argument("--camera-height", type=float, default=None, help="the run's camera height in metres")
+    run.add_argument(
+        "--train-height", type=float, default=None, help="the camera height the route is learned at, in metres"
+    )
+    run.add_argument(
+        "--perturb",
+        type=int,
+        metavar="SEED",
+        help="run in a perturbed copy of the world: 4 objects moved up to 0.3 m, lights changed",
+    )
+    run.add_argument("-o", "--output", required=True, help="output folder (run.json, run_map.png)")
+    run.add_argument("--resolution", type=int, default=40, help="sensor N")
+    run.add_argument("--levels", type=int, default=10, help="gray levels")
+    run.add_argument("--interval", type=float, default=1.0, help="rotation interval in degrees (divides 360)")
+    run.add_argument("--threshold", type=float, default=4.0, help="threshold divisor (>= 2)")
+    run.add_argument("--views", type=int, default=5, choices=range(1, 6), metavar="{1..5}", help="considered views")
+    run.add_argument(
+        "--rotation",
+        choices=("sensor", "paper"),
+        default="sensor",
+        help="how the search turns a considered view: the camera turns (sensor, the default: the panorama is "
+        "turned, then imaged) or the pixelated view is rotated as the paper's MATLAB did (paper)",
+    )
+    run.add_argument("--step", type=float, default=0.127, help="step length in metres")
+    run.add_argument("--learn-every", type=float, default=0.127, help="metres between training views")
+    run.add_argument("--corner-radius", type=float, default=CORNER_RADIUS_M, help="the cart's corner radius (m)")
+    run.add_argument("--max-steps", type=int, default=300, help="steps before a run counts as exhausted")
+    run.add_argument("--heading-policy", choices=HEADING_POLICIES, default="best_bearing", help="see scenefam track")
+    run.add_argument("--edge-policy", choices=EDGE_POLICIES, default="stop", help="see scenefam track")
+    _model_args(run)
+    run.add_argument(
+        "--video",
+        help="also write the run as an MP4: plan, familiarity monitor with the threshold, "
+        "current and best-matching views",
+    )
+    run.add_argument("--video-max-frames", type=int, default=MAX_FRAMES, help="frames of the video at most")
+    run.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
+    run.add_argument("--face", type=int, default=128, help="cube face size in pixels")
+    run.add_argument("--width", type=int, default=512, help="panorama width")
+    run.add_argument("--height", type=int, default=128, help="panorama height")
+    run.add_argument("--elevation", default="-45,45", help="the camera's elevation band 'low,high' in degrees")
+    run.set_defaults(func=_cmd_run)
+    gui = sub.add_parser(
+        "gui",
+        help="the paper's tracking GUI in a browser: place a route, set the sensor, watch the agent",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    gui.add_argument(
+        "landscapes",
+        nargs="*",
+        help="survey landscape files to offer (default: those found under "
+        "runs/, e.g. runs/reproduce/cache/lab_corridor.h5)",
+    )
+    gui.add_argument("--port", type=int, default=5006, help="port to serve on")
+    gui.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to serve on; anything but 127.0.0.1 lets other machines reach the page",
+    )
+    gui.add_argument("--show", action="store_true", help="open the page in a browser")
+    gui.set_defaults(func=_cmd_gui)

@@ -1,0 +1,126 @@
+"""Commands that run studies: ``experiment``, ``reproduce``, ``sweep``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from sim.outputs import guard_output
+from sim.render.gl import GL_BACKENDS
+
+
+def _cmd_experiment(args) -> int:
+    from sim.experiments import experiment, run_experiment
+
+    spec = experiment(args.name)
+    # a study that renders its own scenes reads no survey
+    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)] if spec.regions != () else [])
+    extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
+    if spec.renders:
+        from sim.render import RenderOptions
+
+        extra["render"] = RenderOptions(gl=args.gl, workers=args.workers)
+    record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
+    print((Path(args.output) / "summary.txt").read_text(), end="")
+    print(f"wrote {args.output}/ (results.json, results.csv, maps) in {record['seconds']} s")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from sim.reproduce import reproduce
+
+    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)])
+    only = [name.strip() for name in args.only.split(",") if name.strip()] if args.only else None
+    from sim.render import RenderOptions
+
+    reproduce(
+        args.output,
+        quick=args.quick,
+        landscape=args.landscape,
+        render=RenderOptions(gl=args.gl, workers=args.workers),
+        only=only,
+        jobs=args.jobs,
+    )
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from sim.sweep import run_sweep
+    from sim.sweepspec import load_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers} must be at least 1")
+    if args.workers is not None and args.scheduler is not None:
+        raise ValueError("--workers sizes the LocalCluster; with --scheduler the workers are the scheduler's")
+    sweep = load_sweep(args.sweep, quick=args.quick)
+    from sim.sweep import OUTPUTS
+
+    guard_output(
+        "-o",
+        args.output,
+        folder=True,
+        inputs=[("sweep spec", args.sweep if Path(args.sweep).is_file() else None)],
+        writes=OUTPUTS,
+    )
+    done = run_sweep(sweep, args.output, scheduler=args.scheduler, workers=args.workers, gl=args.gl)
+    print(
+        f"sweep {sweep.name}: {done['computed']} cells computed, {done['cells'] - done['computed']} reused; "
+        f"{done['rows']} rows; wrote {args.output}/" + ", ".join(done["files"])
+    )
+    return 0
+
+
+def add_parsers(sub) -> None:
+    """This group's commands, on the ``scenefam`` parser's subparsers."""
+    from sim.experiments import experiments
+
+    exp = sub.add_parser(
+        "experiment",
+        help="run one of the paper's experiments (or the clutter and scenes studies) on a lab_corridor survey",
+    )
+    exp.add_argument("name", choices=tuple(experiments()))
+    exp.add_argument("-o", "--output", required=True, help="output folder")
+    exp.add_argument(
+        "--landscape",
+        default="runs/lab_corridor.h5",
+        help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)",
+    )
+    exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
+    exp.add_argument("--cache-dir", default="runs/cache", help="where rendered trajectories and surveys are kept")
+    exp.add_argument(
+        "--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for what the experiment renders"
+    )
+    exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
+    exp.set_defaults(func=_cmd_experiment)
+
+    rep = sub.add_parser("reproduce", help="every landscape and experiment of the paper, and report.html/report.md")
+    rep.add_argument("-o", "--output", required=True, help="output folder (its cache/ is reused on the next run)")
+    rep.add_argument("--quick", action="store_true", help="reduced scale: a first look in a few minutes")
+    rep.add_argument("--landscape", help="use this lab_corridor survey instead of rendering one")
+    rep.add_argument(
+        "--only", help=f"comma-separated experiments to run and report (default: all of {', '.join(experiments())})"
+    )
+    rep.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
+    rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
+    rep.add_argument("--jobs", type=int, default=None, help="experiments run at once (default: the cores)")
+    rep.set_defaults(func=_cmd_reproduce)
+    swp = sub.add_parser(
+        "sweep",
+        help="a study over worlds, clutter, seeds, sensor and tracker settings, routes and "
+        "starts, on Dask (a LocalCluster, or a scheduler); resumable",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    swp.add_argument("sweep", help="a built-in sweep name (clutter-study) or a sweep .toml spec file")
+    swp.add_argument("-o", "--output", required=True, help="folder for landscapes, cells and the results table")
+    swp.add_argument(
+        "--scheduler",
+        default=None,
+        help="a Dask scheduler address (tcp://HOST:8786); 'serial' runs in this process without Dask; "
+        "default: a LocalCluster with --workers processes",
+    )
+    swp.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: the cores)")
+    swp.add_argument("--quick", action="store_true", help="the spec's [quick] settings")
+    swp.add_argument(
+        "--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for the surveys: osmesa, egl or auto"
+    )
+    swp.set_defaults(func=_cmd_sweep)
