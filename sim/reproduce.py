@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import functools
 import hashlib
 import html
 import json
@@ -63,18 +62,16 @@ def _job_key(name: str, quick: bool, options: dict, landscape: Path) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-@functools.cache
 def _code_digest() -> str:
-    """The code that computes the results (the core, the worlds and sim/): an updated scenefam
-    recomputes what it may compute differently, rather than report an older version's numbers."""
-    root = Path(__file__).resolve().parents[1]
-    digest = hashlib.sha256()
-    for package in ("scenefam", "worlds", "sim"):
-        for path in sorted((root / package).rglob("*")):
-            interface = path.name in ("gui.py", "gui_session.py") or path.parent.name == "cli"
-            if path.suffix in (".py", ".toml") and not interface:
-                digest.update(path.relative_to(root).as_posix().encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
+    """The code that computes the results (the core, the worlds and sim/, less the command line
+    and the GUI): an updated scenefam recomputes what it may compute differently, rather than
+    report an older version's numbers."""
+    from sim.codedigest import code_digest
+
+    return code_digest(
+        *(f"{package}/**/*{suffix}" for package in ("scenefam", "worlds", "sim") for suffix in (".py", ".toml")),
+        exclude=("sim/cli/*", "gui.py", "gui_session.py"),
+    )
 
 
 def reproduce(
@@ -252,16 +249,6 @@ def _table(chosen, results: dict) -> list[dict]:
     return rows
 
 
-def wilson_interval(successes: int, total: int, *, z: float = 1.96) -> tuple[float, float]:
-    """The Wilson score interval of a binomial proportion (95 % by default), as shares."""
-    if total <= 0:
-        raise ValueError(f"total={total!r} must be a whole number >= 1")
-    p = successes / total
-    centre = (p + z * z / (2 * total)) / (1 + z * z / total)
-    half = z * ((p * (1 - p) / total + z * z / (4 * total * total)) ** 0.5) / (1 + z * z / total)
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
 def _rate(value, total) -> str:
     """A count as a rate of its total, with its 95 % interval; anything else as it is."""
     count = value
@@ -272,6 +259,8 @@ def _rate(value, total) -> str:
             return value
     if total is None or isinstance(count, bool) or not isinstance(count, int) or not isinstance(total, int):
         return _fmt(value)
+    from sim.rates import wilson_interval
+
     low, high = wilson_interval(count, total)
     return f"{count} of {total} = {count / total:.0%} (95 % CI {low:.0%}-{high:.0%})"
 

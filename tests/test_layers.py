@@ -44,3 +44,18 @@ def test_a_worlds_survey_grid_and_the_cores_lattice_agree(name):
     grid, lattice = worlds.survey_grid(world), survey_lattice(world)
     assert np.array_equal(grid.transects, lattice.transects) and np.array_equal(grid.points, lattice.points)
     assert np.array_equal(grid.xy, lattice.xy)
+
+
+def test_one_code_digest_keys_every_cache():
+    from sim.codedigest import code_digest
+
+    sensor = code_digest("scenefam/sensor.py", "scenefam/lens.py")
+    assert sensor == code_digest("scenefam/lens.py", "scenefam/sensor.py")  # the files, not their order
+    assert sensor != code_digest("scenefam/sensor.py") and len(sensor) == 16
+    assert code_digest("sim/**/*.py") != code_digest("sim/**/*.py", exclude=("sim/cli/*",))
+    with pytest.raises(ValueError, match="match no file"):
+        code_digest("scenefam/no_such_module.py")
+    # the four caches call it; none keeps a digest of its own
+    for module in ("sim/render/jobs.py", "sim/agents/tracker.py", "sim/sweep.py", "sim/reproduce.py"):
+        text = (ROOT / module).read_text()
+        assert "code_digest(" in text and "hashlib.sha256(Path(" not in text, module

@@ -20,6 +20,7 @@ from scenefam.models import Learned, PerfectMemory
 from scenefam.models.perfect import PerfectLearned
 from scenefam.rotation import angles_for_interval
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, octant_step, training_memory
+from sim.codedigest import code_digest
 from sim.render.live import LiveWorld
 from worlds.check import in_world, node_clearance
 from worlds.mesh import inside_meshes
@@ -101,7 +102,7 @@ def landscape_table(
                 "memory": hashlib.sha256(memory.tobytes()).hexdigest(),
                 "shape": memory.shape,
                 "interval": float(interval_deg),
-                "code": _code_digest("rotation"),
+                "code": code_digest("scenefam/rotation.py", "scenefam/sad.py", "scenefam/models/*.py"),
             }
         )
         views_path = _views_cache_path(land, config)
@@ -147,11 +148,6 @@ def _store_cached(target: Path | None, arrays: dict, source) -> None:
         tmp.unlink(missing_ok=True)  # a full disk leaves no half-written entry behind
 
 
-@functools.lru_cache(maxsize=4)
-def _code_digest(module: str) -> str:
-    return hashlib.sha256(Path(getattr(scenefam, module).__file__).read_bytes()).hexdigest()
-
-
 def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
     path = Path(land.path)
     made = land.metadata.get("job")
@@ -165,7 +161,7 @@ def _views_cache_path(land, config: scenefam.SensorConfig) -> Path:
             "landscape": made,
             "height": land.height,  # a survey at several heights: one level's views
             "sensor": config.to_dict(),
-            "code": [_code_digest("sensor"), _code_digest("filters")],
+            "code": code_digest("scenefam/sensor.py", "scenefam/lens.py", "scenefam/image.py", "scenefam/filters.py"),
         },
         sort_keys=True,
         default=str,

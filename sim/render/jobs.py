@@ -15,7 +15,6 @@ from __future__ import annotations
 import collections
 import contextlib
 import fcntl
-import functools
 import hashlib
 import io
 import json
@@ -34,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.errors import ScenefamError
+from sim.codedigest import code_digest
 from sim.io.files import write_json
 from sim.io.landscape_file import DeflatedPanoramas, deflate_panoramas, write_landscape
 from sim.render.camera import PanoramaCamera
@@ -435,16 +435,10 @@ def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, 
     shutil.rmtree(partial)
 
 
-@functools.cache
 def render_code_digest() -> str:
     """The code that turns a spec into pixels (``worlds/`` and ``sim/render/``): a landscape
     rendered by other code is rendered again rather than taken for up to date."""
-    root = Path(__file__).resolve().parents[2]
-    digest = hashlib.sha256()
-    for folder in ("worlds", "sim/render"):
-        for path in sorted((root / folder).glob("*.py")):
-            digest.update(path.relative_to(root).as_posix().encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
+    return code_digest("worlds/*.py", "sim/render/*.py")
 
 
 def _existing_job(path: Path) -> str | None:
