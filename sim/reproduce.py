@@ -70,7 +70,7 @@ def _code_digest() -> str:
 
     return code_digest(
         *(f"{package}/**/*{suffix}" for package in ("scenefam", "worlds", "sim") for suffix in (".py", ".toml")),
-        exclude=("sim/cli/*", "gui.py", "gui_session.py"),
+        exclude=("sim/cli/*", "sim/gui/*"),
     )
 
 

@@ -458,7 +458,7 @@ def test_a_survey_at_two_heights_stores_both_and_track_picks_the_one_asked(tmp_p
     assert record["camera_height_m"] == 1.6 and record["train_height_m"] == 1.0
     assert main([*args, "-o", str(tmp_path / "u")]) == 2  # several heights: --camera-height is needed
     # the GUI's session shows one level at a time, the lowest first
-    from sim.gui_session import GuiSession, GuiSettings
+    from sim.gui.session import GuiSession, GuiSettings
 
     session = GuiSession({"two.h5": out})
     session.open("two.h5")

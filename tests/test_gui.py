@@ -245,7 +245,7 @@ def test_two_tabs_are_two_sessions(server, browser, landscape):
 
 @pytest.mark.parametrize("model", ["sequence_memory", "mushroom_body"])
 def test_the_gui_session_runs_a_model_as_scenefam_track_does(landscape, tmp_path, model):
-    from sim.gui_session import GuiError, GuiSession, GuiSettings
+    from sim.gui.session import GuiError, GuiSession, GuiSettings
 
     session = GuiSession({landscape.name: landscape})
     session.open(landscape.name)
