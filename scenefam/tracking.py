@@ -105,6 +105,10 @@ class TrackStep:
     passed: bool  # whether the chosen view beat the threshold
 
 
+#: A run's columns in a results table, in the order ``TrackResult.row`` gives their values.
+RUN_COLUMNS = ("success", "T", "D_m", "steps", "end_distance_m", "failure_mode")
+
+
 @dataclasses.dataclass
 class TrackResult:
     success: bool
@@ -117,6 +121,28 @@ class TrackResult:
     failure_mode: str | None
     budget_used: bool = False  # the run spent every step it was allowed
     oscillation_at: Any = None  # where an oscillating run shuttled (the most visited recent place)
+
+    def row(self, *, digits: int = 3) -> tuple:
+        """The run's values under ``RUN_COLUMNS``, as a results table holds them.
+
+        Parameters
+        ----------
+        digits : int, default 3
+            Decimal places of D and the end distance (metres).
+
+        Returns
+        -------
+        tuple
+            Success as 0 or 1, T, D, steps, the end distance, and the failure mode ("" for none).
+        """
+        return (
+            int(self.success),
+            self.T,
+            round(self.D, digits),
+            len(self.steps),
+            round(self.end_distance, digits),
+            self.failure_mode or "",
+        )
 
     def summary(self) -> dict:
         at = self.oscillation_at

@@ -13,9 +13,9 @@ from pathlib import Path
 import worlds
 from sim.io.files import save_figure
 from sim.io.routes import read_route
-from sim.plots.maps import _plt
+from sim.plots import pyplot
+from sim.plots.plan import plan_axes
 from sim.render import make_renderer
-from worlds.plan import plan_axes
 
 
 def main(out: str) -> None:
@@ -25,7 +25,7 @@ def main(out: str) -> None:
     k = len(xy) // 2
     with make_renderer(world) as renderer:
         pano = renderer.panorama(xy[k, 0], xy[k, 1], headings[k])
-    plt = _plt()
+    plt = pyplot()
     fig, (plan, view) = plt.subplots(1, 2, figsize=(15, 5.2), gridspec_kw={"width_ratios": [1, 2.4]})
     plan_axes(plan, world, lattice_labels=False)
     plan.plot(route.xy[:, 0], route.xy[:, 1], "-", color="tab:orange", lw=1.6, label="ant1_route1")

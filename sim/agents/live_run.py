@@ -266,8 +266,8 @@ def write_run(out, result: TrackResult, record: dict, *, world: World, run_world
     from pathlib import Path
 
     from sim.io.files import save_figure, write_json
-    from sim.plots.maps import _plt
-    from worlds.plan import plan_axes
+    from sim.plots import pyplot
+    from sim.plots.plan import plan_axes
 
     out = Path(out)
     steps = [
@@ -298,7 +298,7 @@ def write_run(out, result: TrackResult, record: dict, *, world: World, run_world
             "steps_detail": steps,
         },
     )
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 8))
     plan_axes(ax, run_world or world, lattice_labels=False)
     learned = np.asarray(record["learned_xy"])

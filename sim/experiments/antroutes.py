@@ -18,7 +18,7 @@ from sim.experiments.base import SurveyViews, save
 from sim.experiments.models import MODELS_COMPARED
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 DATA = "SCENEFAM_ANTWORLD"
@@ -209,7 +209,7 @@ def _starts(xy, headings, count: int, offset_m: float, free) -> list[tuple[tuple
 
 
 def _plot(path, table, names, models, navigators, resolutions) -> None:
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(navigators), figsize=(7 * len(navigators), 4.6), squeeze=False)
     groups = [(m, n) for m in models for n in resolutions]
     width = 0.8 / len(groups)

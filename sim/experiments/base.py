@@ -11,7 +11,8 @@ import numpy as np
 import scenefam
 from scenefam.tracking import Route, route_memory, track
 from sim.agents.tracker import landscape_source
-from sim.plots.maps import _plt, run_xy
+from sim.plots import pyplot
+from sim.plots.maps import run_xy
 
 
 @dataclasses.dataclass
@@ -182,7 +183,7 @@ def save(fig, path) -> None:
     from sim.io.files import save_figure
 
     save_figure(fig, path, dpi=100)
-    _plt().close(fig)
+    pyplot().close(fig)
 
 
 def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, render) -> tuple:

@@ -12,7 +12,7 @@ from sim.experiments.base import SurveyViews, save
 from sim.experiments.corridors import corridor_curves
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 
@@ -93,7 +93,7 @@ def run(
                 len(starts),
             )
         )
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     x = [r[0] for r in rows]
     axes[0].plot(x, [r[2] if r[2] != "" else np.nan for r in rows], "o-")

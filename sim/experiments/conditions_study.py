@@ -147,9 +147,9 @@ def _plot(path, sizes, offsets, by_filter, by_model, filters, models, best) -> N
     """Three rows of four panels: under changed light (x: the size of the change in gray
     levels) and at another camera height (x: metres from the learning height), success, D and
     the RIDF by filter (runs pooled over models), then success by model (no filter, best filter)."""
-    from sim.plots.maps import _plt
+    from sim.plots import pyplot
 
-    plt = _plt()
+    plt = pyplot()
     light = sorted((c for c in sizes if offsets[c] == 0), key=lambda c: sizes[c])
     heights = sorted((c for c in sizes if offsets[c] != 0 or c == "base"), key=lambda c: offsets[c])
     groups = (("light", light, [sizes[c] for c in light]), ("height", heights, [offsets[c] for c in heights]))

@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.tracking import familiarity_threshold, route_from_frames
+from scenefam.tracking import RUN_COLUMNS, familiarity_threshold, route_from_frames
 from sim.experiments.base import SurveyViews, months_later, route_setup, run_agent
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.paths import CORNER_RADIUS_M
-from sim.plots.maps import save_maps
+from sim.plots.maps import run_panel, save_maps
 from sim.render import RenderOptions
 
 # The pushed cart, in metres: from the fume hood, round the island, to the bookshelf.
@@ -83,32 +83,19 @@ def run(
             source, lat, int(nearest[0]), float(frame_heading[0]), threshold, views=3, max_steps=400
         )
         outcome[n] = result.summary()
-        rows.append(
-            (
-                n,
-                int(result.success),
-                result.T,
-                round(result.D, 3),
-                len(result.steps),
-                round(result.end_distance, 3),
-                result.failure_mode or "",
+        rows.append((n, *result.row()))
+        panels.append(
+            run_panel(
+                lat,
+                source.table,
+                frame_xy,
+                [(agent_path, considered, result.success)],
+                f"Fig 10 {n}x{n} (views 1-3): {'success' if result.success else result.failure_mode}, "
+                f"D = {result.D:.1f} m",
             )
         )
-        panels.append(
-            {
-                "lattice": lat,
-                "table": source.table,
-                "route_xy": frame_xy,
-                "runs": [(agent_path, considered, result.success)],
-                "arrows": False,
-                "title": f"Fig 10 {n}x{n} (views 1-3): {'success' if result.success else result.failure_mode}, "
-                f"D = {result.D:.1f} m",
-            }
-        )
     save_maps(out / "fig10_maps.png", panels, ncols=3)
-    write_csv(
-        out / "results.csv", ["resolution", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"], rows
-    )
+    write_csv(out / "results.csv", ["resolution", *RUN_COLUMNS], rows)
     lines = [
         f"Fig 10: U-shaped cart path ({frames} frames, {length:.1f} m, corners rounded on {corner_radius:g} m) "
         "rendered in a perturbed lab "

@@ -10,7 +10,7 @@ from sim.experiments.base import save
 from sim.experiments.corridors import SETTINGS, corridor_curves
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 
@@ -27,7 +27,7 @@ def run(
     local minima and the aliasing index, settings ranked."""
     cache = cache or out / "cache"
     curves = corridor_curves(settings, cache, frames=frames, render=render)
-    plt = _plt()
+    plt = pyplot()
     cols = 4
     rows_n = int(np.ceil(len(settings) / cols))
     fig, axes = plt.subplots(rows_n, cols, figsize=(4 * cols, 3.6 * rows_n), squeeze=False)

@@ -12,7 +12,7 @@ from sim.experiments.base import save
 from sim.experiments.corridors import CORRIDOR_SENSOR, SETTINGS, file_views, render_path
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 
@@ -58,7 +58,7 @@ def run(
     ids = np.concatenate(ids)
     n_scenes = sad.shape[1]
     recalls, foreign, rows = [], 0, []
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(12, 9))
     order = np.random.default_rng(1).permutation(n_scenes)
     for k, node in enumerate(chosen):

@@ -10,7 +10,7 @@ import scenefam
 from sim.experiments.base import save
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 
 PAPER = "mean SAD ~1.2e4 in the middle of the room to ~1.7e4 next to the door at t40 p1; a ridge along transects 22-23"
 
@@ -26,7 +26,7 @@ def run(survey, out: Path, *, resolution: int = 100, levels: int = 10) -> dict:
     top = int(np.argmax(land))
     rows_mean = grid[:, 12:33].mean(axis=1)  # across the island's points
     ridge = rows_mean[21:23].mean() - 0.5 * (rows_mean[17:20].mean() + rows_mean[25:28].mean())
-    plt = _plt()
+    plt = pyplot()
     fig = plt.figure(figsize=(12, 5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     px, ty = np.meshgrid(np.arange(table.shape[1]) + p0, np.arange(table.shape[0]) + t0)

@@ -8,7 +8,7 @@ import scenefam
 from sim.experiments.base import save
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 
 PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9.4, 80: 6.0}}
 
@@ -16,7 +16,7 @@ PAPER = {"idf_p50": {10: 0.86, 20: 0.56, 80: 0.36}, "ridf_p50": {10: 13.3, 20: 9
 def run(survey, out: Path, *, resolutions=(10, 20, 30, 40, 50, 60, 70, 80), levels: int = 10) -> dict:
     """IDF and RIDF curves and their p50 for eight sensor resolutions."""
     lat = survey.lattice
-    plt = _plt()
+    plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
     rows, idf_p50, ridf_p50 = [], {}, {}
     survey.views_at(resolutions, levels)  # all resolutions in one pass over the panoramas

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from scenefam.tracking import familiarity_threshold, route_from_waypoints
+from scenefam.tracking import RUN_COLUMNS, familiarity_threshold, route_from_waypoints
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent, starts_outside_goal
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import save_maps
+from sim.plots.maps import run_panel, save_maps
 
 # (transect, point) waypoints on the laboratory lattice.
 ROUTE = [(6, 8), (10, 12), (14, 18), (17, 24), (22, 28), (28, 30), (33, 34), (37, 40)]
@@ -36,45 +36,18 @@ def run(
         runs = []
         for t, p in grid:
             result, (path, considered) = run_agent(source, lat, lat.index(t, p), 0.0, threshold)
-            rows.append(
-                (
-                    n,
-                    t,
-                    p,
-                    int(result.success),
-                    result.T,
-                    round(result.D, 3),
-                    len(result.steps),
-                    round(result.end_distance, 3),
-                    result.failure_mode or "",
-                )
-            )
+            rows.append((n, t, p, *result.row()))
             runs.append((path, considered[:0], result.success))
         counts[n] = sum(r[3] for r in rows if r[0] == n)
         panels.append(
-            {
-                "lattice": lat,
-                "table": source.table,
-                "route_xy": nodes_xy(lat, route),
-                "runs": runs,
-                "title": f"Fig 7 {n}x{n}: {counts[n]}/{len(grid)} reach the end",
-                "arrows": False,
-            }
+            run_panel(
+                lat, source.table, nodes_xy(lat, route), runs, f"Fig 7 {n}x{n}: {counts[n]}/{len(grid)} reach the end"
+            )
         )
     save_maps(out / "fig7_maps.png", panels)
     write_csv(
         out / "results.csv",
-        [
-            "resolution",
-            "start_transect",
-            "start_point",
-            "success",
-            "T",
-            "D_m",
-            "steps",
-            "end_distance_m",
-            "failure_mode",
-        ],
+        ["resolution", "start_transect", "start_point", *RUN_COLUMNS],
         rows,
     )
     lines = [

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from scenefam.tracking import familiarity_threshold, route_from_waypoints, route_memory
+from scenefam.tracking import RUN_COLUMNS, familiarity_threshold, route_from_waypoints, route_memory
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import save_maps
+from sim.plots.maps import run_panel, save_maps
 
 # The "ou" in cursive across the lab's width (points 4-42), 98 lattice steps. The paper's
 # routes are long: its Fig 6 route holds about 75 views and its fastest Fig 8 success took
@@ -60,30 +60,24 @@ def run(
                         n,
                         interval,
                         d,
-                        int(result.success),
-                        result.T,
-                        round(result.D, 3),
-                        len(result.steps),
-                        round(result.end_distance, 3),
-                        result.failure_mode or "",
+                        *result.row(),
                     )
                 )
                 if (interval, d) == shown:
                     panels.append(
-                        {
-                            "lattice": lat,
-                            "table": source.table,
-                            "route_xy": nodes_xy(lat, route),
-                            "runs": [(path, considered, result.success)],
-                            "arrows": False,
-                            "title": f"Fig 8 {n}x{n}, {interval} deg, threshold {d}: "
+                        run_panel(
+                            lat,
+                            source.table,
+                            nodes_xy(lat, route),
+                            [(path, considered, result.success)],
+                            f"Fig 8 {n}x{n}, {interval} deg, threshold {d}: "
                             f"{'success' if result.success else result.failure_mode}",
-                        }
+                        )
                     )
     save_maps(out / "fig8_maps.png", panels)
     write_csv(
         out / "results.csv",
-        ["resolution", "interval_deg", "threshold", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"],
+        ["resolution", "interval_deg", "threshold", *RUN_COLUMNS],
         rows,
     )
     per_n = {n: sum(r[3] for r in rows if r[0] == n) for n in resolutions}

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from scenefam.tracking import familiarity_threshold, route_from_waypoints
+from scenefam.tracking import RUN_COLUMNS, familiarity_threshold, route_from_waypoints
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import save_maps
+from sim.plots.maps import run_panel, save_maps
 
 # (transect, point) waypoints on the lab_corridor lattice: the lab, the doorway, the corridor.
 ROUTE = [(30, 5), (36, 10), (42, 8), (46, 7), (50, 7), (53, 10), (55, 15)]
@@ -30,31 +30,18 @@ def run(
             source, lat, int(route.nodes[0]), float(route.bearings_deg[0]), threshold, max_steps=4 * len(route) + 100
         )
         outcome[n] = result.summary()
-        rows.append(
-            (
-                n,
-                int(result.success),
-                result.T,
-                round(result.D, 3),
-                len(result.steps),
-                round(result.end_distance, 3),
-                result.failure_mode or "",
+        rows.append((n, *result.row()))
+        panels.append(
+            run_panel(
+                lat,
+                source.table,
+                nodes_xy(lat, route),
+                [(path, considered, result.success)],
+                f"Fig 9 {n}x{n}: {'success' if result.success else result.failure_mode}",
             )
         )
-        panels.append(
-            {
-                "lattice": lat,
-                "table": source.table,
-                "route_xy": nodes_xy(lat, route),
-                "runs": [(path, considered, result.success)],
-                "arrows": False,
-                "title": f"Fig 9 {n}x{n}: {'success' if result.success else result.failure_mode}",
-            }
-        )
     save_maps(out / "fig9_maps.png", panels)
-    write_csv(
-        out / "results.csv", ["resolution", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"], rows
-    )
+    write_csv(out / "results.csv", ["resolution", *RUN_COLUMNS], rows)
     lines = [
         f"Fig 9: lab_corridor, route t30 p5 -> doorway -> t55 p15 (end hidden by the wall), {interval:g} deg, "
         f"threshold {divisor:g}",

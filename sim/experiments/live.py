@@ -17,7 +17,7 @@ from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from
 from sim.experiments.base import SurveyViews, save
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 WORLD = "lab_corridor"  # the survey's world: the lab and the corridor beside it
@@ -238,7 +238,7 @@ def _fmt(rate: dict) -> str:
 
 
 def _plot(path, rates: dict, resolutions, n_routes: int, starts: int) -> None:
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     labels = {
         "live": "live agent (camera turns)",

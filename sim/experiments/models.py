@@ -18,7 +18,7 @@ from sim.experiments.fig10 import cart_path
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.paths import CORNER_RADIUS_M
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 MODELS_COMPARED = ("perfect_memory", "sequence_memory", "infomax", "mushroom_body", "fourier")
@@ -187,7 +187,7 @@ def _aliasing(model, scenes: np.ndarray) -> dict:
 
 
 def _plot(path, results: dict, resolutions) -> None:
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(18, 4.4))
     names = list(results)
     for k, name in enumerate(names):

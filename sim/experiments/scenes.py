@@ -13,7 +13,7 @@ import scenefam
 from sim.experiments.base import SurveyViews
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
-from sim.plots.maps import _plt
+from sim.plots import pyplot
 from sim.render import RenderOptions
 
 # id: (description, lens, histeq): the mapping before the lens model, the default Bloggie
@@ -140,7 +140,7 @@ def _plot(path: Path, results: dict, resolutions) -> None:
     def detail(r: dict) -> str:
         return f", detail {r['surface_detail']:g}" if r["surface_detail"] else ""
 
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for ax, key, unit in ((axes[0], "idf_p50", "m"), (axes[1], "ridf_p50", "deg")):
         paper = PAPER[key]

@@ -7,16 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 import scenefam
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
+from sim.plots import pyplot
 
 FAMILIARITY_LABEL = "familiarity: least SAD over memory and turns (dark: familiar)"
 
@@ -87,11 +78,17 @@ def run_xy(lattice: scenefam.Lattice, result) -> tuple[np.ndarray, np.ndarray]:
     return path, np.asarray(considered).reshape(-1, 2)
 
 
+def run_panel(lattice, table, route_xy, runs, title: str, *, arrows: bool = False) -> dict:
+    """One map of runs, as ``save_maps`` takes it: ``table`` the per-node familiarity shading,
+    ``route_xy`` the training path, ``runs`` as (path, considered views, success) in metres."""
+    return {"lattice": lattice, "table": table, "route_xy": route_xy, "runs": runs, "title": title, "arrows": arrows}
+
+
 def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
     """Draw ``panels`` (dicts of draw_map keywords) in a grid and save the PNG atomically."""
     from sim.io.files import save_figure
 
-    plt = _plt()
+    plt = pyplot()
     n = len(panels)
     rows = (n + ncols - 1) // ncols
     fig, axes = plt.subplots(rows, min(ncols, n), figsize=(size * min(ncols, n), size * rows), squeeze=False)
@@ -105,11 +102,11 @@ def save_maps(path, panels, *, ncols: int = 2, size: float = 5.5) -> None:
 
 
 def save_world_plan(world, path, *, dpi: int = 130) -> None:
-    """Write the top-down plan of ``world`` (``worlds.plan.plan_axes``) as a PNG, atomically."""
+    """Write the top-down plan of ``world`` (``sim.plots.plan.plan_axes``) as a PNG, atomically."""
     from sim.io.files import save_figure
-    from worlds.plan import plan_axes
+    from sim.plots.plan import plan_axes
 
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(10, 8))
     plan_axes(ax, world)
     save_figure(fig, path, dpi=dpi, bbox_inches="tight")

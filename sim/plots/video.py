@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from sim.plots.maps import _plt, draw_map
+from sim.plots import pyplot
+from sim.plots.maps import draw_map
 
 MAX_FRAMES = 600
 
@@ -78,7 +79,7 @@ def write_live_video(
 ) -> int:
     """The live run's video: the world's plan with the path so far, the familiarity monitor,
     and the view rendered at each position (facing the agent's heading) beside its best match."""
-    from worlds.plan import plan_axes
+    from sim.plots.plan import plan_axes
 
     path_xy = np.asarray(result.positions, float)
     route_xy = np.asarray(route_xy)
@@ -153,7 +154,7 @@ def _write_frames(path, count: int, draw, *, fps: float, max_frames: int, progre
 
     if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 1:
         raise ValueError(f"max_frames={max_frames!r} must be a whole number >= 1")
-    plt = _plt()
+    plt = pyplot()
     frames = min(count, max_frames)
     fig = plt.figure(figsize=(13, 5), dpi=80)
     grid = fig.add_gridspec(2, 3, width_ratios=[1.6, 1.2, 0.8])
