@@ -4,7 +4,7 @@ algorithm") and its metrics; its training routes and threshold are ``scenefam.ro
 The agent is written once against a view source: given where it stands and a compass bearing,
 a source says where one step that way leads (or that it leads nowhere), how familiar the view
 there is and which bearing it suggests, and how far a place is from the route. A landscape
-source answers from a per-node table; ``sim.agents.tracker`` renders live.
+source answers from a per-node table; ``sim.agents.sources`` renders live.
 """
 
 from __future__ import annotations

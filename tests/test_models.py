@@ -283,7 +283,7 @@ def lab_route_views():
     """Rendered lab views at 20 px: 31 along a route by the cabinets, facing north (the
     training views), and those 1 m east of them, facing north too."""
     import worlds
-    from sim.agents.tracker import standing_room
+    from sim.agents.sources import standing_room
     from sim.render.camera import PanoramaCamera
     from sim.render.live import LiveWorld
 

@@ -11,7 +11,7 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import TrackResult, familiarity_threshold, track
-from sim.agents.tracker import LiveSource, standing_room
+from sim.agents.sources import LiveSource, standing_room
 from sim.io.routes import HEADING_SOURCES, RecordedRoute
 from sim.paths import CORNER_RADIUS_M
 from sim.render.camera import PanoramaCamera

@@ -47,7 +47,7 @@ def _track_live(world_name, metadata, landscape, lattice, learned, route, config
     lattice step at a time; positions come back as node indices, as the table's runs do."""
     import worlds
     from scenefam.tracking import track
-    from sim.agents.tracker import LiveSource
+    from sim.agents.sources import LiveSource
     from sim.render.camera import PanoramaCamera
     from sim.render.live import LiveWorld
 
@@ -82,7 +82,7 @@ def _track_live(world_name, metadata, landscape, lattice, learned, route, config
 def _cmd_track(args) -> int:
     import scenefam
     from scenefam.tracking import route_from_waypoints, track
-    from sim.agents.tracker import landscape_views, run_record, same_lattice, track_setup
+    from sim.agents.sources import landscape_views, run_record, same_lattice, track_setup
     from sim.io.files import write_csv, write_json
     from sim.io.landscape_file import open_landscape
     from sim.plots.maps import run_xy, save_maps

@@ -77,7 +77,7 @@ def run(
     ``offset_m`` left and right of it: ``starts`` of them), navigator, model and resolution."""
     import worlds
     from sim.agents.live_run import RunConfig, reference_panoramas, route_poses
-    from sim.agents.tracker import LiveSource, standing_room
+    from sim.agents.sources import LiveSource, standing_room
     from sim.io.routes import read_route
     from sim.render.camera import PanoramaCamera
     from sim.render.gl import in_process_gl

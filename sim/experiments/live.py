@@ -46,7 +46,7 @@ def random_routes(world, count: int, *, seed: int, min_turns: int = 1, max_turns
     """``count`` seeded routes of ``min_turns`` to ``max_turns`` turns inside ``ROOM``: legs of
     1 to 3 m turning 45 to 135 degrees either way, every 5 cm of each leg where the camera can
     stand (clear of furniture by its clearance)."""
-    from sim.agents.tracker import standing_room
+    from sim.agents.sources import standing_room
 
     free = standing_room(world)
     rng = np.random.default_rng(seed)
@@ -110,7 +110,7 @@ def run(
     """Every route, start, resolution and agent; results.csv, live.png and the rates."""
     import worlds
     from sim.agents.live_run import RunConfig, reference_panoramas, route_poses
-    from sim.agents.tracker import LiveSource, standing_room
+    from sim.agents.sources import LiveSource, standing_room
     from sim.render.camera import PanoramaCamera
     from sim.render.gl import in_process_gl
     from sim.render.live import LiveWorld
