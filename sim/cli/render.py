@@ -35,15 +35,22 @@ def _cmd_survey(args) -> int:
         args.output,
         regions=regions,
         heights=heights,
-        camera=_camera(args),
-        gl=args.gl,
-        renderer=args.renderer,
-        workers=args.workers,
-        restart=args.restart,
-        force_workers=args.force_workers,
+        **_render_options(args),
     )
     print(f"wrote {path}")
     return 0
+
+
+def _render_options(args) -> dict:
+    """The keyword arguments of a survey or trajectory render that ``render_options`` parses."""
+    return {
+        "camera": _camera(args),
+        "gl": args.gl,
+        "renderer": args.renderer,
+        "workers": args.workers,
+        "restart": args.restart,
+        "force_workers": args.force_workers,
+    }
 
 
 def _cmd_trajectory(args) -> int:
@@ -79,12 +86,7 @@ def _cmd_trajectory(args) -> int:
         corner_radius=args.corner_radius,
         wobble_deg=args.wobble,
         both_directions=args.both_directions,
-        camera=_camera(args),
-        gl=args.gl,
-        renderer=args.renderer,
-        workers=args.workers,
-        restart=args.restart,
-        force_workers=args.force_workers,
+        **_render_options(args),
     )
     print(f"wrote {path}")
     return 0
