@@ -21,7 +21,7 @@ def _nothing(x):
 
 def main() -> None:
     from sim.sweep import SERIAL, run_sweep
-    from sim.sweepspec import load_sweep
+    from sim.sweep.spec import load_sweep
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sweep", default="clutter-study")

@@ -69,7 +69,7 @@ def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
 def test_sweep_spec_example_is_a_valid_sweep():
     import tomllib
 
-    from sim.sweepspec import sweep_from_dict
+    from sim.sweep.spec import sweep_from_dict
 
     section = (ROOT / "docs" / "sweeps.md").read_text()
     spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
@@ -78,7 +78,7 @@ def test_sweep_spec_example_is_a_valid_sweep():
 
 
 def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():
-    from sim.sweepcell import COLUMNS, DESCRIPTIONS
+    from sim.sweep.cell import COLUMNS, DESCRIPTIONS
 
     text = (ROOT / "docs" / "DESIGN.md").read_text()
     for column in COLUMNS:

@@ -67,7 +67,7 @@ def test_a_huge_sweep_region_is_refused_before_anything_is_listed():
     code = (
         "import resource, sys\n"
         "resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, 3 * 2**30))\n"
-        "from sim.sweepspec import SweepSpecError, sweep_from_dict\n"
+        "from sim.sweep.spec import SweepSpecError, sweep_from_dict\n"
         "spec = {'axes': {'worlds': ['lab']}, 'region': {'transects': [1, 1000000000], 'points': [1, 1000000000]},\n"
         "        'routes': [{'name': 'r', 'waypoints': [[1, 1], [2, 2]], 'starts': [[1, 1]]}]}\n"
         "try:\n"

@@ -17,7 +17,7 @@ import pytest
 
 from sim.cli import main
 from sim.sweep import SERIAL, evaluation_cells, run_sweep
-from sim.sweepspec import SweepSpecError, load_sweep, sweep_from_dict
+from sim.sweep.spec import SweepSpecError, load_sweep, sweep_from_dict
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 

@@ -46,7 +46,7 @@ def _cmd_reproduce(args) -> int:
 
 def _cmd_sweep(args) -> int:
     from sim.sweep import run_sweep
-    from sim.sweepspec import load_sweep
+    from sim.sweep.spec import load_sweep
 
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers} must be at least 1")

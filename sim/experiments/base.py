@@ -193,7 +193,7 @@ def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, rend
     import json
 
     from sim.sweep import run_sweep
-    from sim.sweepspec import load_sweep
+    from sim.sweep.spec import load_sweep
 
     sweep = load_sweep(name, quick=quick)
     folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"

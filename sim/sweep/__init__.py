@@ -24,9 +24,9 @@ from pathlib import Path
 
 from sim.codedigest import code_digest
 from sim.io.files import write_json
-from sim.sweepcell import cell_sensor, evaluate_cell
-from sim.sweepspec import Sweep, condition_label, condition_world, survey_world
-from sim.sweeptable import write_results
+from sim.sweep.cell import cell_sensor, evaluate_cell
+from sim.sweep.spec import Sweep, condition_label, condition_world, survey_world
+from sim.sweep.table import write_results
 
 logger = logging.getLogger(__name__)
 
@@ -56,7 +56,7 @@ def _code_version() -> str:
         ),
         "scenefam/models/*.py",
         "sim/agents/sources.py",
-        "sim/sweepcell.py",
+        "sim/sweep/cell.py",
     )
 
 

@@ -10,8 +10,8 @@ import numpy as np
 
 from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
 from sim.rates import wilson_interval
-from sim.sweepcell import COLUMNS, DESCRIPTIONS
-from sim.sweepspec import Sweep
+from sim.sweep.cell import COLUMNS, DESCRIPTIONS
+from sim.sweep.spec import Sweep
 
 
 def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:

@@ -9,7 +9,7 @@ import math
 from pathlib import Path
 
 from sim.io.files import write_json
-from sim.sweepspec import Sweep
+from sim.sweep.spec import Sweep
 
 COLUMNS = (
     "sweep",

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from scenefam.errors import ScenefamError
 
-BUILTIN_DIR = Path(__file__).resolve().parent / "sweeps"
+BUILTIN_DIR = Path(__file__).resolve().parents[1] / "sweeps"
 MAX_CELLS = 100_000  # tracking runs in one sweep: beyond it a typo is likelier than a study
 
 # axis name -> (what each value must be, default when the spec leaves the axis out)
@@ -172,7 +172,7 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
             source,
             "axes",
             f"asks for {sweep.n_runs():,} tracking runs, above the limit "
-            f"{MAX_CELLS:,} (sim.sweepspec.MAX_CELLS); split the study",
+            f"{MAX_CELLS:,} (sim.sweep.spec.MAX_CELLS); split the study",
         )
     _check_worlds(sweep)  # the worlds first: a renamed world is reported as itself, not by its region
     unknown = [w for w in regions if w not in values["worlds"]]
