@@ -409,13 +409,17 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
         value = record
         for part in path.split("/"):
             value = value.get(part) if isinstance(value, dict) else None
-        ours = ours.strip()
+        # the number, then its scale where that is not the paper's (a quick run's figures)
+        ours, scale = re.fullmatch(r"(.*?)( \(ours at quick scale[^)]*\))?", ours.strip()).groups()
+        assert (scale is not None) == (value is not None and src.startswith("fig")), (src, path, ours)
         if value is None:
             assert ours == "not run at this scale"
         elif isinstance(value, bool):
             assert ours == ("yes" if value else "no")
         elif isinstance(value, float):
             assert ours == f"{value:.3g}"
+        elif " of " in ours:  # a count, as a rate of what it is out of
+            assert re.fullmatch(rf"{value} of \d+ = \d+% \(95 % CI \d+%-\d+%\)", ours), ours
         else:
             assert ours == str(value)
     again = reproduce(tmp_path, quick=True, landscape=landscape, render=render, log=logs.append)
