@@ -101,12 +101,10 @@ def agreement(camera, gl: str, count: int) -> None:
             MujocoRenderer(world, camera, gl=gl, light="lamps", nearest_palettes=False) as lit,
             MujocoRenderer(world, camera, gl=gl) as new,
         ):
-            diff = [
-                np.abs(lit.panorama(x, y, h, z, rig=rig).astype(int) - new.panorama(x, y, h, z, rig=rig).astype(int))
-                for x, y, z, h, rig in (
-                    (x, y, z, h, None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses
-                )
-            ]
+            diff = []
+            for x, y, z, h, rx, ry in poses:
+                rig = None if np.isnan(rx) else (rx, ry)
+                diff.append(np.abs(lit.panorama(x, y, h, z, rig=rig).astype(int) - new.panorama(x, y, h, z, rig=rig)))
             how = new.light
         print(f"  {name:16s} {how:6s} mean |difference| {np.mean(diff):.4f}, worst pixel {max(d.max() for d in diff)}")
 

@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from sim.io.files import write_json, write_text
+from sim.rates import wilson_interval
 
 EXPECTED_MINUTES = {False: 20, True: 3}
 
@@ -182,11 +183,6 @@ def _run_one(name, landscape, target, quick, options) -> dict:
     return run_experiment(name, landscape, target, quick=quick, surveys=_LANE_SURVEYS, **options)
 
 
-def _quiet_lane() -> None:
-    # The parent's bar counts experiments: bars of two at once would only garble the terminal.
-    os.environ["TQDM_DISABLE"] = "1"
-
-
 @contextlib.contextmanager
 def _lanes(jobs: int):
     """``submit(tasks)``: the records of ``_run_one(*task)`` for each task, in their order,
@@ -201,7 +197,7 @@ def _lanes(jobs: int):
     from concurrent.futures import ProcessPoolExecutor
 
     context = multiprocessing.get_context("spawn")  # a fresh interpreter: no GL or threads inherited
-    with ProcessPoolExecutor(jobs, mp_context=context, initializer=_quiet_lane) as pool:
+    with ProcessPoolExecutor(jobs, mp_context=context) as pool:
 
         def submit(tasks):
             futures = [pool.submit(_run_one, *task) for task in tasks]
@@ -259,8 +255,6 @@ def _rate(value, total) -> str:
             return value
     if total is None or isinstance(count, bool) or not isinstance(count, int) or not isinstance(total, int):
         return _fmt(value)
-    from sim.rates import wilson_interval
-
     low, high = wilson_interval(count, total)
     return f"{count} of {total} = {count / total:.0%} (95 % CI {low:.0%}-{high:.0%})"
 

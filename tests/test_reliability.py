@@ -320,3 +320,12 @@ def test_deflated_panoramas_write_the_same_file_byte_for_byte(tmp_path):
     assert (tmp_path / "a.h5").read_bytes() == (tmp_path / "b.h5").read_bytes()
     with open_landscape(tmp_path / "b.h5") as land:
         assert np.array_equal(land.panoramas[:], panoramas)
+    # each stored chunk is what HDF5's own gzip filter writes for that panorama
+    import h5py
+
+    with h5py.File(tmp_path / "filter.h5", "w") as f:
+        f.create_dataset("p", data=panoramas, chunks=(1, 48, 180), compression="gzip", compression_opts=4)
+    with h5py.File(tmp_path / "filter.h5") as f, h5py.File(tmp_path / "b.h5") as ours:
+        for i in range(len(panoramas)):
+            theirs = f["p"].id.read_direct_chunk((i, 0, 0))[1]
+            assert ours["panoramas"].id.read_direct_chunk((i, 0, 0))[1] == theirs

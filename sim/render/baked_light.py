@@ -32,6 +32,8 @@ def why_not_bakeable(model) -> str | None:
         return "a lamp has an ambient or specular term"
     if (model.light_type[active] != _SPOT).any():
         return "a lamp is not a spot or point light"
+    if (model.light_attenuation[active][:, 0] <= 0).any() or (model.light_attenuation[active] < 0).any():
+        return "a lamp's light has no bound near it (its constant attenuation is not positive)"
     if model.nmat and (np.abs(model.mat_specular).max() > 0 or np.abs(model.mat_reflectance).max() > 0):
         return "a material is specular or reflective"
     if (model.geom_type != 7).any():  # mjGEOM_MESH: a primitive's normals are MuJoCo's own
@@ -68,13 +70,12 @@ class BakedLight:
         colour = diffuse[0] / self._strength[0]
         self._model = model
         self._true_normals = model.mesh_normal.copy()
-        s = {g: self._direct(*self._corners(data, g)[:2]) for g in range(model.ngeom)}
-        top = max((v.max(initial=0.0) for v in s.values()), default=0.0)
-        # The rig moves under the lamps: room for its brightest pose, which is no brighter than
-        # a surface facing a lamp from the nearest a vertex could be.
-        self.scale = max(top, float(self._strength.sum() / self._att[:, 0].min()), 1e-9)
-        for g, value in s.items():
-            self._write(data, g, value)
+        # The directional light's strength: no vertex, the moving rig's included, can receive more
+        # than every lamp facing it from the nearest (attenuation at most 1 / its constant term).
+        self.scale = max(float((self._strength / self._att[:, 0]).sum()), 1e-9)
+        for g in range(model.ngeom):
+            points, normals, index = self._corners(data, g)
+            self._write(data, g, self._direct(points, normals), index)
         self._moving: dict[int, tuple] = {}  # geom -> its corners where it was built, normals, index
         model.light_active[:] = 0
         first = active[0]
@@ -110,11 +111,9 @@ class BakedLight:
         facing = np.maximum(np.einsum("clk,ck->cl", unit, normals), 0.0)
         return (self._strength * att * spot * facing).sum(axis=1)
 
-    def _write(self, data, geom: int, s: np.ndarray, index: np.ndarray | None = None) -> None:
+    def _write(self, data, geom: int, s: np.ndarray, index: np.ndarray) -> None:
         t = np.clip(s / self.scale, 0.0, 1.0)
         world = np.column_stack([np.sqrt(1.0 - t * t), np.zeros_like(t), t])
-        if index is None:
-            index = self._corners(data, geom)[2]
         self._model.mesh_normal[index] = (world @ data.geom_xmat[geom].reshape(3, 3)).astype(np.float32)
 
     def relight(self, data, geoms) -> list[int]:

@@ -68,7 +68,7 @@ class MujocoRenderer(Renderer):
         if light != "lamps" and reason is None:
             self._baked = BakedLight(self.model, self.data)
             mujoco.mj_forward(self.model, self.data)
-        elif light == "auto" and self.model.nlight and reason != "it has no lamps":
+        elif light == "auto" and world.lights:
             log.info("%s: lamps drawn by GL (they cannot be baked: %s)", world.name, reason)
         self.light = "lamps" if self._baked is None else "baked"
         self._cam = mujoco.MjvCamera()
@@ -127,7 +127,7 @@ class MujocoRenderer(Renderer):
         else:  # the track frame goes to the pose's rig, the car frame under the camera
             shown = self._with_rig
             for k, (ids, (xpos, centre), origin) in enumerate(
-                zip(self._rig, self._rig_home, (rig, (position[0], position[1], 0.0 if rig is None else rig[2])))
+                zip(self._rig, self._rig_home, (rig, (position[0], position[1], rig[2])))
             ):
                 origin = tuple(origin)
                 if origin == self._rig_at[k]:
