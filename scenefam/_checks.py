@@ -58,8 +58,14 @@ def choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
     return value
 
 
+# The finest rotation step: 36,000 turns a circle, 0.1 of the finest 0.1-degree-per-pixel
+# view's pixel; a finer step turns no view differently and only multiplies the work.
+MIN_ROTATION_STEP_DEG = 0.01
+
+
 def rotation_interval(name: str, value: Any) -> float:
-    """A rotation step in degrees that divides 360 into whole steps."""
+    """A rotation step in degrees, from ``MIN_ROTATION_STEP_DEG`` to 360, that divides 360 into
+    whole steps."""
     try:
         step = float(value)
     except (TypeError, ValueError):
@@ -67,4 +73,9 @@ def rotation_interval(name: str, value: Any) -> float:
     steps = 360.0 / step if step > 0 else 0.0
     if not (0 < step <= 360) or abs(steps - round(steps)) > 1e-9:
         raise ValueError(f"{name}={value!r} must divide 360 degrees into whole steps (e.g. 1, 2, 3, 4, 5, 90)")
+    if step < MIN_ROTATION_STEP_DEG - 1e-12:
+        raise ValueError(
+            f"{name}={value!r} is finer than the finest step, {MIN_ROTATION_STEP_DEG:g} degrees "
+            f"({round(360 / MIN_ROTATION_STEP_DEG):,} turns a circle)"
+        )
     return step

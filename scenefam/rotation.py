@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
+from scenefam.budget import check_bytes
 from scenefam.sad import sad_matrix
 from scenefam.sensor import GEOMETRIES, circular_mask
 
@@ -60,8 +61,16 @@ def rotation_indices(shape: tuple[int, int], angles_deg: ArrayLike, *, geometry:
     """
     _checks.choice("geometry", geometry, GEOMETRIES)
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
+    check_bytes(
+        4.0 * len(angles) * shape[0] * shape[1],
+        what=f"the index maps of {len(angles):,} turns of {shape[0]} x {shape[1]} views",
+        hint="a coarser rotation step or smaller views",
+    )
     key = (tuple(int(s) for s in shape), geometry, angles.tobytes())
     return _rotation_indices(*key)
+
+
+_ANGLE_BLOCK = 256  # angles whose float64 temporaries are held at once while their maps are made
 
 
 @functools.lru_cache(maxsize=64)
@@ -77,24 +86,29 @@ def _rotation_indices(shape: tuple[int, ...], geometry: str, angle_bytes: bytes)
     else:
         if height != width:
             raise ValueError(f"polar views must be square; got shape {shape}")
-        size = height
-        mask = circular_mask(size)
-        offset = np.arange(size) + 0.5 - size / 2
-        dx = np.broadcast_to(offset[None, :], (size, size))
-        dy = np.broadcast_to(-offset[:, None], (size, size))
-        cos, sin = _exact_cos_sin(angles)
-        cos, sin = cos[:, None, None], sin[:, None, None]
-        # Output azimuth phi shows source azimuth phi + theta: rotate the offset clockwise.
-        src_dx = dx * cos + dy * sin
-        src_dy = -dx * sin + dy * cos
-        col = np.rint(src_dx + size / 2 - 0.5).astype(np.int64)
-        row = np.rint(size / 2 - 0.5 - src_dy).astype(np.int64)
-        inside = (row >= 0) & (row < size) & (col >= 0) & (col < size)
-        row_c, col_c = row.clip(0, size - 1), col.clip(0, size - 1)
-        valid = inside & mask[row_c, col_c] & mask[None]
-        out = np.where(valid, row_c * size + col_c, n_pixels).reshape(len(angles), n_pixels).astype(np.int32)
+        out = np.empty((len(angles), n_pixels), np.int32)
+        for start in range(0, len(angles), _ANGLE_BLOCK):
+            out[start : start + _ANGLE_BLOCK] = _polar_indices(height, angles[start : start + _ANGLE_BLOCK])
     out.setflags(write=False)
     return out
+
+
+def _polar_indices(size: int, angles: np.ndarray) -> np.ndarray:
+    mask = circular_mask(size)
+    offset = np.arange(size) + 0.5 - size / 2
+    dx = np.broadcast_to(offset[None, :], (size, size))
+    dy = np.broadcast_to(-offset[:, None], (size, size))
+    cos, sin = _exact_cos_sin(angles)
+    cos, sin = cos[:, None, None], sin[:, None, None]
+    # Output azimuth phi shows source azimuth phi + theta: rotate the offset clockwise.
+    src_dx = dx * cos + dy * sin
+    src_dy = -dx * sin + dy * cos
+    col = np.rint(src_dx + size / 2 - 0.5).astype(np.int64)
+    row = np.rint(size / 2 - 0.5 - src_dy).astype(np.int64)
+    inside = (row >= 0) & (row < size) & (col >= 0) & (col < size)
+    row_c, col_c = row.clip(0, size - 1), col.clip(0, size - 1)
+    valid = inside & mask[row_c, col_c] & mask[None]
+    return np.where(valid, row_c * size + col_c, size * size).reshape(len(angles), size * size)
 
 
 def _exact_cos_sin(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -150,6 +164,12 @@ def rotations(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str) -> np.n
     """
     stack = _checks.views("views", views)
     n, height, width = stack.shape
+    n_angles = np.size(angles_deg)
+    check_bytes(
+        float(n) * n_angles * height * width,
+        what=f"{n:,} views of {height} x {width} turned {n_angles:,} ways",
+        hint="fewer views at a time, or a coarser rotation step",
+    )
     indices = rotation_indices((height, width), angles_deg, geometry=geometry)
     out = np.empty((n, indices.shape[0], height * width), np.uint8)
     _gather(_padded(stack), indices, out)
@@ -274,6 +294,11 @@ def best_rotation(
     if mem.shape[0] == 0:
         raise ValueError("memory must hold at least one view; got 0")
     n, r = stack.shape[:2]
+    check_bytes(  # the int32 SAD table and its tie mask
+        5.0 * n * r * mem.shape[0],
+        what=f"the SAD table of {n * r:,} turned views against {mem.shape[0]:,} memory views",
+        hint="fewer views at a time, a coarser rotation step or fewer memory views",
+    )
     matrix = sad_matrix(stack.reshape(n * r, *stack.shape[2:]), mem, backend=backend).reshape(n, r * mem.shape[0])
     flat = matrix.argmin(axis=1)
     best = matrix[np.arange(n), flat]

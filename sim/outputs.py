@@ -1,5 +1,6 @@
 """One guard for every output a command writes, run before any work: an output may not be one
-of the command's inputs (nor a spec they extend, nor a built-in spec), and must be writable."""
+of the command's inputs (nor a spec they extend, a mesh file a world reads, or a built-in spec),
+and must be writable."""
 
 from __future__ import annotations
 
@@ -22,10 +23,13 @@ def _same(a: Path, b: Path) -> bool:
     return a.resolve() == b.resolve()
 
 
-def protected(inputs: Iterable[tuple[str, object]]) -> list[tuple[str, Path]]:
+def protected(inputs: Iterable[tuple[str, object]], worlds: Iterable = ()) -> list[tuple[str, Path]]:
     """The files an output must not replace: each input, every spec a world spec extends (a
-    ``.toml`` input's chain), and every built-in world and sweep spec."""
+    ``.toml`` input's chain), every mesh file of ``worlds`` (``worlds.spec.World``s, the ant
+    world's data among them), and every built-in world and sweep spec."""
     out: list[tuple[str, Path]] = []
+    for world in worlds:
+        out += [(f"mesh file of {world.name}'s {m.name}", Path(m.path)) for m in world.meshes if m.path]
     for what, path in inputs:
         if path is None or not Path(path).exists():
             continue
@@ -51,21 +55,22 @@ def guard_output(
     inputs: Iterable[tuple[str, object]] = (),
     writes: Iterable[str] = (),
     derived: Iterable[object] = (),
+    worlds: Iterable = (),
 ) -> None:
     """Refuse ``flag``'s output ``path`` before any work if it, or a file the command writes
     there (``writes``: names inside a folder output; ``derived``: paths written beside a file
-    output), is one of ``protected(inputs)``, or if it cannot be written: a folder wanted where a
+    output), is one of ``protected(inputs, worlds)``, or if it cannot be written: a folder wanted where a
     file is (or the reverse), or a nearest existing folder that is not writable. Nothing is
     created here, so a refused command leaves nothing behind."""
     if path is None:
         return
     p = Path(path)
     targets = [p, *(p / name for name in writes)] if folder else [p, *map(Path, derived)]
-    for what, kept in protected(inputs):
+    for what, kept in protected(inputs, worlds):
         for target in targets:
             if _same(target, kept):
                 name = f"{flag} {path}" if target == p else f"{flag} {path}: its {target.name}"
-                kind = what if what.startswith("built-in") or "extends" in what else f"{what} itself"
+                kind = what if what.startswith(("built-in", "mesh file")) or "extends" in what else f"{what} itself"
                 where = f" ({kept})" if "extends" in what else ""
                 raise ValueError(f"{name} is the {kind}{where}; writing there would destroy it (choose another output)")
     if p.exists():

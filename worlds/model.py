@@ -12,7 +12,17 @@ import numpy as np
 from worlds.clutter import clutter_objects
 from worlds.dressing import surface_parts, wall_objects
 from worlds.furniture import Part, object_parts
-from worlds.meshfile import Soup, read_mesh, transform_soups
+from worlds.meshfile import (
+    MAX_COORDINATE_M,
+    MAX_MESH_TRIANGLES,
+    MAX_WORLD_TRIANGLES,
+    MeshFileError,
+    Soup,
+    bob_triangles,
+    format_of,
+    read_mesh,
+    transform_soups,
+)
 from worlds.spec import Mesh, Object, Space, World
 
 FLOOR_THICKNESS = 0.05
@@ -118,6 +128,14 @@ def mesh_soups_of(mesh: Mesh) -> tuple[Soup, ...]:
     tint = np.asarray(mesh.tint)
     out = []
     for soup in soups:
+        far = np.abs(soup.triangles).max(axis=(1, 2)) > MAX_COORDINATE_M
+        if far.any():
+            k = int(np.argmax(far))
+            raise MeshFileError(
+                mesh.path,
+                f"triangle {k} lies {np.abs(soup.triangles[k]).max():.3g} m from the world's origin, beyond "
+                f"{MAX_COORDINATE_M:g} m (worlds.meshfile.MAX_COORDINATE_M); check the mesh's units and offset",
+            )
         base = np.broadcast_to(np.asarray(mesh.color), soup.colours.shape) if mesh.color is not None else soup.colours
         out.append(dataclasses.replace(soup, colours=np.ascontiguousarray(base * tint)))
     return tuple(out)
@@ -125,5 +143,25 @@ def mesh_soups_of(mesh: Mesh) -> tuple[Soup, ...]:
 
 def mesh_soups(world: World) -> list[tuple[Mesh, tuple[Soup, ...]]]:
     """Each of the world's meshes with its triangles in world coordinates and their colours
-    (the file's or the entry's, times its tint); read once per process."""
-    return [(mesh, mesh_soups_of(mesh)) for mesh in world.meshes]
+    (the file's or the entry's, times its tint); read once per process. Their triangles
+    together are at most ``MAX_WORLD_TRIANGLES``, counted as they are read (a BoB file's from
+    its size before), so a world of many large meshes is refused before it fills the memory."""
+    out, total = [], 0
+    for mesh in world.meshes:
+        ahead = bob_triangles(mesh.path) if format_of(mesh.path, mesh.format) == "bob" else None
+        if ahead is not None and ahead <= MAX_MESH_TRIANGLES:  # above it, read_mesh says so of the file
+            _world_within_limit(world, mesh, total + ahead)
+        soups = mesh_soups_of(mesh)
+        total += sum(len(s) for s in soups)
+        _world_within_limit(world, mesh, total)
+        out.append((mesh, soups))
+    return out
+
+
+def _world_within_limit(world: World, mesh: Mesh, total: int) -> None:
+    if total > MAX_WORLD_TRIANGLES:
+        raise MeshFileError(
+            mesh.path,
+            f"brings {world.name}'s meshes to {total:,} triangles, above the limit of {MAX_WORLD_TRIANGLES:,} "
+            "for a world's meshes together (worlds.meshfile.MAX_WORLD_TRIANGLES)",
+        )

@@ -386,6 +386,12 @@ def _mesh_path(r: _Reader, file: str) -> Path:
     return path
 
 
+def _file_sha256(path: Path) -> str:
+    """A file's SHA-256, read a piece at a time (a mesh file may be a gigabyte)."""
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
 def _mesh(r: _Reader) -> Mesh:
     from worlds.meshfile import FORMATS
 
@@ -395,7 +401,7 @@ def _mesh(r: _Reader) -> Mesh:
     m = Mesh(
         name=r.str("name", required=True),
         file=file,
-        sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
+        sha256=_file_sha256(path),
         format=r.str("format", "auto", choices=FORMATS),
         units=r.str("units", "m", choices=tuple(UNITS)),
         offset=r.vec("offset", 3, (0.0, 0.0, 0.0)),

@@ -18,8 +18,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
+from scenefam.budget import check_bytes
 from scenefam.models.base import FamiliarityModel, Learned, training_views
 from scenefam.models.infomax import input_pixels
+
+
+# Ten times Ardin et al.'s cells, and ten times their inputs a cell: room to explore, while one
+# search (360 turns of 16 views) stays within minutes and the memory budget.
+MAX_KENYON_CELLS = 200_000
+MAX_INPUTS_PER_CELL = 100
+_BLOCK = 512  # views driven at a time: bounds the (cells, views) drive array
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,8 +48,8 @@ class MushroomBody(FamiliarityModel):
     reference: ClassVar[str] = "Ardin, Peng, Mangan, Lagogiannis & Webb 2016"
 
     def __post_init__(self) -> None:
-        _checks.integer("kenyon_cells", self.kenyon_cells, minimum=1, maximum=1_000_000)
-        _checks.integer("inputs_per_cell", self.inputs_per_cell, minimum=1, maximum=1000)
+        _checks.integer("kenyon_cells", self.kenyon_cells, minimum=1, maximum=MAX_KENYON_CELLS)
+        _checks.integer("inputs_per_cell", self.inputs_per_cell, minimum=1, maximum=MAX_INPUTS_PER_CELL)
         if not (isinstance(self.active_fraction, (int, float)) and 0 < self.active_fraction <= 1):
             raise ValueError(f"active_fraction={self.active_fraction!r} must be in (0, 1]")
         if not (isinstance(self.depression, (int, float)) and 0 < self.depression <= 1):
@@ -54,12 +62,19 @@ class MushroomBody(FamiliarityModel):
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "MushroomLearned":
         mem = training_views(memory)
+        cells, block = self.kenyon_cells, min(len(mem), _BLOCK)
+        check_bytes(  # the connections as drawn (int64) and kept (int32), the weights, a block's drives and ranks
+            cells * (12.0 * self.inputs_per_cell + 8 + 24 * block),
+            what=f"a mushroom body of kenyon_cells={cells:,} with inputs_per_cell={self.inputs_per_cell}",
+            hint="fewer Kenyon cells or inputs per cell",
+        )
         pixels = input_pixels(mem.shape[1:], geometry)
         rng = np.random.default_rng(self.seed)
         connections = rng.integers(0, pixels.size, size=(self.kenyon_cells, self.inputs_per_cell)).astype(np.int32)
         learned = MushroomLearned(self, mem, geometry, pixels, connections)
-        for active in learned.active(mem):
-            learned.weights[active] *= 1.0 - self.depression
+        for start in range(0, len(mem), _BLOCK):  # in blocks: one view's depression does not change another's code
+            for active in learned.active(mem[start : start + _BLOCK]):
+                learned.weights[active] *= 1.0 - self.depression
         return learned
 
 
@@ -100,8 +115,8 @@ class MushroomLearned(Learned):
         same active set as ``active``, found without sorting)."""
         stack = self._views(views)
         out = np.empty(len(stack))
-        for i in range(0, len(stack), 512):  # bounds the (cells, views) drive array
-            _novelty(self._drive(stack[i : i + 512]), self.weights, self.k, out[i : i + 512])
+        for i in range(0, len(stack), _BLOCK):  # bounds the (cells, views) drive array
+            _novelty(self._drive(stack[i : i + _BLOCK]), self.weights, self.k, out[i : i + _BLOCK])
         return out
 
 

@@ -21,8 +21,8 @@ from sim.render.gl import GL_BACKENDS
 def _cmd_survey(args) -> int:
     from sim.render.survey import survey
 
-    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
     world = _world_under(args)
+    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))], worlds=[world])
     regions = args.regions.split(",") if args.regions else None
     heights = None
     if args.heights:
@@ -56,8 +56,9 @@ def _render_options(args) -> dict:
 def _cmd_trajectory(args) -> int:
     from sim.render.survey import render_trajectory
 
-    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.world))])
     world = _world_under(args)
+    inputs = [("world spec", _spec_file(args.world)), ("--route-file", args.route_file)]
+    guard_output("-o", args.output, folder=False, inputs=inputs, worlds=[world])
     if args.waypoints and args.route_file:
         raise ValueError("give --waypoints or --route-file, not both")
     if args.route_file:

@@ -110,8 +110,9 @@ def _cmd_run(args) -> int:
         ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
         ("--route-file", args.route_file),
     ]
-    guard_output("-o", args.output, folder=True, inputs=specs, writes=("run.json", "run_map.png"))
-    guard_output("--video", args.video, folder=False, inputs=specs)
+    loaded = [w for w in (world, run_world) if w is not None]
+    guard_output("-o", args.output, folder=True, inputs=specs, writes=("run.json", "run_map.png"), worlds=loaded)
+    guard_output("--video", args.video, folder=False, inputs=specs, worlds=loaded)
     result, record = run_live(
         world,
         waypoints,

@@ -65,16 +65,18 @@ def _cmd_world(args) -> int:
 
     world = worlds.load_world(args.name)  # checks it
     if args.action == "check":
-        print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
         from worlds.model import mesh_soups
 
+        lines = []  # every mesh read before "ok": a mesh that cannot be read fails the check
         for mesh, soups in mesh_soups(world):
             tris = np.concatenate([s.triangles for s in soups]).reshape(-1, 3)
             lo, hi = tris.min(0), tris.max(0)
-            print(
+            lines.append(
                 f"  mesh {mesh.name}: {len(tris) // 3:,} triangles from {mesh.path}, x {lo[0]:.2f}..{hi[0]:.2f}, "
                 f"y {lo[1]:.2f}..{hi[1]:.2f}, z {lo[2]:.2f}..{hi[2]:.2f} m, sha256 {mesh.sha256[:12]}"
             )
+        print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
+        print("\n".join(lines)) if lines else None
         if world.survey is not None:  # the lattice a sweep author writes routes and starts on
             ox, oy = world.survey.origin
             for g in world.survey.regions:
@@ -93,7 +95,7 @@ def _cmd_world(args) -> int:
         return 0
     if args.output is None:
         raise ValueError("world show needs -o/--output PNG")
-    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.name))])
+    guard_output("-o", args.output, folder=False, inputs=[("world spec", _spec_file(args.name))], worlds=[world])
     from sim.plots.maps import save_world_plan
 
     save_world_plan(world, args.output)

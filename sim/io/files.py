@@ -6,8 +6,12 @@ import contextlib
 import csv
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
+
+# mkstemp's names: the prefix, 8 characters of this alphabet, the suffix
+_TEMP_MIDDLE = "[a-z0-9_]{8}"
 
 
 @contextlib.contextmanager
@@ -26,6 +30,26 @@ def atomic_path(path: str | os.PathLike):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def temporaries_of(path: str | os.PathLike) -> list[Path]:
+    """The temporary files ``atomic_path(path)`` makes that a killed write left beside ``path``:
+    exactly its own names (``.NAME.XXXXXXXXSUFFIX``), never another file that a pattern of the
+    name would also match (a name may hold ``*`` or ``[``)."""
+    target = Path(path)
+    suffix = target.suffix or ".tmp"
+    own = re.compile(re.escape(f".{target.name}.") + _TEMP_MIDDLE + re.escape(suffix))
+    try:
+        names = os.listdir(target.parent)
+    except FileNotFoundError:
+        return []
+    return [target.parent / n for n in sorted(names) if own.fullmatch(n) and not os.path.islink(target.parent / n)]
+
+
+def create_exclusive(path: str | os.PathLike, mode: int = 0o644) -> int:
+    """A file descriptor of ``path`` created anew for writing: a file or a symbolic link already
+    there is an error (``FileExistsError``), so nothing is ever written through a link."""
+    return os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, mode)
 
 
 def write_text(path, text: str) -> None:

@@ -20,11 +20,13 @@ import dataclasses
 import io
 import json
 import os
+import re
 import zlib
 from pathlib import Path
 
 import numpy as np
 
+from scenefam.budget import BudgetError, check_bytes
 from scenefam.errors import ScenefamError
 from scenefam.lattice import Lattice
 from scenefam.sensor import PANORAMA_ELEVATION_DEG
@@ -165,9 +167,23 @@ class Landscape:
         n = int(f.attrs["count"])
         if f["panoramas"].shape[0] != n or any(f[f"nodes/{c}"].shape != (n,) for c in COLUMNS):
             raise LandscapeError(f"{where}: holds {f['panoramas'].shape[0]} panoramas for {n} nodes (truncated?)")
+        # Declared shapes cost nothing to write: what is read is checked against what is stored.
+        try:
+            check_bytes(
+                n * sum(np.dtype(t).itemsize for t in COLUMNS.values()),
+                what=f"{where}: its node table of {n:,} nodes",
+            )
+        except BudgetError as exc:
+            raise LandscapeError(str(exc)) from None
+        stored = f["panoramas"].id.get_num_chunks()
+        if stored != n:
+            raise LandscapeError(
+                f"{where}: declares {n:,} panoramas but stores {stored:,} (each is written as one chunk); "
+                "the file is incomplete or not a landscape"
+            )
         self.kind = str(f.attrs["kind"])
         nodes = {c: f[f"nodes/{c}"][()] for c in COLUMNS}
-        self.metadata = {k: _decode(v) for k, v in f.attrs.items()}
+        self.metadata = {k: _decode(v, where, k) for k, v in f.attrs.items()}
         rows = slice(0, n)
         self.heights: tuple[float, ...] = ()
         if self.kind == "survey" and n:
@@ -246,14 +262,34 @@ class Landscape:
         self.close()
 
 
-def _decode(value):
+MAX_ATTRIBUTE_DEPTH = 64  # JSON nesting of a metadata attribute: a world spec needs a handful
+
+
+def _decode(value, where: Path, name: str):
     if isinstance(value, bytes):
-        value = value.decode()
+        value = value.decode(errors="replace")
     if isinstance(value, str) and value[:1] in ("{", "["):
-        return json.loads(value)
+        depth = _nesting(value)
+        if depth > MAX_ATTRIBUTE_DEPTH:
+            raise LandscapeError(
+                f"{where}: its attribute {name!r} nests JSON {depth} deep, above the limit {MAX_ATTRIBUTE_DEPTH}"
+            )
+        try:
+            return json.loads(value)
+        except ValueError as exc:
+            raise LandscapeError(f"{where}: its attribute {name!r} is not valid JSON ({exc})") from None
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def _nesting(text: str) -> int:
+    """How deep brackets nest in JSON ``text``, counting none inside strings."""
+    brackets = re.sub(r'"(?:\\.|[^"\\])*"', "", text)
+    steps = np.frombuffer(brackets.encode(), np.uint8)
+    change = (steps == ord("[")) | (steps == ord("{"))
+    change = change.astype(np.int64) - ((steps == ord("]")) | (steps == ord("}")))
+    return int(np.cumsum(change).max(initial=0))
 
 
 class _Panoramas:

@@ -108,6 +108,8 @@ def _read_csv(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
         if header[:2] != ["x", "y"] or header[2:] not in ([], ["heading"]):
             raise ValueError(f"route file {p}: the header {rows[0]} must be x,y or x,y,heading")
         rows = rows[1:]
+    if not rows:
+        raise ValueError(f"route file {p} holds no points; a route needs at least two 'x,y' lines")
     widths = {len(r) for r in rows}
     if rows and (len(widths) != 1 or widths.pop() not in (2, 3)):
         raise ValueError(f"route file {p}: every line must hold x,y or every line x,y,heading")

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import errno
 import fcntl
 import hashlib
 import io
@@ -24,6 +25,7 @@ import multiprocessing.connection
 import os
 import shutil
 import signal
+import stat
 import sys
 import threading
 import time
@@ -34,7 +36,7 @@ import numpy as np
 
 from scenefam.errors import ScenefamError
 from sim.codedigest import code_digest
-from sim.io.files import write_json
+from sim.io.files import create_exclusive, temporaries_of, write_json
 from sim.io.landscape_file import DeflatedPanoramas, deflate_panoramas, write_landscape
 from sim.render.camera import PanoramaCamera
 from worlds.spec import World
@@ -76,6 +78,7 @@ def _render_chunk(renderer, poses, target: Path) -> None:
     """Render one chunk's poses into ``target`` (.npz, by rename; nothing left on failure),
     compressed as the landscape file stores them, so the parent only copies the bytes."""
     tmp = target.with_suffix(".tmp.npz")
+    tmp.unlink(missing_ok=True)  # a killed worker's, or a link someone put there: never written through
     try:
         out = np.stack(
             [renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses]
@@ -88,7 +91,7 @@ def _render_chunk(renderer, poses, target: Path) -> None:
             sizes=np.array([len(c) for c in deflated.chunks], np.int64),
             data=np.frombuffer(b"".join(deflated.chunks), np.uint8),
         )
-        with open(tmp, "wb") as fh:  # plain writes: a full disk is an OSError with its errno
+        with os.fdopen(create_exclusive(tmp), "wb") as fh:  # plain writes: a full disk is an OSError with its errno
             fh.write(buffer.getbuffer())
         os.replace(tmp, target)
     finally:
@@ -307,7 +310,7 @@ def render_poses(
     with _output_lock(out_path, wait=wait_for_writer):
         if out_path.exists() and _existing_job(out_path) == key:
             return out_path  # written by the job this one waited for
-        for stale in out_path.parent.glob(f".{out_path.name}.*"):  # a final write killed part-way
+        for stale in temporaries_of(out_path):  # a final write killed part-way
             stale.unlink()
         fresh = _prepare_partial(partial, key, {**job, "poses": len(poses), "chunks": len(chunks)}, restart)
         try:
@@ -328,15 +331,28 @@ class OutputLockedError(ScenefamError, RuntimeError):
 def _output_lock(out_path: Path, *, wait: bool = False):
     lock_path = out_path.with_name(out_path.name + ".lock")
     lock_path.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:  # a link at the lock's name is refused, never followed: the lock would write the pid through it
+        fd = os.open(lock_path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    except OSError as exc:
+        if exc.errno != errno.ELOOP:
+            raise
+        raise ValueError(
+            f"{lock_path} is a symbolic link; the lock of {out_path.name} is never written through one "
+            "(remove it, or choose another output)"
+        ) from None
     try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ValueError(f"{lock_path} is not a regular file; remove it, or choose another output")
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "another process"
-            raise OutputLockedError(
-                f"{out_path} is being written by another job (pid {holder}); wait for it, or choose another output"
-            ) from None
+            if not wait:
+                raise OutputLockedError(
+                    f"{out_path} is being written by another job (pid {holder}); wait for it, or choose another output"
+                ) from None
+            logging.getLogger(__name__).warning("waiting for pid %s, which is writing %s", holder, out_path)
+            fcntl.flock(fd, fcntl.LOCK_EX)
         os.ftruncate(fd, 0)
         os.pwrite(fd, str(os.getpid()).encode(), 0)
         try:
@@ -350,6 +366,8 @@ def _output_lock(out_path: Path, *, wait: bool = False):
 def _prepare_partial(partial: Path, key: str, job: dict, restart: bool) -> bool:
     """Make or check ``partial``; True when this call made it."""
     stamp = partial / "job.json"
+    if partial.is_symlink():
+        raise ValueError(f"{partial} is a symbolic link; partial results are never written through one (remove it)")
     if partial.exists():
         try:
             previous = json.loads(stamp.read_text())

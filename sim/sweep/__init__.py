@@ -20,6 +20,8 @@ import hashlib
 import json
 import logging
 import os
+import socket
+import struct
 from pathlib import Path
 
 from sim.codedigest import code_digest
@@ -287,13 +289,48 @@ def _connect(scheduler: str | None, workers: int | None, log):
         raise ValueError(
             f"--scheduler {scheduler!r} is neither {SERIAL!r} nor a scheduler address (tcp://HOST:PORT){hint}"
         )
+    _answers_as_dask(scheduler)
     try:
         return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
-    except (OSError, TimeoutError, ValueError) as exc:
+    except (OSError, TimeoutError, ValueError, MemoryError) as exc:
         raise ValueError(
             f"--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT_S} s ({exc}); give a "
             f"running scheduler's address, or --scheduler {SERIAL}"
         ) from None
+
+
+MAX_HANDSHAKE_BYTES = 1 << 20  # a Dask handshake is tens of bytes; a length above this is not Dask's
+
+
+def _answers_as_dask(scheduler: str) -> None:
+    """Refuse a TCP address whose service is not a Dask scheduler, before Dask's client reads
+    from it: a Dask server speaks first, a message whose first 8 bytes are its small length, so
+    a silent service (a web server) would hang the client and a talking one (ssh) be read as a
+    message of exabytes."""
+    from distributed.comm import parse_address, parse_host_port
+
+    scheme, location = parse_address(scheduler)
+    if scheme != "tcp":
+        return
+    host, port = parse_host_port(location)
+    head = b""
+    try:
+        with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S) as sock:
+            while len(head) < 8 and (piece := sock.recv(8 - len(head))):
+                head += piece
+    except TimeoutError:
+        problem = f"it sent nothing within {CONNECT_TIMEOUT_S} s, as a Dask scheduler would at once"
+    except OSError:
+        return  # nothing listens there: Dask's client says so in its own words
+    else:
+        length = struct.unpack("<Q", head)[0] if len(head) == 8 else None
+        if length is not None and length <= MAX_HANDSHAKE_BYTES:
+            return
+        problem = "it closed the connection" if not head else f"it answered {head[:8]!r}, not Dask's handshake"
+    raise ValueError(
+        f"--scheduler {scheduler}: not a Dask scheduler ({problem}); give a running scheduler's address "
+        f"(dask scheduler prints it), or --scheduler {SERIAL}"
+    )
 
 
 def _run_dask(client, todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:

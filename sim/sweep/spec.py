@@ -22,7 +22,7 @@ AXES = {
     "worlds": ("a built-in world name or a .toml spec path", None),
     "clutter": ("a clutter level from 0 to 1", None),
     "dressing": ("a dressing level from 0 to 1", None),
-    "seeds": ("a whole number >= 0", (0,)),
+    "seeds": ("a whole number from 0 to 2**63 - 1 (the table's int64)", (0,)),
     "resolutions": ("a sensor side in pixels, 2 to the polar image's side", (20,)),
     "levels": ("a number of gray levels, 2 to 256", (10,)),
     "intervals": ("a rotation interval in whole degrees that divides 360", (2,)),
@@ -226,7 +226,7 @@ def _value(source, field, axis, v):
             raise bad(AXES[axis][0])
         return float(v)
     if axis == "seeds":
-        if not whole or v < 0:
+        if not whole or not 0 <= v < 2**63:
             raise bad(AXES[axis][0])
         return v
     if axis == "resolutions":
