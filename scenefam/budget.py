@@ -2,8 +2,9 @@
 them, checked against one documented limit, and refused in one line naming the input.
 
 The limit is ``DEFAULT_BUDGET_BYTES`` (4 GiB: a sixth of a 24 GiB workstation, so two jobs a
-core and the machine's other work all fit; every built-in experiment holds well under it), or the environment variable ``SCENEFAM_MEMORY_BUDGET`` (bytes, or
-a number with KiB, MiB, GiB or TiB) where a bigger machine allows more.
+core and the machine's other work all fit; every built-in experiment holds well under it), or
+the environment variable ``SCENEFAM_MEMORY_BUDGET`` (bytes, or a number with KiB, MiB, GiB or
+TiB) where a bigger machine allows more.
 """
 
 from __future__ import annotations

@@ -22,7 +22,6 @@ from scenefam.budget import check_bytes
 from scenefam.models.base import FamiliarityModel, Learned, training_views
 from scenefam.models.infomax import input_pixels
 
-
 # Ten times Ardin et al.'s cells, and ten times their inputs a cell: room to explore, while one
 # search (360 turns of 16 views) stays within minutes and the memory budget.
 MAX_KENYON_CELLS = 200_000
