@@ -138,12 +138,18 @@ def learning_walk_route(lattice: Lattice, route: Route, walk: LearningWalk) -> R
 def training_memory(
     views: ArrayLike, route: Route, *, geometry: str, lattice: Lattice, learning_walk: LearningWalk | None = None
 ) -> np.ndarray:
-    """The route's memory (``route_memory``), followed by the learning walk's views if one is given."""
+    """The route's memory (``route_memory``), followed by the learning walk's views if one is
+    given; a walk with no place on the lattice is refused (it would add nothing)."""
     memory = route_memory(views, route, geometry=geometry)
     if learning_walk is None:
         return memory
     walk = learning_walk_route(lattice, route, learning_walk)
-    return np.concatenate([memory, route_memory(views, walk, geometry=geometry)]) if len(walk) else memory
+    if not len(walk):
+        raise ValueError(
+            f"learning walk radius_m={learning_walk.radius_m:g}: none of its {learning_walk.views} places lies "
+            "within a lattice pitch of a surveyed node other than the route's end; give a radius the survey covers"
+        )
+    return np.concatenate([memory, route_memory(views, walk, geometry=geometry)])
 
 
 def route_memory(views: ArrayLike, route: Route, *, geometry: str) -> np.ndarray:

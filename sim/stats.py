@@ -31,6 +31,10 @@ def landscape_stats(
     """Statistics over ``sample`` panoramas spread evenly through an open landscape file, and
     over their sensor views made with ``config``."""
     band = land.elevation_deg
+    if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or sample < 1:
+        raise ValueError(f"sample={sample!r} must be a whole number of panoramas >= 1")
+    if not len(land):
+        raise ValueError(f"{land.path} holds no panoramas to take statistics of")
     pick = np.unique(np.linspace(0, len(land) - 1, min(sample, len(land))).astype(int))
     panoramas = land.panoramas[()][pick] if len(land) <= 4 * sample else np.stack([land.panoramas[i] for i in pick])
     pano_el = scenefam.panorama_elevation(panoramas.shape[1:], band)

@@ -79,6 +79,9 @@ def _closed_bodies(meshes) -> list[np.ndarray]:
     return bodies
 
 
+_NUDGE = np.array([1.3e-9, 2.9e-9, 0.0])
+
+
 def inside_meshes(world: World, points) -> np.ndarray:
     """For (n, 3) points, whether each lies inside a closed body of the world's meshes: a ray
     straight up from it crosses that body's surface an odd number of times."""
@@ -88,6 +91,9 @@ def inside_meshes(world: World, points) -> np.ndarray:
         a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
         lo, hi = tris[:, :, :2].min(1), tris[:, :, :2].max(1)
         for k, p in enumerate(points):
+            # the ray nudged off the lattice's round numbers: a ray along the edge two triangles
+            # share would count both or neither
+            p = p + _NUDGE
             near = np.flatnonzero((lo <= p[:2]).all(1) & (hi >= p[:2]).all(1))
             if near.size == 0:
                 continue

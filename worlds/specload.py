@@ -144,6 +144,7 @@ def _check_conditions(world: World) -> None:
 
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
+MAX_EXTENDS_DEPTH = 32  # specs in one extends chain
 
 
 def _spec_text(path: Path) -> str:
@@ -228,6 +229,14 @@ def _read_toml(
             )
     if str(base_path) in chain:
         raise WorldSpecError(str(path), "extends", f"{base_name!r} extends itself through {' -> '.join(chain)}")
+    if len(chain) >= MAX_EXTENDS_DEPTH:
+        top = chain[0] if chain else str(path)
+        raise WorldSpecError(
+            top,
+            "extends",
+            f"its chain of specs that extend one another is deeper than {MAX_EXTENDS_DEPTH} "
+            f"(worlds.specload.MAX_EXTENDS_DEPTH), at {path.name}; a world extends a few specs, not thousands",
+        )
     base = _read_toml(base_path, chain + (str(base_path),), root, changes, files)
     merged, made = merge_spec(base, data, source=str(path))
     if changes is not None:

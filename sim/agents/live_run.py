@@ -22,6 +22,7 @@ from worlds.spec import World
 LEARN_EVERY_M = 0.127  # a training view every this many metres: the paper's survey pitch
 THRESHOLD_SAMPLES = 200  # free places whose views stand for the paper's "surveyed views"
 MAX_STEP_M = 10.0  # a step, a training spacing or a corner radius longer than this is no room's
+MAX_LEARNED_VIEWS = 20_000  # a 2.5 km route at the paper's pitch; the paper's routes are metres long
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,6 +102,17 @@ def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.
     A route with a view the camera cannot take (outside the world, or inside its furniture or
     a mesh's closed body) is refused, naming the first such places."""
     if isinstance(route, RecordedRoute):
+        length = route.length_m
+    else:
+        length = float(np.hypot(*np.diff(np.asarray(route, float), axis=0).T).sum())
+    views = length / config.learn_every_m + 1
+    if views > MAX_LEARNED_VIEWS:
+        raise ValueError(
+            f"a view every {config.learn_every_m:g} m (--learn-every) along the route's {length:,.1f} m asks for "
+            f"{views:,.0f} learned views, above the limit {MAX_LEARNED_VIEWS:,} (sim.agents.live_run."
+            "MAX_LEARNED_VIEWS): learn less often, or give a shorter route"
+        )
+    if isinstance(route, RecordedRoute):
         xy, headings = route.poses(every_m=config.learn_every_m, headings=config.route_headings)
     else:
         nodes = trajectory_nodes(
@@ -122,8 +134,11 @@ def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.
     return xy, headings
 
 
-def learn_route(live: LiveWorld, route, config: RunConfig) -> Learned:
-    """Drive the route (``route_poses``) and keep a view every ``learn_every_m``."""
+def learn_route(live: LiveWorld, route, config: RunConfig, *, progress: bool = True) -> Learned:
+    """Drive the route (``route_poses``) and keep a view every ``learn_every_m``; a learning
+    walk none of whose places is free is refused, not recorded as learned."""
+    from tqdm import tqdm
+
     xy, headings = route_poses(live.world, route, config)
     route_views = len(xy)
     walk = config.tracker.learning_walk
@@ -131,8 +146,16 @@ def learn_route(live: LiveWorld, route, config: RunConfig) -> Learned:
         places, facing = walk.places(xy[-1])
         free = standing_room(live.world)
         keep = [k for k, p in enumerate(places) if free(tuple(p))]
+        if not keep:
+            raise ValueError(
+                f"--learning-walk: none of its {len(places)} places {walk.radius_m:g} m round the route's end "
+                f"lies where the camera can stand in {live.world.name}; give a smaller radius"
+            )
         xy, headings = np.concatenate([xy, places[keep]]), np.concatenate([headings, facing[keep]])
-    views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in zip(xy, headings)])
+    poses = tqdm(
+        zip(xy, headings), total=len(xy), desc="learning the route", unit="view", delay=1.0, disable=not progress
+    )
+    views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in poses])
     return Learned(views, xy, headings, route_views)
 
 
@@ -243,6 +266,7 @@ def run_live(
         ),
         "start": [x0, y0, heading0],
         "memory_views": len(learned.views),
+        "learning_walk_views": len(learned.views) - learned.route_views,
         "memory_bytes": model.nbytes,
         "threshold_sad": threshold,
         "threshold_samples": len(places),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import re
 import sys
 
 from scenefam.errors import ScenefamError
@@ -24,8 +25,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# A value of numbers that starts with a minus ("-45,45", "-1.5,2;3,4"): argparse takes it for a flag.
+_NEGATIVE_NUMBERS = re.compile(r"-[\d.][\d.eE+\-]*([,;][\s\d.eE+\-]*)*")
+
+
+def _negative_values_joined(argv: list[str]) -> list[str]:
+    """``--flag -45,45`` as ``--flag=-45,45``, the form argparse reads, so the documented form works."""
+    out: list[str] = []
+    for token in argv:
+        if out and _NEGATIVE_NUMBERS.fullmatch(token) and out[-1].startswith("--") and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={token}"
+        else:
+            out.append(token)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(_negative_values_joined(list(sys.argv[1:] if argv is None else argv)))
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
     try:
         return args.func(args)

@@ -125,6 +125,8 @@ def _cmd_landscape(args) -> int:
                 lens=args.lens,
                 histeq=args.histeq,
             )
+            if args.sample < 1:
+                raise ValueError(f"--sample {args.sample} must be at least 1 panorama")
             stats = landscape_stats(land, config=config, sample=args.sample)
             print("\n".join(format_stats(stats)))
             write_stats(stats, json_path=Path(args.json) if args.json else None, png_path=png)

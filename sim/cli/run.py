@@ -145,6 +145,13 @@ def _cmd_gui(args) -> int:
     if not 1 <= args.port <= 65535:
         raise ValueError(f"--port {args.port} must be from 1 to 65535")
     paths = args.landscapes or find_landscapes()
+    for path in args.landscapes or ():  # each is opened and checked before the page offers it
+        from sim.io.landscape_file import open_landscape, survey_heights
+
+        with open_landscape(path, height=(survey_heights(path) or (None,))[0]) as land:
+            if land.kind != "survey":
+                raise ValueError(f"{path} is a {land.kind} file; the GUI maps a survey (scenefam survey writes one)")
+            land.lattice()
     if args.host != "127.0.0.1":
         logging.getLogger(__name__).warning("serving on %s: other machines can reach this page", args.host)
     print(f"scenefam gui: http://{args.host}:{args.port}/ offering " + ", ".join(str(p) for p in paths))

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenefam.budget import check_bytes
 from sim.cli.common import (
     _model_args,
     _parse_nodes,
@@ -16,6 +17,8 @@ from sim.cli.common import (
 from sim.outputs import guard_output
 
 MAX_STARTS_BYTES = 10_000_000  # a file of start nodes: a million lines is a mistake, not a study
+MAX_STARTS = 20_000  # starts of one track: every node of a survey several times the lab's
+BYTES_PER_CONSIDERED = 400  # a considered view of a kept run, with its share of the step (measured: 250-800)
 
 
 def _read_starts(path: str) -> list[tuple[int, int]]:
@@ -28,9 +31,12 @@ def _read_starts(path: str) -> list[tuple[int, int]]:
         raise ValueError(f"--starts {path}: cannot read it ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise ValueError(f"--starts {path}: not UTF-8 text") from None
-    text = ";".join(line.split("#", 1)[0].strip() for line in lines if line.split("#", 1)[0].strip())
+    text = [line.split("#", 1)[0].strip() for line in lines if line.split("#", 1)[0].strip()]
     if not text:
         raise ValueError(f"--starts {path} holds no 'transect,point' lines")
+    if len(text) > MAX_STARTS:
+        raise ValueError(f"--starts {path} holds {len(text):,} starts, above the limit {MAX_STARTS:,}")
+    text = ";".join(text)
     return _parse_nodes(text, f"--starts {path}")
 
 
@@ -119,6 +125,11 @@ def _cmd_track(args) -> int:
             regions = _regions_text(land)
             raise ValueError(f"--route: {exc}" + (f". {args.landscape} covers {regions}" if regions else "")) from None
         start_nodes = [lattice.index(*start) for start in starts]
+        check_bytes(  # every run is kept, step by step with its considered views, for track.json and the maps
+            float(len(starts)) * tracker.max_steps * tracker.views * BYTES_PER_CONSIDERED,
+            what=f"{len(starts):,} starts of up to {tracker.max_steps} steps of {tracker.views} considered views",
+            hint="fewer starts (--starts) or a smaller --max-steps",
+        )
         trained_views = None
         if args.memory or args.train_height is not None:
             with open_landscape(args.memory or args.landscape, height=args.train_height) as trained:
@@ -142,7 +153,10 @@ def _cmd_track(args) -> int:
             agent,
         )
     else:
-        results = [track(source, start=node, **agent) for node in start_nodes]
+        from tqdm import tqdm
+
+        runs_bar = tqdm(start_nodes, desc="tracking", unit="start", delay=1.0)
+        results = [track(source, start=node, **agent) for node in runs_bar]
     out = Path(args.output)
 
     runs = [run_record(lattice, start, result) for start, result in zip(starts, results)]

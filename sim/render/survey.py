@@ -3,6 +3,7 @@ or several camera heights, rendered into a landscape file by ``sim.render.jobs``
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -82,7 +83,28 @@ def survey_nodes(world: World, regions: list[str] | None = None, *, heights=None
     }
     table = {k: np.concatenate([v] * len(levels)) for k, v in one.items()}
     table["z"] = np.repeat(np.asarray(levels, np.float64), n)
+    _outside_closed_meshes(world, table)
     return table
+
+
+def _outside_closed_meshes(world: World, table: dict) -> None:
+    """Refuse nodes inside a closed body of the world's meshes: the camera there would render
+    the body's inside, which no spec check of spaces and furniture sees."""
+    if not world.meshes:
+        return
+    from worlds.mesh import inside_meshes
+
+    inside = np.flatnonzero(inside_meshes(world, np.column_stack([table["x"], table["y"], table["z"]])))
+    if len(inside):
+        first = ", ".join(
+            f"(transect {table['transect'][k]}, point {table['point'][k]}) at "
+            f"[{table['x'][k]:.3f}, {table['y'][k]:.3f}, {table['z'][k]:g}]"
+            for k in inside[:3]
+        )
+        raise ValueError(
+            f"{len(inside)} survey node(s) of {world.name} lie inside a closed mesh body, first {first}; "
+            "the camera would see only the body's inside (move the survey region or the mesh)"
+        )
 
 
 def survey(world: World, out_path, *, regions: list[str] | None = None, heights=None, **kwargs) -> Path:
@@ -129,9 +151,14 @@ def trajectory_nodes(
     for name, value in (("wobble_deg", wobble_deg), ("wobble_hz", wobble_hz), ("corner_radius", corner_radius)):
         if not 0 <= value < np.inf:
             raise ValueError(f"{name}={value} must be a finite number >= 0")
+    if wobble_deg > 180:
+        raise ValueError(f"wobble_deg={wobble_deg} must be at most 180 (a swing either way of half a turn)")
+    if wobble_hz > fps / 2:  # sampled above half the frame rate, the wobble aliases into other headings
+        raise ValueError(f"wobble_hz={wobble_hz} must be at most half of fps={fps} (the frames could not show it)")
     pts = np.asarray(waypoints, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.isfinite(pts).all():
         raise ValueError(f"waypoints must be at least two finite (x, y) points in metres; got {pts.tolist()}")
+    _report_shortening(pts, smooth_path(pts, corner_radius=corner_radius).length, corner_radius)
     frames = (2 if both_directions else 1) * (smooth_path(pts, corner_radius=corner_radius).length / (speed / fps) + 1)
     if not frames <= MAX_TRAJECTORY_FRAMES:
         raise ValueError(
@@ -159,6 +186,23 @@ def trajectory_nodes(
         ):
             columns[name].append(values)
     return {c: np.concatenate(v).astype(COLUMNS[c]) for c, v in columns.items()}
+
+
+SHORTENING_REPORTED = 0.1  # a rounded path this share shorter than its waypoints' polyline is said
+
+
+def _report_shortening(pts: np.ndarray, length: float, corner_radius: float) -> None:
+    """Say when rounding the corners cuts the route short (a corner that turns back on itself
+    cuts up to half of each run beside it), so a short trajectory is never a silent surprise."""
+    polyline = float(np.hypot(*np.diff(pts, axis=0).T).sum())
+    if length < (1 - SHORTENING_REPORTED) * polyline:
+        logging.getLogger(__name__).warning(
+            "corners rounded on %g m make the path %.2f m long, against %.2f m through the waypoints "
+            "(a corner that turns back cuts the runs beside it); give --corner-radius 0 for sharp corners",
+            corner_radius,
+            length,
+            polyline,
+        )
 
 
 def render_trajectory(

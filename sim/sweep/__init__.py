@@ -14,6 +14,7 @@ another key and is redone.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import difflib
 import hashlib
@@ -233,6 +234,9 @@ def run_sweep(
     finally:
         if client is not None:
             cluster = client.cluster
+            if cluster is not None:  # ours: its workers' complaints at the scheduler closing first are noise
+                with contextlib.suppress(Exception):
+                    client.run(_quiet_shutdown)
             client.close()
             if cluster is not None:
                 cluster.close()
@@ -252,6 +256,13 @@ def _run_serial(todo, sweep, land_dir, cells_dir, gl, camera, progress) -> None:
                 rendered[land["key"]] = prepare_views(path, settings[land["key"]])
         land = cell["landscape"]
         evaluate_cell(rendered[land["key"]], rendered[land["memory"]["key"]], cell, sweep, str(cells_dir))
+
+
+def _quiet_shutdown() -> None:
+    """In a local cluster's worker, once every cell is in: a heartbeat that meets the closed
+    scheduler is logged as an ERROR with a traceback, the last thing a user would read."""
+    for name in ("distributed.worker", "distributed.core", "distributed.nanny", "distributed.comm"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 CONNECT_TIMEOUT_S = 5  # how long a scheduler address may take to answer before the sweep gives up
