@@ -142,9 +142,12 @@ def test_changed_inputs_redo_only_their_cells(serial, spec_file, tmp_path):
     assert len(list((out / "landscapes").glob("*.h5"))) == 8  # but no landscape is rendered again
 
 
-def test_local_cluster_gives_the_serial_table(serial, spec_file, tmp_path):
+def test_local_cluster_gives_the_serial_table(serial, spec_file, tmp_path, capfd):
     run_sweep(load_sweep(spec_file), tmp_path, workers=2, progress=False, log=lambda _: None)
     assert (tmp_path / "results.csv").read_bytes() == (serial / "results.csv").read_bytes()
+    # the cluster closes quietly: no worker's heartbeat complaint is the last thing a user reads
+    err = capfd.readouterr().err
+    assert "ERROR" not in err and "Traceback" not in err, err[-2000:]
 
 
 def _dask(*args, env, cwd):

@@ -19,10 +19,7 @@ def _camera(args):
     try:
         lo, hi = (float(v) for v in args.elevation.split(","))
     except ValueError:
-        raise ValueError(
-            f"--elevation {args.elevation!r} must be 'low,high' in degrees, e.g. -45,45 "
-            "(give a negative value as --elevation=-30,30)"
-        ) from None
+        raise ValueError(f"--elevation {args.elevation!r} must be 'low,high' in degrees, e.g. -45,45") from None
     try:
         return PanoramaCamera(face_size=args.face, width=args.width, height=args.height, elevation_deg=(lo, hi))
     except ValueError as exc:  # said with the flag
