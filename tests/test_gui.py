@@ -44,6 +44,20 @@ def landscape(tmp_path_factory):
     return path
 
 
+def _small_landscape(path):
+    """A survey of a corner of the room (transects 1-8, points 1-8): the long route is off it."""
+    lab = worlds.load_world("lab")
+    world = lab.replace(
+        survey=Survey(origin=lab.survey.origin, pitch=lab.survey.pitch, regions=(Region("corner", (1, 8), (1, 8)),))
+    )
+    nodes = survey_nodes(world)
+    room = BoxRoom(width=7.3, depth=6.9, seed=3)
+    panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
+    metadata = {"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}, "world": world.to_dict()}
+    write_landscape(path, panoramas, nodes, kind="survey", metadata=metadata)
+    return path
+
+
 @pytest.fixture(scope="module")
 def server(landscape):
     from sim.gui import serve
@@ -53,7 +67,7 @@ def server(landscape):
         port = s.getsockname()[1]
     other = landscape.with_name("room_b.h5")  # a second file, for the landscape menu
     shutil.copyfile(landscape, other)
-    thread = serve([landscape, other], port=port, threaded=True)
+    thread = serve([landscape, other, _small_landscape(landscape.with_name("small.h5"))], port=port, threaded=True)
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         with socket.socket() as s:
@@ -367,7 +381,7 @@ def test_an_error_goes_once_it_is_put_right_and_runs_run_again(server, browser):
             ".filter(r => r.glyph && r.glyph.type == 'MultiLine').map(r => r.data_source.data.xs.length)"
         )
 
-    _wait(page, lambda: earlier() == [1], "the first run's path beside the second's")
+    _wait(page, lambda: earlier() == [2], "both runs' paths, each in its colour")
     page.close()
 
 
@@ -443,3 +457,205 @@ def test_maps_draw_familiar_nodes_dark(tmp_path):
     assert len(dark)
     # the familiar south-west corner is dark (rows grow southwards), the rest of the map is not
     assert np.median(dark[:, 0]) > h / 2 and np.median(dark[:, 1]) < 0.35 * w
+
+
+# -- the third pass: state that never goes stale, records that match their run, work off the page
+
+
+def _runs_drawn(page) -> int:
+    return page.evaluate(
+        "() => Bokeh.index.query_one(v => v.model.name == 'map').model.renderers"
+        ".filter(r => r.glyph && r.glyph.type == 'MultiLine').map(r => r.data_source.data.xs.length)[0]"
+    )
+
+
+def _route_line(page) -> int:
+    return page.evaluate(
+        "() => Bokeh.index.query_one(v => v.model.name == 'map').model.renderers"
+        ".filter(r => r.name == 'route').map(r => r.data_source.data.x.length)[0]"
+    )
+
+
+def _route_field(page) -> str:
+    return page.locator(".w-route input").input_value()
+
+
+def test_a_survey_switch_carries_the_route_or_clears_it_visibly(server, browser):
+    page = _page(browser, server)
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    _wait(page, lambda: "route: 3 points" in _status(page), "the typed route")
+    _choose(page, "landscape", "room_b.h5")  # the same lattice: the route goes with it
+    _wait(page, lambda: "The route (3 points) is carried over" in _status(page), "the route carried over")
+    assert _route_field(page) == "3,4; 12,10; 8,20" and _route_line(page) > 0
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "a run on the carried route", timeout=120)
+    _choose(page, "landscape", "small.h5")  # a lattice without the route's nodes: cleared, and said so
+    _wait(page, lambda: "not on this lattice: it was cleared" in _status(page), "the route cleared")
+    assert _route_field(page) == "" and _route_line(page) == 0
+    _set(page, ".w-route", "2,2; 7,7")
+    _wait(page, lambda: "route: 2 points" in _status(page), "a route typed on the small survey")
+    _set(page, ".w-route", "")  # an empty field clears the route from the map
+    _wait(page, lambda: "route: 0 points" in _status(page), "the cleared route")
+    assert _route_line(page) == 0
+    page.close()
+
+
+def test_an_earlier_runs_record_keeps_its_own_route(server, browser):
+    page = _page(browser, server)
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "run 1", timeout=120)
+    _set(page, ".w-route", "3,4; 12,10")
+    _wait(page, lambda: "route: 2 points" in _status(page), "the new route")
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _runs_drawn(page) == 2, "run 2", timeout=120)
+    _choose(page, "run to export", "run 1")
+    with page.expect_download() as download:
+        page.get_by_text("run.json").click()
+    record = json.loads(Path(download.value.path()).read_text())
+    assert record["route"] == [[3, 4], [12, 10], [8, 20]] and record["landscape"] == "room.h5"
+    page.close()
+
+
+def test_a_click_on_furniture_leaves_the_plan_as_it_was(server, browser, landscape):
+    from sim.io.landscape_file import open_landscape
+    from worlds.spec import world_from_record
+
+    with open_landscape(landscape) as land:
+        world = world_from_record(land.metadata["world"])
+    island = next(o for o in world.objects if o.name == "island")
+    page = _page(browser, server)
+    page.get_by_role("button", name="start", exact=True).click()  # a click places the start only
+    time.sleep(0.5)
+    box = _map_box(page)
+    before = _shot(page, box)
+    page.mouse.click(*_page_xy(page, island.position))
+    _wait(page, lambda: "route: 0 points" in _status(page), "the click answered")
+    time.sleep(0.5)
+    after = _shot(page, box)
+    cx, cy = (np.array(_page_xy(page, island.position)) - box[:2]).astype(int)
+    far = np.ones(before.shape[:2], bool)
+    far[max(0, cy - 30) : cy + 30, max(0, cx - 30) : cx + 30] = False  # the start's triangle
+    assert np.abs(before - after)[far].max(axis=-1).mean() < 2.0  # walls and furniture keep their colours
+    page.close()
+
+
+def test_clicks_keep_runs_and_errors_go_once_put_right(server, browser, landscape):
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(landscape) as land:
+        lattice = land.lattice()
+    page = _page(browser, server)
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "run 1", timeout=120)
+    _click_node(page, lattice.xy[lattice.index(14, 22)])  # a click after a run: the run stays drawn
+    _wait(page, lambda: "route: 4 points" in _status(page), "the click's waypoint")
+    assert _runs_drawn(page) == 1
+    page.locator(".w-shown input").first.uncheck()  # until its box is unticked
+    _wait(page, lambda: _runs_drawn(page) == 0, "run 1 hidden")
+    page.locator(".btn-step button").click()  # a run under way: a click is refused, the run kept
+    _wait(page, lambda: _status(page).startswith("running: 1 steps"), "one step")
+    _click_node(page, lattice.xy[lattice.index(6, 6)])
+    _wait(page, lambda: "a run is under way (1 steps)" in _message(page), "the refusal of the click")
+    assert "route: " not in _status(page)
+    assert page.locator(".w-route input").input_value() == "3,4; 12,10; 8,20; 14,22"
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "run 2", timeout=120)
+    assert page.evaluate("() => Bokeh.index.query_one(v => v.model.name == 'runs').model.source.data['run']") == [
+        "1",
+        "2",
+    ]
+    title = "() => Bokeh.index.query_one(v => v.model.name == 'monitor').model.title.text"
+    assert "threshold" in page.evaluate(title)
+    page.locator(".btn-reset button").click()
+    _wait(page, lambda: page.evaluate(title) == "familiarity monitor", "the monitor's title reset")
+    for css, bad, good, words in (
+        (".w-resolution", 1, 20, "sensor N = 1"),
+        (".w-resolution", 5000, 20, "sensor N = 5000"),
+        (".w-divisor", 1, 4, "must be at least 2"),
+        (".w-interval", 7, 2, "rotation interval = 7"),
+        (".w-levels", 300, 10, "gray levels = 300"),
+    ):
+        _set(page, css, bad)
+        _wait(page, lambda: words in _message(page), f"the refusal of {bad}")
+        _set(page, css, good)
+        _wait(page, lambda: _message(page) == "", f"the refusal of {bad} gone once put right")
+    page.close()
+
+
+def test_exports_equal_the_page_and_marks_are_told_apart(server, browser, tmp_path):
+    import cv2
+
+    page = _page(browser, server)
+    # the map opens fitted to the surveyed part of the room, not the whole lab
+    ranges = page.evaluate(
+        "() => { const m = Bokeh.index.query_one(v => v.model.name == 'map');"
+        " return [m.frame.x_scale.source_range.start, m.frame.x_scale.source_range.end]; }"
+    )
+    assert ranges[1] - ranges[0] < 7.0, ranges  # the lab and its corridor span 15 m
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    _choose(page, "analysis", "familiarity landscape")
+    _wait(page, lambda: _status(page) == "done: the familiarity landscape", "the landscape's shading")
+    page.locator(".btn-run button").click()
+    _wait(page, lambda: _status(page).startswith("finished"), "the run", timeout=120)
+    with page.expect_download() as download:
+        page.get_by_text("map PNG", exact=True).click()
+    image = cv2.imread(download.value.path(), cv2.IMREAD_GRAYSCALE).astype(int)
+    bars = []  # the colour bar: a column of grays stepping one way
+    for c in range(image.shape[1] // 2, image.shape[1]):
+        inner = image[:, c][(image[:, c] > 5) & (image[:, c] < 250)]
+        steps = np.diff(inner)
+        if len(inner) > 200 and np.ptp(inner) > 180 and min((steps < -2).sum(), (steps > 2).sum()) <= 2:
+            bars.append(c)
+    assert bars, "no colour bar in the exported map of the familiarity landscape"
+    colours = page.evaluate(
+        "() => { const m = Bokeh.index.query_one(v => v.model.name == 'map').model;"
+        " const arrow = m.center.find(a => a.type == 'Arrow');"
+        " const line = r => m.renderers.find(g => g.name == r).glyph.line_color;"
+        " return [arrow.line_color, [line('agent'), line('route')]]; }"
+    )
+    assert colours[0] not in colours[1], colours
+    widths = page.evaluate(
+        "() => Bokeh.index.query_one(v => v.model.name == 'runs').model.columns.map(c => [c.field, c.width])"
+    )
+    assert dict(widths)["settings"] >= 250 and "colour" in dict(widths)
+    swatch = page.locator(".slick-cell span").first.evaluate("e => getComputedStyle(e).color")
+    assert swatch.startswith("rgb(148, 103, 189)"), swatch  # run 1's line colour, #9467bd
+    page.close()
+
+
+def test_a_slow_models_map_shows_its_progress_and_the_page_answers_at_once(server, browser, landscape):
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(landscape) as land:
+        lattice = land.lattice()
+    page = _page(browser, server)
+    _choose(page, "familiarity model", "mushroom_body")
+    _set(page, ".w-route", "3,4; 12,10; 8,20")
+    _wait(page, lambda: "route: 3 points" in _status(page), "the route")
+    _choose(page, "analysis", "route trough and quiver")
+    seen = []
+    _wait(
+        page,
+        lambda: seen.append(_status(page)) or "the map of every node" in seen[-1],
+        "the map's own progress",
+    )
+    assert page.locator(".btn-cancel button").is_visible()
+    begin = time.monotonic()
+    _click_node(page, lattice.xy[lattice.index(14, 22)])  # a click while the map is made: answered at once
+    _wait(page, lambda: _route_field(page).endswith("14,22"), "the click answered", timeout=10)
+    answered = time.monotonic() - begin
+    _wait(page, lambda: "(then: views at 20x20" in _status(page) or "queued: " in _status(page), "the queued map")
+    assert answered < 1.0, answered
+    _wait(page, lambda: _status(page).startswith("done"), "both maps", timeout=240)
+    fractions = [s for s in seen if "the map of every node" in s]
+    assert any(" of 384" in s for s in fractions), seen
+    _choose(page, "analysis", "route trough and quiver")  # made once: shown at once
+    _wait(page, lambda: _status(page).startswith("done"), "the map again", timeout=10)
+    _set(page, ".w-interval", 3)  # another map, cancelled part-way
+    _wait(page, lambda: "the map of every node" in _status(page), "the second map under way", timeout=60)
+    page.locator(".btn-cancel button").click()
+    _wait(page, lambda: "cancelled" in _message(page), "the cancel", timeout=30)
+    assert _status(page).startswith("stopped")
+    page.close()

@@ -37,6 +37,7 @@ def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True, 
 
 
 BLOCK = 256  # panoramas or nodes computed at a time, between progress reports
+MATCH_BLOCK = 32  # nodes a model's map searches between reports: a slow model's seconds, not minutes
 
 
 def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cache: bool = True, progress=None) -> dict:
@@ -191,10 +192,28 @@ class TrackSetup:
     @functools.cached_property
     def match(self) -> scenefam.RotationMatch:
         """Every node's best score and bearing (the quiver map), for maps: the table itself
-        for perfect memory, a full search for another model."""
+        for perfect memory, a full search for another model (``full_match`` does it with
+        progress, ahead of the first reader)."""
+        return self.full_match()
+
+    def full_match(self, progress=None) -> scenefam.RotationMatch:
+        """``match``, searched block by block with ``progress(done, total, what)`` after each
+        (which may raise to stop it), and kept for every later reader of ``match``."""
+        if "match" in self.__dict__:
+            return self.__dict__["match"]
         if isinstance(self.table, scenefam.RotationMatch):
-            return self.table
-        return self.learned.search(self.views, interval_deg=self.interval_deg)
+            found = self.table
+        else:
+            parts = []
+            for start in range(0, len(self.views), MATCH_BLOCK):
+                block = self.views[start : start + MATCH_BLOCK]
+                parts.append(self.learned.search(block, interval_deg=self.interval_deg))
+                if progress is not None:
+                    progress(min(start + MATCH_BLOCK, len(self.views)), len(self.views), "the map of every node")
+            fields = ("familiarity", "bearing_deg", "memory_index")
+            found = scenefam.RotationMatch(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))
+        self.__dict__["match"] = found  # the cached property's own slot (the dataclass is frozen)
+        return found
 
     @property
     def heading_deg(self) -> float:

@@ -22,26 +22,40 @@ class GuiApp(_Widgets, _Exports):
     def __init__(self, landscapes: dict[str, Path]):
         self._build(landscapes)
 
-    def _later(self, handler):
+    def _later(self, handler, *, about: str | None = None):
         """``handler(event)`` on the document's next tick: Panel runs widget callbacks outside
-        the Bokeh document's lock, and the map's sources may only change under it."""
+        the Bokeh document's lock, and the map's sources may only change under it. ``about``
+        names what the handler changes, so its success clears a message about it."""
 
         def deferred(event):
-            self.doc.add_next_tick_callback(lambda: self._guard(handler, event))
+            self.doc.add_next_tick_callback(lambda: self._guard(handler, event, about=about))
 
         return deferred
 
-    def _guard(self, fn, *args):
-        """Run ``fn``; a GuiError (or a bad value) becomes the page's message, never a traceback."""
+    def _guard(self, fn, *args, about: str | None = None):
+        """Run ``fn``; a GuiError (or a bad value) becomes the page's message, never a traceback.
+        A change that succeeds clears a message about itself, and a refused run's (which a
+        change of the route or the settings is what puts right)."""
         try:
             fn(*args)
         except (GuiError, ValueError) as exc:
-            self._say(str(exc))
+            self._say(str(exc), about=about)
             return False
+        if about is not None and self._said_about in (about, "run"):
+            self._say(None)
         return True
 
-    def _say(self, text: str | None) -> None:
+    def _say(self, text: str | None, *, about: str | None = None) -> None:
         self.message.object, self.message.visible = (text or ""), bool(text)
+        self._said_about = about if text else None
+
+    def _no_run_under_way(self) -> None:
+        """Refuse a change that would end a run still under way (running or paused)."""
+        if self.run is not None and self.run.result is None:
+            raise GuiError(
+                f"a run is under way ({len(self.run.steps)} steps): let it finish, or Reset it, "
+                "before changing the route"
+            )
 
     def settings(self) -> GuiSettings:
         return GuiSettings(
@@ -60,7 +74,25 @@ class GuiApp(_Widgets, _Exports):
 
     def _open(self, name, height: float | None = None) -> None:
         self._stop()
+        before, start = list(self.session.waypoints), self.session.start
         self.session.open(name, height=height)
+        carried = ""
+        if before:  # the route goes with the switch where the new lattice has its nodes, else visibly away
+            try:
+                self.session.set_waypoints(before)
+                if start is not None:
+                    self.session.lattice.index(*start)
+                    self.session.start = start
+                carried = f" The route ({len(before)} points) is carried over."
+            except (GuiError, ValueError):
+                self.session.waypoints, self.session.start = [], None
+                carried = f" The route ({len(before)} points) is not on this lattice: it was cleared."
+        self._syncing = True
+        try:
+            self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
+        finally:
+            self._syncing = False
+        self.layer = None
         if self.landscape.value != name:
             self.landscape.value = name
         levels = {f"{h:g}": h for h in self.session.heights}
@@ -77,17 +109,19 @@ class GuiApp(_Widgets, _Exports):
             "y": lat.xy[:, 1],
             "value": np.ones(len(lat)),
             "alpha": np.zeros(len(lat)),
+            "dot": np.ones(len(lat)),
             "t": lat.transects,
             "p": lat.points,
         }
         self.plan.data = plan_patches(self.session.world)
         self.run = None
         self.runs = []
+        self.runs_shown.options, self.runs_shown.value = [], []
         self._show_runs()
         self._draw_route()
         self._clear_run_display()
         self._say(None)
-        self.status.object = f"{name}: {len(lat)} nodes. Place a route: click on the map."
+        self.status.object = f"{name}: {len(lat)} nodes." + (carried or " Place a route: click on the map.")
         self._refresh_analysis()
         try:  # the views of the opened landscape, made ready while the user places a route
             settings = self.settings()
@@ -102,9 +136,11 @@ class GuiApp(_Widgets, _Exports):
             return
         mode = self.click_mode.value
         if mode == "route":
+            self._no_run_under_way()
             self.session.add_waypoint(event.x, event.y)
             self._route_changed()
         elif mode == "start":
+            self._no_run_under_way()
             self.session.start = self.session.snap(event.x, event.y)
             self._route_changed()
         else:
@@ -117,14 +153,28 @@ class GuiApp(_Widgets, _Exports):
     def _dragged(self, attr, old, new) -> None:
         if self._syncing or self.session.lattice is None:
             return
+        if not self._guard(self._no_run_under_way, about="route"):
+            self._draw_route()  # the dragged point back where the run's route has it
+            return
         self.session.waypoints = [self.session.snap(x, y) for x, y in zip(new["x"], new["y"])]
         self._route_changed()
 
     def _typed_route(self, text: str) -> None:
-        nodes = parse_route_text(text)
-        if not nodes or nodes == self.session.waypoints:  # empty, or the page's own echo of a click
+        if self._syncing:
             return
-        self.session.set_waypoints(nodes)
+        nodes = parse_route_text(text)
+        if nodes == self.session.waypoints:  # the page's own echo of a click
+            return
+        try:
+            self._no_run_under_way()
+        except GuiError:
+            self._syncing = True
+            try:  # the field shows the route the run follows
+                self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
+            finally:
+                self._syncing = False
+            raise
+        self.session.set_waypoints(nodes)  # an empty field clears the route
         self._route_changed(from_text=True)
 
     def _route_changed(self, from_text: bool = False) -> None:
@@ -147,7 +197,7 @@ class GuiApp(_Widgets, _Exports):
             self._refresh_analysis()
 
     def _settings_changed(self) -> None:
-        self.settings()
+        self.settings()  # a refusal is the page's message, about the settings, until a change puts it right
         if self.run is not None:
             self._on_reset()
         self._refresh_analysis()
@@ -180,19 +230,32 @@ class GuiApp(_Widgets, _Exports):
         ``quiet`` job, prepared ahead for the user, shows only the bar)."""
         self.busy += 1
         self.progress.visible, self.progress.active, self.progress.value = True, True, -1
-        if not quiet:
-            self.status.object = f"working: {label} ..."
+        self.cancel.visible = True
+        job = [label, quiet]
+        self._pending.append(job)
+        if not quiet:  # said at once: under way, or queued behind the work under way
+            ahead = [j[0] for j in self._pending[:-1] if not j[1]]
+            self.status.object = f"queued: {label} (after {ahead[0]})" if ahead else f"working: {label} ..."
+        generation = self._generation
 
         def fraction(done: int, total: int, what: str) -> None:  # from the worker: the page updates on its tick
+            if generation != self._generation:  # Cancel was pressed since this job was asked for
+                raise GuiError(f"cancelled: {label}")
             value = int(100 * done / max(1, total))
             text = None if quiet else f"working: {what}, {done} of {total}"
             self.doc.add_next_tick_callback(lambda: self._progress(value, text))
 
+        def work_unless_cancelled(progress):
+            progress(0, 1, label)  # a job queued behind a cancelled one is cancelled too
+            return work(progress)
+
         def done(future):
             def back():
+                self._pending.remove(job)
                 self.busy -= 1
                 if not self.busy:
                     self.progress.visible, self.progress.active = False, False
+                    self.cancel.visible = False
                 try:
                     result = future.result()
                 except (GuiError, ValueError) as exc:
@@ -213,13 +276,18 @@ class GuiApp(_Widgets, _Exports):
 
             self.doc.add_next_tick_callback(back)
 
-        self.executor.submit(work, fraction).add_done_callback(done)
+        self.executor.submit(work_unless_cancelled, fraction).add_done_callback(done)
+
+    def _cancel_work(self) -> None:
+        """Stop the work under way and what is queued behind it, at their next block."""
+        self._generation += 1
 
     def _progress(self, value: int, text: str | None) -> None:
         if self.busy:
             self.progress.active, self.progress.value = False, value
             if text is not None:
-                self.status.object = text
+                queued = [j[0] for j in self._pending[1:] if not j[1]]
+                self.status.object = text + (f" (then: {'; '.join(queued)})" if queued else "")
 
     def _prepared(self, then) -> None:
         settings = self.settings()
@@ -257,6 +325,7 @@ class GuiApp(_Widgets, _Exports):
         self.status.object = "reset"
 
     def _on_clear(self, _=None) -> None:
+        self._no_run_under_way()
         self.session.waypoints, self.session.start = [], None
         self.route_text.value = ""
         self._route_changed(from_text=True)
@@ -329,13 +398,15 @@ class GuiApp(_Widgets, _Exports):
         )
         s = self.settings()
         xy = self.run.setup.lattice.xy[np.asarray(r.positions, int)]
+        label = str(len(self.runs) + 1)
         self.runs.append(
             {
                 "run": self.run,
                 "settings": s,
                 "xy": xy,
                 "row": {
-                    "run": str(len(self.runs) + 1),
+                    "colour": RUN_COLOURS[(int(label) - 1) % len(RUN_COLOURS)],
+                    "run": label,
                     "settings": f"{s.resolution}px {s.model} {s.filter} {s.interval}deg /{s.divisor:g} {s.views}v",
                     "start": "t{} p{}".format(*self.run.start),
                     "success": "yes" if r.success else f"no ({r.failure_mode})",
@@ -345,19 +416,27 @@ class GuiApp(_Widgets, _Exports):
                 },
             }
         )
+        self.path.data = {"x": [], "y": []}  # the live path: the finished run is drawn in its own colour
+        shown = f"run {label}"
+        self.runs_shown.options = [f"run {r['row']['run']}" for r in self.runs]
+        self.runs_shown.value = [*self.runs_shown.value, shown]
         self._show_runs()
 
+    def _draw_runs(self) -> None:
+        """Every finished run whose box is ticked, in its own colour (the table's swatch)."""
+        shown = [r for r in self.runs if f"run {r['row']['run']}" in self.runs_shown.value]
+        self.past_runs.data = {
+            "xs": [list(r["xy"][:, 0]) for r in shown],
+            "ys": [list(r["xy"][:, 1]) for r in shown],
+            "color": [r["row"]["colour"] for r in shown],
+            "label": [r["row"]["run"] for r in shown],
+        }
+
     def _show_runs(self) -> None:
-        """The runs table, each earlier run's path in its own colour, and the export menu."""
+        """The runs table, the finished runs drawn, and the export menu."""
         rows = [r["row"] for r in self.runs]
         self.runs_src.data = {k: [row[k] for row in rows] for k in RUN_COLUMNS}
-        colours = [RUN_COLOURS[k % len(RUN_COLOURS)] for k in range(len(self.runs))]
-        self.past_runs.data = {
-            "xs": [list(r["xy"][:, 0]) for r in self.runs[:-1]],
-            "ys": [list(r["xy"][:, 1]) for r in self.runs[:-1]],
-            "color": colours[:-1],
-            "label": [r["row"]["run"] for r in self.runs[:-1]],
-        }
+        self._draw_runs()
         options = [f"run {r['row']['run']}" for r in self.runs]
         self.run_pick.options = options
         self.run_pick.value = options[-1] if options else None
@@ -368,6 +447,7 @@ class GuiApp(_Widgets, _Exports):
             src.data = {"x": [], "y": []}
         self.current_view.object = self.best_view.object = None
         self.current_label.object = self.best_label.object = ""
+        self.monitor.title.text = "familiarity monitor"
 
     # -- analyses -------------------------------------------------------------------------
     def _refresh_analysis(self) -> None:
@@ -376,8 +456,9 @@ class GuiApp(_Widgets, _Exports):
         if choice == "none" or self.session.lattice is None:
             if self.session.lattice is not None:  # the plan shows through
                 n = len(self.session.lattice)
-                self.nodes.data = {**self.nodes.data, "value": np.ones(n), "alpha": np.zeros(n)}
+                self.nodes.data = {**self.nodes.data, "value": np.ones(n), "alpha": np.zeros(n), "dot": np.ones(n)}
                 self.colour_bar.visible = False
+                self.layer = None
             return
         settings = self.settings()
         if choice == "familiarity landscape":
@@ -408,10 +489,13 @@ class GuiApp(_Widgets, _Exports):
             self.session.route()
             self._prepared(self._trough)
 
-    def _colour(self, values, *, title: str) -> None:
-        """Shade the nodes by ``values`` (SAD: low, familiar, is dark) with the colour bar's ``title``."""
+    def _colour(self, values, *, title: str, bearings=None) -> None:
+        """Shade the nodes by ``values`` (SAD: low, familiar, is dark) with the colour bar's
+        ``title``, the node dots hidden under it; the map PNG exports this layer as it is."""
         values = np.asarray(values, float)
-        self.nodes.data = {**self.nodes.data, "value": values, "alpha": np.full(len(values), 0.85)}
+        n = len(values)
+        self.nodes.data = {**self.nodes.data, "value": values, "alpha": np.full(n, 0.85), "dot": np.zeros(n)}
+        self.layer = {"values": values, "title": title, "bearings": bearings}
         lo, hi = float(values.min()), float(values.max())
         self.mapper.low, self.mapper.high = lo, (hi if hi > lo else lo + 1)
         self.colour_bar.title, self.colour_bar.visible = title, True
@@ -419,7 +503,11 @@ class GuiApp(_Widgets, _Exports):
     def _trough(self, setup) -> None:
         import scenefam
 
-        self._colour(setup.match.familiarity, title="least SAD over memory and turns (dark: familiar)")
+        self._colour(
+            setup.match.familiarity,
+            title="least SAD over memory and turns (dark: familiar)",
+            bearings=np.asarray(setup.match.bearing_deg, float),
+        )
         east, north = scenefam.quiver_arrows(setup.match)
         # An arrow's head has a fixed size on the screen: only the nodes familiar enough for a
         # visible shaft get one, so the trough's shading shows between them.

@@ -10,6 +10,7 @@ import tempfile
 from pathlib import Path
 
 from sim.gui.session import GuiError
+from sim.gui.widgets import ARROW_COLOUR
 
 logger = logging.getLogger(__name__)
 
@@ -93,8 +94,8 @@ class _Exports:
                 "edge_policy": s.edge_policy,
                 "views": s.views,
                 "tracker": s.tracker().to_dict(),
-                "route": [list(n) for n in self.session.waypoints],
-                "landscape": self.session.name,
+                "route": [list(n) for n in run.waypoints],
+                "landscape": run.landscape,
             }
             (folder / "run.json").write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
             return folder / "run.json"
@@ -105,19 +106,29 @@ class _Exports:
         from sim.plots.maps import run_xy, save_maps
 
         def write(run, s, folder):
+            import numpy as np
+
+            import scenefam
+
             lat, r = run.setup.lattice, run.result
-            trough = self.analysis.value == "route trough and quiver"
+            layer = self.layer  # the analysis the page shades, as it shades it
+            table = None
+            if layer is not None:
+                bearings = layer["bearings"] if layer["bearings"] is not None else np.zeros(len(lat))
+                table = scenefam.RotationMatch(layer["values"], bearings, np.zeros(len(lat), int))
             verdict = "success" if r.success else f"failed ({r.failure_mode})"
             save_maps(
                 folder / "map.png",
                 [
                     {
                         "lattice": lat,
-                        "table": run.setup.match if trough else None,
-                        "arrows": trough,
+                        "table": table,
+                        "arrows": layer is not None and layer["bearings"] is not None,
+                        "arrow_colour": ARROW_COLOUR,
+                        "bar_label": layer["title"] if layer is not None else "",
                         "route_xy": lat.xy[run.setup.route.nodes],
                         "runs": [(*run_xy(lat, r), r.success)],
-                        "title": f"{self.session.name}, {s.resolution}x{s.resolution} {s.model}: {verdict}\n"
+                        "title": f"{run.landscape}, {s.resolution}x{s.resolution} {s.model}: {verdict}\n"
                         f"T = {r.T}, D = {r.D:.2f} m, {len(r.steps)} steps, {r.end_distance:.2f} m from the end",
                     }
                 ],

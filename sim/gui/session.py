@@ -235,7 +235,9 @@ class GuiSession:
         key = (self.name, self.height, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
         if key not in self._setups:
             with open_landscape(self.landscapes[self.name], height=self.height) as land:
-                self._setups[key] = track_setup(land, route, tracker, progress=progress)
+                setup = track_setup(land, route, tracker, progress=progress)
+            setup.full_match(progress)  # the maps and the monitor read it: made here, off the page's thread
+            self._setups[key] = setup
         return self._setups[key]
 
     def begin(self, setup, settings: GuiSettings) -> "Run":
@@ -251,14 +253,17 @@ class GuiSession:
             threshold=setup.threshold,
             **settings.tracker().agent(),
         )
-        return Run(setup, start, node, walk, geometry=settings.geometry)
+        return Run(setup, start, node, walk, geometry=settings.geometry, waypoints=self.waypoints, landscape=self.name)
 
 
 class Run:
-    """A run in progress: ``advance()`` takes one step; ``result`` is set when it ends."""
+    """A run in progress: ``advance()`` takes one step; ``result`` is set when it ends. What it
+    was started with (its route's waypoints, its landscape) is frozen with it, so its record
+    says what it ran whatever the page shows later."""
 
-    def __init__(self, setup, start, node, walk, *, geometry: str):
+    def __init__(self, setup, start, node, walk, *, geometry: str, waypoints=(), landscape: str | None = None):
         self.setup, self.start, self._walk, self.geometry = setup, start, walk, geometry
+        self.waypoints, self.landscape = tuple(tuple(w) for w in waypoints), landscape
         self.position, self.steps, self.result = node, [], None
 
     def advance(self):

@@ -20,6 +20,7 @@ ANALYSES = ("none", "familiarity landscape", "volcano of a node", "route trough 
 CLICK_MODES = ("route", "start", "volcano node")
 QUIVER_SHOWN = 0.5  # arrows are drawn at nodes at least this familiar (0: the least, 1: the most)
 RUN_COLUMNS = {
+    "colour": "line",
     "run": "run",
     "settings": "settings",
     "start": "start",
@@ -28,7 +29,11 @@ RUN_COLUMNS = {
     "D": "D (m)",
     "end": "end distance (m)",
 }
-RUN_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#ff7f0e", "#2ca02c", "#7f7f7f")
+# Each run's line; none is the agent's red, the training path's blue or the arrows' orange.
+RUN_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#1b9e77", "#2ca02c", "#7f7f7f")
+ARROW_COLOUR = "#ff7f0e"  # quiver arrows, apart from the agent's red path
+AGENT_COLOUR = "#d62728"
+RUN_WIDTHS = {"colour": 40, "run": 40, "settings": 280, "start": 70, "success": 150, "T": 40, "D": 60, "end": 110}
 
 
 def plan_patches(world) -> dict:
@@ -89,10 +94,13 @@ class _Widgets:
             ColorBar,
             ColumnDataSource,
             DataTable,
+            HTMLTemplateFormatter,
             Legend,
             LinearColorMapper,
             PointDrawTool,
+            StringFormatter,
             TableColumn,
+            TapTool,
             VeeHead,
         )
         from bokeh.plotting import figure
@@ -103,6 +111,10 @@ class _Widgets:
         self.doc = pn.state.curdoc
         pn.state.on_session_destroyed(lambda _: self.executor.shutdown(wait=False, cancel_futures=True))
         self.run, self.timer, self.busy, self.volcano_node = None, None, 0, None
+        self.layer = None  # the analysis the map shades: values, colour-bar title, bearings (or None)
+        self._said_about = None  # what the message on the page is about: "settings", "route", "run"
+        self._generation = 0  # a job started before the latest Cancel stops at its next block
+        self._pending: list[list] = []  # [label, quiet] of each job asked for, the one under way first
         self.runs: list[dict] = []  # the tab's finished runs, kept to compare
         self._syncing = False
 
@@ -137,6 +149,10 @@ class _Widgets:
             ("clear", "Clear route", "warning"),
         ]
         self.buttons = {k: w.Button(label=label, color=kind, css_classes=[f"btn-{k}"]) for k, label, kind in buttons}
+        # Long work (views, a model's map of every node) can be stopped: it checks between blocks.
+        self.cancel = w.Button(label="Cancel", color="danger", visible=False, css_classes=["btn-cancel"])
+        # Earlier runs stay drawn until their box is unticked.
+        self.runs_shown = w.CheckBoxGroup(options=[], value=[], inline=True, css_classes=["w-shown"])
         # Disabled until a run has ended: a download before then would save an empty file.
         self.exports = {
             "json": w.FileDownload(callback=self._export_json, filename="run.json", label="run.json", disabled=True),
@@ -153,9 +169,9 @@ class _Widgets:
         self.status = pn.pane.Str("Place a route: click on the map.", css_classes=["run-status"], stylesheets=_PLAIN)
         self.progress = w.Progress(active=False, visible=False, width=300, max=100)
 
-        self.nodes = ColumnDataSource({"x": [], "y": [], "value": [], "alpha": [], "t": [], "p": []})
+        self.nodes = ColumnDataSource({"x": [], "y": [], "value": [], "alpha": [], "dot": [], "t": [], "p": []})
         self.plan = ColumnDataSource({"xs": [], "ys": [], "color": [], "line": []})
-        self.past_runs = ColumnDataSource({"xs": [], "ys": [], "color": [], "label": []})
+        self.past_runs = ColumnDataSource({"xs": [], "ys": [], "color": [], "label": []})  # every finished run shown
         self.runs_src = ColumnDataSource({k: [] for k in RUN_COLUMNS})
         self.quiver = ColumnDataSource({"x0": [], "y0": [], "x1": [], "y1": []})
         self.route_line = ColumnDataSource({"x": [], "y": []})
@@ -174,8 +190,10 @@ class _Widgets:
             x_axis_label="x east (m)",
             y_axis_label="y north (m)",
         )
-        # The room's plan under the lattice: walls dark, furniture in its colours.
-        fig.patches("xs", "ys", source=self.plan, fill_color="color", line_color="line", line_width=0.5)
+        # The room's plan under the lattice: walls dark, furniture in its colours; a click on it
+        # selects nothing, so it never fades.
+        patches = fig.patches("xs", "ys", source=self.plan, fill_color="color", line_color="line", line_width=0.5)
+        patches.selection_glyph = patches.nonselection_glyph = None
         self.rects = fig.rect(
             "x",
             "y",
@@ -186,30 +204,37 @@ class _Widgets:
             fill_color={"field": "value", "transform": self.mapper},
             fill_alpha="alpha",
         )
-        dots = fig.scatter("x", "y", source=self.nodes, size=2, color="#999999")
+        dots = fig.scatter("x", "y", source=self.nodes, size=2, color="#999999", alpha="dot")  # hidden under shading
         for renderer in (self.rects, dots):  # a click picks a node; it never fades the others
             renderer.selection_glyph = renderer.nonselection_glyph = None
+        # the map opens fitted to the survey and a metre round it, not to the whole world's plan
+        for axis in (fig.x_range, fig.y_range):
+            axis.renderers, axis.range_padding, axis.range_padding_units = [self.rects], 1.0, "absolute"
+        fig.select_one(TapTool).renderers = [self.rects]
         fig.add_layout(
             Arrow(
-                end=VeeHead(size=3, fill_color="#d62728", line_color="#d62728", line_alpha=0.7, fill_alpha=0.7),
+                end=VeeHead(size=3, fill_color=ARROW_COLOUR, line_color=ARROW_COLOUR, line_alpha=0.8, fill_alpha=0.8),
                 x_start="x0",
                 y_start="y0",
                 x_end="x1",
                 y_end="y1",
                 source=self.quiver,
-                line_color="#d62728",
+                line_color=ARROW_COLOUR,
                 line_width=0.7,
-                line_alpha=0.7,
+                line_alpha=0.8,
             )
         )
         items = [
             ("earlier runs", [fig.multi_line("xs", "ys", source=self.past_runs, line_width=2, line_color="color")]),
-            ("training path", [fig.line("x", "y", source=self.route_line, line_width=3, color="#1f77b4")]),
+            (
+                "training path",
+                [fig.line("x", "y", source=self.route_line, line_width=3, color="#1f77b4", name="route")],
+            ),
         ]
         points = fig.scatter("x", "y", source=self.waypoint_src, size=10, color="#1f77b4")
         items += [
             ("considered views", [fig.scatter("x", "y", source=self.considered, size=4, color="black")]),
-            ("agent path", [fig.line("x", "y", source=self.path, line_width=2, color="#d62728")]),
+            ("agent path", [fig.line("x", "y", source=self.path, line_width=2, color=AGENT_COLOUR, name="agent")]),
             ("start", [fig.scatter("x", "y", source=self.start_src, size=12, marker="triangle", color="#2ca02c")]),
         ]
         # Beside the map, not over it: a legend inside would swallow the clicks on its corner.
@@ -218,7 +243,7 @@ class _Widgets:
         fig.add_layout(self.colour_bar, "right")
         drag = PointDrawTool(renderers=[points], add=False)
         fig.add_tools(drag)
-        fig.on_event(Tap, self._tap)
+        fig.on_event(Tap, self._later(self._tap, about="route"))
         self.waypoint_src.on_change("data", self._dragged)
         self.map = fig
 
@@ -241,9 +266,22 @@ class _Widgets:
         self.best_view = pn.pane.PNG(None, width=160, height=160)
         self.current_label = pn.pane.Str("", css_classes=["current-label"], stylesheets=_PLAIN)
         self.best_label = pn.pane.Str("", css_classes=["best-label"], stylesheets=_PLAIN)
-        columns = [TableColumn(field=k, title=title) for k, title in RUN_COLUMNS.items()]
+        # The line column is a swatch of the run's colour (values are the page's own hex colours).
+        swatch = HTMLTemplateFormatter(template='<span style="color:<%= value %>; font-size: 16px">&#9632;</span>')
+        columns = [
+            TableColumn(
+                field=k, title=title, width=RUN_WIDTHS[k], formatter=swatch if k == "colour" else StringFormatter()
+            )
+            for k, title in RUN_COLUMNS.items()
+        ]
         self.runs_table = DataTable(
-            source=self.runs_src, columns=columns, width=640, height=150, index_position=None, name="runs"
+            source=self.runs_src,
+            columns=columns,
+            width=800,
+            height=150,
+            index_position=None,
+            name="runs",
+            autosize_mode="none",
         )
 
         for key, handler in (
@@ -253,13 +291,15 @@ class _Widgets:
             ("reset", self._on_reset),
             ("clear", self._on_clear),
         ):
-            self.buttons[key].on_click(self._later(handler))
+            self.buttons[key].on_click(self._later(handler, about="run" if key in ("run", "step") else None))
         self.landscape.param.watch(self._later(lambda e: self._open(e.new)), "value")
         self.level.param.watch(self._later(lambda e: self._open_level(e.new)), "value")
-        self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new)), "value")
+        self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new), about="route"), "value")
         self.analysis.param.watch(self._later(lambda e: self._refresh_analysis()), "value")
         self.speed.param.watch(self._later(lambda e: self._restart_ticking()), "value")
         self.make_mp4.on_click(self._later(lambda e: self._make_mp4()))
+        self.cancel.on_click(lambda e: self._cancel_work())  # at once, not queued behind the work it stops
+        self.runs_shown.param.watch(self._later(lambda e: self._draw_runs()), "value")
         self.run_pick.param.watch(self._later(lambda e: self._picked()), "value")
         for widget in (
             self.resolution,
@@ -271,7 +311,7 @@ class _Widgets:
             self.model,
             self.filter,
         ):
-            widget.param.watch(self._later(lambda e: self._settings_changed()), "value")
+            widget.param.watch(self._later(lambda e: self._settings_changed(), about="settings"), "value")
 
         asked = pn.state.session_args.get("landscape") if pn.state.session_args else None
         first = asked[0].decode("utf-8", "replace") if asked else (sorted(landscapes)[0] if landscapes else None)
@@ -324,9 +364,10 @@ class _Widgets:
             self.monitor,
             pn.pane.Bokeh(self.map),
             self.status,
-            self.progress,
+            pn.Row(self.progress, self.cancel),
             self.message,
-            pn.pane.Markdown("runs of this tab"),
+            pn.pane.Markdown("runs of this tab (a ticked run is drawn on the map)"),
+            self.runs_shown,
             pn.pane.Bokeh(self.runs_table),
         )
         views = pn.Column(

@@ -23,21 +23,24 @@ def draw_map(
     arrows: bool = True,
     legend: bool = True,
     colour_bar: bool = True,
+    bar_label: str = FAMILIARITY_LABEL,
+    arrow_colour: str = "tab:red",
 ) -> None:
     """One map panel. ``runs`` holds (positions_xy, considered_xy, success) per agent run;
-    ``table`` (None: the bare lattice) shades the nodes, low SAD dark, with a colour bar."""
+    ``table`` (None: the bare lattice) shades the nodes, low SAD dark, with a colour bar
+    titled ``bar_label`` (another layer than familiarity, a volcano, says what it shades)."""
     xy = lattice.xy
     if table is not None:
         fam = np.asarray(table.familiarity, float)
         shading = ax.tricontourf(xy[:, 0], xy[:, 1], fam, levels=14, cmap="Greys_r")
         if colour_bar:
             bar = ax.figure.colorbar(shading, ax=ax, shrink=0.8, pad=0.02)
-            bar.set_label(FAMILIARITY_LABEL, fontsize=7)
+            bar.set_label(bar_label, fontsize=7)
             bar.ax.tick_params(labelsize=6)
     ax.plot(xy[:, 0], xy[:, 1], ".", ms=1.0, color="0.6")
     if arrows and table is not None:
         east, north = scenefam.quiver_arrows(table)
-        ax.quiver(xy[:, 0], xy[:, 1], east, north, color="tab:red", scale=45, width=0.002, alpha=0.6)
+        ax.quiver(xy[:, 0], xy[:, 1], east, north, color=arrow_colour, scale=45, width=0.002, alpha=0.6)
     if route_xy is not None:
         r = np.asarray(route_xy)
         ax.plot(r[:, 0], r[:, 1], "-", color="tab:blue", lw=2.5, label="training path")
