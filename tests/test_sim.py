@@ -260,7 +260,7 @@ def test_a_final_write_killed_part_way_leaves_no_temporary_after_the_rerun(tmp_p
     out = tmp_path / "s.h5"
     stale = (
         tmp_path / ".s.h5.abc12_34.h5"
-    )  # what atomic_path (mkstemp: 8 characters) leaves when SIGKILL lands mid-write
+    )  # atomic_path's name (mkstemp's 8 characters) left by a SIGKILL
     stale.write_bytes(b"half an HDF5 file")
     survey(textured_room(1, 2), out, camera=SMALL, gl="osmesa", workers=1, progress=False)
     assert out.exists() and not stale.exists()
