@@ -250,7 +250,7 @@ def test_a_trajectory_its_corners_cut_short_is_reported(caplog):
 
     with caplog.at_level(logging.WARNING, logger="sim.render.survey"):
         nodes = trajectory_nodes([(1.5, 1.5), (6.5, 1.5), (1.5, 1.5), (6.5, 1.5)], camera_height=1.0, fps=1.0)
-    assert "make the path 5.00 m long, against 15.00 m through the waypoints" in caplog.text
+    assert "to (6.50, 1.50) 5.00 m long, against 15.00 m through its 4 waypoints" in caplog.text
     assert len(nodes["x"]) == 11  # 5 m at 0.5 m a frame: what was said is what is rendered
     caplog.clear()
     with caplog.at_level(logging.WARNING, logger="sim.render.survey"):

@@ -272,7 +272,8 @@ class GuiApp(_Widgets, _Exports):
                 if then is not None and self._guard(then, result) and not quiet:
                     self._say(None)  # what went wrong before is put right
                 if not quiet and str(self.status.object).startswith("working:"):
-                    self.status.object = f"done: {label}"
+                    after = [j[0] for j in self._pending if not j[1]]  # what is queued runs next: said so
+                    self.status.object = f"working: {after[0]} ..." if after else f"done: {label}"
 
             self.doc.add_next_tick_callback(back)
 

@@ -235,7 +235,14 @@ class _Widgets:
         items += [
             ("considered views", [fig.scatter("x", "y", source=self.considered, size=4, color="black")]),
             ("agent path", [fig.line("x", "y", source=self.path, line_width=2, color=AGENT_COLOUR, name="agent")]),
-            ("start", [fig.scatter("x", "y", source=self.start_src, size=12, marker="triangle", color="#2ca02c")]),
+            (
+                "start",
+                [
+                    fig.scatter(
+                        "x", "y", source=self.start_src, size=12, marker="triangle", color="#2ca02c", name="start"
+                    )
+                ],
+            ),
         ]
         # Beside the map, not over it: a legend inside would swallow the clicks on its corner.
         fig.add_layout(Legend(items=items, label_text_font_size="8pt"), "below")

@@ -197,11 +197,15 @@ def _report_shortening(pts: np.ndarray, length: float, corner_radius: float) -> 
     polyline = float(np.hypot(*np.diff(pts, axis=0).T).sum())
     if length < (1 - SHORTENING_REPORTED) * polyline:
         logging.getLogger(__name__).warning(
-            "corners rounded on %g m make the path %.2f m long, against %.2f m through the waypoints "
-            "(a corner that turns back cuts the runs beside it); give --corner-radius 0 for sharp corners",
+            "corners rounded on %g m make the path from (%.2f, %.2f) to (%.2f, %.2f) %.2f m long, against %.2f m "
+            "through its %d waypoints (a corner that turns back cuts the runs beside it); give --corner-radius 0 "
+            "for sharp corners",
             corner_radius,
+            *pts[0],
+            *pts[-1],
             length,
             polyline,
+            len(pts),
         )
 
 
