@@ -258,9 +258,7 @@ def test_a_failed_first_attempt_leaves_nothing_to_block_the_corrected_one(tmp_pa
 
 def test_a_final_write_killed_part_way_leaves_no_temporary_after_the_rerun(tmp_path):
     out = tmp_path / "s.h5"
-    stale = (
-        tmp_path / ".s.h5.abc12_34.h5"
-    )  # atomic_path's name (mkstemp's 8 characters) left by a SIGKILL
+    stale = tmp_path / ".s.h5.abc12_34.h5"  # atomic_path's name (mkstemp's 8 characters) left by a SIGKILL
     stale.write_bytes(b"half an HDF5 file")
     survey(textured_room(1, 2), out, camera=SMALL, gl="osmesa", workers=1, progress=False)
     assert out.exists() and not stale.exists()
