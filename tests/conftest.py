@@ -3,6 +3,7 @@ GL platform of the test process (chosen before anything imports mujoco; without 
 tests marked ``render`` fail, and the fast tier runs)."""
 
 import os
+import signal
 import subprocess
 from pathlib import Path
 
@@ -55,3 +56,17 @@ def small_disk(tmp_path):
         pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
     yield mount
     subprocess.run(["umount", str(mount)], check=True)
+
+
+@pytest.fixture
+def no_hang():
+    """Fail, instead of hanging, a test whose input blocks (a FIFO opened for reading)."""
+
+    def alarm(*_):
+        raise TimeoutError("blocked reading an input")
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.alarm(20)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, old)

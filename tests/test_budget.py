@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hostile import noise_landscape, room
 
 import scenefam
-from sim.io.landscape_file import COLUMNS, FORMAT, VERSION, write_landscape
+from sim.io.landscape_file import COLUMNS, FORMAT, VERSION
 
 ROOT = Path(__file__).resolve().parents[1]
 CAP = 3 * 2**30  # the address space a refused job runs in: far below what the inputs asked for
@@ -40,14 +41,6 @@ def _refused(done: subprocess.CompletedProcess, words: str) -> None:
     err = done.stderr.strip()
     assert done.returncode == 2, err[-3000:]
     assert "Traceback" not in err and len(err.splitlines()) == 1 and words in err, err[-3000:]
-
-
-def _landscape(path, n=12):
-    nodes = {c: np.zeros(n) for c in COLUMNS}
-    nodes["transect"], nodes["point"] = np.arange(n) // 4 + 1, np.arange(n) % 4 + 1
-    panoramas = np.random.default_rng(0).integers(0, 255, (n, 8, 16), dtype=np.uint8)
-    write_landscape(path, panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0, 0]}})
-    return path
 
 
 def test_the_budget_module_examples_run():
@@ -97,7 +90,7 @@ def test_the_finest_rotation_step_is_a_hundredth_of_a_degree():
 
 # 5. a fractional interval once turned views 3.6 million ways
 def test_a_tiny_interval_is_one_line_under_a_cap(tmp_path):
-    _landscape(tmp_path / "L.h5")
+    noise_landscape(tmp_path / "L.h5")
     argv = ["track", "L.h5", "--route", "1,1;3,4", "--start", "2,1", "--resolution", "10", "-o", "o"]
     _refused(_capped([*argv, "--interval", "0.0001"], tmp_path), "--interval 0.0001 must be")
     assert not (tmp_path / "o").exists()
@@ -116,7 +109,7 @@ def test_a_route_of_a_million_points_is_refused_at_once(tmp_path):
 def test_a_huge_mushroom_body_is_refused(tmp_path):
     from scenefam.budget import BudgetError
 
-    _landscape(tmp_path / "L.h5")
+    noise_landscape(tmp_path / "L.h5")
     argv = ["track", "L.h5", "--route", "1,1;3,4", "--start", "2,1", "--resolution", "10", "-o", "o"]
     model = ["--model", "mushroom_body", "--model-option", "kenyon_cells=1000000"]
     _refused(_capped([*argv, *model, "--model-option", "inputs_per_cell=100"], tmp_path), "allowed: 1..200000")
@@ -168,23 +161,9 @@ def _mat_bomb(path: Path, doubles: int = 1 << 27) -> Path:
     return path
 
 
-MESH_WORLD = """name = "m"
-[materials]
-paint = {{ color = [0.8, 0.8, 0.8] }}
-[[spaces]]
-name = "field"
-min = [0.0, 0.0]
-max = [4.0, 3.0]
-height = 2.8
-wall_material = "paint"
-floor_material = "paint"
-outdoor = true
-{meshes}"""
-
-
 def _mesh_world(folder: Path, *files: str) -> Path:
     entries = "".join(f'[[meshes]]\nname = "m{k}"\nfile = "{f}"\n' for k, f in enumerate(files))
-    (folder / "m.toml").write_text(MESH_WORLD.format(meshes=entries))
+    (folder / "m.toml").write_text(f'name = "m"\n{room(outdoor=True)}{entries}')
     return folder / "m.toml"
 
 
@@ -211,7 +190,7 @@ def test_a_worlds_meshes_together_are_limited_and_counted_before_reading(tmp_pat
 
 
 def test_starts_beyond_the_limit_are_refused(tmp_path):
-    _landscape(tmp_path / "L.h5")
+    noise_landscape(tmp_path / "L.h5")
     (tmp_path / "many.txt").write_text("1,1\n" * 1_000_000)
     argv = ["track", "L.h5", "--route", "1,1;3,4", "--starts", "many.txt", "-o", "o"]
     _refused(_capped(argv, tmp_path), "holds 1,000,000 starts, above the limit 20,000")

@@ -394,6 +394,19 @@ def test_a_bad_landscape_in_the_url_can_be_left_from_the_menu(server, browser):
     page.close()
 
 
+def _colour_bar_columns(image) -> list[int]:
+    """Columns of the right half of a gray image whose grays step from light to dark (a colour
+    bar's levels) without turning back."""
+    bars = []
+    for c in range(image.shape[1] // 2, image.shape[1]):
+        col = image[:, c]
+        inner = col[(col > 5) & (col < 250)]
+        steps = np.diff(inner)
+        if len(inner) > 200 and np.ptp(inner) > 180 and min((steps < -2).sum(), (steps > 2).sum()) <= 2:
+            bars.append(c)
+    return bars
+
+
 def test_the_map_shows_the_room_and_the_exported_map_has_a_colour_bar(server, browser, landscape, tmp_path):
     import cv2
 
@@ -428,15 +441,7 @@ def test_the_map_shows_the_room_and_the_exported_map_has_a_colour_bar(server, br
     with page.expect_download() as download:
         page.get_by_text("map PNG", exact=True).click()
     image = cv2.imread(download.value.path(), cv2.IMREAD_GRAYSCALE).astype(int)
-    # a colour bar: a column whose grays step from light to dark (its levels) without turning back
-    bars = []
-    for c in range(image.shape[1] // 2, image.shape[1]):
-        col = image[:, c]
-        inner = col[(col > 5) & (col < 250)]
-        steps = np.diff(inner)
-        if len(inner) > 200 and np.ptp(inner) > 180 and min((steps < -2).sum(), (steps > 2).sum()) <= 2:
-            bars.append(c)
-    assert bars, "no colour bar in the exported map"
+    assert _colour_bar_columns(image), "no colour bar in the exported map"
     page.close()
 
 
@@ -602,13 +607,7 @@ def test_exports_equal_the_page_and_marks_are_told_apart(server, browser, tmp_pa
     with page.expect_download() as download:
         page.get_by_text("map PNG", exact=True).click()
     image = cv2.imread(download.value.path(), cv2.IMREAD_GRAYSCALE).astype(int)
-    bars = []  # the colour bar: a column of grays stepping one way
-    for c in range(image.shape[1] // 2, image.shape[1]):
-        inner = image[:, c][(image[:, c] > 5) & (image[:, c] < 250)]
-        steps = np.diff(inner)
-        if len(inner) > 200 and np.ptp(inner) > 180 and min((steps < -2).sum(), (steps > 2).sum()) <= 2:
-            bars.append(c)
-    assert bars, "no colour bar in the exported map of the familiarity landscape"
+    assert _colour_bar_columns(image), "no colour bar in the exported map of the familiarity landscape"
     colours = page.evaluate(
         "() => { const m = Bokeh.index.query_one(v => v.model.name == 'map').model;"
         " const arrow = m.center.find(a => a.type == 'Arrow');"

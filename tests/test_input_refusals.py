@@ -8,7 +8,6 @@ import fcntl
 import json
 import logging
 import os
-import signal
 import socket
 import struct
 import threading
@@ -17,55 +16,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hostile import fails, noise_landscape, room
 
 from sim.cli import main
 from sim.io.landscape_file import COLUMNS, LandscapeError, open_landscape, write_landscape
 
-ROOM = """
-[materials]
-paint = { color = [0.8, 0.8, 0.8] }
-[[spaces]]
-name = "room"
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-height = 2.8
-wall_material = "paint"
-floor_material = "paint"
-ceiling_material = "paint"
-"""
-OUTDOOR = ROOM.replace('ceiling_material = "paint"', 'ceiling_material = "paint"\noutdoor = true')
+ROOM = room(1.0, 1.0)
+OUTDOOR = room(1.0, 1.0, outdoor=True)
 SURVEY = '[survey]\norigin = [0.3, 0.3]\n[[survey.regions]]\nname = "all"\ntransects = [1, 2]\npoints = [1, 2]\n'
 TRIANGLE = "v 0.2 0.2 0\nv 0.4 0.2 0\nv 0.2 0.4 0\n"
-
-
-@pytest.fixture
-def no_hang():
-    """Fail, instead of hanging, a test whose input blocks (a FIFO opened for reading)."""
-
-    def alarm(*_):
-        raise TimeoutError("blocked reading an input")
-
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(20)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, old)
-
-
-def _fails(capsys, argv, words):
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert words in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
-    return err
-
-
-def _landscape(path, n=12, metadata=None):
-    nodes = {c: np.zeros(n) for c in COLUMNS}
-    nodes["transect"], nodes["point"] = np.arange(n) // 4 + 1, np.arange(n) % 4 + 1
-    panoramas = np.random.default_rng(0).integers(0, 255, (n, 8, 16), dtype=np.uint8)
-    meta = {"lattice": {"pitch": 0.127, "origin": [0, 0]}, **(metadata or {})}
-    write_landscape(path, panoramas, nodes, kind="survey", metadata=meta)
-    return path
 
 
 def _mesh_world(folder: Path, mesh: str, extra: str = "") -> Path:
@@ -78,22 +37,22 @@ def _mesh_world(folder: Path, mesh: str, extra: str = "") -> Path:
 def test_json_attributes_too_deep_or_malformed_name_the_file_and_attribute(tmp_path, capsys):
     import h5py
 
-    _landscape(tmp_path / "deep.h5")
+    noise_landscape(tmp_path / "deep.h5")
     with h5py.File(tmp_path / "deep.h5", "a") as f:
         f.attrs["world"] = "[" * 100_000 + "]" * 100_000
     with pytest.raises(LandscapeError, match="deep.h5: its attribute 'world' nests JSON 100000 deep, above the limit"):
         open_landscape(tmp_path / "deep.h5")
-    _fails(capsys, ["landscape", "info", str(tmp_path / "deep.h5")], "its attribute 'world' nests JSON")
-    _landscape(tmp_path / "bad.h5")
+    fails(capsys, ["landscape", "info", str(tmp_path / "deep.h5")], "its attribute 'world' nests JSON")
+    noise_landscape(tmp_path / "bad.h5")
     with h5py.File(tmp_path / "bad.h5", "a") as f:
         f.attrs["camera"] = '{"face_size": 16,'
-    _fails(capsys, ["landscape", "info", str(tmp_path / "bad.h5")], "bad.h5: its attribute 'camera' is not valid JSON")
+    fails(capsys, ["landscape", "info", str(tmp_path / "bad.h5")], "bad.h5: its attribute 'camera' is not valid JSON")
 
 
 @pytest.mark.parametrize("text", ["", "x,y\n", "\n\n"])
 def test_an_empty_or_header_only_route_file_is_one_line(tmp_path, capsys, text):
     (tmp_path / "r.csv").write_text(text)
-    _fails(
+    fails(
         capsys,
         ["trajectory", "lab", "--route-file", str(tmp_path / "r.csv"), "-o", str(tmp_path / "t.h5")],
         "holds no points; a route needs at least two",
@@ -115,10 +74,10 @@ def test_empty_and_complex_mat_meshes_are_one_line(tmp_path, capsys):
     import scipy.io
 
     (tmp_path / "empty.mat").write_bytes(b"")
-    _fails(capsys, ["world", "check", str(_mesh_world(tmp_path, "empty.mat"))], "empty.mat: is not a readable MATLAB")
+    fails(capsys, ["world", "check", str(_mesh_world(tmp_path, "empty.mat"))], "empty.mat: is not a readable MATLAB")
     xyz = np.array([[0.2, 0.4, 0.2]])
     scipy.io.savemat(tmp_path / "c.mat", {"X": xyz + 1j, "Y": xyz, "Z": np.zeros((1, 3)), "colp": np.ones((1, 3))})
-    _fails(capsys, ["world", "check", str(_mesh_world(tmp_path, "c.mat"))], "X hold complex numbers")
+    fails(capsys, ["world", "check", str(_mesh_world(tmp_path, "c.mat"))], "X hold complex numbers")
 
 
 # hangs and bad answers from world check
@@ -164,7 +123,7 @@ def test_a_file_a_mesh_names_that_is_a_fifo_is_refused_without_blocking(tmp_path
         else:
             (tmp_path / name).write_text(text)
     mesh = next(iter(files))
-    err = _fails(capsys, ["world", "check", str(_mesh_world(tmp_path, mesh))], "is not a regular file (a FIFO")
+    err = fails(capsys, ["world", "check", str(_mesh_world(tmp_path, mesh))], "is not a regular file (a FIFO")
     assert ": ok" not in capsys.readouterr().out + err
 
 
@@ -177,7 +136,7 @@ def test_world_check_says_ok_only_once_every_mesh_is_read(tmp_path, capsys):
 
 def test_a_mesh_far_from_the_origin_fails_the_check_not_a_worker(tmp_path, capsys):
     (tmp_path / "far.obj").write_text("v 1e300 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
-    _fails(capsys, ["world", "check", str(_mesh_world(tmp_path, "far.obj"))], "lies 1e+300 m from the world's origin")
+    fails(capsys, ["world", "check", str(_mesh_world(tmp_path, "far.obj"))], "lies 1e+300 m from the world's origin")
 
 
 def _serve(banner: bytes | None):
@@ -209,7 +168,7 @@ def test_a_scheduler_address_that_is_not_dask_is_refused_in_seconds(tmp_path, ca
     address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
     begin = time.monotonic()
     try:
-        _fails(
+        fails(
             capsys,
             ["sweep", str(spec), "--quick", "-o", str(tmp_path / "o"), "--scheduler", address],
             f"--scheduler {address}: not a Dask scheduler",
@@ -233,16 +192,16 @@ def test_a_dask_handshake_is_what_the_probe_accepts():
 @pytest.mark.render
 def test_a_learning_walk_with_no_free_place_is_refused(tmp_path, capsys):
     argv = ["run", "lab", "--route", "1.5,1.5;1.5,3", "--start", "1.5,1.6", "--resolution", "10", "--max-steps", "3"]
-    _fails(capsys, [*argv, "--learning-walk", "10,16", "-o", str(tmp_path / "o")], "--learning-walk: none of its 16")
+    fails(capsys, [*argv, "--learning-walk", "10,16", "-o", str(tmp_path / "o")], "--learning-walk: none of its 16")
     assert main([*argv, "--learning-walk", "0.3,8", "-o", str(tmp_path / "o")]) == 0
     record = json.loads((tmp_path / "o" / "run.json").read_text())
     assert 0 < record["learning_walk_views"] <= 8
 
 
 def test_a_learning_walk_off_the_survey_is_refused(tmp_path, capsys):
-    _landscape(tmp_path / "L.h5")
+    noise_landscape(tmp_path / "L.h5")
     argv = ["track", str(tmp_path / "L.h5"), "--route", "1,1;3,4", "--start", "2,1", "--resolution", "10"]
-    _fails(capsys, [*argv, "--learning-walk", "10,16", "-o", str(tmp_path / "o")], "none of its 16 places lies")
+    fails(capsys, [*argv, "--learning-walk", "10,16", "-o", str(tmp_path / "o")], "none of its 16 places lies")
 
 
 def test_a_trajectory_its_corners_cut_short_is_reported(caplog):
@@ -262,7 +221,7 @@ def test_a_wobble_that_only_scrambles_headings_is_refused(tmp_path, capsys):
     from sim.render.survey import trajectory_nodes
 
     argv = ["trajectory", "lab", "--waypoints", "1.5,1.5;3,1.5", "--wobble", "1e300", "-o", str(tmp_path / "t.h5")]
-    _fails(capsys, argv, "wobble_deg=1e+300 must be at most 180")
+    fails(capsys, argv, "wobble_deg=1e+300 must be at most 180")
     with pytest.raises(ValueError, match="wobble_hz=20 must be at most half of fps=30"):
         trajectory_nodes([(1.5, 1.5), (3, 1.5)], camera_height=1.0, wobble_deg=5, wobble_hz=20, fps=30)
 
@@ -286,7 +245,7 @@ def test_survey_nodes_inside_a_closed_mesh_are_refused(tmp_path):
 @pytest.mark.render
 def test_a_tiny_learning_spacing_names_the_runs_own_flag(tmp_path, capsys):
     argv = ["run", "lab", "--route", "1.5,1.5;1.5,3", "--start", "1.5,1.6", "--learn-every", "1e-9"]
-    err = _fails(capsys, [*argv, "-o", str(tmp_path / "o")], "a view every 1e-09 m (--learn-every)")
+    err = fails(capsys, [*argv, "-o", str(tmp_path / "o")], "a view every 1e-09 m (--learn-every)")
     assert "--fps" not in err and "--speed" not in err
 
 
@@ -300,25 +259,25 @@ def test_a_negative_value_after_a_flag_is_read_as_the_value():
 
 
 def test_a_zero_sample_names_the_flag(tmp_path, capsys):
-    _landscape(tmp_path / "L.h5")
-    _fails(capsys, ["landscape", "stats", str(tmp_path / "L.h5"), "--sample", "0"], "--sample 0 must be at least 1")
+    noise_landscape(tmp_path / "L.h5")
+    fails(capsys, ["landscape", "stats", str(tmp_path / "L.h5"), "--sample", "0"], "--sample 0 must be at least 1")
 
 
 def test_a_deep_extends_chain_blames_the_spec_given_and_names_the_limit(tmp_path, capsys):
     (tmp_path / "e0.toml").write_text(f'name = "e0"\n{ROOM}')
     for k in range(1, 3001):
         (tmp_path / f"e{k}.toml").write_text(f'extends = "e{k - 1}.toml"\nname = "e{k}"\n')
-    err = _fails(capsys, ["world", "check", str(tmp_path / "e3000.toml")], "deeper than 32")
+    err = fails(capsys, ["world", "check", str(tmp_path / "e3000.toml")], "deeper than 32")
     assert err.startswith(f"scenefam: error: {tmp_path / 'e3000.toml'}: extends:")
     assert main(["world", "check", str(tmp_path / "e30.toml")]) == 0
 
 
 def test_gui_refuses_a_file_it_cannot_map(tmp_path, capsys):
     (tmp_path / "notes.h5").write_text("not HDF5")
-    _fails(capsys, ["gui", str(tmp_path / "notes.h5")], "notes.h5: not a readable HDF5 file")
+    fails(capsys, ["gui", str(tmp_path / "notes.h5")], "notes.h5: not a readable HDF5 file")
     nodes = {c: np.zeros(3) for c in COLUMNS}
     write_landscape(tmp_path / "t.h5", np.zeros((3, 8, 16), np.uint8), nodes, kind="trajectory", metadata={})
-    _fails(capsys, ["gui", str(tmp_path / "t.h5")], "is a trajectory file; the GUI maps a survey")
+    fails(capsys, ["gui", str(tmp_path / "t.h5")], "is a trajectory file; the GUI maps a survey")
 
 
 def test_waiting_for_another_writer_is_said(tmp_path, caplog):

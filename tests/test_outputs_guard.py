@@ -9,30 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hostile import fails, room
 
 from sim.cli import main
 
-ROOM = """
-[materials]
-paint = { color = [0.8, 0.8, 0.8] }
-[[spaces]]
-name = "room"
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-height = 2.8
-wall_material = "paint"
-floor_material = "paint"
-ceiling_material = "paint"
-"""
+ROOM = room(1.0, 1.0)
 SURVEY = '[survey]\norigin = [0.3, 0.3]\n[[survey.regions]]\nname = "all"\ntransects = [1, 2]\npoints = [1, 2]\n'
 SMALL = ["--face", "16", "--width", "32", "--height", "16", "--workers", "1"]
-
-
-def _fails(capsys, argv, words):
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert words in err and "Traceback" not in err, err
-    return err
 
 
 def _box_obj(path: Path) -> Path:
@@ -109,12 +92,12 @@ def test_an_output_that_is_the_worlds_mesh_is_refused(tmp_path, capsys, monkeypa
     monkeypatch.chdir(tmp_path)
     mesh = _box_obj(tmp_path / "box.obj")
     before = mesh.read_bytes()
-    spec = ROOM.replace('ceiling_material = "paint"', 'ceiling_material = "paint"\noutdoor = true')
+    spec = room(1.0, 1.0, outdoor=True)
     (tmp_path / "w.toml").write_text(f'name = "w"\n{spec}[[meshes]]\nname = "box"\nfile = "box.obj"\n{SURVEY}')
     words = "-o box.obj is the mesh file of w's box; writing there would destroy it"
-    _fails(capsys, ["survey", "w.toml", "-o", "box.obj", "--gl", "osmesa", *SMALL], words)
-    _fails(capsys, ["world", "show", "w.toml", "-o", "box.obj"], words)
-    _fails(capsys, ["trajectory", "w.toml", "--waypoints", "0.3,0.3;0.7,0.7", "-o", "box.obj"], words)
+    fails(capsys, ["survey", "w.toml", "-o", "box.obj", "--gl", "osmesa", *SMALL], words)
+    fails(capsys, ["world", "show", "w.toml", "-o", "box.obj"], words)
+    fails(capsys, ["trajectory", "w.toml", "--waypoints", "0.3,0.3;0.7,0.7", "-o", "box.obj"], words)
     assert mesh.read_bytes() == before
 
 
@@ -126,7 +109,7 @@ def test_the_ant_worlds_data_is_never_an_output(tmp_path, capsys, monkeypatch):
     # a copy of the mesh in a folder of the test's own: the real data is never at risk
     os.symlink(data / "world5000_gray.bin", tmp_path / "world5000_gray.bin")
     monkeypatch.setenv("SCENEFAM_ANTWORLD", str(tmp_path))
-    _fails(
+    fails(
         capsys,
         ["world", "show", "antworld", "-o", str(tmp_path / "world5000_gray.bin")],
         "is the mesh file of antworld's tussocks",
@@ -139,5 +122,5 @@ def test_an_output_that_is_the_route_file_is_refused(tmp_path, capsys, monkeypat
     (tmp_path / "tiny.toml").write_text(f'name = "tiny"\n{ROOM}')
     (tmp_path / "r.csv").write_text("x,y\n0.3,0.3\n0.7,0.7\n")
     before = (tmp_path / "r.csv").read_bytes()
-    _fails(capsys, ["trajectory", "tiny.toml", "--route-file", "r.csv", "-o", "r.csv"], "is the --route-file itself")
+    fails(capsys, ["trajectory", "tiny.toml", "--route-file", "r.csv", "-o", "r.csv"], "is the --route-file itself")
     assert (tmp_path / "r.csv").read_bytes() == before

@@ -6,60 +6,19 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hostile import fails, noise_landscape, room
 
 from sim.cli import main
 from sim.io.landscape_file import COLUMNS, LandscapeError, open_landscape, write_landscape
 
 ROOT = Path(__file__).resolve().parents[1]
-ROOM = """
-[materials]
-paint = { color = [0.8, 0.8, 0.8] }
-[[spaces]]
-name = "room"
-min = [0.0, 0.0]
-max = [4.0, 3.0]
-height = 2.8
-wall_material = "paint"
-floor_material = "paint"
-ceiling_material = "paint"
-"""
-
-
-@pytest.fixture
-def no_hang():
-    """Fail, instead of hanging, a test whose input blocks (a FIFO opened for reading)."""
-
-    def alarm(*_):
-        raise TimeoutError("blocked reading an input")
-
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(20)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, old)
-
-
-def _landscape(path, n=12):
-    """A survey file of ``n`` noise panoramas on a lattice 4 points wide."""
-    nodes = {c: np.zeros(n) for c in COLUMNS}
-    nodes["transect"], nodes["point"] = np.arange(n) // 4 + 1, np.arange(n) % 4 + 1
-    panoramas = np.random.default_rng(0).integers(0, 255, (n, 8, 16), dtype=np.uint8)
-    write_landscape(path, panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0, 0]}})
-    return path
-
-
-def _fails(capsys, argv, words):
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert words in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
-    return err
+ROOM = room()
 
 
 # 1. a sweep region is checked before any node is listed (a memory limit makes a regression fail)
@@ -85,7 +44,7 @@ def test_a_huge_sweep_region_is_refused_before_anything_is_listed():
 def test_a_world_name_that_is_a_path_is_refused(tmp_path, capsys, name):
     spec = tmp_path / "w.toml"
     spec.write_text(f"name = {json.dumps(name)}\n{ROOM}")
-    err = _fails(capsys, ["world", "check", str(spec)], "name: ")
+    err = fails(capsys, ["world", "check", str(spec)], "name: ")
     assert "must be a plain name" in err
 
 
@@ -95,18 +54,18 @@ def test_outputs_never_replace_their_inputs(tmp_path, capsys, monkeypatch):
     (tmp_path / "parent.toml").write_text(f'name = "parent"\n{ROOM}')
     (tmp_path / "child.toml").write_text('extends = "parent.toml"\nname = "child"\n')
     before = (tmp_path / "parent.toml").read_bytes()
-    _fails(capsys, ["world", "show", "child.toml", "-o", "parent.toml"], "is the spec child.toml extends")
+    fails(capsys, ["world", "show", "child.toml", "-o", "parent.toml"], "is the spec child.toml extends")
     assert (tmp_path / "parent.toml").read_bytes() == before
     builtin = ROOT / "worlds" / "builtin" / "lab.toml"
     kept = builtin.read_bytes()
-    _fails(capsys, ["world", "show", "lab", "-o", str(builtin)], "is the built-in spec lab.toml")
+    fails(capsys, ["world", "show", "lab", "-o", str(builtin)], "is the built-in spec lab.toml")
     assert builtin.read_bytes() == kept
-    _landscape(tmp_path / "L.png")
-    _fails(capsys, ["landscape", "stats", "L.png", "--json", "L.json"], "its L.png is the landscape itself")
+    noise_landscape(tmp_path / "L.png")
+    fails(capsys, ["landscape", "stats", "L.png", "--json", "L.json"], "its L.png is the landscape itself")
     assert open_landscape(tmp_path / "L.png").close() is None  # still a landscape
     sweep = tmp_path / "sweep.json"
     sweep.write_text((ROOT / "sim" / "sweeps" / "clutter-study.toml").read_text())
-    _fails(capsys, ["sweep", "sweep.json", "-o", "."], "its sweep.json is the sweep spec itself")
+    fails(capsys, ["sweep", "sweep.json", "-o", "."], "its sweep.json is the sweep spec itself")
     assert sweep.read_text() == (ROOT / "sim" / "sweeps" / "clutter-study.toml").read_text()
 
 
@@ -130,7 +89,7 @@ def test_an_existing_output_file_may_be_written_again(tmp_path):
 
 
 def test_a_finished_video_is_written_again_to_the_same_path(tmp_path, capsys):
-    _landscape(tmp_path / "L.h5")
+    noise_landscape(tmp_path / "L.h5")
     argv = ["track", str(tmp_path / "L.h5"), "--route", "1,1;3,4", "--start", "2,1", "--resolution", "10"]
     video = tmp_path / "v.mp4"
     for k in range(2):  # the second run used to stop at "v.mp4 is a file, so nothing can be written below it"
@@ -159,11 +118,11 @@ def test_an_unreadable_stamp_is_named_and_discarded_by_restart(tmp_path):
 
 # 6. limits are checked before anything is allocated
 def test_limits_are_checked_before_any_work(tmp_path, capsys):
-    _landscape(tmp_path / "L.h5")
+    noise_landscape(tmp_path / "L.h5")
     argv = ["track", str(tmp_path / "L.h5"), "--route", "1,1;1,3", "--start", "1,2", "-o", str(tmp_path / "o")]
-    _fails(capsys, [*argv, "--max-steps", "500000"], "--max-steps 500000 is out of range; allowed: 1..100000")
-    _fails(capsys, ["survey", "lab", "-o", str(tmp_path / "s.h5"), "--width", "100000"], "--width: width=100000")
-    _fails(capsys, ["survey", "lab", "-o", str(tmp_path / "s.h5"), "--face", "9000"], "above the limit 4096")
+    fails(capsys, [*argv, "--max-steps", "500000"], "--max-steps 500000 is out of range; allowed: 1..100000")
+    fails(capsys, ["survey", "lab", "-o", str(tmp_path / "s.h5"), "--width", "100000"], "--width: width=100000")
+    fails(capsys, ["survey", "lab", "-o", str(tmp_path / "s.h5"), "--face", "9000"], "above the limit 4096")
     assert not any(tmp_path.glob("s.h5*"))
 
 
@@ -201,27 +160,27 @@ def test_fifos_and_devices_are_refused_without_blocking(tmp_path, capsys, no_han
     os.mkfifo(fifo)
     with pytest.raises(LandscapeError, match="is a FIFO, not a regular file"):
         open_landscape(fifo)
-    _fails(capsys, ["landscape", "info", str(fifo)], "is a FIFO, not a regular file")
-    _landscape(tmp_path / "L.h5")
+    fails(capsys, ["landscape", "info", str(fifo)], "is a FIFO, not a regular file")
+    noise_landscape(tmp_path / "L.h5")
     argv = ["track", str(tmp_path / "L.h5"), "--route", "1,1;1,3", "-o", str(tmp_path / "o")]
-    _fails(capsys, [*argv, "--starts", str(fifo)], "--starts")
-    _fails(capsys, [*argv, "--starts", "/dev/zero"], "--starts /dev/zero is a device, not a regular file")
+    fails(capsys, [*argv, "--starts", str(fifo)], "--starts")
+    fails(capsys, [*argv, "--starts", "/dev/zero"], "--starts /dev/zero is a device, not a regular file")
     bob = tmp_path / "bob"
     bob.mkdir()
     os.mkfifo(bob / "database_entries.csv")
-    _fails(capsys, ["landscape", "import-bob", str(bob), str(tmp_path / "b.h5")], "is a FIFO")
+    fails(capsys, ["landscape", "import-bob", str(bob), str(tmp_path / "b.h5")], "is a FIFO")
 
 
 # 9. inputs that used to raise a traceback
 def test_deep_nesting_and_infinite_rates_are_one_line(tmp_path, capsys):
     spec = tmp_path / "deep.toml"
     spec.write_text('name = "deep"\nx = ' + "[" * 3000 + "]" * 3000 + "\n")
-    _fails(capsys, ["world", "check", str(spec)], "nests arrays or tables too deeply")
+    fails(capsys, ["world", "check", str(spec)], "nests arrays or tables too deeply")
     sweep = tmp_path / "deep_sweep.toml"
     sweep.write_text("[axes]\nworlds = " + "[" * 3000 + "]" * 3000 + "\n")
-    _fails(capsys, ["sweep", str(sweep), "-o", str(tmp_path / "o")], "nests arrays or tables too deeply")
+    fails(capsys, ["sweep", str(sweep), "-o", str(tmp_path / "o")], "nests arrays or tables too deeply")
     out = str(tmp_path / "t.h5")
-    _fails(capsys, ["trajectory", "lab", "--waypoints", "1.5,1.5;3,1.5", "-o", out, "--fps", "inf"], "fps=inf")
+    fails(capsys, ["trajectory", "lab", "--waypoints", "1.5,1.5;3,1.5", "-o", out, "--fps", "inf"], "fps=inf")
 
 
 # 10. nonsense accepted before
@@ -239,7 +198,7 @@ def test_deep_nesting_and_infinite_rates_are_one_line(tmp_path, capsys):
 )
 def test_nonsense_runs_are_refused(tmp_path, capsys, argv, words):
     argv = [*argv, "-o", str(tmp_path / ("o.h5" if argv[0] == "trajectory" else "o"))]
-    _fails(capsys, argv, words)
+    fails(capsys, argv, words)
     assert not any(tmp_path.iterdir())
 
 
@@ -274,7 +233,7 @@ def test_world_check_refuses_impossible_rooms(tmp_path, capsys, extra, words):
 def test_messages_name_the_file_and_the_flag(tmp_path, capsys):
     import h5py
 
-    damaged = _landscape(tmp_path / "damaged.h5", n=40)
+    damaged = noise_landscape(tmp_path / "damaged.h5", n=40)
     with h5py.File(damaged, "r") as f:  # one compressed chunk overwritten with junk
         start = f["panoramas"].id.get_chunk_info(3).byte_offset
     with open(damaged, "r+b") as fh:
@@ -283,14 +242,14 @@ def test_messages_name_the_file_and_the_flag(tmp_path, capsys):
     with open_landscape(damaged) as land, pytest.raises(LandscapeError, match="damaged.h5: its panoramas cannot be"):
         land.panoramas[()]
     (tmp_path / "folder").mkdir()
-    err = _fails(capsys, ["world", "show", "lab", "-o", str(tmp_path / "folder")], "-o ")
+    err = fails(capsys, ["world", "show", "lab", "-o", str(tmp_path / "folder")], "-o ")
     assert "folder is a folder; give a file name" in err
     bob = tmp_path / "bob"
     bob.mkdir()
     outside = tmp_path / "elsewhere.csv"
     outside.write_text("X [mm], Y [mm], Z [mm], Heading [degrees], Filename\n")
     (bob / "database_entries.csv").symlink_to(outside)
-    _fails(capsys, ["landscape", "import-bob", str(bob), str(tmp_path / "b.h5")], "leads outside")
+    fails(capsys, ["landscape", "import-bob", str(bob), str(tmp_path / "b.h5")], "leads outside")
 
 
 def test_a_failed_cache_write_leaves_no_half_written_entry(tmp_path, monkeypatch):
