@@ -467,6 +467,14 @@ def test_maps_draw_familiar_nodes_dark(tmp_path):
 # -- the third pass: state that never goes stale, records that match their run, work off the page
 
 
+@pytest.fixture(scope="module")
+def lattice(landscape):
+    from sim.io.landscape_file import open_landscape
+
+    with open_landscape(landscape) as land:
+        return land.lattice()
+
+
 def _runs_drawn(page) -> int:
     return page.evaluate(
         "() => Bokeh.index.query_one(v => v.model.name == 'map').model.renderers"
@@ -545,11 +553,7 @@ def test_a_click_on_furniture_leaves_the_plan_as_it_was(server, browser, landsca
     page.close()
 
 
-def test_clicks_keep_runs_and_errors_go_once_put_right(server, browser, landscape):
-    from sim.io.landscape_file import open_landscape
-
-    with open_landscape(landscape) as land:
-        lattice = land.lattice()
+def test_clicks_keep_runs_and_errors_go_once_put_right(server, browser, lattice):
     page = _page(browser, server)
     _set(page, ".w-route", "3,4; 12,10; 8,20")
     page.locator(".btn-run button").click()
@@ -624,11 +628,7 @@ def test_exports_equal_the_page_and_marks_are_told_apart(server, browser, tmp_pa
     page.close()
 
 
-def test_a_slow_models_map_shows_its_progress_and_the_page_answers_at_once(server, browser, landscape):
-    from sim.io.landscape_file import open_landscape
-
-    with open_landscape(landscape) as land:
-        lattice = land.lattice()
+def test_a_slow_models_map_shows_its_progress_and_the_page_answers_at_once(server, browser, lattice):
     page = _page(browser, server)
     _choose(page, "familiarity model", "mushroom_body")
     _set(page, ".w-route", "3,4; 12,10; 8,20")
