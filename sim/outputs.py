@@ -35,7 +35,7 @@ def protected(inputs: Iterable[tuple[str, object]], worlds: Iterable = ()) -> li
             continue
         out.append((what, Path(path)))
         if Path(path).suffix == ".toml" and Path(path).is_file():
-            from worlds.spec import spec_files
+            from worlds.specload import spec_files
 
             try:
                 chain = spec_files(path)

@@ -12,7 +12,7 @@ from test_rig import _room
 import worlds
 from sim.render.camera import PanoramaCamera
 from sim.render.survey import survey_nodes
-from worlds.spec import world_from_dict
+from worlds.specload import world_from_dict
 
 mujoco = pytest.importorskip("mujoco")
 from sim.render.mujoco_backend import LIGHTS, MujocoRenderer  # noqa: E402

@@ -9,7 +9,8 @@ import pytest
 import worlds
 from worlds.dressing import dressing_level, surface_parts, wall_objects
 from worlds.mjcf import to_mjcf
-from worlds.spec import WorldSpecError, world_from_dict
+from worlds.spec import WorldSpecError
+from worlds.specload import world_from_dict
 from worlds.textures import texture_image
 
 NEW_TYPES = ("clock", "switch", "socket", "sign", "cable_tray")

@@ -411,7 +411,7 @@ def test_the_map_shows_the_room_and_the_exported_map_has_a_colour_bar(server, br
     import cv2
 
     from sim.gui import plan_patches
-    from worlds.spec import world_from_record
+    from worlds.specload import world_from_record
 
     page = _page(browser, server)
     page.screenshot(path=str(tmp_path / "plan.png"))
@@ -532,7 +532,7 @@ def test_an_earlier_runs_record_keeps_its_own_route(server, browser):
 
 def test_a_click_on_furniture_leaves_the_plan_as_it_was(server, browser, landscape):
     from sim.io.landscape_file import open_landscape
-    from worlds.spec import world_from_record
+    from worlds.specload import world_from_record
 
     with open_landscape(landscape) as land:
         world = world_from_record(land.metadata["world"])

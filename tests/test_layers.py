@@ -36,6 +36,39 @@ def test_a_lower_layer_imports_nothing_above_it(package):
     assert not bad, "\n".join(bad)
 
 
+def _cycle(graph: dict[str, set[str]]) -> list[str]:
+    """One cycle of ``graph`` (module -> the modules it imports) as a path, or [] if none."""
+    state: dict[str, int] = {}  # 1: on the path being walked, 2: finished
+
+    def walk(node, path):
+        state[node] = 1
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                return path[path.index(nxt) :] + [nxt]
+            if nxt not in state and (found := walk(nxt, path + [nxt])):
+                return found
+        state[node] = 2
+        return []
+
+    for start in sorted(graph):
+        if start not in state and (found := walk(start, [start])):
+            return found
+    return []
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+
+
+def test_no_module_of_worlds_imports_itself_through_others():
+    """Each file of ``worlds/`` imports only files it does not, in turn, reach: a name is imported
+    from where it is defined, and no import, deferred or not, closes a circle."""
+    modules = {f"worlds.{p.stem}": p for p in (ROOT / "worlds").glob("*.py") if p.stem != "__init__"}
+    graph = {name: {m for _, m in _imports(path) if m in modules and m != name} for name, path in modules.items()}
+    assert _cycle(graph) == []
+
+
 @pytest.mark.parametrize("name", builtin_params())
 def test_a_worlds_survey_grid_and_the_cores_lattice_agree(name):
     world = worlds.load_world(name)

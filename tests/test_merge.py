@@ -8,9 +8,9 @@ from builtin_worlds import builtin_params
 
 import worlds
 from sim.render.camera import PanoramaCamera
-from worlds.furniture import Part
 from worlds.mjcf import to_mjcf
-from worlds.spec import world_from_dict
+from worlds.parts import Part
+from worlds.specload import world_from_dict
 from worlds.tessellate import part_triangles
 
 mujoco = pytest.importorskip("mujoco")

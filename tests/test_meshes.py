@@ -13,7 +13,8 @@ import pytest
 import worlds
 from sim.io.routes import read_route
 from worlds.meshfile import MeshFileError, read_mesh
-from worlds.spec import WorldSpecError, world_from_dict
+from worlds.spec import WorldSpecError
+from worlds.specload import world_from_dict
 
 ANTWORLD = Path(os.environ.get("SCENEFAM_ANTWORLD", "/nonexistent"))
 needs_data = pytest.mark.skipif(

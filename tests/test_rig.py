@@ -9,7 +9,8 @@ from sim.render.camera import PanoramaCamera
 from sim.render.survey import survey_lattice, survey_nodes
 from worlds import rig
 from worlds.check import check_world
-from worlds.spec import WorldSpecError, world_from_dict
+from worlds.spec import WorldSpecError
+from worlds.specload import world_from_dict
 
 
 def _room(rig_name: str = "rail", *, points=(1, 9), camera_height: float = 1.28) -> dict:

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 import worlds
-from worlds.spec import BUILTIN_DIR, WorldSpecError
+from worlds.spec import WorldSpecError
+from worlds.specload import BUILTIN_DIR
 
 BASE = tomllib.loads((BUILTIN_DIR / "glc_f2.toml").read_text())
 

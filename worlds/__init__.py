@@ -9,7 +9,8 @@ from pathlib import Path
 from worlds.check import SurveyGrid, check_world, survey_grid
 from worlds.model import all_objects, world_parts
 from worlds.perturb import perturb
-from worlds.spec import BUILTIN_DIR, World, WorldSpecError, load_world_file, world_from_dict
+from worlds.spec import World, WorldSpecError
+from worlds.specload import BUILTIN_DIR, load_world_file, world_from_dict
 
 
 def builtin_names() -> list[str]:

@@ -29,7 +29,8 @@ import math
 
 import numpy as np
 
-from worlds.furniture import Part, base_height, object_size
+from worlds.furniture import base_height, object_size
+from worlds.parts import Part
 from worlds.spec import Object, Sun, World
 
 PATCH_CELL_M = 0.02  # the side of the cells a sunlit patch is drawn in

@@ -17,19 +17,8 @@ import zlib
 
 import numpy as np
 
-from worlds.furniture import (
-    BOOK_COLOURS,
-    NEUTRAL_COLOURS,
-    PAPER_COLOURS,
-    TYPES,
-    Part,
-    _Builder,
-    _colour,
-    _gray,
-    base_height,
-    object_size,
-    place_parts,
-)
+from worlds.furniture import TYPES, base_height, object_size, place_parts
+from worlds.parts import BOOK_COLOURS, NEUTRAL_COLOURS, PAPER_COLOURS, Part, _Builder, _colour, _gray
 from worlds.spec import Object, Space, World
 
 # Items per square metre of work surface, and per metre of bare wall, at dressing 1.

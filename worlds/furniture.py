@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from worlds.parts import (  # noqa: F401  (Part and the builder's pieces, importable from here as before)
+from worlds.parts import (
     BOOK_COLOURS,
     CABLE_COLOURS,
-    NEUTRAL_COLOURS,
     PAPER_COLOURS,
     SIGN_COLOURS,
     FurnitureType,

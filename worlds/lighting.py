@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from worlds.daylight import daylight_flux
 from worlds.spec import Light, Space, World
 
 BEAMS = ("down", "omni")
@@ -121,8 +122,6 @@ def indirect_light(world: World) -> float:
     MuJoCo's units): first-bounce reflected flux / (surface area x (1 - mean reflectance)),
     over every indoor space with the lights that hang in it, and the daylight that comes in
     through the windows (``worlds.daylight``). 0 if no room holds a light."""
-    from worlds.daylight import daylight_flux
-
     reflected, area, weighted, floor_rho = 0.0, 0.0, 0.0, []
     for space in world.spaces:
         if space.outdoor:

@@ -7,8 +7,8 @@ import functools
 
 import numpy as np
 
-from worlds.furniture import Part
 from worlds.model import mesh_soups, mesh_soups_of, world_parts
+from worlds.parts import Part
 from worlds.spec import World
 
 

@@ -27,9 +27,9 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from worlds.furniture import Part
 from worlds.lighting import ambient_level, attenuation_coefficients, lit_bound
 from worlds.model import mesh_soups, shell_parts, world_parts
+from worlds.parts import Part
 from worlds.rig import rig_parts
 from worlds.spec import World
 from worlds.tessellate import NUMQUADS, NUMSLICES, NUMSTACKS, Triangles, part_triangles

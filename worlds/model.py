@@ -11,7 +11,7 @@ import numpy as np
 
 from worlds.clutter import clutter_objects
 from worlds.dressing import surface_parts, wall_objects
-from worlds.furniture import Part, object_parts
+from worlds.furniture import object_parts
 from worlds.meshfile import (
     MAX_COORDINATE_M,
     MAX_MESH_TRIANGLES,
@@ -23,6 +23,7 @@ from worlds.meshfile import (
     read_mesh,
     transform_soups,
 )
+from worlds.parts import Part
 from worlds.spec import Mesh, Object, Space, World
 
 FLOOR_THICKNESS = 0.05

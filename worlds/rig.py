@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from worlds.furniture import Part
+from worlds.parts import Part
 from worlds.spec import RIGS
 
 __all__ = ["RIGS", "RigError", "rail_parts", "rig_parts", "survey_rig_origins", "track_centre", "track_point"]

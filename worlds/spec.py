@@ -273,20 +273,3 @@ def _plain(value):
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value
-
-
-# ---------------------------------------------------------------- parsing
-
-
-# Reading and loading specs live in worlds.specread and worlds.specload; their public names are
-# importable from here, where users have always found them.
-from worlds.specload import (  # noqa: E402, F401
-    BUILTIN_DIR,
-    explain_extends,
-    load_world_file,
-    merge_spec,
-    spec_files,
-    world_from_dict,
-    world_from_record,
-)
-from worlds.specread import MAX_CONDITIONS  # noqa: E402, F401

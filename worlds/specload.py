@@ -9,6 +9,7 @@ import json
 import tomllib
 from pathlib import Path
 
+from worlds.conditions import apply_condition
 from worlds.spec import (
     GRAYS,
     MAX_CLUTTER_OBJECTS,
@@ -105,8 +106,6 @@ def world_from_dict(data: dict, *, source: str = "<spec>") -> World:
     if len(set(names)) < len(names):
         raise WorldSpecError(source, "meshes", f"names must differ; got {names}")
     if chosen:
-        from worlds.conditions import apply_condition
-
         world = apply_condition(world, chosen)
     return world
 

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from worlds.furniture import Part
+from worlds.parts import Part
 
 # MuJoCo's <quality> defaults, written into every MJCF so both forms use the same tessellation.
 NUMQUADS = 4

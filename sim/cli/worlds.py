@@ -87,7 +87,7 @@ def _cmd_world(args) -> int:
                     f"({ox:g}, {oy:g}) m"
                 )
         if args.explain:
-            from worlds.spec import BUILTIN_DIR, explain_extends
+            from worlds.specload import BUILTIN_DIR, explain_extends
 
             path = BUILTIN_DIR / f"{args.name}.toml" if args.name in worlds.builtin_names() else Path(args.name)
             changes = explain_extends(path)

@@ -201,7 +201,8 @@ class GuiSession:
         """The world the open landscape was surveyed in (its file's record), for the plan; None
         for a file that does not hold one (an imported camera database)."""
         from sim.io.landscape_file import open_landscape
-        from worlds.spec import WorldSpecError, world_from_record
+        from worlds.spec import WorldSpecError
+        from worlds.specload import world_from_record
 
         if self.name is None:
             return None
