@@ -20,7 +20,8 @@ def _nothing(x):
 
 
 def main() -> None:
-    from sim.sweep import SERIAL, run_sweep
+    from sim.sweep.cluster import SERIAL
+    from sim.sweep.engine import run_sweep
     from sim.sweep.spec import load_sweep
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

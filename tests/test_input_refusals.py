@@ -181,7 +181,7 @@ def test_a_scheduler_address_that_is_not_dask_is_refused_in_seconds(tmp_path, ca
 
 
 def test_a_dask_handshake_is_what_the_probe_accepts():
-    from sim.sweep import MAX_HANDSHAKE_BYTES
+    from sim.sweep.cluster import MAX_HANDSHAKE_BYTES
 
     # distributed's TCP frames open with their total length, a little-endian uint64
     assert struct.unpack("<Q", b":\x00\x00\x00\x00\x00\x00\x00")[0] <= MAX_HANDSHAKE_BYTES

@@ -72,9 +72,9 @@ def test_outputs_never_replace_their_inputs(tmp_path, capsys, monkeypatch):
 # 4. the local cluster's dashboard listens on the loopback address it prints
 def test_the_sweep_dashboard_listens_on_loopback_only():
     pytest.importorskip("bokeh", reason="without bokeh a sweep starts no dashboard at all")
-    from sim.sweep import _dashboard
+    from sim.sweep.cluster import dashboard_address
 
-    assert _dashboard() == "127.0.0.1:0"  # any free port, on the loopback address only
+    assert dashboard_address() == "127.0.0.1:0"  # any free port, on the loopback address only
 
 
 # 5. a finished file may be written again; an unreadable stamp is discarded by --restart

@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from sim.cli import main
-from sim.sweep import SERIAL, evaluation_cells, run_sweep
+from sim.sweep.cluster import SERIAL
+from sim.sweep.engine import evaluation_cells, run_sweep
 from sim.sweep.spec import SweepSpecError, load_sweep, sweep_from_dict
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]

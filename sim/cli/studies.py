@@ -45,7 +45,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from sim.sweep import run_sweep
+    from sim.sweep.engine import run_sweep
     from sim.sweep.spec import load_sweep
 
     if args.workers is not None and args.workers < 1:
@@ -53,7 +53,7 @@ def _cmd_sweep(args) -> int:
     if args.workers is not None and args.scheduler is not None:
         raise ValueError("--workers sizes the LocalCluster; with --scheduler the workers are the scheduler's")
     sweep = load_sweep(args.sweep, quick=args.quick)
-    from sim.sweep import OUTPUTS
+    from sim.sweep.engine import OUTPUTS
 
     guard_output(
         "-o",

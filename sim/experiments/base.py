@@ -192,7 +192,7 @@ def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, rend
     ``run_sweep`` returned, the summary's groups)."""
     import json
 
-    from sim.sweep import run_sweep
+    from sim.sweep.engine import run_sweep
     from sim.sweep.spec import load_sweep
 
     sweep = load_sweep(name, quick=quick)

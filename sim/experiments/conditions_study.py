@@ -97,7 +97,7 @@ def change_sizes(sweep, folder: Path) -> tuple[dict[str, float], dict[str, float
     camera height less the base's (metres)."""
     from scenefam.tracking import route_from_waypoints
     from sim.io.landscape_file import open_landscape
-    from sim.sweep import landscape_cells
+    from sim.sweep.engine import landscape_cells
 
     sizes, offsets = {}, {}
     for cell in landscape_cells(sweep):
