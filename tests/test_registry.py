@@ -209,7 +209,7 @@ def test_render_options_refuse_bad_values_naming_them(field, value, words):
 
 def test_a_count_is_reported_as_a_rate_with_its_interval():
     from sim.rates import wilson_interval
-    from sim.reproduce import _rate
+    from sim.report import _rate
 
     low, high = wilson_interval(4, 8)
     assert (round(low, 3), round(high, 3)) == (0.215, 0.785)  # Wilson's 95 % interval of 4 in 8

@@ -9,7 +9,7 @@ import argparse
 from pathlib import Path
 
 from sim.io.files import write_text
-from sim.reproduce import paper_page
+from sim.report import paper_page
 
 
 def main() -> None:
