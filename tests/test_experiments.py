@@ -249,7 +249,7 @@ def test_memory_from_another_landscape(landscape, tmp_path, capsys):
 
 
 def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(landscape_copy):
-    from sim.agents.sources import landscape_views
+    from sim.agents.caches import landscape_views
 
     copy, folder = landscape_copy
     c10, c12 = (scenefam.SensorConfig(resolution=n, levels=10) for n in (10, 12))
@@ -271,7 +271,7 @@ def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(l
 
 
 def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape_copy):
-    from sim.agents.sources import landscape_views, landscape_views_at
+    from sim.agents.caches import landscape_views, landscape_views_at
 
     copy, folder = landscape_copy
     config = scenefam.SensorConfig(resolution=10, levels=10)
@@ -290,7 +290,7 @@ def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape_copy
 
 
 def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape_copy):
-    from sim.agents.sources import landscape_table, landscape_views
+    from sim.agents.caches import landscape_table, landscape_views
 
     copy, folder = landscape_copy
     config = scenefam.SensorConfig(resolution=10, levels=10)

@@ -89,6 +89,6 @@ def test_one_code_digest_keys_every_cache():
     with pytest.raises(ValueError, match="match no file"):
         code_digest("scenefam/no_such_module.py")
     # the four caches call it; none keeps a digest of its own
-    for module in ("sim/render/jobs.py", "sim/agents/sources.py", "sim/sweep/engine.py", "sim/reproduce.py"):
+    for module in ("sim/render/jobs.py", "sim/agents/caches.py", "sim/sweep/engine.py", "sim/reproduce.py"):
         text = (ROOT / module).read_text()
         assert "code_digest(" in text and "hashlib.sha256(Path(" not in text, module

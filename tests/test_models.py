@@ -315,3 +315,26 @@ def test_trained_on_a_lab_route_a_model_knows_its_route(model, lab_route_views):
     own = learned.search(route, interval_deg=10).familiarity
     other = learned.search(away, interval_deg=10).familiarity
     assert _auc(np.asarray(own, float), np.asarray(other, float)) >= 0.9
+
+
+def test_the_model_says_whether_its_table_is_searched_whole(views):
+    """The cache decision is the model's (``Learned.table_digest``): the sim side names no model."""
+    import ast
+    from pathlib import Path
+
+    learned = {name: make_model(name).learn(views, geometry="polar") for name in MODELS}
+    whole = {name for name, state in learned.items() if state.table_digest() is not None}
+    assert whole == {"perfect_memory"}  # its table is the quiver map; a sequence's needs the agent's context
+    other = make_model("perfect_memory").learn(views[::-1], geometry="polar")
+    assert other.table_digest() != learned["perfect_memory"].table_digest()  # the memory's own bytes
+    assert (
+        make_model("perfect_memory").learn(views, geometry="polar").table_digest()
+        == learned["perfect_memory"].table_digest()
+    )
+    named = [
+        f"{path}:{node.lineno}"
+        for path in sorted((Path(__file__).resolve().parents[1] / "sim").rglob("*.py"))
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, ast.ImportFrom) and node.module == "scenefam.models.perfect"
+    ]
+    assert named == []

@@ -253,15 +253,15 @@ def test_messages_name_the_file_and_the_flag(tmp_path, capsys):
 
 
 def test_a_failed_cache_write_leaves_no_half_written_entry(tmp_path, monkeypatch):
-    from sim.agents import sources
+    from sim.agents import caches
 
     def full(file, *args, **kwargs):
         Path(file).write_bytes(b"")  # what a full disk leaves
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(sources.np, "save", full)
+    monkeypatch.setattr(caches.np, "save", full)
     target = tmp_path / "L.h5.views" / "k.npy"
-    sources._store_cached(target, {"views": np.zeros((2, 3, 3), np.uint8)}, tmp_path / "L.h5")
+    caches._store_cached(target, {"views": np.zeros((2, 3, 3), np.uint8)}, tmp_path / "L.h5")
     assert list((tmp_path / "L.h5.views").iterdir()) == []
 
 

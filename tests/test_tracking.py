@@ -179,7 +179,7 @@ def rendered(tmp_path_factory):
         world, tmp_path_factory.mktemp("track") / "s.h5", camera=camera, gl="osmesa", workers=2, progress=False
     )
     config = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=120)
-    from sim.agents.sources import landscape_views
+    from sim.agents.caches import landscape_views
 
     with open_landscape(path) as land:
         return world, camera, config, land.lattice(), landscape_views(land, config)
@@ -187,7 +187,7 @@ def rendered(tmp_path_factory):
 
 @pytest.mark.render
 def test_rendered_straight_route_is_followed_and_joined(rendered):
-    from sim.agents.sources import landscape_source
+    from sim.agents.setup import landscape_source
 
     world, camera, config, lat, views = rendered
     route = route_from_waypoints(lat, [(18, 15), (27, 15)])
@@ -213,7 +213,8 @@ def test_rendered_straight_route_is_followed_and_joined(rendered):
 
 @pytest.mark.render
 def test_live_agent_agrees_with_the_landscape_agent(rendered):
-    from sim.agents.sources import LiveSource, landscape_source
+    from sim.agents.setup import landscape_source
+    from sim.agents.sources import LiveSource
     from sim.render.live import LiveWorld
 
     world, camera, config, lat, views = rendered

@@ -113,6 +113,18 @@ class Learned(abc.ABC):
         fam = np.concatenate(best)
         return RotationMatch(fam, np.concatenate(bearing), np.full(len(fam), -1, np.intp))
 
+    def table_digest(self) -> str | None:
+        """What a per-node table of this state depends on, when that table is worth searching
+        whole and caching (a context-free model whose search is the map itself): a digest of
+        the learned state; None for a model whose table is searched node by node as a run asks.
+
+        Returns
+        -------
+        str or None
+            A hex digest, or None (the default).
+        """
+        return None
+
     def mean_score(self, views: ArrayLike) -> float:
         """The threshold's reference: the mean score of ``views`` (the surveyed views), unturned."""
         return float(self.scores(self._views(views)).mean(dtype=np.float64))

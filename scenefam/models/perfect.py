@@ -5,6 +5,7 @@ around the agent's place in the route; Kagioulis, Philippides, Graham & Knight 2
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from typing import Any, ClassVar
 
 import numpy as np
@@ -55,6 +56,13 @@ class PerfectLearned(Learned):
         angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
         turned = rotations(stack, angles, geometry=self.geometry).reshape(-1, *self.shape)
         return sad_matrix(turned, self.memory).min(axis=1).reshape(len(stack), len(angles)).astype(np.float64)
+
+    def table_digest(self) -> str | None:
+        """The memory's bytes and shape: its table is the quiver map, searched whole and cached
+        (None for a sequential memory, whose answer depends on the agent's context)."""
+        if self.sequential:
+            return None
+        return hashlib.sha256(self.memory.tobytes() + repr(self.memory.shape).encode()).hexdigest()
 
     def search(self, views: ArrayLike, *, interval_deg: float = 1.0, chunk: int = 16) -> RotationMatch:
         return rotation_search(

@@ -88,7 +88,8 @@ def _track_live(world_name, metadata, landscape, lattice, learned, route, config
 def _cmd_track(args) -> int:
     import scenefam
     from scenefam.tracking import route_from_waypoints, track
-    from sim.agents.sources import landscape_views, run_record, same_lattice, track_setup
+    from sim.agents.caches import landscape_views
+    from sim.agents.setup import run_record, same_lattice, track_setup
     from sim.io.files import write_csv, write_json
     from sim.io.landscape_file import open_landscape
     from sim.plots.maps import run_xy, save_maps

@@ -10,7 +10,7 @@ import numpy as np
 
 import scenefam
 from scenefam.tracking import Route, route_memory, track
-from sim.agents.sources import landscape_source
+from sim.agents.setup import landscape_source
 from sim.plots import pyplot
 from sim.plots.maps import run_xy
 

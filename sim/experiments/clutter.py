@@ -32,7 +32,7 @@ def run(
     false-minimum rate and recapitulation success along a route, against clutter."""
     import worlds
     from scenefam.tracking import track
-    from sim.agents.sources import landscape_source
+    from sim.agents.setup import landscape_source
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey as run_survey
     from worlds.spec import Region

@@ -46,9 +46,9 @@ def render_path(world, out_file, *, frames: int, both_directions: bool, render: 
 
 
 def file_views(path, config: scenefam.SensorConfig) -> np.ndarray:
-    """Sensor views of every panorama of a landscape file (``sim.agents.sources.landscape_views``,
+    """Sensor views of every panorama of a landscape file (``sim.agents.caches.landscape_views``,
     which reads the panoramas block by block; not cached beside the file)."""
-    from sim.agents.sources import landscape_views
+    from sim.agents.caches import landscape_views
     from sim.io.landscape_file import open_landscape
 
     with open_landscape(path) as land:

@@ -61,7 +61,7 @@ def run(
     """Each model at each resolution, trained on the same views, run by the same agent."""
     import worlds
     from scenefam.tracking import route_from_waypoints
-    from sim.agents.sources import same_lattice
+    from sim.agents.setup import same_lattice
     from sim.experiments.corridors import file_views, render_path
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey as run_survey

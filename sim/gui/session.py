@@ -120,7 +120,7 @@ def parse_route_text(text: str) -> list[tuple[int, int]]:
 
 class GuiSession:
     """Holds what one tab works on. Heavy work (``setup``) is memoised per landscape, sensor,
-    route and interval, and also cached on disk beside the landscape by ``sim.agents.sources``."""
+    route and interval, and also cached on disk beside the landscape by ``sim.agents.caches``."""
 
     def __init__(self, landscapes: dict[str, Path]):
         self.landscapes = dict(landscapes)
@@ -216,7 +216,7 @@ class GuiSession:
             return None
 
     def views(self, settings: GuiSettings, *, progress=None) -> np.ndarray:
-        from sim.agents.sources import landscape_views
+        from sim.agents.caches import landscape_views
         from sim.io.landscape_file import open_landscape
 
         key = (self.name, self.height, settings.sensor())
@@ -226,8 +226,8 @@ class GuiSession:
         return self._views[key]
 
     def setup(self, settings: GuiSettings, *, progress=None):
-        """The shared setup of a run (``sim.agents.sources.track_setup``, as ``scenefam track`` makes it)."""
-        from sim.agents.sources import track_setup
+        """The shared setup of a run (``sim.agents.setup.track_setup``, as ``scenefam track`` makes it)."""
+        from sim.agents.setup import track_setup
         from sim.io.landscape_file import open_landscape
 
         tracker = settings.checked().tracker()
@@ -289,7 +289,7 @@ class Run:
         return scenefam.sad_matrix(turned, memory)[0]
 
     def record(self) -> dict:
-        from sim.agents.sources import run_record
+        from sim.agents.setup import run_record
 
         if self.result is None:
             raise GuiError("the run has not ended yet")

@@ -107,7 +107,7 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
     import scenefam
     from scenefam.models import model_from_dict
     from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
-    from sim.agents.sources import landscape_table, landscape_views
+    from sim.agents.caches import landscape_table, landscape_views
     from sim.io.landscape_file import open_landscape
 
     if _in_dask_worker():

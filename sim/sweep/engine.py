@@ -50,6 +50,8 @@ def _code_version() -> str:
             for m in ("sensor", "lens", "image", "filters", "rotation", "routes", "tracking", "aliasing")
         ),
         "scenefam/models/*.py",
+        "sim/agents/caches.py",
+        "sim/agents/setup.py",
         "sim/agents/sources.py",
         "sim/sweep/cell.py",
     )
@@ -166,7 +168,7 @@ def prepare_views(path: str, settings: list[tuple[int, int, str]]) -> str:
     """Task: the views of one landscape at every (resolution, levels, filter) its cells
     evaluate, into the landscape's views cache: each panorama is read, imaged and equalised once
     for all of a (levels, filter)'s resolutions, where each cell would otherwise do it for its own."""
-    from sim.agents.sources import landscape_views_at
+    from sim.agents.caches import landscape_views_at
     from sim.io.landscape_file import open_landscape
 
     with open_landscape(path) as land:
