@@ -28,7 +28,7 @@ if not os.environ.get("SCENEFAM_ANTWORLD") and ANTWORLD_DATA.is_dir():
 
 def pytest_runtest_setup(item):
     if GL_PROBLEM and item.get_closest_marker("render"):
-        pytest.fail(f"this test renders and no GL backend works here: {GL_PROBLEM}", pytrace=False)
+        pytest.fail(f"this test renders and no GL platform works here: {GL_PROBLEM}", pytrace=False)
 
 
 def naive_sad(a, b):

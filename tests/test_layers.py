@@ -92,3 +92,12 @@ def test_one_code_digest_keys_every_cache():
     for module in ("sim/render/jobs.py", "sim/agents/caches.py", "sim/sweep/engine.py", "sim/reproduce.py"):
         text = (ROOT / module).read_text()
         assert "code_digest(" in text and "hashlib.sha256(Path(" not in text, module
+
+
+def test_the_gl_platforms_old_names_warn_and_still_work():
+    import sim.render.gl as gl
+
+    with pytest.warns(DeprecationWarning, match="GL_BACKENDS is now GL_PLATFORMS"):
+        assert gl.GL_BACKENDS == gl.GL_PLATFORMS == ("osmesa", "egl")
+    with pytest.warns(DeprecationWarning, match="usable_backends is now usable_platforms"):
+        assert gl.usable_backends is gl.usable_platforms

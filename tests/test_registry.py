@@ -194,7 +194,7 @@ def test_a_file_without_named_regions_is_one_region(tmp_path):
 @pytest.mark.parametrize(
     "field, value, words",
     [
-        ("gl", "vulkan", "gl='vulkan' is not a GL backend; valid names: auto, osmesa, egl"),
+        ("gl", "vulkan", "gl='vulkan' is not a GL platform; valid names: auto, osmesa, egl"),
         ("renderer", "vray", "renderer='vray' is not a renderer; valid names: mujoco, pyrender"),
         ("workers", 0, "workers=0 must be a whole number >= 1, or None for the cores"),
         ("workers", True, "workers=True must be a whole number"),

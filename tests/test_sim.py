@@ -1,5 +1,5 @@
 """Rendering for real: the rotation sign, seamless cube faces, deterministic and resumable
-surveys, GL backends that agree, landscape files and their checks, BoB round trips."""
+surveys, GL platforms that agree, landscape files and their checks, BoB round trips."""
 
 import dataclasses
 import os
@@ -378,7 +378,7 @@ def test_gl_choice_errors_name_the_valid_backends():
         "try:\n g.configure_gl('egl')\nexcept RuntimeError as e: print('B', e)\n"
     )
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert "A gl='vulkan' is not a GL backend; valid names: auto, osmesa, egl" in r.stdout
+    assert "A gl='vulkan' is not a GL platform; valid names: auto, osmesa, egl" in r.stdout
     assert "B this process already renders with gl='osmesa'" in r.stdout
 
 

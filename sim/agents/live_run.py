@@ -64,7 +64,7 @@ class RunConfig:
 
 
 @dataclasses.dataclass
-class Learned:
+class LearnedRoute:
     """The memory a drive along the route leaves: each view facing the direction of travel
     (then the learning walk's, if any, facing the goal; ``route_views`` counts the route's)."""
 
@@ -134,7 +134,7 @@ def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.
     return xy, headings
 
 
-def learn_route(live: LiveWorld, route, config: RunConfig, *, progress: bool = True) -> Learned:
+def learn_route(live: LiveWorld, route, config: RunConfig, *, progress: bool = True) -> LearnedRoute:
     """Drive the route (``route_poses``) and keep a view every ``learn_every_m``; a learning
     walk none of whose places is free is refused, not recorded as learned."""
     from tqdm import tqdm
@@ -156,7 +156,7 @@ def learn_route(live: LiveWorld, route, config: RunConfig, *, progress: bool = T
         zip(xy, headings), total=len(xy), desc="learning the route", unit="view", delay=1.0, disable=not progress
     )
     views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in poses])
-    return Learned(views, xy, headings, route_views)
+    return LearnedRoute(views, xy, headings, route_views)
 
 
 def free_places(world: World, free, n: int, seed: int) -> np.ndarray:

@@ -15,7 +15,7 @@ from sim.cli.common import (
 )
 from sim.outputs import guard_output
 from sim.render import RENDERERS
-from sim.render.gl import GL_BACKENDS
+from sim.render.gl import GL_PLATFORMS
 
 
 def _cmd_survey(args) -> int:
@@ -164,7 +164,7 @@ def add_parsers(sub) -> None:
             help="worker processes (default: the cores; more are capped at the cores unless --force-workers)",
         )
         p.add_argument("--force-workers", action="store_true", help="allow more workers than cores")
-        p.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
+        p.add_argument("--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform: osmesa, egl or auto")
         p.add_argument("--renderer", default="mujoco", choices=RENDERERS, help="mujoco or pyrender")
         p.add_argument("--face", type=int, default=128, help="cube face size in pixels")
         p.add_argument("--width", type=int, default=512, help="panorama width (azimuth samples)")

@@ -20,7 +20,7 @@ from sim.cli.common import (
     _world_under,
 )
 from sim.outputs import guard_output
-from sim.render.gl import GL_BACKENDS
+from sim.render.gl import GL_PLATFORMS
 
 
 def _cmd_run(args) -> int:
@@ -229,7 +229,7 @@ def add_parsers(sub) -> None:
         "current and best-matching views",
     )
     run.add_argument("--video-max-frames", type=int, default=MAX_FRAMES, help="frames of the video at most")
-    run.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
+    run.add_argument("--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform: osmesa, egl or auto")
     run.add_argument("--face", type=int, default=128, help="cube face size in pixels")
     run.add_argument("--width", type=int, default=512, help="panorama width")
     run.add_argument("--height", type=int, default=128, help="panorama height")

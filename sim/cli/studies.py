@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from sim.outputs import guard_output
-from sim.render.gl import GL_BACKENDS
+from sim.render.gl import GL_PLATFORMS
 
 
 def _cmd_experiment(args) -> int:
@@ -88,7 +88,7 @@ def add_parsers(sub) -> None:
     exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
     exp.add_argument("--cache-dir", default="runs/cache", help="where rendered trajectories and surveys are kept")
     exp.add_argument(
-        "--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for what the experiment renders"
+        "--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform for what the experiment renders"
     )
     exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     exp.set_defaults(func=_cmd_experiment)
@@ -100,7 +100,7 @@ def add_parsers(sub) -> None:
     rep.add_argument(
         "--only", help=f"comma-separated experiments to run and report (default: all of {', '.join(experiments())})"
     )
-    rep.add_argument("--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend: osmesa, egl or auto")
+    rep.add_argument("--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform: osmesa, egl or auto")
     rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     rep.add_argument("--jobs", type=int, default=None, help="experiments run at once (default: the cores)")
     rep.set_defaults(func=_cmd_reproduce)
@@ -121,6 +121,6 @@ def add_parsers(sub) -> None:
     swp.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: the cores)")
     swp.add_argument("--quick", action="store_true", help="the spec's [quick] settings")
     swp.add_argument(
-        "--gl", default="auto", choices=("auto", *GL_BACKENDS), help="GL backend for the surveys: osmesa, egl or auto"
+        "--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform for the surveys: osmesa, egl or auto"
     )
     swp.set_defaults(func=_cmd_sweep)

@@ -17,7 +17,7 @@ from scenefam.errors import ScenefamError
 
 logger = logging.getLogger(__name__)
 
-GL_BACKENDS = ("osmesa", "egl")
+GL_PLATFORMS = ("osmesa", "egl")
 _NEEDS = {"osmesa": ("OSMesa",), "egl": ("EGL", "OpenGL")}
 _DEBIAN = {"osmesa": "libosmesa6", "egl": "libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0"}
 _chosen: str | None = None
@@ -27,8 +27,8 @@ def _missing_libraries(name: str) -> list[str]:
     return [lib for lib in _NEEDS[name] if ctypes.util.find_library(lib) is None]
 
 
-def usable_backends() -> list[str]:
-    """The GL backends whose libraries are present, in the order ``auto`` prefers them."""
+def usable_platforms() -> list[str]:
+    """The GL platforms whose libraries are present, in the order ``auto`` prefers them."""
     return [n for n in ("egl", "osmesa") if not _missing_libraries(n)]
 
 
@@ -42,13 +42,13 @@ def _imported_backend() -> str | None:
 
 
 class GLChoiceError(ScenefamError, RuntimeError):
-    """This process is already bound to another GL backend."""
+    """This process is already bound to another GL platform."""
 
 
 def check_gl(gl: str) -> str:
-    """``gl`` if it names a GL platform (``auto`` or one of GL_BACKENDS), else ValueError."""
-    if gl not in ("auto", *GL_BACKENDS):
-        raise ValueError(f"gl={gl!r} is not a GL backend; valid names: auto, {', '.join(GL_BACKENDS)}")
+    """``gl`` if it names a GL platform (``auto`` or one of GL_PLATFORMS), else ValueError."""
+    if gl not in ("auto", *GL_PLATFORMS):
+        raise ValueError(f"gl={gl!r} is not a GL platform; valid names: auto, {', '.join(GL_PLATFORMS)}")
     return gl
 
 
@@ -63,33 +63,33 @@ def configure_gl(gl: str = "auto") -> str:
     if _chosen is not None:
         if gl not in ("auto", _chosen):
             raise GLChoiceError(
-                f"this process already renders with gl={_chosen!r}; one GL backend per process "
+                f"this process already renders with gl={_chosen!r}; one GL platform per process "
                 f"(start a new process for gl={gl!r})"
             )
         return _chosen
     imported = _imported_backend()
     if imported is not None:
-        if imported not in GL_BACKENDS or gl not in ("auto", imported):
+        if imported not in GL_PLATFORMS or gl not in ("auto", imported):
             raise GLChoiceError(
                 f"mujoco was imported with MUJOCO_GL={imported!r} before scenefam selected gl={gl!r}; set "
-                f"MUJOCO_GL to one of {', '.join(GL_BACKENDS)} before importing mujoco, or import sim first"
+                f"MUJOCO_GL to one of {', '.join(GL_PLATFORMS)} before importing mujoco, or import sim first"
             )
         name = imported
     elif gl == "auto":
-        usable = usable_backends()
+        usable = usable_platforms()
         if not usable:
             raise ValueError(
-                "no off-screen GL backend can load: install Debian's "
+                "no off-screen GL platform can load: install Debian's "
                 f"{_DEBIAN['osmesa']} (osmesa) or {_DEBIAN['egl']} (egl)"
             )
         name = usable[0]
-        logger.info("GL backend: auto picked %r (usable: %s)", name, ", ".join(usable))
+        logger.info("GL platform: auto picked %r (usable: %s)", name, ", ".join(usable))
     else:
         missing = _missing_libraries(gl)
         if missing:
             raise ValueError(
                 f"gl={gl!r} cannot load: library {', '.join('lib' + m for m in missing)} not found "
-                f"(Debian: apt-get install {_DEBIAN[gl]}); valid names: auto, {', '.join(GL_BACKENDS)}"
+                f"(Debian: apt-get install {_DEBIAN[gl]}); valid names: auto, {', '.join(GL_PLATFORMS)}"
             )
         name = gl
     os.environ["MUJOCO_GL"] = name
@@ -108,3 +108,19 @@ def in_process_gl(gl: str) -> str:
         logger.info("this process renders with gl=%r; its workers use gl=%r", _chosen, gl)
         return _chosen
     return gl
+
+
+def __getattr__(name: str):
+    """The names of the release before, one more release, with a warning saying the new ones."""
+    renamed = {"GL_BACKENDS": "GL_PLATFORMS", "usable_backends": "usable_platforms"}
+    if name in renamed:
+        import warnings
+
+        warnings.warn(
+            f"sim.render.gl.{name} is now {renamed[name]} (a GL platform, not a renderer); the old name goes "
+            "in the next release",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return globals()[renamed[name]]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

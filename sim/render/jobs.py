@@ -472,6 +472,6 @@ def _existing_job(path: Path) -> str | None:
 
 def _gl_used(gl: str) -> str:
     """The platform the workers used: an explicit name, or what auto resolves to here."""
-    from sim.render.gl import usable_backends
+    from sim.render.gl import usable_platforms
 
-    return gl if gl != "auto" else usable_backends()[0]
+    return gl if gl != "auto" else usable_platforms()[0]
