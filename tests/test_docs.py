@@ -70,3 +70,13 @@ def test_the_documentation_builds_with_warnings_as_errors(tmp_path):
         assert (html / f"{page}.html").is_file(), page
     assert (html / "generated" / "scenefam.rotation_search.html").is_file()
     assert "Parameters" in (html / "generated" / "scenefam.preprocess.html").read_text()
+
+
+def test_the_adding_a_model_page_runs_as_it_says(capsys):
+    """The page's example is run as written, and prints what the page says it prints."""
+    import re
+
+    page = (ROOT / "docs" / "adding-a-model.md").read_text()
+    (code,) = re.findall(r"```python\n(.*?)```", page, flags=re.S)
+    exec(compile(code, "adding-a-model.md", "exec"), {"__name__": "adding_a_model"})
+    assert capsys.readouterr().out.split("\n")[:2] == ["[0. 0.]", "[0.] [-1]"]
