@@ -24,6 +24,13 @@ def to_gray(image: ArrayLike) -> np.ndarray:
     -------
     numpy.ndarray, uint8
         The gray image.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import to_gray
+    >>> to_gray(np.full((1, 2, 3), 200, np.uint8)).tolist()  # equal channels keep their gray
+    [[200, 200]]
     """
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4):
@@ -47,6 +54,13 @@ def crop_square(image: ArrayLike) -> np.ndarray:
     -------
     numpy.ndarray
         Its centred square crop.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import crop_square
+    >>> crop_square(np.zeros((4, 6))).shape
+    (4, 4)
     """
     img = np.asarray(image)
     h, w = img.shape[:2]
@@ -68,6 +82,12 @@ def circular_mask(size: int) -> np.ndarray:
     -------
     numpy.ndarray, (size, size) bool
         True inside the inscribed circle (read-only).
+
+    Examples
+    --------
+    >>> from scenefam import circular_mask
+    >>> circular_mask(4).astype(int).tolist()
+    [[0, 1, 1, 0], [1, 1, 1, 1], [1, 1, 1, 1], [0, 1, 1, 0]]
     """
     return _circular_mask(_checks.integer("size", size, minimum=1))
 
@@ -97,6 +117,13 @@ def equalize_histogram(image: ArrayLike, *, mask: ArrayLike | None = None) -> np
     -------
     numpy.ndarray, uint8
         The equalised image; pixels outside the mask are 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import equalize_histogram
+    >>> equalize_histogram(np.array([[10, 20], [20, 30]], np.uint8)).tolist()
+    [[0, 170], [170, 255]]
     """
     img = _checks.view("image", image)
     valid = np.ones(img.shape, bool) if mask is None else np.asarray(mask, bool)
@@ -131,6 +158,14 @@ def equalize_histogram_matlab(image: ArrayLike, *, bins: int = 64) -> np.ndarray
     -------
     numpy.ndarray, uint8
         The equalised image, same shape.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import equalize_histogram_matlab
+    >>> out = equalize_histogram_matlab(np.arange(256, dtype=np.uint8).reshape(16, 16), bins=4)
+    >>> sorted(set(out.ravel().tolist()))  # four levels, as MATLAB's histeq(I, 4)
+    [0, 85, 170, 255]
     """
     img = _checks.view("image", image)
     bins = _checks.integer("bins", bins, minimum=2, maximum=256)
@@ -161,6 +196,13 @@ def area_downsample(image: ArrayLike, *, size: int) -> np.ndarray:
     -------
     numpy.ndarray, (size, size) float32
         The area-averaged image.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import area_downsample
+    >>> area_downsample(np.array([[0, 2], [4, 6]], np.uint8), size=1).tolist()
+    [[3.0]]
     """
     size = _checks.integer("size", size, minimum=1)
     img = np.asarray(image, dtype=np.float32)
@@ -183,6 +225,13 @@ def quantize(image: ArrayLike, *, levels: int) -> np.ndarray:
     -------
     numpy.ndarray, uint8
         Levels 0 .. levels-1, same shape.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import quantize
+    >>> quantize(np.array([[0, 128, 255]], np.uint8), levels=2).tolist()
+    [[0, 1, 1]]
     """
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
     img = np.asarray(image, dtype=np.float64)

@@ -34,6 +34,14 @@ def angles_for_interval(interval_deg: float) -> np.ndarray:
     -------
     numpy.ndarray, float64
         The angles 0, step, ..., 360 - step.
+
+    Examples
+    --------
+    >>> from scenefam import angles_for_interval
+    >>> angles_for_interval(90).tolist()
+    [0.0, 90.0, 180.0, 270.0]
+    >>> len(angles_for_interval(1.0))
+    360
     """
     step = _checks.rotation_interval("interval_deg", interval_deg)
     return np.arange(round(360.0 / step)) * step
@@ -58,6 +66,12 @@ def rotation_indices(shape: tuple[int, int], angles_deg: ArrayLike, *, geometry:
     -------
     numpy.ndarray, (len(angles), H*W) int32
         Each output pixel's flat source pixel, ``H*W`` where it takes 0.
+
+    Examples
+    --------
+    >>> from scenefam import rotation_indices
+    >>> rotation_indices((2, 4), [90.0], geometry="cylindrical").tolist()  # a quarter turn: one column of four
+    [[1, 2, 3, 0, 5, 6, 7, 4]]
     """
     _checks.choice("geometry", geometry, GEOMETRIES)
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
@@ -161,6 +175,14 @@ def rotations(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str) -> np.n
     -------
     numpy.ndarray, (n, len(angles), H, W) uint8
         Every view turned by every angle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import rotations
+    >>> view = np.arange(8, dtype=np.uint8).reshape(2, 4)
+    >>> rotations(view[None], [0.0, 90.0], geometry="cylindrical")[0, 1].tolist()
+    [[1, 2, 3, 0], [5, 6, 7, 4]]
     """
     stack = _checks.views("views", views)
     n, height, width = stack.shape
@@ -192,6 +214,16 @@ def rotate(view: ArrayLike, angle_deg: float, *, geometry: str) -> np.ndarray:
     -------
     numpy.ndarray, (H, W) uint8
         The view after the agent turns right by ``angle_deg``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import circular_mask, rotate
+    >>> view = (np.arange(64, dtype=np.uint8).reshape(8, 8) * circular_mask(8)).astype(np.uint8)
+    >>> bool((rotate(view, 360.0, geometry="polar") == view).all())  # a whole turn is the identity
+    True
+    >>> rotate(np.arange(4, dtype=np.uint8).reshape(1, 4), 90.0, geometry="cylindrical").tolist()
+    [[1, 2, 3, 0]]
     """
     v = _checks.view("view", view)
     return rotations(v[None], [angle_deg], geometry=geometry)[0, 0]
@@ -230,6 +262,14 @@ def self_rotation_sad(views: ArrayLike, angles_deg: ArrayLike, *, geometry: str)
     -------
     numpy.ndarray, (n, len(angles)) int32
         Each view's SAD against itself turned by each angle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import self_rotation_sad
+    >>> view = np.array([[0, 10, 0, 10]], np.uint8)  # the same after half a turn
+    >>> self_rotation_sad(view[None], [0.0, 90.0, 180.0], geometry="cylindrical").tolist()
+    [[0, 40, 0]]
     """
     stack = _checks.views("views", views)
     n, height, width = stack.shape
@@ -283,6 +323,17 @@ def best_rotation(
     -------
     RotationMatch
         Per view, the smallest SAD, the turn that gives it and the memory view matched.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import angles_for_interval, best_rotation, rotations
+    >>> memory = np.array([[[0, 50, 100, 150]]], np.uint8)
+    >>> seen = np.roll(memory, 1, axis=2)  # the view a quarter turn left of the memory's
+    >>> angles = angles_for_interval(90)
+    >>> match = best_rotation(rotations(seen, angles, geometry="cylindrical"), memory, angles)
+    >>> match.familiarity.tolist(), match.bearing_deg.tolist(), match.memory_index.tolist()
+    ([0], [90.0], [0])
     """
     stack = np.asarray(rotated)
     if stack.ndim != 4:
@@ -353,6 +404,16 @@ def rotation_search(
     -------
     RotationMatch
         Per view, the smallest SAD, the turn that gives it and the memory view matched.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import rotation_search
+    >>> memory = np.array([[[0, 50, 100, 150]], [[9, 9, 9, 9]]], np.uint8)
+    >>> seen = np.roll(memory[:1], -1, axis=2)  # the first memory view, the agent turned a quarter right
+    >>> match = rotation_search(seen, memory, interval_deg=90, geometry="cylindrical")
+    >>> match.familiarity.tolist(), match.bearing_deg.tolist(), match.memory_index.tolist()
+    ([0], [270.0], [0])
     """
     stack = _checks.views("views", views)
     mem = _checks.views("memory", memory)

@@ -28,6 +28,16 @@ def sad(view_a: ArrayLike, view_b: ArrayLike) -> int:
     -------
     int
         The sum of absolute differences.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import sad
+    >>> a = np.array([[0, 10], [20, 30]], np.uint8)
+    >>> sad(a, a)
+    0
+    >>> sad(a, np.zeros((2, 2), np.uint8))
+    60
     """
     a = _checks.view("view_a", view_a)
     b = _checks.view("view_b", view_b)
@@ -53,6 +63,14 @@ def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = 
     -------
     numpy.ndarray, (m, n) int32
         The SAD of every pair.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import sad_matrix
+    >>> views = np.stack([np.full((4, 4), v, np.uint8) for v in (0, 1, 3)])
+    >>> sad_matrix(views[:2], views).tolist()
+    [[0, 16, 48], [16, 0, 32]]
     """
     a = _checks.views("views_a", views_a)
     b = _checks.views("views_b", views_b)
@@ -76,6 +94,14 @@ def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, backend: str | None = 
     -------
     numpy.ndarray, (n,) int32
         The SAD against each.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import sad_one_to_many
+    >>> views = np.stack([np.full((4, 4), v, np.uint8) for v in (0, 1, 3)])
+    >>> sad_one_to_many(views[1], views).tolist()
+    [16, 0, 32]
     """
     v = _checks.view("view", view)
     stack = _checks.views("views", views)
@@ -99,6 +125,14 @@ def sad_all_pairs(views: ArrayLike, *, backend: str | None = None) -> np.ndarray
     -------
     numpy.ndarray, (n, n) int32
         The symmetric SAD matrix, zero on the diagonal.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import sad_all_pairs
+    >>> views = np.stack([np.full((4, 4), v, np.uint8) for v in (0, 1, 3)])
+    >>> sad_all_pairs(views).tolist()
+    [[0, 16, 48], [16, 0, 32], [48, 32, 0]]
     """
     rows = _rows(_checks.views("views", views))
     return run_sad(rows, rows, symmetric=True, backend=resolve_backend(backend))
@@ -124,6 +158,15 @@ def min_sad(views: ArrayLike, memory: ArrayLike, *, backend: str | None = None) 
         Each view's smallest SAD against the memory.
     indices : numpy.ndarray, (m,) int64
         The memory index that gives it (ties: the lowest).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import min_sad
+    >>> memory = np.stack([np.full((4, 4), v, np.uint8) for v in (0, 4, 8)])
+    >>> values, indices = min_sad(np.full((1, 4, 4), 5, np.uint8), memory)
+    >>> values.tolist(), indices.tolist()
+    ([16], [1])
     """
     stack = _checks.views("views", views)
     mem = _checks.views("memory", memory)

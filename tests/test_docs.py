@@ -80,3 +80,16 @@ def test_the_adding_a_model_page_runs_as_it_says(capsys):
     (code,) = re.findall(r"```python\n(.*?)```", page, flags=re.S)
     exec(compile(code, "adding-a-model.md", "exec"), {"__name__": "adding_a_model"})
     assert capsys.readouterr().out.split("\n")[:2] == ["[0. 0.]", "[0.] [-1]"]
+
+
+def test_every_example_in_the_core_runs():
+    """The numpydoc Examples of the core, run as doctests (module by module, models included)."""
+    import doctest
+    import importlib
+
+    failed, attempted = 0, 0
+    for path in sorted((ROOT / "scenefam").rglob("*.py")):
+        name = ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        result = doctest.testmod(importlib.import_module(name), optionflags=doctest.NORMALIZE_WHITESPACE)
+        failed, attempted = failed + result.failed, attempted + result.attempted
+    assert failed == 0 and attempted > 50
