@@ -30,6 +30,15 @@ class NearestCurve:
         The offsets of the mean's local minima.
     aliasing_index : float
         The lowest local minimum minus the nearest-scene SAD (NaN without minima).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import nearest_curve
+    >>> matrix = np.abs(np.subtract.outer(np.arange(6), np.arange(6))) * 10
+    >>> curve = nearest_curve(matrix, nearest=3)
+    >>> curve.offsets.tolist(), curve.mean.round(1).tolist()
+    ([0, 1, 2, 3], [0.0, 10.0, 20.0, 30.0])
     """
 
     offsets: np.ndarray
@@ -53,6 +62,14 @@ def nearest_curve(matrix: ArrayLike, *, nearest: int = 25) -> NearestCurve:
     -------
     NearestCurve
         The mean and SD of SAD at each offset 0..``nearest``, its local minima and the aliasing index.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import nearest_curve
+    >>> matrix = np.abs(np.subtract.outer(np.arange(6), np.arange(6))) * 10
+    >>> nearest_curve(matrix, nearest=3).minima.tolist()
+    []
     """
     sad = np.asarray(matrix, dtype=np.float64)
     n = sad.shape[0]
@@ -81,6 +98,12 @@ def local_minima(curve: ArrayLike) -> np.ndarray:
     -------
     numpy.ndarray of int
         The offsets of its interior local minima.
+
+    Examples
+    --------
+    >>> from scenefam import local_minima
+    >>> local_minima([5, 3, 4, 1, 2]).tolist()
+    [1, 3]
     """
     c = np.asarray(curve, dtype=np.float64)
     if c.size < 3:
@@ -104,6 +127,14 @@ def false_minimum_rate(matrix: ArrayLike, *, neighbourhood: int = 1) -> float:
     -------
     float
         The share of scenes whose best match lies beyond the neighbourhood.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import false_minimum_rate
+    >>> smooth = np.abs(np.subtract.outer(np.arange(6), np.arange(6))) * 10.0
+    >>> false_minimum_rate(smooth)  # SAD rising steadily away from every node: no false minima
+    0.0
     """
     sad = np.asarray(matrix, dtype=np.float64)
     n = sad.shape[0]
@@ -130,6 +161,12 @@ def neighbour_recall(ranked_nodes: Sequence[int], neighbours: Sequence[int]) -> 
     -------
     float
         The share of the ranked nodes that are neighbours.
+
+    Examples
+    --------
+    >>> from scenefam import neighbour_recall
+    >>> neighbour_recall([4, 7, 9, 2], [4, 9, 5, 2])
+    0.75
     """
     ranked = list(ranked_nodes)
     if not ranked:

@@ -53,6 +53,12 @@ def available_backends() -> tuple[str, ...]:
     -------
     tuple of str
         The SAD kernels this machine can run, fastest first.
+
+    Examples
+    --------
+    >>> from scenefam import available_backends
+    >>> 'numpy' in available_backends()
+    True
     """
     return tuple(name for name in BACKENDS if _unavailable_reason(name) is None)
 
@@ -71,6 +77,12 @@ def resolve_backend(backend: str | None = None) -> str:
     -------
     str
         The backend's name.
+
+    Examples
+    --------
+    >>> from scenefam import resolve_backend
+    >>> resolve_backend('numpy')
+    'numpy'
     """
     requested = backend if backend is not None else os.environ.get(_ENV, "auto")
     if requested == "auto":

@@ -34,6 +34,18 @@ class CatchmentCurve:
         Where the mean first rises half way to its maximum.
     normaliser : float
         What each curve was divided by.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import Lattice, idf_from_sad
+    >>> lattice = Lattice(np.ones(5, int), np.arange(1, 6), pitch=0.127)
+    >>> matrix = np.abs(np.subtract.outer(np.arange(5), np.arange(5))) * 10
+    >>> curve = idf_from_sad(matrix, lattice)
+    >>> curve.x.round(3).tolist()
+    [0.0, 0.127, 0.254, 0.381, 0.508]
+    >>> curve.mean.round(1).tolist()
+    [0.0, 0.2, 0.5, 0.8, 1.0]
     """
 
     x: np.ndarray
@@ -58,6 +70,12 @@ def p50(x: ArrayLike, curve: ArrayLike) -> float:
     -------
     float
         Where the curve first rises half way to its maximum; NaN for a flat curve.
+
+    Examples
+    --------
+    >>> from scenefam import p50
+    >>> p50([0.0, 1.0, 2.0, 3.0], [0.0, 10.0, 20.0, 20.0])  # half the rise
+    1.0
     """
     xs = np.asarray(x, dtype=np.float64)
     ys = np.asarray(curve, dtype=np.float64)
@@ -90,6 +108,14 @@ def fold_slices(values: ArrayLike, transect_index: int, point_index: int) -> lis
     -------
     list of numpy.ndarray
         The north, south, east and west half-slices, each from the focal value outward.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import fold_slices
+    >>> grid = np.arange(9.0).reshape(3, 3)
+    >>> [s.tolist() for s in fold_slices(grid, 1, 1)]  # north, south, east, west of the centre
+    [[4.0, 7.0], [4.0, 1.0], [4.0, 5.0], [4.0, 3.0]]
     """
     grid = np.asarray(values, dtype=np.float64)
     curves = []
@@ -118,6 +144,14 @@ def idf_from_sad(matrix: ArrayLike, lattice: Lattice) -> CatchmentCurve:
     -------
     CatchmentCurve
         The IDF against distance in metres, with its p50.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import Lattice, idf_from_sad
+    >>> lattice = Lattice(np.ones(3, int), np.arange(1, 4), pitch=0.127)
+    >>> idf_from_sad(np.array([[0, 16, 48], [16, 0, 32], [48, 32, 0]]), lattice).mean.tolist()
+    [0.0, 0.5, 1.0]
     """
     sad = np.asarray(matrix)
     n = len(lattice)
@@ -164,6 +198,18 @@ def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> Ca
     -------
     CatchmentCurve
         The IDF against distance in metres, with its p50.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import Lattice, idf
+    >>> lattice = Lattice(np.ones(5, int), np.arange(1, 6), pitch=0.127)
+    >>> views = np.stack([np.full((4, 4), 10 * k, np.uint8) for k in range(5)])
+    >>> curve = idf(views, lattice)
+    >>> curve.x.round(3).tolist()
+    [0.0, 0.127, 0.254, 0.381, 0.508]
+    >>> curve.mean.round(1).tolist()
+    [0.0, 0.2, 0.5, 0.8, 1.0]
     """
     stack = _checks.views("views", views)
     if stack.shape[0] != len(lattice):
@@ -193,6 +239,15 @@ def ridf(
     -------
     CatchmentCurve
         The RIDF against the turn in degrees (0..180), with its p50.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import ridf
+    >>> views = np.tile(np.array([0, 60, 120, 180, 240, 180, 120, 60], np.uint8), (3, 2, 1))
+    >>> curve = ridf(views, geometry='cylindrical', interval_deg=45)
+    >>> curve.x.tolist()[:3], curve.mean.round(1).tolist()[:3]
+    ([0.0, 45.0, 90.0], [0.0, 0.5, 0.8])
     """
     step = _checks.rotation_interval("interval_deg", interval_deg)
     if abs(180.0 / step - round(180.0 / step)) > 1e-9:

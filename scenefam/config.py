@@ -56,6 +56,15 @@ class TrackerConfig:
         Views learned around the route's start as well.
     navigator : {'paper', 'scan'}, default 'paper'
         How the agent moves.
+
+    Examples
+    --------
+    >>> import scenefam
+    >>> config = scenefam.TrackerConfig(interval_deg=2.0, divisor=4.0)
+    >>> config.sensor.resolution, config.model.name
+    (20, 'perfect_memory')
+    >>> sorted(config.agent())[:3]
+    ['edge_policy', 'heading_policy', 'max_steps']
     """
 
     sensor: SensorConfig = SensorConfig(resolution=20, levels=10)

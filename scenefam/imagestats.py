@@ -30,6 +30,14 @@ class Spectrum:
         The fit's intercept (log10).
     fit_range : tuple of two floats
         The frequencies the fit covers.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import power_spectrum
+    >>> spectrum = power_spectrum(np.random.default_rng(0).integers(0, 256, (64, 64), dtype=np.uint8))
+    >>> round(spectrum.slope, 1)  # white noise: a flat spectrum
+    0.0
     """
 
     frequency: np.ndarray
@@ -60,6 +68,15 @@ def power_spectrum(
     -------
     Spectrum
         The frequencies, the radially averaged power at each, and the fit's slope and intercept.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import power_spectrum
+    >>> rows = np.sin(np.arange(64) * 2 * np.pi / 8) * 100 + 128
+    >>> spectrum = power_spectrum(np.tile(rows, (64, 1)).astype(np.uint8))
+    >>> float(spectrum.frequency[np.argmax(spectrum.power)])  # the stripes' 1/8 cycles a pixel
+    0.125
     """
     img = np.asarray(image, dtype=np.float64)
     if img.ndim != 2 or min(img.shape) < 8:
@@ -109,6 +126,15 @@ def band_shares(image: ArrayLike, elevation: ArrayLike, bands: Sequence[tuple[fl
     -------
     list of dict
         Per band: ``band_deg`` (its bounds), ``pixel_share`` and ``variance_share``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import band_shares
+    >>> image = np.vstack([np.full((2, 4), 200, np.uint8), np.full((2, 4), 50, np.uint8)])
+    >>> elevation = np.repeat([[30.0], [-30.0]], 2, axis=0) * np.ones((4, 4))
+    >>> [round(b['pixel_share'], 2) for b in band_shares(image, elevation, [(0, 90), (-90, 0)])]
+    [0.5, 0.5]
     """
     img = np.asarray(image, dtype=np.float64)
     el = np.asarray(elevation, dtype=np.float64)
@@ -150,6 +176,14 @@ def angular_structure(panorama: ArrayLike, lags_deg: ArrayLike) -> np.ndarray:
     -------
     numpy.ndarray, float64
         The mean squared difference at each lag, one value per lag.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import angular_structure
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> angular_structure(panorama, [0, 90, 180]).round(1).tolist()
+    [0.0, 12553.6, 16738.1]
     """
     pano = np.asarray(panorama, dtype=np.float64)
     if pano.ndim != 2:
@@ -179,6 +213,13 @@ def mean_and_contrast(image: ArrayLike, *, mask: ArrayLike | None = None) -> tup
         The mean gray level.
     contrast : float
         The RMS contrast: standard deviation over the mean.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import mean_and_contrast
+    >>> mean_and_contrast(np.array([[100, 200]], np.uint8))
+    (150.0, 0.3333333333333333)
     """
     img = np.asarray(image, dtype=np.float64)
     valid = np.ones(img.shape, bool) if mask is None else np.asarray(mask, bool)
@@ -204,6 +245,12 @@ def panorama_elevation(shape: tuple[int, ...], elevation_deg: Sequence[float]) -
     -------
     numpy.ndarray, (H, W) float64
         Each pixel's elevation in degrees.
+
+    Examples
+    --------
+    >>> from scenefam import panorama_elevation
+    >>> panorama_elevation((4, 8), (-45.0, 45.0))[:, 0].tolist()
+    [33.75, 11.25, -11.25, -33.75]
     """
     rows, cols = (_checks.integer("shape[0]", shape[0], minimum=1), _checks.integer("shape[1]", shape[1], minimum=1))
     lo, hi = (float(v) for v in elevation_deg)

@@ -22,6 +22,13 @@ def familiarity_landscape_from_sad(matrix: ArrayLike) -> np.ndarray:
     -------
     numpy.ndarray, (n,) float64
         Each view's mean SAD against every other view.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import familiarity_landscape_from_sad
+    >>> familiarity_landscape_from_sad(np.array([[0, 16, 48], [16, 0, 32], [48, 32, 0]])).tolist()
+    [32.0, 24.0, 40.0]
     """
     sad = np.asarray(matrix)
     if sad.ndim != 2 or sad.shape[0] != sad.shape[1] or sad.shape[0] < 2:
@@ -43,6 +50,14 @@ def familiarity_landscape(views: ArrayLike, *, backend: str | None = None) -> np
     -------
     numpy.ndarray, (n,) float64
         Each view's mean SAD against all the others.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import familiarity_landscape
+    >>> views = np.stack([np.full((4, 4), v, np.uint8) for v in (0, 1, 3)])
+    >>> familiarity_landscape(views).tolist()
+    [32.0, 24.0, 40.0]
     """
     return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), backend=backend))
 
@@ -72,6 +87,16 @@ def quiver_map(
     -------
     RotationMatch
         Per node, the compass bearing its view suggests and its SAD (lower is more familiar).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import quiver_map
+    >>> memory = np.array([[[0, 50, 100, 150]]], np.uint8)
+    >>> views = np.stack([memory[0], np.roll(memory[0], 1, axis=1)])
+    >>> match = quiver_map(views, memory, interval_deg=90, geometry='cylindrical')
+    >>> match.familiarity.tolist(), match.bearing_deg.tolist()
+    ([0, 0], [0.0, 90.0])
     """
     return rotation_search(views, memory, interval_deg=interval_deg, geometry=geometry, backend=backend)
 
@@ -91,6 +116,15 @@ def quiver_arrows(match: RotationMatch) -> tuple[np.ndarray, np.ndarray]:
         Each arrow's east component.
     north : numpy.ndarray
         Each arrow's north component.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import RotationMatch, quiver_arrows
+    >>> match = RotationMatch(np.array([0, 10]), np.array([90.0, 0.0]), np.array([0, 0]))
+    >>> east, north = quiver_arrows(match)
+    >>> east.round(3).tolist(), north.round(3).tolist()
+    ([1.0, 0.0], [0.0, 0.0])
     """
     fam = np.asarray(match.familiarity, dtype=np.float64)
     span = fam.max() - fam.min() if fam.size else 0.0

@@ -29,6 +29,16 @@ class Lattice:
         The spacing in metres.
     origin : tuple of two floats, default (0.0, 0.0)
         Where node (1, 1) stands, (x, y) in metres.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import Lattice
+    >>> lattice = Lattice(np.array([1, 1, 2, 2]), np.array([1, 2, 1, 2]), pitch=0.127)
+    >>> lattice.xy.tolist()
+    [[0.0, 0.0], [0.127, 0.0], [0.0, 0.127], [0.127, 0.127]]
+    >>> lattice.index(2, 1)
+    2
     """
 
     transects: np.ndarray

@@ -56,6 +56,13 @@ class Lens:
         For ``spherical_mirror``: the pinhole's distance from the mirror's centre, in mirror radii.
     rim : {'high', 'low'}, default 'high'
         Which end of the band the rim images.
+
+    Examples
+    --------
+    >>> from scenefam import Lens
+    >>> lens = Lens(elevation_deg=(-30.0, 30.0), profile='equidistant')
+    >>> lens.profile, lens.elevation_deg
+    ('equidistant', (-30.0, 30.0))
     """
 
     elevation_deg: tuple[float, float] | None = (-30.0, 30.0)
@@ -222,6 +229,15 @@ def polar_from_panorama(
     -------
     numpy.ndarray, (size, size) uint8
         The donut image, heading up; 0 where the lens images nothing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import polar_from_panorama
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> polar = polar_from_panorama(panorama, size=16)
+    >>> polar.shape, polar.dtype.name
+    ((16, 16), 'uint8')
     """
     pano = _checks.view("panorama", panorama)
     size = _checks.integer("size", size, minimum=2)
@@ -259,6 +275,13 @@ def polar_elevation(
     -------
     numpy.ndarray, (size, size) float64
         Each pixel's elevation in degrees, NaN where the lens images nothing.
+
+    Examples
+    --------
+    >>> from scenefam import polar_elevation
+    >>> elevation = polar_elevation(8, 'panorama', (-45.0, 45.0))
+    >>> elevation.shape, bool(elevation[0, 4] != elevation[3, 4])
+    ((8, 8), True)
     """
     size = _checks.integer("size", size, minimum=2)
     offset = np.arange(size) + 0.5 - size / 2
@@ -298,6 +321,14 @@ def band_from_panorama(
     -------
     numpy.ndarray, uint8
         The rows inside the lens's band, top row first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import band_from_panorama
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> band_from_panorama(panorama, lens='panorama').shape
+    (16, 64)
     """
     pano = _checks.view("panorama", panorama)
     plo, phi = (float(v) for v in elevation_deg)

@@ -292,6 +292,14 @@ class RotationMatch:
         The turn right that gives it, degrees.
     memory_index : numpy.ndarray, (n,) int64
         The memory view matched.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import RotationMatch
+    >>> match = RotationMatch(np.array([0, 12]), np.array([90.0, 0.0]), np.array([3, 1]))
+    >>> match.bearing_deg.tolist()
+    [90.0, 0.0]
     """
 
     familiarity: np.ndarray

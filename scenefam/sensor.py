@@ -83,6 +83,13 @@ class SensorConfig:
         A filter of ``scenefam.filters.FILTERS``.
     filter_sigma : float, default 8.0
         The filter's scale in pixels of the camera image.
+
+    Examples
+    --------
+    >>> import scenefam
+    >>> config = scenefam.SensorConfig(resolution=40, levels=10)  # the paper's sensor
+    >>> config.resolution, config.levels, config.geometry, config.rotation_mode
+    (40, 10, 'polar', 'paper')
     """
 
     resolution: int = 100
@@ -165,6 +172,15 @@ def preprocess(
     -------
     numpy.ndarray, (N, N) uint8
         The view, gray levels 0 .. L-1 (0 outside the mask of a polar view).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import preprocess
+    >>> image = np.random.default_rng(0).integers(0, 256, (80, 80), dtype=np.uint8)
+    >>> view = preprocess(image, resolution=10, levels=10, geometry='polar')
+    >>> view.shape, int(view.max()) <= 9
+    ((10, 10), True)
     """
     resolution = _checks.integer("resolution", resolution, minimum=2)
     levels = _checks.integer("levels", levels, minimum=2, maximum=256)
@@ -211,6 +227,13 @@ def turn_panorama(panorama: ArrayLike, turn_deg: float) -> np.ndarray:
     -------
     numpy.ndarray
         The panorama the agent sees after the turn.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import turn_panorama
+    >>> turn_panorama(np.arange(8, dtype=np.uint8).reshape(1, 8), 90.0).tolist()  # a quarter turn right
+    [[2, 3, 4, 5, 6, 7, 0, 1]]
     """
     pano = _checks.view("panorama", panorama)
     shift = turn_deg / 360.0 * pano.shape[1]
@@ -249,6 +272,15 @@ def view_from_panorama(
     -------
     numpy.ndarray, (N, N) uint8
         The view.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import scenefam
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> view = scenefam.view_from_panorama(panorama, scenefam.SensorConfig(resolution=8, levels=10, polar_size=32))
+    >>> view.shape, int(view.max())
+    ((8, 8), 9)
     """
     image = _camera_image(panorama, config, turn_deg, elevation_deg)
     return preprocess(
@@ -291,6 +323,15 @@ def views_from_panoramas(
     -------
     numpy.ndarray, (n, N, N) uint8
         One view per panorama.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import scenefam
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> config = scenefam.SensorConfig(resolution=8, levels=10, polar_size=32)
+    >>> scenefam.views_from_panoramas(np.stack([panorama, panorama[:, ::-1]]), config).shape
+    (2, 8, 8)
     """
     return views_at_resolutions(panoramas, config, [config.resolution], elevation_deg=elevation_deg)[config.resolution]
 
@@ -321,6 +362,16 @@ def views_at_resolutions(
     -------
     dict of int to numpy.ndarray
         For each N, the (n, N, N) uint8 views.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import scenefam
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> config = scenefam.SensorConfig(resolution=8, levels=10, polar_size=32)
+    >>> views = scenefam.views_at_resolutions(panorama[None], config, [4, 8])
+    >>> {n: v.shape for n, v in views.items()}
+    {4: (1, 4, 4), 8: (1, 8, 8)}
     """
     stack = _checks.views("panoramas", panoramas)
     configs = {}
@@ -383,6 +434,16 @@ def turned_views(
     -------
     numpy.ndarray, (len(angles), N, N) uint8
         The views a turning camera makes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import scenefam
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> config = scenefam.SensorConfig(resolution=8, levels=10, polar_size=32)
+    >>> turned = scenefam.turned_views(panorama, config, [0.0, 90.0])
+    >>> bool((turned[0] == scenefam.view_from_panorama(panorama, config)).all())
+    True
     """
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     if not np.isfinite(angles).all():
@@ -449,6 +510,15 @@ def sensor_rotations(
     -------
     numpy.ndarray, (len(angles), N, N) uint8
         The views after each turn.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import scenefam
+    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
+    >>> config = scenefam.SensorConfig(resolution=8, levels=10, polar_size=32)
+    >>> scenefam.sensor_rotations(panorama, config, [0.0, 90.0]).shape
+    (2, 8, 8)
     """
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     return np.stack(

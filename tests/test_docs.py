@@ -37,6 +37,18 @@ def test_every_public_function_has_parameters_and_returns_sections():
     assert not missing
 
 
+def test_every_public_function_and_class_has_examples():
+    """Each has a numpydoc Examples section (run by test_every_example_in_the_core_runs)."""
+    numpydoc = pytest.importorskip("numpydoc.docscrape")
+    missing = []
+    for name, obj in _public():
+        doc = numpydoc.ClassDoc(obj, config={"show_class_members": False}) if inspect.isclass(obj) else None
+        doc = doc or numpydoc.FunctionDoc(obj)
+        if not doc["Examples"]:
+            missing.append(name)
+    assert missing == []
+
+
 def test_the_api_page_lists_every_public_function_and_class():
     page = (ROOT / "docs" / "api.md").read_text()
     assert [name for name, _ in _public() if f"   {name}\n" not in page] == []
