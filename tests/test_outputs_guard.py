@@ -65,7 +65,8 @@ def test_a_lock_that_is_a_link_is_refused_and_its_target_kept(tmp_path):
 
 
 def test_a_partial_folder_or_chunk_that_is_a_link_is_never_written_through(tmp_path):
-    from sim.render.jobs import _prepare_partial, _render_chunk
+    from sim.render.jobs import _prepare_partial
+    from sim.render.workers import _render_chunk
 
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()

@@ -14,10 +14,10 @@ from sim.paths import CORNER_RADIUS_M, smooth_path
 from sim.render.jobs import (  # noqa: F401  (the names surveys are rendered and refused by, as before)
     MAX_OUTPUT_BYTES,
     OutputLockedError,
-    RenderWorkerError,
     render_code_digest,
     render_poses,
 )
+from sim.render.workers import RenderWorkerError  # noqa: F401  (as before)
 from worlds.check import survey_grid
 from worlds.spec import World
 
