@@ -24,38 +24,26 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 ROUTE = [(3, 4), (12, 10), (8, 20)]
 
 
-@pytest.fixture(scope="module")
-def landscape(tmp_path_factory):
+def _lab_survey(path, region: Region):
+    """A survey file of ``region`` of the lab's lattice, its panoramas from the synthetic box room."""
     lab = worlds.load_world("lab")
-    world = lab.replace(
-        survey=Survey(origin=lab.survey.origin, pitch=lab.survey.pitch, regions=(Region("part", (1, 16), (1, 24)),))
-    )
-    nodes = survey_nodes(world)
-    room = BoxRoom(width=7.3, depth=6.9, seed=3)
-    panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
-    path = tmp_path_factory.mktemp("gui") / "room.h5"
-    write_landscape(
-        path,
-        panoramas,
-        nodes,
-        kind="survey",
-        metadata={"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}, "world": world.to_dict()},
-    )
-    return path
-
-
-def _small_landscape(path):
-    """A survey of a corner of the room (transects 1-8, points 1-8): the long route is off it."""
-    lab = worlds.load_world("lab")
-    world = lab.replace(
-        survey=Survey(origin=lab.survey.origin, pitch=lab.survey.pitch, regions=(Region("corner", (1, 8), (1, 8)),))
-    )
+    world = lab.replace(survey=Survey(origin=lab.survey.origin, pitch=lab.survey.pitch, regions=(region,)))
     nodes = survey_nodes(world)
     room = BoxRoom(width=7.3, depth=6.9, seed=3)
     panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
     metadata = {"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}, "world": world.to_dict()}
     write_landscape(path, panoramas, nodes, kind="survey", metadata=metadata)
     return path
+
+
+@pytest.fixture(scope="module")
+def landscape(tmp_path_factory):
+    return _lab_survey(tmp_path_factory.mktemp("gui") / "room.h5", Region("part", (1, 16), (1, 24)))
+
+
+def _small_landscape(path):
+    """A survey of a corner of the room (transects 1-8, points 1-8): the long route is off it."""
+    return _lab_survey(path, Region("corner", (1, 8), (1, 8)))
 
 
 @pytest.fixture(scope="module")
