@@ -158,7 +158,7 @@ def test_pyrender_draws_the_rig_where_mujoco_does():
 
 
 def test_a_cut_survey_keeps_each_nodes_rig_where_it_stood():
-    from sim.sweep.spec import survey_world
+    from sim.sweep.worlds import survey_world
 
     whole = worlds.load_world("lab_corridor")
     cut = survey_world(whole, ((38, 52), (5, 10)))

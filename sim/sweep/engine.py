@@ -24,8 +24,9 @@ from sim.codedigest import code_digest
 from sim.io.files import write_json
 from sim.sweep.cell import cell_sensor, evaluate_cell
 from sim.sweep.cluster import SERIAL, connect, quiet_shutdown
-from sim.sweep.spec import Sweep, condition_label, condition_world, survey_world
+from sim.sweep.spec import Sweep
 from sim.sweep.table import write_results
+from sim.sweep.worlds import condition_label, condition_world, survey_world
 
 #: What a sweep writes in its output folder (the output guard keeps inputs out of their way).
 OUTPUTS = (

@@ -1,6 +1,6 @@
-"""Sweep specs: the axes of a study (worlds x clutter x seeds x sensor x tracker settings x
-routes x starts) read from TOML, checked before any work, with the file, field and value in
-every error. The engine that runs them is ``sim.sweep``."""
+"""Sweep specs: a study's axes (worlds x clutter x seeds x sensor x tracker settings x routes x
+starts) read from TOML, checked before any work, with the file, field and value in every error
+(run by ``sim.sweep.engine``; their worlds made by ``sim.sweep.worlds``)."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import tomllib
 from pathlib import Path
 
 from scenefam.errors import ScenefamError
+from sim.sweep.worlds import condition_world, survey_world
 
 BUILTIN_DIR = Path(__file__).resolve().parents[1] / "sweeps"
 MAX_CELLS = 100_000  # tracking runs in one sweep: beyond it a typo is likelier than a study
@@ -398,65 +399,3 @@ def _check_worlds(sweep: Sweep) -> None:
                         f"{list(start)} is not a survey node "
                         f"of {name}{' in its region' if sweep.region_of(name) else ''}",
                     ) from None
-
-
-def condition_label(entry: dict) -> str:
-    """How a conditions-axis entry reads in tables: the condition's name, ``base``, and the height."""
-    name = entry["condition"] or "base"
-    return name if entry["height"] is None else f"{name} @ {entry['height']:g} m"
-
-
-def condition_world(world, entry: dict):
-    """``world`` under a conditions-axis entry: its condition applied, its camera at the height
-    (checked against the floor and every ceiling over the survey)."""
-    from sim.render.survey import check_heights, survey_lattice
-    from worlds.conditions import apply_condition
-
-    if entry["condition"]:
-        world = apply_condition(world, entry["condition"])
-    if entry["height"] is not None:
-        check_heights(world, [entry["height"]], survey_lattice(world))
-        world = world.replace(camera_height=entry["height"])
-    return world
-
-
-def survey_world(world, region):
-    """``world`` with its survey cut to ``region`` (transects, points), if one is given."""
-    if region is None:
-        return world
-    from sim.render.survey import survey_lattice
-    from worlds.spec import Region, Survey
-
-    if world.survey is None:
-        raise ValueError(f"world {world.name!r} has no survey lattice")
-
-    own = survey_lattice(world)
-    known = set(zip(own.transects.tolist(), own.points.tolist()))
-    (t0, t1), (p0, p1) = region
-    outside = [(t, p) for t in range(t0, t1 + 1) for p in range(p0, p1 + 1) if (t, p) not in known]
-    if outside:
-        raise ValueError(
-            f"the region transects {t0}-{t1}, points {p0}-{p1} has {len(outside)} nodes outside "
-            f"{world.name}'s own survey (transects {own.transects.min()}-{own.transects.max()}, points "
-            f"{own.points.min()}-{own.points.max()}), e.g. (transect {outside[0][0]}, point {outside[0][1]})"
-        )
-    # Each node keeps its own region's rig, the track where that region's stood.
-    from worlds.rig import track_point
-
-    cut = []
-    for g in world.survey.regions:
-        ts = (max(t0, g.transects[0]), min(t1, g.transects[1]))
-        ps = (max(p0, g.points[0]), min(p1, g.points[1]))
-        if ts[0] <= ts[1] and ps[0] <= ps[1]:
-            cut.append((g, ts, ps))
-    regions = tuple(
-        Region(
-            "sweep" if len(cut) == 1 else f"sweep_{g.name}",
-            ts,
-            ps,
-            rig=g.rig,
-            track_point=track_point(g) if g.rig != "none" else None,
-        )
-        for g, ts, ps in cut
-    )
-    return world.replace(survey=Survey(origin=world.survey.origin, pitch=world.survey.pitch, regions=regions))
