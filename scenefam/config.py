@@ -86,11 +86,11 @@ class TrackerConfig:
             raise TypeError(f"model must be a FamiliarityModel (see scenefam.models.MODELS); got {self.model!r}")
         try:
             angles_for_interval(self.interval_deg)
-        except (TypeError, ValueError) as exc:
-            finest = f" from {_checks.MIN_ROTATION_STEP_DEG:g} degrees up" if "finer" in str(exc) else ""
+        except (TypeError, ValueError):
             raise ValueError(
                 f"interval_deg={self.interval_deg!r} must be a whole number of degrees that divides 360 "
-                f"(1, 2, 3, 4, 5, 6, 8, 9, 10, ...), or a fraction of one that does{finest}"
+                f"(1, 2, 3, 4, 5, 6, 8, 9, 10, ...), or a fraction of one that does, from "
+                f"{_checks.MIN_ROTATION_STEP_DEG:g} degrees up"
             ) from None
         object.__setattr__(self, "divisor", check_divisor("divisor", self.divisor))
         _checks.integer("views", self.views, minimum=1, maximum=len(OFFSETS))

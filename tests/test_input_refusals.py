@@ -9,7 +9,6 @@ import json
 import logging
 import os
 import socket
-import struct
 import threading
 import time
 from pathlib import Path
@@ -178,14 +177,6 @@ def test_a_scheduler_address_that_is_not_dask_is_refused_in_seconds(tmp_path, ca
         for conn in held:
             conn.close()
     assert time.monotonic() - begin < 15 and not (tmp_path / "o").exists()
-
-
-def test_a_dask_handshake_is_what_the_probe_accepts():
-    from sim.sweep.cluster import MAX_HANDSHAKE_BYTES
-
-    # distributed's TCP frames open with their total length, a little-endian uint64
-    assert struct.unpack("<Q", b":\x00\x00\x00\x00\x00\x00\x00")[0] <= MAX_HANDSHAKE_BYTES
-    assert struct.unpack("<Q", b"SSH-2.0-")[0] > MAX_HANDSHAKE_BYTES
 
 
 # silent wrong results

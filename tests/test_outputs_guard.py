@@ -125,3 +125,15 @@ def test_an_output_that_is_the_route_file_is_refused(tmp_path, capsys, monkeypat
     before = (tmp_path / "r.csv").read_bytes()
     fails(capsys, ["trajectory", "tiny.toml", "--route-file", "r.csv", "-o", "r.csv"], "is the --route-file itself")
     assert (tmp_path / "r.csv").read_bytes() == before
+
+
+def test_a_views_cache_temporary_that_is_a_link_is_never_written_through(tmp_path):
+    from sim.agents.caches import _store_cached
+
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    target = tmp_path / "L.h5.views" / "k.npy"
+    target.parent.mkdir()
+    target.with_name(f"k.{os.getpid()}.tmp.npy").symlink_to(victim)  # the cache's temporary name, planted
+    _store_cached(target, {"views": np.zeros((2, 3, 3), np.uint8)}, tmp_path / "L.h5")
+    assert victim.read_text() == "precious" and np.load(target).shape == (2, 3, 3)

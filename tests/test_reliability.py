@@ -256,7 +256,7 @@ def test_a_failed_cache_write_leaves_no_half_written_entry(tmp_path, monkeypatch
     from sim.agents import caches
 
     def full(file, *args, **kwargs):
-        Path(file).write_bytes(b"")  # what a full disk leaves
+        file.write(b"")  # what a full disk leaves
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(caches.np, "save", full)

@@ -247,7 +247,9 @@ def _regular_files_resolver(path: Path):
     from trimesh.resolvers import FilePathResolver
 
     class RegularFiles(FilePathResolver):
-        refused: list[str] = []
+        def __init__(self, source: str):
+            super().__init__(source)
+            self.refused: list[str] = []
 
         def get(self, name: str):
             for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
@@ -269,9 +271,7 @@ def _regular_files_resolver(path: Path):
                     break
             return super().get(name)
 
-    resolver = RegularFiles(str(path))
-    resolver.refused = []
-    return resolver
+    return RegularFiles(str(path))
 
 
 def _texture_image(visual) -> np.ndarray | None:

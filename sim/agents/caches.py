@@ -18,6 +18,7 @@ import scenefam
 from scenefam.config import TrackerConfig
 from scenefam.models import Learned
 from sim.codedigest import code_digest
+from sim.io.files import create_exclusive
 
 
 def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True, progress=None) -> np.ndarray:
@@ -82,15 +83,8 @@ def landscape_table(
         return learned.table(views, interval_deg=interval_deg)
 
     def compute():
-        names = ("familiarity", "bearing_deg", "memory_index")
-        parts: dict = {name: [] for name in names}
-        for start in range(0, len(views), BLOCK):  # node by node, so blocks give the whole table's answer
-            match = learned.search(views[start : start + BLOCK], interval_deg=interval_deg)
-            for name in names:
-                parts[name].append(getattr(match, name))
-            if progress is not None:
-                progress(min(start + BLOCK, len(views)), len(views), "per-node table")
-        return {name: np.concatenate(parts[name]) for name in names}
+        match = search_in_blocks(learned, views, interval_deg=interval_deg, progress=progress, what="per-node table")
+        return {name: getattr(match, name) for name in _MATCH_FIELDS}
 
     target = None
     if cache:
@@ -105,6 +99,23 @@ def landscape_table(
         target = views_path.with_name(f"{views_path.stem}-table-{hashlib.sha256(blob.encode()).hexdigest()[:16]}.npz")
     got = _cached(target, compute, lambda got: got["familiarity"].shape == (len(views),), land.path)
     return scenefam.RotationMatch(got["familiarity"], got["bearing_deg"], got["memory_index"])
+
+
+_MATCH_FIELDS = ("familiarity", "bearing_deg", "memory_index")
+
+
+def search_in_blocks(
+    learned: Learned, views, *, interval_deg: float, block: int = BLOCK, progress=None, what: str = "nodes searched"
+) -> scenefam.RotationMatch:
+    """``learned.search(views)`` a block of ``block`` views at a time, ``progress(done, total,
+    what)`` after each (which may raise to stop it): node by node, so the blocks give the whole
+    search's answer."""
+    parts = []
+    for start in range(0, len(views), block):
+        parts.append(learned.search(views[start : start + block], interval_deg=interval_deg))
+        if progress is not None:
+            progress(min(start + block, len(views)), len(views), what)
+    return scenefam.RotationMatch(*(np.concatenate([getattr(p, f) for p in parts]) for f in _MATCH_FIELDS))
 
 
 def _cached(target: Path | None, compute, valid, source) -> dict:
@@ -134,10 +145,12 @@ def _store_cached(target: Path | None, arrays: dict, source) -> None:
     tmp = target.with_name(f"{target.stem}.{os.getpid()}.tmp{target.suffix}")
     try:
         target.parent.mkdir(exist_ok=True)
-        if target.suffix == ".npy":
-            np.save(tmp, arrays["views"])
-        else:
-            np.savez(tmp, **arrays)
+        tmp.unlink(missing_ok=True)  # a killed writer's, or a link planted there: never written through
+        with os.fdopen(create_exclusive(tmp), "wb") as fh:
+            if target.suffix == ".npy":
+                np.save(fh, arrays["views"])
+            else:
+                np.savez(fh, **arrays)
         os.replace(tmp, target)
     except OSError as exc:
         logging.getLogger(__name__).info("not cached beside %s: %s", source, exc)

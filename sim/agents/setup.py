@@ -13,7 +13,7 @@ import scenefam
 from scenefam.config import TrackerConfig
 from scenefam.models import Learned
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, training_memory
-from sim.agents.caches import PAPERS_MODEL, landscape_table, landscape_views
+from sim.agents.caches import PAPERS_MODEL, landscape_table, landscape_views, search_in_blocks
 
 MATCH_BLOCK = 32  # nodes a model's map searches between reports: a slow model's seconds, not minutes
 
@@ -49,17 +49,16 @@ class TrackSetup:
         (which may raise to stop it), and kept for every later reader of ``match``."""
         if "match" in self.__dict__:
             return self.__dict__["match"]
-        if isinstance(self.table, scenefam.RotationMatch):
-            found = self.table
-        else:
-            parts = []
-            for start in range(0, len(self.views), MATCH_BLOCK):
-                block = self.views[start : start + MATCH_BLOCK]
-                parts.append(self.learned.search(block, interval_deg=self.interval_deg))
-                if progress is not None:
-                    progress(min(start + MATCH_BLOCK, len(self.views)), len(self.views), "the map of every node")
-            fields = ("familiarity", "bearing_deg", "memory_index")
-            found = scenefam.RotationMatch(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))
+        found = self.table
+        if not isinstance(found, scenefam.RotationMatch):
+            found = search_in_blocks(
+                self.learned,
+                self.views,
+                interval_deg=self.interval_deg,
+                block=MATCH_BLOCK,
+                progress=progress,
+                what="the map of every node",
+            )
         self.__dict__["match"] = found  # the cached property's own slot (the dataclass is frozen)
         return found
 

@@ -144,10 +144,10 @@ def _cmd_gui(args) -> int:
 
     if not 1 <= args.port <= 65535:
         raise ValueError(f"--port {args.port} must be from 1 to 65535")
+    from sim.io.landscape_file import open_landscape, survey_heights
+
     paths = args.landscapes or find_landscapes()
     for path in args.landscapes or ():  # each is opened and checked before the page offers it
-        from sim.io.landscape_file import open_landscape, survey_heights
-
         with open_landscape(path, height=(survey_heights(path) or (None,))[0]) as land:
             if land.kind != "survey":
                 raise ValueError(f"{path} is a {land.kind} file; the GUI maps a survey (scenefam survey writes one)")

@@ -18,7 +18,7 @@ from sim.outputs import guard_output
 
 MAX_STARTS_BYTES = 10_000_000  # a file of start nodes: a million lines is a mistake, not a study
 MAX_STARTS = 20_000  # starts of one track: every node of a survey several times the lab's
-BYTES_PER_CONSIDERED = 400  # a considered view of a kept run, with its share of the step (measured: 250-800)
+BYTES_PER_CONSIDERED = 400  # a kept considered view with its share of its step (817 measured with one view a step)
 
 
 def _read_starts(path: str) -> list[tuple[int, int]]:
@@ -31,13 +31,12 @@ def _read_starts(path: str) -> list[tuple[int, int]]:
         raise ValueError(f"--starts {path}: cannot read it ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise ValueError(f"--starts {path}: not UTF-8 text") from None
-    text = [line.split("#", 1)[0].strip() for line in lines if line.split("#", 1)[0].strip()]
-    if not text:
+    entries = [line.split("#", 1)[0].strip() for line in lines if line.split("#", 1)[0].strip()]
+    if not entries:
         raise ValueError(f"--starts {path} holds no 'transect,point' lines")
-    if len(text) > MAX_STARTS:
-        raise ValueError(f"--starts {path} holds {len(text):,} starts, above the limit {MAX_STARTS:,}")
-    text = ";".join(text)
-    return _parse_nodes(text, f"--starts {path}")
+    if len(entries) > MAX_STARTS:
+        raise ValueError(f"--starts {path} holds {len(entries):,} starts, above the limit {MAX_STARTS:,}")
+    return _parse_nodes(";".join(entries), f"--starts {path}")
 
 
 def _regions_text(land) -> str:

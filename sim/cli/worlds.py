@@ -76,7 +76,8 @@ def _cmd_world(args) -> int:
                 f"y {lo[1]:.2f}..{hi[1]:.2f}, z {lo[2]:.2f}..{hi[2]:.2f} m, sha256 {mesh.sha256[:12]}"
             )
         print(f"{args.name}: ok ({len(worlds.world_parts(world))} parts, spec hash {world.spec_hash()[:12]})")
-        print("\n".join(lines)) if lines else None
+        for line in lines:
+            print(line)
         if world.survey is not None:  # the lattice a sweep author writes routes and starts on
             ox, oy = world.survey.origin
             for g in world.survey.regions:

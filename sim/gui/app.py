@@ -49,6 +49,11 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
         self.message.object, self.message.visible = (text or ""), bool(text)
         self._said_about = about if text else None
 
+    def _show_route_text(self) -> None:
+        """The route field as the session's route; its echo back to ``_typed_route`` is the
+        same route, so it changes nothing."""
+        self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
+
     def _no_run_under_way(self) -> None:
         """Refuse a change that would end a run still under way (running or paused)."""
         if self.run is not None and self.run.result is None:
@@ -87,11 +92,7 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
             except (GuiError, ValueError):
                 self.session.waypoints, self.session.start = [], None
                 carried = f" The route ({len(before)} points) is not on this lattice: it was cleared."
-        self._syncing = True
-        try:
-            self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
-        finally:
-            self._syncing = False
+        self._show_route_text()
         self.layer = None
         if self.landscape.value != name:
             self.landscape.value = name
@@ -160,19 +161,13 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
         self._route_changed()
 
     def _typed_route(self, text: str) -> None:
-        if self._syncing:
-            return
         nodes = parse_route_text(text)
         if nodes == self.session.waypoints:  # the page's own echo of a click
             return
         try:
             self._no_run_under_way()
         except GuiError:
-            self._syncing = True
-            try:  # the field shows the route the run follows
-                self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
-            finally:
-                self._syncing = False
+            self._show_route_text()  # the field shows the route the run follows
             raise
         self.session.set_waypoints(nodes)  # an empty field clears the route
         self._route_changed(from_text=True)
@@ -184,7 +179,7 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
         self._draw_route()
         self._say(None)
         if not from_text:
-            self.route_text.value = "; ".join(f"{t},{p}" for t, p in self.session.waypoints)
+            self._show_route_text()
         n = len(self.session.waypoints)
         detail = ""
         if n >= 2:

@@ -110,11 +110,11 @@ class _Widgets:
         self.session = GuiSession(landscapes)
         self.doc = pn.state.curdoc
         pn.state.on_session_destroyed(lambda _: self.executor.shutdown(wait=False, cancel_futures=True))
-        self.run, self.timer, self.busy, self.volcano_node = None, None, 0, None
+        self.run, self.timer, self.volcano_node = None, None, None
         self.layer = None  # the analysis the map shades: values, colour-bar title, bearings (or None)
         self._said_about = None  # what the message on the page is about: "settings", "route", "run"
         self._generation = 0  # a job started before the latest Cancel stops at its next block
-        self._pending: list[list] = []  # [label, quiet] of each job asked for, the one under way first
+        self._pending: list[tuple] = []  # (label, quiet) of each job asked for, the one under way first
         self.runs: list[dict] = []  # the tab's finished runs, kept to compare
         self._syncing = False
 

@@ -19,10 +19,9 @@ class _Work:
         ``work(progress)`` reports ``progress(done, total, what)``: the bar shows the fraction done.
         The status line says what is being done and, at the end, "done" or "stopped" (a
         ``quiet`` job, prepared ahead for the user, shows only the bar)."""
-        self.busy += 1
         self.progress.visible, self.progress.active, self.progress.value = True, True, -1
         self.cancel.visible = True
-        job = [label, quiet]
+        job = (label, quiet)
         self._pending.append(job)
         if not quiet:  # said at once: under way, or queued behind the work under way
             ahead = [j[0] for j in self._pending[:-1] if not j[1]]
@@ -43,8 +42,7 @@ class _Work:
         def done(future):
             def back():
                 self._pending.remove(job)
-                self.busy -= 1
-                if not self.busy:
+                if not self._pending:
                     self.progress.visible, self.progress.active = False, False
                     self.cancel.visible = False
                 try:
@@ -75,7 +73,7 @@ class _Work:
         self._generation += 1
 
     def _progress(self, value: int, text: str | None) -> None:
-        if self.busy:
+        if self._pending:
             self.progress.active, self.progress.value = False, value
             if text is not None:
                 queued = [j[0] for j in self._pending[1:] if not j[1]]

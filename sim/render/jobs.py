@@ -19,7 +19,6 @@ import hashlib
 import json
 import logging
 import multiprocessing
-import multiprocessing.connection
 import os
 import shutil
 import stat

@@ -158,8 +158,9 @@ def trajectory_nodes(
     pts = np.asarray(waypoints, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.isfinite(pts).all():
         raise ValueError(f"waypoints must be at least two finite (x, y) points in metres; got {pts.tolist()}")
-    _report_shortening(pts, smooth_path(pts, corner_radius=corner_radius).length, corner_radius)
-    frames = (2 if both_directions else 1) * (smooth_path(pts, corner_radius=corner_radius).length / (speed / fps) + 1)
+    length = smooth_path(pts, corner_radius=corner_radius).length
+    _report_shortening(pts, length, corner_radius)
+    frames = (2 if both_directions else 1) * (length / (speed / fps) + 1)
     if not frames <= MAX_TRAJECTORY_FRAMES:
         raise ValueError(
             f"speed={speed} m/s at fps={fps} asks for {frames:,.0f} frames, above the limit "
