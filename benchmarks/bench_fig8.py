@@ -4,7 +4,7 @@ per resolution and interval, shared by every threshold) beside naive per-run rec
 360 degrees against the memory when the agent looks at it, as the paper's MATLAB did).
 Both must give identical runs.
 
-Run: .venv/bin/python benchmarks/bench_fig8.py --landscape runs/lab_corridor.h5 [--resolutions 10,20,40,80]
+Run: .venv/bin/python benchmarks/bench_fig8.py --survey-file runs/lab_corridor.h5 [--resolutions 10,20,40,80]
 """
 
 from __future__ import annotations
@@ -39,12 +39,12 @@ class PerViewSource(LandscapeSource):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--landscape", default="runs/lab_corridor.h5")
+    parser.add_argument("--survey-file", default="runs/lab_corridor.h5")
     parser.add_argument("--resolutions", default="10,20,40,80")
     args = parser.parse_args()
     resolutions = [int(v) for v in args.resolutions.split(",")]
     intervals, divisors = (1, 2, 3, 4), (2, 3, 4, 5, 6)
-    base = SurveyViews.load(args.landscape, regions=("lab",))
+    base = SurveyViews.load(args.survey_file, regions=("lab",))
     lat = base.lattice
     route = route_from_waypoints(lat, OU)
     start, heading = int(route.nodes[0]), float(route.bearings_deg[0])

@@ -1,4 +1,4 @@
-"""pyrender backend benchmark: panoramas/s with pyrender's stock shader cache (which never
+"""pyrender renderer benchmark: panoramas/s with pyrender's stock shader cache (which never
 hits under OSMesa) beside scenefam's context-stable cache, same renderer, same poses.
 
 Run: .venv/bin/python benchmarks/bench_pyrender.py [--gl osmesa] [--world lab] [--count 20]
@@ -22,7 +22,7 @@ def main() -> None:
     import pyrender
 
     import worlds
-    from sim.render.pyrender_backend import PyrenderRenderer
+    from sim.render.pyrender_renderer import PyrenderRenderer
 
     renderer = PyrenderRenderer(worlds.load_world(args.world), gl=args.gl)
     ours_cache = renderer._renderer._renderer._program_cache

@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 
 import scenefam
-from scenefam.backends import available_backends, cpu_features, run_sad
+from scenefam.kernels import available_kernels, cpu_features, run_sad
 
 
 def timed(fn, repeats: int, *, warm_up: bool = True) -> tuple[float, object]:
@@ -51,10 +51,10 @@ def workloads(rng, only):
             "1800 x 1800 @ 100x100",
             1800 * 1800 * 10000,
             {
-                "numpy": lambda: run_sad(flat(a), flat(a), symmetric=False, backend="numpy"),
-                "opencv": lambda: run_sad(flat(a), flat(a), symmetric=False, backend="opencv"),
+                "numpy": lambda: run_sad(flat(a), flat(a), symmetric=False, kernel="numpy"),
+                "opencv": lambda: run_sad(flat(a), flat(a), symmetric=False, kernel="opencv"),
                 "ours": lambda: scenefam.sad_all_pairs(a),
-                "ours-avx2": lambda: scenefam.sad_all_pairs(a, backend="avx2"),
+                "ours-avx2": lambda: scenefam.sad_all_pairs(a, kernel="avx2"),
             },
         )
     if only in (None, "W2"):
@@ -67,8 +67,8 @@ def workloads(rng, only):
             padded = np.concatenate([flat(considered), np.zeros((5, 1), np.uint8)], axis=1)
             return np.take(padded, index, axis=1).reshape(5 * 360, 6400)
 
-        def step(backend):
-            table = run_sad(naive_rotations(), flat(memory), symmetric=False, backend=backend)
+        def step(kernel):
+            table = run_sad(naive_rotations(), flat(memory), symmetric=False, kernel=kernel)
             best = table.reshape(5, -1).argmin(axis=1)
             return table.reshape(5, -1)[np.arange(5), best]
 
@@ -84,7 +84,7 @@ def workloads(rng, only):
                 ),
                 "ours-avx2": lambda: (
                     scenefam.rotation_search(
-                        considered, memory, interval_deg=1, geometry="polar", backend="avx2"
+                        considered, memory, interval_deg=1, geometry="polar", kernel="avx2"
                     ).familiarity
                 ),
             },
@@ -96,10 +96,10 @@ def workloads(rng, only):
             "10 vs 25,703 @ 100x100",
             10 * 25703 * 10000,
             {
-                "numpy": lambda: run_sad(flat(focal), flat(everything), symmetric=False, backend="numpy"),
-                "opencv": lambda: run_sad(flat(focal), flat(everything), symmetric=False, backend="opencv"),
+                "numpy": lambda: run_sad(flat(focal), flat(everything), symmetric=False, kernel="numpy"),
+                "opencv": lambda: run_sad(flat(focal), flat(everything), symmetric=False, kernel="opencv"),
                 "ours": lambda: scenefam.sad_matrix(focal, everything),
-                "ours-avx2": lambda: scenefam.sad_matrix(focal, everything, backend="avx2"),
+                "ours-avx2": lambda: scenefam.sad_matrix(focal, everything, kernel="avx2"),
             },
         )
 
@@ -113,7 +113,7 @@ def main() -> None:
     args = parser.parse_args()
 
     rng = np.random.default_rng(0)
-    auto = scenefam.resolve_backend("auto")
+    auto = scenefam.resolve_kernel("auto")
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
         f"avx512bw={'avx512bw' in cpu_features()}, avx2={'avx2' in cpu_features()}; "
@@ -121,7 +121,7 @@ def main() -> None:
     )
     rows = []
     for name, label, pairs, paths in workloads(rng, args.only):
-        if "avx2" not in available_backends():
+        if "avx2" not in available_kernels():
             paths.pop("ours-avx2")
         results, times = {}, {}
         for path, fn in paths.items():

@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 
 import worlds  # noqa: E402
 from sim.render.camera import PanoramaCamera  # noqa: E402
-from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
+from sim.render.mujoco_renderer import MujocoRenderer  # noqa: E402
 from sim.render.survey import survey, survey_nodes  # noqa: E402
 
 

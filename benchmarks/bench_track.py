@@ -4,7 +4,7 @@ route again (both cached), 20 starts in one call, and the same 20 starts as 20 s
 (the only way before several starts per call). Every call is a fresh process, so start-up
 (imports, numba's cached kernels) is counted. Each form's runs must agree.
 
-Run: .venv/bin/python benchmarks/bench_track.py --landscape runs/full4/cache/lab_corridor.h5 [--repeats 3]
+Run: .venv/bin/python benchmarks/bench_track.py --survey-file runs/full4/cache/lab_corridor.h5 [--repeats 3]
 """
 
 from __future__ import annotations
@@ -49,14 +49,14 @@ def _call(landscape: Path, out: Path, starts: list[str], resolution: int) -> tup
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--landscape", required=True, type=Path)
+    parser.add_argument("--survey-file", required=True, type=Path)
     parser.add_argument("--resolution", type=int, default=40)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bench_track_"))
     try:
         land = work / "land.h5"
-        shutil.copy(args.landscape, land)  # its own .views cache, so the cold call is cold
+        shutil.copy(args.survey_file, land)  # its own .views cache, so the cold call is cold
         cold, new_route, again, many, separate = [], [], [], [], []
         for k in range(args.repeats):
             shutil.rmtree(work / "land.h5.views", ignore_errors=True)
@@ -75,7 +75,7 @@ def main() -> None:
         separate.append(total)
         assert runs_separate == runs_many, "one call with 20 starts and 20 calls disagree"
         print(
-            f"scenefam track on {args.landscape.name} at {args.resolution}x{args.resolution}, route {ROUTE} "
+            f"scenefam track on {args.survey_file.name} at {args.resolution}x{args.resolution}, route {ROUTE} "
             f"(medians of {args.repeats}; 20 separate calls once)"
         )
         print(f"  1 start, nothing cached:     {statistics.median(cold):6.2f} s")

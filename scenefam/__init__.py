@@ -4,8 +4,8 @@ IDF/RIDF catchments and quiver maps, over plain uint8 arrays (numpy, OpenCV and 
 from importlib import metadata as _metadata
 
 from scenefam import models
+from scenefam._renamed import renamed
 from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, nearest_curve, neighbour_recall
-from scenefam.backends import BACKENDS, available_backends, resolve_backend
 from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf
 from scenefam.config import MAX_STEPS, TrackerConfig
 from scenefam.errors import ScenefamError
@@ -17,6 +17,7 @@ from scenefam.imagestats import (
     panorama_elevation,
     power_spectrum,
 )
+from scenefam.kernels import KERNELS, available_kernels, resolve_kernel
 from scenefam.landscape import familiarity_landscape, familiarity_landscape_from_sad, quiver_arrows, quiver_map
 from scenefam.lattice import PITCH_M, Lattice
 from scenefam.rotation import (
@@ -61,8 +62,14 @@ try:
 except _metadata.PackageNotFoundError:  # a source tree that was never installed
     __version__ = "0+unknown"
 
+__getattr__ = renamed(
+    "scenefam",
+    "scenefam",
+    {"BACKENDS": "KERNELS", "available_backends": "available_kernels", "resolve_backend": "resolve_kernel"},
+)
+
 __all__ = [
-    "BACKENDS",
+    "KERNELS",
     "MAX_STEPS",
     "TrackerConfig",
     "models",
@@ -87,7 +94,7 @@ __all__ = [
     "power_spectrum",
     "angles_for_interval",
     "area_downsample",
-    "available_backends",
+    "available_kernels",
     "best_rotation",
     "circular_mask",
     "crop_square",
@@ -104,7 +111,7 @@ __all__ = [
     "quantize",
     "quiver_arrows",
     "quiver_map",
-    "resolve_backend",
+    "resolve_kernel",
     "ridf",
     "rotate",
     "rotation_indices",

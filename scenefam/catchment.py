@@ -182,7 +182,7 @@ def idf_from_sad(matrix: ArrayLike, lattice: Lattice) -> CatchmentCurve:
     return CatchmentCurve(x=x, mean=mean, count=count[used], p50=p50(x, mean), normaliser=normaliser)
 
 
-def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> CatchmentCurve:
+def idf(views: ArrayLike, lattice: Lattice, *, kernel: str | None = None) -> CatchmentCurve:
     """IDF of the views taken at a lattice's nodes (views[i] at node i, all facing one way).
 
     Parameters
@@ -191,8 +191,8 @@ def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> Ca
         The views at the lattice's nodes, ``views[i]`` at node i, all facing one way.
     lattice : Lattice
         The survey lattice.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -214,7 +214,7 @@ def idf(views: ArrayLike, lattice: Lattice, *, backend: str | None = None) -> Ca
     stack = _checks.views("views", views)
     if stack.shape[0] != len(lattice):
         raise ValueError(f"views holds {stack.shape[0]} views but the lattice has {len(lattice)} nodes")
-    return idf_from_sad(sad_all_pairs(stack, backend=backend), lattice)
+    return idf_from_sad(sad_all_pairs(stack, kernel=kernel), lattice)
 
 
 def ridf(

@@ -36,15 +36,15 @@ def familiarity_landscape_from_sad(matrix: ArrayLike) -> np.ndarray:
     return (sad.sum(axis=1, dtype=np.float64) - np.diagonal(sad)) / (sad.shape[0] - 1)
 
 
-def familiarity_landscape(views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
+def familiarity_landscape(views: ArrayLike, *, kernel: str | None = None) -> np.ndarray:
     """Fig 3: mean SAD of each view (n, H, W) against all the others, (n,) float64.
 
     Parameters
     ----------
     views : array_like, (n, H, W) uint8
         The views, all facing one way.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -59,11 +59,11 @@ def familiarity_landscape(views: ArrayLike, *, backend: str | None = None) -> np
     >>> familiarity_landscape(views).tolist()
     [32.0, 24.0, 40.0]
     """
-    return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), backend=backend))
+    return familiarity_landscape_from_sad(sad_all_pairs(_checks.views("views", views), kernel=kernel))
 
 
 def quiver_map(
-    views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str, backend: str | None = None
+    views: ArrayLike, memory: ArrayLike, *, interval_deg: float = 1.0, geometry: str, kernel: str | None = None
 ) -> RotationMatch:
     """Per node view (all facing north): the best match against the memory over all turns.
 
@@ -80,8 +80,8 @@ def quiver_map(
         The rotation step in degrees.
     geometry : {'polar', 'cylindrical'}
         The views' geometry.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -98,7 +98,7 @@ def quiver_map(
     >>> match.familiarity.tolist(), match.bearing_deg.tolist()
     ([0, 0], [0.0, 90.0])
     """
-    return rotation_search(views, memory, interval_deg=interval_deg, geometry=geometry, backend=backend)
+    return rotation_search(views, memory, interval_deg=interval_deg, geometry=geometry, kernel=kernel)
 
 
 def quiver_arrows(match: RotationMatch) -> tuple[np.ndarray, np.ndarray]:

@@ -308,7 +308,7 @@ class RotationMatch:
 
 
 def best_rotation(
-    rotated: ArrayLike, memory: ArrayLike, angles_deg: ArrayLike, *, backend: str | None = None
+    rotated: ArrayLike, memory: ArrayLike, angles_deg: ArrayLike, *, kernel: str | None = None
 ) -> RotationMatch:
     """Search stacks of turned views (n, R, H, W) against ``memory`` (M, H, W).
 
@@ -324,8 +324,8 @@ def best_rotation(
         The memory's views.
     angles_deg : array_like, (R,)
         The angle of each turned copy, degrees right.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -358,7 +358,7 @@ def best_rotation(
         what=f"the SAD table of {n * r:,} turned views against {mem.shape[0]:,} memory views",
         hint="fewer views at a time, a coarser rotation step or fewer memory views",
     )
-    matrix = sad_matrix(stack.reshape(n * r, *stack.shape[2:]), mem, backend=backend).reshape(n, r * mem.shape[0])
+    matrix = sad_matrix(stack.reshape(n * r, *stack.shape[2:]), mem, kernel=kernel).reshape(n, r * mem.shape[0])
     flat = matrix.argmin(axis=1)
     best = matrix[np.arange(n), flat]
     for i in np.flatnonzero((matrix == best[:, None]).sum(axis=1) > 1):
@@ -387,7 +387,7 @@ def rotation_search(
     *,
     interval_deg: float = 1.0,
     geometry: str,
-    backend: str | None = None,
+    kernel: str | None = None,
     chunk: int = 16,
 ) -> RotationMatch:
     """Paper-mode search: turn each of ``views`` through 360 degrees at ``interval_deg`` and
@@ -403,8 +403,8 @@ def rotation_search(
         The rotation step in degrees.
     geometry : {'polar', 'cylindrical'}
         The views' geometry.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
     chunk : int, default 16
         Views turned at a time (bounds the memory used).
 
@@ -429,7 +429,7 @@ def rotation_search(
     chunk = _checks.integer("chunk", chunk, minimum=1)
     angles = angles_for_interval(interval_deg)
     parts = [
-        best_rotation(rotations(stack[i : i + chunk], angles, geometry=geometry), mem, angles, backend=backend)
+        best_rotation(rotations(stack[i : i + chunk], angles, geometry=geometry), mem, angles, kernel=kernel)
         for i in range(0, stack.shape[0], chunk)
     ]
     if not parts:

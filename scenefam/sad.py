@@ -7,7 +7,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
-from scenefam.backends import resolve_backend, run_sad
+from scenefam.kernels import resolve_kernel, run_sad
 
 
 def _rows(stack: np.ndarray) -> np.ndarray:
@@ -45,10 +45,10 @@ def sad(view_a: ArrayLike, view_b: ArrayLike) -> int:
     return int(np.abs(a.astype(np.int32) - b.astype(np.int32)).sum())
 
 
-def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = None) -> np.ndarray:
+def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, kernel: str | None = None) -> np.ndarray:
     """SAD of every view of ``views_a`` (m, H, W) against every view of ``views_b`` (n, H, W).
 
-    Returns an (m, n) int32 array. ``backend`` names a kernel (see ``scenefam.backends``).
+    Returns an (m, n) int32 array. ``kernel`` names a kernel (see ``scenefam.kernels``).
 
     Parameters
     ----------
@@ -56,8 +56,8 @@ def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = 
         The first views.
     views_b : array_like, (n, H, W) uint8
         The second views.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -75,10 +75,10 @@ def sad_matrix(views_a: ArrayLike, views_b: ArrayLike, *, backend: str | None = 
     a = _checks.views("views_a", views_a)
     b = _checks.views("views_b", views_b)
     _checks.same_view_shape("views_a", a, "views_b", b)
-    return run_sad(_rows(a), _rows(b), symmetric=False, backend=resolve_backend(backend))
+    return run_sad(_rows(a), _rows(b), symmetric=False, kernel=resolve_kernel(kernel))
 
 
-def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
+def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, kernel: str | None = None) -> np.ndarray:
     """SAD of one view (H, W) against each of ``views`` (n, H, W): an (n,) int32 array.
 
     Parameters
@@ -87,8 +87,8 @@ def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, backend: str | None = 
         One view.
     views : array_like, (n, H, W) uint8
         The views to compare it with.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -106,10 +106,10 @@ def sad_one_to_many(view: ArrayLike, views: ArrayLike, *, backend: str | None = 
     v = _checks.view("view", view)
     stack = _checks.views("views", views)
     _checks.same_view_shape("view", v, "views", stack)
-    return run_sad(_rows(v[None]), _rows(stack), symmetric=False, backend=resolve_backend(backend))[0]
+    return run_sad(_rows(v[None]), _rows(stack), symmetric=False, kernel=resolve_kernel(kernel))[0]
 
 
-def sad_all_pairs(views: ArrayLike, *, backend: str | None = None) -> np.ndarray:
+def sad_all_pairs(views: ArrayLike, *, kernel: str | None = None) -> np.ndarray:
     """The symmetric (n, n) int32 SAD matrix of ``views`` against themselves (zero diagonal).
 
     Only one triangle is computed; the other is its mirror.
@@ -118,8 +118,8 @@ def sad_all_pairs(views: ArrayLike, *, backend: str | None = None) -> np.ndarray
     ----------
     views : array_like, (n, H, W) uint8
         The views.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -135,10 +135,10 @@ def sad_all_pairs(views: ArrayLike, *, backend: str | None = None) -> np.ndarray
     [[0, 16, 48], [16, 0, 32], [48, 32, 0]]
     """
     rows = _rows(_checks.views("views", views))
-    return run_sad(rows, rows, symmetric=True, backend=resolve_backend(backend))
+    return run_sad(rows, rows, symmetric=True, kernel=resolve_kernel(kernel))
 
 
-def min_sad(views: ArrayLike, memory: ArrayLike, *, backend: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+def min_sad(views: ArrayLike, memory: ArrayLike, *, kernel: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """For each of ``views``, the smallest SAD against ``memory`` and the index that gives it.
 
     Returns ``(values, indices)``, both (m,); ties go to the lowest memory index.
@@ -149,8 +149,8 @@ def min_sad(views: ArrayLike, memory: ArrayLike, *, backend: str | None = None) 
         The views to match.
     memory : array_like, (n, H, W) uint8
         The memory's views.
-    backend : str or None
-        A SAD kernel of ``scenefam.backends`` (None: ``$SCENEFAM_SAD_BACKEND``, else the fastest this machine runs).
+    kernel : str or None
+        A SAD kernel of ``scenefam.kernels`` (None: ``$SCENEFAM_SAD_KERNEL``, else the fastest this machine runs).
 
     Returns
     -------
@@ -172,6 +172,6 @@ def min_sad(views: ArrayLike, memory: ArrayLike, *, backend: str | None = None) 
     mem = _checks.views("memory", memory)
     if mem.shape[0] == 0:
         raise ValueError("memory must hold at least one view; got 0")
-    matrix = sad_matrix(stack, mem, backend=backend)
+    matrix = sad_matrix(stack, mem, kernel=kernel)
     indices = matrix.argmin(axis=1)
     return matrix[np.arange(matrix.shape[0]), indices], indices

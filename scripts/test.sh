@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The tests: set up with the dev extra and the pyrender backend, then run the whole suite in two
+# The tests: set up with the dev extra and the pyrender renderer, then run the whole suite in two
 # tiers (or pytest with the arguments given).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,1 +1,1 @@
-"""scenefam's simulation side: rendering worlds, landscape files, agents, experiments, the CLI."""
+"""scenefam's simulation side: rendering worlds, survey files, agents, experiments, the CLI."""

@@ -105,7 +105,7 @@ def run_demo(
     results = {
         "sensor": config.to_dict(),
         "lattice": {"transects": transects, "points": points, "pitch_m": pitch},
-        "sad_backend": scenefam.resolve_backend(),
+        "sad_kernel": scenefam.resolve_kernel(),
         "landscape_mean_sad": {"min": float(landscape.min()), "max": float(landscape.max())},
         "idf_p50_m": catch_t.p50,
         "ridf_p50_deg": catch_r.p50,

@@ -1,4 +1,4 @@
-"""``scenefam reproduce``: every landscape and experiment of the paper, then one report.
+"""``scenefam reproduce``: every survey and experiment of the paper, then one report.
 
 Landscapes are rendered into ``DIR/cache`` and reused when their job hash (world spec, camera,
 poses, renderer) matches; an experiment's results are reused when its key (experiment,
@@ -23,10 +23,10 @@ from sim.report import write_report
 EXPECTED_MINUTES = {False: 20, True: 3}
 
 
-def _job_key(name: str, quick: bool, options: dict, landscape: Path) -> str:
-    from sim.io.landscape_file import open_landscape
+def _job_key(name: str, quick: bool, options: dict, survey_file: Path) -> str:
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(survey_file) as land:
         survey_id = land.metadata.get("job") or land.metadata.get("world_hash")
     blob = json.dumps(
         {
@@ -34,7 +34,7 @@ def _job_key(name: str, quick: bool, options: dict, landscape: Path) -> str:
             "quick": quick,
             "options": options,
             "survey": survey_id,
-            "size": landscape.stat().st_size,
+            "size": survey_file.stat().st_size,
             "code": _code_digest(),
         },
         sort_keys=True,
@@ -59,7 +59,7 @@ def reproduce(
     out_dir,
     *,
     quick: bool = False,
-    landscape=None,
+    survey_file=None,
     render=None,
     only=None,
     jobs: int | None = None,
@@ -101,13 +101,13 @@ def reproduce(
     )
     render = render or RenderOptions()
     render = dataclasses.replace(render, camera=render.camera or PanoramaCamera())
-    if landscape is None:
-        landscape = cache / "lab_corridor.h5"
-        before = landscape.stat().st_mtime_ns if landscape.exists() else None
-        survey(worlds.load_world("lab_corridor"), landscape, **render.survey_options(render.camera))
-        fresh = before is None or landscape.stat().st_mtime_ns != before
-        log(f"survey lab_corridor: {'rendered' if fresh else 'reused (up to date)'} {landscape}")
-    landscape = Path(landscape)
+    if survey_file is None:
+        survey_file = cache / "lab_corridor.h5"
+        before = survey_file.stat().st_mtime_ns if survey_file.exists() else None
+        survey(worlds.load_world("lab_corridor"), survey_file, **render.survey_options(render.camera))
+        fresh = before is None or survey_file.stat().st_mtime_ns != before
+        log(f"survey lab_corridor: {'rendered' if fresh else 'reused (up to date)'} {survey_file}")
+    survey_file = Path(survey_file)
     status = {}
     todo = []
     for spec in chosen:
@@ -120,12 +120,12 @@ def reproduce(
         # how many workers rendered it does not change a result
         keyed = {k: {**v.to_dict(), "workers": None} if k == "render" else v for k, v in options.items()}
         scaled = quick or spec.study  # our own studies run at their quick scale in reproduce
-        key = _job_key(name, scaled, keyed, landscape)
+        key = _job_key(name, scaled, keyed, survey_file)
         previous = out / name / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("key") == key:
             status[name] = "reused"
         else:
-            todo.append((name, key, (name, landscape, out / name, scaled, options)))
+            todo.append((name, key, (name, survey_file, out / name, scaled, options)))
     jobs = min(os.cpu_count() or 1, len(todo)) if jobs is None else min(jobs, max(len(todo), 1))
     registered = [name for name, *_ in todo if name not in BUILTIN]
     if jobs > 1 and registered:  # a new process knows the built-in experiments only
@@ -150,7 +150,7 @@ def reproduce(
 _LANE_SURVEYS = None  # the surveys one lane has loaded, kept for the experiments it runs next
 
 
-def _run_one(name, landscape, target, quick, options) -> dict:
+def _run_one(name, survey_file, target, quick, options) -> dict:
     """One experiment, in a lane: its surveys stay loaded for the lane's next experiment."""
     global _LANE_SURVEYS
     from sim.experiments import run_experiment
@@ -158,7 +158,7 @@ def _run_one(name, landscape, target, quick, options) -> dict:
 
     if _LANE_SURVEYS is None:
         _LANE_SURVEYS = SurveyCache()
-    return run_experiment(name, landscape, target, quick=quick, surveys=_LANE_SURVEYS, **options)
+    return run_experiment(name, survey_file, target, quick=quick, surveys=_LANE_SURVEYS, **options)
 
 
 @contextlib.contextmanager

@@ -1,4 +1,4 @@
-"""`scenefam landscape stats`: image statistics of a landscape file's panoramas and of its sensor
+"""`scenefam survey-file stats`: image statistics of a survey file's panoramas and of its sensor
 views, with a PNG of the spectra, so that a rendered room can be set beside a real camera
 database imported with `import-bob`."""
 
@@ -25,10 +25,10 @@ def _bands(lo: float, hi: float, step: float = 15.0) -> list[tuple[float, float]
     return [(float(a), float(b)) for a, b in zip(edges, edges[1:]) if b - a > 1e-9]
 
 
-def landscape_stats(
+def survey_stats(
     land, *, config: scenefam.SensorConfig, sample: int = 200, fit_range: tuple[float, float] = (0.02, 0.25)
 ) -> dict:
-    """Statistics over ``sample`` panoramas spread evenly through an open landscape file, and
+    """Statistics over ``sample`` panoramas spread evenly through an open survey file, and
     over their sensor views made with ``config``."""
     band = land.elevation_deg
     if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or sample < 1:

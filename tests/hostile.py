@@ -4,7 +4,7 @@ the check that a command failed in one line naming what was wrong."""
 import numpy as np
 
 from sim.cli import main
-from sim.io.landscape_file import COLUMNS, write_landscape
+from sim.io.survey_file import COLUMNS, write_survey_file
 
 
 def room(width: float = 4.0, depth: float = 3.0, *, outdoor: bool = False) -> str:
@@ -22,7 +22,7 @@ def noise_landscape(path, n: int = 12):
     nodes = {c: np.zeros(n) for c in COLUMNS}
     nodes["transect"], nodes["point"] = np.arange(n) // 4 + 1, np.arange(n) % 4 + 1
     panoramas = np.random.default_rng(0).integers(0, 255, (n, 8, 16), dtype=np.uint8)
-    write_landscape(path, panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0, 0]}})
+    write_survey_file(path, panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0, 0]}})
     return path
 
 

@@ -15,7 +15,7 @@ from sim.render.survey import survey_nodes
 from worlds.specload import world_from_dict
 
 mujoco = pytest.importorskip("mujoco")
-from sim.render.mujoco_backend import LIGHTS, MujocoRenderer  # noqa: E402
+from sim.render.mujoco_renderer import LIGHTS, MujocoRenderer  # noqa: E402
 
 pytestmark = pytest.mark.render
 

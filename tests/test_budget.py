@@ -17,7 +17,7 @@ import pytest
 from hostile import noise_landscape, room
 
 import scenefam
-from sim.io.landscape_file import COLUMNS, FORMAT, VERSION
+from sim.io.survey_file import COLUMNS, FORMAT, VERSION
 
 ROOT = Path(__file__).resolve().parents[1]
 CAP = 3 * 2**30  # the address space a refused job runs in: far below what the inputs asked for
@@ -133,7 +133,9 @@ def test_a_landscape_declaring_a_billion_nodes_is_refused(tmp_path):
             f.create_dataset(f"nodes/{c}", shape=(n,), dtype=dt, chunks=(1 << 16,), compression="gzip")
         f.attrs.update({"format": FORMAT, "version": VERSION, "kind": "survey", "count": n})
     assert (tmp_path / "forged.h5").stat().st_size < 100_000
-    _refused(_capped(["landscape", "info", "forged.h5"], tmp_path), "node table of 1,000,000,000 nodes needs 45.6 GiB")
+    _refused(
+        _capped(["survey-file", "info", "forged.h5"], tmp_path), "node table of 1,000,000,000 nodes needs 45.6 GiB"
+    )
     argv = ["track", "forged.h5", "--route", "1,1;3,4", "--start", "2,1", "-o", "o"]
     _refused(_capped(argv, tmp_path), "above the memory budget")
     with h5py.File(tmp_path / "few.h5", "w") as f:  # within the budget, but its chunks were never written
@@ -141,7 +143,7 @@ def test_a_landscape_declaring_a_billion_nodes_is_refused(tmp_path):
         for c, dt in COLUMNS.items():
             f.create_dataset(f"nodes/{c}", shape=(1000,), dtype=dt)
         f.attrs.update({"format": FORMAT, "version": VERSION, "kind": "survey", "count": 1000})
-    _refused(_capped(["landscape", "info", "few.h5"], tmp_path), "declares 1,000 panoramas but stores 0")
+    _refused(_capped(["survey-file", "info", "few.h5"], tmp_path), "declares 1,000 panoramas but stores 0")
 
 
 def _mat_bomb(path: Path, doubles: int = 1 << 27) -> Path:

@@ -28,8 +28,8 @@ def test_bad_arguments_are_reported(tmp_path, capsys):
     assert "resolution=1 is out of range" in capsys.readouterr().err
 
 
-def test_backends_lists_the_choice(capsys):
-    assert main(["backends"]) == 0
+def test_kernels_lists_the_choice(capsys):
+    assert main(["kernels"]) == 0
     out = capsys.readouterr().out
     assert "numpy" in out and "auto ->" in out
 
@@ -82,7 +82,7 @@ def test_world_show_draws_a_plan_and_check_reports(tmp_path, capsys):
             "--video",
             str(d / "land.h5"),
         ],
-        lambda d: ["landscape", "import-bob", str(d / "bob"), str(d / "bob" / "database_entries.csv")],
+        lambda d: ["survey-file", "import-bob", str(d / "bob"), str(d / "bob" / "database_entries.csv")],
     ],
 )
 def test_an_output_that_is_an_input_is_refused_and_the_input_kept(tmp_path, capsys, make_argv):
@@ -128,7 +128,7 @@ def test_an_output_that_is_an_input_is_refused_and_the_input_kept(tmp_path, caps
         (["survey", "lab", "-o", "/proc/x.h5"], "/proc/x.h5"),
         (["demo", "--transects", "0", "-o", "d"], "transects=0 must be a whole number of lattice rows"),
         (["world", "check", "."], "is not a regular file"),
-        (["landscape", "info", "no_such.h5"], "no_such.h5"),
+        (["survey-file", "info", "no_such.h5"], "no_such.h5"),
     ],
 )
 def test_bad_arguments_get_one_line_before_any_work(tmp_path, monkeypatch, capsys, argv, words):
@@ -148,14 +148,14 @@ def test_user_errors_are_one_line_and_bugs_keep_their_traceback(monkeypatch, cap
     def locked(args):
         raise OutputLockedError("another job is writing out.h5")
 
-    monkeypatch.setattr(sim.cli.worlds, "_cmd_backends", locked)
-    assert main(["backends"]) == 2
+    monkeypatch.setattr(sim.cli.worlds, "_cmd_kernels", locked)
+    assert main(["kernels"]) == 2
     assert capsys.readouterr().err == "scenefam: error: another job is writing out.h5\n"
     assert issubclass(OutputLockedError, ScenefamError)
 
     def buggy(args):
         raise TypeError("kernel() takes 5 positional arguments but 6 were given")
 
-    monkeypatch.setattr(sim.cli.worlds, "_cmd_backends", buggy)
+    monkeypatch.setattr(sim.cli.worlds, "_cmd_kernels", buggy)
     with pytest.raises(TypeError, match="positional arguments"):
-        main(["backends"])
+        main(["kernels"])

@@ -428,7 +428,7 @@ def test_the_hour_moves_the_rendered_sunlit_patch_as_the_sun_goes_round():
 @pytest.mark.render
 def test_a_survey_at_two_heights_stores_both_and_track_picks_the_one_asked(tmp_path):
     from sim.cli import main
-    from sim.io.landscape_file import LandscapeError, open_landscape
+    from sim.io.survey_file import SurveyFileError, open_survey_file
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
 
@@ -442,11 +442,11 @@ def test_a_survey_at_two_heights_stores_both_and_track_picks_the_one_asked(tmp_p
         workers=1,
         progress=False,
     )
-    with pytest.raises(LandscapeError, match=r"2 camera heights \(1, 1.6 m\): give height"):
-        open_landscape(out)
-    with pytest.raises(LandscapeError, match="height=1.3 m is not one of its camera heights"):
-        open_landscape(out, height=1.3)
-    with open_landscape(out, height=1.0) as low, open_landscape(out, height=1.6) as high:
+    with pytest.raises(SurveyFileError, match=r"2 camera heights \(1, 1.6 m\): give height"):
+        open_survey_file(out)
+    with pytest.raises(SurveyFileError, match="height=1.3 m is not one of its camera heights"):
+        open_survey_file(out, height=1.3)
+    with open_survey_file(out, height=1.0) as low, open_survey_file(out, height=1.6) as high:
         assert low.heights == high.heights == (1.0, 1.6)
         assert len(low) == len(high) == 9 and set(low.nodes["z"]) == {1.0} and set(high.nodes["z"]) == {1.6}
         assert np.array_equal(low.nodes["transect"], high.nodes["transect"])

@@ -13,7 +13,7 @@ import scenefam
 import worlds
 from sim.cli import main
 from sim.experiments import run_experiment
-from sim.io.landscape_file import open_landscape, write_landscape
+from sim.io.survey_file import open_survey_file, write_survey_file
 from sim.render import RenderOptions
 from sim.render.survey import survey_nodes
 from sim.synthetic import BoxRoom
@@ -28,7 +28,7 @@ def landscape(tmp_path_factory):
     room = BoxRoom(width=7.3, depth=10.5, seed=2)
     panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
     path = tmp_path_factory.mktemp("exp") / "lab_corridor.h5"
-    write_landscape(
+    write_survey_file(
         path,
         panoramas,
         nodes,
@@ -219,10 +219,10 @@ def test_memory_from_another_landscape(landscape, tmp_path, capsys):
     same = _track(landscape, tmp_path / "same", "--start", "5,12", "--memory", str(landscape))
     plain = _track(landscape, tmp_path / "plain", "--start", "5,12")
     assert same["path"] == plain["path"] and same["memory"] == str(landscape)
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         keep = land.nodes["transect"] <= 30
         other = tmp_path / "other.h5"
-        write_landscape(
+        write_survey_file(
             other,
             land.panoramas[()][keep],
             {k: v[keep] for k, v in land.nodes.items()},
@@ -249,68 +249,66 @@ def test_memory_from_another_landscape(landscape, tmp_path, capsys):
 
 
 def test_views_are_cached_beside_the_landscape_and_recomputed_only_when_needed(landscape_copy):
-    from sim.agents.caches import landscape_views
+    from sim.agents.caches import survey_views
 
     copy, folder = landscape_copy
     c10, c12 = (scenefam.SensorConfig(resolution=n, levels=10) for n in (10, 12))
-    with open_landscape(copy) as land:
-        first = landscape_views(land, c10)
+    with open_survey_file(copy) as land:
+        first = survey_views(land, c10)
         (cached,) = folder.glob("*.npy")
         stamp = cached.stat().st_mtime_ns
-        np.testing.assert_array_equal(landscape_views(land, c10), first)
+        np.testing.assert_array_equal(survey_views(land, c10), first)
         assert cached.stat().st_mtime_ns == stamp and len(list(folder.glob("*.npy"))) == 1  # reused, not redone
-        landscape_views(land, c12)
+        survey_views(land, c12)
         assert len(list(folder.glob("*.npy"))) == 2  # a new sensor setting, a new entry
         panoramas, nodes = land.panoramas[()], {k: v[()] for k, v in land.nodes.items()}
-    write_landscape(
+    write_survey_file(
         copy, 255 - panoramas, nodes, kind="survey", metadata={"lattice": {"pitch": 0.127, "origin": [0.856, 1.008]}}
     )  # the file changed
-    with open_landscape(copy) as land:
-        again = landscape_views(land, c10)
+    with open_survey_file(copy) as land:
+        again = survey_views(land, c10)
     assert len(list(folder.glob("*.npy"))) == 3 and not np.array_equal(again, first)
 
 
 def test_views_at_several_resolutions_fill_the_same_cache_entries(landscape_copy):
-    from sim.agents.caches import landscape_views, landscape_views_at
+    from sim.agents.caches import survey_views, survey_views_at
 
     copy, folder = landscape_copy
     config = scenefam.SensorConfig(resolution=10, levels=10)
-    with open_landscape(copy) as land:
-        both = landscape_views_at(land, config, [10, 20])
+    with open_survey_file(copy) as land:
+        both = survey_views_at(land, config, [10, 20])
         assert len(list(folder.glob("*.npy"))) == 2
         stamps = {p: p.stat().st_mtime_ns for p in folder.glob("*.npy")}
         for n in (10, 20):  # one resolution at a time finds the entry written for it
-            np.testing.assert_array_equal(
-                landscape_views(land, scenefam.SensorConfig(resolution=n, levels=10)), both[n]
-            )
+            np.testing.assert_array_equal(survey_views(land, scenefam.SensorConfig(resolution=n, levels=10)), both[n])
         assert {p: p.stat().st_mtime_ns for p in folder.glob("*.npy")} == stamps
         for n in (10, 20):  # and equals the views computed with no cache at all
-            fresh = landscape_views(land, scenefam.SensorConfig(resolution=n, levels=10), cache=False)
+            fresh = survey_views(land, scenefam.SensorConfig(resolution=n, levels=10), cache=False)
             np.testing.assert_array_equal(fresh, both[n])
 
 
 def test_per_node_table_is_cached_and_redone_only_for_another_memory_or_interval(landscape_copy):
-    from sim.agents.caches import landscape_table, landscape_views
+    from sim.agents.caches import survey_table, survey_views
 
     copy, folder = landscape_copy
     config = scenefam.SensorConfig(resolution=10, levels=10)
-    with open_landscape(copy) as land:
-        views = landscape_views(land, config)
+    with open_survey_file(copy) as land:
+        views = survey_views(land, config)
         memory = views[[3, 9, 27]]
-        first = landscape_table(land, views, memory, config=config, interval_deg=5)
+        first = survey_table(land, views, memory, config=config, interval_deg=5)
         fresh = scenefam.quiver_map(views, memory, interval_deg=5, geometry=config.geometry)
         for name in ("familiarity", "bearing_deg", "memory_index"):
             np.testing.assert_array_equal(getattr(first, name), getattr(fresh, name))
         (entry,) = folder.glob("*-table-*.npz")
         stamp = entry.stat().st_mtime_ns
-        again = landscape_table(land, views, memory, config=config, interval_deg=5)
+        again = survey_table(land, views, memory, config=config, interval_deg=5)
         np.testing.assert_array_equal(again.bearing_deg, first.bearing_deg)
         assert entry.stat().st_mtime_ns == stamp  # read, not recomputed
-        landscape_table(land, views, memory, config=config, interval_deg=10)
-        landscape_table(land, views, views[[3, 9, 28]], config=config, interval_deg=5)
+        survey_table(land, views, memory, config=config, interval_deg=10)
+        survey_table(land, views, views[[3, 9, 28]], config=config, interval_deg=5)
         assert len(list(folder.glob("*-table-*.npz"))) == 3
         entry.write_bytes(entry.read_bytes()[:100])  # a truncated zip
-        mended = landscape_table(land, views, memory, config=config, interval_deg=5)
+        mended = survey_table(land, views, memory, config=config, interval_deg=5)
         np.testing.assert_array_equal(mended.familiarity, first.familiarity)
 
 
@@ -379,7 +377,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
 
     render = RenderOptions(camera=PanoramaCamera(face_size=48, width=180, height=48), gl="osmesa", workers=1)
     logs = []
-    first = reproduce(tmp_path, quick=True, landscape=landscape, render=render, log=logs.append)
+    first = reproduce(tmp_path, quick=True, survey_file=landscape, render=render, log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
     for name, spec in experiments().items():
@@ -422,7 +420,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
             assert re.fullmatch(rf"{value} of \d+ = \d+% \(95 % CI \d+%-\d+%\)", ours), ours
         else:
             assert ours == str(value)
-    again = reproduce(tmp_path, quick=True, landscape=landscape, render=render, log=logs.append)
+    again = reproduce(tmp_path, quick=True, survey_file=landscape, render=render, log=logs.append)
     assert set(again["status"].values()) == {"reused"}
 
 

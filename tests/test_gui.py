@@ -13,7 +13,7 @@ import pytest
 
 import worlds
 from sim.cli import main
-from sim.io.landscape_file import write_landscape
+from sim.io.survey_file import write_survey_file
 from sim.render.survey import survey_nodes
 from sim.synthetic import BoxRoom
 from worlds.spec import Region, Survey
@@ -32,7 +32,7 @@ def _lab_survey(path, region: Region):
     room = BoxRoom(width=7.3, depth=6.9, seed=3)
     panoramas = np.stack([room.panorama(x, y) for x, y in zip(nodes["x"], nodes["y"])])
     metadata = {"lattice": {"pitch": 0.127, "origin": list(world.survey.origin)}, "world": world.to_dict()}
-    write_landscape(path, panoramas, nodes, kind="survey", metadata=metadata)
+    write_survey_file(path, panoramas, nodes, kind="survey", metadata=metadata)
     return path
 
 
@@ -130,9 +130,9 @@ def _wait(page, predicate, what, timeout=60.0):
 
 
 def test_route_placed_by_clicks_runs_as_scenefam_track(server, browser, landscape, tmp_path):
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         lattice = land.lattice()
     page = _page(browser, server)
     _set(page, ".w-resolution", 20)
@@ -229,9 +229,9 @@ def test_text_from_a_url_or_a_field_is_shown_as_text_never_run(server, browser):
 
 
 def test_two_tabs_are_two_sessions(server, browser, landscape):
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         lattice = land.lattice()
     first, second = _page(browser, server), _page(browser, server)
     for node in ((3, 4), (12, 10)):
@@ -298,9 +298,9 @@ def _page_xy(page, xy):
 
 
 def test_a_click_leaves_the_analysis_colouring_as_it_was(server, browser, landscape, tmp_path):
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         lattice = land.lattice()
     page = _page(browser, server)
     _choose(page, "analysis", "familiarity landscape")
@@ -323,9 +323,9 @@ def test_a_click_leaves_the_analysis_colouring_as_it_was(server, browser, landsc
 
 
 def test_every_status_line_ends_in_done_or_an_error(server, browser, landscape):
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         lattice = land.lattice()
     page = _page(browser, server)
     _set(page, ".w-route", "3,4; 12,10; 8,20")
@@ -404,9 +404,9 @@ def test_the_map_shows_the_room_and_the_exported_map_has_a_colour_bar(server, br
     page = _page(browser, server)
     page.screenshot(path=str(tmp_path / "plan.png"))
     # the island bench, drawn from above under the (unshaded) lattice
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         world = world_from_record(land.metadata["world"])
     island = next(o for o in world.objects if o.name == "island")
     patches = plan_patches(world)
@@ -457,9 +457,9 @@ def test_maps_draw_familiar_nodes_dark(tmp_path):
 
 @pytest.fixture(scope="module")
 def lattice(landscape):
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         return land.lattice()
 
 
@@ -519,10 +519,10 @@ def test_an_earlier_runs_record_keeps_its_own_route(server, browser):
 
 
 def test_a_click_on_furniture_leaves_the_plan_as_it_was(server, browser, landscape):
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
     from worlds.specload import world_from_record
 
-    with open_landscape(landscape) as land:
+    with open_survey_file(landscape) as land:
         world = world_from_record(land.metadata["world"])
     island = next(o for o in world.objects if o.name == "island")
     page = _page(browser, server)

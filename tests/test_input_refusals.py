@@ -18,7 +18,7 @@ import pytest
 from hostile import fails, noise_landscape, room
 
 from sim.cli import main
-from sim.io.landscape_file import COLUMNS, LandscapeError, open_landscape, write_landscape
+from sim.io.survey_file import COLUMNS, SurveyFileError, open_survey_file, write_survey_file
 
 ROOM = room(1.0, 1.0)
 OUTDOOR = room(1.0, 1.0, outdoor=True)
@@ -39,13 +39,13 @@ def test_json_attributes_too_deep_or_malformed_name_the_file_and_attribute(tmp_p
     noise_landscape(tmp_path / "deep.h5")
     with h5py.File(tmp_path / "deep.h5", "a") as f:
         f.attrs["world"] = "[" * 100_000 + "]" * 100_000
-    with pytest.raises(LandscapeError, match="deep.h5: its attribute 'world' nests JSON 100000 deep, above the limit"):
-        open_landscape(tmp_path / "deep.h5")
-    fails(capsys, ["landscape", "info", str(tmp_path / "deep.h5")], "its attribute 'world' nests JSON")
+    with pytest.raises(SurveyFileError, match="deep.h5: its attribute 'world' nests JSON 100000 deep, above the limit"):
+        open_survey_file(tmp_path / "deep.h5")
+    fails(capsys, ["survey-file", "info", str(tmp_path / "deep.h5")], "its attribute 'world' nests JSON")
     noise_landscape(tmp_path / "bad.h5")
     with h5py.File(tmp_path / "bad.h5", "a") as f:
         f.attrs["camera"] = '{"face_size": 16,'
-    fails(capsys, ["landscape", "info", str(tmp_path / "bad.h5")], "bad.h5: its attribute 'camera' is not valid JSON")
+    fails(capsys, ["survey-file", "info", str(tmp_path / "bad.h5")], "bad.h5: its attribute 'camera' is not valid JSON")
 
 
 @pytest.mark.parametrize("text", ["", "x,y\n", "\n\n"])
@@ -251,7 +251,7 @@ def test_a_negative_value_after_a_flag_is_read_as_the_value():
 
 def test_a_zero_sample_names_the_flag(tmp_path, capsys):
     noise_landscape(tmp_path / "L.h5")
-    fails(capsys, ["landscape", "stats", str(tmp_path / "L.h5"), "--sample", "0"], "--sample 0 must be at least 1")
+    fails(capsys, ["survey-file", "stats", str(tmp_path / "L.h5"), "--sample", "0"], "--sample 0 must be at least 1")
 
 
 def test_a_deep_extends_chain_blames_the_spec_given_and_names_the_limit(tmp_path, capsys):
@@ -267,7 +267,7 @@ def test_gui_refuses_a_file_it_cannot_map(tmp_path, capsys):
     (tmp_path / "notes.h5").write_text("not HDF5")
     fails(capsys, ["gui", str(tmp_path / "notes.h5")], "notes.h5: not a readable HDF5 file")
     nodes = {c: np.zeros(3) for c in COLUMNS}
-    write_landscape(tmp_path / "t.h5", np.zeros((3, 8, 16), np.uint8), nodes, kind="trajectory", metadata={})
+    write_survey_file(tmp_path / "t.h5", np.zeros((3, 8, 16), np.uint8), nodes, kind="trajectory", metadata={})
     fails(capsys, ["gui", str(tmp_path / "t.h5")], "is a trajectory file; the GUI maps a survey")
 
 

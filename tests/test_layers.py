@@ -97,7 +97,7 @@ def test_one_code_digest_keys_every_cache():
 def test_the_gl_platforms_old_names_warn_and_still_work():
     import sim.render.gl as gl
 
-    with pytest.warns(DeprecationWarning, match="GL_BACKENDS is now GL_PLATFORMS"):
+    with pytest.warns(DeprecationWarning, match="GL_BACKENDS is deprecated; use sim.render.gl.GL_PLATFORMS"):
         assert gl.GL_BACKENDS == gl.GL_PLATFORMS == ("osmesa", "egl")
-    with pytest.warns(DeprecationWarning, match="usable_backends is now usable_platforms"):
+    with pytest.warns(DeprecationWarning, match="usable_backends is deprecated; use sim.render.gl.usable_platforms"):
         assert gl.usable_backends is gl.usable_platforms

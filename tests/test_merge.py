@@ -14,7 +14,7 @@ from worlds.specload import world_from_dict
 from worlds.tessellate import part_triangles
 
 mujoco = pytest.importorskip("mujoco")
-from sim.render.mujoco_backend import MujocoRenderer  # noqa: E402
+from sim.render.mujoco_renderer import MujocoRenderer  # noqa: E402
 from sim.render.survey import survey_nodes, trajectory_nodes  # noqa: E402
 from worlds.rig import rig_parts  # noqa: E402
 

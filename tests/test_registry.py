@@ -10,7 +10,7 @@ import pytest
 import worlds
 from sim.cli import main
 from sim.experiments import BUILTIN, Experiment, Row, SurveyViews, experiment, experiments, register, unregister
-from sim.io.landscape_file import write_landscape
+from sim.io.survey_file import write_survey_file
 from sim.render.survey import survey_nodes
 
 
@@ -21,7 +21,7 @@ def landscape(tmp_path_factory):
     nodes = survey_nodes(world)
     panoramas = np.zeros((len(nodes["x"]), 8, 32), np.uint8) + nodes["transect"].astype(np.uint8)[:, None, None]
     path = tmp_path_factory.mktemp("registry") / "lab_corridor.h5"
-    write_landscape(
+    write_survey_file(
         path,
         panoramas,
         nodes,
@@ -80,7 +80,9 @@ def test_a_registered_experiment_is_a_cli_choice_and_runs(dummy, landscape, tmp_
     with pytest.raises(SystemExit):
         main(["experiment", "--help"])
     assert "dummy_count" in capsys.readouterr().out
-    assert main(["experiment", "dummy_count", "--landscape", str(landscape), "-o", str(tmp_path / "d"), "--quick"]) == 0
+    assert (
+        main(["experiment", "dummy_count", "--survey-file", str(landscape), "-o", str(tmp_path / "d"), "--quick"]) == 0
+    )
     record = json.loads((tmp_path / "d" / "results.json").read_text())
     # entry is 7 x 14 and threshold 3 x 6 lattice nodes: the regions were chosen by name
     assert record["nodes"] == 7 * 14 + 3 * 6 and record["scaled"] == 3 * record["nodes"]
@@ -92,7 +94,7 @@ def test_a_registered_experiment_gets_its_report_rows_and_section(dummy, landsca
 
     logs = []
     done = reproduce(
-        tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=logs.append, fig3={"resolution": 4}
+        tmp_path, survey_file=landscape, only=["dummy_count", "fig3"], log=logs.append, fig3={"resolution": 4}
     )
     assert list(done["status"]) == ["fig3", "dummy_count"]  # the registry's order, not the caller's
     report = (tmp_path / "report.md").read_text()
@@ -146,7 +148,7 @@ def test_the_html_report_renders_in_a_browser(dummy, landscape, tmp_path):
     from playwright.sync_api import sync_playwright
 
     done = reproduce(
-        tmp_path, landscape=landscape, only=["dummy_count", "fig3"], log=lambda _: None, fig3={"resolution": 4}
+        tmp_path, survey_file=landscape, only=["dummy_count", "fig3"], log=lambda _: None, fig3={"resolution": 4}
     )
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
@@ -181,7 +183,7 @@ def test_a_file_without_named_regions_is_one_region(tmp_path):
         "direction": np.zeros(12, np.int8),
     }
     path = tmp_path / "db.h5"
-    write_landscape(
+    write_survey_file(
         path,
         np.zeros((12, 8, 32), np.uint8),
         nodes,

@@ -15,7 +15,7 @@ import pytest
 from hostile import fails, noise_landscape, room
 
 from sim.cli import main
-from sim.io.landscape_file import COLUMNS, LandscapeError, open_landscape, write_landscape
+from sim.io.survey_file import COLUMNS, SurveyFileError, open_survey_file, write_survey_file
 
 ROOT = Path(__file__).resolve().parents[1]
 ROOM = room()
@@ -61,8 +61,8 @@ def test_outputs_never_replace_their_inputs(tmp_path, capsys, monkeypatch):
     fails(capsys, ["world", "show", "lab", "-o", str(builtin)], "is the built-in spec lab.toml")
     assert builtin.read_bytes() == kept
     noise_landscape(tmp_path / "L.png")
-    fails(capsys, ["landscape", "stats", "L.png", "--json", "L.json"], "its L.png is the landscape itself")
-    assert open_landscape(tmp_path / "L.png").close() is None  # still a landscape
+    fails(capsys, ["survey-file", "stats", "L.png", "--json", "L.json"], "its L.png is the survey file itself")
+    assert open_survey_file(tmp_path / "L.png").close() is None  # still a landscape
     sweep = tmp_path / "sweep.json"
     sweep.write_text((ROOT / "sim" / "sweeps" / "clutter-study.toml").read_text())
     fails(capsys, ["sweep", "sweep.json", "-o", "."], "its sweep.json is the sweep spec itself")
@@ -111,7 +111,7 @@ def test_an_unreadable_stamp_is_named_and_discarded_by_restart(tmp_path):
     with pytest.raises(ValueError, match="job.json cannot be read; --restart discards them"):
         survey(world, tmp_path / "s.h5", camera=small, gl="osmesa", workers=1, progress=False)
     out = survey(world, tmp_path / "s.h5", camera=small, gl="osmesa", workers=1, progress=False, restart=True)
-    assert len(open_landscape(out)) == 2 and not (tmp_path / "s.h5.partial").exists()
+    assert len(open_survey_file(out)) == 2 and not (tmp_path / "s.h5.partial").exists()
     again = survey(world, out, camera=small, gl="osmesa", workers=1, progress=False)  # a rerun: no error
     assert again == out
 
@@ -158,9 +158,9 @@ def test_a_video_on_a_full_disk_is_an_error_and_leaves_nothing(small_disk):
 def test_fifos_and_devices_are_refused_without_blocking(tmp_path, capsys, no_hang):
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
-    with pytest.raises(LandscapeError, match="is a FIFO, not a regular file"):
-        open_landscape(fifo)
-    fails(capsys, ["landscape", "info", str(fifo)], "is a FIFO, not a regular file")
+    with pytest.raises(SurveyFileError, match="is a FIFO, not a regular file"):
+        open_survey_file(fifo)
+    fails(capsys, ["survey-file", "info", str(fifo)], "is a FIFO, not a regular file")
     noise_landscape(tmp_path / "L.h5")
     argv = ["track", str(tmp_path / "L.h5"), "--route", "1,1;1,3", "-o", str(tmp_path / "o")]
     fails(capsys, [*argv, "--starts", str(fifo)], "--starts")
@@ -168,7 +168,7 @@ def test_fifos_and_devices_are_refused_without_blocking(tmp_path, capsys, no_han
     bob = tmp_path / "bob"
     bob.mkdir()
     os.mkfifo(bob / "database_entries.csv")
-    fails(capsys, ["landscape", "import-bob", str(bob), str(tmp_path / "b.h5")], "is a FIFO")
+    fails(capsys, ["survey-file", "import-bob", str(bob), str(tmp_path / "b.h5")], "is a FIFO")
 
 
 # 9. inputs that used to raise a traceback
@@ -239,7 +239,7 @@ def test_messages_name_the_file_and_the_flag(tmp_path, capsys):
     with open(damaged, "r+b") as fh:
         fh.seek(start)
         fh.write(b"\xff" * 64)
-    with open_landscape(damaged) as land, pytest.raises(LandscapeError, match="damaged.h5: its panoramas cannot be"):
+    with open_survey_file(damaged) as land, pytest.raises(SurveyFileError, match="damaged.h5: its panoramas cannot be"):
         land.panoramas[()]
     (tmp_path / "folder").mkdir()
     err = fails(capsys, ["world", "show", "lab", "-o", str(tmp_path / "folder")], "-o ")
@@ -249,7 +249,7 @@ def test_messages_name_the_file_and_the_flag(tmp_path, capsys):
     outside = tmp_path / "elsewhere.csv"
     outside.write_text("X [mm], Y [mm], Z [mm], Heading [degrees], Filename\n")
     (bob / "database_entries.csv").symlink_to(outside)
-    fails(capsys, ["landscape", "import-bob", str(bob), str(tmp_path / "b.h5")], "leads outside")
+    fails(capsys, ["survey-file", "import-bob", str(bob), str(tmp_path / "b.h5")], "leads outside")
 
 
 def test_a_failed_cache_write_leaves_no_half_written_entry(tmp_path, monkeypatch):
@@ -266,7 +266,7 @@ def test_a_failed_cache_write_leaves_no_half_written_entry(tmp_path, monkeypatch
 
 
 def test_deflated_panoramas_write_the_same_file_byte_for_byte(tmp_path):
-    from sim.io.landscape_file import deflate_panoramas
+    from sim.io.survey_file import deflate_panoramas
 
     rng = np.random.default_rng(3)
     # smooth with noise, as a panorama is: the deflate stream has both runs and literals
@@ -274,10 +274,10 @@ def test_deflated_panoramas_write_the_same_file_byte_for_byte(tmp_path):
         np.uint8
     )
     nodes = {c: np.arange(12) for c in COLUMNS}
-    write_landscape(tmp_path / "a.h5", panoramas, nodes, kind="trajectory", metadata={"m": 1})
-    write_landscape(tmp_path / "b.h5", deflate_panoramas(panoramas), nodes, kind="trajectory", metadata={"m": 1})
+    write_survey_file(tmp_path / "a.h5", panoramas, nodes, kind="trajectory", metadata={"m": 1})
+    write_survey_file(tmp_path / "b.h5", deflate_panoramas(panoramas), nodes, kind="trajectory", metadata={"m": 1})
     assert (tmp_path / "a.h5").read_bytes() == (tmp_path / "b.h5").read_bytes()
-    with open_landscape(tmp_path / "b.h5") as land:
+    with open_survey_file(tmp_path / "b.h5") as land:
         assert np.array_equal(land.panoramas[:], panoramas)
     # each stored chunk is what HDF5's own gzip filter writes for that panorama
     import h5py

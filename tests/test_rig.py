@@ -96,7 +96,7 @@ def test_bad_rig_values_are_named():
 
 @pytest.mark.render
 def test_the_track_shows_east_and_west_below_the_horizon_only():
-    from sim.render.mujoco_backend import MujocoRenderer
+    from sim.render.mujoco_renderer import MujocoRenderer
 
     camera = PanoramaCamera(face_size=96, width=360, height=90)
     with_rig, without = world_from_dict(_room("rail")), world_from_dict(_room("none"))
@@ -124,7 +124,7 @@ def test_the_track_shows_east_and_west_below_the_horizon_only():
 
 @pytest.mark.render
 def test_merged_and_unmerged_rigs_agree():
-    from sim.render.mujoco_backend import MujocoRenderer
+    from sim.render.mujoco_renderer import MujocoRenderer
 
     camera = PanoramaCamera(face_size=96, width=360, height=90)
     world = world_from_dict(_room("rail"))
@@ -141,8 +141,8 @@ def test_merged_and_unmerged_rigs_agree():
 @pytest.mark.render
 def test_pyrender_draws_the_rig_where_mujoco_does():
     pytest.importorskip("pyrender")
-    from sim.render.mujoco_backend import MujocoRenderer
-    from sim.render.pyrender_backend import PyrenderRenderer
+    from sim.render.mujoco_renderer import MujocoRenderer
+    from sim.render.pyrender_renderer import PyrenderRenderer
 
     camera = PanoramaCamera(face_size=96, width=360, height=90)
     world = world_from_dict(_room("rail"))
@@ -154,7 +154,7 @@ def test_pyrender_draws_the_rig_where_mujoco_does():
         with cls(world, camera) as r:
             masks.append(np.abs(r.panorama(*pose, rig=origin).astype(int) - r.panorama(*pose)) > 8)
     overlap = (masks[0] & masks[1]).sum() / max(masks[0].sum(), masks[1].sum())
-    assert overlap > 0.7  # the same track in the same place; the backends differ in light, not geometry
+    assert overlap > 0.7  # the same track in the same place; the renderers differ in light, not geometry
 
 
 def test_a_cut_survey_keeps_each_nodes_rig_where_it_stood():

@@ -1,4 +1,4 @@
-"""Every SAD kernel equals the naive int32 formulation exactly, on every backend this CPU runs."""
+"""Every SAD kernel equals the naive int32 formulation exactly, on every kernel this CPU runs."""
 
 import os
 import subprocess
@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import scenefam
-from scenefam import backends
+from scenefam import kernels
 
-BACKENDS = scenefam.available_backends()
+KERNELS = scenefam.available_kernels()
 # Widths around the 32- and 64-byte register widths exercise the masked final chunk.
 EDGE_SHAPES = [(1, 1), (3, 5), (4, 8), (8, 8), (5, 13), (8, 16), (7, 19), (10, 10), (16, 16), (11, 23)]
 
@@ -29,52 +29,52 @@ def stacks(max_views=11):
     )
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("kernel", KERNELS)
 @settings(max_examples=60, deadline=None)
 @given(pair=stacks())
-def test_sad_matrix_equals_naive(backend, pair):
+def test_sad_matrix_equals_naive(kernel, pair):
     a, b = pair
-    got = scenefam.sad_matrix(a, b, backend=backend)
+    got = scenefam.sad_matrix(a, b, kernel=kernel)
     assert got.dtype == np.int32 and got.shape == (len(a), len(b))
     np.testing.assert_array_equal(got, naive_sad(a, b))
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("kernel", KERNELS)
 @settings(max_examples=40, deadline=None)
 @given(pair=stacks(max_views=13))
-def test_all_pairs_equals_naive_and_is_symmetric(backend, pair):
+def test_all_pairs_equals_naive_and_is_symmetric(kernel, pair):
     views = pair[0]
-    got = scenefam.sad_all_pairs(views, backend=backend)
+    got = scenefam.sad_all_pairs(views, kernel=kernel)
     np.testing.assert_array_equal(got, naive_sad(views, views))
     np.testing.assert_array_equal(got, got.T)
     assert not np.diagonal(got).any()
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_large_views_with_blocking_and_tails(backend, rng):
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_large_views_with_blocking_and_tails(kernel, rng):
     # 37 x 41 = 1517 bytes per view: 23 full 64-byte chunks plus a 45-byte tail; 130 views
     # span several blocks of the streamed operand.
     a = rng.integers(0, 256, (9, 37, 41), dtype=np.uint8)
     b = rng.integers(0, 256, (130, 37, 41), dtype=np.uint8)
-    np.testing.assert_array_equal(scenefam.sad_matrix(a, b, backend=backend), naive_sad(a, b))
-    np.testing.assert_array_equal(scenefam.sad_all_pairs(b, backend=backend), naive_sad(b, b))
+    np.testing.assert_array_equal(scenefam.sad_matrix(a, b, kernel=kernel), naive_sad(a, b))
+    np.testing.assert_array_equal(scenefam.sad_all_pairs(b, kernel=kernel), naive_sad(b, b))
 
 
 def test_blocked_kernel_with_many_blocks(rng, monkeypatch):
     # A tiny block size forces the whole-block task split (many blocks per thread).
-    monkeypatch.setattr(backends, "_BLOCK_BYTES", 256)
-    for name in {"avx512", "avx2"} & set(BACKENDS):
+    monkeypatch.setattr(kernels, "_BLOCK_BYTES", 256)
+    for name in {"avx512", "avx2"} & set(KERNELS):
         a = rng.integers(0, 256, (6, 8, 9), dtype=np.uint8)
         b = rng.integers(0, 256, (75, 8, 9), dtype=np.uint8)
-        np.testing.assert_array_equal(scenefam.sad_matrix(a, b, backend=name), naive_sad(a, b))
-        np.testing.assert_array_equal(scenefam.sad_all_pairs(b, backend=name), naive_sad(b, b))
+        np.testing.assert_array_equal(scenefam.sad_matrix(a, b, kernel=name), naive_sad(a, b))
+        np.testing.assert_array_equal(scenefam.sad_all_pairs(b, kernel=name), naive_sad(b, b))
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_extreme_values(backend):
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_extreme_values(kernel):
     a = np.zeros((3, 50, 50), np.uint8)
     b = np.full((2, 50, 50), 255, np.uint8)
-    np.testing.assert_array_equal(scenefam.sad_matrix(a, b, backend=backend), np.full((3, 2), 255 * 2500))
+    np.testing.assert_array_equal(scenefam.sad_matrix(a, b, kernel=kernel), np.full((3, 2), 255 * 2500))
 
 
 def test_sad_of_a_view_with_itself_is_zero(rng):
@@ -139,42 +139,42 @@ def test_bad_inputs_name_the_parameter(call, exc, words):
     assert words in str(info.value)
 
 
-def test_explicit_backend_errors_name_the_valid_choices(monkeypatch):
-    with pytest.raises(ValueError, match=r"backend='gpu' is not a SAD backend; valid names: auto, avx512"):
-        scenefam.resolve_backend("gpu")
-    monkeypatch.setenv("SCENEFAM_SAD_BACKEND", "fast")
-    with pytest.raises(ValueError, match="SCENEFAM_SAD_BACKEND='fast' is not a SAD backend"):
-        scenefam.resolve_backend()
-    monkeypatch.setattr(backends, "cpu_features", lambda: frozenset())
+def test_explicit_kernel_errors_name_the_valid_choices(monkeypatch):
+    with pytest.raises(ValueError, match=r"kernel='gpu' is not a SAD kernel; valid names: auto, avx512"):
+        scenefam.resolve_kernel("gpu")
+    monkeypatch.setenv("SCENEFAM_SAD_KERNEL", "fast")
+    with pytest.raises(ValueError, match="SCENEFAM_SAD_KERNEL='fast' is not a SAD kernel"):
+        scenefam.resolve_kernel()
+    monkeypatch.setattr(kernels, "cpu_features", lambda: frozenset())
     with pytest.raises(ValueError, match="'avx512' cannot run here: this CPU lacks the avx512bw"):
-        scenefam.resolve_backend("avx512")
+        scenefam.resolve_kernel("avx512")
 
 
 def test_auto_choice_without_simd_is_portable(monkeypatch, caplog):
-    monkeypatch.setattr(backends, "cpu_features", lambda: frozenset())
-    backends._auto_backend.cache_clear()
+    monkeypatch.setattr(kernels, "cpu_features", lambda: frozenset())
+    kernels._auto_kernel.cache_clear()
     try:
-        with caplog.at_level("INFO", logger="scenefam.backends"):
-            assert scenefam.resolve_backend("auto") == "opencv"
+        with caplog.at_level("INFO", logger="scenefam.kernels"):
+            assert scenefam.resolve_kernel("auto") == "opencv"
         assert "auto picked 'opencv'" in caplog.text
     finally:
-        backends._auto_backend.cache_clear()
+        kernels._auto_kernel.cache_clear()
 
 
 def test_auto_prefers_the_widest_instruction_set_available():
-    feats = backends.cpu_features()
+    feats = kernels.cpu_features()
     expected = "avx512" if "avx512bw" in feats else "avx2" if "avx2" in feats else "opencv"
-    assert backends.available_backends()[0] == expected
+    assert kernels.available_kernels()[0] == expected
 
 
-@pytest.mark.parametrize("backend", [b for b in ("avx512", "avx2") if b in backends.available_backends()])
-def test_psadbw_kernel_is_loaded_from_numba_cache_by_a_second_process(backend, tmp_path):
+@pytest.mark.parametrize("kernel", [b for b in ("avx512", "avx2") if b in kernels.available_kernels()])
+def test_psadbw_kernel_is_loaded_from_numba_cache_by_a_second_process(kernel, tmp_path):
     # The kernel's compile is most of a `scenefam track` start-up; numba must find it on disk.
     script = (
-        "import numpy as np, scenefam; from scenefam import backends\n"
+        "import numpy as np, scenefam; from scenefam import kernels\n"
         "a = np.arange(3 * 8 * 9, dtype=np.uint8).reshape(3, 8, 9)\n"
-        f"scenefam.sad_matrix(a, a[::-1].copy(), backend={backend!r})\n"
-        f"print(sum(backends._psadbw_kernel({backend!r}).stats.cache_hits.values()))\n"
+        f"scenefam.sad_matrix(a, a[::-1].copy(), kernel={kernel!r})\n"
+        f"print(sum(kernels._psadbw_kernel({kernel!r}).stats.cache_hits.values()))\n"
     )
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     hits = [
@@ -186,6 +186,6 @@ def test_psadbw_kernel_is_loaded_from_numba_cache_by_a_second_process(backend, t
     assert hits == ["0", "1"]
 
 
-def test_an_unknown_backend_name_gets_the_nearest_one():
+def test_an_unknown_kernel_name_gets_the_nearest_one():
     with pytest.raises(ValueError, match="did you mean 'avx512'"):
-        backends.resolve_backend("avx52")
+        kernels.resolve_kernel("avx52")

@@ -1,5 +1,5 @@
 """Rendering for real: the rotation sign, seamless cube faces, deterministic and resumable
-surveys, GL platforms that agree, landscape files and their checks, BoB round trips."""
+surveys, GL platforms that agree, survey files and their checks, BoB round trips."""
 
 import dataclasses
 import os
@@ -16,7 +16,7 @@ from simworlds import marker_room, textured_room
 
 import scenefam
 from sim.io.bob import export_bob, import_bob
-from sim.io.landscape_file import LandscapeError, open_landscape, write_landscape
+from sim.io.survey_file import SurveyFileError, open_survey_file, write_survey_file
 from sim.render.camera import PanoramaCamera
 from sim.render.live import LiveWorld
 from sim.render.survey import RenderWorkerError, render_trajectory, survey, trajectory_nodes
@@ -102,7 +102,7 @@ def test_survey_is_deterministic_across_processes(tmp_path):
         assert r.returncode == 0, r.stderr
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]
-    with open_landscape(tmp_path / "s0.h5") as land:
+    with open_survey_file(tmp_path / "s0.h5") as land:
         assert land.kind == "survey" and len(land) == 10 and land.panoramas.shape == (10, 48, 180)
         assert land.metadata["world_name"] == "lab_part" and land.metadata["gl"] == "osmesa"
         lat = land.lattice()
@@ -114,7 +114,7 @@ def test_osmesa_and_egl_render_the_same_pixels(tmp_path):
     panos = []
     for gl in ("osmesa", "egl"):
         out = survey(world, tmp_path / f"{gl}.h5", camera=SMALL, gl=gl, workers=1, progress=False)
-        with open_landscape(out) as land:
+        with open_survey_file(out) as land:
             panos.append(land.panoramas[()])
             assert land.metadata["gl"] == gl
     assert np.abs(panos[0].astype(int) - panos[1]).mean() < 0.5
@@ -163,7 +163,7 @@ def test_killed_survey_resumes_to_the_same_file(tmp_path):
     assert r.returncode == 0, r.stderr
     assert not partial.exists()
     # Same panoramas and table; the spec's name differs only by its source, so compare content.
-    with open_landscape(whole) as a, open_landscape(out) as b:
+    with open_survey_file(whole) as a, open_survey_file(out) as b:
         np.testing.assert_array_equal(a.panoramas[()], b.panoramas[()])
         for c in a.nodes:
             np.testing.assert_array_equal(a.nodes[c], b.nodes[c])
@@ -212,7 +212,7 @@ def test_a_killed_render_worker_costs_only_its_chunk(tmp_path):
         stop.set()
         killer.join()
     assert killed  # a worker died mid-survey, and the survey still completed
-    with open_landscape(whole) as a, open_landscape(out) as b:
+    with open_survey_file(whole) as a, open_survey_file(out) as b:
         np.testing.assert_array_equal(a.panoramas[()], b.panoramas[()])
 
 
@@ -305,9 +305,9 @@ def test_trajectory_frames_face_the_direction_of_travel(tmp_path):
         workers=1,
         progress=False,
     )
-    with open_landscape(out) as land:
+    with open_survey_file(out) as land:
         assert land.kind == "trajectory" and len(land) == 5
-        with pytest.raises(LandscapeError, match="has no lattice"):
+        with pytest.raises(SurveyFileError, match="has no lattice"):
             land.lattice()
     with pytest.raises(ValueError, match="zero-length segment"):
         trajectory_nodes([(0, 0), (0, 0)], camera_height=1.28)
@@ -315,7 +315,7 @@ def test_trajectory_frames_face_the_direction_of_travel(tmp_path):
 
 def test_bob_import_reads_only_its_own_images_and_names_bad_rows(tmp_path):
     out = survey(textured_room(1, 2), tmp_path / "s.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
-    with open_landscape(out) as land:
+    with open_survey_file(out) as land:
         folder = export_bob(land, tmp_path / "bob")
     entries = folder / "database_entries.csv"
     header, first, *rest = entries.read_text().splitlines()
@@ -328,20 +328,20 @@ def test_bob_import_reads_only_its_own_images_and_names_bad_rows(tmp_path):
         (",".join(["x"] + first.split(",")[1:]), "a position or heading is not a number"),
     ]:
         entries.write_text("\n".join([header, row, *rest]) + "\n")
-        with pytest.raises(LandscapeError, match=words):
+        with pytest.raises(SurveyFileError, match=words):
             import_bob(folder, tmp_path / "back.h5")
     entries.write_text(header + "\n")
-    with pytest.raises(LandscapeError, match="no rows below the header"):
+    with pytest.raises(SurveyFileError, match="no rows below the header"):
         import_bob(folder, tmp_path / "back.h5")
     assert not (tmp_path / "back.h5").exists()
 
 
 def test_bob_export_then_import_round_trips(tmp_path):
     out = survey(textured_room(2, 3), tmp_path / "s.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
-    with open_landscape(out) as land:
+    with open_survey_file(out) as land:
         folder = export_bob(land, tmp_path / "bob")
         back = import_bob(folder, tmp_path / "back.h5")
-        with open_landscape(back) as again:
+        with open_survey_file(back) as again:
             np.testing.assert_array_equal(land.panoramas[()], again.panoramas[()])
             for c in ("transect", "point", "x", "y", "z", "heading"):
                 np.testing.assert_allclose(again.nodes[c], land.nodes[c], atol=1e-9)
@@ -353,24 +353,24 @@ def test_bob_export_then_import_round_trips(tmp_path):
 def test_opening_checks_truncated_and_foreign_files(tmp_path):
     good = tmp_path / "good.h5"
     nodes = {c: np.zeros(2) for c in ("transect", "point", "x", "y", "z", "heading", "time", "direction")}
-    write_landscape(good, np.zeros((2, 4, 8), np.uint8), nodes, kind="trajectory", metadata={"world": {}})
-    with open_landscape(good) as land:
+    write_survey_file(good, np.zeros((2, 4, 8), np.uint8), nodes, kind="trajectory", metadata={"world": {}})
+    with open_survey_file(good) as land:
         assert len(land) == 2
     data = good.read_bytes()
     (tmp_path / "cut.h5").write_bytes(data[: len(data) // 2])
-    with pytest.raises(LandscapeError, match="not a readable HDF5 file"):
-        open_landscape(tmp_path / "cut.h5")
+    with pytest.raises(SurveyFileError, match="not a readable HDF5 file"):
+        open_survey_file(tmp_path / "cut.h5")
     import h5py
 
     with h5py.File(tmp_path / "foreign.h5", "w") as f:
         f["x"] = np.arange(3)
-    with pytest.raises(LandscapeError, match="not a scenefam landscape"):
-        open_landscape(tmp_path / "foreign.h5")
-    with pytest.raises(LandscapeError, match="no such file"):
-        open_landscape(tmp_path / "missing.h5")
+    with pytest.raises(SurveyFileError, match="not a scenefam survey file"):
+        open_survey_file(tmp_path / "foreign.h5")
+    with pytest.raises(SurveyFileError, match="no such file"):
+        open_survey_file(tmp_path / "missing.h5")
 
 
-def test_gl_choice_errors_name_the_valid_backends():
+def test_gl_choice_errors_name_the_valid_platforms():
     code = (
         "import sim.render.gl as g\n"
         "try:\n g.configure_gl('vulkan')\nexcept ValueError as e: print('A', e)\n"
@@ -385,12 +385,12 @@ def test_gl_choice_errors_name_the_valid_backends():
 def test_live_view_equals_the_surveyed_panorama(tmp_path):
     world = textured_room(1, 2)
     out = survey(world, tmp_path / "s.h5", camera=SMALL, gl="osmesa", workers=1, progress=False)
-    with open_landscape(out) as land, LiveWorld(world, camera=SMALL) as live:
+    with open_survey_file(out) as land, LiveWorld(world, camera=SMALL) as live:
         x, y = land.nodes["x"][1], land.nodes["y"][1]
         assert np.abs(live.panorama(x, y, 0.0).astype(int) - land.panoramas[1]).mean() < 0.5
 
 
-def test_pyrender_backend_marker_turn_and_shader_cache():
+def test_pyrender_renderer_marker_turn_and_shader_cache():
     pytest.importorskip("pyrender")
     from sim.render import make_renderer
 
@@ -425,17 +425,17 @@ def test_a_worker_that_cannot_start_fails_the_survey_cleanly(tmp_path):
 
 
 def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file(small_disk):
-    from sim.io.landscape_file import COLUMNS
+    from sim.io.survey_file import COLUMNS
 
     rng = np.random.default_rng(0)
     panoramas = rng.integers(0, 255, (40, 128, 512), dtype=np.uint8)  # ~2.6 MB even compressed: noise
     nodes = {c: np.zeros(40) for c in COLUMNS}
     # in a child process, so a crash inside libhdf5 would show as a signal, not take pytest down
     code = (
-        "import numpy as np, sys; from sim.io.landscape_file import write_landscape, COLUMNS\n"
+        "import numpy as np, sys; from sim.io.survey_file import write_survey_file, COLUMNS\n"
         "p = np.random.default_rng(0).integers(0, 255, (40, 128, 512), dtype=np.uint8)\n"
         "try:\n"
-        f"    write_landscape({str(small_disk / 'l.h5')!r}, p, {{c: np.zeros(40) for c in COLUMNS}}, kind='survey',"
+        f"    write_survey_file({str(small_disk / 'l.h5')!r}, p, {{c: np.zeros(40) for c in COLUMNS}}, kind='survey',"
         " metadata={})\n"
         "except OSError as exc:\n"
         "    print('OSError', exc.errno); sys.exit(3)\n"
@@ -444,9 +444,9 @@ def test_a_full_disk_during_the_final_write_is_an_error_and_leaves_no_stray_file
     assert done.returncode == 3 and "OSError 28" in done.stdout, (done.returncode, done.stdout, done.stderr)
     assert list(small_disk.iterdir()) == []  # neither the file nor its temporary
     with pytest.raises(OSError):
-        from sim.io.landscape_file import write_landscape
+        from sim.io.survey_file import write_survey_file
 
-        write_landscape(small_disk / "l.h5", panoramas, nodes, kind="survey", metadata={})
+        write_survey_file(small_disk / "l.h5", panoramas, nodes, kind="survey", metadata={})
     assert list(small_disk.iterdir()) == []
 
 
@@ -485,11 +485,11 @@ def test_a_full_disk_while_rendering_fails_in_one_line_and_resumes_cleanly(small
 
 
 def test_a_corrupt_landscape_is_found_by_verify_and_not_exported(tmp_path):
-    from sim.io.landscape_file import COLUMNS
+    from sim.io.survey_file import COLUMNS
 
     rng = np.random.default_rng(1)
     path = tmp_path / "l.h5"
-    write_landscape(
+    write_survey_file(
         path,
         rng.integers(0, 255, (30, 48, 180), dtype=np.uint8),
         {c: np.zeros(30) for c in COLUMNS},
@@ -500,19 +500,21 @@ def test_a_corrupt_landscape_is_found_by_verify_and_not_exported(tmp_path):
     middle = len(data) // 2
     data[middle : middle + 4096] = bytes(4096)  # a stretch of compressed panoramas zeroed
     path.write_bytes(bytes(data))
-    assert run_cli("landscape", "info", str(path)).returncode == 0  # the structure still reads
-    r = run_cli("landscape", "info", str(path), "--verify")
+    assert run_cli("survey-file", "info", str(path)).returncode == 0  # the structure still reads
+    r = run_cli("survey-file", "info", str(path), "--verify")
     assert r.returncode == 2 and "cannot be read (the file is corrupt" in r.stderr and "Traceback" not in r.stderr
-    r = run_cli("landscape", "export-bob", str(path), str(tmp_path / "bob"))
+    r = run_cli("survey-file", "export-bob", str(path), str(tmp_path / "bob"))
     assert r.returncode == 2 and not (tmp_path / "bob").exists()
 
 
 def test_a_forged_survey_without_its_lattice_is_an_error_not_a_keyerror(tmp_path):
-    from sim.io.landscape_file import COLUMNS
+    from sim.io.survey_file import COLUMNS
 
     path = tmp_path / "forged.h5"
-    write_landscape(path, np.zeros((4, 8, 16), np.uint8), {c: np.ones(4) for c in COLUMNS}, kind="survey", metadata={})
-    with open_landscape(path) as land, pytest.raises(LandscapeError, match="its lattice metadata None"):
+    write_survey_file(
+        path, np.zeros((4, 8, 16), np.uint8), {c: np.ones(4) for c in COLUMNS}, kind="survey", metadata={}
+    )
+    with open_survey_file(path) as land, pytest.raises(SurveyFileError, match="its lattice metadata None"):
         land.lattice()
     r = run_cli("track", str(path), "--route", "1,1;1,2", "--start", "1,1", "-o", str(tmp_path / "o"))
     assert r.returncode == 2 and "Traceback" not in r.stderr

@@ -169,7 +169,7 @@ def rendered(tmp_path_factory):
     pytest.importorskip("mujoco")
     from simworlds import textured_room
 
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
 
@@ -179,10 +179,10 @@ def rendered(tmp_path_factory):
         world, tmp_path_factory.mktemp("track") / "s.h5", camera=camera, gl="osmesa", workers=2, progress=False
     )
     config = scenefam.SensorConfig(resolution=20, levels=10, geometry="polar", polar_size=120)
-    from sim.agents.caches import landscape_views
+    from sim.agents.caches import survey_views
 
-    with open_landscape(path) as land:
-        return world, camera, config, land.lattice(), landscape_views(land, config)
+    with open_survey_file(path) as land:
+        return world, camera, config, land.lattice(), survey_views(land, config)
 
 
 @pytest.mark.render

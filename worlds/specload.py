@@ -1,6 +1,6 @@
 """A world from a spec: the whole spec checked (``world_from_dict``), spec files read and the specs
 they extend merged (``load_world_file``, ``explain_extends``), and a world rebuilt from a
-landscape file's record (``world_from_record``)."""
+survey file's record (``world_from_record``)."""
 
 from __future__ import annotations
 
@@ -348,7 +348,7 @@ def load_world_file(path: str | Path) -> World:
 
 
 def world_from_record(record: dict, *, source: str = "<record>") -> World:
-    """The World whose ``to_dict()`` is ``record`` (as a landscape file stores it), rebuilt
+    """The World whose ``to_dict()`` is ``record`` (as a survey file stores it), rebuilt
     field by field; its meshes carry no ``path`` (the record leaves it out), so a mesh world
     rebuilt this way can be drawn as a plan of its parts but not rendered."""
     import types

@@ -1,4 +1,4 @@
-"""What a landscape file's views and per-node tables cost once: computed block by block with
+"""What a survey file's views and per-node tables cost once: computed block by block with
 progress, and kept beside the file (``FILE.views/``) keyed by what made them, written whole or
 not at all."""
 
@@ -21,20 +21,20 @@ from sim.codedigest import code_digest
 from sim.io.files import create_exclusive
 
 
-def landscape_views(land, config: scenefam.SensorConfig, *, cache: bool = True, progress=None) -> np.ndarray:
-    """Sensor views of every panorama of an open landscape file, in file order. With ``cache``
+def survey_views(land, config: scenefam.SensorConfig, *, cache: bool = True, progress=None) -> np.ndarray:
+    """Sensor views of every panorama of an open survey file, in file order. With ``cache``
     they are kept beside the file (``FILE.views/KEY.npy``), keyed by what made the panoramas
     (the render job and versions, or the file's size and time for a file without a job), the
     sensor configuration and the preprocessing code, so they are recomputed when any of those
     changes, and only then. A folder that cannot be written just means no cache."""
-    return landscape_views_at(land, config, [config.resolution], cache=cache, progress=progress)[config.resolution]
+    return survey_views_at(land, config, [config.resolution], cache=cache, progress=progress)[config.resolution]
 
 
 BLOCK = 256  # panoramas or nodes computed at a time, between progress reports
 
 
-def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cache: bool = True, progress=None) -> dict:
-    """``landscape_views`` at each of ``resolutions`` (``config``'s other settings), as a dict
+def survey_views_at(land, config: scenefam.SensorConfig, resolutions, *, cache: bool = True, progress=None) -> dict:
+    """``survey_views`` at each of ``resolutions`` (``config``'s other settings), as a dict
     N -> views: those not cached are computed together, block by block, each panorama imaged
     and equalised once for all of them (``scenefam.views_at_resolutions``), and cached apart.
     ``progress(done, total, what)`` hears of each block."""
@@ -65,10 +65,10 @@ def landscape_views_at(land, config: scenefam.SensorConfig, resolutions, *, cach
 PAPERS_MODEL = TrackerConfig().model  # the tracker's default: the paper's perfect memory
 
 
-def landscape_table(
+def survey_table(
     land, views, learned, *, config: scenefam.SensorConfig, interval_deg: float, cache: bool = True, progress=None
 ):
-    """The per-node table of an open landscape's ``views`` (from ``landscape_views(land,
+    """The per-node table of an open survey file's ``views`` (from ``survey_views(land,
     config)``) against a learned model. A model whose table is its map (``Learned.table_digest``: perfect
     memory's quiver map) is searched whole, with ``cache`` kept beside the views, keyed also by
     that digest, the interval and the rotation-search code, so a second run on the same route

@@ -13,7 +13,7 @@ import scenefam
 from scenefam.config import TrackerConfig
 from scenefam.models import Learned
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, training_memory
-from sim.agents.caches import PAPERS_MODEL, landscape_table, landscape_views, search_in_blocks
+from sim.agents.caches import PAPERS_MODEL, search_in_blocks, survey_table, survey_views
 
 MATCH_BLOCK = 32  # nodes a model's map searches between reports: a slow model's seconds, not minutes
 
@@ -81,7 +81,7 @@ def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None
             "(rotation_mode='paper'); the camera turning is for live runs (scenefam run), and for the lattice "
             "through scenefam.models.base.TurnedTable"
         )
-    views = landscape_views(land, config, progress=progress)
+    views = survey_views(land, config, progress=progress)
     lattice = land.lattice()
     memory = training_memory(
         views if memory_views is None else memory_views,
@@ -91,7 +91,7 @@ def track_setup(land, route: Route, tracker: TrackerConfig, *, memory_views=None
         learning_walk=tracker.learning_walk,
     )
     learned = tracker.model.learn(memory, geometry=config.geometry)
-    table = landscape_table(land, views, learned, config=config, interval_deg=tracker.interval_deg, progress=progress)
+    table = survey_table(land, views, learned, config=config, interval_deg=tracker.interval_deg, progress=progress)
     setup = TrackSetup(lattice, route, views, memory, learned, table, 0.0, tracker.interval_deg)
     familiarity = setup.match.familiarity if tracker.threshold_reference == "map_mean" else None
     threshold = familiarity_threshold(

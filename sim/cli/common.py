@@ -3,6 +3,8 @@ familiarity model's options and the tracker's settings."""
 
 from __future__ import annotations
 
+import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -198,3 +200,14 @@ def _parse_nodes(text: str, what: str):
     if any(len(n) != 2 for n in nodes):
         raise ValueError(f"{what} {text!r} must be 'transect,point' pairs")
     return nodes
+
+
+def _deprecated_alias(parser, old: str, new: str, dest: str) -> None:
+    """``old`` kept one release as a hidden spelling of ``new``, saying so when it is used."""
+
+    class Deprecated(argparse.Action):
+        def __call__(self, parser, namespace, values, option_string=None):
+            print(f"scenefam: {old} is deprecated; use {new}", file=sys.stderr)
+            setattr(namespace, self.dest, values)
+
+    parser.add_argument(old, dest=dest, action=Deprecated, help=argparse.SUPPRESS)

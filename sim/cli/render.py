@@ -1,7 +1,9 @@
-"""Commands that render and read landscape files: ``survey``, ``trajectory``, ``landscape``."""
+"""Commands that render and read survey files: ``survey``, ``trajectory``, ``survey-file`` (and
+``landscape``, its old name, kept one release with a deprecation message)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -94,12 +96,17 @@ def _cmd_trajectory(args) -> int:
 
 
 def _cmd_landscape(args) -> int:
+    print("scenefam: 'scenefam landscape' is deprecated; use 'scenefam survey-file'", file=sys.stderr)
+    return _cmd_survey_file(args)
+
+
+def _cmd_survey_file(args) -> int:
     from sim.io.bob import export_bob, import_bob
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
 
     if args.action == "import-bob":
         if args.target is None:
-            raise ValueError("import-bob needs a target landscape file")
+            raise ValueError("import-bob needs a target survey file")
         source, target = Path(args.source), Path(args.target)
         if source.is_dir() and target.exists() and target.resolve().is_relative_to(source.resolve()):
             raise ValueError(
@@ -108,15 +115,15 @@ def _cmd_landscape(args) -> int:
             )
         print(f"wrote {import_bob(args.source, args.target)}")
         return 0
-    source = [("landscape", args.source)]
+    source = [("survey file", args.source)]
     guard_output("target", args.target, folder=args.action == "export-bob", inputs=source)
     png = Path(args.png) if args.png else (Path(args.json).with_suffix(".png") if args.json else None)
     guard_output("--json", args.json, folder=False, inputs=source, derived=[] if args.png else [png])
     guard_output("--png", args.png, folder=False, inputs=source)
-    with open_landscape(args.source) as land:
+    with open_survey_file(args.source) as land:
         if args.action == "stats":
             import scenefam
-            from sim.stats import format_stats, landscape_stats, write_stats
+            from sim.stats import format_stats, survey_stats, write_stats
 
             config = scenefam.SensorConfig(
                 resolution=args.resolution,
@@ -127,7 +134,7 @@ def _cmd_landscape(args) -> int:
             )
             if args.sample < 1:
                 raise ValueError(f"--sample {args.sample} must be at least 1 panorama")
-            stats = landscape_stats(land, config=config, sample=args.sample)
+            stats = survey_stats(land, config=config, sample=args.sample)
             print("\n".join(format_stats(stats)))
             write_stats(stats, json_path=Path(args.json) if args.json else None, png_path=png)
             for path in (args.json, png):
@@ -156,7 +163,7 @@ def add_parsers(sub) -> None:
 
     def render_options(p):
         p.add_argument("world", help="a built-in world name or a .toml spec file")
-        p.add_argument("-o", "--output", required=True, help="landscape file to write (HDF5)")
+        p.add_argument("-o", "--output", required=True, help="survey file to write (HDF5)")
         p.add_argument(
             "--workers",
             type=int,
@@ -205,21 +212,26 @@ def add_parsers(sub) -> None:
     traj.add_argument("--condition", help="render the world under this condition of its spec (lamps, daylight)")
     traj.set_defaults(func=_cmd_trajectory)
 
-    land = sub.add_parser(
-        "landscape", help="inspect a landscape file, its image statistics; export or import BoB image databases"
-    )
-    land.add_argument("action", choices=("info", "stats", "export-bob", "import-bob"))
-    land.add_argument("source", help="landscape file (info, stats, export-bob) or BoB folder (import-bob)")
-    land.add_argument("--verify", action="store_true", help="info: read every panorama, to find a corrupt file")
-    land.add_argument("target", nargs="?", help="BoB folder (export-bob) or landscape file (import-bob)")
-    land.add_argument("--json", help="stats: write the statistics here (and the spectra PNG beside it)")
-    land.add_argument("--png", help="stats: the spectra PNG (default: beside --json)")
-    land.add_argument("--sample", type=int, default=200, help="stats: panoramas to use, spread through the file")
-    land.add_argument("--resolution", type=int, default=80, help="stats: sensor N for the view statistics")
-    land.add_argument("--levels", type=int, default=10, help="stats: gray levels of the views")
-    land.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar", help="stats: view geometry")
-    land.add_argument(
-        "--lens", choices=tuple(LENSES), default="bloggie", help="stats: the sensor's lens (scenefam.LENSES)"
-    )
-    land.add_argument("--histeq", choices=("matlab", "masked"), default="matlab", help="stats: equalisation")
-    land.set_defaults(func=_cmd_landscape)
+    def survey_file_options(land):
+        land.add_argument("action", choices=("info", "stats", "export-bob", "import-bob"))
+        land.add_argument("source", help="survey file (info, stats, export-bob) or BoB folder (import-bob)")
+        land.add_argument("--verify", action="store_true", help="info: read every panorama, to find a corrupt file")
+        land.add_argument("target", nargs="?", help="BoB folder (export-bob) or survey file (import-bob)")
+        land.add_argument("--json", help="stats: write the statistics here (and the spectra PNG beside it)")
+        land.add_argument("--png", help="stats: the spectra PNG (default: beside --json)")
+        land.add_argument("--sample", type=int, default=200, help="stats: panoramas to use, spread through the file")
+        land.add_argument("--resolution", type=int, default=80, help="stats: sensor N for the view statistics")
+        land.add_argument("--levels", type=int, default=10, help="stats: gray levels of the views")
+        land.add_argument("--geometry", choices=("polar", "cylindrical"), default="polar", help="stats: view geometry")
+        land.add_argument(
+            "--lens", choices=tuple(LENSES), default="bloggie", help="stats: the sensor's lens (scenefam.LENSES)"
+        )
+        land.add_argument("--histeq", choices=("matlab", "masked"), default="matlab", help="stats: equalisation")
+
+    help_text = "inspect a survey file, its image statistics; export or import BoB image databases"
+    survey_file = sub.add_parser("survey-file", help=help_text)
+    survey_file_options(survey_file)
+    survey_file.set_defaults(func=_cmd_survey_file)
+    old = sub.add_parser("landscape", help="deprecated: the old name of survey-file")
+    survey_file_options(old)
+    old.set_defaults(func=_cmd_landscape)

@@ -140,15 +140,15 @@ def _first_leg(route):
 
 
 def _cmd_gui(args) -> int:
-    from sim.gui import find_landscapes, serve
+    from sim.gui import find_survey_files, serve
 
     if not 1 <= args.port <= 65535:
         raise ValueError(f"--port {args.port} must be from 1 to 65535")
-    from sim.io.landscape_file import open_landscape, survey_heights
+    from sim.io.survey_file import open_survey_file, survey_heights
 
-    paths = args.landscapes or find_landscapes()
+    paths = args.landscapes or find_survey_files()
     for path in args.landscapes or ():  # each is opened and checked before the page offers it
-        with open_landscape(path, height=(survey_heights(path) or (None,))[0]) as land:
+        with open_survey_file(path, height=(survey_heights(path) or (None,))[0]) as land:
             if land.kind != "survey":
                 raise ValueError(f"{path} is a {land.kind} file; the GUI maps a survey (scenefam survey writes one)")
             land.lattice()
@@ -243,8 +243,7 @@ def add_parsers(sub) -> None:
     gui.add_argument(
         "landscapes",
         nargs="*",
-        help="survey landscape files to offer (default: those found under "
-        "runs/, e.g. runs/reproduce/cache/lab_corridor.h5)",
+        help="survey files to offer (default: those found under runs/, e.g. runs/reproduce/cache/lab_corridor.h5)",
     )
     gui.add_argument("--port", type=int, default=5006, help="port to serve on")
     gui.add_argument(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sim.cli.common import _deprecated_alias
 from sim.outputs import guard_output
 from sim.render.gl import GL_PLATFORMS
 
@@ -14,13 +15,15 @@ def _cmd_experiment(args) -> int:
 
     spec = experiment(args.name)
     # a study that renders its own scenes reads no survey
-    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)] if spec.regions != () else [])
+    guard_output(
+        "-o", args.output, folder=True, inputs=[("--survey-file", args.survey_file)] if spec.regions != () else []
+    )
     extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
     if spec.renders:
         from sim.render import RenderOptions
 
         extra["render"] = RenderOptions(gl=args.gl, workers=args.workers)
-    record = run_experiment(args.name, args.landscape, args.output, quick=args.quick, **extra)
+    record = run_experiment(args.name, args.survey_file, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
     print(f"wrote {args.output}/ (results.json, results.csv, maps) in {record['seconds']} s")
     return 0
@@ -29,14 +32,14 @@ def _cmd_experiment(args) -> int:
 def _cmd_reproduce(args) -> int:
     from sim.reproduce import reproduce
 
-    guard_output("-o", args.output, folder=True, inputs=[("landscape", args.landscape)])
+    guard_output("-o", args.output, folder=True, inputs=[("--survey-file", args.survey_file)])
     only = [name.strip() for name in args.only.split(",") if name.strip()] if args.only else None
     from sim.render import RenderOptions
 
     reproduce(
         args.output,
         quick=args.quick,
-        landscape=args.landscape,
+        survey_file=args.survey_file,
         render=RenderOptions(gl=args.gl, workers=args.workers),
         only=only,
         jobs=args.jobs,
@@ -81,10 +84,11 @@ def add_parsers(sub) -> None:
     exp.add_argument("name", choices=tuple(experiments()))
     exp.add_argument("-o", "--output", required=True, help="output folder")
     exp.add_argument(
-        "--landscape",
+        "--survey-file",
         default="runs/lab_corridor.h5",
         help="lab_corridor survey file (scenefam survey lab_corridor -o FILE)",
     )
+    _deprecated_alias(exp, "--landscape", "--survey-file", "survey_file")
     exp.add_argument("--quick", action="store_true", help="reduced scale: fewer resolutions, starts and frames")
     exp.add_argument("--cache-dir", default="runs/cache", help="where rendered trajectories and surveys are kept")
     exp.add_argument(
@@ -93,10 +97,11 @@ def add_parsers(sub) -> None:
     exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     exp.set_defaults(func=_cmd_experiment)
 
-    rep = sub.add_parser("reproduce", help="every landscape and experiment of the paper, and report.html/report.md")
+    rep = sub.add_parser("reproduce", help="every survey and experiment of the paper, and report.html/report.md")
     rep.add_argument("-o", "--output", required=True, help="output folder (its cache/ is reused on the next run)")
     rep.add_argument("--quick", action="store_true", help="reduced scale: a first look in a few minutes")
-    rep.add_argument("--landscape", help="use this lab_corridor survey instead of rendering one")
+    rep.add_argument("--survey-file", help="use this lab_corridor survey file instead of rendering one")
+    _deprecated_alias(rep, "--landscape", "--survey-file", "survey_file")
     rep.add_argument(
         "--only", help=f"comma-separated experiments to run and report (default: all of {', '.join(experiments())})"
     )
@@ -111,7 +116,7 @@ def add_parsers(sub) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     swp.add_argument("sweep", help="a built-in sweep name (clutter-study) or a sweep .toml spec file")
-    swp.add_argument("-o", "--output", required=True, help="folder for landscapes, cells and the results table")
+    swp.add_argument("-o", "--output", required=True, help="folder for survey files, cells and the results table")
     swp.add_argument(
         "--scheduler",
         default=None,

@@ -1,4 +1,4 @@
-"""The ``track`` command: the agent on a survey landscape, from one or more starts."""
+"""The ``track`` command: the agent on a survey file, from one or more starts."""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from scenefam.budget import check_bytes
 from sim.cli.common import (
     _model_args,
     _parse_nodes,
@@ -18,7 +17,6 @@ from sim.outputs import guard_output
 
 MAX_STARTS_BYTES = 10_000_000  # a file of start nodes: a million lines is a mistake, not a study
 MAX_STARTS = 20_000  # starts of one track: every node of a survey several times the lab's
-BYTES_PER_CONSIDERED = 400  # a kept considered view with its share of its step (817 measured with one view a step)
 
 
 def _read_starts(path: str) -> list[tuple[int, int]]:
@@ -39,59 +37,9 @@ def _read_starts(path: str) -> list[tuple[int, int]]:
     return _parse_nodes(";".join(entries), f"--starts {path}")
 
 
-def _regions_text(land) -> str:
-    survey = land.metadata.get("world", {}).get("survey") or {}
-    return "; ".join(
-        f"{r['name']}: transects {r['transects'][0]}-{r['transects'][1]}, points {r['points'][0]}-{r['points'][1]}"
-        for r in survey.get("regions", [])
-    )
-
-
-def _track_live(world_name, metadata, landscape, lattice, learned, route, config, interval, start_nodes, agent):
-    """The same runs with every considered view rendered live in the surveyed world, one
-    lattice step at a time; positions come back as node indices, as the table's runs do."""
-    import worlds
-    from scenefam.tracking import track
-    from sim.agents.sources import LiveSource
-    from sim.render.camera import PanoramaCamera
-    from sim.render.live import LiveWorld
-
-    world = worlds.load_world(world_name)
-    if world.spec_hash() != metadata.get("world_hash"):
-        raise ValueError(
-            f"--live {world_name}: spec hash {world.spec_hash()[:12]} is not the one {landscape} was "
-            f"surveyed in ({str(metadata.get('world_hash'))[:12]}); give that world"
-        )
-    camera = PanoramaCamera(**{k: tuple(v) if isinstance(v, list) else v for k, v in metadata["camera"].items()})
-    index = {(round(x, 6), round(y, 6)): k for k, (x, y) in enumerate(lattice.xy)}
-
-    def on(p):
-        return index[(round(p[0], 6), round(p[1], 6))]
-
-    results = []
-    with LiveWorld(world, camera=camera) as live:
-        source = LiveSource(
-            live, learned, lattice.xy[route.nodes], config=config, interval_deg=interval, lattice=lattice
-        )
-        for node in start_nodes:
-            result = track(source, start=tuple(lattice.xy[node]), **agent)
-            result.positions = [on(p) for p in result.positions]
-            for step in result.steps:
-                step.position = on(step.position)
-                for c in step.considered:
-                    c.position = on(c.position)
-            results.append(result)
-    return results
-
-
 def _cmd_track(args) -> int:
     import scenefam
-    from scenefam.tracking import route_from_waypoints, track
-    from sim.agents.caches import landscape_views
-    from sim.agents.setup import run_record, same_lattice, track_setup
-    from sim.io.files import write_csv, write_json
-    from sim.io.landscape_file import open_landscape
-    from sim.plots.maps import run_xy, save_maps
+    from sim.agents.track_job import TrackJob, run_track, write_track
 
     waypoints = _parse_nodes(args.route, "--route")
     starts = [s for text in args.start or () for s in _parse_nodes(text, "--start")]
@@ -105,138 +53,34 @@ def _cmd_track(args) -> int:
         raise ValueError(f"--resolution {args.resolution} must be from 2 to {polar} (the polar image's side)")
     if args.video_max_frames < 1:
         raise ValueError(f"--video-max-frames {args.video_max_frames} must be at least 1")
-    inputs = (("landscape", args.landscape), ("--memory landscape", args.memory), ("--starts file", args.starts))
+    inputs = (("survey file", args.survey_file), ("--memory", args.memory), ("--starts file", args.starts))
     guard_output("--video", args.video, folder=False, inputs=inputs)
     guard_output("-o", args.output, folder=True, inputs=inputs, writes=("track.json", "runs.csv", "track_map.png"))
-    config = scenefam.SensorConfig(
+    sensor = scenefam.SensorConfig(
         resolution=args.resolution,
         levels=args.levels,
         geometry=args.geometry,
         filter=args.filter,
         filter_sigma=args.filter_sigma,
     )
-    tracker = _tracker(args, config)
-    with open_landscape(args.landscape, height=args.camera_height) as land:
-        lattice = land.lattice()
-        metadata = land.metadata
-        try:
-            route = route_from_waypoints(lattice, waypoints)
-        except ValueError as exc:
-            regions = _regions_text(land)
-            raise ValueError(f"--route: {exc}" + (f". {args.landscape} covers {regions}" if regions else "")) from None
-        start_nodes = [lattice.index(*start) for start in starts]
-        check_bytes(  # every run is kept, step by step with its considered views, for track.json and the maps
-            float(len(starts)) * tracker.max_steps * tracker.views * BYTES_PER_CONSIDERED,
-            what=f"{len(starts):,} starts of up to {tracker.max_steps} steps of {tracker.views} considered views",
-            hint="fewer starts (--starts) or a smaller --max-steps",
-        )
-        trained_views = None
-        if args.memory or args.train_height is not None:
-            with open_landscape(args.memory or args.landscape, height=args.train_height) as trained:
-                same_lattice(lattice, trained.lattice(), args.landscape, args.memory or args.landscape)
-                trained_views = landscape_views(trained, config)
-        setup = track_setup(land, route, tracker, memory_views=trained_views)
-    views, memory, threshold, source = setup.views, setup.memory, setup.threshold, setup.source
-    heading = float(route.bearings_deg[0]) if args.heading is None else args.heading
-    agent = {"heading_deg": heading, "threshold": threshold, **tracker.agent()}
-    if args.live:
-        results = _track_live(
-            args.live,
-            metadata,
-            args.landscape,
-            lattice,
-            setup.learned,
-            route,
-            config,
-            args.interval,
-            start_nodes,
-            agent,
-        )
-    else:
-        from tqdm import tqdm
-
-        runs_bar = tqdm(start_nodes, desc="tracking", unit="start", delay=1.0)
-        results = [track(source, start=node, **agent) for node in runs_bar]
-    out = Path(args.output)
-
-    runs = [run_record(lattice, start, result) for start, result in zip(starts, results)]
-    record = {
-        **(runs[0] if len(runs) == 1 else {}),
-        "threshold_sad": threshold,
-        "sensor": config.to_dict(),
-        "interval_deg": args.interval,
-        "divisor": args.threshold,
-        "threshold_reference": args.threshold_reference,
-        "heading_policy": args.heading_policy,
-        "edge_policy": args.edge_policy,
-        "views": args.views,
-        "tracker": tracker.to_dict(),
-        "memory_views": len(memory),
-        "memory_bytes": setup.learned.nbytes,
-        "route": waypoints,
-        "landscape": str(args.landscape),
-        "memory": str(args.memory or args.landscape),
-        "camera_height_m": land.height,
-        "train_height_m": trained.height if trained_views is not None else land.height,
-        "runs": runs,
-    }
-    write_json(out / "track.json", record)
-    write_csv(
-        out / "runs.csv",
-        ["start_transect", "start_point", "success", "T", "D_m", "steps", "end_distance_m", "failure_mode"],
-        [
-            (
-                *r["start"],
-                int(r["success"]),
-                r["T"],
-                round(r["D"], 3),
-                r["steps"],
-                round(r["end_distance_m"], 3),
-                r["failure_mode"] or "",
-            )
-            for r in runs
-        ],
+    job = TrackJob(
+        survey_file=Path(args.survey_file),
+        route=tuple(waypoints),
+        starts=tuple(starts),
+        tracker=_tracker(args, sensor),
+        heading_deg=args.heading,
+        memory_file=Path(args.memory) if args.memory else None,
+        camera_height=args.camera_height,
+        train_height=args.train_height,
+        live_world=args.live,
     )
-    drawn = [(*run_xy(lattice, result), result.success) for result in results]
-    done = sum(r.success for r in results)
-    title = (
-        f"{'success' if results[0].success else results[0].failure_mode}: T = {results[0].T}, D = {results[0].D:.2f} m"
-        if len(results) == 1
-        else f"{done} of {len(results)} starts reach the end"
-    )
-    save_maps(
-        out / "track_map.png",
-        [
-            {
-                "lattice": lattice,
-                "table": setup.match,
-                "route_xy": lattice.xy[route.nodes],
-                "runs": drawn,
-                "title": title,
-            }
-        ],
-        ncols=1,
-        size=7,
-    )
-    if args.video:
-        from sim.plots.video import write_run_video
-
-        frames = write_run_video(
-            args.video,
-            lattice=lattice,
-            views=views,
-            memory=memory,
-            route_xy=lattice.xy[route.nodes],
-            table=setup.match,
-            result=results[0],
-            geometry=config.geometry,
-            threshold=threshold,
-            max_frames=args.video_max_frames,
-        )
+    outcome = run_track(job)
+    frames = write_track(outcome, args.output, video=args.video, video_max_frames=args.video_max_frames)
+    if frames is not None:
         print(f"wrote {args.video} ({frames} frames, the first start's run)")
-    for start, result in zip(starts, results):
+    for start, result in zip(starts, outcome.results):
         print(json.dumps({"start": list(start), **result.summary()}))
-    print(f"wrote {out}/track.json, runs.csv and track_map.png")
+    print(f"wrote {args.output}/track.json, runs.csv and track_map.png")
     return 0
 
 
@@ -247,10 +91,10 @@ def add_parsers(sub) -> None:
 
     trk = sub.add_parser(
         "track",
-        help="run the tracking agent on a survey landscape from one or more starts",
+        help="run the tracking agent on a survey file from one or more starts",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    trk.add_argument("landscape", help="survey landscape file (the views the agent sees)")
+    trk.add_argument("survey_file", metavar="SURVEY_FILE", help="survey file (the views the agent sees)")
     trk.add_argument("--route", required=True, help="training route: waypoints 'transect,point;transect,point;...'")
     trk.add_argument(
         "--start",
@@ -262,7 +106,7 @@ def add_parsers(sub) -> None:
     trk.add_argument(
         "--memory",
         metavar="OTHER.h5",
-        help="train on this landscape's route views instead (same lattice, node for node): the "
+        help="train on this survey file's route views instead (same lattice, node for node): the "
         "paper's 'months later', or a rearranged room",
     )
     trk.add_argument(
@@ -292,12 +136,12 @@ def add_parsers(sub) -> None:
         "--train-height",
         type=float,
         default=None,
-        help="train on the route views of this level instead (of --memory's file, or the landscape's own)",
+        help="train on the route views of this level instead (of --memory's file, or the survey file's own)",
     )
     trk.add_argument(
         "--live",
         metavar="WORLD",
-        help="render every considered view live in WORLD (the world the landscape was surveyed in, "
+        help="render every considered view live in WORLD (the world the survey file was surveyed in, "
         "checked by its spec hash) instead of reading the per-node table; same runs, slower",
     )
     trk.add_argument(

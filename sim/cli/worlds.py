@@ -1,8 +1,10 @@
-"""Commands about worlds and the machine: ``demo``, ``worlds``, ``world``, ``backends``."""
+"""Commands about worlds and the machine: ``demo``, ``worlds``, ``world``, ``kernels`` (and ``backends``,
+its old name, kept one release)."""
 
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -31,15 +33,20 @@ def _cmd_demo(args) -> int:
     return 0
 
 
-def _cmd_backends(args) -> int:
+def _cmd_kernels(args) -> int:
     import scenefam
-    from scenefam.backends import BACKENDS, available_backends
+    from scenefam.kernels import KERNELS, available_kernels
 
-    usable = available_backends()
-    for name in BACKENDS:
+    usable = available_kernels()
+    for name in KERNELS:
         print(f"{name:8s} {'available' if name in usable else 'unavailable'}")
-    print(f"auto -> {scenefam.resolve_backend('auto')}")
+    print(f"auto -> {scenefam.resolve_kernel('auto')}")
     return 0
+
+
+def _cmd_backends(args) -> int:
+    print("scenefam: 'scenefam backends' is deprecated; use 'scenefam kernels'", file=sys.stderr)
+    return _cmd_kernels(args)
 
 
 def _cmd_worlds(args) -> int:
@@ -132,5 +139,7 @@ def add_parsers(sub) -> None:
     )
     world.set_defaults(func=_cmd_world)
 
-    backends = sub.add_parser("backends", help="list the SAD kernel backends and the automatic choice")
-    backends.set_defaults(func=_cmd_backends)
+    kernels = sub.add_parser("kernels", help="list the SAD kernels this machine runs and the automatic choice")
+    kernels.set_defaults(func=_cmd_kernels)
+    old = sub.add_parser("backends", help="deprecated: the old name of kernels")
+    old.set_defaults(func=_cmd_backends)

@@ -33,9 +33,9 @@ class SurveyViews:
         """The nodes of a survey file in the named ``regions`` of its world's survey (all by
         default; none for ``()``). A file whose world names no regions (an imported camera
         database) is one region: all its nodes."""
-        from sim.io.landscape_file import open_landscape
+        from sim.io.survey_file import open_survey_file
 
-        with open_landscape(path) as land:
+        with open_survey_file(path) as land:
             lat = land.lattice()
             world = land.metadata.get("world", {})
             known = {

@@ -96,14 +96,14 @@ def change_sizes(sweep, folder: Path) -> tuple[dict[str, float], dict[str, float
     between its raw panoramas and the base survey's at the nodes of the sweep's routes; and its
     camera height less the base's (metres)."""
     from scenefam.tracking import route_from_waypoints
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
     from sim.sweep.engine import landscape_cells
 
     sizes, offsets = {}, {}
     for cell in landscape_cells(sweep):
         with (
-            open_landscape(folder / "landscapes" / cell["memory"]["file"]) as base,
-            open_landscape(folder / "landscapes" / cell["file"]) as changed,
+            open_survey_file(folder / "landscapes" / cell["memory"]["file"]) as base,
+            open_survey_file(folder / "landscapes" / cell["file"]) as changed,
         ):
             lattice = base.lattice()
             nodes = np.unique(

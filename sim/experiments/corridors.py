@@ -46,13 +46,13 @@ def render_path(world, out_file, *, frames: int, both_directions: bool, render: 
 
 
 def file_views(path, config: scenefam.SensorConfig) -> np.ndarray:
-    """Sensor views of every panorama of a landscape file (``sim.agents.caches.landscape_views``,
+    """Sensor views of every panorama of a survey file (``sim.agents.caches.survey_views``,
     which reads the panoramas block by block; not cached beside the file)."""
-    from sim.agents.caches import landscape_views
-    from sim.io.landscape_file import open_landscape
+    from sim.agents.caches import survey_views
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(path) as land:
-        return landscape_views(land, config, cache=False)
+    with open_survey_file(path) as land:
+        return survey_views(land, config, cache=False)
 
 
 def corridor_curves(names, cache: Path, *, frames, render: RenderOptions, clutter=None, seed=None):

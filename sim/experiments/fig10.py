@@ -22,7 +22,7 @@ PATH = [(6.06, 1.64), (6.06, 5.45), (1.45, 5.45), (1.45, 1.6), (2.25, 1.3)]
 def cart_path(world, target: Path, *, frames: int, corner_radius: float, options: dict):
     """The pushed cart's ``frames`` frames along ``PATH`` in ``world``, rendered into ``target``
     (reused when up to date): (panoramas, (n, 2) positions, headings)."""
-    from sim.io.landscape_file import open_landscape
+    from sim.io.survey_file import open_survey_file
     from sim.render.survey import path_length, render_trajectory
 
     render_trajectory(
@@ -35,7 +35,7 @@ def cart_path(world, target: Path, *, frames: int, corner_radius: float, options
         **options,
         progress=False,
     )
-    with open_landscape(target) as traj:
+    with open_survey_file(target) as traj:
         return (
             traj.panoramas[()],
             np.column_stack([traj.nodes["x"], traj.nodes["y"]]),

@@ -148,7 +148,7 @@ def experiment(name: str) -> Experiment:
     return known[name]
 
 
-def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, surveys=None, **kwargs) -> dict:
+def run_experiment(name: str, survey_file, out_dir, *, quick: bool = False, surveys=None, **kwargs) -> dict:
     """Run one experiment on a survey file; write its results into ``out_dir``. ``surveys``
     (a ``SurveyCache``) shares the survey's panoramas and views with other experiments."""
     from sim.experiments.base import SurveyViews
@@ -160,7 +160,7 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, survey
     start = time.perf_counter()
     try:
         load = SurveyViews.load if surveys is None else surveys.load
-        survey = None if spec.regions == () else load(landscape, regions=spec.regions)  # () reads no survey
+        survey = None if spec.regions == () else load(survey_file, regions=spec.regions)  # () reads no survey
         options = {**(spec.quick if quick else {}), **kwargs}
         result = spec.run(survey, out, **options)
     except BaseException:
@@ -172,7 +172,7 @@ def run_experiment(name: str, landscape, out_dir, *, quick: bool = False, survey
     record.update(
         {
             "experiment": name,
-            "landscape": str(landscape),
+            "landscape": str(survey_file),
             "quick": quick,
             "seconds": round(seconds, 2),
             "options": {

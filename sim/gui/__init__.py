@@ -22,14 +22,14 @@ from sim.gui.widgets import (  # noqa: F401  (the page's constants, for the test
 )
 
 
-def find_landscapes(root: Path = Path("runs")) -> list[Path]:
-    """Survey landscapes found under ``root`` (the reproduce caches first)."""
+def find_survey_files(root: Path = Path("runs")) -> list[Path]:
+    """Survey files found under ``root`` (the reproduce caches first)."""
     found = sorted(root.glob("*/cache/lab_corridor.h5")) + sorted(root.glob("*.h5"))
     return list(dict.fromkeys(found))
 
 
 def serve(paths, *, port: int = 5006, address: str = "127.0.0.1", show: bool = False, threaded: bool = False):
-    """Serve the page for ``paths`` (landscape files) on ``address:port``; returns Panel's server
+    """Serve the page for ``paths`` (survey files) on ``address:port``; returns Panel's server
     (a thread with ``stop()`` when ``threaded``)."""
     pn = _need_panel()
     names = landscape_names(paths)

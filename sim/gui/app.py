@@ -129,7 +129,7 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
         except GuiError:
             return
         self._background(
-            "the landscape's views", lambda progress: self.session.views(settings, progress=progress), None, quiet=True
+            "the survey's views", lambda progress: self.session.views(settings, progress=progress), None, quiet=True
         )
 
     def _tap(self, event) -> None:

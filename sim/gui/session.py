@@ -136,16 +136,16 @@ class GuiSession:
     def open(self, name: str, *, height: float | None = None) -> None:
         """Open one of the landscapes given (by file name; anything else, a path included, is
         refused) at one of its camera heights (None: the lowest)."""
-        from sim.io.landscape_file import LandscapeError, open_landscape, survey_heights
+        from sim.io.survey_file import SurveyFileError, open_survey_file, survey_heights
 
         if name not in self.landscapes:
             raise GuiError(f"unknown landscape {name!r}: this page serves only {', '.join(sorted(self.landscapes))}")
         try:
             heights = survey_heights(self.landscapes[name])
             level = heights[0] if height is None and heights else height
-            with open_landscape(self.landscapes[name], height=level) as land:
+            with open_survey_file(self.landscapes[name], height=level) as land:
                 lattice = land.lattice()
-        except LandscapeError as exc:
+        except SurveyFileError as exc:
             raise GuiError(str(exc)) from None
         self.name, self.lattice, self.height, self.heights = name, lattice, level, heights
         self.waypoints, self.start = [], None
@@ -200,13 +200,13 @@ class GuiSession:
     def world(self):
         """The world the open landscape was surveyed in (its file's record), for the plan; None
         for a file that does not hold one (an imported camera database)."""
-        from sim.io.landscape_file import open_landscape
+        from sim.io.survey_file import open_survey_file
         from worlds.spec import WorldSpecError
         from worlds.specload import world_from_record
 
         if self.name is None:
             return None
-        with open_landscape(self.landscapes[self.name], height=self.height) as land:
+        with open_survey_file(self.landscapes[self.name], height=self.height) as land:
             record = land.metadata.get("world")
         if not isinstance(record, dict) or "spaces" not in record:
             return None
@@ -216,26 +216,26 @@ class GuiSession:
             return None
 
     def views(self, settings: GuiSettings, *, progress=None) -> np.ndarray:
-        from sim.agents.caches import landscape_views
-        from sim.io.landscape_file import open_landscape
+        from sim.agents.caches import survey_views
+        from sim.io.survey_file import open_survey_file
 
         key = (self.name, self.height, settings.sensor())
         if key not in self._views:
-            with open_landscape(self.landscapes[self.name], height=self.height) as land:
-                self._views[key] = landscape_views(land, settings.sensor(), progress=progress)
+            with open_survey_file(self.landscapes[self.name], height=self.height) as land:
+                self._views[key] = survey_views(land, settings.sensor(), progress=progress)
         return self._views[key]
 
     def setup(self, settings: GuiSettings, *, progress=None):
         """The shared setup of a run (``sim.agents.setup.track_setup``, as ``scenefam track`` makes it)."""
         from sim.agents.setup import track_setup
-        from sim.io.landscape_file import open_landscape
+        from sim.io.survey_file import open_survey_file
 
         tracker = settings.checked().tracker()
         route = self.route()
         # the agent's own options do not change the setup
         key = (self.name, self.height, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
         if key not in self._setups:
-            with open_landscape(self.landscapes[self.name], height=self.height) as land:
+            with open_survey_file(self.landscapes[self.name], height=self.height) as land:
                 setup = track_setup(land, route, tracker, progress=progress)
             setup.full_match(progress)  # the maps and the monitor read it: made here, off the page's thread
             self._setups[key] = setup

@@ -1,1 +1,1 @@
-"""Reading and writing what scenefam keeps on disk: landscape files, BoB image databases, atomic result files."""
+"""Reading and writing what scenefam keeps on disk: survey files, BoB image databases, atomic result files."""

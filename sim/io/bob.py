@@ -13,7 +13,7 @@ import numpy as np
 
 from sim.io.files import atomic_path, write_text
 from sim.io.inputs import regular_file
-from sim.io.landscape_file import COLUMNS, Landscape, LandscapeError, write_landscape
+from sim.io.survey_file import COLUMNS, SurveyFile, SurveyFileError, write_survey_file
 
 ENTRIES = "database_entries.csv"
 MAX_ENTRIES_BYTES = 100_000_000  # a million entries
@@ -21,7 +21,7 @@ ROUTE_HEADER = ["X [mm]", "Y [mm]", "Z [mm]", "Heading [degrees]", "Filename"]
 GRID_HEADER = ROUTE_HEADER + ["Grid X", "Grid Y", "Grid Z"]
 
 
-def export_bob(landscape: Landscape, folder) -> Path:
+def export_bob(landscape: SurveyFile, folder) -> Path:
     """Write every panorama as a PNG and the entries CSV (grid columns for surveys). A corrupt
     landscape is refused before anything is written."""
     landscape.verify()
@@ -52,26 +52,26 @@ def export_bob(landscape: Landscape, folder) -> Path:
 
 
 def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
-    """Read a BoB image database into a landscape file (a survey if it has grid columns)."""
+    """Read a BoB image database into a survey file (a survey if it has grid columns)."""
     folder = Path(folder)
     entries = folder / ENTRIES
     if not entries.exists():
-        raise LandscapeError(f"{folder}: no {ENTRIES} (not a BoB image database)")
+        raise SurveyFileError(f"{folder}: no {ENTRIES} (not a BoB image database)")
     try:
         regular_file(entries, "BoB entries", max_bytes=MAX_ENTRIES_BYTES, inside=folder)
     except ValueError as exc:
-        raise LandscapeError(str(exc)) from None
+        raise SurveyFileError(str(exc)) from None
     with open(entries, newline="") as fh:
         reader = csv.reader(fh, skipinitialspace=True)
         header = [h.strip() for h in next(reader)]
         if header[:5] != ROUTE_HEADER:
-            raise LandscapeError(f"{entries}: header {header} does not start with {ROUTE_HEADER}")
+            raise SurveyFileError(f"{entries}: header {header} does not start with {ROUTE_HEADER}")
         rows = [[c.strip() for c in r] for r in reader if r]
     grid = header[5:8] == GRID_HEADER[5:]
     images, root = [], folder.resolve()
     for line, r in enumerate(rows, start=2):
         if len(r) < len(ROUTE_HEADER):
-            raise LandscapeError(
+            raise SurveyFileError(
                 f"{entries}: line {line} has {len(r)} fields; a row needs {len(ROUTE_HEADER)} "
                 f"({', '.join(ROUTE_HEADER)})"
             )
@@ -82,19 +82,19 @@ def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
             or not image.resolve().is_relative_to(root)
             or (image.exists() and not image.is_file())
         ):
-            raise LandscapeError(f"{entries}: line {line}: image {r[4]!r} is not a file inside {folder}")
+            raise SurveyFileError(f"{entries}: line {line}: image {r[4]!r} is not a file inside {folder}")
         img = cv2.imread(str(image), cv2.IMREAD_GRAYSCALE)
         if img is None:
-            raise LandscapeError(f"{image}: missing or not an image")
+            raise SurveyFileError(f"{image}: missing or not an image")
         images.append(img)
     if not images:
-        raise LandscapeError(f"{entries}: no rows below the header (an empty database)")
+        raise SurveyFileError(f"{entries}: no rows below the header (an empty database)")
     if len({im.shape for im in images}) > 1:
-        raise LandscapeError(f"{folder}: images differ in size; a landscape needs one size")
+        raise SurveyFileError(f"{folder}: images differ in size; a landscape needs one size")
     try:
         num = np.array([[float(v) for v in r[:4]] for r in rows]).reshape(-1, 4)
     except ValueError as exc:
-        raise LandscapeError(f"{entries}: a position or heading is not a number ({exc})") from None
+        raise SurveyFileError(f"{entries}: a position or heading is not a number ({exc})") from None
     n = len(rows)
     nodes = {
         "x": num[:, 0] / 1000,
@@ -128,7 +128,7 @@ def import_bob(folder, out_path, *, metadata: dict | None = None) -> Path:
         meta["lattice"] = {"pitch": pitch, "origin": origin}
     for c, dtype in COLUMNS.items():
         nodes[c] = np.asarray(nodes[c], dtype)
-    write_landscape(out_path, np.stack(images), nodes, kind="survey" if grid else "trajectory", metadata=meta)
+    write_survey_file(out_path, np.stack(images), nodes, kind="survey" if grid else "trajectory", metadata=meta)
     return Path(out_path)
 
 

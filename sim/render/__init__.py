@@ -1,8 +1,8 @@
 """Off-screen renderers of worlds into raw panoramas, behind one small interface.
 
 ``make_renderer(world, renderer)`` builds one; each owns its GL context and frees it on
-``close()`` or on leaving a ``with`` block. ``mujoco`` is the primary backend; ``pyrender``
-(optional extra) renders the world's trimesh scene. Backends are imported only when chosen,
+``close()`` or on leaving a ``with`` block. ``mujoco`` is the primary renderer; ``pyrender``
+(optional extra) renders the world's trimesh scene. Renderers are imported only when chosen,
 so a missing optional one costs nothing until it is asked for.
 """
 
@@ -18,8 +18,8 @@ from worlds.spec import World
 
 # name -> (module, class): imported on first use.
 _BACKENDS = {
-    "mujoco": ("sim.render.mujoco_backend", "MujocoRenderer"),
-    "pyrender": ("sim.render.pyrender_backend", "PyrenderRenderer"),
+    "mujoco": ("sim.render.mujoco_renderer", "MujocoRenderer"),
+    "pyrender": ("sim.render.pyrender_renderer", "PyrenderRenderer"),
 }
 RENDERERS = tuple(_BACKENDS)
 

@@ -1,4 +1,4 @@
-"""The renderer interface every backend implements: cube faces at a pose, the panorama made
+"""The renderer interface every renderer implements: cube faces at a pose, the panorama made
 from them, and ``close()`` / a ``with`` block for the GL context it owns."""
 
 from __future__ import annotations

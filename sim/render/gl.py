@@ -13,6 +13,7 @@ import logging
 import os
 import sys
 
+from scenefam._renamed import renamed
 from scenefam.errors import ScenefamError
 
 logger = logging.getLogger(__name__)
@@ -32,7 +33,7 @@ def usable_platforms() -> list[str]:
     return [n for n in ("egl", "osmesa") if not _missing_libraries(n)]
 
 
-def _imported_backend() -> str | None:
+def _imported_platform() -> str | None:
     """The platform mujoco's rendering was imported with, if it was imported already."""
     if "mujoco" not in sys.modules:
         return None
@@ -67,7 +68,7 @@ def configure_gl(gl: str = "auto") -> str:
                 f"(start a new process for gl={gl!r})"
             )
         return _chosen
-    imported = _imported_backend()
+    imported = _imported_platform()
     if imported is not None:
         if imported not in GL_PLATFORMS or gl not in ("auto", imported):
             raise GLChoiceError(
@@ -110,17 +111,4 @@ def in_process_gl(gl: str) -> str:
     return gl
 
 
-def __getattr__(name: str):
-    """The names of the release before, one more release, with a warning saying the new ones."""
-    renamed = {"GL_BACKENDS": "GL_PLATFORMS", "usable_backends": "usable_platforms"}
-    if name in renamed:
-        import warnings
-
-        warnings.warn(
-            f"sim.render.gl.{name} is now {renamed[name]} (a GL platform, not a renderer); the old name goes "
-            "in the next release",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return globals()[renamed[name]]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = renamed(__name__, __name__, {"GL_BACKENDS": "GL_PLATFORMS", "usable_backends": "usable_platforms"})

@@ -1,4 +1,4 @@
-"""Rendering many poses into a landscape file: the job's key, its chunks kept for a resume, the
+"""Rendering many poses into a survey file: the job's key, its chunks kept for a resume, the
 one-writer lock and the final write (the workers that render the chunks: ``sim.render.workers``).
 
 Work is split into chunks rendered by worker processes (each owns one renderer and one GL
@@ -31,7 +31,7 @@ import numpy as np
 from scenefam.errors import ScenefamError
 from sim.codedigest import code_digest
 from sim.io.files import temporaries_of, write_json
-from sim.io.landscape_file import DeflatedPanoramas, write_landscape
+from sim.io.survey_file import DeflatedPanoramas, write_survey_file
 from sim.render.camera import PanoramaCamera
 from sim.render.workers import CHUNK, _load_chunk, _render_chunks, _render_here
 from worlds.spec import World
@@ -258,7 +258,7 @@ def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, 
         "job": key,
         **(extra_metadata or {}),
     }
-    write_landscape(out_path, panoramas, nodes, kind=kind, metadata=metadata)
+    write_survey_file(out_path, panoramas, nodes, kind=kind, metadata=metadata)
     shutil.rmtree(partial)
 
 
@@ -269,13 +269,13 @@ def render_code_digest() -> str:
 
 
 def _existing_job(path: Path) -> str | None:
-    """The job key a complete landscape file was written by, or None if it is unreadable."""
-    from sim.io.landscape_file import LandscapeError, open_landscape
+    """The job key a complete survey file was written by, or None if it is unreadable."""
+    from sim.io.survey_file import SurveyFileError, open_survey_file
 
     try:
-        with open_landscape(path) as land:
+        with open_survey_file(path) as land:
             return land.metadata.get("job")
-    except LandscapeError:
+    except SurveyFileError:
         return None
 
 

@@ -1,4 +1,4 @@
-"""The live counterpart of a landscape file: views rendered on demand at any continuous pose."""
+"""The live counterpart of a survey file: views rendered on demand at any continuous pose."""
 
 from __future__ import annotations
 

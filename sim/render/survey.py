@@ -1,5 +1,5 @@
 """Grid surveys and free trajectories: the poses a world's survey regions or a path make, at one
-or several camera heights, rendered into a landscape file by ``sim.render.jobs``."""
+or several camera heights, rendered into a survey file by ``sim.render.jobs``."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from scenefam.lattice import Lattice
-from sim.io.landscape_file import COLUMNS
+from sim.io.survey_file import COLUMNS
 from sim.paths import CORNER_RADIUS_M, smooth_path
 from sim.render.jobs import (  # noqa: F401  (the names surveys are rendered and refused by, as before)
     MAX_OUTPUT_BYTES,
@@ -109,7 +109,7 @@ def _outside_closed_meshes(world: World, table: dict) -> None:
 
 def survey(world: World, out_path, *, regions: list[str] | None = None, heights=None, **kwargs) -> Path:
     """Render every survey node of ``world`` (optionally some regions; at each of ``heights``,
-    None: the world's camera height) into a landscape file."""
+    None: the world's camera height) into a survey file."""
     lattice_meta = (
         {"lattice": {"pitch": world.survey.pitch, "origin": list(world.survey.origin)}} if world.survey else {}
     )
@@ -224,7 +224,7 @@ def render_trajectory(
     seed: int = 0,
     **kwargs,
 ) -> Path:
-    """Render a free trajectory (the pushed-cart videos of the paper) into a landscape file."""
+    """Render a free trajectory (the pushed-cart videos of the paper) into a survey file."""
     nodes = trajectory_nodes(
         waypoints,
         camera_height=world.camera_height,

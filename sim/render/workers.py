@@ -19,7 +19,7 @@ import numpy as np
 
 from scenefam.errors import ScenefamError
 from sim.io.files import create_exclusive
-from sim.io.landscape_file import DeflatedPanoramas, deflate_panoramas
+from sim.io.survey_file import DeflatedPanoramas, deflate_panoramas
 from sim.render.camera import PanoramaCamera
 from worlds.spec import World
 
@@ -57,7 +57,7 @@ def _worker_main(conn, world: World, camera: PanoramaCamera, gl: str, renderer_n
 
 def _render_chunk(renderer, poses, target: Path) -> None:
     """Render one chunk's poses into ``target`` (.npz, by rename; nothing left on failure),
-    compressed as the landscape file stores them, so the parent only copies the bytes."""
+    compressed as the survey file stores them, so the parent only copies the bytes."""
     tmp = target.with_suffix(".tmp.npz")
     tmp.unlink(missing_ok=True)  # a killed worker's, or a link someone put there: never written through
     try:

@@ -107,8 +107,8 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
     import scenefam
     from scenefam.models import model_from_dict
     from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
-    from sim.agents.caches import landscape_table, landscape_views
-    from sim.io.landscape_file import open_landscape
+    from sim.agents.caches import survey_table, survey_views
+    from sim.io.survey_file import open_survey_file
 
     if _in_dask_worker():
         import numba
@@ -129,11 +129,11 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
     }
     config = cell_sensor(cell["resolution"], cell["levels"], cell["filter"])
     rows = []
-    with open_landscape(memory_path) as learned_in:
-        learned_views = landscape_views(learned_in, config)
-    with open_landscape(landscape_path) as land:
+    with open_survey_file(memory_path) as learned_in:
+        learned_views = survey_views(learned_in, config)
+    with open_survey_file(landscape_path) as land:
         lattice = land.lattice()
-        views = landscape_views(land, config)
+        views = survey_views(land, config)
         if learned_views.shape != views.shape:
             raise ValueError(f"{memory_path} and {landscape_path} do not hold the same lattice")
         for spec_route in sweep.routes_of(land_cell["world"]):
@@ -169,7 +169,7 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
                 learned = model.learn(memory, geometry=config.geometry)
                 thresholds = {d: familiarity_threshold(views, learned, divisor=d) for d in sweep.divisors}
                 for interval in sweep.intervals:
-                    table = landscape_table(land, views, learned, config=config, interval_deg=interval)
+                    table = survey_table(land, views, learned, config=config, interval_deg=interval)
                     source = LandscapeSource(lattice, table, route)
                     for divisor, threshold in thresholds.items():
                         for n_views, hp, ep, start in itertools.product(

@@ -3,7 +3,7 @@ scheduler, or this process alone), each cell written once and atomically, one ti
 
 Cells: a *landscape* per (world, clutter, dressing, seed, condition), rendered by one task into
 ``DIR/landscapes/``, whose views at every (resolution, gray levels, filter) the sweep evaluates
-are then computed by one task in one pass over its panoramas (into the landscape's views cache);
+are then computed by one task in one pass over its panoramas (into the survey file's views cache);
 an *evaluation* per (landscape, resolution, gray levels, filter), one task that loads those
 views, and those of the base landscape the routes are learned in (the world's base light and
 camera height), and runs every route's measures and every model, interval, threshold, policy
@@ -167,20 +167,20 @@ def render_landscape(world, path: str, *, gl: str = "auto", camera=None) -> str:
 
 def prepare_views(path: str, settings: list[tuple[int, int, str]]) -> str:
     """Task: the views of one landscape at every (resolution, levels, filter) its cells
-    evaluate, into the landscape's views cache: each panorama is read, imaged and equalised once
+    evaluate, into the survey file's views cache: each panorama is read, imaged and equalised once
     for all of a (levels, filter)'s resolutions, where each cell would otherwise do it for its own."""
-    from sim.agents.caches import landscape_views_at
-    from sim.io.landscape_file import open_landscape
+    from sim.agents.caches import survey_views_at
+    from sim.io.survey_file import open_survey_file
 
-    with open_landscape(path) as land:
+    with open_survey_file(path) as land:
         for levels, filter_name in sorted({(lv, f) for _, lv, f in settings}):
             resolutions = sorted({n for n, lv, f in settings if (lv, f) == (levels, filter_name)})
-            landscape_views_at(land, cell_sensor(resolutions[0], levels, filter_name), resolutions)
+            survey_views_at(land, cell_sensor(resolutions[0], levels, filter_name), resolutions)
     return path
 
 
 def _settings_by_landscape(todo: list[dict]) -> dict[str, list[tuple[int, int, str]]]:
-    """The (resolution, levels, filter) each landscape's views are needed at: its own cells',
+    """The (resolution, levels, filter) each survey file's views are needed at: its own cells',
     and those of the cells whose routes are learned in it."""
     settings: dict[str, list[tuple[int, int, str]]] = {}
     for cell in todo:
