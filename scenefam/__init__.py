@@ -48,7 +48,6 @@ from scenefam.sensor import (
     polar_from_panorama,
     preprocess,
     quantize,
-    sensor_rotations,
     to_gray,
     turn_panorama,
     turned_views,
@@ -62,11 +61,20 @@ try:
 except _metadata.PackageNotFoundError:  # a source tree that was never installed
     __version__ = "0+unknown"
 
-__getattr__ = renamed(
+_renamed_names = renamed(
     "scenefam",
     "scenefam",
     {"BACKENDS": "KERNELS", "available_backends": "available_kernels", "resolve_backend": "resolve_kernel"},
 )
+
+
+def __getattr__(name: str) -> object:
+    if name == "sensor_rotations":  # now turned_views(reimage=True); it warns when called
+        from scenefam.sensor import sensor_rotations
+
+        return sensor_rotations
+    return _renamed_names(name)
+
 
 __all__ = [
     "KERNELS",
@@ -122,7 +130,6 @@ __all__ = [
     "sad_matrix",
     "sad_one_to_many",
     "self_rotation_sad",
-    "sensor_rotations",
     "turned_views",
     "to_gray",
     "turn_panorama",

@@ -409,10 +409,13 @@ def turned_views(
     angles_deg: ArrayLike,
     *,
     elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
+    reimage: bool = False,
 ) -> np.ndarray:
     """Views of one raw panorama after turning right by each angle, as a turning camera makes
-    them (``rotation_mode="sensor"``): (len(angles), N, N) uint8. The camera image is made and
-    equalised once (a turn changes which way the scene lies in the image, not its histogram);
+    them (``rotation_mode="sensor"``): (len(angles), N, N) uint8. A *turn* is the camera's;
+    ``rotate`` and ``rotations`` rotate a view already made, as the paper did. The camera
+    image is made and equalised once (a turn changes which way the scene lies in the image,
+    not its histogram);
     a polar image is area-averaged to an intermediate side (``_intermediate_size``: at least
     4 N) and turned there, bilinearly about its centre; a cylindrical one is shifted by the
     turn's fraction of its full width, linearly between columns; then each is area-averaged
@@ -429,6 +432,10 @@ def turned_views(
         The turns in degrees, right positive.
     elevation_deg : sequence of two floats
         The elevations (low, high) in degrees the raw panorama covers.
+    reimage : bool, default False
+        Make each view afresh from the turned panorama (``view_from_panorama(turn_deg=)``): the
+        exact formulation, a camera image and an equalisation per angle, where the default
+        makes and equalises one and turns it.
 
     Returns
     -------
@@ -448,6 +455,10 @@ def turned_views(
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     if not np.isfinite(angles).all():
         raise ValueError("angles_deg must be finite")
+    if reimage:
+        return np.stack(
+            [view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg) for a in angles]
+        )
     image = _equalized(
         _camera_image(panorama, config, 0.0, elevation_deg),
         config.geometry,
@@ -492,35 +503,12 @@ def sensor_rotations(
     *,
     elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
 ) -> np.ndarray:
-    """Views of one raw panorama after turning right by each angle (``sensor`` rotation mode):
-    (len(angles), N, N), what a turning agent really sees.
+    """Deprecated: ``turned_views(..., reimage=True)``, its name until 0.1."""
+    import warnings
 
-    Parameters
-    ----------
-    panorama : array_like, (H, W) uint8
-        A raw panorama.
-    config : SensorConfig
-        The sensor: resolution, gray levels, geometry, lens, equalisation and filter.
-    angles_deg : array_like
-        The turns in degrees, right positive.
-    elevation_deg : sequence of two floats
-        The elevations (low, high) in degrees the raw panorama covers.
-
-    Returns
-    -------
-    numpy.ndarray, (len(angles), N, N) uint8
-        The views after each turn.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import scenefam
-    >>> panorama = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (16, 1))  # brighter eastwards
-    >>> config = scenefam.SensorConfig(resolution=8, levels=10, polar_size=32)
-    >>> scenefam.sensor_rotations(panorama, config, [0.0, 90.0]).shape
-    (2, 8, 8)
-    """
-    angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
-    return np.stack(
-        [view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg) for a in angles]
+    warnings.warn(
+        "scenefam.sensor_rotations is deprecated; use scenefam.turned_views(..., reimage=True)",
+        DeprecationWarning,
+        stacklevel=2,
     )
+    return turned_views(panorama, config, angles_deg, elevation_deg=elevation_deg, reimage=True)

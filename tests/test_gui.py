@@ -184,8 +184,8 @@ def test_route_placed_by_clicks_runs_as_scenefam_track(server, browser, landscap
 
 def test_bad_input_gets_a_message_never_a_traceback(server, browser, tmp_path):
     for bad in ("../etc/passwd", "/etc/passwd", "nothere.h5"):
-        page = _page(browser, f"{server}?landscape={bad}")
-        _wait(page, lambda: "unknown landscape" in _message(page), f"the refusal of {bad}")
+        page = _page(browser, f"{server}?survey={bad}")
+        _wait(page, lambda: "unknown survey file" in _message(page), f"the refusal of {bad}")
         assert repr(bad) in _message(page) and "room.h5" in _message(page)
         page.close()
     page = _page(browser, server)
@@ -197,7 +197,7 @@ def test_bad_input_gets_a_message_never_a_traceback(server, browser, tmp_path):
     _wait(page, lambda: "'x' is not 'transect,point'" in _message(page), "the refusal of a malformed point")
     _set(page, ".w-route", "3,4; 12,10")
     _set(page, ".w-resolution", 1)
-    _wait(page, lambda: "sensor N = 1 must be from 2" in _message(page), "the refusal of N = 1")
+    _wait(page, lambda: "sensor N: resolution=1 is out of range" in _message(page), "the refusal of N = 1")
     _set(page, ".w-resolution", 20)
     _set(page, ".w-divisor", 1)
     _wait(
@@ -213,7 +213,11 @@ def test_text_from_a_url_or_a_field_is_shown_as_text_never_run(server, browser):
 
     attack = '<img src=x onerror="window.__x=1">'
     page = _page(browser, f"{server}?landscape={quote(attack)}")
-    _wait(page, lambda: "unknown landscape" in _message(page), "the refusal of a tag as a landscape")
+    _wait(
+        page,
+        lambda: "unknown survey file" in _message(page),
+        "the refusal of a tag as a survey file (by the old ?landscape=)",
+    )
     assert attack in _message(page)  # the tag, as text
     assert page.evaluate("() => window.__x") is None
     page.close()
@@ -263,7 +267,7 @@ def test_the_gui_session_runs_a_model_as_scenefam_track_does(landscape, tmp_path
     for key in ("success", "T", "D", "steps", "path"):
         assert shown[key] == cli[key], key
     assert cli["tracker"]["model"]["name"] == model
-    with pytest.raises(GuiError, match="familiarity model 'hopfield' must be one of"):
+    with pytest.raises(GuiError, match="familiarity model: model=.hopfield. is not a familiarity model"):
         GuiSettings(model="hopfield").checked()
 
 
@@ -374,10 +378,10 @@ def test_an_error_goes_once_it_is_put_right_and_runs_run_again(server, browser):
 
 
 def test_a_bad_landscape_in_the_url_can_be_left_from_the_menu(server, browser):
-    page = _page(browser, f"{server}?landscape=nothere.h5")
-    _wait(page, lambda: "unknown landscape 'nothere.h5'" in _message(page), "the refusal")
+    page = _page(browser, f"{server}?survey=nothere.h5")
+    _wait(page, lambda: "unknown survey file 'nothere.h5'" in _message(page), "the refusal")
     assert "showing room.h5" in _message(page) and _status(page).startswith("room.h5: 384 nodes")
-    _choose(page, "landscape", "room_b.h5")
+    _choose(page, "survey file", "room_b.h5")
     _wait(page, lambda: _status(page).startswith("room_b.h5: 384 nodes"), "the other landscape")
     page.close()
 
@@ -485,12 +489,12 @@ def test_a_survey_switch_carries_the_route_or_clears_it_visibly(server, browser)
     page = _page(browser, server)
     _set(page, ".w-route", "3,4; 12,10; 8,20")
     _wait(page, lambda: "route: 3 points" in _status(page), "the typed route")
-    _choose(page, "landscape", "room_b.h5")  # the same lattice: the route goes with it
+    _choose(page, "survey file", "room_b.h5")  # the same lattice: the route goes with it
     _wait(page, lambda: "The route (3 points) is carried over" in _status(page), "the route carried over")
     assert _route_field(page) == "3,4; 12,10; 8,20" and _route_line(page) > 0
     page.locator(".btn-run button").click()
     _wait(page, lambda: _status(page).startswith("finished"), "a run on the carried route", timeout=120)
-    _choose(page, "landscape", "small.h5")  # a lattice without the route's nodes: cleared, and said so
+    _choose(page, "survey file", "small.h5")  # a lattice without the route's nodes: cleared, and said so
     _wait(page, lambda: "not on this lattice: it was cleared" in _status(page), "the route cleared")
     assert _route_field(page) == "" and _route_line(page) == 0
     _set(page, ".w-route", "2,2; 7,7")
@@ -568,11 +572,11 @@ def test_clicks_keep_runs_and_errors_go_once_put_right(server, browser, lattice)
     page.locator(".btn-reset button").click()
     _wait(page, lambda: page.evaluate(title) == "familiarity monitor", "the monitor's title reset")
     for css, bad, good, words in (
-        (".w-resolution", 1, 20, "sensor N = 1"),
-        (".w-resolution", 5000, 20, "sensor N = 5000"),
+        (".w-resolution", 1, 20, "sensor N: resolution=1 "),
+        (".w-resolution", 5000, 20, "sensor N: resolution=5000 "),
         (".w-divisor", 1, 4, "must be at least 2"),
-        (".w-interval", 7, 2, "rotation interval = 7"),
-        (".w-levels", 300, 10, "gray levels = 300"),
+        (".w-interval", 7, 2, "rotation interval: interval_deg=7.0 must"),
+        (".w-levels", 300, 10, "gray levels: levels=300 "),
     ):
         _set(page, css, bad)
         _wait(page, lambda: words in _message(page), f"the refusal of {bad}")

@@ -259,7 +259,7 @@ def test_the_ant_world_surveys_a_square_metre_and_an_ant_route_is_learned_live(t
     route = read_route(ANTWORLD / "ant1_route1.bin")
     # The field's test of this world: released at the route's start, the scanning agent with
     # views learned every 5 cm as the ant walked (1 cm eye, 20 px, the camera turning).
-    config = RunConfig(
+    run_config = RunConfig(
         tracker=scenefam.TrackerConfig(
             sensor=scenefam.SensorConfig(resolution=20, levels=10, rotation_mode="sensor"),
             interval_deg=2.0,
@@ -272,7 +272,7 @@ def test_the_ant_world_surveys_a_square_metre_and_an_ant_route_is_learned_live(t
     xy, headings = route.poses(every_m=0.05)
     start = (*xy[0], headings[0])
     result, record = run_live(
-        base, route, start=start, config=config, camera=PanoramaCamera(face_size=64, width=256, height=64)
+        base, route, start=start, run_config=run_config, camera=PanoramaCamera(face_size=64, width=256, height=64)
     )
     assert record["route_file"].endswith("ant1_route1.bin") and record["memory_views"] == len(xy) == 164
     assert result.success and result.end_distance < 0.3  # 8.1 m of the ant's route, to its end

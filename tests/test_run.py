@@ -28,7 +28,7 @@ def lab():
 
 
 def test_a_driven_route_is_recapitulated_live_from_a_start_off_it(lab):
-    result, record = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), config=RunConfig(), camera=SMALL)
+    result, record = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), run_config=RunConfig(), camera=SMALL)
     assert result.success and result.end_distance <= REACH
     assert record["memory_views"] > 50 and record["seconds"]["render"] > 0 and record["steps_per_second"] > 0
     # the agent stepped at continuous poses (0.127 m towards each chosen bearing), off any lattice
@@ -37,7 +37,7 @@ def test_a_driven_route_is_recapitulated_live_from_a_start_off_it(lab):
 
 def test_it_is_recapitulated_in_a_perturbed_copy_of_the_room(lab):
     later = months_later(lab, seed=8)
-    result, record = run_live(lab, ROUTE, start=(1.15, 2.0, 0.0), run_world=later, config=RunConfig(), camera=SMALL)
+    result, record = run_live(lab, ROUTE, start=(1.15, 2.0, 0.0), run_world=later, run_config=RunConfig(), camera=SMALL)
     assert result.success and result.end_distance <= REACH
     assert record["run_world"] == "lab_perturbed" and record["world"] == "lab"
 
@@ -152,12 +152,14 @@ def test_track_live_on_the_lattice_equals_track_on_the_survey(tmp_path, capsys):
 
 
 def test_a_20px_live_run_round_a_right_angle_reaches_the_end_from_off_the_route(lab):
-    config = RunConfig(
+    run_config = RunConfig(
         tracker=scenefam.TrackerConfig(
             sensor=scenefam.SensorConfig(resolution=20, levels=10, rotation_mode="sensor"), max_steps=300
         )
     )
-    result, _ = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), config=config, camera=SMALL)  # 0.3 m east of its start
+    result, _ = run_live(
+        lab, ROUTE, start=(1.75, 1.6, 0.0), run_config=run_config, camera=SMALL
+    )  # 0.3 m east of its start
     assert result.success and result.end_distance <= REACH and not result.budget_used
 
 
@@ -180,9 +182,9 @@ def test_the_camera_turning_matches_a_diagonal_memory_where_the_rotated_view_doe
 
 
 def test_a_run_out_of_steps_says_it_used_its_budget(lab):
-    config = RunConfig(
+    run_config = RunConfig(
         tracker=scenefam.TrackerConfig(sensor=scenefam.SensorConfig(resolution=10, levels=10), max_steps=3)
     )
-    result, _ = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), config=config, camera=SMALL)
+    result, _ = run_live(lab, ROUTE, start=(1.75, 1.6, 0.0), run_config=run_config, camera=SMALL)
     assert not result.success and result.budget_used and result.summary()["budget_used"] is True
     assert result.failure_text().startswith("used its whole budget of 3 steps")

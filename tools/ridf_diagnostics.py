@@ -45,7 +45,9 @@ def sensor_mode(panoramas: np.ndarray, config: scenefam.SensorConfig, elevation_
     for pano in panoramas:
         base = scenefam.view_from_panorama(pano, config, elevation_deg=elevation_deg).astype(int)
         for sign in (1, -1):
-            turned = scenefam.sensor_rotations(pano, config, sign * SENSOR_ANGLES, elevation_deg=elevation_deg)
+            turned = scenefam.turned_views(
+                pano, config, sign * SENSOR_ANGLES, elevation_deg=elevation_deg, reimage=True
+            )
             curves.append(np.abs(turned.astype(int) - base[None]).sum(axis=(1, 2)))
     raw = np.asarray(curves, float)
     mean = (raw / raw.max()).mean(0)

@@ -96,7 +96,7 @@ class _TimedWorld:
         return out
 
 
-def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
+def route_poses(world: World, route, run_config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
     """Where the drive along ``route`` keeps a view, and its heading: every ``learn_every_m``
     along waypoints driven with rounded corners, or along a recorded route as it was walked.
     A route with a view the camera cannot take (outside the world, or inside its furniture or
@@ -105,22 +105,22 @@ def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.
         length = route.length_m
     else:
         length = float(np.hypot(*np.diff(np.asarray(route, float), axis=0).T).sum())
-    views = length / config.learn_every_m + 1
+    views = length / run_config.learn_every_m + 1
     if views > MAX_LEARNED_VIEWS:
         raise ValueError(
-            f"a view every {config.learn_every_m:g} m (--learn-every) along the route's {length:,.1f} m asks for "
+            f"a view every {run_config.learn_every_m:g} m (--learn-every) along the route's {length:,.1f} m asks for "
             f"{views:,.0f} learned views, above the limit {MAX_LEARNED_VIEWS:,} (sim.agents.live_run."
             "MAX_LEARNED_VIEWS): learn less often, or give a shorter route"
         )
     if isinstance(route, RecordedRoute):
-        xy, headings = route.poses(every_m=config.learn_every_m, headings=config.route_headings)
+        xy, headings = route.poses(every_m=run_config.learn_every_m, headings=run_config.route_headings)
     else:
         nodes = trajectory_nodes(
             route,
             camera_height=world.camera_height,
-            speed=config.learn_every_m,
+            speed=run_config.learn_every_m,
             fps=1.0,
-            corner_radius=config.corner_radius_m,
+            corner_radius=run_config.corner_radius_m,
         )
         xy, headings = np.column_stack([nodes["x"], nodes["y"]]), np.asarray(nodes["heading"])
     free = standing_room(world)
@@ -134,14 +134,14 @@ def route_poses(world: World, route, config: RunConfig) -> tuple[np.ndarray, np.
     return xy, headings
 
 
-def learn_route(live: LiveWorld, route, config: RunConfig, *, progress: bool = True) -> LearnedRoute:
+def learn_route(live: LiveWorld, route, run_config: RunConfig, *, progress: bool = True) -> LearnedRoute:
     """Drive the route (``route_poses``) and keep a view every ``learn_every_m``; a learning
     walk none of whose places is free is refused, not recorded as learned."""
     from tqdm import tqdm
 
-    xy, headings = route_poses(live.world, route, config)
+    xy, headings = route_poses(live.world, route, run_config)
     route_views = len(xy)
-    walk = config.tracker.learning_walk
+    walk = run_config.tracker.learning_walk
     if walk is not None:  # the walk's places where the camera can stand, after the route's
         places, facing = walk.places(xy[-1])
         free = standing_room(live.world)
@@ -155,7 +155,7 @@ def learn_route(live: LiveWorld, route, config: RunConfig, *, progress: bool = T
     poses = tqdm(
         zip(xy, headings), total=len(xy), desc="learning the route", unit="view", delay=1.0, disable=not progress
     )
-    views = np.stack([live.view(x, y, h, config.sensor) for (x, y), h in poses])
+    views = np.stack([live.view(x, y, h, run_config.sensor) for (x, y), h in poses])
     return LearnedRoute(views, xy, headings, route_views)
 
 
@@ -202,7 +202,7 @@ def run_live(
     route,
     *,
     start,
-    config: RunConfig = RunConfig(),
+    run_config: RunConfig = RunConfig(),
     run_world: World | None = None,
     camera: PanoramaCamera = PanoramaCamera(),
     gl: str = "auto",
@@ -223,19 +223,24 @@ def run_live(
         )
     with LiveWorld(world, camera=camera, gl=gl) as teach:
         begin = time.perf_counter()
-        learned = learn_route(teach, route, config)
+        learned = learn_route(teach, route, run_config)
         learn_seconds = time.perf_counter() - begin
-    tracker = config.tracker
+    tracker = run_config.tracker
     begin = time.perf_counter()
-    model = tracker.model.learn(learned.views, geometry=config.sensor.geometry)
+    model = tracker.model.learn(learned.views, geometry=run_config.sensor.geometry)
     learn_seconds += time.perf_counter() - begin
     route_xy = learned.xy[: learned.route_views]
     with LiveWorld(target, camera=camera, gl=gl) as live:
         timed = _TimedWorld(live)
         source = LiveSource(
-            timed, model, route_xy, config=config.sensor, interval_deg=tracker.interval_deg, step_m=config.step_m
+            timed,
+            model,
+            route_xy,
+            config=run_config.sensor,
+            interval_deg=tracker.interval_deg,
+            step_m=run_config.step_m,
         )
-        threshold, places = live_threshold(timed, source, model, tracker, seed=config.seed)
+        threshold, places = live_threshold(timed, source, model, tracker, seed=run_config.seed)
         rendered_before, seconds_before = timed.views, timed.seconds
         begin = time.perf_counter()
         result = track(source, start=(x0, y0), heading_deg=heading0, threshold=threshold, **tracker.agent())
@@ -248,7 +253,7 @@ def run_live(
                 video,
                 live=live,
                 world=target,
-                config=config.sensor,
+                config=run_config.sensor,
                 memory=learned.views,
                 route_xy=route_xy,
                 result=result,
@@ -256,7 +261,7 @@ def run_live(
                 max_frames=video_max_frames,
             )
     record = {
-        "config": config.to_dict(),
+        "config": run_config.to_dict(),
         "world": world.name,
         "run_world": target.name,
         **(

@@ -23,11 +23,8 @@ from sim.outputs import guard_output
 from sim.render.gl import GL_PLATFORMS
 
 
-def _cmd_run(args) -> int:
-    import scenefam
-    import worlds
-    from sim.agents.live_run import RunConfig, run_live, write_run
-
+def _route(args, world):
+    """The route of ``--route``, ``--route-nodes`` or ``--route-file`` (exactly one)."""
     given = [
         f
         for f, v in (("--route", args.route), ("--route-nodes", args.route_nodes), ("--route-file", args.route_file))
@@ -38,43 +35,50 @@ def _cmd_run(args) -> int:
             "give the route one way: --route 'x,y;...' (metres), --route-nodes 'transect,point;...' or "
             f"--route-file FILE (BoB's .bin or a CSV); got {', '.join(given) or 'none'}"
         )
-    world = worlds.load_world(args.world)
     if args.route_file is not None:
         from sim.io.routes import read_route
 
         waypoints = read_route(args.route_file)
         _inside(world, waypoints.xy, "--route-file")
-    elif args.route is not None:
+        return waypoints
+    if args.route is not None:
         waypoints = _parse_points(args.route, "--route")
         _inside(world, waypoints, "--route")
-    else:
-        if world.survey is None:
-            raise ValueError(f"--route-nodes: {world.name} has no survey lattice to name nodes on; use --route")
-        nodes = _parse_nodes(args.route_nodes, "--route-nodes")
-        if len(nodes) < 2:
-            raise ValueError(f"--route-nodes {args.route_nodes!r} must give at least two 'transect,point' nodes")
-        from sim.render.survey import survey_lattice
+        return waypoints
+    from sim.render.survey import node_waypoints
 
-        lattice = survey_lattice(world)
-        for t, p in nodes:
-            try:
-                lattice.index(t, p)
-            except ValueError as exc:
-                raise ValueError(f"--route-nodes: {exc} of {world.name}'s survey") from None
-        (ox, oy), pitch = world.survey.origin, world.survey.pitch
-        waypoints = [(round(ox + (p - 1) * pitch, 6), round(oy + (t - 1) * pitch, 6)) for t, p in nodes]
+    nodes = _parse_nodes(args.route_nodes, "--route-nodes")
+    if len(nodes) < 2:
+        raise ValueError(f"--route-nodes {args.route_nodes!r} must give at least two 'transect,point' nodes")
+    return node_waypoints(world, nodes, flag="--route-nodes")
+
+
+def _start(args, waypoints) -> tuple[float, float, float]:
+    """``--start`` as (x, y, heading); without a heading, facing along the route's first leg."""
     try:
         start = tuple(float(v) for v in args.start.split(","))
     except ValueError:
         start = ()
     if len(start) not in (2, 3) or not all(np.isfinite(start)):
         raise ValueError(f"--start {args.start!r} must be 'x,y' or 'x,y,heading' (metres, compass degrees)")
+    if len(start) == 2:
+        (xa, ya), (xb, yb) = _first_leg(waypoints)
+        start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
+    return start
+
+
+def _worlds(args):
+    """The world the route is learned in and the one the agent runs in (None: the same), at
+    their camera heights."""
+    import worlds
+
     if args.perturb is not None and args.perturb < 0:
         raise ValueError(f"--perturb {args.perturb} must be a seed >= 0")
     if args.run_world and args.perturb is not None:
         raise ValueError("give --run-world or --perturb, not both")
     if args.condition and args.perturb is not None:
         raise ValueError("give --condition or --perturb, not both")
+    world = worlds.load_world(args.world)
     run_world = worlds.load_world(args.run_world) if args.run_world else None
     if args.perturb is not None:
         from sim.experiments import months_later
@@ -82,10 +86,13 @@ def _cmd_run(args) -> int:
         run_world = months_later(world, seed=args.perturb)
     if args.condition:
         run_world = _world_under(args, args.run_world) if args.run_world else _world_under(args)
-    world, run_world = _at_heights(world, run_world, args.train_height, args.camera_height)
-    if len(start) == 2:  # face along the route's first leg
-        (xa, ya), (xb, yb) = _first_leg(waypoints)
-        start = (*start, float(np.degrees(np.arctan2(xb - xa, yb - ya)) % 360.0))
+    return _at_heights(world, run_world, args.train_height, args.camera_height)
+
+
+def _run_config(args):
+    import scenefam
+    from sim.agents.live_run import RunConfig
+
     sensor = scenefam.SensorConfig(
         resolution=args.resolution,
         levels=args.levels,
@@ -93,10 +100,9 @@ def _cmd_run(args) -> int:
         filter=args.filter,
         filter_sigma=args.filter_sigma,
     )
-    tracker = _tracker(args, sensor)
     try:
-        config = RunConfig(
-            tracker=tracker,
+        return RunConfig(
+            tracker=_tracker(args, sensor),
             step_m=args.step,
             learn_every_m=args.learn_every,
             corner_radius_m=args.corner_radius,
@@ -105,6 +111,15 @@ def _cmd_run(args) -> int:
     except ValueError as exc:
         flag = {"step_m": "--step", "learn_every_m": "--learn-every", "corner_radius_m": "--corner-radius"}
         raise ValueError(f"{flag[str(exc).split('=')[0]]}: {exc}") from None
+
+
+def _cmd_run(args) -> int:
+    from sim.agents.live_run import run_live, write_run
+
+    world, run_world = _worlds(args)
+    waypoints = _route(args, world)
+    start = _start(args, waypoints)
+    run_config = _run_config(args)
     specs = [
         ("world spec", _spec_file(args.world)),
         ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
@@ -117,7 +132,7 @@ def _cmd_run(args) -> int:
         world,
         waypoints,
         start=start,
-        config=config,
+        run_config=run_config,
         run_world=run_world,
         camera=_camera(args),
         gl=args.gl,
@@ -146,8 +161,8 @@ def _cmd_gui(args) -> int:
         raise ValueError(f"--port {args.port} must be from 1 to 65535")
     from sim.io.survey_file import open_survey_file, survey_heights
 
-    paths = args.landscapes or find_survey_files()
-    for path in args.landscapes or ():  # each is opened and checked before the page offers it
+    paths = args.survey_files or find_survey_files()
+    for path in args.survey_files or ():  # each is opened and checked before the page offers it
         with open_survey_file(path, height=(survey_heights(path) or (None,))[0]) as land:
             if land.kind != "survey":
                 raise ValueError(f"{path} is a {land.kind} file; the GUI maps a survey (scenefam survey writes one)")
@@ -241,7 +256,8 @@ def add_parsers(sub) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     gui.add_argument(
-        "landscapes",
+        "survey_files",
+        metavar="SURVEY_FILE",
         nargs="*",
         help="survey files to offer (default: those found under runs/, e.g. runs/reproduce/cache/lab_corridor.h5)",
     )

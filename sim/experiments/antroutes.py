@@ -92,7 +92,7 @@ def run(
     files = route_files(folder)[:routes]
     # The ants' world at an ant's scale: 1.4 degrees a panorama pixel is finer than any view here.
     camera = render.camera or PanoramaCamera(face_size=64, width=256, height=64)
-    config = RunConfig(learn_every_m=LEARN_EVERY_M, step_m=STEP_M)
+    run_config = RunConfig(learn_every_m=LEARN_EVERY_M, step_m=STEP_M)
     free = standing_room(world)
     rows = []
     with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
@@ -105,7 +105,7 @@ def run(
         }
         for path in files:
             route = read_route(path)
-            xy, headings = route_poses(world, route, config)
+            xy, headings = route_poses(world, route, run_config)
             panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
             begins = _starts(xy, headings, starts, offset_m, free)
             for n in resolutions:

@@ -126,8 +126,8 @@ def run(
         _, sampled = reference_panoramas(live, free, seed=seed)
         reference = {n: _views(sampled, n, camera) for n in resolutions}
         for r, waypoints in enumerate(plans):
-            config = RunConfig()
-            xy, headings = route_poses(world, waypoints, config)
+            run_config = RunConfig()
+            xy, headings = route_poses(world, waypoints, run_config)
             panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
             route = route_from_frames(lat, xy, headings)
             begins = [s for s in starts_off(waypoints, starts) if free(s[:2])]
@@ -164,7 +164,7 @@ def run(
                         ]
                     else:
                         source = LiveSource(
-                            live, learned, xy, config=sensor, interval_deg=interval, step_m=config.step_m
+                            live, learned, xy, config=sensor, interval_deg=interval, step_m=run_config.step_m
                         )
                         threshold = familiarity_threshold(reference[n], learned, divisor=divisor)
                         runs = [

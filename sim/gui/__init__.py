@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sim.gui.app import GuiApp
-from sim.gui.session import landscape_names
+from sim.gui.session import survey_names
 from sim.gui.widgets import (  # noqa: F401  (the page's constants, for the tests and tools)
     ANALYSES,
     CLICK_MODES,
@@ -32,15 +32,15 @@ def serve(paths, *, port: int = 5006, address: str = "127.0.0.1", show: bool = F
     """Serve the page for ``paths`` (survey files) on ``address:port``; returns Panel's server
     (a thread with ``stop()`` when ``threaded``)."""
     pn = _need_panel()
-    names = landscape_names(paths)
+    names = survey_names(paths)
     if not names:
         raise ValueError(
-            "no landscape to open: give files (scenefam gui FILE.h5 ...) or make one with "
+            "no survey file to open: give files (scenefam gui FILE.h5 ...) or make one with "
             "`scenefam reproduce --quick -o runs/reproduce`"
         )
     for name, path in names.items():
         if not Path(path).is_file():
-            raise ValueError(f"landscape {path} does not exist")
+            raise ValueError(f"survey file {path} does not exist")
 
     def page():
         return GuiApp(names).layout()

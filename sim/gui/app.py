@@ -1,4 +1,4 @@
-"""One browser tab's GUI: the landscape opened, the route placed and the analyses; its heavy work
+"""One browser tab's GUI: the survey file opened, the route placed and the analyses; its heavy work
 (``sim.gui.work``), its runs (``sim.gui.runs``) and exports (``sim.gui.exports``) are mixed in,
 and ``sim.gui.session`` holds its state."""
 
@@ -19,8 +19,8 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
     """One tab's page. Heavy work runs in order on the tab's own worker thread; its results
     come back to the page on the document's next tick, so the page stays responsive."""
 
-    def __init__(self, landscapes: dict[str, Path]):
-        self._build(landscapes)
+    def __init__(self, surveys: dict[str, Path]):
+        self._build(surveys)
 
     def _later(self, handler, *, about: str | None = None):
         """``handler(event)`` on the document's next tick: Panel runs widget callbacks outside
@@ -94,8 +94,8 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
                 carried = f" The route ({len(before)} points) is not on this lattice: it was cleared."
         self._show_route_text()
         self.layer = None
-        if self.landscape.value != name:
-            self.landscape.value = name
+        if self.survey.value != name:
+            self.survey.value = name
         levels = {f"{h:g}": h for h in self.session.heights}
         self._syncing = True
         try:
@@ -124,7 +124,7 @@ class GuiApp(_Widgets, _Work, _Runs, _Exports):
         self._say(None)
         self.status.object = f"{name}: {len(lat)} nodes." + (carried or " Place a route: click on the map.")
         self._refresh_analysis()
-        try:  # the views of the opened landscape, made ready while the user places a route
+        try:  # the views of the opened survey file, made ready while the user places a route
             settings = self.settings()
         except GuiError:
             return

@@ -95,7 +95,7 @@ class _Exports:
                 "views": s.views,
                 "tracker": s.tracker().to_dict(),
                 "route": [list(n) for n in run.waypoints],
-                "landscape": run.landscape,
+                "landscape": run.survey,
             }
             (folder / "run.json").write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
             return folder / "run.json"
@@ -128,7 +128,7 @@ class _Exports:
                         "bar_label": layer["title"] if layer is not None else "",
                         "route_xy": lat.xy[run.setup.route.nodes],
                         "runs": [(*run_xy(lat, r), r.success)],
-                        "title": f"{run.landscape}, {s.resolution}x{s.resolution} {s.model}: {verdict}\n"
+                        "title": f"{run.survey}, {s.resolution}x{s.resolution} {s.model}: {verdict}\n"
                         f"T = {r.T}, D = {r.D:.2f} m, {len(r.steps)} steps, {r.end_distance:.2f} m from the end",
                     }
                 ],

@@ -1,4 +1,4 @@
-"""One browser tab's state for ``scenefam gui``, without any web code: the landscape chosen
+"""One browser tab's state for ``scenefam gui``, without any web code: the survey file chosen
 among those given, the settings, the route and start placed on the map, the shared per-node
 table, and a run that advances one step at a time. Bad input raises ``GuiError``, whose
 message the page shows as it is."""
@@ -6,14 +6,14 @@ message the page shows as it is."""
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import numpy as np
 
 import scenefam
 from scenefam.errors import ScenefamError
-from scenefam.filters import FILTERS
-from scenefam.models import MODELS, make_model
+from scenefam.models import make_model
 from scenefam.tracking import iter_track, route_from_waypoints
 
 
@@ -21,17 +21,35 @@ class GuiError(ScenefamError, ValueError):
     """A user's input the page refuses, said so that a user can act on it."""
 
 
+# The panel's label of each field a config names in its refusal ("resolution=1 is out of range").
 _LABELS = {
+    "resolution": "sensor N",
+    "levels": "gray levels",
+    "geometry": "geometry",
+    "filter": "filter",
+    "model": "familiarity model",
     "divisor": "threshold divisor",
     "interval_deg": "rotation interval",
     "views": "considered views",
     "max_steps": "max steps",
+    "heading_policy": "heading policy",
+    "edge_policy": "edge policy",
+    "threshold_reference": "threshold reference",
 }
+
+
+def _labelled(exc: Exception) -> str:
+    text = str(exc)
+    field = re.match(r"(\w+)=", text)
+    label = _LABELS.get(field.group(1)) if field else None
+    return f"{label}: {text}" if label else text
 
 
 @dataclasses.dataclass(frozen=True)
 class GuiSettings:
-    """The paper's control panel (Fig 6) and the tracker's policies."""
+    """The paper's control panel (Fig 6) and the tracker's policies. Its values are checked by
+    the configs they make (``SensorConfig``, the model registry, ``TrackerConfig``), each
+    refusal said with the panel's label; the panel adds one rule, the paper's 3 or 5 views."""
 
     resolution: int = 20
     levels: int = 10
@@ -47,29 +65,19 @@ class GuiSettings:
     filter: str = "none"
 
     def checked(self) -> "GuiSettings":
-        polar = scenefam.SensorConfig.polar_size
         problems = []
-        if not 2 <= self.resolution <= polar:
-            problems.append(f"sensor N = {self.resolution} must be from 2 to {polar}")
-        if not 2 <= self.levels <= 256:
-            problems.append(f"gray levels = {self.levels} must be from 2 to 256")
-        if self.geometry not in ("polar", "cylindrical"):
-            problems.append(f"geometry {self.geometry!r} must be polar or cylindrical")
-        if not (1 <= self.interval <= 360 and 360 % self.interval == 0):
-            problems.append(f"rotation interval = {self.interval} degrees must divide 360 (1, 2, 3, 4, 5, 6, 8, ...)")
+        for part in (self.sensor, lambda: make_model(self.model)):
+            try:
+                part()
+            except (TypeError, ValueError) as exc:
+                problems.append(_labelled(exc))
         if self.views not in (3, 5):
-            problems.append(f"considered views = {self.views} must be 3 or 5")
-        if self.filter not in FILTERS:
-            problems.append(f"filter {self.filter!r} must be one of {', '.join(FILTERS)}")
-        if self.model not in MODELS:
-            problems.append(f"familiarity model {self.model!r} must be one of {', '.join(MODELS)}")
+            problems.append(f"considered views: views={self.views} must be 3 or 5 (the paper's panel)")
         if not problems:
             try:
                 self.tracker()
-            except (TypeError, ValueError) as exc:  # said with the panel's label for the field
-                text = str(exc)
-                label = next((lab for field, lab in _LABELS.items() if text.startswith(field)), None)
-                problems.append(f"{label}: {text}" if label else text)
+            except (TypeError, ValueError) as exc:
+                problems.append(_labelled(exc))
         if problems:
             raise GuiError("; ".join(problems))
         return self
@@ -94,12 +102,12 @@ class GuiSettings:
         )
 
 
-def landscape_names(paths) -> dict[str, Path]:
-    """The landscapes a page may open, by file name (two files of one name: refused)."""
+def survey_names(paths) -> dict[str, Path]:
+    """The surveys a page may open, by file name (two files of one name: refused)."""
     out = {}
     for p in map(Path, paths):
         if p.name in out:
-            raise ValueError(f"two landscapes are named {p.name} ({out[p.name]} and {p}); give files of distinct names")
+            raise ValueError(f"two surveys are named {p.name} ({out[p.name]} and {p}); give files of distinct names")
         out[p.name] = p
     return out
 
@@ -119,11 +127,11 @@ def parse_route_text(text: str) -> list[tuple[int, int]]:
 
 
 class GuiSession:
-    """Holds what one tab works on. Heavy work (``setup``) is memoised per landscape, sensor,
-    route and interval, and also cached on disk beside the landscape by ``sim.agents.caches``."""
+    """Holds what one tab works on. Heavy work (``setup``) is memoised per survey file, sensor,
+    route and interval, and also cached on disk beside the survey file by ``sim.agents.caches``."""
 
-    def __init__(self, landscapes: dict[str, Path]):
-        self.landscapes = dict(landscapes)
+    def __init__(self, surveys: dict[str, Path]):
+        self.surveys = dict(surveys)
         self.name: str | None = None
         self.height: float | None = None  # the level shown of a survey at several camera heights
         self.heights: tuple[float, ...] = ()
@@ -134,16 +142,16 @@ class GuiSession:
         self._views: dict = {}
 
     def open(self, name: str, *, height: float | None = None) -> None:
-        """Open one of the landscapes given (by file name; anything else, a path included, is
+        """Open one of the surveys given (by file name; anything else, a path included, is
         refused) at one of its camera heights (None: the lowest)."""
         from sim.io.survey_file import SurveyFileError, open_survey_file, survey_heights
 
-        if name not in self.landscapes:
-            raise GuiError(f"unknown landscape {name!r}: this page serves only {', '.join(sorted(self.landscapes))}")
+        if name not in self.surveys:
+            raise GuiError(f"unknown survey file {name!r}: this page serves only {', '.join(sorted(self.surveys))}")
         try:
-            heights = survey_heights(self.landscapes[name])
+            heights = survey_heights(self.surveys[name])
             level = heights[0] if height is None and heights else height
-            with open_survey_file(self.landscapes[name], height=level) as land:
+            with open_survey_file(self.surveys[name], height=level) as land:
                 lattice = land.lattice()
         except SurveyFileError as exc:
             raise GuiError(str(exc)) from None
@@ -152,7 +160,7 @@ class GuiSession:
 
     def _need_open(self):
         if self.lattice is None:
-            raise GuiError("no landscape is open")
+            raise GuiError("no survey file is open")
         return self.lattice
 
     def snap(self, x: float, y: float) -> tuple[int, int]:
@@ -198,7 +206,7 @@ class GuiSession:
 
     @property
     def world(self):
-        """The world the open landscape was surveyed in (its file's record), for the plan; None
+        """The world the open survey file was surveyed in (its file's record), for the plan; None
         for a file that does not hold one (an imported camera database)."""
         from sim.io.survey_file import open_survey_file
         from worlds.spec import WorldSpecError
@@ -206,7 +214,7 @@ class GuiSession:
 
         if self.name is None:
             return None
-        with open_survey_file(self.landscapes[self.name], height=self.height) as land:
+        with open_survey_file(self.surveys[self.name], height=self.height) as land:
             record = land.metadata.get("world")
         if not isinstance(record, dict) or "spaces" not in record:
             return None
@@ -221,7 +229,7 @@ class GuiSession:
 
         key = (self.name, self.height, settings.sensor())
         if key not in self._views:
-            with open_survey_file(self.landscapes[self.name], height=self.height) as land:
+            with open_survey_file(self.surveys[self.name], height=self.height) as land:
                 self._views[key] = survey_views(land, settings.sensor(), progress=progress)
         return self._views[key]
 
@@ -235,7 +243,7 @@ class GuiSession:
         # the agent's own options do not change the setup
         key = (self.name, self.height, tuple(self.waypoints), dataclasses.replace(tracker, views=5, max_steps=1))
         if key not in self._setups:
-            with open_survey_file(self.landscapes[self.name], height=self.height) as land:
+            with open_survey_file(self.surveys[self.name], height=self.height) as land:
                 setup = track_setup(land, route, tracker, progress=progress)
             setup.full_match(progress)  # the maps and the monitor read it: made here, off the page's thread
             self._setups[key] = setup
@@ -254,17 +262,17 @@ class GuiSession:
             threshold=setup.threshold,
             **settings.tracker().agent(),
         )
-        return Run(setup, start, node, walk, geometry=settings.geometry, waypoints=self.waypoints, landscape=self.name)
+        return Run(setup, start, node, walk, geometry=settings.geometry, waypoints=self.waypoints, survey=self.name)
 
 
 class Run:
     """A run in progress: ``advance()`` takes one step; ``result`` is set when it ends. What it
-    was started with (its route's waypoints, its landscape) is frozen with it, so its record
+    was started with (its route's waypoints, its survey file) is frozen with it, so its record
     says what it ran whatever the page shows later."""
 
-    def __init__(self, setup, start, node, walk, *, geometry: str, waypoints=(), landscape: str | None = None):
+    def __init__(self, setup, start, node, walk, *, geometry: str, waypoints=(), survey: str | None = None):
         self.setup, self.start, self._walk, self.geometry = setup, start, walk, geometry
-        self.waypoints, self.landscape = tuple(tuple(w) for w in waypoints), landscape
+        self.waypoints, self.survey = tuple(tuple(w) for w in waypoints), survey
         self.position, self.steps, self.result = node, [], None
 
     def advance(self):

@@ -86,7 +86,7 @@ def _png(view: np.ndarray, levels: int, size: int = 160) -> bytes:
 class _Widgets:
     """The page's widgets (``_build``) and their layout (``layout``)."""
 
-    def _build(self, landscapes: dict[str, Path]) -> None:
+    def _build(self, surveys: dict[str, Path]) -> None:
         pn = _need_panel()
         from bokeh.events import Tap
         from bokeh.models import (
@@ -107,7 +107,7 @@ class _Widgets:
 
         self.pn = pn
         self.executor = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="scenefam-gui")
-        self.session = GuiSession(landscapes)
+        self.session = GuiSession(surveys)
         self.doc = pn.state.curdoc
         pn.state.on_session_destroyed(lambda _: self.executor.shutdown(wait=False, cancel_futures=True))
         self.run, self.timer, self.volcano_node = None, None, None
@@ -119,7 +119,7 @@ class _Widgets:
         self._syncing = False
 
         w = pn.widgets
-        self.landscape = w.Select(label="landscape", options=sorted(landscapes))
+        self.survey = w.Select(label="survey file", options=sorted(surveys))
         # No bounds on the inputs: a value out of range gets the page's message saying what is allowed.
         self.resolution = w.IntInput(label="sensor N (N x N)", value=20, css_classes=["w-resolution"])
         self.levels = w.IntInput(label="gray levels L", value=10, css_classes=["w-levels"])
@@ -162,7 +162,7 @@ class _Widgets:
         # The MP4 takes seconds to write: it is made in the background, with its progress, then downloaded.
         self.make_mp4 = w.Button(label="make the MP4", disabled=True, css_classes=["btn-make-mp4"])
         # Plain-text panes (escaped, never parsed as HTML or Markdown): messages and statuses
-        # carry text a user or a URL gave (a route, a landscape's name).
+        # carry text a user or a URL gave (a route, a survey file's name).
         self.message = pn.pane.Str(
             "", visible=False, css_classes=["gui-message"], styles=_MESSAGE_STYLE, stylesheets=_PLAIN
         )
@@ -299,7 +299,7 @@ class _Widgets:
             ("clear", self._on_clear),
         ):
             self.buttons[key].on_click(self._later(handler, about="run" if key in ("run", "step") else None))
-        self.landscape.param.watch(self._later(lambda e: self._open(e.new)), "value")
+        self.survey.param.watch(self._later(lambda e: self._open(e.new)), "value")
         self.level.param.watch(self._later(lambda e: self._open_level(e.new)), "value")
         self.route_text.param.watch(self._later(lambda e: self._typed_route(e.new), about="route"), "value")
         self.analysis.param.watch(self._later(lambda e: self._refresh_analysis()), "value")
@@ -320,13 +320,14 @@ class _Widgets:
         ):
             widget.param.watch(self._later(lambda e: self._settings_changed(), about="settings"), "value")
 
-        asked = pn.state.session_args.get("landscape") if pn.state.session_args else None
-        first = asked[0].decode("utf-8", "replace") if asked else (sorted(landscapes)[0] if landscapes else None)
-        if not self._guard(self._open, first) and landscapes and first != sorted(landscapes)[0]:
-            # A bad ?landscape= says why and shows the first one, so the menu can leave it.
+        args = pn.state.session_args or {}
+        asked = args.get("survey") or args.get("landscape")  # ?landscape=, its name until 0.1
+        first = asked[0].decode("utf-8", "replace") if asked else (sorted(surveys)[0] if surveys else None)
+        if not self._guard(self._open, first) and surveys and first != sorted(surveys)[0]:
+            # A bad ?survey= says why and shows the first one, so the menu can leave it.
             said = self.message.object
-            self._guard(self._open, sorted(landscapes)[0])
-            self._say(f"{said}; showing {sorted(landscapes)[0]}")
+            self._guard(self._open, sorted(surveys)[0])
+            self._say(f"{said}; showing {sorted(surveys)[0]}")
 
     def _open_level(self, text) -> None:
         if self._syncing or not text or self.session.name is None or float(text) == self.session.height:
@@ -338,7 +339,7 @@ class _Widgets:
         pn = self.pn
         controls = pn.Column(
             "## scenefam",
-            self.landscape,
+            self.survey,
             self.level,
             self.resolution,
             self.levels,

@@ -31,6 +31,21 @@ def survey_lattice(world: World, regions: list[str] | None = None) -> Lattice:
     return Lattice(grid.transects, grid.points, pitch=grid.pitch, origin=grid.origin)
 
 
+def node_waypoints(world: World, nodes, *, flag: str = "nodes") -> list[tuple[float, float]]:
+    """The places (x, y) in metres of survey ``nodes`` (transect, point) of ``world``, each
+    checked against its lattice; refused naming ``flag`` otherwise."""
+    if world.survey is None:
+        raise ValueError(f"{flag}: {world.name} has no survey lattice to name nodes on; give places in metres")
+    lattice = survey_lattice(world)
+    for t, p in nodes:
+        try:
+            lattice.index(t, p)
+        except ValueError as exc:
+            raise ValueError(f"{flag}: {exc} of {world.name}'s survey") from None
+    (ox, oy), pitch = world.survey.origin, world.survey.pitch
+    return [(round(ox + (p - 1) * pitch, 6), round(oy + (t - 1) * pitch, 6)) for t, p in nodes]
+
+
 MAX_LEVELS = 64  # camera heights in one survey
 
 

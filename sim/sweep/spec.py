@@ -13,7 +13,7 @@ import tomllib
 from pathlib import Path
 
 from scenefam.errors import ScenefamError
-from sim.sweep.worlds import condition_world, survey_world
+from sim.sweep.worlds import world_problem
 
 BUILTIN_DIR = Path(__file__).resolve().parents[1] / "sweeps"
 MAX_CELLS = 100_000  # tracking runs in one sweep: beyond it a typo is likelier than a study
@@ -175,7 +175,9 @@ def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False)
             f"asks for {sweep.n_runs():,} tracking runs, above the limit "
             f"{MAX_CELLS:,} (sim.sweep.spec.MAX_CELLS); split the study",
         )
-    _check_worlds(sweep)  # the worlds first: a renamed world is reported as itself, not by its region
+    problem = world_problem(sweep)  # the worlds first: a renamed world is reported as itself, not by its region
+    if problem is not None:
+        raise SweepSpecError(sweep.source, *problem)
     unknown = [w for w in regions if w not in values["worlds"]]
     if unknown:
         raise SweepSpecError(
@@ -362,40 +364,3 @@ def _region(source, field, region):
             f"asks for {nodes:,} nodes, above the limit {MAX_SURVEY_NODES:,} (worlds.spec.MAX_SURVEY_NODES)",
         )
     return tuple(spans)
-
-
-def _check_worlds(sweep: Sweep) -> None:
-    """Every world loads, has the region, and holds every route and start on its lattice."""
-    import worlds
-    from scenefam.tracking import route_from_waypoints
-    from sim.render.survey import survey_lattice
-
-    for k, name in enumerate(sweep.worlds):
-        field = f"axes.worlds[{k}]"
-        try:
-            world = survey_world(worlds.load_world(name), sweep.region_of(name))
-            lattice = survey_lattice(world)
-        except (ValueError, OSError) as exc:
-            raise SweepSpecError(sweep.source, field, f"{name!r}: {exc}") from None
-        for i, entry in enumerate(sweep.conditions):
-            try:
-                condition_world(world, entry)
-            except ValueError as exc:
-                raise SweepSpecError(sweep.source, f"axes.conditions[{i}]", f"on {name}: {exc}") from None
-        for j, route in enumerate(sweep.routes):
-            if not route.applies_to(name):
-                continue
-            try:
-                route_from_waypoints(lattice, list(route.waypoints))
-            except ValueError as exc:
-                raise SweepSpecError(sweep.source, f"routes[{j}].waypoints", f"on {name}: {exc}") from None
-            for i, start in enumerate(route.starts):
-                try:
-                    lattice.index(*start)
-                except (KeyError, ValueError):
-                    raise SweepSpecError(
-                        sweep.source,
-                        f"routes[{j}].starts[{i}]",
-                        f"{list(start)} is not a survey node "
-                        f"of {name}{' in its region' if sweep.region_of(name) else ''}",
-                    ) from None

@@ -1,5 +1,6 @@
 """The worlds a sweep renders: a world under a conditions-axis entry (its condition, its camera
-height) and with its survey cut to the sweep's region, and how such an entry reads in tables."""
+height) and with its survey cut to the sweep's region, how such an entry reads in tables, and
+whether every world of a spec holds its routes and starts."""
 
 from __future__ import annotations
 
@@ -64,3 +65,37 @@ def survey_world(world, region):
         for g, ts, ps in cut
     )
     return world.replace(survey=Survey(origin=world.survey.origin, pitch=world.survey.pitch, regions=regions))
+
+
+def world_problem(sweep) -> tuple[str, str] | None:
+    """The first (field, message) of a sweep's worlds that does not load, lacks its region, or
+    misses a route or start of its lattice; None when every world holds them all."""
+    import worlds
+    from scenefam.tracking import route_from_waypoints
+    from sim.render.survey import survey_lattice
+
+    for k, name in enumerate(sweep.worlds):
+        try:
+            world = survey_world(worlds.load_world(name), sweep.region_of(name))
+            lattice = survey_lattice(world)
+        except (ValueError, OSError) as exc:
+            return f"axes.worlds[{k}]", f"{name!r}: {exc}"
+        for i, entry in enumerate(sweep.conditions):
+            try:
+                condition_world(world, entry)
+            except ValueError as exc:
+                return f"axes.conditions[{i}]", f"on {name}: {exc}"
+        for j, route in enumerate(sweep.routes):
+            if not route.applies_to(name):
+                continue
+            try:
+                route_from_waypoints(lattice, list(route.waypoints))
+            except ValueError as exc:
+                return f"routes[{j}].waypoints", f"on {name}: {exc}"
+            for i, start in enumerate(route.starts):
+                try:
+                    lattice.index(*start)
+                except (KeyError, ValueError):
+                    in_region = " in its region" if sweep.region_of(name) else ""
+                    return f"routes[{j}].starts[{i}]", f"{list(start)} is not a survey node of {name}{in_region}"
+    return None
