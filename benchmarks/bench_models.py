@@ -45,7 +45,9 @@ def naive_infomax_learn(memory, model):
     w = initial_weights(pixels.size, pixels.size, seed=model.seed)
     for x in standardise(memory.reshape(len(memory), -1)[:, pixels]):
         u = w @ x
-        w = w + model.learning_rate / w.shape[1] * ((np.eye(len(u)) - np.outer(np.tanh(u) + u, u)) @ w)
+        w = w + model.learning_rate / w.size * (
+            (np.eye(len(u)) - np.outer(np.tanh(u) + u, u)) @ w
+        )  # BoB's rate / (N M)
     return w
 
 
@@ -63,7 +65,7 @@ def naive_mb_scores(learned, views, angles):
     for i, v in enumerate(views):
         for k, a in enumerate(angles):
             x = scenefam.rotate(v, a, geometry="polar").reshape(-1)[learned.pixels].astype(np.int64)
-            drive = x[learned.connections].sum(axis=1)
+            drive = -x[learned.connections].sum(axis=1)  # Ardin's inverted input: dark pixels drive
             active = np.argsort(-drive, kind="stable")[: learned.k]
             out[i, k] = learned.weights[active].sum()
     return out

@@ -21,12 +21,11 @@ from scenefam.models import (
 from scenefam.models.infomax import infomax_update, initial_weights, input_pixels, standardise
 from scenefam.tracking import LandscapeSource, Route, familiarity_threshold, track
 
-# InfoMax at a rate that learns 10 px views in one pass (its default suits 40 px: see the README)
 ALL = [
     PerfectMemory(),
     SequenceMemory(),
-    InfoMax(learning_rate=0.01),
-    MushroomBody(kenyon_cells=2000),
+    InfoMax(),
+    MushroomBody(),  # Ardin's 20,000 cells: with 2,000 a 10 px view's 40-degree turn is found by luck
     FourierAmplitude(),
 ]
 
@@ -78,50 +77,70 @@ def test_rotation_scores_are_the_scores_of_each_turned_view(model, views):
     np.testing.assert_allclose(learned.rotation_scores(views[:3], [360.0])[:, 0], learned.scores(views[:3]))
 
 
-def test_infomax_learning_and_output_equal_a_direct_loop(views):
-    model = InfoMax(learning_rate=0.01, seed=3)
+@pytest.mark.parametrize(("scaling", "rate"), [("inputs_hidden", 0.97), ("inputs", 0.001)])
+def test_infomax_equals_the_references_equations_written_out(views, scaling, rate):
+    """BoB robotics' include/navigation/infomax.h (3b6dd9d): W drawn standard normal as inputs x
+    hidden, each input's row normalised (mean 0, population SD 1), transposed; per view
+    u = W x, y = tanh u, W += rate / (N M) (I - (y + u) u^T) W; score sum |W x|. The MATLAB's
+    infomax_learn2 divides the rate by N alone. Inputs z-scored (BoB's ZScore)."""
+    model = InfoMax(learning_rate=rate, rate_scaling=scaling, seed=3)
     learned = model.learn(views, geometry="polar")
     pixels = np.flatnonzero(scenefam.circular_mask(10).reshape(-1))
-    n = pixels.size
-    rng = np.random.default_rng(3)
-    w = rng.uniform(-0.5, 0.5, size=(n, n))
-    for i in range(n):  # each row: zero mean, unit standard deviation
-        w[i] = (w[i] - w[i].mean()) / w[i].std()
+    n = m = pixels.size
+    w = np.random.default_rng(3).standard_normal((n, m))  # (inputs, hidden)
+    for j in range(n):
+        w[j] = (w[j] - w[j].mean()) / np.sqrt(((w[j] - w[j].mean()) ** 2).mean())
+    w = w.T
+    eta = rate / (n * m) if scaling == "inputs_hidden" else rate / n
     for view in views:
         x = view.reshape(-1)[pixels].astype(np.float64)
-        x = (x - x.mean()) / x.std()
-        u = np.zeros(n)
-        for i in range(n):
-            for j in range(n):
-                u[i] += w[i, j] * x[j]
+        x = (x - x.mean()) / np.sqrt(((x - x.mean()) ** 2).mean())
+        u = np.array([sum(w[i, j] * x[j] for j in range(n)) for i in range(m)])
         y = np.tanh(u)
-        step = np.eye(n) - np.outer(y + u, u)
-        w = w + 0.01 / n * (step @ w)
+        w = w + eta * ((np.eye(m) - np.outer(y + u, u)) @ w)
     np.testing.assert_allclose(learned.weights, w, rtol=0, atol=1e-12)
     x = views[5].reshape(-1)[pixels].astype(np.float64)
     x = (x - x.mean()) / x.std()
-    assert learned.scores(views[5:6])[0] == pytest.approx(np.abs(w @ x).sum(), abs=1e-12)
+    assert learned.scores(views[5:6])[0] == pytest.approx(np.abs(w @ x).sum(), abs=1e-9)
+
+
+def test_infomax_under_bobs_rate_one_view_nearly_forgets_its_own_output(views):
+    """With z-scored inputs a view shrinks its own output by about the rate under BoB's
+    scaling, and by about rate x hidden under the MATLAB's (0.001 x 76 here)."""
+    pixels = input_pixels((10, 10), "polar")
+    x = standardise(views[:1].reshape(1, -1)[:, pixels])
+    before = np.abs(initial_weights(pixels.size, pixels.size, seed=0) @ x[0]).sum()
+    bob = InfoMax().learn(views[:1], geometry="polar").scores(views[:1])[0]
+    matlab = InfoMax(learning_rate=0.001, rate_scaling="inputs").learn(views[:1], geometry="polar").scores(views[:1])[0]
+    assert bob / before < 0.1 < 0.5 < matlab / before < 1.0
 
 
 def test_infomax_divergence_is_refused_naming_the_rate(views):
-    with pytest.raises(ValueError, match=r"learning_rate=1000000.0: .*smaller learning_rate"):
+    with pytest.raises(
+        ValueError, match=r"learning_rate=1000000.0 \(rate_scaling=.inputs_hidden.\): .*smaller learning_rate"
+    ):
         InfoMax(learning_rate=1e6).learn(views, geometry="polar")
     with pytest.raises(ValueError, match="learning_rate=-1"):
         InfoMax(learning_rate=-1)
+    with pytest.raises(
+        ValueError, match="rate_scaling='hidden' is not allowed; choose one of: 'inputs_hidden', 'inputs'"
+    ):
+        InfoMax(rate_scaling="hidden")
     with pytest.raises(ValueError, match="hidden=.*weights; at most"):
         InfoMax(hidden=65536).learn(np.zeros((1, 100, 100), np.uint8), geometry="cylindrical")
 
 
 def test_infomax_pieces_are_what_they_say():
     w = initial_weights(5, 40, seed=1)
-    np.testing.assert_allclose(w.mean(axis=1), 0, atol=1e-12)
-    np.testing.assert_allclose(w.std(axis=1), 1, atol=1e-12)
+    assert w.shape == (5, 40)  # each input's weights over the hidden units: mean 0, SD 1
+    np.testing.assert_allclose(w.mean(axis=0), 0, atol=1e-12)
+    np.testing.assert_allclose(w.std(axis=0), 1, atol=1e-12)
     x = standardise(np.arange(40, dtype=np.uint8)[None])[0]
     assert x.mean() == pytest.approx(0) and x.std() == pytest.approx(1)
     assert not standardise(np.full((1, 9), 7, np.uint8)).any()  # a flat view: zeros, not NaN
     w2 = infomax_update(w, x, 0.5)
     u = w @ x
-    np.testing.assert_allclose(w2, w + 0.5 / 40 * (w - np.outer(np.tanh(u) + u, u @ w)), atol=1e-12)
+    np.testing.assert_allclose(w2, w + 0.5 * ((np.eye(5) - np.outer(np.tanh(u) + u, u)) @ w), atol=1e-12)
     assert input_pixels((6, 6), "polar").size == int(scenefam.circular_mask(6).sum())
 
 
@@ -135,14 +154,45 @@ def test_mushroom_body_active_fraction_and_learning(views):
     drive = learned.drive(views)
     for row, cells in zip(drive, active):
         assert row[cells].min() >= np.delete(row, cells).max()
-    # each cell sums its sampled pixels, as the connections say
+    # each cell sums its sampled pixels inverted (Ardin's input: dark drives), as the connections say
     x = views.reshape(len(views), -1)[:, input_pixels((10, 10), "polar")].astype(int)
-    np.testing.assert_array_equal(drive, x[:, learned.connections].sum(axis=2))
+    np.testing.assert_array_equal(drive, (x.max() - x)[:, learned.connections].sum(axis=2))
+    plain = MushroomBody(kenyon_cells=3000, inputs_per_cell=7, active_fraction=0.02, invert=False)
+    np.testing.assert_array_equal(
+        plain.learn(views, geometry="polar").drive(views), x[:, learned.connections].sum(axis=2)
+    )
     # learning silenced every cell a training view activates: its output is 0
     np.testing.assert_array_equal(learned.scores(views), 0.0)
     assert learned.weights.sum() == 3000 - len(np.unique(active))
     half = MushroomBody(kenyon_cells=3000, inputs_per_cell=7, active_fraction=0.02, depression=0.5)
     assert half.learn(views[:1], geometry="polar").scores(views[:1])[0] == pytest.approx(30.0)
+
+
+def test_mushroom_body_equals_ardins_rule_written_out_with_its_tie_rule(views):
+    """Ardin et al. 2016 as a rate model: KC drive = sum of its inputs of the inverted view; the
+    1% most driven are active, ties at the cut-off to the lower-indexed cells; learning sets an
+    active cell's output weight to 0; novelty = sum of the active cells' weights."""
+    model = MushroomBody(kenyon_cells=1000, inputs_per_cell=5, active_fraction=0.01, seed=2)
+    learned = model.learn(views[:6], geometry="polar")
+    pixels = input_pixels((10, 10), "polar")
+    k = 10
+
+    def active(view):
+        x = view.reshape(-1)[pixels].astype(int)
+        drive = [sum(int(x.max()) - x[j] for j in learned.connections[c]) for c in range(1000)]
+        return sorted(sorted(range(1000), key=lambda c: (-drive[c], c))[:k])
+
+    weights = np.ones(1000)
+    for view in views[:6]:
+        weights[active(view)] = 0.0
+    np.testing.assert_array_equal(learned.weights, weights)
+    for view in views[6:]:
+        assert learned.scores(view[None])[0] == weights[active(view)].sum()
+        np.testing.assert_array_equal(learned.active(view[None])[0], active(view))
+    flat = (np.full((1, 10, 10), 5, np.uint8) * scenefam.circular_mask(10)).astype(np.uint8)
+    tied = model.learn(flat, geometry="polar")  # every cell's drive is 0: all tie
+    np.testing.assert_array_equal(tied.active(flat)[0], np.arange(k))
+    assert tied.weights[:k].sum() == 0 and tied.weights[k:].all() and tied.scores(flat)[0] == 0.0
 
 
 def test_fourier_amplitudes_need_no_rotation_search(rng):

@@ -92,7 +92,14 @@ def test_turned_views_reimaged_equal_each_turned_panorama_imaged_afresh(rng):
 
 def test_no_old_name_is_used_outside_its_shim():
     tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    skip = SHIMS | {"CHANGELOG.md", "tests/test_names.py", "sim/render/gl.py", "tests/test_layers.py"}
+    # the shims, the history, the page that lists the old names, and the tests of the old names
+    skip = SHIMS | {
+        "CHANGELOG.md",
+        "docs/conventions.md",
+        "tests/test_names.py",
+        "sim/render/gl.py",
+        "tests/test_layers.py",
+    }
     found = []
     for name in tracked:
         if name in skip or not name.endswith((".py", ".md", ".toml", ".sh", ".yml", ".txt")):

@@ -1,9 +1,14 @@
 """InfoMax (Baddeley, Graham, Husbands & Philippides 2012): a one-layer network trained once
 through the route views to make its outputs independent; a familiar view gives small outputs.
 
-Weights W (hidden x inputs) start uniform in [-0.5, 0.5], each row then set to zero mean and
-unit standard deviation. Each training view x, in route order: u = W x, y = tanh(u),
-W <- W + (rate / inputs) (W - (y + u) (u^T W)). Familiarity (novelty) is sum |u|.
+As BoB robotics defines it (``include/navigation/infomax.h``, BrainsOnBoard/bob_robotics at
+3b6dd9d, after Azevedo et al. 2023), with Baddeley et al.'s MATLAB (``infomax_init2``,
+``infomax_learn2``) where the two agree: weights W (hidden M x inputs N) drawn standard normal,
+each input's weights over the hidden units then set to zero mean and unit (population)
+standard deviation. Each training view x, in route order: u = W x, y = tanh(u),
+W <- W + eta (I - (y + u) u^T) W, with eta = rate / (N M) (BoB's, rate 0.97) or rate / N
+(the MATLAB's, rate 0.001). Familiarity (novelty) is sum |u|. Inputs are z-scored per view
+(BoB's ``Normalisation::ZScore``; its default and the MATLAB's divide by 255 instead).
 """
 
 from __future__ import annotations
@@ -21,13 +26,15 @@ from scenefam.sensor import circular_mask
 
 @dataclasses.dataclass(frozen=True)
 class InfoMax(FamiliarityModel):
-    """``learning_rate`` is Baddeley et al.'s 0.001, divided by the number of inputs inside the
-    update as their MATLAB code divides it (the scaling BoB robotics adopted after its weights
-    diverged with an unscaled rate). ``hidden`` units: as many as inputs (theirs) by default.
-    Inputs are the view's pixels (those inside the circle for polar views), each view scaled
-    to zero mean and unit standard deviation."""
+    """``learning_rate`` and ``rate_scaling``: BoB's current 0.97 over inputs x hidden units
+    (``"inputs_hidden"``, the default), or Baddeley et al.'s MATLAB rate over the inputs only
+    (``"inputs"``, with ``learning_rate=0.001`` as theirs). With z-scored inputs one view
+    shrinks its own output by about ``learning_rate`` under BoB's scaling and by about
+    ``learning_rate x hidden`` under the MATLAB's. ``hidden`` units: as many as inputs (theirs)
+    by default. Inputs are the view's pixels (those inside the circle for polar views)."""
 
-    learning_rate: float = 0.001
+    learning_rate: float = 0.97
+    rate_scaling: str = "inputs_hidden"
     hidden: int | None = None
     seed: int = 0
 
@@ -38,6 +45,7 @@ class InfoMax(FamiliarityModel):
     def __post_init__(self) -> None:
         if not (isinstance(self.learning_rate, (int, float)) and 0 < self.learning_rate < np.inf):
             raise ValueError(f"learning_rate={self.learning_rate!r} must be a positive finite number")
+        _checks.choice("rate_scaling", self.rate_scaling, RATE_SCALINGS)
         if self.hidden is not None:
             _checks.integer("hidden", self.hidden, minimum=1, maximum=MAX_HIDDEN)
         _checks.integer("seed", self.seed, minimum=0)
@@ -53,17 +61,20 @@ class InfoMax(FamiliarityModel):
                 "(lower the resolution or give hidden=)"
             )
         weights = initial_weights(hidden, n_in, seed=self.seed)
+        step = self.learning_rate / (n_in * hidden if self.rate_scaling == "inputs_hidden" else n_in)
         for i, x in enumerate(standardise(mem.reshape(len(mem), -1)[:, pixels])):
             with np.errstate(over="ignore", invalid="ignore"):  # divergence is reported below
-                weights = infomax_update(weights, x, self.learning_rate)
+                weights = infomax_update(weights, x, step)
             if not np.isfinite(weights).all():
                 raise ValueError(
                     f"InfoMax diverged at training view {i + 1} of {len(mem)} with learning_rate="
-                    f"{self.learning_rate!r}: its weights are no longer finite; give a smaller learning_rate"
+                    f"{self.learning_rate!r} (rate_scaling={self.rate_scaling!r}): its weights are no longer "
+                    "finite; give a smaller learning_rate (the MATLAB's is 0.001 with rate_scaling='inputs')"
                 )
         return InfoMaxLearned(self, mem, geometry, weights, pixels)
 
 
+RATE_SCALINGS = ("inputs_hidden", "inputs")
 MAX_HIDDEN = 65536
 MAX_WEIGHTS = 2**27  # 1 GiB of float64 weights
 
@@ -85,16 +96,19 @@ def standardise(rows: np.ndarray) -> np.ndarray:
 
 
 def initial_weights(hidden: int, inputs: int, *, seed: int) -> np.ndarray:
-    w = np.random.default_rng(seed).uniform(-0.5, 0.5, size=(hidden, inputs))
+    """(hidden, inputs) weights drawn standard normal as (inputs, hidden), each input's row set
+    to zero mean and unit population standard deviation, then transposed."""
+    w = np.random.default_rng(seed).standard_normal((inputs, hidden))
     w -= w.mean(axis=1, keepdims=True)
-    return w / w.std(axis=1, keepdims=True)
+    return (w / w.std(axis=1, keepdims=True)).T.copy()
 
 
-def infomax_update(weights: np.ndarray, x: np.ndarray, learning_rate: float) -> np.ndarray:
-    """One training step: W + (rate / inputs) (W - (y + u) (u^T W))."""
+def infomax_update(weights: np.ndarray, x: np.ndarray, step: float) -> np.ndarray:
+    """One training step of size ``step`` (the rate already scaled): W + step (W - (y + u) (u^T W)),
+    which is W + step (I - (y + u) u^T) W without the M x M identity."""
     u = weights @ x
     y = np.tanh(u)
-    return weights + (learning_rate / weights.shape[1]) * (weights - np.outer(y + u, u @ weights))
+    return weights + step * (weights - np.outer(y + u, u @ weights))
 
 
 class InfoMaxLearned(Learned):

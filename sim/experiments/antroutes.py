@@ -12,10 +12,9 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.models import make_model
 from scenefam.tracking import familiarity_threshold, track
 from sim.experiments.base import SurveyViews, save
-from sim.experiments.models import MODELS_COMPARED
+from sim.experiments.models import MODELS_COMPARED, compared
 from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv
 from sim.plots import pyplot
@@ -83,8 +82,7 @@ def run(
     from sim.render.gl import in_process_gl
     from sim.render.live import LiveWorld
 
-    for name in models:
-        make_model(name)
+    models = compared(models)
     folder = os.environ.get(DATA)
     if not folder:
         raise ValueError(f"the ant-route study reads BoB's ant-world data: set {DATA} to its folder")
@@ -111,10 +109,10 @@ def run(
             for n in resolutions:
                 sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode="sensor")
                 memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
-                for name, navigator in ((m, v) for m in models for v in navigators):
+                for (name, model), navigator in ((m, v) for m in models.items() for v in navigators):
                     tracker = scenefam.TrackerConfig(
                         sensor=sensor,
-                        model=make_model(name),
+                        model=model,
                         interval_deg=interval,
                         divisor=divisor,
                         max_steps=max_steps,

@@ -43,6 +43,17 @@ COLUMNS = (
 )
 
 
+def compared(models) -> dict:
+    """The models to compare, by the name their rows carry: a registry name (its defaults), or a
+    ``FamiliarityModel`` with options (named by its ``label()``, e.g. ``infomax(rate_scaling='inputs')``).
+    An unknown name is refused before anything runs."""
+    out = {}
+    for entry in models:
+        model = make_model(entry) if isinstance(entry, str) else entry
+        out[entry if isinstance(entry, str) else model.label()] = model
+    return out
+
+
 def run(
     survey: SurveyViews,
     out: Path,
@@ -66,8 +77,7 @@ def run(
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey as run_survey
 
-    for name in models:
-        make_model(name)  # an unknown name is refused before anything renders
+    models = compared(models)  # before anything renders
     cache = cache or out / "cache"
     lat = survey.lattice
     options = render.survey_options(PanoramaCamera(**survey.camera()))
@@ -108,8 +118,7 @@ def run(
         cart_memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=options["camera"].elevation_deg)
         scenes = {name: file_views(f, config) for name, f in corridor_files.items()}
         probe = views[:: max(1, len(views) // 64)][:64]
-        for name in models:
-            model = make_model(name)
+        for name, model in models.items():
             begin = time.perf_counter()
             learned = model.learn(memory, geometry="polar")
             learn_s = time.perf_counter() - begin
