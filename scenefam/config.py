@@ -20,6 +20,7 @@ from scenefam.tracking import (
     THRESHOLD_REFERENCES,
     LearningWalk,
     check_divisor,
+    check_reset_m,
 )
 
 #: The most steps one run may take: a run stores every step, so its record grows with them.
@@ -56,6 +57,9 @@ class TrackerConfig:
         Views learned around the route's start as well.
     navigator : {'paper', 'scan'}, default 'paper'
         How the agent moves.
+    reset_m : float or None, default None
+        Put the agent back on the route, and count it, when a step ends farther than this
+        from the route (``scenefam.tracking.Resets``, the field's rule); None: never (the paper's).
 
     Examples
     --------
@@ -78,6 +82,7 @@ class TrackerConfig:
     threshold_reference: str = "mean_sad"
     learning_walk: LearningWalk | None = None
     navigator: str = "paper"  # how the agent moves (scenefam.tracking.NAVIGATORS)
+    reset_m: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.sensor, SensorConfig):
@@ -99,6 +104,8 @@ class TrackerConfig:
         _checks.choice("edge_policy", self.edge_policy, EDGE_POLICIES)
         _checks.choice("threshold_reference", self.threshold_reference, THRESHOLD_REFERENCES)
         _checks.choice("navigator", self.navigator, NAVIGATORS)
+        if self.reset_m is not None:
+            object.__setattr__(self, "reset_m", check_reset_m("reset_m", self.reset_m))
         if self.learning_walk is not None and not isinstance(self.learning_walk, LearningWalk):
             raise TypeError(f"learning_walk must be a LearningWalk or None; got {self.learning_walk!r}")
 
@@ -116,6 +123,7 @@ class TrackerConfig:
             "heading_policy": self.heading_policy,
             "edge_policy": self.edge_policy,
             "navigator": self.navigator,
+            "reset_m": self.reset_m,
         }
 
     def to_dict(self) -> dict:

@@ -86,6 +86,10 @@ class ViewSource(Protocol):
     def key(self, position: int) -> Hashable:
         """A hashable identity of a position (to detect revisits)."""
 
+    def route_place(self, index: int) -> tuple[Any, float, int]:
+        """The route's ``index``-th place (clamped to the route), the heading there and the
+        clamped index: where a reset puts the agent."""
+
 
 @dataclasses.dataclass
 class Consideration:
@@ -121,6 +125,12 @@ class TrackResult:
     failure_mode: str | None
     budget_used: bool = False  # the run spent every step it was allowed
     oscillation_at: Any = None  # where an oscillating run shuttled (the most visited recent place)
+    reset_from: list = dataclasses.field(default_factory=list)  # (step, place) of every reset
+
+    @property
+    def resets(self) -> int:
+        """How often the agent strayed beyond the reset distance and was put back on the route."""
+        return len(self.reset_from)
 
     def row(self, *, digits: int = 3) -> tuple:
         """The run's values under ``RUN_COLUMNS``, as a results table holds them.
@@ -155,6 +165,7 @@ class TrackResult:
             "failure_mode": self.failure_mode,
             "budget_used": self.budget_used,
             "oscillation_at": None if at is None else [round(float(v), 4) for v in np.atleast_1d(at)],
+            "resets": self.resets,
         }
 
     def failure_text(self) -> str:
@@ -181,11 +192,14 @@ def track(
     heading_policy: str = "best_bearing",
     edge_policy: str = "stop",
     navigator: str = "paper",
+    reset_m: float | None = None,
 ) -> TrackResult:
     """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
     of the route's end, or ``max_steps`` steps are spent. ``heading_policy`` and ``edge_policy``
     settle two choices the paper leaves open (``HEADING_POLICIES``, ``EDGE_POLICIES``);
-    ``navigator`` is how it moves (``NAVIGATORS``: the paper's agent, or scanning)."""
+    ``navigator`` is how it moves (``NAVIGATORS``: the paper's agent, or scanning). With
+    ``reset_m`` a step that ends farther than that from every route place is undone the field's
+    way (``Resets``) and counted; the paper's agent has none."""
     walk = iter_track(
         source,
         start=start,
@@ -196,6 +210,7 @@ def track(
         heading_policy=heading_policy,
         edge_policy=edge_policy,
         navigator=navigator,
+        reset_m=reset_m,
     )
     while True:
         try:
@@ -215,6 +230,7 @@ def iter_track(
     heading_policy: str = "best_bearing",
     edge_policy: str = "stop",
     navigator: str = "paper",
+    reset_m: float | None = None,
 ) -> Generator[TrackStep, None, TrackResult]:
     """``track`` one step at a time: a generator that yields each ``TrackStep`` as it is taken
     and returns the ``TrackResult`` (``StopIteration.value``), for displays that follow a run."""
@@ -223,13 +239,47 @@ def iter_track(
     _checks.choice("heading_policy", heading_policy, HEADING_POLICIES)
     _checks.choice("edge_policy", edge_policy, EDGE_POLICIES)
     _checks.choice("navigator", navigator, NAVIGATORS)
+    resets = Resets(source, check_reset_m("reset_m", reset_m)) if reset_m is not None else None
     if navigator == "scan":
-        return _scan(source, start, float(heading_deg) % 360.0, threshold, max_steps)
-    return _walk(source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy)
+        return _scan(source, start, float(heading_deg) % 360.0, threshold, max_steps, resets)
+    return _walk(
+        source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy, resets
+    )
+
+
+def check_reset_m(name: str, value: object) -> float:
+    """A reset distance: a positive finite number of metres."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < np.inf:
+        raise ValueError(f"{name}={value!r} must be a positive finite distance in metres")
+    return float(value)
+
+
+class Resets:
+    """The field's reset rule, as BoB robotics' Ardin et al. (2016) port applies it after every
+    step (``projects/ardin_mb/state_handler.cc``, ``checkAntPosition``): farther than ``beyond_m``
+    from the nearest route place, the agent is put on the route place after the farther of that
+    nearest place and the farthest place it has reached, facing as the route does there, and an
+    error is counted; within it, the farthest place reached advances to the nearest one."""
+
+    def __init__(self, source: ViewSource, beyond_m: float):
+        self.source, self.beyond_m = source, beyond_m
+        self.furthest = 0
+        self.reset_from: list = []
+
+    def after(self, step: int, position: Any, heading: float) -> tuple[Any, float]:
+        """Where the agent stands and faces after step ``step`` ended at ``position``."""
+        nearest = self.source.route_progress(position)
+        if self.source.route_distance(position) <= self.beyond_m:
+            self.furthest = max(self.furthest, nearest)
+            return position, heading
+        place, snapped_heading, snapped = self.source.route_place(max(nearest, self.furthest) + 1)
+        self.furthest = max(self.furthest, snapped)
+        self.reset_from.append((step, position))
+        return place, float(snapped_heading) % 360.0
 
 
 def _scan(
-    source: ViewSource, start: int, heading: float, threshold: float, max_steps: int
+    source: ViewSource, start: int, heading: float, threshold: float, max_steps: int, resets: Resets | None
 ) -> Generator[TrackStep, None, TrackResult]:
     """The scanning agent: each step judges the view at its own place over every turn (one
     considered view, numbered 1) and steps along the bearing it suggests."""
@@ -252,10 +302,13 @@ def _scan(
         yield steps[-1]
         position, context, heading = target, after, float(bearing) % 360.0
         D += source.route_distance(position)
+        success = source.at_goal(position)
+        if resets is not None and not success:
+            position, heading = resets.after(len(steps) - 1, position, heading)
+            success = source.at_goal(position)
         positions.append(position)
         headings.append(heading)
-        success = source.at_goal(position)
-    return _result(source, success, boxed_in, T, D, positions, headings, steps, max_steps)
+    return _result(source, success, boxed_in, T, D, positions, headings, steps, max_steps, resets)
 
 
 def _walk(
@@ -267,6 +320,7 @@ def _walk(
     max_steps: int,
     heading_policy: str,
     edge_policy: str,
+    resets: Resets | None,
 ) -> Generator[TrackStep, None, TrackResult]:
     position: Any = start  # opaque to the agent: a node, or a pose in a live world
     positions, headings = [position], [heading]
@@ -307,10 +361,13 @@ def _walk(
         position, context = pick.position, pick.context
         heading = (pick.bearing_deg if heading_policy == "best_bearing" else heading + OFFSETS[pick.view - 1]) % 360.0
         D += source.route_distance(position)
+        success = source.at_goal(position)
+        if resets is not None and not success:
+            position, heading = resets.after(len(steps) - 1, position, heading)
+            success = source.at_goal(position)
         positions.append(position)
         headings.append(heading)
-        success = source.at_goal(position)
-    return _result(source, success, boxed_in, T, D, positions, headings, steps, max_steps)
+    return _result(source, success, boxed_in, T, D, positions, headings, steps, max_steps, resets)
 
 
 def _result(
@@ -323,6 +380,7 @@ def _result(
     headings: list[float],
     steps: list[TrackStep],
     max_steps: int,
+    resets: Resets | None = None,
 ) -> TrackResult:
     """The run's result and, for a failure, how it ended."""
     failure, at = (None, None) if success else ("boxed_in", None) if boxed_in else _failure_mode(source, positions)
@@ -337,6 +395,7 @@ def _result(
         failure,
         budget_used=not success and len(steps) >= max_steps,
         oscillation_at=at,
+        reset_from=[] if resets is None else resets.reset_from,
     )
 
 
@@ -409,3 +468,7 @@ class LandscapeSource:
 
     def key(self, node: int) -> int:
         return int(node)
+
+    def route_place(self, index: int) -> tuple[int, float, int]:
+        k = min(max(int(index), 0), len(self.route.nodes) - 1)
+        return int(self.route.nodes[k]), float(self.route.bearings_deg[k]), k

@@ -74,7 +74,8 @@ def test_sweep_spec_example_is_a_valid_sweep():
     section = (ROOT / "docs" / "sweeps.md").read_text()
     spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
     full, quick = sweep_from_dict(spec, source="sweeps.md"), sweep_from_dict(spec, source="sweeps.md", quick=True)
-    assert full.n_runs() == 3 * 3 * 2 * 2 * 2 and quick.clutter == (0.0, 1.0)
+    assert full.n_runs() == 3 * 3 * 2 * 2 * 2 * 2 and quick.clutter == (0.0, 1.0)  # reset_distances: 2
+    assert full.reset_distances == ("never", 0.2)
 
 
 def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():

@@ -73,9 +73,10 @@ def test_the_table_is_typed_and_explains_itself(serial):
     import pyarrow.parquet as pq
 
     frame = pd.read_parquet(serial / "results.parquet")
-    for column in ("T", "steps", "views", "start_transect", "start_point", "route_nodes", "resolution"):
+    for column in ("T", "steps", "resets", "views", "start_transect", "start_point", "route_nodes", "resolution"):
         assert str(frame[column].dtype) == "Int64", column  # nullable integers, not floats
     routes, runs = frame[frame.kind == "route"], frame[frame.kind == "run"]
+    assert (runs["resets"] == 0).all() and runs["reset_m"].isna().all()  # the default: never reset
     assert routes["T"].isna().all() and runs["T"].notna().all()
     assert runs.loc[runs.success.astype(bool), "failure_mode"].isna().all()  # null, not ''
     assert routes["failure_mode"].isna().all() and routes["model"].isna().all()
@@ -90,6 +91,7 @@ def test_the_table_is_typed_and_explains_itself(serial):
         assert g["aliasing_index_ci95"] is None or g["aliasing_index_n"] >= 2  # no interval from one value
         lo, hi = g["success_ci95"]
         assert lo <= g["success_rate"] <= hi and hi <= 1 and round(hi, 4) == hi
+        assert g["resets_median"] == 0
 
 
 def test_a_scheduler_that_does_not_answer_fails_fast_and_writes_nothing(spec_file, tmp_path, capsys):
@@ -239,6 +241,7 @@ BAD = [
     ({"axes": {"worlds": ["lab"], "clutter": [0.5, 1.5]}}, "axes.clutter[1]", "1.5 is not allowed"),
     ({"axes": {"worlds": ["lab"], "intervals": [7]}}, "axes.intervals[0]", "divides 360"),
     ({"axes": {"worlds": ["lab"], "edge_policies": ["jump"]}}, "axes.edge_policies[0]", "turn_back"),
+    ({"axes": {"worlds": ["lab"], "reset_distances": [0]}}, "axes.reset_distances[0]", 'or "never"'),
     (
         {
             "axes": {"worlds": ["lab"]},

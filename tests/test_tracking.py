@@ -6,7 +6,14 @@ import pytest
 
 import scenefam
 from scenefam.rotation import RotationMatch
-from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_waypoints, route_memory, track
+from scenefam.tracking import (
+    LandscapeSource,
+    Resets,
+    familiarity_threshold,
+    route_from_waypoints,
+    route_memory,
+    track,
+)
 
 
 def test_route_from_waypoints_nodes_and_bearings():
@@ -286,3 +293,34 @@ def test_the_scanning_navigator_steps_along_the_bearing_at_its_own_place():
     assert [s.passed for s in run.steps[:2]] == [False, False] and all(s.passed for s in run.steps[2:])
     with pytest.raises(ValueError, match="navigator='walk' is not allowed"):
         track(source, start=lat.index(1, 3), heading_deg=0.0, threshold=50.0, navigator="walk")
+
+
+def test_resets_put_the_agent_back_the_fields_way_and_are_counted():
+    """BoB robotics' rule (projects/ardin_mb/state_handler.cc): beyond the distance, to the
+    route place after the farther of the nearest and the farthest reached, facing the route."""
+    lat = scenefam.Lattice.rectangle(12, 9)
+    route = route_from_waypoints(lat, [(1, 5), (12, 5)])
+    east = RotationMatch(np.full(len(lat), 500, np.int32), np.full(len(lat), 90.0), np.zeros(len(lat), np.intp))
+    source = LandscapeSource(lat, east, route)
+    # every place says "east": one step off the route is within 0.19 m, two are beyond it
+    run = track(source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0, navigator="scan", reset_m=0.19)
+    path = [(int(lat.transects[n]), int(lat.points[n])) for n in run.positions]
+    expected = [(1, 5)] + [p for t in range(1, 10) for p in ((t, 6), (t + 1, 5))]
+    assert path == expected and run.success and run.resets == 9 and len(run.steps) == 18
+    assert [step for step, _ in run.reset_from] == list(range(1, 18, 2))
+    assert [int(lat.points[p]) for _, p in run.reset_from] == [7] * 9  # where each excursion ended
+    assert run.headings[2] == 0.0 and run.summary()["resets"] == 9  # facing as the route does
+    without = track(source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0, navigator="scan", max_steps=8)
+    assert without.resets == 0 and not without.success  # the paper's agent: no resets
+    # the farther of the nearest route place and the farthest reached: never back down the route
+    resets = Resets(source, 0.19)
+    resets.after(0, lat.index(6, 5), 0.0)  # on the route at its 6th place
+    place, heading = resets.after(1, lat.index(2, 8), 0.0)  # far off, nearest the 2nd place
+    assert (int(lat.transects[place]), int(lat.points[place])) == (7, 5) and heading == 0.0
+    paper = track(source, start=lat.index(1, 5), heading_deg=90.0, threshold=50.0, reset_m=0.19, max_steps=40)
+    assert paper.resets > 0
+    with pytest.raises(ValueError, match=r"reset_m=-1 must be a positive finite distance in metres"):
+        track(source, start=lat.index(1, 5), heading_deg=0.0, threshold=50.0, reset_m=-1)
+    with pytest.raises(ValueError, match="reset_m=0 must be"):
+        scenefam.TrackerConfig(reset_m=0)
+    assert scenefam.TrackerConfig(reset_m=0.2).agent()["reset_m"] == 0.2

@@ -239,6 +239,7 @@ def run_live(
             config=run_config.sensor,
             interval_deg=tracker.interval_deg,
             step_m=run_config.step_m,
+            route_headings=learned.headings[: learned.route_views],  # where a reset faces
         )
         threshold, places = live_threshold(timed, source, model, tracker, seed=run_config.seed)
         rendered_before, seconds_before = timed.views, timed.seconds

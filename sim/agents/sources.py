@@ -50,6 +50,7 @@ class LiveSource:
         interval_deg: float,
         step_m: float = 0.127,
         lattice: scenefam.Lattice | None = None,
+        route_headings=None,
     ):
         if not step_m > 0:
             raise ValueError(f"step_m={step_m!r} must be a positive length in metres")
@@ -58,6 +59,11 @@ class LiveSource:
         self.live, self.learned, self.config = live, learned, config
         self.interval, self.step_m, self.lattice = interval_deg, step_m, lattice
         self.route_xy = np.asarray(route_xy, float)
+        # where a reset faces: the route's own headings, else its direction of travel at each place
+        travel = np.diff(self.route_xy, axis=0)
+        travel = np.vstack([travel, travel[-1:]]) if len(travel) else np.zeros((1, 2))
+        default = np.degrees(np.arctan2(travel[:, 0], travel[:, 1])) % 360.0
+        self.route_headings = default if route_headings is None else np.asarray(route_headings, float)
         self.pitch = lattice.pitch if lattice is not None else 0.127
         self.free = standing_room(live.world)
         self._angles = angles_for_interval(interval_deg)
@@ -118,3 +124,7 @@ class LiveSource:
 
     def key(self, position):
         return (round(position[0] * 1000), round(position[1] * 1000))
+
+    def route_place(self, index: int):
+        k = min(max(int(index), 0), len(self.route_xy) - 1)
+        return (float(self.route_xy[k, 0]), float(self.route_xy[k, 1])), float(self.route_headings[k]), k

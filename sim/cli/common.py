@@ -130,6 +130,13 @@ def _model_args(parser) -> None:
         "scan (the best heading over every turn at its own place, then a step along it)",
     )
     parser.add_argument(
+        "--reset-beyond",
+        type=float,
+        metavar="METRES",
+        help="put the agent back on the route, and count it, when a step ends farther than this from it "
+        "(the field's rule: Ardin et al. 2016 reset at 0.2 m, Kagioulis et al. 2021 at 0.3 m); default: never",
+    )
+    parser.add_argument(
         "--learning-walk",
         metavar="RADIUS[,VIEWS]",
         help="also learn a loop of VIEWS views (16) RADIUS metres round the route's end, facing it",
@@ -162,7 +169,13 @@ def _tracker(args, sensor):
                 raise ValueError("give RADIUS or RADIUS,VIEWS")
         except (TypeError, ValueError) as exc:
             raise ValueError(f"--learning-walk {args.learning_walk!r}: {exc}") from None
-    flags = {"interval_deg": "--interval", "divisor": "--threshold", "views": "--views", "max_steps": "--max-steps"}
+    flags = {
+        "interval_deg": "--interval",
+        "divisor": "--threshold",
+        "views": "--views",
+        "max_steps": "--max-steps",
+        "reset_m": "--reset-beyond",
+    }
     settings = {
         "interval_deg": args.interval,
         "divisor": args.threshold,
@@ -172,6 +185,7 @@ def _tracker(args, sensor):
         "edge_policy": args.edge_policy,
         "threshold_reference": getattr(args, "threshold_reference", "mean_sad"),  # run has no such flag
         "navigator": args.navigator,
+        "reset_m": args.reset_beyond,
     }
     try:
         return scenefam.TrackerConfig(sensor=sensor, model=model, learning_walk=walk, **settings)

@@ -38,6 +38,8 @@ COLUMNS = (
     "steps",
     "end_distance_m",
     "failure_mode",
+    "reset_m",
+    "resets",
     "route_nodes",
     "aliasing_index",
     "false_minimum_rate",
@@ -76,6 +78,8 @@ DESCRIPTIONS = {
     "steps": ("steps taken; T counts the views considered on the way (null on route rows)", "steps"),
     "end_distance_m": ("distance from where the run ended to the route's end (null on route rows)", "m"),
     "failure_mode": ("how a failed run ended (null for a success and on route rows)", ""),
+    "reset_m": ("the distance from the route beyond which the agent is put back (null: never, and on route rows)", "m"),
+    "resets": ("how often the run was put back on the route (null on route rows)", ""),
     "route_nodes": ("nodes on the route", "nodes"),
     "aliasing_index": ("Fig 11's aliasing index of the route's nearest-curve (null: see missing)", "SAD"),
     "false_minimum_rate": (
@@ -172,9 +176,14 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
                     table = survey_table(land, views, learned, config=config, interval_deg=interval)
                     source = LandscapeSource(lattice, table, route)
                     for divisor, threshold in thresholds.items():
-                        for n_views, hp, ep, start in itertools.product(
-                            sweep.views, sweep.heading_policies, sweep.edge_policies, spec_route.starts
+                        for n_views, hp, ep, reset, start in itertools.product(
+                            sweep.views,
+                            sweep.heading_policies,
+                            sweep.edge_policies,
+                            sweep.reset_distances,
+                            spec_route.starts,
                         ):
+                            reset_m = None if reset == "never" else float(reset)
                             result = track(
                                 source,
                                 start=lattice.index(*start),
@@ -184,6 +193,7 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
                                 max_steps=sweep.max_steps,
                                 heading_policy=hp,
                                 edge_policy=ep,
+                                reset_m=reset_m,
                             )
                             rows.append(
                                 {
@@ -205,6 +215,8 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
                                     "steps": len(result.steps),
                                     "end_distance_m": round(result.end_distance, 4),
                                     "failure_mode": result.failure_mode,
+                                    "reset_m": reset_m,
+                                    "resets": result.resets,
                                 }
                             )
     rows = [{c: row.get(c) for c in COLUMNS} for row in rows]

@@ -118,7 +118,7 @@ def evaluation_cells(sweep: Sweep, *, camera=None) -> list[dict]:
 
     inner = {
         k: getattr(sweep, k)
-        for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies", "max_steps")
+        for k in ("intervals", "divisors", "views", "heading_policies", "edge_policies", "reset_distances", "max_steps")
     }
     # The camera and the renderer's code too: a landscape they render differently is rendered
     # again, and so must its cells be evaluated again.

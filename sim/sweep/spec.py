@@ -31,6 +31,7 @@ AXES = {
     "views": ("a number of considered views, 1 to 5", (5,)),
     "heading_policies": ("one of the tracker's heading policies", ("best_bearing",)),
     "edge_policies": ("one of the tracker's edge policies", ("stop",)),
+    "reset_distances": ('a distance in metres beyond which the agent is put back on the route, or "never"', ("never",)),
     "models": ("a familiarity model's name, or a table {name = NAME, option = value, ...}", ("perfect_memory",)),
     "filters": ("one of the sensor's filters (scenefam.filters.FILTERS)", ("none",)),
     "conditions": (
@@ -84,6 +85,7 @@ class Sweep:
     max_steps: int = 400
     models: tuple[dict, ...] = ({"name": "perfect_memory"},)  # each a FamiliarityModel.to_dict()
     filters: tuple[str, ...] = ("none",)
+    reset_distances: tuple[float | str, ...] = ("never",)  # scenefam.tracking.Resets; "never": the paper's
     # Each: the condition and camera height (None: the world's) the views are tracked in; the
     # route is always learned in the world's base light at its own camera height.
     conditions: tuple[dict, ...] = ({"condition": "", "height": None},)
@@ -252,6 +254,12 @@ def _value(source, field, axis, v):
         if not whole or not 1 <= v <= 5:
             raise bad(AXES[axis][0])
         return v
+    if axis == "reset_distances":
+        if v == "never":
+            return v
+        if not number or not 0 < v < math.inf:
+            raise bad(AXES[axis][0])
+        return float(v)
     if axis == "filters":
         from scenefam.filters import FILTERS
 

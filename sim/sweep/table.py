@@ -31,7 +31,7 @@ def write_results(out: Path, sweep: Sweep, rows: list[dict]) -> list[str]:
 
 
 INTEGER_COLUMNS = ("seed", "resolution", "levels", "interval_deg", "views", "start_transect", "start_point", "T")
-INTEGER_COLUMNS += ("steps", "route_nodes")
+INTEGER_COLUMNS += ("steps", "resets", "route_nodes")
 
 
 def _schema():
@@ -50,6 +50,7 @@ def _schema():
         "success": pa.bool_(),
         "D_m": pa.float64(),
         "end_distance_m": pa.float64(),
+        "reset_m": pa.float64(),
         "aliasing_index": pa.float64(),
         "false_minimum_rate": pa.float64(),
         "nearest_curve": pa.list_(pa.float64()),
@@ -86,7 +87,8 @@ SUMMARY_MEASURES = ("aliasing_index", "false_minimum_rate", "ridf_p50_deg", "rid
 
 def summarise(rows: list[dict]) -> list[dict]:
     """Per (world, resolution, clutter, condition, filter, model): the success rate with a 95%
-    Wilson interval over every run (seeds, starts, settings), and the mean D; and, from the
+    Wilson interval over every run (seeds, starts, settings), the mean D and the median resets;
+    and, from the
     route rows of that world, resolution, clutter, condition and filter (they measure SAD along
     the route, whatever the model), the aliasing index, the false-minimum rate and the RIDF's
     half-width and depth over seeds and routes with a 95% normal interval of their mean, given
@@ -121,6 +123,7 @@ def summarise(rows: list[dict]) -> list[dict]:
             "success_rate": _round(wins / len(runs)) if runs else None,
             "success_ci95": [_round(lo), _round(hi)] if runs else None,
             "D_mean_m": _round(np.mean([r["D_m"] for r in runs])) if runs else None,
+            "resets_median": _round(np.median([r["resets"] for r in runs])) if runs else None,
         }
         for measure in SUMMARY_MEASURES:
             where = (world, n, clutter, condition, filter_name)

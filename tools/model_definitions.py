@@ -1,10 +1,12 @@
-"""InfoMax under BoB robotics' rate (0.97 / (inputs x hidden), the default) beside Baddeley et
-al.'s MATLAB rate (0.001 / inputs), with everything else the same: the models study in the lab
-(Fig 7's route from its starts, the rearranged lab, the months-later cart path) and, where the
-ant-world data is, the ant-route study's routes recapitulated live by the scanning agent.
+"""The models as the field defines them beside scenefam's earlier definitions, everything else
+the same: InfoMax under BoB robotics' rate (0.97 / (inputs x hidden), the default) and under
+Baddeley et al.'s MATLAB rate (0.001 / inputs); the mushroom body driven by the inverted view
+(Ardin's, the default) and by the view itself. In the models study's lab (Fig 7's route from its
+starts, the rearranged lab, the months-later cart path) and, where the ant-world data is, on the
+ant-route study's routes recapitulated live by the scanning agent.
 
-Run: .venv/bin/python tools/infomax_rates.py --survey-file runs/reproduce/cache/lab_corridor.h5 \
-    --cache runs/reproduce/cache -o runs/infomax_rates [--starts 8] [--ant-routes 3]
+Run: .venv/bin/python tools/model_definitions.py --survey-file runs/reproduce/cache/lab_corridor.h5 \
+    --cache runs/reproduce/cache -o runs/model_definitions [--starts 8] [--ant-routes 3]
 """
 
 from __future__ import annotations
@@ -14,12 +16,14 @@ import json
 import os
 from pathlib import Path
 
-from scenefam.models import InfoMax
+from scenefam.models import InfoMax, MushroomBody
 
-RATES = {
-    "bob": InfoMax(),
-    "matlab": InfoMax(learning_rate=0.001, rate_scaling="inputs"),
-}
+VARIANTS = (
+    InfoMax(),
+    InfoMax(learning_rate=0.001, rate_scaling="inputs"),
+    MushroomBody(),
+    MushroomBody(invert=False),
+)
 
 
 def main() -> None:
@@ -38,7 +42,7 @@ def main() -> None:
     lab = models.run(
         SurveyViews.load(args.survey_file, regions=experiment("models").regions),
         out / "lab",
-        models=list(RATES.values()),
+        models=list(VARIANTS),
         resolutions=resolutions,
         starts=args.starts,
         corridor_frames=12,
@@ -53,7 +57,7 @@ def main() -> None:
             out / "ants",
             routes=args.ant_routes,
             starts=1,
-            models=list(RATES.values()),
+            models=list(VARIANTS),
             navigators=("scan",),
             resolutions=(20,),
             max_steps=300,
