@@ -65,7 +65,7 @@ def naive_mb_scores(learned, views, angles):
     for i, v in enumerate(views):
         for k, a in enumerate(angles):
             x = scenefam.rotate(v, a, geometry="polar").reshape(-1)[learned.pixels].astype(np.int64)
-            drive = -x[learned.connections].sum(axis=1)  # Ardin's inverted input: dark pixels drive
+            drive = x[learned.connections].sum(axis=1)
             active = np.argsort(-drive, kind="stable")[: learned.k]
             out[i, k] = learned.weights[active].sum()
     return out

@@ -83,6 +83,10 @@ class SensorConfig:
         A filter of ``scenefam.filters.FILTERS``.
     filter_sigma : float, default 8.0
         The filter's scale in pixels of the camera image.
+    invert : bool, default False
+        Invert the raw panorama (255 - v) before the lens images it: Ardin et al.'s processing
+        (BoB robotics' ``snapshot_processor_ardin.cc`` inverts the green channel before CLAHE),
+        so dark parts of a scene are bright in the view. Outside the donut stays black.
 
     Examples
     --------
@@ -102,6 +106,7 @@ class SensorConfig:
     histeq: str = "matlab"
     filter: str = "none"
     filter_sigma: float = 8.0
+    invert: bool = False
 
     def __post_init__(self) -> None:
         _checks.integer("polar_size", self.polar_size, minimum=2, maximum=MAX_POLAR_SIZE)
@@ -114,6 +119,8 @@ class SensorConfig:
         _checks.choice("filter", self.filter, FILTERS)
         if isinstance(self.filter_sigma, bool) or not isinstance(self.filter_sigma, (int, float)):
             raise TypeError(f"filter_sigma must be a number of pixels; got {self.filter_sigma!r}")
+        if not isinstance(self.invert, bool):
+            raise TypeError(f"invert must be True or False; got {self.invert!r}")
         if not 0.3 <= self.filter_sigma <= 200:
             raise ValueError(f"filter_sigma={self.filter_sigma!r} is not allowed; give 0.3..200 pixels")
         if isinstance(self.lens, str):
@@ -300,6 +307,8 @@ def _camera_image(
 ) -> np.ndarray:
     """The image the camera records of a raw panorama: the donut through the lens, or the band."""
     image = turn_panorama(panorama, turn_deg) if turn_deg else _checks.view("panorama", panorama)
+    if config.invert:
+        image = 255 - image
     if config.geometry == "polar":
         return polar_from_panorama(image, size=config.polar_size, lens=config.lens, elevation_deg=elevation_deg)
     return band_from_panorama(image, lens=config.lens, elevation_deg=elevation_deg)
@@ -503,7 +512,24 @@ def sensor_rotations(
     *,
     elevation_deg: Sequence[float] = PANORAMA_ELEVATION_DEG,
 ) -> np.ndarray:
-    """Deprecated: ``turned_views(..., reimage=True)``, its name until 0.1."""
+    """Deprecated: ``turned_views(..., reimage=True)``, its name until 0.1.
+
+    Parameters
+    ----------
+    panorama : array_like, (H, W) uint8
+        A raw panorama.
+    config : SensorConfig
+        The sensor.
+    angles_deg : array_like
+        The turns in degrees, right positive.
+    elevation_deg : sequence of two floats
+        The elevations (low, high) in degrees the raw panorama covers.
+
+    Returns
+    -------
+    numpy.ndarray, (len(angles), N, N) uint8
+        ``turned_views(panorama, config, angles_deg, elevation_deg=elevation_deg, reimage=True)``.
+    """
     import warnings
 
     warnings.warn(

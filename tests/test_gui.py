@@ -342,7 +342,7 @@ def test_every_status_line_ends_in_done_or_an_error(server, browser, landscape):
     _click_node(page, lattice.xy[lattice.index(8, 12)])
     _wait(page, lambda: _status(page) == "done: the volcano of t8 p12", "the volcano to be done")
     _set(page, ".w-resolution", 1)
-    _wait(page, lambda: "sensor N = 1" in _message(page), "the refusal of N = 1")
+    _wait(page, lambda: "sensor N: resolution=1 is out of range" in _message(page), "the refusal of N = 1")
     assert not _status(page).startswith("working")
     page.close()
 

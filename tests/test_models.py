@@ -25,7 +25,7 @@ ALL = [
     PerfectMemory(),
     SequenceMemory(),
     InfoMax(),
-    MushroomBody(),  # Ardin's 20,000 cells: with 2,000 a 10 px view's 40-degree turn is found by luck
+    MushroomBody(kenyon_cells=2000),
     FourierAmplitude(),
 ]
 
@@ -154,13 +154,9 @@ def test_mushroom_body_active_fraction_and_learning(views):
     drive = learned.drive(views)
     for row, cells in zip(drive, active):
         assert row[cells].min() >= np.delete(row, cells).max()
-    # each cell sums its sampled pixels inverted (Ardin's input: dark drives), as the connections say
+    # each cell sums its sampled pixels, as the connections say
     x = views.reshape(len(views), -1)[:, input_pixels((10, 10), "polar")].astype(int)
-    np.testing.assert_array_equal(drive, (x.max() - x)[:, learned.connections].sum(axis=2))
-    plain = MushroomBody(kenyon_cells=3000, inputs_per_cell=7, active_fraction=0.02, invert=False)
-    np.testing.assert_array_equal(
-        plain.learn(views, geometry="polar").drive(views), x[:, learned.connections].sum(axis=2)
-    )
+    np.testing.assert_array_equal(drive, x[:, learned.connections].sum(axis=2))
     # learning silenced every cell a training view activates: its output is 0
     np.testing.assert_array_equal(learned.scores(views), 0.0)
     assert learned.weights.sum() == 3000 - len(np.unique(active))
@@ -169,9 +165,10 @@ def test_mushroom_body_active_fraction_and_learning(views):
 
 
 def test_mushroom_body_equals_ardins_rule_written_out_with_its_tie_rule(views):
-    """Ardin et al. 2016 as a rate model: KC drive = sum of its inputs of the inverted view; the
-    1% most driven are active, ties at the cut-off to the lower-indexed cells; learning sets an
-    active cell's output weight to 0; novelty = sum of the active cells' weights."""
+    """Ardin et al. 2016 as a rate model: KC drive = sum of its inputs (of the view the sensor
+    made: Ardin's inverts the image, SensorConfig(invert=True)); the 1% most driven are active,
+    ties at the cut-off to the lower-indexed cells; learning sets an active cell's output weight
+    to 0; novelty = sum of the active cells' weights."""
     model = MushroomBody(kenyon_cells=1000, inputs_per_cell=5, active_fraction=0.01, seed=2)
     learned = model.learn(views[:6], geometry="polar")
     pixels = input_pixels((10, 10), "polar")
@@ -179,7 +176,7 @@ def test_mushroom_body_equals_ardins_rule_written_out_with_its_tie_rule(views):
 
     def active(view):
         x = view.reshape(-1)[pixels].astype(int)
-        drive = [sum(int(x.max()) - x[j] for j in learned.connections[c]) for c in range(1000)]
+        drive = [sum(x[j] for j in learned.connections[c]) for c in range(1000)]
         return sorted(sorted(range(1000), key=lambda c: (-drive[c], c))[:k])
 
     weights = np.ones(1000)
@@ -190,7 +187,7 @@ def test_mushroom_body_equals_ardins_rule_written_out_with_its_tie_rule(views):
         assert learned.scores(view[None])[0] == weights[active(view)].sum()
         np.testing.assert_array_equal(learned.active(view[None])[0], active(view))
     flat = (np.full((1, 10, 10), 5, np.uint8) * scenefam.circular_mask(10)).astype(np.uint8)
-    tied = model.learn(flat, geometry="polar")  # every cell's drive is 0: all tie
+    tied = model.learn(flat, geometry="polar")  # every cell's drive is 25: all tie
     np.testing.assert_array_equal(tied.active(flat)[0], np.arange(k))
     assert tied.weights[:k].sum() == 0 and tied.weights[k:].all() and tied.scores(flat)[0] == 0.0
 

@@ -168,3 +168,21 @@ def test_evaluate_turned_is_the_naive_best_over_memory_and_turns(rng):
     seq = SequenceMemory(window=3, min_window=1).learn(memory, geometry="cylindrical")
     s_score, _, (place, _, _) = seq.evaluate_turned(turned, angles, context=(4, 3, np.inf))
     assert s_score == sad[:, 3:6].min() and 3 <= place < 6  # only the window around place 4
+
+
+def test_an_inverted_sensor_images_the_inverted_panorama_and_keeps_its_outside_black(rng):
+    """Ardin et al.'s processing (BoB's snapshot_processor_ardin.cc inverts the image first):
+    SensorConfig(invert=True) is the sensor on 255 - panorama, the donut's outside still 0."""
+    pano = (rng.random((32, 128)) * 255).astype(np.uint8)
+    for geometry in ("polar", "cylindrical"):
+        plain = scenefam.SensorConfig(resolution=8, geometry=geometry, polar_size=48)
+        inverted = scenefam.SensorConfig(resolution=8, geometry=geometry, polar_size=48, invert=True)
+        view = scenefam.view_from_panorama(pano, inverted)
+        np.testing.assert_array_equal(view, scenefam.view_from_panorama(255 - pano, plain))
+        np.testing.assert_array_equal(
+            scenefam.turned_views(pano, inverted, [0.0, 30.0]), scenefam.turned_views(255 - pano, plain, [0.0, 30.0])
+        )
+        if geometry == "polar":
+            assert not view[~scenefam.circular_mask(8)].any()
+    with pytest.raises(TypeError, match="invert must be True or False"):
+        scenefam.SensorConfig(invert=1)

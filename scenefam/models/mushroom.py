@@ -3,11 +3,14 @@ view pixels drive projection neurons; each Kenyon cell sums a few random ones; t
 driven share of cells is active (sparse code); learning depresses the active cells' weights
 onto one output neuron, whose activity is the view's novelty (low is familiar).
 
-The input is Ardin's: the image inverted (BoB robotics' ``snapshot_processor_ardin.cc``
-inverts the green channel), so dark parts of a scene (vegetation, furniture) drive the
-projection neurons, not the bright sky or ceiling. Drives are exact integer sums, so cells
-tie; at the active share's cut-off the lower-indexed tied cells are active, exactly
-``active_cells`` of them (a fixed firing threshold would instead let every tied cell fire).
+Ardin's input is the camera image inverted (BoB robotics' ``snapshot_processor_ardin.cc``
+inverts the green channel before CLAHE), so dark vegetation drives the projection neurons,
+not the bright sky: in scenefam that is the sensor's ``SensorConfig(invert=True)``, applied to
+the panorama before the lens, as BoB applies it for every model. (Inverting the view inside the
+model instead would make the black that a rotated polar view brings in from outside its circle
+the strongest input.) Drives are exact integer sums, so cells tie; at the active share's
+cut-off the lower-indexed tied cells are active, exactly ``active_cells`` of them (a fixed
+firing threshold would instead let every tied cell fire).
 
 What the rate version drops from the paper's spiking model: Izhikevich neuron dynamics and
 spike timing, the dopamine-gated STDP window, synaptic noise, and the Kenyon cells' fixed
@@ -40,15 +43,13 @@ class MushroomBody(FamiliarityModel):
     """``kenyon_cells`` and ``inputs_per_cell``: Ardin et al.'s 20,000 and 10.
     ``active_fraction``: the share of cells active per view (scenefam's 1%; theirs followed
     from a firing threshold). ``depression``: the share by which a learned active cell's
-    output weight falls (1: to zero after one view, the limit of their learning rule).
-    ``invert``: drive the cells with the inverted view (Ardin's, the default) or the view."""
+    output weight falls (1: to zero after one view, the limit of their learning rule)."""
 
     kenyon_cells: int = 20000
     inputs_per_cell: int = 10
     active_fraction: float = 0.01
     depression: float = 1.0
     seed: int = 0
-    invert: bool = True
 
     name: ClassVar[str] = "mushroom_body"
     units: ClassVar[str] = "output neuron activity (summed weights of active Kenyon cells)"
@@ -62,8 +63,6 @@ class MushroomBody(FamiliarityModel):
         if not (isinstance(self.depression, (int, float)) and 0 < self.depression <= 1):
             raise ValueError(f"depression={self.depression!r} must be in (0, 1]")
         _checks.integer("seed", self.seed, minimum=0)
-        if not isinstance(self.invert, bool):
-            raise TypeError(f"invert must be True or False; got {self.invert!r}")
 
     @property
     def active_cells(self) -> int:
@@ -94,26 +93,21 @@ class MushroomLearned(Learned):
         super().__init__(model, memory, geometry)
         self.pixels, self.connections = pixels, connections
         self.weights = np.ones(model.kenyon_cells)
-        self.k, self.invert = model.active_cells, model.invert
+        self.k = model.active_cells
 
     @property
     def nbytes(self) -> int:
         return int(self.weights.nbytes + self.connections.nbytes)
 
     def drive(self, views: np.ndarray) -> np.ndarray:
-        """Each Kenyon cell's input for each view, the sum of its pixels' gray levels (inverted:
-        the brightest level of the views less each pixel's): (n, cells)."""
+        """Each Kenyon cell's input for each view, the sum of its pixels' gray levels: (n, cells)."""
         return self._drive(views).T
 
     def _drive(self, views: np.ndarray) -> np.ndarray:
         # Raw gray levels, summed exactly: scaling a view to zero mean and unit variance is
         # monotone, so it would not change which cells are the most driven, and exact sums
-        # make ties between cells real ties (settled by index), not rounding noise. Inverting
-        # against the views' brightest level keeps drives small non-negative integers (every
-        # cell sums the same number of pixels, so the level chosen does not change the ranks).
+        # make ties between cells real ties (settled by index), not rounding noise.
         x = views.reshape(len(views), -1)[:, self.pixels].astype(np.float64)
-        if self.invert:
-            x = x.max(initial=0.0) - x
         out = np.empty((len(self.connections), len(views)))
         _drive(np.ascontiguousarray(x.T), self.connections, out)
         return out

@@ -110,6 +110,11 @@ def _model_args(parser) -> None:
         "--filter-sigma", type=float, default=8.0, help="the filter's scale in pixels of the 400 px camera image"
     )
     parser.add_argument(
+        "--invert",
+        action="store_true",
+        help="invert the image before the lens (Ardin et al. 2016's processing: dark parts of the scene bright)",
+    )
+    parser.add_argument(
         "--model",
         choices=tuple(MODELS),
         default="perfect_memory",

@@ -99,6 +99,7 @@ def _run_config(args):
         rotation_mode=args.rotation,
         filter=args.filter,
         filter_sigma=args.filter_sigma,
+        invert=args.invert,
     )
     try:
         return RunConfig(

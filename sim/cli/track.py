@@ -62,6 +62,7 @@ def _cmd_track(args) -> int:
         geometry=args.geometry,
         filter=args.filter,
         filter_sigma=args.filter_sigma,
+        invert=args.invert,
     )
     job = TrackJob(
         survey_file=Path(args.survey_file),

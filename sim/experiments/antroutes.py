@@ -71,9 +71,11 @@ def run(
     divisor: float = 4.0,
     max_steps: int = 400,
     render: RenderOptions = RenderOptions(),
+    invert: bool = False,
 ) -> dict:
     """Every route (the first ``routes``; all by default), start (its own start, then
-    ``offset_m`` left and right of it: ``starts`` of them), navigator, model and resolution."""
+    ``offset_m`` left and right of it: ``starts`` of them), navigator, model and resolution
+    (``invert``: views made by an inverting sensor, Ardin et al.'s processing)."""
     import worlds
     from sim.agents.live_run import RunConfig, reference_panoramas, route_poses
     from sim.agents.sources import LiveSource, standing_room
@@ -97,7 +99,9 @@ def run(
         _, sampled = reference_panoramas(live, free, seed=0)
         reference = {
             n: scenefam.views_from_panoramas(
-                sampled, scenefam.SensorConfig(resolution=n, levels=10), elevation_deg=camera.elevation_deg
+                sampled,
+                scenefam.SensorConfig(resolution=n, levels=10, invert=invert),
+                elevation_deg=camera.elevation_deg,
             )
             for n in resolutions
         }
@@ -107,7 +111,7 @@ def run(
             panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
             begins = _starts(xy, headings, starts, offset_m, free)
             for n in resolutions:
-                sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode="sensor")
+                sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode="sensor", invert=invert)
                 memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
                 for (name, model), navigator in ((m, v) for m in models.items() for v in navigators):
                     tracker = scenefam.TrackerConfig(

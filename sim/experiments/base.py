@@ -65,22 +65,24 @@ class SurveyViews:
             raise ValueError(f"the survey has no region {name!r}; it has {', '.join(map(repr, self.regions))}")
         return _inside(self.lattice, *self.regions[name])
 
-    def views(self, resolution: int, levels: int = 10, geometry: str = "polar") -> np.ndarray:
+    def views(self, resolution: int, levels: int = 10, geometry: str = "polar", *, invert: bool = False) -> np.ndarray:
         """The nodes' views at the default sensor with these settings, computed once (read-only:
         experiments share them)."""
-        return self.views_at((resolution,), levels, geometry)[resolution]
+        return self.views_at((resolution,), levels, geometry, invert=invert)[resolution]
 
-    def views_at(self, resolutions, levels: int = 10, geometry: str = "polar") -> dict[int, np.ndarray]:
+    def views_at(
+        self, resolutions, levels: int = 10, geometry: str = "polar", *, invert: bool = False
+    ) -> dict[int, np.ndarray]:
         """``views`` at each of ``resolutions``; those not yet computed are computed together,
         each panorama imaged and equalised once for all of them."""
-        missing = [n for n in dict.fromkeys(resolutions) if (n, levels, geometry) not in self._views]
+        missing = [n for n in dict.fromkeys(resolutions) if (n, levels, geometry, invert) not in self._views]
         if missing:
-            config = scenefam.SensorConfig(resolution=missing[0], levels=levels, geometry=geometry)
+            config = scenefam.SensorConfig(resolution=missing[0], levels=levels, geometry=geometry, invert=invert)
             computed = scenefam.views_at_resolutions(self.panoramas, config, missing, elevation_deg=self.elevation_deg)
             for n, views in computed.items():
                 views.flags.writeable = False
-                self._views[(n, levels, geometry)] = views
-        return {n: self._views[(n, levels, geometry)] for n in resolutions}
+                self._views[(n, levels, geometry, invert)] = views
+        return {n: self._views[(n, levels, geometry, invert)] for n in resolutions}
 
     def camera(self) -> dict:
         """Camera settings whose panoramas match the survey's (with the default cube face)."""

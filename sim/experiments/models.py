@@ -68,8 +68,10 @@ def run(
     max_steps: int = 400,
     cache: Path | None = None,
     render: RenderOptions = RenderOptions(),
+    invert: bool = False,
 ) -> dict:
-    """Each model at each resolution, trained on the same views, run by the same agent."""
+    """Each model at each resolution, trained on the same views, run by the same agent
+    (``invert``: every view made by an inverting sensor, Ardin et al.'s processing)."""
     import worlds
     from scenefam.tracking import route_from_waypoints
     from sim.agents.setup import same_lattice
@@ -109,11 +111,11 @@ def run(
     grid = starts_outside_goal(lat, route, starts)
     cart = route_from_frames(lat, frame_xy, frame_heading)
     rows, results = [], {}
-    survey.views_at(resolutions)
-    moved.views_at(resolutions)
+    survey.views_at(resolutions, invert=invert)
+    moved.views_at(resolutions, invert=invert)
     for n in resolutions:
-        config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar")
-        views, moved_views = survey.views(n), moved.views(n)
+        config = scenefam.SensorConfig(resolution=n, levels=10, geometry="polar", invert=invert)
+        views, moved_views = survey.views(n, invert=invert), moved.views(n, invert=invert)
         memory = route_memory(views, route, geometry="polar")
         cart_memory = scenefam.views_from_panoramas(frame_panos, config, elevation_deg=options["camera"].elevation_deg)
         scenes = {name: file_views(f, config) for name, f in corridor_files.items()}
