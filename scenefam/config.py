@@ -21,6 +21,7 @@ from scenefam.tracking import (
     LearningWalk,
     check_divisor,
     check_reset_m,
+    check_scan_deg,
 )
 
 #: The most steps one run may take: a run stores every step, so its record grows with them.
@@ -60,6 +61,9 @@ class TrackerConfig:
     reset_m : float or None, default None
         Put the agent back on the route, and count it, when a step ends farther than this
         from the route (``scenefam.tracking.Resets``, the field's rule); None: never (the paper's).
+    scan_deg : float, default 360.0
+        How much of the circle the scanning navigator turns through, centred on its heading
+        (Ardin et al. 2016: 120); less than 360 needs a live source with the camera turning.
 
     Examples
     --------
@@ -83,6 +87,7 @@ class TrackerConfig:
     learning_walk: LearningWalk | None = None
     navigator: str = "paper"  # how the agent moves (scenefam.tracking.NAVIGATORS)
     reset_m: float | None = None
+    scan_deg: float = 360.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.sensor, SensorConfig):
@@ -106,6 +111,9 @@ class TrackerConfig:
         _checks.choice("navigator", self.navigator, NAVIGATORS)
         if self.reset_m is not None:
             object.__setattr__(self, "reset_m", check_reset_m("reset_m", self.reset_m))
+        object.__setattr__(self, "scan_deg", check_scan_deg("scan_deg", self.scan_deg))
+        if self.scan_deg < 360.0 and self.navigator != "scan":
+            raise ValueError(f"scan_deg={self.scan_deg:g} applies to navigator='scan', not {self.navigator!r}")
         if self.learning_walk is not None and not isinstance(self.learning_walk, LearningWalk):
             raise TypeError(f"learning_walk must be a LearningWalk or None; got {self.learning_walk!r}")
 
@@ -124,6 +132,7 @@ class TrackerConfig:
             "edge_policy": self.edge_policy,
             "navigator": self.navigator,
             "reset_m": self.reset_m,
+            "scan_deg": self.scan_deg,
         }
 
     def to_dict(self) -> dict:

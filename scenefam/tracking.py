@@ -90,6 +90,12 @@ class ViewSource(Protocol):
         """The route's ``index``-th place (clamped to the route), the heading there and the
         clamped index: where a reset puts the agent."""
 
+    def evaluate_scan(
+        self, position: int, context: Any, heading_deg: float, scan_deg: float
+    ) -> tuple[float, float, Any]:
+        """``evaluate`` over the turns within ``scan_deg / 2`` of ``heading_deg`` only (a scanning
+        agent that turns less than the whole circle)."""
+
 
 @dataclasses.dataclass
 class Consideration:
@@ -193,13 +199,16 @@ def track(
     edge_policy: str = "stop",
     navigator: str = "paper",
     reset_m: float | None = None,
+    scan_deg: float = 360.0,
 ) -> TrackResult:
     """Run the agent from ``start`` facing ``heading_deg`` until it is within 2 lattice points
     of the route's end, or ``max_steps`` steps are spent. ``heading_policy`` and ``edge_policy``
     settle two choices the paper leaves open (``HEADING_POLICIES``, ``EDGE_POLICIES``);
     ``navigator`` is how it moves (``NAVIGATORS``: the paper's agent, or scanning). With
     ``reset_m`` a step that ends farther than that from every route place is undone the field's
-    way (``Resets``) and counted; the paper's agent has none."""
+    way (``Resets``) and counted; the paper's agent has none. ``scan_deg``: how much of the
+    circle the scanning navigator turns through, centred on its heading (the field's 120, or
+    all 360)."""
     walk = iter_track(
         source,
         start=start,
@@ -211,6 +220,7 @@ def track(
         edge_policy=edge_policy,
         navigator=navigator,
         reset_m=reset_m,
+        scan_deg=scan_deg,
     )
     while True:
         try:
@@ -231,6 +241,7 @@ def iter_track(
     edge_policy: str = "stop",
     navigator: str = "paper",
     reset_m: float | None = None,
+    scan_deg: float = 360.0,
 ) -> Generator[TrackStep, None, TrackResult]:
     """``track`` one step at a time: a generator that yields each ``TrackStep`` as it is taken
     and returns the ``TrackResult`` (``StopIteration.value``), for displays that follow a run."""
@@ -240,11 +251,23 @@ def iter_track(
     _checks.choice("edge_policy", edge_policy, EDGE_POLICIES)
     _checks.choice("navigator", navigator, NAVIGATORS)
     resets = Resets(source, check_reset_m("reset_m", reset_m)) if reset_m is not None else None
+    scan_deg = check_scan_deg("scan_deg", scan_deg)
+    if scan_deg < 360.0 and navigator != "scan":
+        raise ValueError(
+            f"scan_deg={scan_deg:g} applies to the scanning navigator (navigator='scan'), not {navigator!r}"
+        )
     if navigator == "scan":
-        return _scan(source, start, float(heading_deg) % 360.0, threshold, max_steps, resets)
+        return _scan(source, start, float(heading_deg) % 360.0, threshold, max_steps, resets, scan_deg)
     return _walk(
         source, start, float(heading_deg) % 360.0, threshold, views, max_steps, heading_policy, edge_policy, resets
     )
+
+
+def check_scan_deg(name: str, value: object) -> float:
+    """A scan's width: degrees in (0, 360]."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= 360:
+        raise ValueError(f"{name}={value!r} must be a scan width in degrees, more than 0 and at most 360")
+    return float(value)
 
 
 def check_reset_m(name: str, value: object) -> float:
@@ -279,7 +302,13 @@ class Resets:
 
 
 def _scan(
-    source: ViewSource, start: int, heading: float, threshold: float, max_steps: int, resets: Resets | None
+    source: ViewSource,
+    start: int,
+    heading: float,
+    threshold: float,
+    max_steps: int,
+    resets: Resets | None,
+    scan_deg: float = 360.0,
 ) -> Generator[TrackStep, None, TrackResult]:
     """The scanning agent: each step judges the view at its own place over every turn (one
     considered view, numbered 1) and steps along the bearing it suggests."""
@@ -291,7 +320,10 @@ def _scan(
     success = source.at_goal(position)
     boxed_in = False
     while not success and len(steps) < max_steps:
-        familiarity, bearing, after = source.evaluate(position, context)
+        if scan_deg < 360.0:
+            familiarity, bearing, after = source.evaluate_scan(position, context, heading, scan_deg)
+        else:
+            familiarity, bearing, after = source.evaluate(position, context)
         T += 1
         target = source.step(position, bearing)
         if target is None:
@@ -468,6 +500,12 @@ class LandscapeSource:
 
     def key(self, node: int) -> int:
         return int(node)
+
+    def evaluate_scan(self, node: int, context: Any, heading_deg: float, scan_deg: float) -> tuple[float, float, Any]:
+        raise ValueError(
+            f"a scan of {scan_deg:g} degrees needs every turn's score at a place, and a per-node table keeps "
+            "only the best turn: scan less than the whole circle live (scenefam run)"
+        )
 
     def route_place(self, index: int) -> tuple[int, float, int]:
         k = min(max(int(index), 0), len(self.route.nodes) - 1)

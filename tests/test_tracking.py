@@ -1,6 +1,8 @@
 """The tracking agent: routes, threshold, metrics and failure modes by hand, and on a rendered
 world (landscape and live sources, which must agree when the live step is the lattice's)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -324,3 +326,58 @@ def test_resets_put_the_agent_back_the_fields_way_and_are_counted():
     with pytest.raises(ValueError, match="reset_m=0 must be"):
         scenefam.TrackerConfig(reset_m=0)
     assert scenefam.TrackerConfig(reset_m=0.2).agent()["reset_m"] == 0.2
+
+
+def test_a_scan_of_less_than_the_circle_asks_the_source_about_the_turns_round_the_heading():
+    lat = scenefam.Lattice.rectangle(12, 9)
+    route = route_from_waypoints(lat, [(1, 5), (12, 5)])
+    east = RotationMatch(np.full(len(lat), 500, np.int32), np.full(len(lat), 90.0), np.zeros(len(lat), np.intp))
+    asked = []
+
+    class Scanned(LandscapeSource):
+        def evaluate_scan(self, node, context, heading_deg, scan_deg):
+            asked.append((heading_deg, scan_deg))
+            return 0.0, heading_deg + scan_deg / 2, context  # the farthest turn right it may take
+
+    run = track(
+        Scanned(lat, east, route),
+        start=lat.index(6, 5),
+        heading_deg=0.0,
+        threshold=1.0,
+        navigator="scan",
+        scan_deg=120.0,
+        max_steps=3,
+    )
+    assert asked == [(0.0, 120.0), (60.0, 120.0), (120.0, 120.0)]  # each scan centred on the heading it took
+    assert run.headings[1:] == [60.0, 120.0, 180.0]
+    with pytest.raises(ValueError, match="per-node table keeps only the best turn"):
+        track(
+            LandscapeSource(lat, east, route), start=0, heading_deg=0.0, threshold=1.0, navigator="scan", scan_deg=120
+        )
+    with pytest.raises(ValueError, match="scan_deg=120 applies to the scanning navigator"):
+        track(LandscapeSource(lat, east, route), start=0, heading_deg=0.0, threshold=1.0, scan_deg=120)
+    with pytest.raises(ValueError, match="scan_deg=0 must be a scan width in degrees"):
+        scenefam.TrackerConfig(navigator="scan", scan_deg=0)
+    assert scenefam.TrackerConfig(navigator="scan", scan_deg=120).agent()["scan_deg"] == 120.0
+
+
+@pytest.mark.render
+def test_a_live_scan_keeps_to_its_turns_and_equals_the_full_search_over_the_circle(rendered):
+    from sim.agents.sources import LiveSource
+    from sim.render.live import LiveWorld
+
+    world, camera, config, lat, views = rendered
+    sensor = dataclasses.replace(config, rotation_mode="sensor")
+    route = route_from_waypoints(lat, [(18, 12), (26, 16)])
+    memory = route_memory(views, route, geometry="polar")
+    with LiveWorld(world, camera=camera) as live:
+        source = LiveSource(live, memory, lat.xy[route.nodes], config=sensor, interval_deg=5, lattice=lat)
+        place = tuple(lat.xy[lat.index(19, 14)])
+        whole = source.evaluate(place, None)
+        assert source.evaluate_scan(place, None, 0.0, 360.0)[:2] == whole[:2]
+        for heading in (0.0, 100.0, 250.0):
+            score, bearing, _ = source.evaluate_scan(place, None, heading, 120.0)
+            assert abs((bearing - heading + 180.0) % 360.0 - 180.0) <= 60.0 and score >= whole[0]
+        paper = LiveSource(live, memory, lat.xy[route.nodes], config=config, interval_deg=5, lattice=lat)
+        with pytest.raises(ValueError, match="needs rotation_mode='sensor'"):
+            paper.evaluate_scan(place, None, 0.0, 120.0)

@@ -90,6 +90,20 @@ class LiveSource:
             self._views[key] = self._look(position)
         return self._answer(self._views[key], context)
 
+    def evaluate_scan(self, position, context, heading_deg: float, scan_deg: float):
+        """``evaluate`` over the turns within ``scan_deg / 2`` of ``heading_deg`` only (the field's
+        scan: Ardin et al. 2016 turn 60 degrees either way); the camera must turn to see them."""
+        if self.config.rotation_mode != "sensor":
+            raise ValueError(
+                f"a scan of {scan_deg:g} degrees turns the camera: it needs rotation_mode='sensor', "
+                f"not {self.config.rotation_mode!r}"
+            )
+        key = self.key(position)
+        if key not in self._views:
+            self._views[key] = self._look(position)
+        within = np.abs((self._angles - heading_deg + 180.0) % 360.0 - 180.0) <= scan_deg / 2 + 1e-9
+        return self.learned.evaluate_turned(self._views[key][within], self._angles[within], context=context)
+
     def _look(self, position):
         """The view at a place facing north; turning the camera (``rotation_mode="sensor"``),
         the views it makes there turned right by each angle of the search."""

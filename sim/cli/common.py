@@ -135,6 +135,14 @@ def _model_args(parser) -> None:
         "scan (the best heading over every turn at its own place, then a step along it)",
     )
     parser.add_argument(
+        "--scan",
+        type=float,
+        default=360.0,
+        metavar="DEGREES",
+        help="how much of the circle the scanning navigator turns through, centred on its heading "
+        "(Ardin et al. 2016: 120; less than 360 needs the camera turning, --rotation sensor)",
+    )
+    parser.add_argument(
         "--reset-beyond",
         type=float,
         metavar="METRES",
@@ -180,6 +188,7 @@ def _tracker(args, sensor):
         "views": "--views",
         "max_steps": "--max-steps",
         "reset_m": "--reset-beyond",
+        "scan_deg": "--scan",
     }
     settings = {
         "interval_deg": args.interval,
@@ -191,6 +200,7 @@ def _tracker(args, sensor):
         "threshold_reference": getattr(args, "threshold_reference", "mean_sad"),  # run has no such flag
         "navigator": args.navigator,
         "reset_m": args.reset_beyond,
+        "scan_deg": args.scan,
     }
     try:
         return scenefam.TrackerConfig(sensor=sensor, model=model, learning_walk=walk, **settings)
