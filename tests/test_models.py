@@ -106,7 +106,7 @@ def test_infomax_equals_the_references_equations_written_out(views, scaling, rat
 
 def test_infomax_under_bobs_rate_one_view_nearly_forgets_its_own_output(views):
     """With z-scored inputs a view shrinks its own output by about the rate under BoB's
-    scaling, and by about rate x hidden under the MATLAB's (0.001 x 76 here)."""
+    scaling, and by about rate x hidden under the MATLAB's (0.001 x 80 here)."""
     pixels = input_pixels((10, 10), "polar")
     x = standardise(views[:1].reshape(1, -1)[:, pixels])
     before = np.abs(initial_weights(pixels.size, pixels.size, seed=0) @ x[0]).sum()
