@@ -56,6 +56,10 @@ def _table(chosen, results: dict) -> list[dict]:
                     verdict = bool(row.holds(_stringkeys(record)))
                 except (KeyError, TypeError):
                     verdict = None  # not measured at this scale
+            why = None
+            if row.why is not None and judged and _get(record, row.why.path) is not None:
+                text = row.why.text(_stringkeys(record))
+                why = {"text": text, "source": f"{spec.name}/results.json:{row.why.path}"} if text else None
             total = _get(record, row.of) if isinstance(row.of, str) else row.of
             if callable(total):
                 total = total(_stringkeys(record))
@@ -70,6 +74,7 @@ def _table(chosen, results: dict) -> list[dict]:
                     "claim": row.claim or "",
                     "holds": verdict,
                     "judged": judged,
+                    "why": why,
                 }
             )
     return rows
@@ -123,13 +128,35 @@ def _stringkeys(value):
 
 
 def _verdict(row: dict) -> str:
+    why = " (why: below)" if row["why"] else ""
     if not row["claim"]:
-        return "-"
+        return "-" + why
     if not row["judged"]:
         return f"{row['claim']}: not judged at this scale"
     if row["holds"] is None:
         return f"{row['claim']}: not measured"
-    return f"{row['claim']}: **{'holds' if row['holds'] else 'does not hold'}**"
+    return f"{row['claim']}: **{'holds' if row['holds'] else 'does not hold'}**{why}"
+
+
+def _whys(rows: list[dict]) -> list[str]:
+    """The measured causes, in Markdown: a paragraph per row that carries one."""
+    lines = []
+    for r in rows:
+        if r["why"]:
+            verdict = "" if r["holds"] is None else f" ({'holds' if r['holds'] else 'does not hold'})"
+            lines += [
+                "",
+                f"- **{r['experiment']}, {r['claim'] or r['quantity']}**{verdict}: {r['why']['text']} "
+                f"(`{r['why']['source']}`)",
+            ]
+    if lines:
+        lines = [
+            "",
+            "## Why ours differs from the paper",
+            "",
+            "Each cause below was measured in this run, one factor at a time; the file it cites holds the numbers.",
+        ] + lines
+    return lines
 
 
 def _summary(out: Path, name: str) -> str:
@@ -155,6 +182,7 @@ def _markdown(out: Path, chosen, rows: list[dict], quick: bool) -> str:
         lines.append(
             f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r)} | `{r['source']}` |"
         )
+    lines += _whys(rows)
     for spec in chosen:
         name = spec.name
         lines += [
@@ -201,6 +229,7 @@ def paper_page(out_dir) -> str:
         f"| {r['experiment']} | {r['quantity']} | {r['paper']} | {r['ours']} | {_verdict(r)} | `{r['source']}` |"
         for r in rows
     ]
+    lines += _whys(rows)
     for spec in chosen:
         lines += [
             "",
@@ -223,6 +252,13 @@ def _html(out: Path, chosen, rows: list[dict], quick: bool) -> str:
         f"<td><code>{esc(r['source'])}</code></td></tr>"
         for r in rows
     )
+    whys = "".join(
+        f"<li><b>{esc(r['experiment'])}, {esc(r['claim'] or r['quantity'])}</b>: {esc(r['why']['text'])} "
+        f"(<code>{esc(r['why']['source'])}</code>)</li>"
+        for r in rows
+        if r["why"]
+    )
+    whys = f"<h2>Why ours differs from the paper</h2><ul>{whys}</ul>" if whys else ""
     sections = "".join(
         f"<h2>{spec.name}</h2><p><b>Paper's claim:</b> {esc(spec.claim)}</p>"
         f'<img src="{spec.name}/{spec.figure}" style="max-width:100%"><pre>{esc(_summary(out, spec.name))}</pre>'
@@ -237,5 +273,5 @@ def _html(out: Path, chosen, rows: list[dict], quick: bool) -> str:
         f"is tuned to match.</p><p><b>{esc(_tally(rows))}</b></p><h2>Numbers the paper states, and ours</h2>"
         "<table><tr><th>experiment</th>"
         "<th>quantity</th><th>paper</th><th>ours</th><th>qualitative claim</th><th>source</th></tr>"
-        f"{cells}</table>{sections}</body></html>\n"
+        f"{cells}</table>{whys}{sections}</body></html>\n"
     )

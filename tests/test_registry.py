@@ -94,7 +94,11 @@ def test_a_registered_experiment_gets_its_report_rows_and_section(dummy, landsca
 
     logs = []
     done = reproduce(
-        tmp_path, survey_file=landscape, only=["dummy_count", "fig3"], log=logs.append, fig3={"resolution": 4}
+        tmp_path,
+        survey_file=landscape,
+        only=["dummy_count", "fig3"],
+        log=logs.append,
+        fig3={"resolution": 4, "diagnose": False},
     )
     assert list(done["status"]) == ["fig3", "dummy_count"]  # the registry's order, not the caller's
     report = (tmp_path / "report.md").read_text()
@@ -148,7 +152,11 @@ def test_the_html_report_renders_in_a_browser(dummy, landscape, tmp_path):
     from playwright.sync_api import sync_playwright
 
     done = reproduce(
-        tmp_path, survey_file=landscape, only=["dummy_count", "fig3"], log=lambda _: None, fig3={"resolution": 4}
+        tmp_path,
+        survey_file=landscape,
+        only=["dummy_count", "fig3"],
+        log=lambda _: None,
+        fig3={"resolution": 4, "diagnose": False},
     )
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])

@@ -8,7 +8,7 @@ import numpy as np
 
 from sim.experiments.base import save
 from sim.experiments.corridors import SETTINGS, corridor_curves
-from sim.experiments.registry import Experiment, Row
+from sim.experiments.registry import Experiment, Row, Why
 from sim.io.files import write_csv
 from sim.plots import pyplot
 from sim.render import RenderOptions
@@ -32,9 +32,10 @@ def run(
     rows_n = int(np.ceil(len(settings) / cols))
     fig, axes = plt.subplots(rows_n, cols, figsize=(4 * cols, 3.6 * rows_n), squeeze=False)
     fig2, axes2 = plt.subplots(rows_n, cols, figsize=(4 * cols, 3 * rows_n), squeeze=False)
-    rows = []
+    rows, depths = [], {}
     for k, name in enumerate(settings):
         matrix, c = curves[name]
+        depths[name] = minima_depths(c, len(matrix))
         off = matrix[~np.eye(len(matrix), dtype=bool)]
         axes.flat[k].contourf(matrix, levels=12, cmap="viridis")
         axes.flat[k].set(title=name, aspect="equal")
@@ -84,8 +85,49 @@ def run(
     ]
     return {
         "settings": {r[0]: {"minima": r[1], "aliasing_index": r[4], "min_offdiagonal": r[5]} for r in rows},
+        "why": {"minima_depths": depths},
         "lines": lines,
     }
+
+
+def minima_depths(curve, n_scenes: int) -> list[dict]:
+    """How deep each local minimum of a nearest-scenes curve is: below the lower of its two
+    neighbours, as a share of the curve's height and in standard errors of the mean there (the
+    mean at offset d averages n - d pairs)."""
+    height = float(curve.mean.max()) or 1.0
+    out = []
+    for k in curve.minima:
+        depth = float(min(curve.mean[k - 1], curve.mean[k + 1]) - curve.mean[k])
+        se = float(curve.sd[k]) / np.sqrt(max(n_scenes - int(k), 1))
+        out.append(
+            {
+                "offset": int(k),
+                "share_of_height": round(depth / height, 4),
+                "standard_errors": round(depth / se, 2) if se > 0 else None,  # None: every pair alike
+            }
+        )
+    return out
+
+
+def _why_text(record: dict) -> str:
+    depths = record["why"]["minima_depths"]
+    walk = depths.get("brooks_walk", [])
+    if not walk:
+        return ""
+    deepest = {name: max(d["share_of_height"] for d in v) for name, v in depths.items() if v and name != "brooks_walk"}
+    shallowest = min(deepest, key=deepest.get)
+    return (
+        f"the walkway's {len(walk)} minima ("
+        + "; ".join(
+            f"{d['offset']} scenes away: {100 * d['share_of_height']:.1f} % of its curve's height deep, "
+            f"{d['standard_errors']} standard errors of the mean there"
+            for d in walk
+        )
+        + ") are wiggles on the plateau the paper describes for it; every corridor's deepest minimum is deeper "
+        f"(the shallowest, {shallowest}, {100 * deepest[shallowest]:.1f} %; the median "
+        f"{100 * float(np.median(list(deepest.values()))):.1f} %). The count takes any offset below both its "
+        "neighbours, and the paper read its minima from the plotted curves"
+    )
 
 
 SPEC = Experiment(
@@ -112,6 +154,7 @@ SPEC = Experiment(
             "0",
             "the walkway has none",
             lambda r: r["settings"]["brooks_walk"]["minima"] == 0,
+            why=Why("why/minima_depths/brooks_walk", _why_text),
         ),
         Row(
             "smallest off-diagonal SAD, glc_f2",

@@ -10,7 +10,7 @@ import scenefam
 from scenefam.aliasing import neighbour_recall
 from sim.experiments.base import save
 from sim.experiments.corridors import CORRIDOR_SENSOR, SETTINGS, file_views, render_path
-from sim.experiments.registry import Experiment, Row
+from sim.experiments.registry import Experiment, Row, Why
 from sim.io.files import write_csv
 from sim.plots import pyplot
 from sim.render import RenderOptions
@@ -57,7 +57,7 @@ def run(
     labels = np.asarray(labels)
     ids = np.concatenate(ids)
     n_scenes = sad.shape[1]
-    recalls, foreign, rows = [], 0, []
+    recalls, foreign, rows, strays = [], 0, [], []
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(12, 9))
     order = np.random.default_rng(1).permutation(n_scenes)
@@ -70,6 +70,7 @@ def run(
         foreign += int((~is_survey).sum())
         recall = neighbour_recall(ids[best8][is_survey].tolist(), lat.neighbours(node).tolist())
         recalls.append(recall)
+        strays += _strays(lat, node, row, labels, ids, others, best8)
         rows.append(
             (
                 int(lat.transects[node]),
@@ -106,8 +107,80 @@ def run(
         "scenes": int(n_scenes),
         "mean_recall": float(np.mean(recalls)),
         "foreign_in_best8": foreign,
+        "why": {
+            "strays": strays,
+            "farthest_steps": max((s["steps"] for s in strays), default=1),
+            "focal_scenes": len(chosen),
+            "farthest_m": max((s["steps"] for s in strays), default=1) * lat.pitch,
+        },
         "lines": lines,
     }
+
+
+def _strays(lat, node, row, labels, ids, others, best8) -> list[dict]:
+    """Each survey scene among a focal scene's 8 best that is not one of its lattice
+    neighbours: where it lies (lattice steps, Chebyshev), its rank and SAD, and the neighbour
+    it displaced (the best neighbour outside the 8)."""
+    neighbours = set(lat.neighbours(node).tolist())
+    ranked = others[np.argsort(row[others], kind="stable")]
+    rank = {int(k): r + 1 for r, k in enumerate(ranked[:200])}
+    survey_nb = [k for k in ranked[:200] if labels[k] == "survey" and int(ids[k]) in neighbours]
+    left_out = [k for k in survey_nb if k not in set(best8.tolist())]
+    out = []
+    for k in best8:
+        if labels[k] != "survey" or int(ids[k]) in neighbours:
+            continue
+        i = int(ids[k])
+        dt, dp = int(lat.transects[i] - lat.transects[node]), int(lat.points[i] - lat.points[node])
+        entry = {
+            "focal": [int(lat.transects[node]), int(lat.points[node])],
+            "offset": [dt, dp],
+            "steps": max(abs(dt), abs(dp)),
+            "rank": rank[int(k)],
+            "sad": int(row[k]),
+        }
+        if left_out:
+            j = left_out.pop(0)
+            entry["displaced"] = {
+                "offset": [
+                    int(lat.transects[ids[j]] - lat.transects[node]),
+                    int(lat.points[ids[j]] - lat.points[node]),
+                ],
+                "rank": rank[int(j)],
+                "sad": int(row[j]),
+            }
+        out.append(entry)
+    return out
+
+
+def _why_text(record: dict) -> str:
+    strays = record["why"]["strays"]
+    parts = []
+    for s in strays:
+        d = s.get("displaced")
+        text = (
+            f"focal t{s['focal'][0]} p{s['focal'][1]}'s rank-{s['rank']} match lies {s['offset'][0]:+d} transects "
+            f"{s['offset'][1]:+d} points away (SAD {s['sad']:,})"
+        )
+        if d:
+            text += (
+                f", just ahead of its neighbour at {d['offset'][0]:+d}, {d['offset'][1]:+d} (rank {d['rank']}, "
+                f"SAD {d['sad']:,}, {100 * (d['sad'] / s['sad'] - 1):.1f} % more)"
+            )
+        parts.append(text)
+    if not strays:
+        return ""
+    total = 8 * record["why"]["focal_scenes"]
+    return (
+        (f"{len(strays)} of the {total} best matches {'is' if len(strays) == 1 else 'are'} not a lattice neighbour: ")
+        + "; ".join(parts)
+        + (
+            f". Every best match lies within {record['why']['farthest_steps']} lattice steps "
+            f"({record['why']['farthest_m']:.3f} m) of its focal scene and {record['foreign_in_best8']} come from "
+            "another setting: a second-ring scene straight along a lattice axis can look more alike than a diagonal "
+            "neighbour 1.4 pitches away, which is nearness, not aliasing"
+        )
+    )
 
 
 SPEC = Experiment(
@@ -127,6 +200,7 @@ SPEC = Experiment(
             "all",
             "the 8 best matches are neighbours",
             lambda r: r["mean_recall"] == 1.0,
+            why=Why("why/strays", _why_text),
         ),
         Row(
             "best matches from other settings",

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from scenefam.tracking import RUN_COLUMNS, familiarity_threshold, route_from_waypoints, route_memory
 from sim.experiments.base import SurveyViews, nodes_xy, route_setup, run_agent
-from sim.experiments.registry import Experiment, Row
+from sim.experiments.registry import Experiment, Row, Why
 from sim.io.files import write_csv
 from sim.plots.maps import run_panel, save_maps
 
@@ -42,7 +42,8 @@ def run(
     lat = survey.lattice
     route = route_from_waypoints(lat, OU)
     start, heading = int(route.nodes[0]), float(route.bearings_deg[0])
-    rows, panels = [], []
+    rows, panels, decisions = [], [], []
+    doubled = doubled_back(lat, route)
     survey.views_at(resolutions)  # all resolutions in one pass over the panoramas
     shown = (intervals[0], 4 if 4 in divisors else divisors[0])  # the setting drawn on the maps
     for n in resolutions:
@@ -51,18 +52,16 @@ def run(
         mean = familiarity_threshold(views, memory, divisor=2) * 2  # the mean SAD: the resolution alone sets it
         for interval in intervals:
             _, _, source = route_setup(survey, route, n, interval=interval, memory=memory)
+            if doubled:
+                turn = doubled[-1]  # where the route turns back
+                bearing = float(source.table.bearing_deg[turn["node"]])
+                decisions.append((n, interval, bearing, _faces(bearing, turn["bearings"])))
             for d in divisors:
                 result, (path, considered) = run_agent(
                     source, lat, start, heading, mean / d, max_steps=4 * len(route) + 100
                 )
-                rows.append(
-                    (
-                        n,
-                        interval,
-                        d,
-                        *result.row(),
-                    )
-                )
+                furthest = max(source.route_progress(p) for p in result.positions)
+                rows.append((n, interval, d, *result.row(), furthest))
                 if (interval, d) == shown:
                     panels.append(
                         run_panel(
@@ -77,7 +76,7 @@ def run(
     save_maps(out / "fig8_maps.png", panels)
     write_csv(
         out / "results.csv",
-        ["resolution", "interval_deg", "threshold", *RUN_COLUMNS],
+        ["resolution", "interval_deg", "threshold", *RUN_COLUMNS, "furthest_route_step"],
         rows,
     )
     per_n = {n: sum(r[3] for r in rows if r[0] == n) for n in resolutions}
@@ -98,7 +97,86 @@ def run(
             f"fastest success: {fastest[0]}x{fastest[0]}, {fastest[1]} deg, threshold {fastest[2]}: T = "
             f"{fastest[4]}, D = {fastest[5]:.1f} m (paper: 40x40, 2 deg, threshold 2: T = 160, D = 23.2 m)"
         )
-    return {"per_resolution": per_n, "per_interval": per_interval, "runs": len(rows), "lines": lines}
+    why = _why(route, doubled, rows, decisions, intervals)
+    if why:
+        lines.append(
+            f"where the route doubles back (t{why['at'][0]} p{why['at'][1]}, memorised facing "
+            f"{' and '.join(f'{b:g}' for b in why['bearings'])} deg): {why['turned_back_there']} of "
+            f"{why['failures']} failures turned back there; its best match faces onward in "
+            + ", ".join(f"{i} deg {why['onward_tables'][i]}/{len(resolutions)}" for i in intervals)
+            + " tables"
+        )
+    return {
+        "per_resolution": per_n,
+        "per_interval": per_interval,
+        "runs": len(rows),
+        **({"why": why} if why else {}),
+        "lines": lines,
+    }
+
+
+def doubled_back(lattice, route, *, apart_deg: float = 90.0) -> list[dict]:
+    """The route's places memorised facing two ways more than ``apart_deg`` apart (where it
+    doubles back on itself), in route order: each node, its (transect, point), its route steps
+    and the bearings it was first and last passed with."""
+    out = []
+    for node in dict.fromkeys(route.nodes.tolist()):
+        steps = [int(i) for i in (route.nodes == node).nonzero()[0]]
+        facing = [float(route.bearings_deg[i]) for i in steps]
+        if len(steps) > 1 and _apart(facing[0], facing[-1]) > apart_deg:
+            at = [int(lattice.transects[node]), int(lattice.points[node])]
+            out.append({"node": int(node), "at": at, "steps": steps, "bearings": [facing[0], facing[-1]]})
+    return out
+
+
+def _apart(a: float, b: float) -> float:
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def _faces(bearing: float, bearings: list[float]) -> str:
+    """Whether a best-match bearing faces the way the route first passed (back) or the way it
+    went on (onward)."""
+    return "onward" if _apart(bearing, bearings[-1]) < _apart(bearing, bearings[0]) else "back"
+
+
+def _why(route, doubled, rows, decisions, intervals) -> dict | None:
+    """Fig 8's measured cause: how many failures turned back where the route doubles back, and
+    which way the best match there faces at each interval."""
+    if not doubled:
+        return None
+    first, last = min(min(d["steps"]) for d in doubled), max(max(d["steps"]) for d in doubled)
+    turn = doubled[-1]
+    failed = [r for r in rows if not r[3]]
+    there = [r for r in failed if first - 4 <= r[-1] <= last]
+    return {
+        "at": turn["at"],
+        "bearings": turn["bearings"],
+        "route_steps": [first, last],
+        "route_length": len(route),
+        "failures": len(failed),
+        "turned_back_there": len(there),
+        "onward_tables": {i: sum(1 for d in decisions if d[1] == i and d[3] == "onward") for i in intervals},
+        "tables": [{"resolution": d[0], "interval_deg": d[1], "bearing_deg": d[2], "faces": d[3]} for d in decisions],
+    }
+
+
+def _why_text(record: dict) -> str:
+    w = record["why"]
+    t, p = w["at"]
+    onward = w["onward_tables"]
+    tables = len(w["tables"]) // max(1, len(onward))
+    return (
+        f"the 'ou' route doubles back on itself where the 'o' closes, one node from its start: t{t} p{p} and the "
+        f"nodes beside it are in the memory facing {w['bearings'][0]:g} deg and again facing {w['bearings'][1]:g} "
+        f"deg (route steps {w['route_steps'][0]}-{w['route_steps'][1]} of {w['route_length']}). "
+        f"{w['turned_back_there']} of the {w['failures']} failed runs turned back there, round the 'o' again. "
+        "There the best match faces onward in "
+        + ", ".join(f"{v} of {tables} tables at {i} deg" for i, v in onward.items())
+        + ". At 1 deg both facings match exactly (SAD 0, bearings being whole degrees) and the tie goes to the "
+        "smaller turn; at coarser intervals neither matches exactly and pixel rounding decides. The count per "
+        "interval records one decision at one place of this route (every threshold of a table shares it), "
+        "not a property of the interval"
+    )
 
 
 def _runs_per_resolution(record: dict) -> int:
@@ -122,6 +200,7 @@ SPEC = Experiment(
             "0",
             "no success at 4 degrees",
             lambda r: r["per_interval"].get("4", 0) == 0,
+            why=Why("why/onward_tables", _why_text),
         ),
     ),
 )

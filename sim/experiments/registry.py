@@ -39,13 +39,26 @@ BUILTIN = (
 
 
 @dataclasses.dataclass(frozen=True)
+class Why:
+    """The measured cause of a difference between our number and the paper's: the measurement
+    the experiment recorded at ``path`` of its results.json (keys joined by ``/``), said in words
+    by ``text(record)`` (empty where there is nothing to explain). The report prints it under the
+    table, citing ``path``, wherever the measurement is in the results (it is made at the paper's
+    scale only)."""
+
+    path: str
+    text: Callable[[dict], str]
+
+
+@dataclasses.dataclass(frozen=True)
 class Row:
     """One line of the report's table: a number from the experiment's results.json (``path``,
     keys joined by ``/``) beside the paper's value, and optionally the paper's qualitative
     ``claim`` with ``holds(record) -> bool`` saying whether ours bears it out. A count of
     successes names what it is out of, ``of`` (a path in the results, a number, or a function of
     the results) and
-    ``paper_of`` (the paper's), so that the report sets a rate beside a rate."""
+    ``paper_of`` (the paper's), so that the report sets a rate beside a rate. ``why`` is the
+    measured cause where ours differs from the paper."""
 
     label: str
     path: str
@@ -54,6 +67,7 @@ class Row:
     holds: Callable[[dict], bool] | None = None
     of: str | int | Callable[[dict], int] | None = None
     paper_of: int | None = None
+    why: "Why | None" = None
 
     def __post_init__(self):
         if (self.claim is None) != (self.holds is None):
