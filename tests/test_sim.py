@@ -589,3 +589,53 @@ def test_a_survey_record_leaves_mujoco_unimported():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().count(".") >= 1
+
+
+def test_the_run_back_is_the_run_out_facing_back_and_made_from_its_faces(tmp_path):
+    """A both-directions trajectory's run back stands at the run out's places facing exactly
+    back; its panoramas are the run out's faces reordered, never rendered again, and agree with
+    rendering each pose afresh but for GL's rounding of a camera turned in floating point."""
+    from sim.render import make_renderer
+    from sim.render.camera import HALF_TURN, half_turn
+    from sim.render.jobs import render_order
+
+    waypoints = [(1.0, 1.0), (1.0, 3.0), (3.0, 3.0)]
+    nodes = trajectory_nodes(waypoints, camera_height=1.28, speed=0.5, fps=2.0, both_directions=True)
+    out, back = nodes["direction"] == 0, nodes["direction"] == 1
+    for name in ("x", "y", "z"):
+        assert np.array_equal(nodes[name][back], nodes[name][out][::-1])
+    assert np.array_equal(nodes["heading"][back], half_turn(nodes["heading"][out][::-1]))
+    n = int(out.sum())
+    poses = np.column_stack([nodes[c] for c in ("x", "y", "z", "heading")] + [np.full(2 * n, np.nan)] * 2)
+    order = render_order(poses)
+    assert order.tolist() == [k for i in range(n) for k in (i, 2 * n - 1 - i)]  # each pose, then its half turn
+    # a wobbling run back faces its own way: nothing to pair
+    wobbly = trajectory_nodes(waypoints, camera_height=1.28, speed=0.5, fps=2.0, both_directions=True, wobble_deg=2)
+    wposes = np.column_stack([wobbly[c] for c in ("x", "y", "z", "heading")] + [np.full(2 * n, np.nan)] * 2)
+    assert render_order(wposes).tolist() == list(range(2 * n))
+
+    world = marker_room()
+    f = render_trajectory(
+        world,
+        waypoints,
+        tmp_path / "t.h5",
+        speed=0.5,
+        fps=2.0,
+        both_directions=True,
+        camera=SMALL,
+        gl="osmesa",
+        workers=2,
+        progress=False,
+    )
+    with open_survey_file(f) as land:
+        panoramas = land.panoramas[()]
+    with make_renderer(world, "mujoco", camera=SMALL) as renderer:  # this process's GL, as the other tests
+        differ = 0
+        for i in range(n):
+            faces = renderer.faces(nodes["x"][i], nodes["y"][i], nodes["heading"][i])
+            assert np.array_equal(panoramas[i], SMALL.panorama_from_faces(faces))
+            j = 2 * n - 1 - i
+            assert np.array_equal(panoramas[j], SMALL.panorama_from_faces(faces[list(HALF_TURN)]))
+            direct = renderer.panorama(nodes["x"][j], nodes["y"][j], nodes["heading"][j])
+            differ += int((direct != panoramas[j]).sum())
+    assert differ <= 1e-3 * panoramas[n:].size  # measured: 0.002 % on the corridors (bench_half_turns.py)

@@ -31,6 +31,23 @@ FACES = (
     (-_U, _R, _F),
 )
 SIDE_FACES_REACH_DEG = 60.0  # bands within this of the horizon need only the four side faces
+# Turned half round, the four side faces are the same faces in another order: front <-> back,
+# right <-> left (the up and down faces would also turn in their own plane).
+HALF_TURN = (2, 3, 0, 1)
+
+
+def half_turn(heading_deg):
+    """The heading half a turn round, as every pose facing back is computed, so that a pose and
+    its half turn are recognised exactly (``is_half_turn``)."""
+    return np.mod(np.asarray(heading_deg, np.float64) + 180.0, 360.0)
+
+
+def is_half_turn(pose, other) -> bool:
+    """Whether ``other`` (x, y, z, heading, rig_x, rig_y) stands where ``pose`` does, facing
+    exactly back (``half_turn``); rig NaNs compare equal."""
+    a, b = np.asarray(pose, np.float64), np.asarray(other, np.float64)
+    same = np.array_equal(np.delete(a, 3), np.delete(b, 3), equal_nan=True)
+    return bool(same and b[3] == half_turn(a[3]))
 
 
 # Limits on one panorama, checked before anything is allocated: a cube face beyond GL's usual
@@ -97,6 +114,12 @@ class PanoramaCamera:
     def face_fovy_deg(self) -> float:
         """The faces' vertical field of view (their horizontal one is 90 degrees)."""
         return math.degrees(2 * math.atan(self.face_rows / self.face_size))
+
+    @property
+    def reuses_half_turns(self) -> bool:
+        """Whether a pose facing back is made from its pair's faces reordered (``HALF_TURN``):
+        with the four side faces only."""
+        return len(self.faces) == 4
 
     def face_axes(self, heading_deg: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """World-frame (forward, right, up) axes of each face for an agent at ``heading_deg``."""

@@ -103,7 +103,8 @@ def render_poses(
     poses = np.column_stack(
         [nodes["x"], nodes["y"], nodes["z"], nodes["heading"], nodes.get("rig_x", no_rig), nodes.get("rig_y", no_rig)]
     ).astype(np.float64)
-    chunks = [(i, poses[s : s + CHUNK]) for i, s in enumerate(range(0, len(poses), CHUNK))]
+    order = render_order(poses) if camera.reuses_half_turns else np.arange(len(poses))
+    chunks = [(i, poses[order[s : s + CHUNK]]) for i, s in enumerate(range(0, len(poses), CHUNK))]
     job = {
         "world": world.spec_hash(),
         "camera": camera.to_dict(),
@@ -128,8 +129,33 @@ def render_poses(
             if fresh and not list(partial.glob("chunk_*.npz")):
                 shutil.rmtree(partial, ignore_errors=True)  # failed before rendering anything: leave nothing
             raise
-        _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata)
+        _finish(out_path, partial, chunks, order, nodes, world, renderer, gl, camera, key, kind, extra_metadata)
     return out_path
+
+
+def render_order(poses: np.ndarray) -> np.ndarray:
+    """The order poses are rendered in: each pose followed by the pose that stands where it
+    does facing exactly back (``sim.render.camera.is_half_turn``), if any, so that a worker
+    makes the second from the first's faces; the rest as they come."""
+    from sim.render.camera import half_turn
+
+    def place(row) -> bytes:
+        return np.delete(np.nan_to_num(row, nan=np.inf), 3).tobytes()
+
+    facing = {}
+    for j, row in enumerate(poses):
+        facing.setdefault((place(row), float(row[3])), j)
+    order, taken = [], np.zeros(len(poses), bool)
+    for i, row in enumerate(poses):
+        if taken[i]:
+            continue
+        order.append(i)
+        taken[i] = True
+        j = facing.get((place(row), float(half_turn(row[3]))))
+        if j is not None and not taken[j]:
+            order.append(j)
+            taken[j] = True
+    return np.asarray(order, np.int64)
 
 
 class OutputLockedError(ScenefamError, RuntimeError):
@@ -242,10 +268,14 @@ def _chunk_ok(path: Path, rows: int) -> bool:
     return False
 
 
-def _finish(out_path, partial, chunks, nodes, world, renderer, gl, camera, key, kind, extra_metadata) -> None:
+def _finish(out_path, partial, chunks, order, nodes, world, renderer, gl, camera, key, kind, extra_metadata) -> None:
     parts = [_load_chunk(partial / f"chunk_{i:06d}.npz") for i, _ in chunks]
     shape = (sum(p.shape[0] for p in parts), camera.height, camera.width)
-    panoramas = DeflatedPanoramas(shape, tuple(c for p in parts for c in p.chunks))
+    rendered = [c for p in parts for c in p.chunks]  # in render order
+    placed = [b""] * len(rendered)
+    for k, index in enumerate(order.tolist()):
+        placed[index] = rendered[k]
+    panoramas = DeflatedPanoramas(shape, tuple(placed))
     gl_name = _gl_used(gl)
     metadata = {
         "world": world.to_dict(),

@@ -11,6 +11,7 @@ import numpy as np
 from scenefam.lattice import Lattice
 from sim.io.survey_file import COLUMNS
 from sim.paths import CORNER_RADIUS_M, smooth_path
+from sim.render.camera import half_turn
 from sim.render.jobs import (  # noqa: F401  (the names surveys are rendered and refused by, as before)
     MAX_OUTPUT_BYTES,
     OutputLockedError,
@@ -159,7 +160,8 @@ def trajectory_nodes(
     """Frames along the path through ``waypoints`` at ``speed`` m/s and ``fps`` frames/s,
     facing the direction of travel, its corners rounded on ``corner_radius`` metres (a cart
     turns; 0 keeps sharp corners), with an optional sinusoidal heading wobble of ``wobble_deg``
-    at ``wobble_hz`` (phase from ``seed``). ``both_directions`` appends the run back."""
+    at ``wobble_hz`` (phase from ``seed``). ``both_directions`` appends the run back: the run
+    out's places in reverse order, facing exactly back (then its own wobble)."""
     for name, value in (("speed", speed), ("fps", fps)):
         if not 0 < value < np.inf:
             raise ValueError(f"{name}={value} must be a positive finite number")
@@ -173,7 +175,8 @@ def trajectory_nodes(
     pts = np.asarray(waypoints, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.isfinite(pts).all():
         raise ValueError(f"waypoints must be at least two finite (x, y) points in metres; got {pts.tolist()}")
-    length = smooth_path(pts, corner_radius=corner_radius).length
+    path = smooth_path(pts, corner_radius=corner_radius)
+    length = path.length
     _report_shortening(pts, length, corner_radius)
     frames = (2 if both_directions else 1) * (length / (speed / fps) + 1)
     if not frames <= MAX_TRAJECTORY_FRAMES:
@@ -182,11 +185,14 @@ def trajectory_nodes(
             f"{MAX_TRAJECTORY_FRAMES:,} (sim.render.survey.MAX_TRAJECTORY_FRAMES): lower --fps or raise --speed"
         )
     columns = {c: [] for c in COLUMNS}
+    s = np.arange(int(np.floor(path.length / (speed / fps) + 1e-9)) + 1) * (speed / fps)
+    xy_out, heading_out = path.sample(s)
+    t = s / speed
     for direction in (0, 1) if both_directions else (0,):
-        path = smooth_path(pts if direction == 0 else pts[::-1], corner_radius=corner_radius)
-        s = np.arange(int(np.floor(path.length / (speed / fps) + 1e-9)) + 1) * (speed / fps)
-        xy, heading = path.sample(s)
-        t = s / speed
+        # The run back stands where the run out stood, in reverse order, facing exactly back
+        # (sim.render.camera.half_turn), so its renders are the run out's faces reordered.
+        xy = xy_out if direction == 0 else xy_out[::-1]
+        heading = heading_out if direction == 0 else half_turn(heading_out[::-1])
         phase = np.random.default_rng([seed, direction]).uniform(0, 2 * np.pi)
         heading = np.mod(heading + wobble_deg * np.sin(2 * np.pi * wobble_hz * t + phase), 360.0)
         n = len(s)

@@ -20,7 +20,7 @@ import numpy as np
 from scenefam.errors import ScenefamError
 from sim.io.files import create_exclusive
 from sim.io.survey_file import DeflatedPanoramas, deflate_panoramas
-from sim.render.camera import PanoramaCamera
+from sim.render.camera import HALF_TURN, PanoramaCamera, is_half_turn
 from worlds.spec import World
 
 CHUNK = 16  # poses a chunk: a worker's unit of work, and of a resume
@@ -61,9 +61,7 @@ def _render_chunk(renderer, poses, target: Path) -> None:
     tmp = target.with_suffix(".tmp.npz")
     tmp.unlink(missing_ok=True)  # a killed worker's, or a link someone put there: never written through
     try:
-        out = np.stack(
-            [renderer.panorama(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry)) for x, y, z, h, rx, ry in poses]
-        )
+        out = np.stack(list(_panoramas(renderer, poses)))
         deflated = deflate_panoramas(out)
         buffer = io.BytesIO()
         np.savez(
@@ -77,6 +75,20 @@ def _render_chunk(renderer, poses, target: Path) -> None:
         os.replace(tmp, target)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def _panoramas(renderer, poses):
+    """Each pose's panorama; a pose that faces exactly back from the one before it
+    (``is_half_turn``) is made from that one's faces in ``HALF_TURN`` order, not rendered."""
+    camera, previous, faces = renderer.camera, None, None
+    for pose in poses:
+        x, y, z, h, rx, ry = pose
+        if camera.reuses_half_turns and previous is not None and is_half_turn(previous, pose):
+            faces = faces[list(HALF_TURN)]
+        else:
+            faces = renderer.faces(x, y, h, z, rig=None if np.isnan(rx) else (rx, ry))
+        previous = pose
+        yield camera.panorama_from_faces(faces)
 
 
 def _load_chunk(path: Path) -> DeflatedPanoramas:
