@@ -75,9 +75,13 @@ def test_a_partial_folder_or_chunk_that_is_a_link_is_never_written_through(tmp_p
         _prepare_partial(tmp_path / "s.h5.partial", "k", {}, restart=True)
     assert elsewhere.exists() and list(elsewhere.iterdir()) == []
 
-    class Flat:
-        def panorama(self, x, y, h, z, rig=None):
-            return np.full((4, 8), 7, np.uint8)
+    from sim.render.camera import PanoramaCamera
+
+    class Flat:  # a renderer whose faces are one gray
+        camera = PanoramaCamera(face_size=8, width=16, height=4)
+
+        def faces(self, x, y, h, z, rig=None):
+            return np.full((4, self.camera.face_rows, 8), 7, np.uint8)
 
     partial = tmp_path / "p"
     partial.mkdir()
