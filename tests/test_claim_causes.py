@@ -125,3 +125,21 @@ def test_the_report_gives_each_cause_with_its_source_and_only_where_measured(tmp
     assert _table([spec], {"fig8": {"n": 3, "quick": False}})[0]["why"] is None
     assert _table([_spec(lambda r: "")], {"fig8": {"n": 0, "why": {"x": 1}, "quick": False}})[0]["why"] is None
     assert "Why ours differs" not in _markdown(tmp_path, [spec], _table([spec], {"fig8": {"n": 3}}), False)
+
+
+def test_fig8s_cause_counts_the_runs_that_turned_back_and_the_tables_at_the_turn():
+    lat = scenefam.Lattice.rectangle(10, 10)
+    route = route_from_waypoints(lat, [(5, 1), (5, 8), (5, 6)])  # out to p8 (steps 0-7), back to p6 (8-10)
+    doubled = fig8.doubled_back(lat, route)
+    assert [d["at"] for d in doubled] == [[5, 6], [5, 7], [5, 8]]
+    # rows: (resolution, interval, threshold, success, T, D, steps, end distance, mode, furthest route step)
+    rows = [(10, 1, 2, 0, 0, 0, 0, 0, "", 7), (10, 1, 3, 0, 0, 0, 0, 0, "", 0), (10, 2, 2, 1, 0, 0, 0, 0, "", 10)]
+    decisions = [(10, 1, 90.0, "back", 0.0), (10, 2, 270.0, "onward", 12.0)]
+    w = fig8._why(route, doubled, rows, decisions, (1, 2))
+    assert w["at"] == [5, 8] and w["route_steps"] == [5, 10] and w["route_length"] == 11
+    # of the two failures, only the one that got as far as the doubled stretch turned back there
+    assert w["failures"] == 2 and w["turned_back_there"] == 1
+    assert w["onward_tables"] == {1: 0, 2: 1} and w["exact_tables"] == {1: 1, 2: 0}
+    assert "exact (SAD 0" in fig8._why_text({"why": w}) and "1 of 1 at 1 deg, 0 of 1 at 2 deg" in fig8._why_text(
+        {"why": w}
+    )

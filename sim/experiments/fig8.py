@@ -55,7 +55,8 @@ def run(
             if doubled:
                 turn = doubled[-1]  # where the route turns back
                 bearing = float(source.table.bearing_deg[turn["node"]])
-                decisions.append((n, interval, bearing, _faces(bearing, turn["bearings"])))
+                familiarity = float(source.table.familiarity[turn["node"]])
+                decisions.append((n, interval, bearing, _faces(bearing, turn["bearings"]), familiarity))
             for d in divisors:
                 result, (path, considered) = run_agent(
                     source, lat, start, heading, mean / d, max_steps=4 * len(route) + 100
@@ -156,7 +157,11 @@ def _why(route, doubled, rows, decisions, intervals) -> dict | None:
         "failures": len(failed),
         "turned_back_there": len(there),
         "onward_tables": {i: sum(1 for d in decisions if d[1] == i and d[3] == "onward") for i in intervals},
-        "tables": [{"resolution": d[0], "interval_deg": d[1], "bearing_deg": d[2], "faces": d[3]} for d in decisions],
+        "exact_tables": {i: sum(1 for d in decisions if d[1] == i and d[4] == 0) for i in intervals},
+        "tables": [
+            {"resolution": d[0], "interval_deg": d[1], "bearing_deg": d[2], "faces": d[3], "sad": d[4]}
+            for d in decisions
+        ],
     }
 
 
@@ -172,10 +177,11 @@ def _why_text(record: dict) -> str:
         f"{w['turned_back_there']} of the {w['failures']} failed runs turned back there, round the 'o' again. "
         "There the best match faces onward in "
         + ", ".join(f"{v} of {tables} tables at {i} deg" for i, v in onward.items())
-        + ". At 1 deg both facings match exactly (SAD 0, bearings being whole degrees) and the tie goes to the "
-        "smaller turn; at coarser intervals neither matches exactly and pixel rounding decides. The count per "
-        "interval records one decision at one place of this route (every threshold of a table shares it), "
-        "not a property of the interval"
+        + ". The best match there is exact (SAD 0: the memory's own view of it, where the rotation search then "
+        "settles a tie between the two facings by the smaller turn) in "
+        + ", ".join(f"{v} of {tables} at {i} deg" for i, v in w["exact_tables"].items())
+        + "; elsewhere no turn matches exactly and pixel rounding decides. The count per interval records one decision "
+        "at one place of this route (every threshold of a table shares it), not a property of the interval"
     )
 
 
