@@ -6,7 +6,7 @@ from importlib import metadata as _metadata
 from scenefam import models
 from scenefam._renamed import renamed
 from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, nearest_curve, neighbour_recall
-from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf
+from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf, ridf_from_sad
 from scenefam.config import MAX_STEPS, TrackerConfig
 from scenefam.errors import ScenefamError
 from scenefam.imagestats import (
@@ -121,6 +121,7 @@ __all__ = [
     "quiver_map",
     "resolve_kernel",
     "ridf",
+    "ridf_from_sad",
     "rotate",
     "rotation_indices",
     "rotation_search",

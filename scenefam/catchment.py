@@ -255,20 +255,81 @@ def ridf(
     n_steps = round(360.0 / step)
     angles = np.arange(n_steps) * step
     if reference is None:
-        raw = self_rotation_sad(views, angles, geometry=geometry).astype(np.float64)
+        raw = self_rotation_sad(views, angles, geometry=geometry)
     else:
         stack, ref = _checks.views("views", views), _checks.views("reference", reference)
         if ref.shape != stack.shape:
             raise ValueError(f"reference has shape {ref.shape}; it must match views {stack.shape}")
         turned = rotations(stack, angles, geometry=geometry).astype(np.int32)  # (n, angles, N, N)
-        raw = np.abs(turned - ref[:, None].astype(np.int32)).sum(axis=(2, 3)).astype(np.float64)
+        raw = np.abs(turned - ref[:, None].astype(np.int32)).sum(axis=(2, 3))
+    return ridf_from_sad(raw, interval_deg=step)
+
+
+def ridf_folded(sad: ArrayLike) -> tuple[np.ndarray, float]:
+    """Each view's RIDF normalised by the maximum and folded: the rightward curves (turns 0..180)
+    of every view, then the leftward ones, (2n, R/2 + 1); and the normaliser.
+
+    Parameters
+    ----------
+    sad : array_like, (n, R)
+        Each view's SAD against itself turned right by R equal steps through the circle (R even).
+
+    Returns
+    -------
+    tuple of numpy.ndarray and float
+        The folded curves and the maximum they were divided by.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam.catchment import ridf_folded
+    >>> curves, top = ridf_folded(np.array([[0, 2, 4, 2]]))
+    >>> curves.tolist(), top
+    ([[0.0, 0.5, 1.0], [0.0, 0.5, 1.0]], 4.0)
+    """
+    raw = np.asarray(sad, dtype=np.float64)
+    if raw.ndim != 2 or raw.shape[1] < 2 or raw.shape[1] % 2:
+        raise ValueError(f"sad must be (views, turns) with an even number of turns; got shape {raw.shape}")
+    n_steps = raw.shape[1]
     normaliser = float(raw.max())
     norm = raw / normaliser if normaliser > 0 else raw
     half = n_steps // 2
     right = norm[:, : half + 1]
     left = norm[:, (n_steps - np.arange(half + 1)) % n_steps]
-    mean = np.concatenate([right, left]).mean(axis=0)
-    x = np.arange(half + 1) * step
+    return np.concatenate([right, left]), normaliser
+
+
+def ridf_from_sad(sad: ArrayLike, *, interval_deg: float = 1.0) -> CatchmentCurve:
+    """RIDF from each view's SAD against itself turned (``self_rotation_sad``): normalised by
+    the maximum, folded into a rightward and a leftward curve over 0..180, averaged.
+
+    Parameters
+    ----------
+    sad : array_like, (n, R)
+        Each view's SAD at turns 0, ``interval_deg``, ... round the circle.
+    interval_deg : float, default 1.0
+        The turns' step in degrees.
+
+    Returns
+    -------
+    CatchmentCurve
+        The RIDF against the turn in degrees (0..180), with its p50.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scenefam import ridf_from_sad
+    >>> curve = ridf_from_sad(np.array([[0, 2, 4, 2]]), interval_deg=90)
+    >>> curve.x.tolist(), curve.mean.tolist(), curve.p50
+    ([0.0, 90.0, 180.0], [0.0, 0.5, 1.0], 90.0)
+    """
+    step = _checks.rotation_interval("interval_deg", interval_deg)
+    folded, normaliser = ridf_folded(sad)
+    if abs(folded.shape[1] - 1 - 180.0 / step) > 1e-9:
+        turns = 2 * (folded.shape[1] - 1)
+        raise ValueError(f"sad has {turns} turns a view; interval_deg={interval_deg!r} needs {360 / step:g}")
+    mean = folded.mean(axis=0)
+    x = np.arange(folded.shape[1]) * step
     return CatchmentCurve(
-        x=x, mean=mean, count=np.full(half + 1, 2 * raw.shape[0]), p50=p50(x, mean), normaliser=normaliser
+        x=x, mean=mean, count=np.full(len(x), folded.shape[0]), p50=p50(x, mean), normaliser=normaliser
     )

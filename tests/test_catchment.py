@@ -63,6 +63,22 @@ def test_ridf_by_hand():
         scenefam.ridf(view[None], geometry="cylindrical", interval_deg=120)
 
 
+def test_ridf_from_a_sad_table_is_the_ridf(rng):
+    views = rng.integers(0, 10, (7, 12, 12), dtype=np.uint8)
+    for step in (1.0, 5.0):
+        angles = np.arange(round(360 / step)) * step
+        sad = scenefam.self_rotation_sad(views, angles, geometry="polar")
+        direct = scenefam.ridf(views, geometry="polar", interval_deg=step)
+        made = scenefam.ridf_from_sad(sad, interval_deg=step)
+        for name in ("x", "mean", "count"):
+            assert np.array_equal(getattr(made, name), getattr(direct, name))
+        assert (made.p50, made.normaliser) == (direct.p50, direct.normaliser)
+    with pytest.raises(ValueError, match="sad has 360 turns a view; interval_deg=5 needs 72"):
+        scenefam.ridf_from_sad(np.zeros((2, 360)), interval_deg=5)
+    with pytest.raises(ValueError, match="even number of turns"):
+        scenefam.ridf_from_sad(np.zeros((2, 5)))
+
+
 def test_familiarity_landscape_is_mean_over_other_views(rng):
     views = rng.integers(0, 10, (9, 7, 7), dtype=np.uint8)
     ref = naive_sad(views, views).sum(axis=1) / 8

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
-from scenefam.catchment import p50
+from scenefam.catchment import p50, ridf_folded
 from sim.experiments.base import save
 from sim.experiments.registry import Experiment, Row, Why
 from sim.io.files import write_csv
@@ -24,12 +24,13 @@ def run(
     lat = survey.lattice
     plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
-    rows, idf_p50, ridf_p50 = [], {}, {}
+    rows, idf_p50, ridf_p50, turned_sad = [], {}, {}, {}
     survey.views_at(resolutions, levels)  # all resolutions in one pass over the panoramas
     for n in resolutions:
         views = survey.views(n, levels)
         t = scenefam.idf(views, lat)
-        r = scenefam.ridf(views, geometry="polar")
+        turned_sad[n] = scenefam.self_rotation_sad(views, np.arange(360.0), geometry="polar")
+        r = scenefam.ridf_from_sad(turned_sad[n])
         idf_p50[n], ridf_p50[n] = t.p50, r.p50
         a.plot(t.x, t.mean, label=f"{n}x{n}")
         b.plot(r.x, r.mean, label=f"{n}x{n}")
@@ -55,7 +56,7 @@ def run(
         f"p50 falls with resolution: IDF {'yes' if falling_t else 'no'}, RIDF {'yes' if falling_r else 'no'} "
         "(paper: both fall)"
     )
-    why = ridf_causes(survey, resolutions, levels) if diagnose else None
+    why = ridf_causes(survey, resolutions, levels, turned_sad) if diagnose else None
     if why:
         lines.append(
             "RIDF p50 with the camera turned (each turn imaged afresh), on "
@@ -80,27 +81,27 @@ CAUSE_TURNS = 40  # degrees either way: every p50 here lies below 15
 BOOTSTRAP = 200
 
 
-def ridf_causes(survey, resolutions, levels: int) -> dict:
+def ridf_causes(survey, resolutions, levels: int, turned_sad: dict) -> dict:
     """Why a RIDF p50 may not fall with resolution, one factor at a time: each p50's 95 %
     bootstrap interval over nodes (is a rise beyond sampling?), and the p50 on a fixed subset
     of nodes with the pixelated view rotated (the paper's imrotate, nearest neighbour) against
-    the camera turned (``turned_views``): the rotation's pixel rounding alone."""
+    the camera turned (``turned_views``): the rotation's pixel rounding alone. ``turned_sad``:
+    each resolution's ``self_rotation_sad`` at 1 degree steps, as the RIDF was made from."""
     rng = np.random.default_rng(0)
     nodes = np.sort(rng.choice(len(survey.lattice), size=min(CAUSE_NODES, len(survey.lattice)), replace=False))
     turns = np.arange(CAUSE_TURNS + 1, dtype=np.float64)
     both = np.concatenate([turns, -turns[1:]])
     out: dict = {"nodes": len(nodes), "bootstrap_95": {}, "rotated_view": {}, "turned_camera": {}}
     for n in resolutions:
-        views = survey.views(n, levels)
-        raw = scenefam.self_rotation_sad(views, np.arange(360.0), geometry="polar").astype(np.float64)
-        folded = np.concatenate([raw[:, :181], raw[:, (360 - np.arange(181)) % 360]])  # right turns, then left
+        folded, normaliser = ridf_folded(turned_sad[n])  # right turns of every node, then left
+        count = len(folded) // 2
         x = np.arange(181.0)
         boots = [
-            p50(x, folded[np.concatenate([k, k + len(raw)])].mean(axis=0))
-            for k in (rng.integers(0, len(raw), len(raw)) for _ in range(BOOTSTRAP))
+            p50(x, folded[np.concatenate([k, k + count])].mean(axis=0))
+            for k in (rng.integers(0, count, count) for _ in range(BOOTSTRAP))
         ]
         out["bootstrap_95"][n] = [round(float(v), 2) for v in np.percentile(boots, [2.5, 97.5])]
-        sub = np.concatenate([folded[nodes], folded[nodes + len(raw)]])
+        sub = np.concatenate([folded[nodes], folded[nodes + count]])
         top = float(sub.mean(axis=0).max())
         config = scenefam.SensorConfig(resolution=n, levels=levels)
         turned = []
@@ -110,7 +111,7 @@ def ridf_causes(survey, resolutions, levels: int) -> dict:
             turned.append(sad[: CAUSE_TURNS + 1])
             turned.append(np.concatenate([sad[:1], sad[CAUSE_TURNS + 1 :]]))
         out["rotated_view"][n] = round(_p50_to(sub[:, : CAUSE_TURNS + 1].mean(axis=0), top), 2)
-        out["turned_camera"][n] = round(_p50_to(np.mean(turned, axis=0), top), 2)
+        out["turned_camera"][n] = round(_p50_to(np.mean(turned, axis=0) / normaliser, top), 2)
     return out
 
 
