@@ -91,6 +91,7 @@ def test_the_factors_of_fig3_take_away_one_thing_each():
     corridor = {sp.name: sp for sp in closed.spaces}["corridor"]
     assert corridor.openings == () and len(closed.objects) == len(world.objects)
     assert closed.spec_hash() != world.spec_hash() != no_channel.spec_hash()
+    assert fig3._without(worlds.load_world("glc_f2"), "cable_channel") is None  # nothing there to take away
 
 
 def test_p50_to_the_plateau_interpolates():
@@ -135,8 +136,9 @@ def test_fig8s_cause_counts_the_runs_that_turned_back_and_the_tables_at_the_turn
     # rows: (resolution, interval, threshold, success, T, D, steps, end distance, mode, furthest route step)
     rows = [(10, 1, 2, 0, 0, 0, 0, 0, "", 7), (10, 1, 3, 0, 0, 0, 0, 0, "", 0), (10, 2, 2, 1, 0, 0, 0, 0, "", 10)]
     decisions = [(10, 1, 90.0, "back", 0.0), (10, 2, 270.0, "onward", 12.0)]
-    w = fig8._why(route, doubled, rows, decisions, (1, 2))
+    w = fig8._why(lat, route, doubled, rows, decisions, (1, 2))
     assert w["at"] == [5, 8] and w["route_steps"] == [5, 10] and w["route_length"] == 11
+    assert w["steps_from_start"] == 7  # p8 against the start at p1
     # of the two failures, only the one that got as far as the doubled stretch turned back there
     assert w["failures"] == 2 and w["turned_back_there"] == 1
     assert w["onward_tables"] == {1: 0, 2: 1} and w["exact_tables"] == {1: 1, 2: 0}

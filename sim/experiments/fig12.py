@@ -95,6 +95,7 @@ def run(
         ["focal_transect", "focal_point", "best8_neighbour_share", "best8_from_elsewhere", "best_sad"],
         rows,
     )
+    farthest = max((s["steps"] for s in strays), default=1)  # a neighbour is 1 step away
     lines = [
         f"Fig 12: {len(chosen)} focal scenes from the corridor survey against {n_scenes} scenes "
         f"(lab_corridor survey + {len(settings)} settings x 2 directions x {frames_per_run} frames)",
@@ -109,9 +110,9 @@ def run(
         "foreign_in_best8": foreign,
         "why": {
             "strays": strays,
-            "farthest_steps": max((s["steps"] for s in strays), default=1),
+            "farthest_steps": farthest,
+            "farthest_m": farthest * lat.pitch,
             "focal_scenes": len(chosen),
-            "farthest_m": max((s["steps"] for s in strays), default=1) * lat.pitch,
         },
         "lines": lines,
     }
@@ -155,6 +156,8 @@ def _strays(lat, node, row, labels, ids, others, best8) -> list[dict]:
 
 def _why_text(record: dict) -> str:
     strays = record["why"]["strays"]
+    if not strays:
+        return ""
     parts = []
     for s in strays:
         d = s.get("displaced")
@@ -168,8 +171,6 @@ def _why_text(record: dict) -> str:
                 f"SAD {d['sad']:,}, {100 * (d['sad'] / s['sad'] - 1):.1f} % more)"
             )
         parts.append(text)
-    if not strays:
-        return ""
     total = 8 * record["why"]["focal_scenes"]
     return (
         (f"{len(strays)} of the {total} best matches {'is' if len(strays) == 1 else 'are'} not a lattice neighbour: ")
@@ -177,8 +178,8 @@ def _why_text(record: dict) -> str:
         + (
             f". Every best match lies within {record['why']['farthest_steps']} lattice steps "
             f"({record['why']['farthest_m']:.3f} m) of its focal scene and {record['foreign_in_best8']} come from "
-            "another setting: a second-ring scene straight along a lattice axis can look more alike than a diagonal "
-            "neighbour 1.4 pitches away, which is nearness, not aliasing"
+            "another setting: a scene on the second ring can look more alike than a neighbour, which is nearness, "
+            "not aliasing"
         )
     )
 

@@ -62,7 +62,7 @@ def run(
         ["transect", "point", "mean_sad"],
         [(int(t), int(p), round(float(v), 3)) for t, p, v in zip(lat.transects, lat.points, land)],
     )
-    why = _factors(survey, land, resolution, levels, cache or out / "cache", render) if diagnose else None
+    why = _factors(survey, land, middle, door, resolution, levels, cache or out / "cache", render) if diagnose else None
     result = {
         **({"why": why} if why else {}),
         "middle_mean": float(middle),
@@ -106,23 +106,30 @@ FACTORS = ("cable_channel", "the open doorway")
 
 
 def _without(world, factor: str):
+    """``world`` with ``factor`` taken away, or None where it has no such thing."""
     if factor == "the open doorway":
+        if not any(sp.openings for sp in world.spaces if sp.name == "corridor"):
+            return None
         spaces = tuple(dataclasses.replace(sp, openings=()) if sp.name == "corridor" else sp for sp in world.spaces)
         return world.replace(spaces=spaces)
+    if not any(o.name == factor for o in world.objects):
+        return None
     return world.replace(objects=tuple(o for o in world.objects if o.name != factor))
 
 
-def _factors(survey, land, resolution: int, levels: int, cache: Path, render: RenderOptions) -> dict:
-    """The landscape's landmarks with each of ``FACTORS`` taken away, rendered like the survey."""
-    import worlds
+def _factors(
+    survey, land, middle: float, door: float, resolution: int, levels: int, cache: Path, render: RenderOptions
+) -> dict:
+    """The landscape's landmarks with each of ``FACTORS`` that the survey's own world holds
+    taken away, rendered as the survey was."""
     from sim.experiments.base import SurveyViews
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey as run_survey
+    from worlds.specload import world_from_record
 
     lat = survey.lattice
     options = render.survey_options(PanoramaCamera(**survey.camera()))
-    base = worlds.load_world("lab_corridor")
-    middle, door, ridge = landmarks(lat, land)
+    base = world_from_record(survey.world, source=str(survey.path))
     out = {
         "relief": float(land.max() / middle),
         "door_rank": int((land > door).sum()) + 1,
@@ -131,7 +138,9 @@ def _factors(survey, land, resolution: int, levels: int, cache: Path, render: Re
     }
     for factor in FACTORS:
         world = _without(base, factor)
-        path = run_survey(world, cache / f"lab-{world.spec_hash()[:10]}.h5", regions=["lab"], **options)
+        if world is None:
+            continue
+        path = run_survey(world, cache / f"{world.name}-{world.spec_hash()[:10]}.h5", regions=["lab"], **options)
         other = scenefam.familiarity_landscape(SurveyViews.load(path, regions=("lab",)).views(resolution, levels))
         change = np.abs(land - other)
         k = int(change.argmax())

@@ -12,7 +12,8 @@ from sim.plots.maps import run_panel, save_maps
 
 # (transect, point) waypoints on the laboratory lattice.
 ROUTE = [(6, 8), (10, 12), (14, 18), (17, 24), (22, 28), (28, 30), (33, 34), (37, 40)]
-PAPER = {10: 39, 20: 40, 40: 35, 80: 34}  # successes of 56
+PAPER = {10: 39, 20: 40, 40: 35, 80: 34}  # successes of PAPER_STARTS
+PAPER_STARTS = 56
 
 
 def run(
@@ -58,7 +59,7 @@ def run(
     ]
     for n in resolutions:
         paper = PAPER.get(n)
-        lines.append(f"{n:4d}x{n:<4d}  {counts[n]:3d}/{len(grid)}     " + (f"{paper}/56" if paper else "-"))
+        lines.append(f"{n:4d}x{n:<4d}  {counts[n]:3d}/{len(grid)}     " + (f"{paper}/{PAPER_STARTS}" if paper else "-"))
     why = _pooled(counts, len(grid), far)
     if why:
         lines.append(
@@ -70,11 +71,7 @@ def run(
     return {
         "successes": counts,
         "starts": len(grid),
-        **(
-            {"pooled": {**why["ours"], "shown": f"{why['ours']['high']}, against {why['ours']['low']}"}, "why": why}
-            if why
-            else {}
-        ),
+        **({"pooled": f"{why['ours']['high']}, against {why['ours']['low']}", "why": why} if why else {}),
         "lines": lines,
     }
 
@@ -96,13 +93,14 @@ def _pooled(counts: dict, starts: int, far: dict) -> dict | None:
     catchments at low resolution) predicts fall with resolution."""
     if not all(n in counts for n in LOW + HIGH):
         return None
-    total = starts * len(LOW)
+    total, paper_total = starts * len(LOW), PAPER_STARTS * len(LOW)
     ours = {"low": sum(counts[n] for n in LOW), "high": sum(counts[n] for n in HIGH)}
     paper = {"low": sum(PAPER[n] for n in LOW), "high": sum(PAPER[n] for n in HIGH)}
     return {
         "of": total,
         "ours": {**ours, "p": _fisher(ours["low"], ours["high"], total)},
-        "paper": {**paper, "of": 56 * len(LOW), "p": _fisher(paper["low"], paper["high"], 56 * len(LOW))},
+        "starts": starts,
+        "paper": {**paper, "of": paper_total, "p": _fisher(paper["low"], paper["high"], paper_total)},
         "far_m": FAR_M,
         "far_successes": {n: far[n] for n in LOW + HIGH},
     }
@@ -111,9 +109,13 @@ def _pooled(counts: dict, starts: int, far: dict) -> dict | None:
 def _why_text(record: dict) -> str:
     w = record["why"]
     far = ", ".join(f"{n} px {a} of {b}" for n, (a, b) in w["far_successes"].items())
+    low, high = (" and ".join(map(str, group)) for group in (LOW, HIGH))
     return (
-        f"56 starts cannot tell these apart, in the paper or here: the paper's {w['paper']['low']} of "
-        f"{w['paper']['of']} successes at 10 and 20 px against {w['paper']['high']} at 40 and 80 px has a Fisher "
+        f"{w['starts']} starts"
+        + ("" if w["starts"] == PAPER_STARTS else f" (the paper's {PAPER_STARTS})")
+        + " cannot tell these apart, in the paper or here: the paper's "
+        f"{w['paper']['low']} of {w['paper']['of']} successes at {low} px against {w['paper']['high']} at {high} px "
+        "has a Fisher "
         f"exact p of {w['paper']['p']:.2f}, ours ({w['ours']['low']} against {w['ours']['high']}) "
         f"{w['ours']['p']:.2f}. The paper's reading, that wide low-resolution catchments bring the agent back from "
         f"farther, is tested directly by the starts more than {w['far_m']:g} m from the route: {far} succeed"
@@ -127,9 +129,9 @@ SPEC = Experiment(
     claim="A simple route is recovered from most of 56 start points at every resolution.",
     quick={"resolutions": (10, 20), "starts": 8},
     rows=(
-        Row("successes, 10x10", "successes/10", "39", of="starts", paper_of=56),
-        Row("successes, 20x20", "successes/20", "40", of="starts", paper_of=56),
-        Row("successes, 40x40", "successes/40", "35", of="starts", paper_of=56),
+        Row("successes, 10x10", "successes/10", "39", of="starts", paper_of=PAPER_STARTS),
+        Row("successes, 20x20", "successes/20", "40", of="starts", paper_of=PAPER_STARTS),
+        Row("successes, 40x40", "successes/40", "35", of="starts", paper_of=PAPER_STARTS),
         Row(
             "successes, 80x80",
             "successes/80",
@@ -137,14 +139,14 @@ SPEC = Experiment(
             "most starts succeed at every resolution",
             lambda r: all(v > r["starts"] / 2 for v in r["successes"].values()),
             of="starts",
-            paper_of=56,
+            paper_of=PAPER_STARTS,
         ),
         Row(
             "successes at 40 and 80 px (of 112), against 10 and 20 px",
-            "pooled/shown",
+            "pooled",
             "69, against 79",
             "fewer succeed at 40 and 80 px than at 10 and 20 px",
-            lambda r: r["pooled"]["high"] < r["pooled"]["low"],
+            lambda r: r["why"]["ours"]["high"] < r["why"]["ours"]["low"],
             why=Why("why/ours", _why_text),
         ),
     ),

@@ -98,7 +98,7 @@ def run(
             f"fastest success: {fastest[0]}x{fastest[0]}, {fastest[1]} deg, threshold {fastest[2]}: T = "
             f"{fastest[4]}, D = {fastest[5]:.1f} m (paper: 40x40, 2 deg, threshold 2: T = 160, D = 23.2 m)"
         )
-    why = _why(route, doubled, rows, decisions, intervals)
+    why = _why(lat, route, doubled, rows, decisions, intervals)
     if why:
         lines.append(
             f"where the route doubles back (t{why['at'][0]} p{why['at'][1]}, memorised facing "
@@ -140,17 +140,26 @@ def _faces(bearing: float, bearings: list[float]) -> str:
     return "onward" if _apart(bearing, bearings[-1]) < _apart(bearing, bearings[0]) else "back"
 
 
-def _why(route, doubled, rows, decisions, intervals) -> dict | None:
+# A failed run "turned back there" when the furthest it got along the route lies in the doubled
+# stretch or this many route steps before it (it may turn just short of the stretch).
+TURN_BACK_MARGIN = 4
+
+
+def _why(lattice, route, doubled, rows, decisions, intervals) -> dict | None:
     """Fig 8's measured cause: how many failures turned back where the route doubles back, and
     which way the best match there faces at each interval."""
     if not doubled:
         return None
     first, last = min(min(d["steps"]) for d in doubled), max(max(d["steps"]) for d in doubled)
     turn = doubled[-1]
+    start = int(route.nodes[0])
     failed = [r for r in rows if not r[3]]
-    there = [r for r in failed if first - 4 <= r[-1] <= last]
+    there = [r for r in failed if first - TURN_BACK_MARGIN <= r[-1] <= last]
     return {
         "at": turn["at"],
+        "steps_from_start": max(
+            abs(turn["at"][0] - int(lattice.transects[start])), abs(turn["at"][1] - int(lattice.points[start]))
+        ),
         "bearings": turn["bearings"],
         "route_steps": [first, last],
         "route_length": len(route),
@@ -171,7 +180,8 @@ def _why_text(record: dict) -> str:
     onward = w["onward_tables"]
     tables = len(w["tables"]) // max(1, len(onward))
     return (
-        f"the 'ou' route doubles back on itself where the 'o' closes, one node from its start: t{t} p{p} and the "
+        f"the 'ou' route doubles back on itself where the 'o' closes, {w['steps_from_start']} lattice "
+        f"step{'' if w['steps_from_start'] == 1 else 's'} from its start: t{t} p{p} and the "
         f"nodes beside it are in the memory facing {w['bearings'][0]:g} deg and again facing {w['bearings'][1]:g} "
         f"deg (route steps {w['route_steps'][0]}-{w['route_steps'][1]} of {w['route_length']}). "
         f"{w['turned_back_there']} of the {w['failures']} failed runs turned back there, round the 'o' again. "
