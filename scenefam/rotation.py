@@ -73,6 +73,11 @@ def rotation_indices(shape: tuple[int, int], angles_deg: ArrayLike, *, geometry:
     >>> rotation_indices((2, 4), [90.0], geometry="cylindrical").tolist()  # a quarter turn: one column of four
     [[1, 2, 3, 0, 5, 6, 7, 4]]
     """
+    if geometry == "field":
+        raise ValueError(
+            "geometry='field' views cover part of the circle and cannot be rotated: turn the camera "
+            "instead (rotation_mode='sensor', scenefam.turned_views)"
+        )
     _checks.choice("geometry", geometry, GEOMETRIES)
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     check_bytes(

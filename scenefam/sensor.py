@@ -20,6 +20,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from scenefam import _checks
+from scenefam.fieldview import FieldView, turned_field_views
+from scenefam.fieldview import field_view as _field_view
 from scenefam.filters import FILTERS, apply_filter
 from scenefam.image import (  # noqa: F401  (the sensor's steps, importable from here as before)
     area_downsample,
@@ -42,7 +44,10 @@ from scenefam.lens import (  # noqa: F401  (lenses, importable from here as befo
     polar_from_panorama,
 )
 
-GEOMETRIES = ("polar", "cylindrical")
+GEOMETRIES = ("polar", "cylindrical")  # views over the whole circle, which turn by rotating the view
+#: Every geometry a sensor may have: ``"field"`` is the field's ant's-eye view (``scenefam.fieldview``),
+#: part of the circle, so it turns only by turning the camera.
+SENSOR_GEOMETRIES = (*GEOMETRIES, "field")
 ROTATION_MODES = ("paper", "sensor")
 HISTEQ_MODES = ("masked", "matlab")
 
@@ -87,6 +92,12 @@ class SensorConfig:
         Invert the raw panorama (255 - v) before the lens images it: Ardin et al.'s processing
         (BoB robotics' ``snapshot_processor_ardin.cc`` inverts the green channel before CLAHE),
         so dark parts of a scene are bright in the view. Outside the donut stays black.
+    field : FieldView or None, default None
+        With ``geometry="field"``, the field's view (``scenefam.fieldview.FieldView``; None gives
+        BoB's Ardin et al. 2016 view, 36 x 10). Such a view is made by the field's own processing,
+        so the settings above that belong to the paper's (``resolution``, ``levels``, ``lens``,
+        ``equalize``, ``histeq``, ``filter``, ``filter_sigma``, ``invert``, ``polar_size``) must
+        stay at their defaults, and it turns only with the camera (``rotation_mode="sensor"``).
 
     Examples
     --------
@@ -107,13 +118,14 @@ class SensorConfig:
     filter: str = "none"
     filter_sigma: float = 8.0
     invert: bool = False
+    field: "FieldView | None" = None
 
     def __post_init__(self) -> None:
         _checks.integer("polar_size", self.polar_size, minimum=2, maximum=MAX_POLAR_SIZE)
         # a view is an area average of the polar image, so it cannot have more pixels than it
         _checks.integer("resolution", self.resolution, minimum=2, maximum=self.polar_size)
         _checks.integer("levels", self.levels, minimum=2, maximum=256)
-        _checks.choice("geometry", self.geometry, GEOMETRIES)
+        _checks.choice("geometry", self.geometry, SENSOR_GEOMETRIES)
         _checks.choice("rotation_mode", self.rotation_mode, ROTATION_MODES)
         _checks.choice("histeq", self.histeq, HISTEQ_MODES)
         _checks.choice("filter", self.filter, FILTERS)
@@ -128,9 +140,50 @@ class SensorConfig:
             object.__setattr__(self, "lens", LENSES[self.lens])
         elif not isinstance(self.lens, Lens):
             raise TypeError(f"lens must be a Lens or one of {', '.join(map(repr, LENSES))}; got {self.lens!r}")
+        self._check_field()
+
+    def _check_field(self) -> None:
+        if self.geometry != "field":
+            if self.field is not None:
+                raise ValueError(f"field={self.field!r} applies to geometry='field', not {self.geometry!r}")
+            return
+        if self.field is None:
+            object.__setattr__(self, "field", FieldView())
+        elif not isinstance(self.field, FieldView):
+            raise TypeError(f"field must be a scenefam.fieldview.FieldView; got {self.field!r}")
+        if self.rotation_mode != "sensor":
+            raise ValueError(
+                "geometry='field' covers part of the circle, so its view cannot be rotated: it turns with "
+                f"the camera (rotation_mode='sensor'), not rotation_mode={self.rotation_mode!r}"
+            )
+        defaults = SensorConfig()
+        unused = [
+            f"{name}={getattr(self, name)!r}"
+            for name in _PAPERS_PROCESSING
+            if getattr(self, name) != getattr(defaults, name)
+        ]
+        if unused:
+            raise ValueError(
+                f"{', '.join(unused)} do(es) not apply to geometry='field', whose view the field's own "
+                "processing makes (scenefam.fieldview.FieldView): leave them at their defaults"
+            )
+
+    @property
+    def view_shape(self) -> tuple[int, int]:
+        """The views' (height, width): N x N, or the field view's."""
+        if self.geometry == "field":
+            assert self.field is not None
+            return self.field.shape
+        return (self.resolution, self.resolution)
 
     def to_dict(self) -> dict:
-        return {**dataclasses.asdict(self), "lens": _lens(self.lens).to_dict()}
+        out = {**dataclasses.asdict(self), "lens": _lens(self.lens).to_dict()}
+        out["field"] = None if self.field is None else self.field.to_dict()
+        return out
+
+
+# The settings of the paper's processing, which a field view (made the field's way) does not use.
+_PAPERS_PROCESSING = ("resolution", "levels", "lens", "equalize", "histeq", "filter", "filter_sigma", "invert", "polar_size")
 
 
 MAX_POLAR_SIZE = 4096  # the full-resolution polar image's side: 16 MiB a view, above any camera's donut
@@ -289,6 +342,8 @@ def view_from_panorama(
     >>> view.shape, int(view.max())
     ((8, 8), 9)
     """
+    if config.geometry == "field":
+        return _field_view(panorama, config.field, elevation_deg=elevation_deg, turn_deg=turn_deg)
     image = _camera_image(panorama, config, turn_deg, elevation_deg)
     return preprocess(
         image,
@@ -383,6 +438,16 @@ def views_at_resolutions(
     {4: (1, 4, 4), 8: (1, 8, 8)}
     """
     stack = _checks.views("panoramas", panoramas)
+    if config.geometry == "field":
+        if list(resolutions) != [config.resolution]:
+            raise ValueError(
+                f"resolutions={list(resolutions)!r}: a field view has one size, {config.view_shape}; "
+                "make views at other sizes with their own FieldView"
+            )
+        field_stack = np.empty((stack.shape[0], *config.view_shape), np.uint8)
+        for i, pano in enumerate(stack):
+            field_stack[i] = _field_view(pano, config.field, elevation_deg=elevation_deg)
+        return {config.resolution: field_stack}
     configs = {}
     for n in resolutions:
         n = _checks.integer("resolutions", n, minimum=2, maximum=config.polar_size)
@@ -464,6 +529,8 @@ def turned_views(
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     if not np.isfinite(angles).all():
         raise ValueError("angles_deg must be finite")
+    if config.geometry == "field":  # turned by whole panorama columns, exactly
+        return turned_field_views(panorama, config.field, angles, elevation_deg=elevation_deg)
     if reimage:
         return np.stack(
             [view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg) for a in angles]

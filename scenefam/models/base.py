@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 
 from scenefam import _checks
 from scenefam.rotation import RotationMatch, angles_for_interval, rotations
-from scenefam.sensor import GEOMETRIES
+from scenefam.sensor import SENSOR_GEOMETRIES
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,7 +67,7 @@ class Learned(abc.ABC):
 
     def __init__(self, model: FamiliarityModel, memory: np.ndarray, geometry: str):
         self.model = model
-        self.geometry = _checks.choice("geometry", geometry, GEOMETRIES)
+        self.geometry = _checks.choice("geometry", geometry, SENSOR_GEOMETRIES)
         self.shape = memory.shape[1:]
         self.size = int(memory.shape[0])
         self.training_views = memory
@@ -144,16 +144,17 @@ class Learned(abc.ABC):
         return float(match.familiarity[0]), float(match.bearing_deg[0]), context
 
     def evaluate_turned(
-        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None
+        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None, ties: str = "spread"
     ) -> tuple[float, float, Any]:
         """One place seen turned right by each of ``angles_deg``, by the camera itself
         (``scenefam.turned_views``: ``rotation_mode="sensor"``), as (len(angles), H, W):
-        (score, bearing, context), each turned view scored as it stands; ties as ``best_turns``."""
+        (score, bearing, context), each turned view scored as it stands; ties as ``best_turns``
+        breaks them with ``ties``."""
         stack = self._views(turned)
         angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
         if len(angles) != len(stack):
             raise ValueError(f"{len(stack)} turned views but {len(angles)} angles; give one angle per view")
-        best, bearing = best_turns(self.scores(stack)[None], angles)
+        best, bearing = best_turns(self.scores(stack)[None], angles, ties=ties)
         return float(best[0]), float(bearing[0]), context
 
     def _views(self, views: ArrayLike) -> np.ndarray:
@@ -225,16 +226,25 @@ class TurnedTable(NodeTable):
         return (*self._found[node], context)
 
 
-def best_turns(scores: ArrayLike, angles_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+#: How ``best_turns`` settles a tie: ``"spread"``, as ``scenefam.best_rotation`` does; ``"first"``,
+#: the first tied turn in the order given (a scan's order: BoB's Ardin et al. 2016 port keeps the
+#: first strictly lower difference, ``state_handler.cc``).
+TIE_RULES = ("spread", "first")
+
+
+def best_turns(scores: ArrayLike, angles_deg: ArrayLike, *, ties: str = "spread") -> tuple[np.ndarray, np.ndarray]:
     """Per row of ``scores`` (n, R) over turns ``angles_deg``: the smallest score and its turn.
 
-    Ties are broken as ``scenefam.best_rotation`` breaks them, without a compass preference:
-    the tied turn nearest the circular mean of the tied turns, then the smaller turn, right
-    before left.
+    With ``ties="spread"`` ties are broken as ``scenefam.best_rotation`` breaks them, without a
+    compass preference: the tied turn nearest the circular mean of the tied turns, then the
+    smaller turn, right before left. With ``ties="first"``, the first tied turn in the order given.
     """
+    _checks.choice("ties", ties, TIE_RULES)
     s = np.asarray(scores, dtype=np.float64)
     angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
     best = s.min(axis=1)
+    if ties == "first":
+        return best, angles[s.argmin(axis=1)]
     tied = s == best[:, None]
     rad = np.radians(angles)
     c = (tied * np.cos(rad)).sum(axis=1)

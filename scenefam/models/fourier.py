@@ -33,6 +33,11 @@ class FourierAmplitude(FamiliarityModel):
         _checks.integer("harmonics", self.harmonics, minimum=1, maximum=1024)
 
     def learn(self, memory: ArrayLike, *, geometry: str) -> "FourierLearned":
+        if geometry == "field":
+            raise ValueError(
+                "the Fourier model needs views of the whole circle (geometry 'polar' or 'cylindrical'); "
+                "a field view (geometry='field') covers part of it"
+            )
         mem = training_views(memory)
         return FourierLearned(self, mem, geometry)
 
@@ -80,16 +85,22 @@ class FourierLearned(Learned):
         return self._distances(spectra).min(axis=1)
 
     def evaluate_turned(
-        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None
+        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None, ties: str = "spread"
     ) -> tuple[float, float, Any]:
         """Rotation-invariant: the unturned view (the turn at angle 0) is enough; its bearing
-        comes from the phases, on the angles' grid."""
+        comes from the phases, on the angles' grid, which must be the whole circle (no tie between
+        turns arises, so ``ties`` has nothing to settle)."""
         stack = self._views(turned)
         angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
         zero = np.flatnonzero(np.isclose(np.mod(angles, 360.0), 0.0))
         if len(angles) != len(stack) or not len(zero):
             raise ValueError("give one angle per turned view, 0 among them")
         step = 360.0 / len(angles)
+        if not np.allclose(np.sort(np.mod(angles, 360.0)), np.arange(len(angles)) * step):
+            raise ValueError(
+                "the Fourier model scores a view over the whole circle at once; give the turns of a whole "
+                "circle, not a part of it (a scan narrower than 360 degrees)"
+            )
         return self.evaluate(stack[zero[0]], interval_deg=step, context=context)
 
     def search(self, views: ArrayLike, *, interval_deg: float = 1.0, chunk: int = 64) -> RotationMatch:

@@ -84,11 +84,13 @@ class PerfectLearned(Learned):
         turned = rotations(stack, angles, geometry=self.geometry).reshape(len(stack), len(angles), *self.shape)
         return self._per_memory_of(turned, angles)
 
-    def _per_memory_of(self, turned: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _per_memory_of(
+        self, turned: np.ndarray, angles: np.ndarray, ties: str = "spread"
+    ) -> tuple[np.ndarray, np.ndarray]:
         """``per_memory`` from each view's turns (n, R, H, W) at ``angles``."""
         n, r, m = turned.shape[0], turned.shape[1], self.size
         per = sad_matrix(turned.reshape(-1, *self.shape), self.memory).reshape(n, r, m).transpose(0, 2, 1)
-        best, bearing = best_turns(per.reshape(n * m, r), angles)
+        best, bearing = best_turns(per.reshape(n * m, r), angles, ties=ties)
         return best.reshape(n, m), bearing.reshape(n, m)
 
 
@@ -162,14 +164,14 @@ class SequenceLearned(PerfectLearned):
         return SequenceTable(self, self._views(views), interval_deg)
 
     def evaluate_turned(
-        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None
+        self, turned: ArrayLike, angles_deg: ArrayLike, *, context: Any = None, ties: str = "spread"
     ) -> tuple[float, float, Any]:
         """The camera's turns of one place (``Learned.evaluate_turned``), matched in the window."""
         stack = self._views(turned)
         angles = np.asarray(angles_deg, dtype=np.float64).reshape(-1)
         if len(angles) != len(stack):
             raise ValueError(f"{len(stack)} turned views but {len(angles)} angles; give one angle per view")
-        best, bearing = self._per_memory_of(stack[None], angles)
+        best, bearing = self._per_memory_of(stack[None], angles, ties)
         return self.choose(best[0], bearing[0], self.initial_context() if context is None else context)
 
     def evaluate(self, view: ArrayLike, *, interval_deg: float, context: Any = None) -> tuple[float, float, Any]:

@@ -39,7 +39,9 @@ class RunConfig:
     learn_every_m: float = LEARN_EVERY_M
     corner_radius_m: float = CORNER_RADIUS_M
     seed: int = 0
-    route_headings: str = "travel"  # a recorded route's views face the direction of travel, or its own headings
+    route_headings: str = "travel"  # a recorded route's views: sim.io.routes.HEADING_SOURCES
+    goal_m: float | None = None  # the goal's radius about the route's end; None: the paper's two pitches
+    protocol: str | None = None  # the field's protocol these settings are (sim.protocols), or None
 
     def __post_init__(self):
         if self.route_headings not in HEADING_SOURCES:
@@ -52,6 +54,10 @@ class RunConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and 0 < value <= MAX_STEP_M):
                 raise ValueError(f"{name}={value!r} must be a length in metres in (0, {MAX_STEP_M}]")
+        if self.goal_m is not None and not (
+            isinstance(self.goal_m, (int, float)) and not isinstance(self.goal_m, bool) and 0 < self.goal_m <= MAX_STEP_M
+        ):
+            raise ValueError(f"goal_m={self.goal_m!r} must be a radius in metres in (0, {MAX_STEP_M}], or None")
         if not (isinstance(self.corner_radius_m, (int, float)) and 0 <= self.corner_radius_m <= MAX_STEP_M):
             raise ValueError(f"corner_radius_m={self.corner_radius_m!r} must be a length in [0, {MAX_STEP_M}] metres")
 
@@ -240,6 +246,7 @@ def run_live(
             interval_deg=tracker.interval_deg,
             step_m=run_config.step_m,
             route_headings=learned.headings[: learned.route_views],  # where a reset faces
+            goal_m=run_config.goal_m,
         )
         threshold, places = live_threshold(timed, source, model, tracker, seed=run_config.seed)
         rendered_before, seconds_before = timed.views, timed.seconds

@@ -38,7 +38,8 @@ class LiveSource:
     searched over rotations by the learned model (``learned``: a ``Learned``, or training
     views for the paper's perfect memory). Steps are ``step_m`` long towards the
     considered bearing, or, with ``lattice``, one lattice step in its octant (so positions stay
-    on that lattice's nodes). A step into geometry or out of the world leads nowhere."""
+    on that lattice's nodes). A step into geometry or out of the world leads nowhere. ``goal_m``
+    is the goal's radius about the route's end (None: the paper's two pitches)."""
 
     def __init__(
         self,
@@ -51,6 +52,7 @@ class LiveSource:
         step_m: float = 0.127,
         lattice: scenefam.Lattice | None = None,
         route_headings=None,
+        goal_m: float | None = None,
     ):
         if not step_m > 0:
             raise ValueError(f"step_m={step_m!r} must be a positive length in metres")
@@ -69,6 +71,10 @@ class LiveSource:
         self._angles = angles_for_interval(interval_deg)
         self._views: dict = {}
         self._found: dict = {}
+        self._scanned_at, self._scanned = None, None  # the last place scanned and its panorama
+        if goal_m is not None and not (isinstance(goal_m, (int, float)) and 0 < goal_m < np.inf):
+            raise ValueError(f"goal_m={goal_m!r} must be a positive distance in metres, or None")
+        self.goal_m = goal_m
 
     def step(self, position, bearing_deg: float):
         x, y = position
@@ -91,18 +97,29 @@ class LiveSource:
         return self._answer(self._views[key], context)
 
     def evaluate_scan(self, position, context, heading_deg: float, scan_deg: float):
-        """``evaluate`` over the turns within ``scan_deg / 2`` of ``heading_deg`` only (the field's
-        scan: Ardin et al. 2016 turn 60 degrees either way); the camera must turn to see them."""
+        """``evaluate`` over a scan of ``scan_deg`` about ``heading_deg``, as BoB's Ardin et al.
+        (2016) port scans (``projects/ardin_mb/state_handler.cc``): from ``scan_deg / 2`` left of
+        the heading, rightwards in steps of the search interval, ``scan_deg / interval`` turns (so
+        120 in 2 is -60 .. +58), and the first lowest score in that order wins a tie. The camera
+        must turn to see them."""
         if self.config.rotation_mode != "sensor":
             raise ValueError(
                 f"a scan of {scan_deg:g} degrees turns the camera: it needs rotation_mode='sensor', "
                 f"not {self.config.rotation_mode!r}"
             )
+        turns = scan_deg / self.interval
+        if abs(turns - round(turns)) > 1e-9:
+            raise ValueError(
+                f"a scan of {scan_deg:g} degrees is not a whole number of {self.interval:g}-degree turns"
+            )
+        angles = np.mod(heading_deg - scan_deg / 2 + self.interval * np.arange(round(turns)), 360.0)
         key = self.key(position)
-        if key not in self._views:
-            self._views[key] = self._look(position)
-        within = np.abs((self._angles - heading_deg + 180.0) % 360.0 - 180.0) <= scan_deg / 2 + 1e-9
-        return self.learned.evaluate_turned(self._views[key][within], self._angles[within], context=context)
+        if self._scanned_at != key:
+            self._scanned_at, self._scanned = key, self.live.panorama(position[0], position[1], 0.0)
+        turned = scenefam.turned_views(
+            self._scanned, self.config, angles, elevation_deg=self.live.camera.elevation_deg
+        )
+        return self.learned.evaluate_turned(turned, angles, context=context, ties="first")
 
     def _look(self, position):
         """The view at a place facing north; turning the camera (``rotation_mode="sensor"``),
@@ -129,7 +146,11 @@ class LiveSource:
         return int(np.hypot(d[:, 0], d[:, 1]).argmin())
 
     def at_goal(self, position) -> bool:
+        """Within two lattice pitches of the route's end along each axis (the paper's goal), or,
+        with ``goal_m``, nearer the end than that (BoB's ``RouteArdin::atDestination``)."""
         end = self.route_xy[-1]
+        if self.goal_m is not None:
+            return bool(np.hypot(position[0] - end[0], position[1] - end[1]) < self.goal_m)
         return bool(max(abs(position[0] - end[0]), abs(position[1] - end[1])) <= 2 * self.pitch + 1e-6)
 
     def goal_distance(self, position) -> float:

@@ -13,17 +13,25 @@ from sim.render.gl import GL_PLATFORMS
 def _cmd_experiment(args) -> int:
     from sim.experiments import experiment, run_experiment
 
-    spec = experiment(args.name)
+    name, extra = args.name, {}
+    if args.protocol is not None:  # the ant routes as a field's protocol runs them
+        from sim.protocols import protocol
+
+        if name not in ("antroutes", "antroutes_protocol"):
+            raise ValueError(f"--protocol applies to the ant-route study (antroutes), not {name!r}")
+        name, extra = "antroutes_protocol", {"protocol": protocol(args.protocol).name}
+    spec = experiment(name)
     # a study that renders its own scenes reads no survey
     guard_output(
         "-o", args.output, folder=True, inputs=[("--survey-file", args.survey_file)] if spec.regions != () else []
     )
-    extra = {"cache": Path(args.cache_dir)} if spec.cache else {}
+    if spec.cache:
+        extra["cache"] = Path(args.cache_dir)
     if spec.renders:
         from sim.render import RenderOptions
 
         extra["render"] = RenderOptions(gl=args.gl, workers=args.workers)
-    record = run_experiment(args.name, args.survey_file, args.output, quick=args.quick, **extra)
+    record = run_experiment(name, args.survey_file, args.output, quick=args.quick, **extra)
     print((Path(args.output) / "summary.txt").read_text(), end="")
     print(f"wrote {args.output}/ (results.json, results.csv, maps) in {record['seconds']} s")
     return 0
@@ -95,6 +103,11 @@ def add_parsers(sub) -> None:
         "--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform for what the experiment renders"
     )
     exp.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
+    exp.add_argument(
+        "--protocol",
+        default=None,
+        help="antroutes only: follow the routes as a field's protocol does (sim.protocols: ardin2016)",
+    )
     exp.set_defaults(func=_cmd_experiment)
 
     rep = sub.add_parser("reproduce", help="every survey and experiment of the paper, and report.html/report.md")

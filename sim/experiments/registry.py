@@ -34,6 +34,7 @@ BUILTIN = (
     "models",
     "live",
     "antroutes",
+    "antroutes_protocol",
     "conditions_study",
 )
 

@@ -16,7 +16,9 @@ from sim.io.inputs import regular_file
 MAX_ROUTE_BYTES = 64 << 20  # 64 MiB: a million points of CSV
 MAX_ROUTE_POINTS = 1_000_000
 ROUTE_FORMATS = ("auto", "bob", "csv")
-HEADING_SOURCES = ("travel", "route")  # a learned view faces the direction of travel, or the route's own heading
+# A learned view faces the direction of travel, the route's own heading, or BoB's segment heading
+# (``RecordedRoute.poses``).
+HEADING_SOURCES = ("travel", "route", "bob")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -36,7 +38,10 @@ class RecordedRoute:
         """Places every ``every_m`` metres along the route from its start (its end last) and the
         compass heading a view there faces: ``"travel"``, the direction from ``every_m / 2``
         behind to ``every_m / 2`` ahead (so a recorded wobble finer than the spacing does not
-        turn the view); ``"route"``, the recorded heading, interpolated on the circle."""
+        turn the view); ``"route"``, the recorded heading, interpolated on the circle; ``"bob"``,
+        as BoB robotics' ``RouteArdin::load`` sets a waypoint's heading (Ardin et al. 2016): the
+        direction to the next place rounded to the nearest 2 degrees (halves away from zero, as
+        C++'s ``round``), and the last place facing north (BoB gives it heading 0)."""
         if headings not in HEADING_SOURCES:
             raise ValueError(f"headings={headings!r} is not allowed; choose one of: {', '.join(HEADING_SOURCES)}")
         if headings == "route" and self.headings is None:
@@ -54,6 +59,8 @@ class RecordedRoute:
             return np.column_stack([np.interp(arc, s, xy[:, 0]), np.interp(arc, s, xy[:, 1])])
 
         out = place(at)
+        if headings == "bob":
+            return out, bob_headings(out)
         if headings == "travel":
             d = place(np.minimum(at + every_m / 2, s[-1])) - place(np.maximum(at - every_m / 2, 0.0))
             bearing = np.degrees(np.arctan2(d[:, 0], d[:, 1]))
@@ -61,6 +68,18 @@ class RecordedRoute:
             f = np.radians(self.headings[keep])
             bearing = np.degrees(np.arctan2(np.interp(at, s, np.sin(f)), np.interp(at, s, np.cos(f))))
         return out, np.mod(bearing, 360.0)
+
+
+def bob_headings(xy) -> np.ndarray:
+    """Compass headings of waypoints ``xy`` (n, 2) as ``RouteArdin::load`` computes them: segment
+    i's angle clockwise from east, ``atan2(y[i] - y[i+1], x[i+1] - x[i])``, rounded to 2 degrees
+    and turned to a bearing (90 + it); the last waypoint faces 0."""
+    xy = np.asarray(xy, np.float64)
+    d = np.diff(xy, axis=0)
+    clockwise_from_east = np.degrees(np.arctan2(-d[:, 1], d[:, 0]))
+    half = clockwise_from_east * 0.5
+    rounded = np.sign(half) * np.floor(np.abs(half) + 0.5) * 2.0
+    return np.mod(np.append(90.0 + rounded, 0.0), 360.0)
 
 
 def read_route(path, *, format: str = "auto") -> RecordedRoute:

@@ -1,0 +1,254 @@
+"""The ant routes under a field's protocol (``sim.protocols``; ``scenefam experiment antroutes
+--protocol ardin2016``): every real route of the Seville ant world learned and followed by each
+model as the field runs it, with the resets it needs, and the model's catchment as Ardin et al.
+(2016, Fig 4) measure it: the heading recovered at test points beside the route."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+import scenefam
+from sim.experiments.antroutes import DATA, route_files
+from sim.experiments.base import save
+from sim.experiments.models import compared
+from sim.experiments.registry import Experiment, Row
+from sim.io.files import write_csv
+from sim.plots import pyplot
+from sim.render import RenderOptions
+
+PROTOCOL_MODELS = ("perfect_memory", "infomax", "mushroom_body", "sequence_memory")
+OFFSETS_M = (0.0, 0.05, 0.10, 0.15, 0.20, 0.25)  # Ardin et al.'s Fig 4 reaches 25 cm off the route
+WITHIN_DEG = 45.0  # a test point's heading is recovered when it lies this close to the route's
+ROUTE_COLUMNS = (
+    "route",
+    "length_m",
+    "model",
+    "success",
+    "resets",
+    "steps",
+    "completed",
+    "end_distance_m",
+    "run_s",
+    "learn_s",
+    "memory_bytes",
+    "memory_views",
+)
+CATCHMENT_COLUMNS = ("route", "model", "place", "offset_m", "side", "route_heading", "heading", "error_deg")
+
+
+def run(
+    survey,
+    out: Path,
+    *,
+    protocol: str = "ardin2016",
+    routes: int | None = None,
+    models=PROTOCOL_MODELS,
+    catchment_every_m: float = 1.0,
+    offsets_m=OFFSETS_M,
+    render: RenderOptions = RenderOptions(),
+) -> dict:
+    """Every route (the first ``routes``) and model under ``protocol``; the catchment at places
+    every ``catchment_every_m`` along each route, ``offsets_m`` to either side."""
+    import worlds
+    from scenefam.tracking import track
+    from sim.agents.live_run import route_poses
+    from sim.agents.sources import LiveSource, standing_room
+    from sim.io.routes import read_route
+    from sim.protocols import protocol as named
+    from sim.render.gl import in_process_gl
+    from sim.render.live import LiveWorld
+
+    preset = named(protocol)
+    models = compared(models)
+    if not (isinstance(catchment_every_m, (int, float)) and catchment_every_m > 0):
+        raise ValueError(f"catchment_every_m={catchment_every_m!r} must be a positive length in metres")
+    folder = os.environ.get(DATA)
+    if not folder:
+        raise ValueError(f"the ant-route study reads BoB's ant-world data: set {DATA} to its folder")
+    world = worlds.load_world("antworld")
+    files = route_files(folder)[:routes]
+    base = preset.run_config()
+    sensor, camera = preset.sensor, preset.panorama_camera()
+    free = standing_room(world)
+    rows, catchment = [], []
+    with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
+        for path in files:
+            route = read_route(path)
+            xy, headings = route_poses(world, route, base)
+            panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
+            memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
+            tests = _test_points(xy, headings, catchment_every_m / base.learn_every_m, offsets_m, free)
+            turns = np.arange(0.0, 360.0, preset.interval_deg)  # the field's vector field: the whole circle
+            seen = [
+                scenefam.turned_views(live.panorama(x, y, 0.0), sensor, turns, elevation_deg=camera.elevation_deg)
+                for (x, y), *_ in tests
+            ]
+            for name, model in models.items():
+                begin = time.perf_counter()
+                learned = model.learn(memory, geometry=sensor.geometry)
+                learn_s = time.perf_counter() - begin
+                tracker = preset.run_config(model).tracker
+                source = LiveSource(
+                    live,
+                    learned,
+                    xy,
+                    config=sensor,
+                    interval_deg=preset.interval_deg,
+                    step_m=preset.step_m,
+                    route_headings=headings,
+                    goal_m=preset.goal_m,
+                )
+                begin = time.perf_counter()
+                # the scanning agent moves whatever the familiarity: no threshold stops it
+                result = track(source, start=tuple(xy[0]), heading_deg=headings[0], threshold=math.inf, **tracker.agent())
+                run_s = time.perf_counter() - begin
+                reached = max(source.route_progress(p) for p in result.positions)
+                rows.append(
+                    (
+                        path.stem,
+                        round(route.length_m, 2),
+                        name,
+                        bool(result.success),
+                        result.resets,
+                        len(result.steps),
+                        round((reached + 1) / len(xy), 3),
+                        round(result.end_distance, 3),
+                        round(run_s, 2),
+                        round(learn_s, 3),
+                        int(learned.nbytes),
+                        len(memory),
+                    )
+                )
+                for ((_, place, offset, side), views) in zip(tests, seen):
+                    context = (place, model.window, math.inf) if learned.sequential else None
+                    _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
+                    error = abs((bearing - headings[place] + 180.0) % 360.0 - 180.0)
+                    catchment.append(
+                        (path.stem, name, place, offset, side, round(float(headings[place]), 1), bearing, round(error, 1))
+                    )
+    write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
+    write_csv(out / "catchment.csv", list(CATCHMENT_COLUMNS), catchment)
+    table = [dict(zip(ROUTE_COLUMNS, r)) for r in rows]
+    points = [dict(zip(CATCHMENT_COLUMNS, c)) for c in catchment]
+    summary = {name: _summary([t for t in table if t["model"] == name]) for name in models}
+    reach = {name: _reach([p for p in points if p["model"] == name], offsets_m) for name in models}
+    _plot(out / "antroutes_protocol.png", points, models, offsets_m, preset.name)
+    lines = [
+        f"Ant routes under {preset.name} ({preset.reference}): {len(files)} routes; {preset.sensor.view_shape[1]} x "
+        f"{preset.sensor.view_shape[0]} field view, scan {preset.scan_deg:g} deg in {preset.interval_deg:g}, "
+        f"{preset.step_m * 100:g} cm steps, snapshots every {preset.learn_every_m * 100:g} cm, reset beyond "
+        f"{preset.reset_m * 100:g} cm, goal within {preset.goal_m * 100:g} cm, {preset.max_steps} steps",
+        "model              completed  resets: median, max   steps median   memory   learn s   s a step",
+    ]
+    for name in models:
+        s = summary[name]
+        lines.append(
+            f"{name:17s}  {s['completed']:3d}/{s['routes']:<3d}   {s['resets_median']:6.1f} {s['resets_max']:4d}"
+            f"        {s['steps_median']:7.1f}   {s['memory_bytes']:8,d}  {s['learn_s']:7.3f}   {s['seconds_per_step']:.3f}"
+        )
+    lines.append(
+        f"catchment: share of test points whose recovered heading is within {WITHIN_DEG:g} deg of the route's, "
+        "by distance off the route"
+    )
+    lines.append("model              " + "  ".join(f"{o * 100:4.0f} cm" for o in offsets_m))
+    for name in models:
+        lines.append(f"{name:17s}  " + "  ".join(f"{reach[name][_key(o)]['within']:7.2f}" for o in offsets_m))
+    return {"protocol": preset.to_dict(), "models": summary, "catchment": reach, "routes": len(files), "lines": lines}
+
+
+def _key(offset: float) -> str:
+    return f"{offset:.2f}"
+
+
+def _test_points(xy, headings, every: float, offsets_m, free) -> list:
+    """Places every ``every`` snapshots along the route, and points ``offsets_m`` to its left and
+    right (0: the place itself), where the camera can stand: ((x, y), place, offset, side)."""
+    step = max(1, int(round(every)))
+    out = []
+    for k in range(0, len(xy), step):
+        for offset in offsets_m:
+            for side in ((0,) if offset == 0 else (-1, 1)):
+                b = math.radians(headings[k] + 90.0 * side)
+                p = (float(xy[k, 0] + offset * math.sin(b)), float(xy[k, 1] + offset * math.cos(b)))
+                if free(p):
+                    out.append((p, k, float(offset), side))
+    return out
+
+
+def _summary(rows: list[dict]) -> dict:
+    steps = sum(t["steps"] for t in rows)
+    return {
+        "routes": len(rows),
+        "completed": sum(t["success"] for t in rows),
+        "resets": [t["resets"] for t in rows],
+        "resets_median": float(np.median([t["resets"] for t in rows])) if rows else math.nan,
+        "resets_max": max((t["resets"] for t in rows), default=0),
+        "steps_median": float(np.median([t["steps"] for t in rows])) if rows else math.nan,
+        "memory_bytes": int(np.median([t["memory_bytes"] for t in rows])) if rows else 0,
+        "learn_s": round(float(np.median([t["learn_s"] for t in rows])), 4) if rows else math.nan,
+        "seconds_per_step": round(sum(t["run_s"] for t in rows) / steps, 4) if steps else math.nan,
+    }
+
+
+def _reach(points: list[dict], offsets_m) -> dict:
+    out = {}
+    for offset in offsets_m:
+        errors = np.array([p["error_deg"] for p in points if p["offset_m"] == float(offset)])
+        out[_key(offset)] = {
+            "points": len(errors),
+            "within": round(float((errors <= WITHIN_DEG).mean()), 3) if len(errors) else math.nan,
+            "median_error_deg": round(float(np.median(errors)), 1) if len(errors) else math.nan,
+        }
+    return out
+
+
+def _plot(path, points, models, offsets_m, name) -> None:
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    cm = [o * 100 for o in offsets_m]
+    for model in models:
+        reach = _reach([p for p in points if p["model"] == model], offsets_m)
+        axes[0].plot(cm, [reach[_key(o)]["median_error_deg"] for o in offsets_m], "o-", label=model)
+        axes[1].plot(cm, [reach[_key(o)]["within"] for o in offsets_m], "o-", label=model)
+    axes[0].set(xlabel="distance off the route (cm)", ylabel="median heading error (deg)", title=f"{name}: catchment")
+    axes[1].axhline(0.8, color="gray", lw=0.8, ls="--")
+    axes[1].set(
+        xlabel="distance off the route (cm)",
+        ylabel=f"share within {WITHIN_DEG:g} deg of the route",
+        ylim=(0, 1.02),
+        title="heading recovered (the whole circle, 2 deg)",
+    )
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, path)
+
+
+SPEC = Experiment(
+    name="antroutes_protocol",
+    run=run,
+    figure="antroutes_protocol.png",
+    claim="(ours) The ant routes as Ardin et al. 2016 run them (BoB's port): routes completed, resets, catchment.",
+    regions=(),
+    renders=True,
+    study=True,
+    data=DATA,
+    quick={"routes": 1, "models": ("perfect_memory",), "catchment_every_m": 2.0},
+    rows=(
+        Row(
+            "ant routes under ardin2016, perfect memory: routes completed",
+            "models/perfect_memory/completed",
+            "-",
+        ),
+        Row(
+            "ant routes under ardin2016, perfect memory: share of headings within 45 deg at 25 cm",
+            "catchment/perfect_memory/0.25/within",
+            "-",
+        ),
+    ),
+)
