@@ -150,9 +150,9 @@ def field_view(
     shift = float(turn_deg) / (360.0 / width)
     scale, ih, iw = field.display_scale, field.intermediate_height, field.intermediate_width
     half = scale // 2
-    if float(shift).is_integer() and rows[1] is None and cols[1] is None:
+    if float(shift).is_integer() and rows is not None and cols is not None:
         # whole pixels only (the camera's own grid, turned by whole columns): a pick, then BoB's sum
-        picked = pano[np.ix_(rows[0], (cols[0] + int(shift)) % width)]
+        picked = pano[np.ix_(rows, (cols + int(shift)) % width)]
     else:
         azimuth, elevation = field.display_grid()
         keep = slice(scale // 4, scale - scale // 4)
@@ -193,9 +193,11 @@ def _check_covers(field: FieldView, lo: float, hi: float) -> None:
 
 
 @functools.lru_cache(maxsize=16)
-def _kernel_samples(field: FieldView, shape: tuple[int, int], elevation_deg: tuple[float, float]):
+def _kernel_samples(
+    field: FieldView, shape: tuple[int, int], elevation_deg: tuple[float, float]
+) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The panorama rows and columns of the display pixels BoB's kernel sums (the central half of
-    each block), unturned, as (whole indices, None) where they fall on whole pixels, else (None, 1)."""
+    each block), unturned, as whole indices where they fall on whole pixels, else None."""
     lo, hi = elevation_deg
     _check_covers(field, lo, hi)
     height, width = shape
@@ -207,10 +209,10 @@ def _kernel_samples(field: FieldView, shape: tuple[int, int], elevation_deg: tup
     col = np.round(np.mod(az / (360.0 / width), width), 6)
     row = np.round((hi - el) / ((hi - lo) / height) - 0.5, 6)
 
-    def whole(x):
-        return (x.astype(np.intp), None) if np.array_equal(x, np.floor(x)) else (None, 1)
+    def whole(x: np.ndarray) -> np.ndarray | None:
+        return x.astype(np.intp) if np.array_equal(x, np.floor(x)) else None
 
-    rows = whole(row) if row.min() >= 0 and row.max() <= height - 1 else (None, 1)
+    rows = whole(row) if row.min() >= 0 and row.max() <= height - 1 else None
     return rows, whole(col)
 
 

@@ -172,8 +172,7 @@ class SensorConfig:
     def view_shape(self) -> tuple[int, int]:
         """The views' (height, width): N x N, or the field view's."""
         if self.geometry == "field":
-            assert self.field is not None
-            return self.field.shape
+            return _field(self).shape
         return (self.resolution, self.resolution)
 
     def to_dict(self) -> dict:
@@ -182,8 +181,25 @@ class SensorConfig:
         return out
 
 
+def _field(config: SensorConfig) -> FieldView:
+    """A field sensor's view (set in ``SensorConfig.__post_init__`` for geometry 'field')."""
+    if config.field is None:
+        raise ValueError(f"geometry={config.geometry!r} has no field view")
+    return config.field
+
+
 # The settings of the paper's processing, which a field view (made the field's way) does not use.
-_PAPERS_PROCESSING = ("resolution", "levels", "lens", "equalize", "histeq", "filter", "filter_sigma", "invert", "polar_size")
+_PAPERS_PROCESSING = (
+    "resolution",
+    "levels",
+    "lens",
+    "equalize",
+    "histeq",
+    "filter",
+    "filter_sigma",
+    "invert",
+    "polar_size",
+)
 
 
 MAX_POLAR_SIZE = 4096  # the full-resolution polar image's side: 16 MiB a view, above any camera's donut
@@ -343,7 +359,7 @@ def view_from_panorama(
     ((8, 8), 9)
     """
     if config.geometry == "field":
-        return _field_view(panorama, config.field, elevation_deg=elevation_deg, turn_deg=turn_deg)
+        return _field_view(panorama, _field(config), elevation_deg=elevation_deg, turn_deg=turn_deg)
     image = _camera_image(panorama, config, turn_deg, elevation_deg)
     return preprocess(
         image,
@@ -446,7 +462,7 @@ def views_at_resolutions(
             )
         field_stack = np.empty((stack.shape[0], *config.view_shape), np.uint8)
         for i, pano in enumerate(stack):
-            field_stack[i] = _field_view(pano, config.field, elevation_deg=elevation_deg)
+            field_stack[i] = _field_view(pano, _field(config), elevation_deg=elevation_deg)
         return {config.resolution: field_stack}
     configs = {}
     for n in resolutions:
@@ -530,7 +546,7 @@ def turned_views(
     if not np.isfinite(angles).all():
         raise ValueError("angles_deg must be finite")
     if config.geometry == "field":  # turned by whole panorama columns, exactly
-        return turned_field_views(panorama, config.field, angles, elevation_deg=elevation_deg)
+        return turned_field_views(panorama, _field(config), angles, elevation_deg=elevation_deg)
     if reimage:
         return np.stack(
             [view_from_panorama(panorama, config, turn_deg=float(a), elevation_deg=elevation_deg) for a in angles]

@@ -54,8 +54,14 @@ class RunConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and 0 < value <= MAX_STEP_M):
                 raise ValueError(f"{name}={value!r} must be a length in metres in (0, {MAX_STEP_M}]")
+        if self.protocol is not None:
+            from sim.protocols import protocol
+
+            protocol(self.protocol)
         if self.goal_m is not None and not (
-            isinstance(self.goal_m, (int, float)) and not isinstance(self.goal_m, bool) and 0 < self.goal_m <= MAX_STEP_M
+            isinstance(self.goal_m, (int, float))
+            and not isinstance(self.goal_m, bool)
+            and 0 < self.goal_m <= MAX_STEP_M
         ):
             raise ValueError(f"goal_m={self.goal_m!r} must be a radius in metres in (0, {MAX_STEP_M}], or None")
         if not (isinstance(self.corner_radius_m, (int, float)) and 0 <= self.corner_radius_m <= MAX_STEP_M):

@@ -109,16 +109,12 @@ class LiveSource:
             )
         turns = scan_deg / self.interval
         if abs(turns - round(turns)) > 1e-9:
-            raise ValueError(
-                f"a scan of {scan_deg:g} degrees is not a whole number of {self.interval:g}-degree turns"
-            )
+            raise ValueError(f"a scan of {scan_deg:g} degrees is not a whole number of {self.interval:g}-degree turns")
         angles = np.mod(heading_deg - scan_deg / 2 + self.interval * np.arange(round(turns)), 360.0)
         key = self.key(position)
         if self._scanned_at != key:
             self._scanned_at, self._scanned = key, self.live.panorama(position[0], position[1], 0.0)
-        turned = scenefam.turned_views(
-            self._scanned, self.config, angles, elevation_deg=self.live.camera.elevation_deg
-        )
+        turned = scenefam.turned_views(self._scanned, self.config, angles, elevation_deg=self.live.camera.elevation_deg)
         return self.learned.evaluate_turned(turned, angles, context=context, ties="first")
 
     def _look(self, position):

@@ -54,7 +54,19 @@ def _route(args, world):
 
 
 def _start(args, waypoints) -> tuple[float, float, float]:
-    """``--start`` as (x, y, heading); without a heading, facing along the route's first leg."""
+    """``--start`` as (x, y, heading); without a heading, facing along the route's first leg.
+    With ``--protocol`` and no ``--start``: the protocol's, the route's first snapshot place
+    facing its learned heading (BoB's ``resetAntPosition``)."""
+    if args.start is None:
+        if args.protocol is None:
+            raise ValueError("--start is required (without --protocol): 'x,y' or 'x,y,heading'")
+        from sim.protocols import protocol
+
+        config = protocol(args.protocol).run_config()
+        if not hasattr(waypoints, "poses"):
+            raise ValueError("--protocol without --start starts at a recorded route's first place: give --route-file")
+        xy, headings = waypoints.poses(every_m=config.learn_every_m, headings=config.route_headings)
+        return (float(xy[0, 0]), float(xy[0, 1]), float(headings[0]))
     try:
         start = tuple(float(v) for v in args.start.split(","))
     except ValueError:
@@ -89,9 +101,68 @@ def _worlds(args):
     return _at_heights(world, run_world, args.train_height, args.camera_height)
 
 
+# The flags a --protocol sets (by their argparse dest): given with a value other than the
+# parser's default, they are refused, so that a run never names a protocol it does not follow.
+PROTOCOL_SETS = (
+    "resolution",
+    "levels",
+    "interval",
+    "rotation",
+    "step",
+    "learn_every",
+    "route_headings",
+    "max_steps",
+    "navigator",
+    "scan",
+    "reset_beyond",
+    "filter",
+    "filter_sigma",
+    "invert",
+    "face",
+    "width",
+    "height",
+    "elevation",
+)
+
+
+def _protocol(args):
+    """The run's protocol (``sim.protocols``) and its camera, its flags checked; (None, None) without one."""
+    if args.protocol is None:
+        return None, None
+    from sim.protocols import protocol
+
+    preset = protocol(args.protocol)
+    clashes = [
+        f"--{dest.replace('_', '-')}"
+        for dest in PROTOCOL_SETS
+        if getattr(args, dest) != args.run_parser.get_default(dest)
+    ]
+    if clashes:
+        raise ValueError(
+            f"--protocol {preset.name} sets {', '.join(clashes)} itself (sim.protocols); leave them out, or run "
+            "without --protocol"
+        )
+    return preset, preset.panorama_camera()
+
+
 def _run_config(args):
     import scenefam
     from sim.agents.live_run import RunConfig
+
+    preset, _ = _protocol(args)
+    if preset is not None:
+        base = preset.run_config()
+        try:
+            return RunConfig(
+                tracker=_tracker_of_protocol(args, base.tracker),
+                step_m=base.step_m,
+                learn_every_m=base.learn_every_m,
+                route_headings=base.route_headings,
+                goal_m=base.goal_m,
+                protocol=base.protocol,
+            )
+        except ValueError as exc:
+            raise ValueError(f"--protocol {preset.name}: {exc}") from None
 
     sensor = scenefam.SensorConfig(
         resolution=args.resolution,
@@ -114,6 +185,23 @@ def _run_config(args):
         raise ValueError(f"{flag[str(exc).split('=')[0]]}: {exc}") from None
 
 
+def _tracker_of_protocol(args, tracker):
+    """The protocol's tracker with the model, the threshold, views and policies of the flags
+    (the settings a protocol leaves to the user)."""
+    import dataclasses
+
+    mine = _tracker(args, tracker.sensor)
+    return dataclasses.replace(
+        tracker,
+        model=mine.model,
+        divisor=mine.divisor,
+        views=mine.views,
+        heading_policy=mine.heading_policy,
+        edge_policy=mine.edge_policy,
+        learning_walk=mine.learning_walk,
+    )
+
+
 def _cmd_run(args) -> int:
     from sim.agents.live_run import run_live, write_run
 
@@ -121,6 +209,7 @@ def _cmd_run(args) -> int:
     waypoints = _route(args, world)
     start = _start(args, waypoints)
     run_config = _run_config(args)
+    _, protocol_camera = _protocol(args)
     specs = [
         ("world spec", _spec_file(args.world)),
         ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),
@@ -135,7 +224,7 @@ def _cmd_run(args) -> int:
         start=start,
         run_config=run_config,
         run_world=run_world,
-        camera=_camera(args),
+        camera=protocol_camera or _camera(args),
         gl=args.gl,
         video=args.video,
         video_max_frames=args.video_max_frames,
@@ -178,8 +267,10 @@ def _cmd_gui(args) -> int:
 def add_parsers(sub) -> None:
     """This group's commands, on the ``scenefam`` parser's subparsers."""
     from scenefam.tracking import EDGE_POLICIES, HEADING_POLICIES
+    from sim.io.routes import HEADING_SOURCES
     from sim.paths import CORNER_RADIUS_M
     from sim.plots.video import MAX_FRAMES
+    from sim.protocols import PROTOCOLS
 
     run = sub.add_parser(
         "run",
@@ -200,11 +291,22 @@ def add_parsers(sub) -> None:
     )
     run.add_argument(
         "--route-headings",
-        choices=("travel", "route"),
+        choices=HEADING_SOURCES,
         default="travel",
-        help="a --route-file's learned views face the direction of travel, or the route's own headings",
+        help="a --route-file's learned views face the direction of travel, the route's own headings, or the "
+        "next place rounded to 2 degrees (bob: BoB's RouteArdin)",
     )
-    run.add_argument("--start", required=True, help="'x,y' or 'x,y,heading' (default heading: along the first leg)")
+    run.add_argument(
+        "--start",
+        help="'x,y' or 'x,y,heading' (default heading: along the first leg); with --protocol it may be left "
+        "out: the route's first place, facing its learned heading",
+    )
+    run.add_argument(
+        "--protocol",
+        choices=tuple(PROTOCOLS),
+        help="follow the route as a field's protocol does (sim.protocols): its view, scan, steps, snapshots, "
+        "resets, goal and budget; the flags it sets may not be given",
+    )
     run.add_argument("--run-world", help="run in this world instead (a rearranged copy, given as a spec)")
     run.add_argument(
         "--condition", help="run under this condition of the world's spec (lamps off, dimmed, daylight at an hour)"
@@ -250,7 +352,7 @@ def add_parsers(sub) -> None:
     run.add_argument("--width", type=int, default=512, help="panorama width")
     run.add_argument("--height", type=int, default=128, help="panorama height")
     run.add_argument("--elevation", default="-45,45", help="the camera's elevation band 'low,high' in degrees")
-    run.set_defaults(func=_cmd_run)
+    run.set_defaults(func=_cmd_run, run_parser=run)
     gui = sub.add_parser(
         "gui",
         help="the paper's tracking GUI in a browser: place a route, set the sensor, watch the agent",

@@ -105,7 +105,9 @@ def run(
                 )
                 begin = time.perf_counter()
                 # the scanning agent moves whatever the familiarity: no threshold stops it
-                result = track(source, start=tuple(xy[0]), heading_deg=headings[0], threshold=math.inf, **tracker.agent())
+                result = track(
+                    source, start=tuple(xy[0]), heading_deg=headings[0], threshold=math.inf, **tracker.agent()
+                )
                 run_s = time.perf_counter() - begin
                 reached = max(source.route_progress(p) for p in result.positions)
                 rows.append(
@@ -124,12 +126,21 @@ def run(
                         len(memory),
                     )
                 )
-                for ((_, place, offset, side), views) in zip(tests, seen):
+                for (_, place, offset, side), views in zip(tests, seen):
                     context = (place, model.window, math.inf) if learned.sequential else None
                     _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
                     error = abs((bearing - headings[place] + 180.0) % 360.0 - 180.0)
                     catchment.append(
-                        (path.stem, name, place, offset, side, round(float(headings[place]), 1), bearing, round(error, 1))
+                        (
+                            path.stem,
+                            name,
+                            place,
+                            offset,
+                            side,
+                            round(float(headings[place]), 1),
+                            bearing,
+                            round(error, 1),
+                        )
                     )
     write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
     write_csv(out / "catchment.csv", list(CATCHMENT_COLUMNS), catchment)
@@ -149,7 +160,8 @@ def run(
         s = summary[name]
         lines.append(
             f"{name:17s}  {s['completed']:3d}/{s['routes']:<3d}   {s['resets_median']:6.1f} {s['resets_max']:4d}"
-            f"        {s['steps_median']:7.1f}   {s['memory_bytes']:8,d}  {s['learn_s']:7.3f}   {s['seconds_per_step']:.3f}"
+            f"        {s['steps_median']:7.1f}   {s['memory_bytes']:8,d}  {s['learn_s']:7.3f}"
+            f"   {s['seconds_per_step']:.3f}"
         )
     lines.append(
         f"catchment: share of test points whose recovered heading is within {WITHIN_DEG:g} deg of the route's, "
@@ -172,7 +184,7 @@ def _test_points(xy, headings, every: float, offsets_m, free) -> list:
     out = []
     for k in range(0, len(xy), step):
         for offset in offsets_m:
-            for side in ((0,) if offset == 0 else (-1, 1)):
+            for side in (0,) if offset == 0 else (-1, 1):
                 b = math.radians(headings[k] + 90.0 * side)
                 p = (float(xy[k, 0] + offset * math.sin(b)), float(xy[k, 1] + offset * math.cos(b)))
                 if free(p):
