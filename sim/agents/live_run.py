@@ -12,7 +12,7 @@ import numpy as np
 import scenefam
 from scenefam.tracking import TrackResult, familiarity_threshold, track
 from sim.agents.sources import LiveSource, standing_room
-from sim.io.routes import HEADING_SOURCES, RecordedRoute
+from sim.io.routes import HEADING_SOURCES, RecordedRoute, bob_headings
 from sim.paths import CORNER_RADIUS_M
 from sim.render.camera import PanoramaCamera
 from sim.render.live import LiveWorld
@@ -39,7 +39,9 @@ class RunConfig:
     learn_every_m: float = LEARN_EVERY_M
     corner_radius_m: float = CORNER_RADIUS_M
     seed: int = 0
-    route_headings: str = "travel"  # a recorded route's views: sim.io.routes.HEADING_SOURCES
+    # where learned views face (sim.io.routes.HEADING_SOURCES): "travel" and "route" for a recorded
+    # route (waypoints face their direction of travel); "bob", BoB's segment headings, for any route
+    route_headings: str = "travel"
     goal_m: float | None = None  # the goal's radius about the route's end; None: the paper's two pitches
     protocol: str | None = None  # the field's protocol these settings are (sim.protocols), or None
 
@@ -135,6 +137,8 @@ def route_poses(world: World, route, run_config: RunConfig) -> tuple[np.ndarray,
             corner_radius=run_config.corner_radius_m,
         )
         xy, headings = np.column_stack([nodes["x"], nodes["y"]]), np.asarray(nodes["heading"])
+        if run_config.route_headings == "bob":  # the field's headings, whatever the route is
+            headings = bob_headings(xy)
     free = standing_room(world)
     blocked = [k for k, p in enumerate(xy) if not free(tuple(p))]
     if blocked:

@@ -38,7 +38,25 @@ ROUTE_COLUMNS = (
     "memory_bytes",
     "memory_views",
 )
-CATCHMENT_COLUMNS = ("route", "model", "place", "offset_m", "side", "route_heading", "heading", "error_deg")
+CATCHMENT_COLUMNS = (
+    "route",
+    "model",
+    "place",
+    "offset_m",
+    "side",
+    "route_heading",
+    "heading",
+    "error_deg",
+    "scan_heading",
+    "scan_error_deg",
+    "rejoin_heading",
+    "rejoin_error_deg",
+)
+# Three readings of a test point's recovered heading, one factor apart: the best turn over the whole
+# circle against the route's heading there (BoB's vector field); the best within the protocol's
+# scan about the route's heading, as the agent facing along the route would choose; and the
+# whole circle's best against the bearing to the route a reset distance ahead (rejoining it).
+READINGS = {"circle": "error_deg", "scan": "scan_error_deg", "rejoin": "rejoin_error_deg"}
 
 
 def run(
@@ -50,10 +68,12 @@ def run(
     models=PROTOCOL_MODELS,
     catchment_every_m: float = 1.0,
     offsets_m=OFFSETS_M,
+    camera_height: float | None = None,
     render: RenderOptions = RenderOptions(),
 ) -> dict:
     """Every route (the first ``routes``) and model under ``protocol``; the catchment at places
-    every ``catchment_every_m`` along each route, ``offsets_m`` to either side."""
+    every ``catchment_every_m`` along each route, ``offsets_m`` to either side. ``camera_height``
+    (metres; None: the world's 1 cm, BoB's) raises the eye, to measure what height does."""
     import worlds
     from scenefam.tracking import track
     from sim.agents.live_run import route_poses
@@ -71,13 +91,19 @@ def run(
     if not folder:
         raise ValueError(f"the ant-route study reads BoB's ant-world data: set {DATA} to its folder")
     world = worlds.load_world("antworld")
+    if camera_height is not None:
+        if not (isinstance(camera_height, (int, float)) and 0 < camera_height <= 2.0):
+            raise ValueError(f"camera_height={camera_height!r} must be metres above the ground in (0, 2]")
+        world = world.replace(camera_height=float(camera_height))
     files = route_files(folder)[:routes]
     base = preset.run_config()
     sensor, camera = preset.sensor, preset.panorama_camera()
     free = standing_room(world)
     rows, catchment = [], []
+    from tqdm import tqdm
+
     with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
-        for path in files:
+        for path in tqdm(files, desc=f"ant routes under {preset.name}", unit="route", delay=1.0):
             route = read_route(path)
             xy, headings = route_poses(world, route, base)
             panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
@@ -126,10 +152,17 @@ def run(
                         len(memory),
                     )
                 )
-                for (_, place, offset, side), views in zip(tests, seen):
+                ahead = max(1, int(round(preset.reset_m / preset.learn_every_m)))
+                for (point, place, offset, side), views in zip(tests, seen):
                     context = (place, model.window, math.inf) if learned.sequential else None
                     _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
-                    error = abs((bearing - headings[place] + 180.0) % 360.0 - 180.0)
+                    route_heading = float(headings[place])
+                    scan = _scan_turns(turns, route_heading, preset.scan_deg)
+                    _, scan_bearing, _ = learned.evaluate_turned(
+                        views[scan], turns[scan], context=context, ties="first"
+                    )
+                    target = xy[min(place + ahead, len(xy) - 1)]
+                    rejoin = math.degrees(math.atan2(target[0] - point[0], target[1] - point[1])) % 360.0
                     catchment.append(
                         (
                             path.stem,
@@ -137,9 +170,13 @@ def run(
                             place,
                             offset,
                             side,
-                            round(float(headings[place]), 1),
+                            round(route_heading, 1),
                             bearing,
-                            round(error, 1),
+                            round(_off(bearing, route_heading), 1),
+                            scan_bearing,
+                            round(_off(scan_bearing, route_heading), 1),
+                            round(rejoin, 1),
+                            round(_off(bearing, rejoin), 1),
                         )
                     )
     write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
@@ -167,14 +204,36 @@ def run(
         f"catchment: share of test points whose recovered heading is within {WITHIN_DEG:g} deg of the route's, "
         "by distance off the route"
     )
-    lines.append("model              " + "  ".join(f"{o * 100:4.0f} cm" for o in offsets_m))
+    lines.append("model              reading   " + "  ".join(f"{o * 100:4.0f} cm" for o in offsets_m))
     for name in models:
-        lines.append(f"{name:17s}  " + "  ".join(f"{reach[name][_key(o)]['within']:7.2f}" for o in offsets_m))
+        for reading in READINGS:
+            key = "within" if reading == "circle" else f"within_{reading}"
+            lines.append(
+                f"{name:17s}  {reading:8s}  " + "  ".join(f"{reach[name][_key(o)][key]:7.2f}" for o in offsets_m)
+            )
+    lines.append(
+        "  circle: the best of the whole circle against the route's heading; scan: the best of the protocol's "
+        "scan about the route's heading; rejoin: the whole circle's best against the bearing to the route "
+        f"{preset.reset_m * 100:g} cm ahead"
+    )
     return {"protocol": preset.to_dict(), "models": summary, "catchment": reach, "routes": len(files), "lines": lines}
 
 
 def _key(offset: float) -> str:
     return f"{offset:.2f}"
+
+
+def _off(a: float, b: float) -> float:
+    """The angle between two bearings, 0..180 degrees."""
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def _scan_turns(turns: np.ndarray, heading: float, scan_deg: float) -> np.ndarray:
+    """Indices of ``turns`` in the protocol's scan about ``heading``, in its order (from
+    ``scan_deg / 2`` left, rightwards; ``LiveSource.evaluate_scan``)."""
+    offsets = (turns - heading + scan_deg / 2) % 360.0
+    inside = np.flatnonzero(offsets < scan_deg - 1e-9)
+    return inside[np.argsort(offsets[inside], kind="stable")]
 
 
 def _test_points(xy, headings, every: float, offsets_m, free) -> list:
@@ -208,14 +267,18 @@ def _summary(rows: list[dict]) -> dict:
 
 
 def _reach(points: list[dict], offsets_m) -> dict:
+    """Per offset: the share within ``WITHIN_DEG`` and the median error, for the whole circle
+    (``within``, ``median_error_deg``) and for each other reading (``within_scan``, ...)."""
     out = {}
     for offset in offsets_m:
-        errors = np.array([p["error_deg"] for p in points if p["offset_m"] == float(offset)])
-        out[_key(offset)] = {
-            "points": len(errors),
-            "within": round(float((errors <= WITHIN_DEG).mean()), 3) if len(errors) else math.nan,
-            "median_error_deg": round(float(np.median(errors)), 1) if len(errors) else math.nan,
-        }
+        at = [p for p in points if p["offset_m"] == float(offset)]
+        entry: dict = {"points": len(at)}
+        for reading, column in READINGS.items():
+            errors = np.array([p[column] for p in at])
+            suffix = "" if reading == "circle" else f"_{reading}"
+            entry[f"within{suffix}"] = round(float((errors <= WITHIN_DEG).mean()), 3) if len(errors) else math.nan
+            entry[f"median_error_deg{suffix}"] = round(float(np.median(errors)), 1) if len(errors) else math.nan
+        out[_key(offset)] = entry
     return out
 
 
