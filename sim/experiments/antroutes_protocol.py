@@ -211,12 +211,27 @@ def run(
             lines.append(
                 f"{name:17s}  {reading:8s}  " + "  ".join(f"{reach[name][_key(o)][key]:7.2f}" for o in offsets_m)
             )
+    chance = _chance(preset.scan_deg)
     lines.append(
         "  circle: the best of the whole circle against the route's heading; scan: the best of the protocol's "
         "scan about the route's heading; rejoin: the whole circle's best against the bearing to the route "
-        f"{preset.reset_m * 100:g} cm ahead"
+        f"{preset.reset_m * 100:g} cm ahead. A heading drawn at random would be within {WITHIN_DEG:g} deg at "
+        + ", ".join(f"{reading} {share:.2f}" for reading, share in chance.items())
     )
-    return {"protocol": preset.to_dict(), "models": summary, "catchment": reach, "routes": len(files), "lines": lines}
+    return {
+        "protocol": preset.to_dict(),
+        "models": summary,
+        "catchment": reach,
+        "chance": chance,
+        "routes": len(files),
+        "lines": lines,
+    }
+
+
+def _chance(scan_deg: float) -> dict:
+    """The share within ``WITHIN_DEG`` of a heading drawn uniformly from what each reading searches."""
+    circle = 2 * WITHIN_DEG / 360.0
+    return {"circle": circle, "scan": min(1.0, 2 * WITHIN_DEG / scan_deg), "rejoin": circle}
 
 
 def _key(offset: float) -> str:
