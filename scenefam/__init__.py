@@ -30,6 +30,7 @@ from scenefam.rotation import (
     rotations,
     self_rotation_sad,
 )
+from scenefam.fieldview import FieldView, field_view
 from scenefam.sad import min_sad, sad, sad_all_pairs, sad_matrix, sad_one_to_many
 from scenefam.sensor import (
     HISTEQ_MODES,
@@ -91,6 +92,8 @@ __all__ = [
     "Lens",
     "RotationMatch",
     "SensorConfig",
+    "FieldView",
+    "field_view",
     "Spectrum",
     "angular_structure",
     "band_from_panorama",

@@ -53,6 +53,13 @@ class FieldView:
         CLAHE's clip limit (``cv::createCLAHE(40.0, ...)``).
     clahe_tiles : int, default 8
         CLAHE's tile grid, tiles a side.
+
+    Examples
+    --------
+    >>> from scenefam import FieldView
+    >>> field = FieldView()  # Ardin et al. 2016's input, as BoB makes it
+    >>> field.shape, field.azimuth_fov_deg, field.elevation_deg
+    ((10, 36), 296.0, (-15.0, 60.0))
     """
 
     width: int = 36

@@ -4,6 +4,7 @@ BoB robotics' ``snapshot_processor_ardin.cc``, ``state_handler.cc`` and ``route_
 from __future__ import annotations
 
 import math
+import os
 
 import cv2
 import numpy as np
@@ -248,3 +249,36 @@ def test_a_live_run_under_ardin2016_follows_a_straight_route_in_the_lab_without_
     )
     assert result.success and result.resets == 0 and len(result.steps) <= 13
     assert record["config"]["protocol"] == "ardin2016" and record["config"]["goal_m"] == 0.2
+
+
+def test_the_studys_scan_reading_scans_as_the_agent_does():
+    from sim.experiments.antroutes_protocol import _chance, _scan_turns
+
+    turns = np.arange(0.0, 360.0, 2.0)
+    order = _scan_turns(turns, 10.0, 120.0)
+    assert len(order) == 60 and turns[order[0]] == 310.0 and turns[order[-1]] == 68.0
+    assert np.allclose(np.diff(np.unwrap(np.radians(turns[order]))), math.radians(2))
+    assert _chance(120.0) == {"circle": 0.25, "scan": 0.75, "rejoin": 0.25}
+
+
+ANTWORLD = os.environ.get("SCENEFAM_ANTWORLD", "")
+
+
+@pytest.mark.render
+@pytest.mark.skipif(
+    not (ANTWORLD and os.path.isfile(os.path.join(ANTWORLD, "ant1_route1.bin"))),
+    reason="BoB's ant-world data is not here (set SCENEFAM_ANTWORLD to its folder)",
+)
+def test_the_ardin2016_study_follows_the_first_ant_route_and_measures_its_catchment(tmp_path):
+    """The study's quick scale: ant1_route1 learned and followed under ardin2016 by perfect memory
+    (it reaches the end, with the resets counted), and its catchment read three ways, exact on
+    the route itself."""
+    from sim.experiments import run_experiment
+
+    record = run_experiment("antroutes_protocol", None, tmp_path, quick=True)
+    row = record["models"]["perfect_memory"]
+    assert record["routes"] == 1 and row["completed"] == 1 and row["resets_max"] <= 2
+    on_route = record["catchment"]["perfect_memory"]["0.00"]
+    assert on_route["within"] == on_route["within_scan"] == 1.0 and on_route["median_error_deg"] == 0.0
+    assert record["protocol"]["name"] == "ardin2016" and (tmp_path / "antroutes_protocol.png").is_file()
+    assert {"circle", "scan", "rejoin"} == set(record["chance"])
