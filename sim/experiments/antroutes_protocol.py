@@ -51,6 +51,7 @@ CATCHMENT_COLUMNS = (
     "scan_error_deg",
     "rejoin_heading",
     "rejoin_error_deg",
+    "tied_turns",
 )
 # Three readings of a test point's recovered heading, one factor apart: the best turn over the whole
 # circle against the route's heading there (BoB's vector field); the best within the protocol's
@@ -161,6 +162,10 @@ def run(
                     _, scan_bearing, _ = learned.evaluate_turned(
                         views[scan], turns[scan], context=context, ties="first"
                     )
+                    tied = -1  # how many turns share the whole circle's best score (a context-free model's)
+                    if not learned.sequential:
+                        scores = learned.scores(views)
+                        tied = int(np.sum(scores == scores.min()))
                     target = xy[min(place + ahead, len(xy) - 1)]
                     rejoin = math.degrees(math.atan2(target[0] - point[0], target[1] - point[1])) % 360.0
                     catchment.append(
@@ -177,6 +182,7 @@ def run(
                             round(_off(scan_bearing, route_heading), 1),
                             round(rejoin, 1),
                             round(_off(bearing, rejoin), 1),
+                            tied,
                         )
                     )
     write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
@@ -293,6 +299,8 @@ def _reach(points: list[dict], offsets_m) -> dict:
             suffix = "" if reading == "circle" else f"_{reading}"
             entry[f"within{suffix}"] = round(float((errors <= WITHIN_DEG).mean()), 3) if len(errors) else math.nan
             entry[f"median_error_deg{suffix}"] = round(float(np.median(errors)), 1) if len(errors) else math.nan
+        tied = [p["tied_turns"] for p in at if p["tied_turns"] >= 0]
+        entry["tied_turns_mean"] = round(float(np.mean(tied)), 2) if tied else None
         out[_key(offset)] = entry
     return out
 
