@@ -52,6 +52,7 @@ CATCHMENT_COLUMNS = (
     "rejoin_heading",
     "rejoin_error_deg",
     "tied_turns",
+    "vegetation_m",
 )
 # Three readings of a test point's recovered heading, one factor apart: the best turn over the whole
 # circle against the route's heading there (BoB's vector field); the best within the protocol's
@@ -98,6 +99,7 @@ def run(
         world = world.replace(camera_height=float(camera_height))
     files = route_files(folder)[:routes]
     base = preset.run_config()
+    vegetation = _clearance(world)
     sensor, camera = preset.sensor, preset.panorama_camera()
     free = standing_room(world)
     rows, catchment = [], []
@@ -110,6 +112,7 @@ def run(
             panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
             memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
             tests = _test_points(xy, headings, catchment_every_m / base.learn_every_m, offsets_m, free)
+            clearance = vegetation(np.array([p for p, *_ in tests]).reshape(-1, 2))
             turns = np.arange(0.0, 360.0, preset.interval_deg)  # the field's vector field: the whole circle
             seen = [
                 scenefam.turned_views(live.panorama(x, y, 0.0), sensor, turns, elevation_deg=camera.elevation_deg)
@@ -154,7 +157,7 @@ def run(
                     )
                 )
                 ahead = max(1, int(round(preset.reset_m / preset.learn_every_m)))
-                for (point, place, offset, side), views in zip(tests, seen):
+                for (point, place, offset, side), views, clear in zip(tests, seen, clearance):
                     context = (place, model.window, math.inf) if learned.sequential else None
                     _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
                     route_heading = float(headings[place])
@@ -183,6 +186,7 @@ def run(
                             round(rejoin, 1),
                             round(_off(bearing, rejoin), 1),
                             tied,
+                            round(float(clear), 3),
                         )
                     )
     write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
@@ -217,6 +221,11 @@ def run(
             lines.append(
                 f"{name:17s}  {reading:8s}  " + "  ".join(f"{reach[name][_key(o)][key]:7.2f}" for o in offsets_m)
             )
+    first = reach[next(iter(models))]
+    lines.append(
+        "the nearest vegetation (the mesh above 5 mm), median over the test points: "
+        + ", ".join(f"{o * 100:g} cm off: {first[_key(o)]['vegetation_m_median'] * 100:.1f} cm" for o in offsets_m)
+    )
     chance = _chance(preset.scan_deg)
     lines.append(
         "  circle: the best of the whole circle against the route's heading; scan: the best of the protocol's "
@@ -238,6 +247,25 @@ def _chance(scan_deg: float) -> dict:
     """The share within ``WITHIN_DEG`` of a heading drawn uniformly from what each reading searches."""
     circle = 2 * WITHIN_DEG / 360.0
     return {"circle": circle, "scan": min(1.0, 2 * WITHIN_DEG / scan_deg), "rejoin": circle}
+
+
+def _clearance(world, *, above_m: float = 0.005):
+    """A function from (n, 2) places to each one's horizontal distance to the nearest vegetation:
+    the world's mesh triangles above ``above_m``, each sampled on a barycentric grid of sixths
+    (28 points; a blade's sides are a few centimetres)."""
+    from scipy.spatial import cKDTree
+
+    from worlds.model import mesh_soups
+
+    tris = np.concatenate([soup.triangles for _, soups in mesh_soups(world) for soup in soups])
+    grid = np.array([(i, j, 6 - i - j) for i in range(7) for j in range(7 - i)], np.float64) / 6
+    points = np.einsum("gk,tkd->tgd", grid, tris).reshape(-1, 3)
+    tree = cKDTree(points[points[:, 2] > above_m][:, :2])
+
+    def distance(places: np.ndarray) -> np.ndarray:
+        return tree.query(places)[0] if len(places) else np.empty(0)
+
+    return distance
 
 
 def _key(offset: float) -> str:
@@ -299,6 +327,7 @@ def _reach(points: list[dict], offsets_m) -> dict:
             suffix = "" if reading == "circle" else f"_{reading}"
             entry[f"within{suffix}"] = round(float((errors <= WITHIN_DEG).mean()), 3) if len(errors) else math.nan
             entry[f"median_error_deg{suffix}"] = round(float(np.median(errors)), 1) if len(errors) else math.nan
+        entry["vegetation_m_median"] = round(float(np.median([p["vegetation_m"] for p in at])), 3) if at else None
         tied = [p["tied_turns"] for p in at if p["tied_turns"] >= 0]
         entry["tied_turns_mean"] = round(float(np.mean(tied)), 2) if tied else None
         out[_key(offset)] = entry
