@@ -9,6 +9,7 @@ from scenefam.aliasing import NearestCurve, false_minimum_rate, local_minima, ne
 from scenefam.catchment import CatchmentCurve, fold_slices, idf, idf_from_sad, p50, ridf, ridf_from_sad
 from scenefam.config import MAX_STEPS, TrackerConfig
 from scenefam.errors import ScenefamError
+from scenefam.fieldview import FieldView, field_view
 from scenefam.imagestats import (
     Spectrum,
     angular_structure,
@@ -30,7 +31,6 @@ from scenefam.rotation import (
     rotations,
     self_rotation_sad,
 )
-from scenefam.fieldview import FieldView, field_view
 from scenefam.sad import min_sad, sad, sad_all_pairs, sad_matrix, sad_one_to_many
 from scenefam.sensor import (
     HISTEQ_MODES,

@@ -282,3 +282,23 @@ def test_the_ardin2016_study_follows_the_first_ant_route_and_measures_its_catchm
     assert on_route["within"] == on_route["within_scan"] == 1.0 and on_route["median_error_deg"] == 0.0
     assert record["protocol"]["name"] == "ardin2016" and (tmp_path / "antroutes_protocol.png").is_file()
     assert {"circle", "scan", "rejoin"} == set(record["chance"])
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    not (ANTWORLD and os.path.isfile(os.path.join(ANTWORLD, "ant1_route1.bin"))),
+    reason="BoB's ant-world data is not here (set SCENEFAM_ANTWORLD to its folder)",
+)
+def test_the_protocol_studys_cells_resume_and_give_one_table_serial_or_on_dask(tmp_path):
+    """A route is a cell: on a local Dask cluster the tables are the serial run's byte for byte,
+    and a rerun computes nothing."""
+    from sim.experiments import run_experiment
+
+    options = {"routes": 1, "models": ("perfect_memory", "infomax"), "catchment_every_m": 4.0}
+    serial = run_experiment("antroutes_protocol", None, tmp_path / "serial", **options)
+    dask = run_experiment("antroutes_protocol", None, tmp_path / "dask", scheduler="local", **options)
+    for name in ("results.csv", "catchment.csv"):
+        assert (tmp_path / "serial" / name).read_bytes() == (tmp_path / "dask" / name).read_bytes()
+    assert serial["computed"] == dask["computed"] == 1
+    again = run_experiment("antroutes_protocol", None, tmp_path / "dask", **options)
+    assert again["computed"] == 0 and again["models"]["infomax"]["completed"] == dask["models"]["infomax"]["completed"]

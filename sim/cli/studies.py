@@ -25,6 +25,12 @@ def _cmd_experiment(args) -> int:
     guard_output(
         "-o", args.output, folder=True, inputs=[("--survey-file", args.survey_file)] if spec.regions != () else []
     )
+    if args.scheduler is not None:
+        import inspect
+
+        if "scheduler" not in inspect.signature(spec.run).parameters:
+            raise ValueError(f"--scheduler applies to a study that runs as cells (antroutes --protocol), not {name!r}")
+        extra["scheduler"] = args.scheduler
     if spec.cache:
         extra["cache"] = Path(args.cache_dir)
     if spec.renders:
@@ -107,6 +113,12 @@ def add_parsers(sub) -> None:
         "--protocol",
         default=None,
         help="antroutes only: follow the routes as a field's protocol does (sim.protocols: ardin2016)",
+    )
+    exp.add_argument(
+        "--scheduler",
+        default=None,
+        help="antroutes --protocol: run its cells in this process (serial, the default), on a local Dask "
+        "cluster of the cores (local) or on the Dask scheduler at tcp://HOST:PORT",
     )
     exp.set_defaults(func=_cmd_experiment)
 

@@ -5,6 +5,8 @@ model as the field runs it, with the resets it needs, and the model's catchment 
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 import time
@@ -13,13 +15,15 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
+from sim.codedigest import code_digest
 from sim.experiments.antroutes import DATA, route_files
 from sim.experiments.base import save
 from sim.experiments.models import compared
 from sim.experiments.registry import Experiment, Row
-from sim.io.files import write_csv
+from sim.io.files import write_csv, write_json
 from sim.plots import pyplot
 from sim.render import RenderOptions
+from sim.sweep.cluster import SERIAL, connect
 
 PROTOCOL_MODELS = ("perfect_memory", "infomax", "mushroom_body", "sequence_memory")
 OFFSETS_M = (0.0, 0.05, 0.10, 0.15, 0.20, 0.25)  # Ardin et al.'s Fig 4 reaches 25 cm off the route
@@ -33,11 +37,10 @@ ROUTE_COLUMNS = (
     "steps",
     "completed",
     "end_distance_m",
-    "run_s",
-    "learn_s",
     "memory_bytes",
     "memory_views",
 )
+TIMING_COLUMNS = ("route", "model", "run_s", "learn_s")  # apart: they differ from run to run
 CATCHMENT_COLUMNS = (
     "route",
     "model",
@@ -71,12 +74,122 @@ def run(
     catchment_every_m: float = 1.0,
     offsets_m=OFFSETS_M,
     camera_height: float | None = None,
+    scheduler: str = SERIAL,
     render: RenderOptions = RenderOptions(),
 ) -> dict:
     """Every route (the first ``routes``) and model under ``protocol``; the catchment at places
     every ``catchment_every_m`` along each route, ``offsets_m`` to either side. ``camera_height``
-    (metres; None: the world's 1 cm, BoB's) raises the eye, to measure what height does."""
+    (metres; None: the world's 1 cm, BoB's) raises the eye, to measure what height does.
+
+    Each route is a cell (``route_cell``), kept in ``out/cells/`` under a key of everything its
+    rows depend on, so a rerun computes only what is missing; ``scheduler`` runs the missing
+    cells in this process (``"serial"``), on a local Dask cluster of the cores (``"local"``) or
+    on the Dask scheduler at an address (``tcp://HOST:PORT``), each worker rendering with its own
+    renderer. The tables are the same, byte for byte, however the cells were run."""
+    from tqdm import tqdm
+
+    from sim.protocols import protocol as named
+
+    preset = named(protocol)
+    models = compared(models)
+    if not (isinstance(catchment_every_m, (int, float)) and catchment_every_m > 0):
+        raise ValueError(f"catchment_every_m={catchment_every_m!r} must be a positive length in metres")
+    if camera_height is not None and not (isinstance(camera_height, (int, float)) and 0 < camera_height <= 2.0):
+        raise ValueError(f"camera_height={camera_height!r} must be metres above the ground in (0, 2]")
+    folder = os.environ.get(DATA)
+    if not folder:
+        raise ValueError(f"the ant-route study reads BoB's ant-world data: set {DATA} to its folder")
+    files = route_files(folder)[:routes]
+    task = {
+        "protocol": preset.name,
+        "models": {name: model.to_dict() for name, model in models.items()},
+        "catchment_every_m": float(catchment_every_m),
+        "offsets_m": [float(o) for o in offsets_m],
+        "camera_height": None if camera_height is None else float(camera_height),
+        "gl": render.gl,
+    }
+    cells = out / "cells"
+    cells.mkdir(parents=True, exist_ok=True)
+    keyed = {path: cells / f"{path.stem}-{_cell_key(task, preset, path)}.json" for path in files}
+    missing = [path for path, cell in keyed.items() if not cell.is_file()]
+    with tqdm(
+        total=len(files),
+        initial=len(files) - len(missing),
+        desc=f"ant routes under {preset.name}",
+        unit="route",
+        delay=1.0,
+    ) as bar:
+        for path, record in _computed(missing, task, scheduler):
+            write_json(keyed[path], record)
+            bar.update()
+    done = [json.loads(keyed[path].read_text()) for path in files]
+    rows = [tuple(r) for d in done for r in d["rows"]]
+    catchment = [tuple(c) for d in done for c in d["catchment"]]
+    timings = [tuple(t) for d in done for t in d["timings"]]
+    write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
+    write_csv(out / "catchment.csv", list(CATCHMENT_COLUMNS), catchment)
+    write_csv(out / "timings.csv", list(TIMING_COLUMNS), timings)
+    table = [dict(zip(ROUTE_COLUMNS + TIMING_COLUMNS[2:], r + t[2:])) for r, t in zip(rows, timings)]
+    points = [dict(zip(CATCHMENT_COLUMNS, c)) for c in catchment]
+    summary = {name: _summary([t for t in table if t["model"] == name]) for name in models}
+    reach = {name: _reach([p for p in points if p["model"] == name], offsets_m) for name in models}
+    _plot(out / "antroutes_protocol.png", points, models, offsets_m, preset.name)
+    return _record(preset, models, summary, reach, offsets_m, len(files), len(missing))
+
+
+def _computed(paths: list, task: dict, scheduler: str):
+    """(route file, its cell's record) for each of ``paths``, as each finishes."""
+    if not paths:
+        return
+    if scheduler == SERIAL:
+        for path in paths:
+            yield path, route_cell(str(path), task)
+        return
+    from distributed import as_completed
+
+    client = connect(None if scheduler == "local" else scheduler, None, print)
+    try:
+        futures = {client.submit(route_cell, str(path), task, pure=False): path for path in paths}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        client.close()
+
+
+def _cell_key(task: dict, preset, path: Path) -> str:
+    """What a route's cell depends on: the task, the protocol's settings, the route file's bytes,
+    the ant world's spec and the code of the sensor, models, agent, renderer and this study."""
     import worlds
+    from sim.render.survey import render_code_digest
+
+    code = code_digest(
+        "scenefam/*.py",
+        "scenefam/models/*.py",
+        "sim/agents/*.py",
+        "sim/io/routes.py",
+        "sim/protocols.py",
+        "sim/experiments/antroutes_protocol.py",
+    )
+    blob = json.dumps(
+        {
+            "task": {k: v for k, v in task.items() if k != "gl"},
+            "protocol": preset.to_dict(),
+            "route": hashlib.sha256(path.read_bytes()).hexdigest(),
+            "world": worlds.load_world("antworld").spec_hash(),
+            "code": code,
+            "render": render_code_digest(),
+        },
+        sort_keys=True,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def route_cell(route_file: str, task: dict) -> dict:
+    """One route under ``task``'s protocol, every model: its rows, catchment points and timings
+    (lists, as the cell's JSON keeps them). It renders with a renderer of its own, so it runs in
+    any process: this one, or a Dask worker."""
+    import worlds
+    from scenefam.models import make_model
     from scenefam.tracking import track
     from sim.agents.live_run import route_poses
     from sim.agents.sources import LiveSource, standing_room
@@ -85,122 +198,115 @@ def run(
     from sim.render.gl import in_process_gl
     from sim.render.live import LiveWorld
 
-    preset = named(protocol)
-    models = compared(models)
-    if not (isinstance(catchment_every_m, (int, float)) and catchment_every_m > 0):
-        raise ValueError(f"catchment_every_m={catchment_every_m!r} must be a positive length in metres")
-    folder = os.environ.get(DATA)
-    if not folder:
-        raise ValueError(f"the ant-route study reads BoB's ant-world data: set {DATA} to its folder")
+    preset = named(task["protocol"])
     world = worlds.load_world("antworld")
-    if camera_height is not None:
-        if not (isinstance(camera_height, (int, float)) and 0 < camera_height <= 2.0):
-            raise ValueError(f"camera_height={camera_height!r} must be metres above the ground in (0, 2]")
-        world = world.replace(camera_height=float(camera_height))
-    files = route_files(folder)[:routes]
+    if task["camera_height"] is not None:
+        world = world.replace(camera_height=task["camera_height"])
+    models = {
+        name: make_model(d["name"], **{k: v for k, v in d.items() if k != "name"}) for name, d in task["models"].items()
+    }
     base = preset.run_config()
-    vegetation = _clearance(world)
     sensor, camera = preset.sensor, preset.panorama_camera()
     free = standing_room(world)
-    rows, catchment = [], []
-    from tqdm import tqdm
+    path = Path(route_file)
+    route = read_route(path)
+    xy, headings = route_poses(world, route, base)
+    rows, catchment, timings = [], [], []
+    with LiveWorld(world, camera=camera, gl=in_process_gl(task["gl"])) as live:
+        panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
+        memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
+        tests = _test_points(xy, headings, task["catchment_every_m"] / base.learn_every_m, task["offsets_m"], free)
+        clearance = _clearance(world)(np.array([p for p, *_ in tests]).reshape(-1, 2))
+        turns = np.arange(0.0, 360.0, preset.interval_deg)  # the field's vector field: the whole circle
+        seen = [
+            scenefam.turned_views(live.panorama(x, y, 0.0), sensor, turns, elevation_deg=camera.elevation_deg)
+            for (x, y), *_ in tests
+        ]
+        for name, model in models.items():
+            begin = time.perf_counter()
+            learned = model.learn(memory, geometry=sensor.geometry)
+            learn_s = time.perf_counter() - begin
+            tracker = preset.run_config(model).tracker
+            source = LiveSource(
+                live,
+                learned,
+                xy,
+                config=sensor,
+                interval_deg=preset.interval_deg,
+                step_m=preset.step_m,
+                route_headings=headings,
+                goal_m=preset.goal_m,
+            )
+            begin = time.perf_counter()
+            # the scanning agent moves whatever the familiarity: no threshold stops it
+            result = track(source, start=tuple(xy[0]), heading_deg=headings[0], threshold=math.inf, **tracker.agent())
+            run_s = time.perf_counter() - begin
+            reached = max(source.route_progress(p) for p in result.positions)
+            rows.append(
+                [
+                    path.stem,
+                    round(route.length_m, 2),
+                    name,
+                    bool(result.success),
+                    result.resets,
+                    len(result.steps),
+                    round((reached + 1) / len(xy), 3),
+                    round(result.end_distance, 3),
+                    int(learned.nbytes),
+                    len(memory),
+                ]
+            )
+            timings.append([path.stem, name, round(run_s, 2), round(learn_s, 3)])
+            catchment += _catchment_points(
+                path.stem, name, learned, model, preset, xy, headings, tests, seen, clearance, turns
+            )
+    return {"rows": rows, "catchment": catchment, "timings": timings}
 
-    with LiveWorld(world, camera=camera, gl=in_process_gl(render.gl)) as live:
-        for path in tqdm(files, desc=f"ant routes under {preset.name}", unit="route", delay=1.0):
-            route = read_route(path)
-            xy, headings = route_poses(world, route, base)
-            panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
-            memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
-            tests = _test_points(xy, headings, catchment_every_m / base.learn_every_m, offsets_m, free)
-            clearance = vegetation(np.array([p for p, *_ in tests]).reshape(-1, 2))
-            turns = np.arange(0.0, 360.0, preset.interval_deg)  # the field's vector field: the whole circle
-            seen = [
-                scenefam.turned_views(live.panorama(x, y, 0.0), sensor, turns, elevation_deg=camera.elevation_deg)
-                for (x, y), *_ in tests
+
+def _catchment_points(stem, name, learned, model, preset, xy, headings, tests, seen, clearance, turns) -> list:
+    """The catchment rows of one model on one route: each test point read three ways."""
+    out = []
+    ahead = max(1, int(round(preset.reset_m / preset.learn_every_m)))
+    for (point, place, offset, side), views, clear in zip(tests, seen, clearance):
+        context = (place, model.window, math.inf) if learned.sequential else None
+        _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
+        route_heading = float(headings[place])
+        scan = _scan_turns(turns, route_heading, preset.scan_deg)
+        _, scan_bearing, _ = learned.evaluate_turned(views[scan], turns[scan], context=context, ties="first")
+        tied = -1  # how many turns share the whole circle's best score (a context-free model's)
+        if not learned.sequential:
+            scores = learned.scores(views)
+            tied = int(np.sum(scores == scores.min()))
+        target = xy[min(place + ahead, len(xy) - 1)]
+        rejoin = math.degrees(math.atan2(target[0] - point[0], target[1] - point[1])) % 360.0
+        out.append(
+            [
+                stem,
+                name,
+                place,
+                offset,
+                side,
+                round(route_heading, 1),
+                bearing,
+                round(_off(bearing, route_heading), 1),
+                scan_bearing,
+                round(_off(scan_bearing, route_heading), 1),
+                round(rejoin, 1),
+                round(_off(bearing, rejoin), 1),
+                tied,
+                round(float(clear), 3),
             ]
-            for name, model in models.items():
-                begin = time.perf_counter()
-                learned = model.learn(memory, geometry=sensor.geometry)
-                learn_s = time.perf_counter() - begin
-                tracker = preset.run_config(model).tracker
-                source = LiveSource(
-                    live,
-                    learned,
-                    xy,
-                    config=sensor,
-                    interval_deg=preset.interval_deg,
-                    step_m=preset.step_m,
-                    route_headings=headings,
-                    goal_m=preset.goal_m,
-                )
-                begin = time.perf_counter()
-                # the scanning agent moves whatever the familiarity: no threshold stops it
-                result = track(
-                    source, start=tuple(xy[0]), heading_deg=headings[0], threshold=math.inf, **tracker.agent()
-                )
-                run_s = time.perf_counter() - begin
-                reached = max(source.route_progress(p) for p in result.positions)
-                rows.append(
-                    (
-                        path.stem,
-                        round(route.length_m, 2),
-                        name,
-                        bool(result.success),
-                        result.resets,
-                        len(result.steps),
-                        round((reached + 1) / len(xy), 3),
-                        round(result.end_distance, 3),
-                        round(run_s, 2),
-                        round(learn_s, 3),
-                        int(learned.nbytes),
-                        len(memory),
-                    )
-                )
-                ahead = max(1, int(round(preset.reset_m / preset.learn_every_m)))
-                for (point, place, offset, side), views, clear in zip(tests, seen, clearance):
-                    context = (place, model.window, math.inf) if learned.sequential else None
-                    _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
-                    route_heading = float(headings[place])
-                    scan = _scan_turns(turns, route_heading, preset.scan_deg)
-                    _, scan_bearing, _ = learned.evaluate_turned(
-                        views[scan], turns[scan], context=context, ties="first"
-                    )
-                    tied = -1  # how many turns share the whole circle's best score (a context-free model's)
-                    if not learned.sequential:
-                        scores = learned.scores(views)
-                        tied = int(np.sum(scores == scores.min()))
-                    target = xy[min(place + ahead, len(xy) - 1)]
-                    rejoin = math.degrees(math.atan2(target[0] - point[0], target[1] - point[1])) % 360.0
-                    catchment.append(
-                        (
-                            path.stem,
-                            name,
-                            place,
-                            offset,
-                            side,
-                            round(route_heading, 1),
-                            bearing,
-                            round(_off(bearing, route_heading), 1),
-                            scan_bearing,
-                            round(_off(scan_bearing, route_heading), 1),
-                            round(rejoin, 1),
-                            round(_off(bearing, rejoin), 1),
-                            tied,
-                            round(float(clear), 3),
-                        )
-                    )
-    write_csv(out / "results.csv", list(ROUTE_COLUMNS), rows)
-    write_csv(out / "catchment.csv", list(CATCHMENT_COLUMNS), catchment)
-    table = [dict(zip(ROUTE_COLUMNS, r)) for r in rows]
-    points = [dict(zip(CATCHMENT_COLUMNS, c)) for c in catchment]
-    summary = {name: _summary([t for t in table if t["model"] == name]) for name in models}
-    reach = {name: _reach([p for p in points if p["model"] == name], offsets_m) for name in models}
-    _plot(out / "antroutes_protocol.png", points, models, offsets_m, preset.name)
+        )
+    return out
+
+
+def _record(preset, models, summary, reach, offsets_m, routes: int, computed: int) -> dict:
     lines = [
-        f"Ant routes under {preset.name} ({preset.reference}): {len(files)} routes; {preset.sensor.view_shape[1]} x "
-        f"{preset.sensor.view_shape[0]} field view, scan {preset.scan_deg:g} deg in {preset.interval_deg:g}, "
-        f"{preset.step_m * 100:g} cm steps, snapshots every {preset.learn_every_m * 100:g} cm, reset beyond "
-        f"{preset.reset_m * 100:g} cm, goal within {preset.goal_m * 100:g} cm, {preset.max_steps} steps",
+        f"Ant routes under {preset.name} ({preset.reference}): {routes} routes ({computed} computed now); "
+        f"{preset.sensor.view_shape[1]} x {preset.sensor.view_shape[0]} field view, scan {preset.scan_deg:g} deg in "
+        f"{preset.interval_deg:g}, {preset.step_m * 100:g} cm steps, snapshots every "
+        f"{preset.learn_every_m * 100:g} cm, "
+        f"reset beyond {preset.reset_m * 100:g} cm, goal within {preset.goal_m * 100:g} cm, {preset.max_steps} steps",
         "model              completed  resets: median, max   steps median   memory   learn s   s a step",
     ]
     for name in models:
@@ -238,7 +344,8 @@ def run(
         "models": summary,
         "catchment": reach,
         "chance": chance,
-        "routes": len(files),
+        "routes": routes,
+        "computed": computed,
         "lines": lines,
     }
 
