@@ -9,8 +9,9 @@ the image is inverted, equalised by OpenCV's CLAHE (clip 40, 8 x 8 tiles) and re
 output (36 x 10) by bicubic interpolation. Here the display pixels are sampled from the raw
 panorama at the display grid's centres (an exact pick when the panorama's grid holds them, as a
 1440 x 152 panorama over -15..+60 degrees does: ``FIELD_CAMERA``), the rest is done as BoB does.
-BoB's frame comes off the framebuffer lowest elevation first; the processing runs in that order
-and the view is then flipped so that its top row is the highest, as every view here is.
+BoB flips the frame it reads off the GPU (``RenderTargetInput::readFrame``), so it processes the
+strip top row highest, as every view here is (the order matters to CLAHE, which pads the 19 rows
+to its tiles at the bottom).
 """
 
 from __future__ import annotations
@@ -107,12 +108,12 @@ class FieldView:
 
     def display_grid(self) -> tuple[np.ndarray, np.ndarray]:
         """The display pixels' centres: azimuths (degrees right of the heading, left column
-        first) and elevations (degrees, lowest row first, as BoB's frame comes off the GPU)."""
+        first) and elevations (degrees, top row first: the highest)."""
         cols = self.intermediate_width * self.display_scale
         rows = self.intermediate_height * self.display_scale
         azimuth = -self.azimuth_fov_deg / 2 + self.azimuth_fov_deg * (np.arange(cols) + 0.5) / cols
         lo, hi = self.elevation_deg
-        elevation = lo + (hi - lo) * (np.arange(rows) + 0.5) / rows
+        elevation = hi - (hi - lo) * (np.arange(rows) + 0.5) / rows
         return azimuth, elevation
 
 
@@ -177,7 +178,7 @@ def display_image(
     turn_deg: float = 0.0,
     at: "tuple[np.ndarray, np.ndarray] | None" = None,
 ) -> np.ndarray:
-    """BoB's render of the field's strip, lowest row first, sampled from the raw panorama:
+    """BoB's render of the field's strip, top row highest, sampled from the raw panorama:
     bilinear between its pixels, an exact pick where a display centre falls on one. ``at``
     (elevations, azimuths) samples there instead of at the whole display grid."""
     pano = _checks.view("panorama", panorama)
@@ -192,7 +193,7 @@ def display_image(
 
 def _check_covers(field: FieldView, lo: float, hi: float) -> None:
     _, elevation = field.display_grid()
-    if elevation[0] < lo - 1e-9 or elevation[-1] > hi + 1e-9:
+    if elevation.min() < lo - 1e-9 or elevation.max() > hi + 1e-9:
         raise ValueError(
             f"the panorama covers elevations {lo:g}..{hi:g} degrees but the field's view reaches "
             f"{field.elevation_deg[0]:g}..{field.elevation_deg[1]:g}: render a taller panorama (FIELD_CAMERA)"
@@ -242,8 +243,7 @@ def _bilinear(pano: np.ndarray, row: np.ndarray, col: np.ndarray) -> np.ndarray:
 
 
 def process_display(display: ArrayLike, field: FieldView) -> np.ndarray:
-    """BoB's ``SnapshotProcessorArdin::process`` on a gray display image (lowest row first),
-    then flipped to top row highest."""
+    """BoB's ``SnapshotProcessorArdin::process`` on a gray display image (top row highest)."""
     img = _checks.view("display", display)
     scale, ih, iw = field.display_scale, field.intermediate_height, field.intermediate_width
     if img.shape != (ih * scale, iw * scale):
@@ -254,13 +254,12 @@ def process_display(display: ArrayLike, field: FieldView) -> np.ndarray:
 
 
 def _finish(intermediate: np.ndarray, field: FieldView) -> np.ndarray:
-    """BoB's steps after the kernel: invert, CLAHE, bicubic resize; then top row highest."""
+    """BoB's steps after the kernel: invert, CLAHE, bicubic resize."""
     if field.invert:
         intermediate = 255 - intermediate
     clahe = cv2.createCLAHE(clipLimit=float(field.clahe_clip), tileGridSize=(field.clahe_tiles, field.clahe_tiles))
     equalised = clahe.apply(np.ascontiguousarray(intermediate))
-    final = cv2.resize(equalised, (field.width, field.height), interpolation=cv2.INTER_CUBIC)
-    return np.ascontiguousarray(final[::-1])
+    return cv2.resize(equalised, (field.width, field.height), interpolation=cv2.INTER_CUBIC)
 
 
 def turned_field_views(

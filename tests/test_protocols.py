@@ -21,7 +21,7 @@ ELEVATION = FIELD_CAMERA["elevation_deg"]
 
 def _bobs_processing(display: np.ndarray) -> np.ndarray:
     """``SnapshotProcessorArdin::process`` line by line on a gray display (its green channel),
-    displayScale 8, 74 x 19 -> 36 x 10, rows as they come off the framebuffer."""
+    displayScale 8, 74 x 19 -> 36 x 10, top row highest (``RenderTargetInput`` flips the frame)."""
     scale, iw, ih = 8, 74, 19
     kernel_start, kernel_end = scale // 4, scale - scale // 4
     kernel_pixels = kernel_start * scale
@@ -41,23 +41,25 @@ def _bobs_processing(display: np.ndarray) -> np.ndarray:
 def test_the_field_view_is_bobs_processing_written_out():
     rng = np.random.default_rng(3)
     display = rng.integers(0, 256, (152, 592), dtype=np.uint8)
-    display[:40] //= 3  # a darker ground, so that CLAHE has a histogram to work on
+    display[-40:] //= 3  # a darker ground, so that CLAHE has a histogram to work on
     ours = process_display(display, FieldView())
     assert ours.shape == (10, 36) and ours.dtype == np.uint8
-    assert np.array_equal(ours, _bobs_processing(display)[::-1])  # ours: top row highest
+    assert np.array_equal(ours, _bobs_processing(display))
+    # the rows' order matters: CLAHE pads the 19 rows to its tiles at the bottom
+    assert not np.array_equal(process_display(display[::-1].copy(), FieldView())[::-1], ours)
 
 
 def test_the_field_cameras_pixels_are_bobs_display_pixels_exactly():
     """On ``FIELD_CAMERA``'s grid each display centre (azimuth -148 + 0.5 (c + 0.5), elevation
-    -15 + 75 (r + 0.5) / 152, lowest row first) is one panorama pixel: row 151 - r, column
+    60 - 75 (r + 0.5) / 152, top row first) is one panorama pixel: row r, column
     (2 c + 1 - 592) mod 1440."""
     rng = np.random.default_rng(4)
     pano = rng.integers(0, 256, (FIELD_CAMERA["height"], FIELD_CAMERA["width"]), dtype=np.uint8)
     display = display_image(pano, FieldView(), elevation_deg=ELEVATION)
-    rows = 151 - np.arange(152)
+    rows = np.arange(152)
     cols = (2 * np.arange(592) + 1 - 592) % 1440
     assert np.array_equal(display, pano[np.ix_(rows, cols)])
-    assert np.array_equal(field_view(pano, FieldView(), elevation_deg=ELEVATION), _bobs_processing(display)[::-1])
+    assert np.array_equal(field_view(pano, FieldView(), elevation_deg=ELEVATION), _bobs_processing(display))
 
 
 @pytest.mark.parametrize("turn", [0.0, 2.0, -34.0, 0.3, 181.7])
