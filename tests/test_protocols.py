@@ -254,7 +254,8 @@ def test_a_live_run_under_ardin2016_follows_a_straight_route_in_the_lab_without_
 
 
 def test_the_studys_scan_reading_scans_as_the_agent_does():
-    from sim.experiments.antroutes_protocol import _chance, _scan_turns
+    from sim.experiments.antroutes_cells import _scan_turns
+    from sim.experiments.antroutes_protocol import _chance
 
     turns = np.arange(0.0, 360.0, 2.0)
     order = _scan_turns(turns, 10.0, 120.0)
