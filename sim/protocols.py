@@ -27,7 +27,7 @@ class Protocol:
     scan_deg: float
     interval_deg: float
     step_m: float
-    learn_every_m: float
+    learn_every_points: int  # a snapshot at every this-many recorded points of the route
     route_headings: str
     reset_m: float
     goal_m: float
@@ -50,7 +50,8 @@ class Protocol:
         return RunConfig(
             tracker=tracker,
             step_m=self.step_m,
-            learn_every_m=self.learn_every_m,
+            learn_every_m=None,
+            learn_every_points=self.learn_every_points,
             route_headings=self.route_headings,
             goal_m=self.goal_m,
             protocol=self.name,
@@ -79,7 +80,7 @@ ARDIN2016 = Protocol(
     scan_deg=120.0,
     interval_deg=2.0,
     step_m=0.10,
-    learn_every_m=0.10,
+    learn_every_points=10,
     route_headings="bob",
     reset_m=0.20,
     goal_m=0.20,
@@ -89,8 +90,8 @@ ARDIN2016 = Protocol(
         "renderer.h (296 x 75 degrees); mb_params_ardin.h (36 x 10)",
         "scan: sim_params.h scanAngle 120, scanStep 2; state_handler.cc (from -60, first lowest difference)",
         "step: state_handler.cc moves snapshotDistance, sim_params.h 10 cm",
-        "snapshots: route_ardin.cc, every 10th point of a 1 cm route; heading of the segment to the next, "
-        "rounded to 2 degrees; the last facing 0",
+        "snapshots: route_ardin.cc, every 10th recorded point (10 cm on the ant routes); heading of the "
+        "segment to the next, rounded to 2 degrees; the last facing 0",
         "resets: state_handler.cc checkAntPosition, errorDistance 20 cm (nearest waypoint)",
         "goal: route_ardin.cc atDestination, within errorDistance of the last waypoint",
         "budget: sim_params.h testStepLimit 1000",

@@ -130,6 +130,14 @@ def test_bob_headings_are_route_ardins_rounded_segment_headings():
     route = RecordedRoute(xy, None, "hand-made")
     places, headings = route.poses(every_m=0.1, headings="bob")
     assert np.allclose(places, xy) and np.allclose(headings, expected)
+    # BoB's own places: every 10th recorded point from the first, the end only where it falls on one
+    fine = RecordedRoute(np.column_stack([np.zeros(25), np.arange(25) * 0.01]), None, "1 cm")
+    places, headings = fine.poses(every_points=10, headings="bob")
+    assert np.array_equal(places, fine.xy[[0, 10, 20]]) and headings.tolist() == [0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match="give every_m or every_points"):
+        fine.poses(every_m=0.1, every_points=10, headings="bob")
+    with pytest.raises(ValueError, match="headings='bob'"):
+        fine.poses(every_points=10, headings="travel")
 
 
 def test_the_ardin2016_preset_holds_bobs_settings():
@@ -140,7 +148,7 @@ def test_the_ardin2016_preset_holds_bobs_settings():
     assert (field.display_scale, field.azimuth_fov_deg, field.elevation_deg) == (8, 296.0, (-15.0, 60.0))
     assert (field.invert, field.clahe_clip, field.clahe_tiles) == (True, 40.0, 8)
     assert (p.navigator, p.scan_deg, p.interval_deg) == ("scan", 120.0, 2.0)
-    assert (p.step_m, p.learn_every_m, p.route_headings) == (0.10, 0.10, "bob")
+    assert (p.step_m, p.learn_every_points, p.route_headings) == (0.10, 10, "bob")
     assert (p.reset_m, p.goal_m, p.max_steps) == (0.20, 0.20, 1000)
     config = p.run_config(scenefam.models.make_model("infomax"))
     assert config.protocol == "ardin2016" and config.goal_m == 0.2 and config.tracker.model.name == "infomax"
@@ -241,7 +249,7 @@ def test_a_live_run_under_ardin2016_follows_a_straight_route_in_the_lab_without_
     world = worlds.load_world("lab")
     xy = np.column_stack([np.full(121, 2.0), np.linspace(1.5, 2.7, 121)])
     route = RecordedRoute(xy, None, "straight")
-    places, headings = route.poses(every_m=0.1, headings="bob")
+    places, headings = route.poses(every_points=10, headings="bob")
     result, record = run_live(
         world,
         route,

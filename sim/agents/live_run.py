@@ -36,7 +36,10 @@ class RunConfig:
         sensor=scenefam.SensorConfig(resolution=40, levels=10, rotation_mode="sensor"), max_steps=300
     )
     step_m: float = 0.127
-    learn_every_m: float = LEARN_EVERY_M
+    learn_every_m: float | None = LEARN_EVERY_M  # None: with learn_every_points instead
+    # a recorded route's views at every this-many recorded points (BoB's RouteArdin: 10), instead
+    # of every learn_every_m (which is then None)
+    learn_every_points: int | None = None
     corner_radius_m: float = CORNER_RADIUS_M
     seed: int = 0
     # where learned views face (sim.io.routes.HEADING_SOURCES): "travel" and "route" for a recorded
@@ -52,8 +55,21 @@ class RunConfig:
             )
         if not isinstance(self.tracker, scenefam.TrackerConfig):
             raise TypeError(f"tracker must be a scenefam.TrackerConfig; got {self.tracker!r}")
+        if (self.learn_every_m is None) == (self.learn_every_points is None):
+            raise ValueError(
+                f"give learn_every_m or learn_every_points, one of them; got {self.learn_every_m!r} and "
+                f"{self.learn_every_points!r}"
+            )
+        if self.learn_every_points is not None and (
+            isinstance(self.learn_every_points, bool)
+            or not isinstance(self.learn_every_points, int)
+            or self.learn_every_points < 1
+        ):
+            raise ValueError(f"learn_every_points={self.learn_every_points!r} must be a whole number >= 1")
         for name in ("step_m", "learn_every_m"):
             value = getattr(self, name)
+            if value is None and name == "learn_every_m":
+                continue
             if not (isinstance(value, (int, float)) and 0 < value <= MAX_STEP_M):
                 raise ValueError(f"{name}={value!r} must be a length in metres in (0, {MAX_STEP_M}]")
         if self.protocol is not None:
@@ -115,6 +131,19 @@ def route_poses(world: World, route, run_config: RunConfig) -> tuple[np.ndarray,
     along waypoints driven with rounded corners, or along a recorded route as it was walked.
     A route with a view the camera cannot take (outside the world, or inside its furniture or
     a mesh's closed body) is refused, naming the first such places."""
+    if run_config.learn_every_points is not None:
+        if not isinstance(route, RecordedRoute):
+            raise ValueError(
+                "learn_every_points keeps a recorded route's own points: give a route file, or learn waypoints "
+                "every learn_every_m"
+            )
+        if len(route.xy) / run_config.learn_every_points + 1 > MAX_LEARNED_VIEWS:
+            raise ValueError(
+                f"a view at every {run_config.learn_every_points} of the route's {len(route.xy):,} points asks for "
+                f"more than {MAX_LEARNED_VIEWS:,} learned views (sim.agents.live_run.MAX_LEARNED_VIEWS)"
+            )
+        xy, headings = route.poses(every_points=run_config.learn_every_points, headings=run_config.route_headings)
+        return _standing(world, xy), headings
     if isinstance(route, RecordedRoute):
         length = route.length_m
     else:
@@ -139,6 +168,11 @@ def route_poses(world: World, route, run_config: RunConfig) -> tuple[np.ndarray,
         xy, headings = np.column_stack([nodes["x"], nodes["y"]]), np.asarray(nodes["heading"])
         if run_config.route_headings == "bob":  # the field's headings, whatever the route is
             headings = bob_headings(xy)
+    return _standing(world, xy), headings
+
+
+def _standing(world: World, xy: np.ndarray) -> np.ndarray:
+    """``xy``, each place checked to be one where the camera can stand (refused, naming them)."""
     free = standing_room(world)
     blocked = [k for k, p in enumerate(xy) if not free(tuple(p))]
     if blocked:
@@ -147,7 +181,7 @@ def route_poses(world: World, route, run_config: RunConfig) -> tuple[np.ndarray,
             f"route: {len(blocked)} of its {len(xy)} learned views lie outside {world.name} or inside its "
             f"geometry, first at {places} m; the camera cannot stand there"
         )
-    return xy, headings
+    return xy
 
 
 def learn_route(live: LiveWorld, route, run_config: RunConfig, *, progress: bool = True) -> LearnedRoute:

@@ -65,7 +65,7 @@ def _start(args, waypoints) -> tuple[float, float, float]:
         config = protocol(args.protocol).run_config()
         if not hasattr(waypoints, "poses"):
             raise ValueError("--protocol without --start starts at a recorded route's first place: give --route-file")
-        xy, headings = waypoints.poses(every_m=config.learn_every_m, headings=config.route_headings)
+        xy, headings = waypoints.poses(every_points=config.learn_every_points, headings=config.route_headings)
         return (float(xy[0, 0]), float(xy[0, 1]), float(headings[0]))
     try:
         start = tuple(float(v) for v in args.start.split(","))
@@ -157,6 +157,7 @@ def _run_config(args):
                 tracker=_tracker_of_protocol(args, base.tracker),
                 step_m=base.step_m,
                 learn_every_m=base.learn_every_m,
+                learn_every_points=base.learn_every_points,
                 route_headings=base.route_headings,
                 goal_m=base.goal_m,
                 protocol=base.protocol,
@@ -207,8 +208,8 @@ def _cmd_run(args) -> int:
 
     world, run_world = _worlds(args)
     waypoints = _route(args, world)
+    run_config = _run_config(args)  # a flag its protocol sets is refused before anything else
     start = _start(args, waypoints)
-    run_config = _run_config(args)
     _, protocol_camera = _protocol(args)
     specs = [
         ("world spec", _spec_file(args.world)),

@@ -80,7 +80,8 @@ def route_cell(route_file: str, task: dict) -> dict:
     with LiveWorld(world, camera=camera, gl=in_process_gl(task["gl"])) as live:
         panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
         memory = scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
-        tests = _test_points(xy, headings, task["catchment_every_m"] / base.learn_every_m, task["offsets_m"], free)
+        spacing = float(np.median(np.hypot(*np.diff(xy, axis=0).T)))  # the snapshots' spacing
+        tests = _test_points(xy, headings, task["catchment_every_m"] / spacing, task["offsets_m"], free)
         clearance = _clearance(world)(np.array([p for p, *_ in tests]).reshape(-1, 2))
         turns = np.arange(0.0, 360.0, preset.interval_deg)  # the field's vector field: the whole circle
         seen = [
@@ -123,15 +124,16 @@ def route_cell(route_file: str, task: dict) -> dict:
             )
             timings.append([path.stem, name, round(run_s, 2), round(learn_s, 3)])
             catchment += _catchment_points(
-                path.stem, name, learned, model, preset, xy, headings, tests, seen, clearance, turns
+                spacing, path.stem, name, learned, model, preset, xy, headings, tests, seen, clearance, turns
             )
     return {"rows": rows, "catchment": catchment, "timings": timings}
 
 
-def _catchment_points(stem, name, learned, model, preset, xy, headings, tests, seen, clearance, turns) -> list:
-    """The catchment rows of one model on one route: each test point read three ways."""
+def _catchment_points(spacing, stem, name, learned, model, preset, xy, headings, tests, seen, clearance, turns) -> list:
+    """The catchment rows of one model on one route (snapshots ``spacing`` metres apart): each
+    test point read three ways."""
     out = []
-    ahead = max(1, int(round(preset.reset_m / preset.learn_every_m)))
+    ahead = max(1, int(round(preset.reset_m / spacing)))
     for (point, place, offset, side), views, clear in zip(tests, seen, clearance):
         context = (place, model.window, math.inf) if learned.sequential else None
         _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")

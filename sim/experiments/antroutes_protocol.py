@@ -159,8 +159,8 @@ def _record(preset, models, summary, reach, offsets_m, routes: int, computed: in
     lines = [
         f"Ant routes under {preset.name} ({preset.reference}): {routes} routes ({computed} computed now); "
         f"{preset.sensor.view_shape[1]} x {preset.sensor.view_shape[0]} field view, scan {preset.scan_deg:g} deg in "
-        f"{preset.interval_deg:g}, {preset.step_m * 100:g} cm steps, snapshots every "
-        f"{preset.learn_every_m * 100:g} cm, "
+        f"{preset.interval_deg:g}, {preset.step_m * 100:g} cm steps, a snapshot at every "
+        f"{preset.learn_every_points}th recorded point, "
         f"reset beyond {preset.reset_m * 100:g} cm, goal within {preset.goal_m * 100:g} cm, {preset.max_steps} steps",
         "model              completed  resets: median, max   steps median   memory   learn s   s a step",
     ]

@@ -34,18 +34,35 @@ class RecordedRoute:
     def length_m(self) -> float:
         return float(np.hypot(*np.diff(self.xy, axis=0).T).sum())
 
-    def poses(self, *, every_m: float, headings: str = "travel") -> tuple[np.ndarray, np.ndarray]:
-        """Places every ``every_m`` metres along the route from its start (its end last) and the
-        compass heading a view there faces: ``"travel"``, the direction from ``every_m / 2``
-        behind to ``every_m / 2`` ahead (so a recorded wobble finer than the spacing does not
-        turn the view); ``"route"``, the recorded heading, interpolated on the circle; ``"bob"``,
-        as BoB robotics' ``RouteArdin::load`` sets a waypoint's heading (Ardin et al. 2016): the
-        direction to the next place rounded to the nearest 2 degrees (halves away from zero, as
+    def poses(
+        self, *, every_m: float | None = None, every_points: int | None = None, headings: str = "travel"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Places every ``every_m`` metres along the route from its start (its end last), or at
+        every ``every_points``-th recorded point from the first (BoB's ``RouteArdin::load`` keeps
+        every 10th; the end only where it falls on one), and the compass heading a view there
+        faces: ``"travel"``, the direction from ``every_m / 2`` behind to ``every_m / 2`` ahead
+        (so a recorded wobble finer than the spacing does not turn the view); ``"route"``, the
+        recorded heading, interpolated on the circle; ``"bob"``, as BoB robotics'
+        ``RouteArdin::load`` sets a waypoint's heading (Ardin et al. 2016): the direction to the
+        next place rounded to the nearest 2 degrees (halves away from zero, as
         C++'s ``round``), and the last place facing north (BoB gives it heading 0)."""
         if headings not in HEADING_SOURCES:
             raise ValueError(f"headings={headings!r} is not allowed; choose one of: {', '.join(HEADING_SOURCES)}")
         if headings == "route" and self.headings is None:
             raise ValueError(f"{self.source} records no headings; use headings='travel'")
+        if (every_m is None) == (every_points is None):
+            raise ValueError(f"give every_m or every_points, one of them; got {every_m!r} and {every_points!r}")
+        if every_points is not None:
+            if isinstance(every_points, bool) or not isinstance(every_points, int) or every_points < 1:
+                raise ValueError(f"every_points={every_points!r} must be a whole number of recorded points >= 1")
+            if headings != "bob":
+                raise ValueError(f"every_points places face BoB's segment headings (headings='bob'), not {headings!r}")
+            places = self.xy[::every_points]
+            if len(places) < 2:
+                raise ValueError(
+                    f"every_points={every_points} keeps {len(places)} of {self.source}'s points; a route needs two"
+                )
+            return places, bob_headings(places)
         if not (isinstance(every_m, (int, float)) and every_m > 0):
             raise ValueError(f"every_m={every_m!r} must be a positive length in metres")
         step = np.hypot(*np.diff(self.xy, axis=0).T)
