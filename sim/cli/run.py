@@ -204,7 +204,8 @@ def _tracker_of_protocol(args, tracker):
 
 
 def _cmd_run(args) -> int:
-    from sim.agents.live_run import run_live, write_run
+    from sim.agents.live_run import run_live
+    from sim.agents.run_files import write_run
 
     world, run_world = _worlds(args)
     waypoints = _route(args, world)
