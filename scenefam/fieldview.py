@@ -99,16 +99,19 @@ class FieldView:
         """The view's (height, width)."""
         return (self.height, self.width)
 
-    @property
-    def full_circle(self) -> bool:
-        return self.azimuth_fov_deg == 360.0
-
     def to_dict(self) -> dict:
         return {**dataclasses.asdict(self), "elevation_deg": list(self.elevation_deg)}
 
     def display_grid(self) -> tuple[np.ndarray, np.ndarray]:
-        """The display pixels' centres: azimuths (degrees right of the heading, left column
-        first) and elevations (degrees, top row first: the highest)."""
+        """The display pixels' centres.
+
+        Returns
+        -------
+        azimuth : numpy.ndarray
+            Degrees right of the heading, left column first.
+        elevation : numpy.ndarray
+            Degrees, top row first (the highest).
+        """
         cols = self.intermediate_width * self.display_scale
         rows = self.intermediate_height * self.display_scale
         azimuth = -self.azimuth_fov_deg / 2 + self.azimuth_fov_deg * (np.arange(cols) + 0.5) / cols
