@@ -157,41 +157,37 @@ def field_view(
     """
     pano = _checks.view("panorama", panorama)
     rows, cols = _kernel_samples(field, pano.shape, tuple(float(v) for v in elevation_deg))
-    width = pano.shape[1]
-    shift = float(turn_deg) / (360.0 / width)
-    scale, ih, iw = field.display_scale, field.intermediate_height, field.intermediate_width
-    half = scale // 2
-    if float(shift).is_integer() and rows is not None and cols is not None:
-        # whole pixels only (the camera's own grid, turned by whole columns): a pick, then BoB's sum
-        picked = pano[np.ix_(rows, (cols + int(shift)) % width)]
-    else:
-        azimuth, elevation = field.display_grid()
-        keep = slice(scale // 4, scale - scale // 4)
-        at = (elevation.reshape(ih, scale)[:, keep].ravel(), azimuth.reshape(iw, scale)[:, keep].ravel())
-        picked = display_image(pano, field, elevation_deg=elevation_deg, turn_deg=turn_deg, at=at)
-    sums = picked.reshape(ih, half, iw, half).sum(axis=(1, 3), dtype=np.int64)
+    # a turn moves the columns only; on the camera's own grid and by whole columns it stays a pick
+    picked = _bilinear(pano, rows, np.mod(cols + float(turn_deg) / (360.0 / pano.shape[1]), pano.shape[1]))
+    half = field.display_scale // 2
+    sums = picked.reshape(field.intermediate_height, half, field.intermediate_width, half).sum(
+        axis=(1, 3), dtype=np.int64
+    )
     return _finish((sums // (half * half)).astype(np.uint8), field)
 
 
 def display_image(
-    panorama: ArrayLike,
-    field: FieldView,
-    *,
-    elevation_deg: Sequence[float],
-    turn_deg: float = 0.0,
-    at: "tuple[np.ndarray, np.ndarray] | None" = None,
+    panorama: ArrayLike, field: FieldView, *, elevation_deg: Sequence[float], turn_deg: float = 0.0
 ) -> np.ndarray:
     """BoB's render of the field's strip, top row highest, sampled from the raw panorama:
-    bilinear between its pixels, an exact pick where a display centre falls on one. ``at``
-    (elevations, azimuths) samples there instead of at the whole display grid."""
+    bilinear between its pixels, an exact pick where a display centre falls on one."""
     pano = _checks.view("panorama", panorama)
     lo, hi = (float(v) for v in elevation_deg)
-    azimuth, elevation = field.display_grid() if at is None else (at[1], at[0])
     _check_covers(field, lo, hi)
-    height, width = pano.shape
-    col = np.mod((azimuth + float(turn_deg)) / (360.0 / width), width)
+    azimuth, elevation = field.display_grid()
+    row, col = _panorama_coordinates(azimuth, elevation, pano.shape, lo, hi)
+    return _bilinear(pano, row, np.mod(col + float(turn_deg) / (360.0 / pano.shape[1]), pano.shape[1]))
+
+
+def _panorama_coordinates(
+    azimuth: np.ndarray, elevation: np.ndarray, shape: tuple[int, int], lo: float, hi: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fractional (row, column) of a panorama ``shape`` covering ``lo..hi`` at each elevation and
+    azimuth (unturned), rows held inside the panorama."""
+    height, width = shape
+    col = np.mod(azimuth / (360.0 / width), width)
     row = np.clip((hi - elevation) / ((hi - lo) / height) - 0.5, 0.0, height - 1)
-    return _bilinear(pano, row, col)
+    return row, col
 
 
 def _check_covers(field: FieldView, lo: float, hi: float) -> None:
@@ -206,25 +202,17 @@ def _check_covers(field: FieldView, lo: float, hi: float) -> None:
 @functools.lru_cache(maxsize=16)
 def _kernel_samples(
     field: FieldView, shape: tuple[int, int], elevation_deg: tuple[float, float]
-) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """The panorama rows and columns of the display pixels BoB's kernel sums (the central half of
-    each block), unturned, as whole indices where they fall on whole pixels, else None."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """The panorama (row, column) coordinates, unturned, of the display pixels BoB's kernel sums:
+    the central half of each block, rows and columns apart."""
     lo, hi = elevation_deg
     _check_covers(field, lo, hi)
-    height, width = shape
     scale = field.display_scale
-    azimuth, elevation = field.display_grid()
     keep = slice(scale // 4, scale - scale // 4)
+    azimuth, elevation = field.display_grid()
     az = azimuth.reshape(field.intermediate_width, scale)[:, keep].ravel()
     el = elevation.reshape(field.intermediate_height, scale)[:, keep].ravel()
-    col = np.round(np.mod(az / (360.0 / width), width), 6)
-    row = np.round((hi - el) / ((hi - lo) / height) - 0.5, 6)
-
-    def whole(x: np.ndarray) -> np.ndarray | None:
-        return x.astype(np.intp) if np.array_equal(x, np.floor(x)) else None
-
-    rows = whole(row) if row.min() >= 0 and row.max() <= height - 1 else None
-    return rows, whole(col)
+    return _panorama_coordinates(az, el, shape, lo, hi)
 
 
 def _bilinear(pano: np.ndarray, row: np.ndarray, col: np.ndarray) -> np.ndarray:

@@ -66,6 +66,11 @@ class RunConfig:
             or self.learn_every_points < 1
         ):
             raise ValueError(f"learn_every_points={self.learn_every_points!r} must be a whole number >= 1")
+        if self.learn_every_points is not None and self.route_headings != "bob":
+            raise ValueError(
+                f"learn_every_points keeps BoB's places, which face BoB's headings (route_headings='bob'), not "
+                f"{self.route_headings!r}"
+            )
         for name in ("step_m", "learn_every_m"):
             value = getattr(self, name)
             if value is None and name == "learn_every_m":

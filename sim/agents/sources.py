@@ -33,6 +33,16 @@ def standing_room(world):
     return free
 
 
+def scan_angles(heading_deg: float, scan_deg: float, interval_deg: float) -> np.ndarray:
+    """The compass bearings a scan looks along, in its order, as BoB's Ardin et al. (2016) port
+    scans (``state_handler.cc``): from ``scan_deg / 2`` left of the heading, rightwards in steps of
+    ``interval_deg``, ``scan_deg / interval_deg`` of them (120 in 2: -60 .. +58)."""
+    turns = scan_deg / interval_deg
+    if abs(turns - round(turns)) > 1e-9:
+        raise ValueError(f"a scan of {scan_deg:g} degrees is not a whole number of {interval_deg:g}-degree turns")
+    return np.mod(heading_deg - scan_deg / 2 + interval_deg * np.arange(round(turns)), 360.0)
+
+
 class LiveSource:
     """Considered views rendered on demand: each candidate place is rendered facing north and
     searched over rotations by the learned model (``learned``: a ``Learned``, or training
@@ -107,10 +117,7 @@ class LiveSource:
                 f"a scan of {scan_deg:g} degrees turns the camera: it needs rotation_mode='sensor', "
                 f"not {self.config.rotation_mode!r}"
             )
-        turns = scan_deg / self.interval
-        if abs(turns - round(turns)) > 1e-9:
-            raise ValueError(f"a scan of {scan_deg:g} degrees is not a whole number of {self.interval:g}-degree turns")
-        angles = np.mod(heading_deg - scan_deg / 2 + self.interval * np.arange(round(turns)), 360.0)
+        angles = scan_angles(heading_deg, scan_deg, self.interval)
         key = self.key(position)
         if self._scanned_at != key:
             self._scanned_at, self._scanned = key, self.live.panorama(position[0], position[1], 0.0)

@@ -53,19 +53,16 @@ def _route(args, world):
     return node_waypoints(world, nodes, flag="--route-nodes")
 
 
-def _start(args, waypoints) -> tuple[float, float, float]:
+def _start(args, waypoints, run_config) -> tuple[float, float, float]:
     """``--start`` as (x, y, heading); without a heading, facing along the route's first leg.
     With ``--protocol`` and no ``--start``: the protocol's, the route's first snapshot place
     facing its learned heading (BoB's ``resetAntPosition``)."""
     if args.start is None:
-        if args.protocol is None:
+        if run_config.protocol is None:
             raise ValueError("--start is required (without --protocol): 'x,y' or 'x,y,heading'")
-        from sim.protocols import protocol
-
-        config = protocol(args.protocol).run_config()
         if not hasattr(waypoints, "poses"):
             raise ValueError("--protocol without --start starts at a recorded route's first place: give --route-file")
-        xy, headings = waypoints.poses(every_points=config.learn_every_points, headings=config.route_headings)
+        xy, headings = waypoints.poses(every_points=run_config.learn_every_points, headings=run_config.route_headings)
         return (float(xy[0, 0]), float(xy[0, 1]), float(headings[0]))
     try:
         start = tuple(float(v) for v in args.start.split(","))
@@ -145,23 +142,18 @@ def _protocol(args):
     return preset, preset.panorama_camera()
 
 
-def _run_config(args):
+def _run_config(args, preset=None):
+    """The run's settings: the flags', or ``preset``'s (a ``sim.protocols.Protocol``) with the
+    model, threshold, views and policies of the flags."""
+    import dataclasses
+
     import scenefam
     from sim.agents.live_run import RunConfig
 
-    preset, _ = _protocol(args)
     if preset is not None:
         base = preset.run_config()
         try:
-            return RunConfig(
-                tracker=_tracker_of_protocol(args, base.tracker),
-                step_m=base.step_m,
-                learn_every_m=base.learn_every_m,
-                learn_every_points=base.learn_every_points,
-                route_headings=base.route_headings,
-                goal_m=base.goal_m,
-                protocol=base.protocol,
-            )
+            return dataclasses.replace(base, tracker=_tracker_of_protocol(args, base.tracker))
         except ValueError as exc:
             raise ValueError(f"--protocol {preset.name}: {exc}") from None
 
@@ -209,9 +201,9 @@ def _cmd_run(args) -> int:
 
     world, run_world = _worlds(args)
     waypoints = _route(args, world)
-    run_config = _run_config(args)  # a flag its protocol sets is refused before anything else
-    start = _start(args, waypoints)
-    _, protocol_camera = _protocol(args)
+    preset, protocol_camera = _protocol(args)  # a flag its protocol sets is refused before anything else
+    run_config = _run_config(args, preset)
+    start = _start(args, waypoints, run_config)
     specs = [
         ("world spec", _spec_file(args.world)),
         ("--run-world spec", _spec_file(args.run_world) if args.run_world else None),

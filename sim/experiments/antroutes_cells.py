@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 import scenefam
+from scenefam.models import best_turns
 
 ROUTE_COLUMNS = (
     "route",
@@ -135,15 +136,18 @@ def _catchment_points(spacing, stem, name, learned, model, preset, xy, headings,
     out = []
     ahead = max(1, int(round(preset.reset_m / spacing)))
     for (point, place, offset, side), views, clear in zip(tests, seen, clearance):
-        context = (place, model.window, math.inf) if learned.sequential else None
-        _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
         route_heading = float(headings[place])
         scan = _scan_turns(turns, route_heading, preset.scan_deg)
-        _, scan_bearing, _ = learned.evaluate_turned(views[scan], turns[scan], context=context, ties="first")
-        tied = -1  # how many turns share the whole circle's best score (a context-free model's)
-        if not learned.sequential:
+        if learned.sequential:  # its score depends on its place in the route: the window there
+            context = (place, model.window, math.inf)
+            _, bearing, _ = learned.evaluate_turned(views, turns, context=context, ties="first")
+            _, scan_bearing, _ = learned.evaluate_turned(views[scan], turns[scan], context=context, ties="first")
+            tied = -1
+        else:  # each turn scored once, for all three readings (Learned.evaluate_turned's rule)
             scores = learned.scores(views)
-            tied = int(np.sum(scores == scores.min()))
+            bearing = float(best_turns(scores[None], turns, ties="first")[1][0])
+            scan_bearing = float(best_turns(scores[scan][None], turns[scan], ties="first")[1][0])
+            tied = int(np.sum(scores == scores.min()))  # turns sharing the whole circle's best score
         target = xy[min(place + ahead, len(xy) - 1)]
         rejoin = math.degrees(math.atan2(target[0] - point[0], target[1] - point[1])) % 360.0
         out.append(
@@ -192,11 +196,16 @@ def _off(a: float, b: float) -> float:
 
 
 def _scan_turns(turns: np.ndarray, heading: float, scan_deg: float) -> np.ndarray:
-    """Indices of ``turns`` in the protocol's scan about ``heading``, in its order (from
-    ``scan_deg / 2`` left, rightwards; ``LiveSource.evaluate_scan``)."""
-    offsets = (turns - heading + scan_deg / 2) % 360.0
-    inside = np.flatnonzero(offsets < scan_deg - 1e-9)
-    return inside[np.argsort(offsets[inside], kind="stable")]
+    """Indices of ``turns`` (the whole circle in equal steps from 0) in the protocol's scan about
+    ``heading``, in its order (``sim.agents.sources.scan_angles``, as the agent scans); the
+    heading must lie on the turns' grid, as BoB's headings (whole 2 degrees) do."""
+    from sim.agents.sources import scan_angles
+
+    step = 360.0 / len(turns)
+    at = scan_angles(heading, scan_deg, step) / step
+    if not np.allclose(at, np.round(at)):
+        raise ValueError(f"heading {heading:g} is not on the {step:g}-degree grid of the catchment's turns")
+    return np.round(at).astype(np.intp) % len(turns)
 
 
 def _test_points(xy, headings, every: float, offsets_m, free) -> list:

@@ -81,7 +81,7 @@ def run(
     }
     cells = out / "cells"
     cells.mkdir(parents=True, exist_ok=True)
-    keyed = {path: cells / f"{path.stem}-{_cell_key(task, preset, path)}.json" for path in files}
+    keyed = {path: cells / f"{path.stem}-{key}.json" for path, key in _cell_keys(task, preset, files).items()}
     missing = [path for path, cell in keyed.items() if not cell.is_file()]
     with tqdm(
         total=len(files),
@@ -127,32 +127,33 @@ def _computed(paths: list, task: dict, scheduler: str):
         client.close()
 
 
-def _cell_key(task: dict, preset, path: Path) -> str:
-    """What a route's cell depends on: the task, the protocol's settings, the route file's bytes,
-    the ant world's spec and the code of the sensor, models, agent, renderer and this study."""
+def _cell_keys(task: dict, preset, files: list) -> dict:
+    """Each route file's cell key: what its rows depend on, the task, the protocol's settings, the
+    route file's bytes, the ant world's spec and the code of the sensor, models, agent, renderer
+    and the cell (all but the route computed once)."""
     import worlds
     from sim.render.survey import render_code_digest
 
-    code = code_digest(
-        "scenefam/*.py",
-        "scenefam/models/*.py",
-        "sim/agents/*.py",
-        "sim/io/routes.py",
-        "sim/protocols.py",
-        "sim/experiments/antroutes_cells.py",
-    )
-    blob = json.dumps(
-        {
-            "task": {k: v for k, v in task.items() if k != "gl"},
-            "protocol": preset.to_dict(),
-            "route": hashlib.sha256(path.read_bytes()).hexdigest(),
-            "world": worlds.load_world("antworld").spec_hash(),
-            "code": code,
-            "render": render_code_digest(),
-        },
-        sort_keys=True,
-    )
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+    common = {
+        "task": {k: v for k, v in task.items() if k != "gl"},
+        "protocol": preset.to_dict(),
+        "world": worlds.load_world("antworld").spec_hash(),
+        "code": code_digest(
+            "scenefam/*.py",
+            "scenefam/models/*.py",
+            "sim/agents/*.py",
+            "sim/io/routes.py",
+            "sim/protocols.py",
+            "sim/experiments/antroutes_cells.py",
+        ),
+        "render": render_code_digest(),
+    }
+
+    def key(path: Path) -> str:
+        blob = json.dumps({**common, "route": hashlib.sha256(path.read_bytes()).hexdigest()}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    return {path: key(path) for path in files}
 
 
 def _record(preset, models, summary, reach, offsets_m, routes: int, computed: int) -> dict:
