@@ -63,24 +63,32 @@ def reproduce(
     render=None,
     only=None,
     jobs: int | None = None,
+    scheduler: str | None = None,
     log=print,
     **experiment_options,
 ) -> dict:
     """Render (or reuse) the survey, run (or reuse) every experiment (or those named in
     ``only``, in the registry's order), write the report. ``render`` (a ``RenderOptions``)
     is how the survey and the experiments that render do it. ``jobs``: experiments run at
-    once, each in a process of its own (``None``: the cores; 1: one after another, here)."""
+    once, each in a process of its own (``None``: the cores; 1: one after another, here).
+    ``scheduler``: where every study that runs as cells runs them, ``"serial"``, ``"local"`` (a
+    LocalCluster) or a Dask scheduler's address (``tcp://HOST:PORT``); None: each study's own
+    default. The results are the same wherever the cells ran."""
     from tqdm import tqdm
 
     import worlds
     from sim.experiments import experiment, experiments
-    from sim.experiments.registry import BUILTIN
+    from sim.experiments.registry import BUILTIN, runs_as_cells
     from sim.render import RenderOptions
     from sim.render.camera import PanoramaCamera
     from sim.render.survey import survey
 
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ValueError(f"jobs={jobs!r} must be a whole number >= 1, or None for the cores")
+    if scheduler is not None:
+        from sim.sweep.cluster import check_scheduler
+
+        check_scheduler(scheduler)
     if only is not None:
         wanted = {experiment(name).name for name in only}
         if not wanted:
@@ -117,8 +125,11 @@ def reproduce(
             options["render"] = render
         if spec.cache:
             options["cache"] = cache
-        # how many workers rendered it does not change a result
+        if scheduler is not None and runs_as_cells(spec):
+            options["scheduler"] = scheduler
+        # how many workers rendered it, or where its cells ran, does not change a result
         keyed = {k: {**v.to_dict(), "workers": None} if k == "render" else v for k, v in options.items()}
+        keyed.pop("scheduler", None)
         scaled = quick or spec.study  # our own studies run at their quick scale in reproduce
         key = _job_key(name, scaled, keyed, survey_file)
         previous = out / name / "results.json"

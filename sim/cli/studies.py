@@ -26,10 +26,13 @@ def _cmd_experiment(args) -> int:
         "-o", args.output, folder=True, inputs=[("--survey-file", args.survey_file)] if spec.regions != () else []
     )
     if args.scheduler is not None:
-        import inspect
+        from sim.experiments.registry import experiments, runs_as_cells
+        from sim.sweep.cluster import check_scheduler
 
-        if "scheduler" not in inspect.signature(spec.run).parameters:
-            raise ValueError(f"--scheduler applies to a study that runs as cells (antroutes --protocol), not {name!r}")
+        if not runs_as_cells(spec):
+            celled = ", ".join(n for n, s in experiments().items() if runs_as_cells(s))
+            raise ValueError(f"--scheduler applies to a study that runs as cells ({celled}), not {name!r}")
+        check_scheduler(args.scheduler)
         extra["scheduler"] = args.scheduler
     if spec.cache:
         extra["cache"] = Path(args.cache_dir)
@@ -57,6 +60,7 @@ def _cmd_reproduce(args) -> int:
         render=RenderOptions(gl=args.gl, workers=args.workers),
         only=only,
         jobs=args.jobs,
+        scheduler=args.scheduler,
     )
     return 0
 
@@ -117,8 +121,9 @@ def add_parsers(sub) -> None:
     exp.add_argument(
         "--scheduler",
         default=None,
-        help="antroutes --protocol: run its cells in this process (serial, the default), on a local Dask "
-        "cluster of the cores (local) or on the Dask scheduler at tcp://HOST:PORT",
+        help="a study that runs as cells (live, clutter_study, conditions_study, antroutes --protocol): run them "
+        "in this process (serial), on a local Dask cluster of the cores (local) or on the Dask scheduler at "
+        "tcp://HOST:PORT (default: the study's own)",
     )
     exp.set_defaults(func=_cmd_experiment)
 
@@ -133,6 +138,12 @@ def add_parsers(sub) -> None:
     rep.add_argument("--gl", default="auto", choices=("auto", *GL_PLATFORMS), help="GL platform: osmesa, egl or auto")
     rep.add_argument("--workers", type=int, default=None, help="render worker processes (default: the cores)")
     rep.add_argument("--jobs", type=int, default=None, help="experiments run at once (default: the cores)")
+    rep.add_argument(
+        "--scheduler",
+        default=None,
+        help="where the studies that run as cells run them: serial, local (a Dask LocalCluster) or a Dask "
+        "scheduler's address tcp://HOST:PORT (default: each study's own); the report is the same",
+    )
     rep.set_defaults(func=_cmd_reproduce)
     swp = sub.add_parser(
         "sweep",

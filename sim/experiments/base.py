@@ -188,10 +188,11 @@ def save(fig, path) -> None:
     pyplot().close(fig)
 
 
-def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, render) -> tuple:
-    """Run (or resume) the built-in sweep ``name`` at its quick or full scale on a LocalCluster,
-    its landscapes and cells kept in ``cache/sweep-NAME[-quick]``: (the sweep, that folder, what
-    ``run_sweep`` returned, the summary's groups)."""
+def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, render, scheduler: str = "local") -> tuple:
+    """Run (or resume) the built-in sweep ``name`` at its quick or full scale, its landscapes and
+    cells kept in ``cache/sweep-NAME[-quick]``: (the sweep, that folder, what ``run_sweep``
+    returned, the summary's groups). ``scheduler``: ``"local"`` (a LocalCluster of the render's
+    workers), ``"serial"`` or a Dask scheduler's address."""
     import json
 
     from sim.sweep.engine import run_sweep
@@ -199,6 +200,20 @@ def builtin_sweep(name: str, out: Path, *, quick: bool, cache: Path | None, rend
 
     sweep = load_sweep(name, quick=quick)
     folder = (cache or out / "cache") / f"sweep-{sweep.name}{'-quick' if quick else ''}"
-    done = run_sweep(sweep, folder, workers=render.workers, gl=render.gl, camera=render.camera, log=lambda _: None)
+    done = run_sweep(
+        sweep,
+        folder,
+        scheduler=local_or(scheduler),
+        workers=render.workers if scheduler == "local" else None,
+        gl=render.gl,
+        camera=render.camera,
+        log=lambda _: None,
+    )
     groups = json.loads((folder / "summary.json").read_text())["groups"]
     return sweep, folder, done, groups
+
+
+def local_or(scheduler: str) -> str | None:
+    """An experiment's ``scheduler`` as the sweep engine takes it: ``"local"`` is None there (a
+    LocalCluster of the cores)."""
+    return None if scheduler == "local" else scheduler

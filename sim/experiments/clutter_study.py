@@ -16,15 +16,18 @@ def run(
     *,
     quick: bool = False,
     cache: Path | None = None,
+    scheduler: str = "local",
     render: RenderOptions = RenderOptions(),
 ) -> dict:
-    """The built-in clutter-study sweep (``sim/sweeps/clutter-study.toml``) on a LocalCluster:
+    """The built-in clutter-study sweep (``sim/sweeps/clutter-study.toml``) on a LocalCluster or ``scheduler``:
     recapitulation and aliasing in the lab and a corridor from clutter 0 to 1. Its landscapes and cells are
     kept in ``cache`` (resumable); the figure and summary come here. ``survey`` is unused: the
     study renders its own lab at each clutter level and seed."""
     import shutil
 
-    sweep, folder, done, groups = builtin_sweep("clutter-study", out, quick=quick, cache=cache, render=render)
+    sweep, folder, done, groups = builtin_sweep(
+        "clutter-study", out, quick=quick, cache=cache, render=render, scheduler=scheduler
+    )
     for name in ("sweep.png", "summary.txt", "results.csv"):
         shutil.copyfile(folder / name, out / name)
     table = {}

@@ -21,14 +21,17 @@ def run(
     *,
     quick: bool = False,
     cache: Path | None = None,
+    scheduler: str = "local",
     render: RenderOptions = RenderOptions(),
 ) -> dict:
-    """The built-in conditions-study sweep on a LocalCluster (its landscapes and cells kept in
+    """The built-in conditions-study sweep on a LocalCluster or ``scheduler`` (its landscapes and cells kept in
     ``cache``, resumable), then this study's table and figure. ``survey`` is unused: the study
     renders the lab under each condition itself."""
     import shutil
 
-    sweep, folder, done, groups = builtin_sweep("conditions-study", out, quick=quick, cache=cache, render=render)
+    sweep, folder, done, groups = builtin_sweep(
+        "conditions-study", out, quick=quick, cache=cache, render=render, scheduler=scheduler
+    )
     shutil.copyfile(folder / "results.csv", out / "sweep_results.csv")
     sizes, offsets = change_sizes(sweep, folder)
     conditions = list(sizes)

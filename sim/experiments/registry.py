@@ -211,3 +211,10 @@ def jsonable(value):
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def runs_as_cells(spec: Experiment) -> bool:
+    """Whether the experiment runs as cells that a ``scheduler`` option sends to Dask."""
+    import inspect
+
+    return "scheduler" in inspect.signature(spec.run).parameters

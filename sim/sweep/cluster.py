@@ -25,6 +25,17 @@ def quiet_shutdown() -> None:
 CONNECT_TIMEOUT_S = 5  # how long a scheduler address may take to answer before the sweep gives up
 
 
+def check_scheduler(scheduler: str) -> None:
+    """Refuse a ``--scheduler`` value that is neither ``serial``, ``local`` nor an address."""
+    if scheduler in (SERIAL, "local") or "://" in scheduler or ":" in scheduler:
+        return
+    near = difflib.get_close_matches(scheduler, [SERIAL, "local"], n=1, cutoff=0.6)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    raise ValueError(
+        f"--scheduler {scheduler!r} is neither {SERIAL!r}, 'local' nor a scheduler address (tcp://HOST:PORT){hint}"
+    )
+
+
 def connect(scheduler: str | None, workers: int | None, log):
     """A Dask client: on a LocalCluster of ``workers`` processes (None), or connected to the
     scheduler at ``scheduler`` within ``CONNECT_TIMEOUT_S``; a bad address is refused naming

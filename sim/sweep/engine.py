@@ -38,6 +38,7 @@ OUTPUTS = (
     "summary.json",
     "summary.txt",
     "sweep.png",
+    "timings.csv",  # a live sweep's
 )
 
 
@@ -205,9 +206,19 @@ def run_sweep(
 
     ``scheduler``: None for a Dask LocalCluster sized to the machine (``workers`` processes),
     a Dask scheduler's address (``tcp://host:8786``), or ``"serial"`` for this process alone.
-    ``camera`` (a ``PanoramaCamera``, default the default one) renders the landscapes.
+    ``camera`` (a ``PanoramaCamera``, default the default one) renders the landscapes. A
+    ``LiveSweep`` runs on ``sim.sweep.live_engine``.
     Returns a summary: cells done before, cells computed, the rows and the files written.
     """
+    from sim.sweep.live_spec import LiveSweep
+
+    if isinstance(sweep, LiveSweep):
+        from sim.sweep.live_engine import run_live_sweep
+
+        done = run_live_sweep(
+            sweep, out_dir, scheduler=scheduler, workers=workers, gl=gl, camera=camera, progress=progress, log=log
+        )
+        return {**done, "rows": len(done["rows"])}
     out = Path(out_dir)
     land_dir, cells_dir = out / "landscapes", out / "cells"
     cells = evaluation_cells(sweep, camera=camera)

@@ -112,8 +112,10 @@ def builtin_sweeps() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in BUILTIN_DIR.glob("*.toml")))
 
 
-def load_sweep(name_or_path, *, quick: bool = False) -> Sweep:
-    """A built-in sweep by name or a spec file by path; ``quick`` applies its ``[quick]`` table."""
+def load_sweep(name_or_path, *, quick: bool = False):
+    """A built-in sweep by name or a spec file by path; ``quick`` applies its ``[quick]`` table.
+    A spec's ``kind`` is ``"lattice"`` (the default: a ``Sweep``) or ``"live"`` (a
+    ``sim.sweep.live_spec.LiveSweep``)."""
     text = str(name_or_path)
     if text in builtin_sweeps():
         path, source = BUILTIN_DIR / f"{text}.toml", f"sim/sweeps/{text}.toml"
@@ -131,7 +133,13 @@ def load_sweep(name_or_path, *, quick: bool = False) -> Sweep:
         raise SweepSpecError(source, "file", f"not valid UTF-8 TOML: {exc}") from None
     except RecursionError:
         raise SweepSpecError(source, "file", "nests arrays or tables too deeply to be a sweep spec") from None
-    return sweep_from_dict(data, source=source, quick=quick)
+    if data.get("kind", "lattice") != "lattice":
+        from sim.sweep.live_spec import live_sweep_from_dict
+
+        if data["kind"] != "live":
+            raise SweepSpecError(source, "kind", f"{data['kind']!r} is not a kind of sweep; allowed: lattice, live")
+        return live_sweep_from_dict(data, source=source, quick=quick)
+    return sweep_from_dict({k: v for k, v in data.items() if k != "kind"}, source=source, quick=quick)
 
 
 def sweep_from_dict(data: dict, *, source: str = "<sweep>", quick: bool = False) -> Sweep:

@@ -1,0 +1,222 @@
+"""The live sweep's engine: every (route, start, resolution, agent) of a ``LiveSweep`` a cell, run
+in this process or as Dask tasks, each written once and atomically, one table out.
+
+A route's drive (its views and their panoramas) is one task that its cells take as input, so a
+cluster needs no shared folder for it; a cell renders with its worker's own renderer. Lattice
+agents step on a lab_corridor survey file: the one given, or one rendered into
+``DIR/landscapes/``. A cell is keyed by everything its row depends on (the study's settings, its
+route, start, resolution and agent, the camera, the world, the survey and the code), so a rerun
+computes only what is missing, and the table is the same, byte for byte, however it was run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import math
+import time
+from pathlib import Path
+
+from sim.codedigest import code_digest
+from sim.io.files import write_csv, write_json
+from sim.sweep.cluster import SERIAL, connect, quiet_shutdown
+from sim.sweep.live_cell import COLUMNS, WORLD, drive, random_routes, run_cell, starts_off
+from sim.sweep.live_spec import LiveSweep
+from sim.sweep.live_table import write_live_results
+
+OUTPUTS = (
+    "sweep.json",
+    "landscapes",
+    "cells",
+    "results.parquet",
+    "results.csv",
+    "summary.json",
+    "summary.txt",
+    "sweep.png",
+    "timings.csv",
+)
+
+
+def _code_version() -> str:
+    """The code a live cell's row comes from: the core, the agent and its sources, the cell."""
+    return code_digest("scenefam/*.py", "scenefam/models/*.py", "sim/agents/*.py", "sim/sweep/live_cell.py")
+
+
+def live_cells(study: LiveSweep, *, camera, survey_id: str | None) -> list[dict]:
+    """Every cell of ``study``, in the table's order (route, resolution, agent, start): its route,
+    start and key. ``survey_id`` names the survey the lattice agents step on."""
+    import worlds
+    from sim.agents.sources import standing_room
+    from sim.render.jobs import render_code_digest
+
+    world = worlds.load_world(WORLD)
+    free = standing_room(world)
+    common = {
+        "settings": {k: v for k, v in study.settings().items() if k not in ("routes", "starts")},
+        "camera": camera.to_dict(),
+        "world": world.spec_hash(),
+        "code": {"cell": _code_version(), "render": render_code_digest()},
+    }
+    cells = []
+    for r, waypoints in enumerate(random_routes(world, study.routes, seed=study.seed)):
+        begins = [s for s in starts_off(waypoints, study.starts) if free(s[:2])]
+        length = round(float(sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:]))), 2)
+        for n in study.resolutions:
+            for agent in study.agents:
+                for k, pose in enumerate(begins):
+                    cell = {
+                        "route": f"r{r:02d}",
+                        "waypoints": [list(p) for p in waypoints],
+                        "turns": len(waypoints) - 2,
+                        "length_m": length,
+                        "resolution": n,
+                        "agent": agent,
+                        "start": k,
+                        "start_pose": list(pose),
+                    }
+                    survey = survey_id if agent.startswith("lattice") else None
+                    blob = json.dumps({**common, "cell": cell, "survey": survey}, sort_keys=True)
+                    cells.append({**cell, "key": hashlib.sha256(blob.encode()).hexdigest()[:20]})
+    return cells
+
+
+def run_live_sweep(
+    study: LiveSweep,
+    out_dir,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    gl: str = "auto",
+    camera=None,
+    survey_file=None,
+    progress: bool = True,
+    log=print,
+) -> dict:
+    """Run what is missing of ``study`` into ``out_dir`` and write its table and plot.
+
+    ``scheduler``: None for a Dask LocalCluster of ``workers`` processes, a Dask scheduler's
+    address (``tcp://host:8786``), or ``"serial"`` for this process alone. ``camera`` (a
+    ``PanoramaCamera``; default the survey file's, else the default one) renders the drives and
+    the live agents' views; ``survey_file`` is the lab_corridor survey the lattice agents step on
+    (None: one is rendered with ``camera`` into ``out_dir/landscapes``). Returns a summary: the
+    cells, those computed, the rows (in the table's order) and the files written.
+    """
+    from sim.render.camera import PanoramaCamera
+
+    out = Path(out_dir)
+    lattice = any(a.startswith("lattice") for a in study.agents)
+    if survey_file is not None:
+        survey_file = Path(survey_file)
+        camera = camera or PanoramaCamera(**_survey_camera(survey_file))
+    camera = camera or PanoramaCamera()
+    if lattice and survey_file is None:
+        survey_file = _render_survey(out / "landscapes", camera, gl, progress)
+    survey_id = _survey_id(survey_file) if lattice else None
+    cells = live_cells(study, camera=camera, survey_id=survey_id)
+    cells_dir = out / "cells"
+    todo = [c for c in cells if not (cells_dir / f"{c['key']}.json").exists()]  # written whole, by rename
+    client = connect(scheduler, workers, log) if todo and scheduler != SERIAL else None
+    try:
+        cells_dir.mkdir(parents=True, exist_ok=True)
+        write_json(out / "sweep.json", study.to_dict())
+        log(f"sweep {study.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
+        survey = None if survey_file is None else str(survey_file)
+        args = (todo, study, camera, gl, survey)
+        done = _serial(*args) if client is None else _dask(client, *args)
+        _write_cells(done, cells_dir, study, len(todo), progress)
+    finally:
+        if client is not None:
+            cluster = client.cluster
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    client.run(quiet_shutdown)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    records = [json.loads((cells_dir / f"{c['key']}.json").read_text()) for c in cells]
+    rows = [r["row"] for r in records]
+    files = write_live_results(out, study, rows)
+    timings = [(c["route"], c["resolution"], c["agent"], c["start"], r.get("seconds")) for c, r in zip(cells, records)]
+    write_csv(out / "timings.csv", ["route", "resolution", "agent", "start", "seconds"], timings)
+    files.append("timings.csv")
+    return {"cells": len(cells), "computed": len(todo), "rows": [dict(zip(COLUMNS, r)) for r in rows], "files": files}
+
+
+def _write_cells(done, cells_dir: Path, study: LiveSweep, total: int, progress: bool) -> None:
+    from tqdm import tqdm
+
+    with tqdm(total=total, desc=f"sweep {study.name}", unit="cell", disable=not progress or not total) as bar:
+        for cell, (row, seconds) in done:
+            write_json(cells_dir / f"{cell['key']}.json", {"key": cell["key"], "row": row, "seconds": seconds})
+            bar.update()
+
+
+def timed_cell(*args) -> tuple[list, float]:
+    """Task: ``run_cell``'s row and the seconds it took (kept beside the row, out of the table)."""
+    start = time.perf_counter()
+    row = run_cell(*args)
+    return row, round(time.perf_counter() - start, 3)
+
+
+def _by_route(todo: list[dict]) -> dict[str, list[dict]]:
+    routes: dict[str, list[dict]] = {}
+    for cell in todo:
+        routes.setdefault(cell["route"], []).append(cell)
+    return routes
+
+
+def _serial(todo, study, camera, gl, survey):
+    """(cell, row) for each cell of ``todo``, computed here, one route's drive at a time."""
+    from sim.sweep.live_cell import close_resources
+
+    try:
+        for cells in _by_route(todo).values():
+            driven = drive(cells[0]["waypoints"], camera, gl)
+            for cell in cells:
+                yield cell, timed_cell(cell, driven, study.settings(), camera, gl, survey)
+    finally:
+        close_resources()
+
+
+def _dask(client, todo, study, camera, gl, survey):
+    """(cell, row) for each cell of ``todo`` as it finishes on the cluster."""
+    from distributed import as_completed
+
+    futures = {}
+    for route, cells in _by_route(todo).items():
+        driven = client.submit(drive, cells[0]["waypoints"], camera, gl, key=f"drive-{cells[0]['key']}", pure=False)
+        for cell in cells:
+            future = client.submit(
+                timed_cell, cell, driven, study.settings(), camera, gl, survey, key=f"live-{cell['key']}", pure=False
+            )
+            futures[future] = cell
+    for future in as_completed(futures):
+        yield futures[future], future.result()  # raises the task's own error, with its traceback
+
+
+def _survey_camera(path: Path) -> dict:
+    """The camera whose panoramas match the survey file's (``SurveyViews.camera``)."""
+    from sim.io.survey_file import open_survey_file
+
+    with open_survey_file(path) as land:
+        _, height, width = land.panoramas.shape[:3]
+        return {"face_size": 128, "width": width, "height": height, "elevation_deg": land.elevation_deg}
+
+
+def _survey_id(path: Path) -> str:
+    from sim.io.survey_file import open_survey_file
+
+    with open_survey_file(path) as land:
+        return str(land.metadata.get("job") or land.metadata.get("world_hash"))
+
+
+def _render_survey(folder: Path, camera, gl: str, progress: bool) -> Path:
+    """The lab_corridor survey the lattice agents step on, rendered (or resumed, or reused) here."""
+    import worlds
+    from sim.render.survey import survey
+
+    world = worlds.load_world(WORLD)
+    path = folder / f"{world.name}-{world.spec_hash()[:16]}.h5"
+    survey(world, path, camera=camera, gl=gl, progress=progress)
+    return path
