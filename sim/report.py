@@ -164,6 +164,13 @@ def _summary(out: Path, name: str) -> str:
     return path.read_text().strip() if path.exists() else ""
 
 
+QUICK_NOTE = (
+    "A quick run: a figure whose numbers say '(ours at quick scale)' ran smaller than the paper's experiment "
+    "and judges no claim; every other figure ran at the paper's scale. Our own studies are left to the full "
+    "run, scenefam reproduce -o DIR."
+)
+
+
 def _markdown(out: Path, chosen, rows: list[dict], quick: bool) -> str:
     lines = [
         f"# scenefam reproduction of Gaffin & Brayfield (2016){' (quick scale)' if quick else ''}",
@@ -173,6 +180,7 @@ def _markdown(out: Path, chosen, rows: list[dict], quick: bool) -> str:
         "",
         _tally(rows),
         "",
+        *([QUICK_NOTE, ""] if quick else []),
         "## Numbers the paper states, and ours",
         "",
         "| experiment | quantity | paper | ours | qualitative claim | source |",
@@ -270,7 +278,8 @@ def _html(out: Path, chosen, rows: list[dict], quick: bool) -> str:
         "padding:3px 6px}table{border-collapse:collapse}</style></head><body>"
         f"<h1>scenefam reproduction of Gaffin &amp; Brayfield (2016){' (quick scale)' if quick else ''}</h1>"
         "<p>Each figure stands beside the claim of the paper it tests. Where ours differs it says so: nothing "
-        f"is tuned to match.</p><p><b>{esc(_tally(rows))}</b></p><h2>Numbers the paper states, and ours</h2>"
+        f"is tuned to match.</p><p><b>{esc(_tally(rows))}</b></p>{f'<p>{esc(QUICK_NOTE)}</p>' if quick else ''}"
+        "<h2>Numbers the paper states, and ours</h2>"
         "<table><tr><th>experiment</th>"
         "<th>quantity</th><th>paper</th><th>ours</th><th>qualitative claim</th><th>source</th></tr>"
         f"{cells}</table>{whys}{sections}</body></html>\n"

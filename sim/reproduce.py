@@ -98,6 +98,10 @@ def reproduce(
     for spec in absent:
         log(f"{spec.name}: left out: it reads third-party data from ${spec.data}, which names no folder here")
     chosen = [spec for spec in chosen if spec not in absent]
+    studies = [spec.name for spec in chosen if spec.study]
+    if quick and only is None and studies:  # a quick run is the paper's figures; named studies run too
+        log(f"our own studies are left to the full run (scenefam reproduce -o DIR): {', '.join(studies)}")
+        chosen = [spec for spec in chosen if not spec.study]
 
     out = Path(out_dir)
     cache = out / "cache"
@@ -130,7 +134,8 @@ def reproduce(
         # how many workers rendered it, or where its cells ran, does not change a result
         keyed = {k: {**v.to_dict(), "workers": None} if k == "render" else v for k, v in options.items()}
         keyed.pop("scheduler", None)
-        scaled = quick or spec.study  # our own studies run at their quick scale in reproduce
+        # our own studies run at their quick scale in reproduce; a figure without one at the paper's
+        scaled = (quick and bool(spec.quick)) or spec.study
         key = _job_key(name, scaled, keyed, survey_file)
         previous = out / name / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("key") == key:

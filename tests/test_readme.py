@@ -2,6 +2,7 @@
 with warnings as errors."""
 
 import re
+import tomllib
 from pathlib import Path
 
 import cv2
@@ -67,7 +68,6 @@ def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
 
 
 def test_sweep_spec_example_is_a_valid_sweep():
-    import tomllib
 
     from sim.sweep.spec import sweep_from_dict
 
@@ -85,3 +85,24 @@ def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():
     for column in COLUMNS:
         meaning, unit = DESCRIPTIONS[column]
         assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
+
+
+def test_the_design_doc_lists_every_live_sweep_column_as_the_schema_does():
+    from sim.sweep.live_cell import COLUMNS
+    from sim.sweep.live_table import DESCRIPTIONS
+
+    text = (ROOT / "docs" / "DESIGN.md").read_text()
+    for column in COLUMNS:
+        meaning, unit, _ = DESCRIPTIONS[column]
+        assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
+
+
+def test_the_live_sweep_spec_in_the_docs_is_the_builtin_one():
+    from sim.sweep.live_spec import live_sweep_from_dict
+    from sim.sweep.spec import load_sweep
+
+    section = (ROOT / "docs" / "sweeps.md").read_text().split("## A live sweep")[1]
+    spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
+    for quick in (False, True):
+        shown = live_sweep_from_dict(spec, source="sweeps.md", quick=quick)
+        assert shown.settings() == load_sweep("live-study", quick=quick).settings()

@@ -86,9 +86,11 @@ class Experiment:
     writes its files into ``out`` and returns what goes into results.json, with the lines of
     its summary under ``"lines"``. ``renders``: it renders
     scenes of its own, so it takes ``render`` (a ``RenderOptions``); ``cache``: it keeps what
-    it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run;
-    ``study``: one of our own studies (not a figure of the paper), which ``reproduce`` runs at
-    that quick scale even in a full run (its full form: ``scenefam experiment NAME``).
+    it renders in a ``cache`` folder. ``quick`` holds the options of the reduced-scale run
+    (empty: it has none, and a quick run runs it at the paper's scale and judges its claims);
+    ``study``: one of our own studies (not a figure of the paper), which a full ``reproduce``
+    runs at that quick scale and a quick one leaves out (its full form: ``scenefam experiment
+    NAME``).
     ``figure`` is the PNG the report shows, ``claim`` the paper's claim it tests, and ``rows``
     its lines in the report's table. ``data``: the environment variable naming the folder of
     third-party data it reads; ``reproduce`` leaves it out, saying so, where that is not set."""
@@ -188,7 +190,7 @@ def run_experiment(name: str, survey_file, out_dir, *, quick: bool = False, surv
         {
             "experiment": name,
             "landscape": str(survey_file),
-            "quick": quick,
+            "quick": quick and bool(spec.quick),  # a figure with no reduced scale runs at the paper's
             "seconds": round(seconds, 2),
             "options": {
                 k: v.to_dict() if isinstance(v, RenderOptions) else list(v) if isinstance(v, tuple) else v
