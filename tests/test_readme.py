@@ -68,7 +68,6 @@ def test_write_your_own_world_example(tmp_path, monkeypatch, capsys):
 
 
 def test_sweep_spec_example_is_a_valid_sweep():
-
     from sim.sweep.spec import sweep_from_dict
 
     section = (ROOT / "docs" / "sweeps.md").read_text()
