@@ -3,8 +3,6 @@ refuse bad input before any work. The laboratory landscape here is a ray-cast bo
 the lab_corridor lattice's nodes (no renderer); Fig 10 renders its cart path for real."""
 
 import json
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -369,10 +367,12 @@ def test_aliasing_experiments_render_their_corridors(name, landscape, tmp_path):
 
 def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_path):
     pytest.importorskip("mujoco")
+    import html
     import re
 
     from sim.experiments import experiments
     from sim.render.camera import PanoramaCamera
+    from sim.report import QUICK_NOTE
     from sim.reproduce import reproduce
 
     render = RenderOptions(camera=PanoramaCamera(face_size=48, width=180, height=48), gl="osmesa", workers=1)
@@ -380,22 +380,30 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     first = reproduce(tmp_path, quick=True, survey_file=landscape, render=render, log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
+    studies = [name for name, spec in experiments().items() if spec.study]
+    assert f"our own studies are left to the full run (scenefam reproduce -o DIR): {', '.join(studies)}" in logs
+    scaled = {name for name, spec in experiments().items() if spec.quick and not spec.study}
     for name, spec in experiments().items():
-        if spec.data and not Path(os.environ.get(spec.data) or "/nonexistent").is_dir():
-            assert f"## {name}" not in report  # third-party data it reads is not here: left out
+        if spec.study:  # a quick run is the paper's figures
+            assert f"## {name}" not in report and not (tmp_path / name).exists()
             continue
         assert f"## {name}" in report and (tmp_path / name / "results.json").exists()
+        # a figure with a reduced scale ran at it; one without ran at the paper's
+        assert json.loads((tmp_path / name / "results.json").read_text())["quick"] == (name in scaled)
     assert (tmp_path / "report.html").read_text().startswith("<!doctype html>")
     claims = [r for r in first["rows"] if r["claim"]]
     held = sum(r["holds"] is True for r in claims)
-    # A quick run judges none of the paper's claims: its figures are not the paper's experiments.
+    failed = sum(r["holds"] is False for r in claims)
+    # A figure run at quick scale judges no claim; one at the paper's scale judges its claims.
     unjudged = [r for r in claims if not r["judged"]]
-    assert unjudged and all(r["holds"] is None and r["experiment"].startswith("fig") for r in unjudged)
-    assert f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, " in report
+    assert unjudged and all(r["holds"] is None and r["experiment"] in scaled for r in unjudged)
+    judged = [r for r in claims if r["experiment"] not in scaled]
+    assert judged and all(r["judged"] and r["holds"] is not None for r in judged)
+    assert f"Of the paper's {len(claims)} qualitative claims tabled here, {held} hold, {failed} do not hold, " in report
     assert f"{len(unjudged)} are not judged at this scale" in report
-    assert "not judged at this scale" in report and "**does not hold**" not in report
+    assert QUICK_NOTE in report and html.escape(QUICK_NOTE) in (tmp_path / "report.html").read_text()
     # The scale is said in the cell of the number; rates stand beside rates.
-    assert "(ours at quick scale: 20x20)" in report and "(ours at quick scale: 8 starts)" in report
+    assert "(ours at quick scale: 20x20)" in report
     assert "| successes, 10x10 | 39 of 56 = 70% (95 % CI 57%-80%) | " in report
     # Every number in the table comes from the result file its row cites.
     cited = re.findall(
@@ -409,7 +417,7 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
             value = value.get(part) if isinstance(value, dict) else None
         # the number, then its scale where that is not the paper's (a quick run's figures)
         ours, scale = re.fullmatch(r"(.*?)( \(ours at quick scale[^)]*\))?", ours.strip()).groups()
-        assert (scale is not None) == (value is not None and src.startswith("fig")), (src, path, ours)
+        assert (scale is not None) == (value is not None and src in scaled), (src, path, ours)
         if value is None:
             assert ours == "not run at this scale"
         elif isinstance(value, bool):

@@ -231,3 +231,31 @@ def test_a_count_is_reported_as_a_rate_with_its_interval():
         wilson_interval(0, 0)
     with pytest.raises(ValueError, match="paper_of needs of"):
         Row("x", "x", "39", paper_of=56)
+
+
+def _celled(survey, out, *, scheduler: str = "serial"):
+    (out / "dummy.png").write_bytes(b"")
+    return {"scheduler": scheduler, "lines": [f"cells ran on {scheduler}"]}
+
+
+def test_reproduce_sends_a_scheduler_to_the_studies_that_run_as_cells_and_keys_nothing_by_it(
+    dummy, landscape, tmp_path
+):
+    from sim.experiments.registry import runs_as_cells
+    from sim.reproduce import reproduce
+
+    celled = register(Experiment(name="dummy_cells", run=_celled, figure="dummy.png", claim="-", regions=()))
+    try:
+        assert runs_as_cells(celled) and not runs_as_cells(dummy)
+        assert {n for n, s in experiments().items() if runs_as_cells(s)} >= {"live", "clutter_study"}
+        only = ["dummy_count", "dummy_cells"]
+        done = reproduce(tmp_path, survey_file=landscape, only=only, scheduler="local", log=lambda _: None)
+        assert all(v.startswith("computed") for v in done["status"].values())
+        assert json.loads((tmp_path / "dummy_cells" / "results.json").read_text())["scheduler"] == "local"
+        # where the cells ran does not change a result: the run without a scheduler reuses it
+        again = reproduce(tmp_path, survey_file=landscape, only=only, log=lambda _: None)
+        assert set(again["status"].values()) == {"reused"}
+        with pytest.raises(ValueError, match="--scheduler 'seriall' is neither 'serial', 'local' nor a scheduler "):
+            reproduce(tmp_path, survey_file=landscape, only=only, scheduler="seriall", log=lambda _: None)
+    finally:
+        unregister(celled.name)
