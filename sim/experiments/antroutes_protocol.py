@@ -28,7 +28,7 @@ from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv, write_json
 from sim.plots import pyplot
 from sim.render import RenderOptions
-from sim.sweep.cluster import SERIAL, connect
+from sim.sweep.cluster import SERIAL, connect, disconnect
 
 PROTOCOL_MODELS = ("perfect_memory", "infomax", "mushroom_body", "sequence_memory")
 OFFSETS_M = (0.0, 0.05, 0.10, 0.15, 0.20, 0.25)  # Ardin et al.'s Fig 4 reaches 25 cm off the route
@@ -124,7 +124,7 @@ def _computed(paths: list, task: dict, scheduler: str):
         for future in as_completed(futures):
             yield futures[future], future.result()
     finally:
-        client.close()
+        disconnect(client)  # and the LocalCluster it started
 
 
 def _cell_keys(task: dict, preset, files: list) -> dict:

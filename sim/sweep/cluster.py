@@ -4,6 +4,7 @@ shutdown."""
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import logging
 import os
@@ -20,6 +21,17 @@ def quiet_shutdown() -> None:
     scheduler is logged as an ERROR with a traceback, the last thing a user would read."""
     for name in ("distributed.worker", "distributed.core", "distributed.nanny", "distributed.comm"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+def disconnect(client) -> None:
+    """Close ``client``, and the LocalCluster ``connect`` started for it, quietly."""
+    cluster = client.cluster
+    if cluster is not None:  # ours: its workers' complaints at the scheduler closing first are noise
+        with contextlib.suppress(Exception):
+            client.run(quiet_shutdown)
+    client.close()
+    if cluster is not None:
+        cluster.close()
 
 
 CONNECT_TIMEOUT_S = 5  # how long a scheduler address may take to answer before the sweep gives up

@@ -14,7 +14,6 @@ another key and is redone.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import hashlib
 import json
@@ -23,7 +22,7 @@ from pathlib import Path
 from sim.codedigest import code_digest
 from sim.io.files import write_json
 from sim.sweep.cell import cell_sensor, evaluate_cell
-from sim.sweep.cluster import SERIAL, connect, quiet_shutdown
+from sim.sweep.cluster import SERIAL, connect, disconnect
 from sim.sweep.spec import Sweep
 from sim.sweep.table import write_results
 from sim.sweep.worlds import condition_label, condition_world, survey_world
@@ -239,13 +238,7 @@ def run_sweep(
                 _run_dask(client, todo, sweep, land_dir, cells_dir, gl, camera, progress)
     finally:
         if client is not None:
-            cluster = client.cluster
-            if cluster is not None:  # ours: its workers' complaints at the scheduler closing first are noise
-                with contextlib.suppress(Exception):
-                    client.run(quiet_shutdown)
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            disconnect(client)
     rows = [row for c in cells for row in json.loads((cells_dir / f"{c['key']}.json").read_text())["rows"]]
     files = write_results(out, sweep, rows)
     return {"cells": len(cells), "computed": len(todo), "rows": len(rows), "files": files}

@@ -11,7 +11,6 @@ computes only what is missing, and the table is the same, byte for byte, however
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import math
@@ -20,7 +19,7 @@ from pathlib import Path
 
 from sim.codedigest import code_digest
 from sim.io.files import write_csv, write_json
-from sim.sweep.cluster import SERIAL, connect, quiet_shutdown
+from sim.sweep.cluster import SERIAL, connect, disconnect
 from sim.sweep.live_cell import COLUMNS, WORLD, drive, random_routes, run_cell, starts_off
 from sim.sweep.live_spec import LiveSweep
 from sim.sweep.live_table import write_live_results
@@ -127,13 +126,7 @@ def run_live_sweep(
         _write_cells(done, cells_dir, study, len(todo), progress)
     finally:
         if client is not None:
-            cluster = client.cluster
-            if cluster is not None:
-                with contextlib.suppress(Exception):
-                    client.run(quiet_shutdown)
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            disconnect(client)
     records = [json.loads((cells_dir / f"{c['key']}.json").read_text()) for c in cells]
     rows = [r["row"] for r in records]
     files = write_live_results(out, study, rows)
