@@ -20,7 +20,7 @@ from pathlib import Path
 from sim.io.files import write_json
 from sim.report import write_report
 
-EXPECTED_MINUTES = {False: 20, True: 3}
+EXPECTED_MINUTES = {False: 8, True: 2}
 
 
 def _job_key(name: str, quick: bool, options: dict, survey_file: Path) -> str:

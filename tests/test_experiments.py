@@ -54,7 +54,7 @@ def test_experiment_runs_and_reports(name, landscape, tmp_path):
     assert json.loads((tmp_path / "results.json").read_text())["experiment"] == name
     assert len((tmp_path / "results.csv").read_text().splitlines()) > 1
     if name == "fig7":
-        assert "39/56" in summary and set(record["successes"]) == {10, 20}
+        assert "39/56" in summary and set(record["successes"]) == {10, 20, 40, 80}  # no reduced scale
     if name == "fig8":
         assert record["runs"] == 4 and "paper: none at 4 deg" in summary
 

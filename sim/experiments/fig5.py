@@ -80,7 +80,7 @@ SPEC = Experiment(
     run=run,
     figure="fig5_maps.png",
     claim="Familiarity falls steeply away from a focal scene and forms troughs along routes; arrows point along them.",
-    quick={"resolution": 10},
+    # no reduced scale: a quick run runs it at the paper's (about 7 s alone) and judges its claims
     rows=(
         Row(
             "focal t20 p22: of the 9 most familiar, focal or neighbours",

@@ -127,7 +127,7 @@ SPEC = Experiment(
     run=run,
     figure="fig7_maps.png",
     claim="A simple route is recovered from most of 56 start points at every resolution.",
-    quick={"resolutions": (10, 20), "starts": 8},
+    # no reduced scale: a quick run runs it at the paper's (about 13 s alone) and judges its claims
     rows=(
         Row("successes, 10x10", "successes/10", "39", of="starts", paper_of=PAPER_STARTS),
         Row("successes, 20x20", "successes/20", "40", of="starts", paper_of=PAPER_STARTS),

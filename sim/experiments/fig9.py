@@ -62,7 +62,7 @@ SPEC = Experiment(
     figure="fig9_maps.png",
     claim="A route whose end is hidden from its start (through the doorway) is recapitulated.",
     regions=None,
-    quick={"resolutions": (10,)},
+    # no reduced scale: a quick run runs it at the paper's (about 14 s alone) and judges its claims
     rows=(
         Row("success, 10x10", "runs/10/success", "recapitulated"),
         Row(
