@@ -177,6 +177,16 @@ def _run_one(name, survey_file, target, quick, options) -> dict:
     return run_experiment(name, survey_file, target, quick=quick, surveys=_LANE_SURVEYS, **options)
 
 
+def _lane_threads(threads: int) -> None:
+    """A lane's share of the cores for numba's and OpenCV's thread pools: lanes that each ran a
+    pool as wide as the machine would oversubscribe it, and their parallel loops wait on one
+    another at every barrier."""
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    import cv2
+
+    cv2.setNumThreads(threads)
+
+
 @contextlib.contextmanager
 def _lanes(jobs: int):
     """``submit(tasks)``: the records of ``_run_one(*task)`` for each task, in their order,
@@ -191,7 +201,8 @@ def _lanes(jobs: int):
     from concurrent.futures import ProcessPoolExecutor
 
     context = multiprocessing.get_context("spawn")  # a fresh interpreter: no GL or threads inherited
-    with ProcessPoolExecutor(jobs, mp_context=context) as pool:
+    threads = max(1, (os.cpu_count() or 1) // jobs)
+    with ProcessPoolExecutor(jobs, mp_context=context, initializer=_lane_threads, initargs=(threads,)) as pool:
 
         def submit(tasks):
             futures = [pool.submit(_run_one, *task) for task in tasks]

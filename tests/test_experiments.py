@@ -56,7 +56,7 @@ def test_experiment_runs_and_reports(name, landscape, tmp_path):
     if name == "fig7":
         assert "39/56" in summary and set(record["successes"]) == {10, 20, 40, 80}  # no reduced scale
     if name == "fig8":
-        assert record["runs"] == 4 and "paper: none at 4 deg" in summary
+        assert record["runs"] == 80 and "paper: none at 4 deg" in summary  # 4 resolutions x 4 intervals x 5 divisors
 
 
 def test_fig10_renders_its_cart_path_in_a_perturbed_lab(landscape, tmp_path):

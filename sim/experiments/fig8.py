@@ -204,7 +204,7 @@ SPEC = Experiment(
     run=run,
     figure="fig8_maps.png",
     claim="A complex 'ou' route is recapitulated in some settings; none succeed at a 4 degree interval.",
-    quick={"resolutions": (10,), "intervals": (2, 4), "divisors": (2, 4)},
+    # no reduced scale: a quick run runs it at the paper's (about 20 s alone) and judges its claims
     rows=(
         Row("successes, 10x10", "per_resolution/10", "5", of=_runs_per_resolution, paper_of=20),
         Row("successes, 20x20", "per_resolution/20", "6", of=_runs_per_resolution, paper_of=20),
