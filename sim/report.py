@@ -167,7 +167,7 @@ def _summary(out: Path, name: str) -> str:
 QUICK_NOTE = (
     "A quick run: a figure whose numbers say '(ours at quick scale)' ran smaller than the paper's experiment "
     "and judges no claim; every other figure ran at the paper's scale. Our own studies are left to the full "
-    "run, scenefam reproduce -o DIR."
+    "run, scenefam reproduce -o DIR, unless named in --only."
 )
 
 

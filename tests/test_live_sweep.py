@@ -48,6 +48,7 @@ def test_the_builtin_live_study_is_the_live_experiments_settings_at_both_scales(
         ({"max_steps": True}, "max_steps", "whole number"),
         ({"speed": 3}, "speed", "unknown key"),
         ({"quick": {"speed": 3}}, "quick.speed", "unknown key"),
+        ({"routes": 500, "resolutions": list(range(2, 40))}, "routes", "is 228,000 runs, above the limit 100,000"),
     ],
 )
 def test_a_bad_live_spec_is_refused_naming_its_field_value_and_what_is_allowed(data, field, words):

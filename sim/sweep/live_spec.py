@@ -7,7 +7,7 @@ import dataclasses
 import json
 import math
 
-from sim.sweep.spec import SweepSpecError
+from sim.sweep.spec import MAX_CELLS, SweepSpecError
 
 #: live: the camera turns (the default of scenefam run); *_paper_rotation: the pixelated view is
 #: rotated as the paper's MATLAB did; lattice: the survey's nodes, memory from the same drive.
@@ -124,3 +124,11 @@ def _check(source: str, v: dict) -> None:
         bad("max_steps", f"a whole number of steps, 1 to {MAX_STEPS}")
     if not (_whole(v["seed"]) and 0 <= v["seed"] < 2**63):
         bad("seed", "a whole number from 0 to 2**63 - 1")
+    runs = v["routes"] * v["starts"] * len(resolutions) * len(agents)
+    if runs > MAX_CELLS:
+        raise SweepSpecError(
+            source,
+            "routes",
+            f"{v['routes']} routes x {v['starts']} starts x {len(resolutions)} resolutions x {len(agents)} agents "
+            f"is {runs:,} runs, above the limit {MAX_CELLS:,} (sim.sweep.spec.MAX_CELLS); split the study",
+        )
