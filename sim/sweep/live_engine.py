@@ -160,7 +160,7 @@ def _by_route(todo: list[dict]) -> dict[str, list[dict]]:
 
 
 def _serial(todo, study, camera, gl, survey):
-    """(cell, row) for each cell of ``todo``, computed here, one route's drive at a time."""
+    """(cell, (row, seconds)) for each cell of ``todo``, computed here, one route's drive at a time."""
     from sim.sweep.live_cell import close_resources
 
     try:
@@ -173,7 +173,7 @@ def _serial(todo, study, camera, gl, survey):
 
 
 def _dask(client, todo, study, camera, gl, survey):
-    """(cell, row) for each cell of ``todo`` as it finishes on the cluster."""
+    """(cell, (row, seconds)) for each cell of ``todo`` as it finishes on the cluster."""
     from distributed import as_completed
 
     futures = {}
