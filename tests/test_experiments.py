@@ -3,6 +3,8 @@ refuse bad input before any work. The laboratory landscape here is a ray-cast bo
 the lab_corridor lattice's nodes (no renderer); Fig 10 renders its cart path for real."""
 
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -380,7 +382,11 @@ def test_reproduce_quick_writes_the_report_and_reuses_everything(landscape, tmp_
     first = reproduce(tmp_path, quick=True, survey_file=landscape, render=render, log=logs.append)
     assert all(v.startswith("computed") for v in first["status"].values())
     report = (tmp_path / "report.md").read_text()
-    studies = [name for name, spec in experiments().items() if spec.study]
+
+    def here(spec):  # a study on third-party data that is not here is left out first, and said so
+        return not spec.data or Path(os.environ.get(spec.data) or "/nonexistent").is_dir()
+
+    studies = [name for name, spec in experiments().items() if spec.study and here(spec)]
     assert f"our own studies are left to the full run (scenefam reproduce -o DIR): {', '.join(studies)}" in logs
     scaled = {name for name, spec in experiments().items() if spec.quick and not spec.study}
     for name, spec in experiments().items():
