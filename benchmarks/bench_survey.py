@@ -163,7 +163,12 @@ def main() -> None:
     world = worlds.load_world("lab_corridor")
     print(f"lab_corridor ({len(worlds.world_parts(world))} parts):")
     compare(world, camera, args.gl, args.nodes, args.repeats)
-    parts = {n: len(worlds.world_parts(worlds.load_world(n))) for n in worlds.builtin_names()}
+    parts = {}
+    for name in worlds.builtin_names():
+        try:
+            parts[name] = len(worlds.world_parts(worlds.load_world(name)))
+        except worlds.WorldSpecError:  # a world on third-party data that is not here
+            continue
     densest = max(parts, key=parts.get)
     if parts[densest] > parts["lab_corridor"]:
         print(f"densest built-in, {densest} ({parts[densest]} parts):")
