@@ -9,6 +9,7 @@ import math
 from pathlib import Path
 
 from sim.io.files import write_json
+from sim.sweep.cluster import one_core_in_a_worker
 from sim.sweep.spec import Sweep
 
 COLUMNS = (
@@ -114,10 +115,7 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
     from sim.agents.caches import survey_table, survey_views
     from sim.io.survey_file import open_survey_file
 
-    if _in_dask_worker():
-        import numba
-
-        numba.set_num_threads(1)  # one core per task: the cluster, not numba, spreads the work
+    one_core_in_a_worker()
     land_cell = cell["landscape"]
     base = {
         "sweep": sweep.name,
@@ -222,13 +220,3 @@ def evaluate_cell(landscape_path: str, memory_path: str, cell: dict, sweep: Swee
     rows = [{c: row.get(c) for c in COLUMNS} for row in rows]
     write_json(Path(cells_dir) / f"{cell['key']}.json", {"key": cell["key"], "rows": rows})
     return len(rows)
-
-
-def _in_dask_worker() -> bool:
-    try:
-        from distributed import get_worker
-
-        get_worker()
-        return True
-    except (ImportError, ValueError):
-        return False

@@ -23,6 +23,25 @@ def quiet_shutdown() -> None:
         logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
+def in_dask_worker() -> bool:
+    """Whether this code runs as a task on a Dask worker."""
+    try:
+        from distributed import get_worker
+
+        get_worker()
+        return True
+    except (ImportError, ValueError):
+        return False
+
+
+def one_core_in_a_worker() -> None:
+    """On a Dask worker, numba's loops take one thread: the cluster, not numba, spreads the work."""
+    if in_dask_worker():
+        import numba
+
+        numba.set_num_threads(1)
+
+
 def disconnect(client) -> None:
     """Close ``client``, and the LocalCluster ``connect`` started for it, quietly."""
     cluster = client.cluster

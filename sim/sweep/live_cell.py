@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from sim.sweep.cluster import one_core_in_a_worker
+
 WORLD = "lab_corridor"  # the survey's world: the lab and the corridor beside it
 ROOM = ((0.9, 1.0), (7.0, 6.2))  # where the routes run: the lab's floor clear of its casework, (x, y) min, max
 REGIONS = ("lab",)  # the survey nodes the lattice agents step on
@@ -103,7 +105,7 @@ def run_cell(cell: dict, driven: dict, settings: dict, camera, gl: str, survey_p
     from sim.agents.live_run import RunConfig
     from sim.agents.sources import LiveSource
 
-    _one_thread_in_a_worker()
+    one_core_in_a_worker()
     n, agent, start = cell["resolution"], cell["agent"], tuple(cell["start_pose"])
     interval, divisor = settings["interval_deg"], settings["divisor"]
     xy = driven["xy"]
@@ -186,14 +188,12 @@ def _reference_views(camera, gl: str, seed: int, n: int) -> np.ndarray:
 
 
 def _survey(path: str | None):
-    from pathlib import Path
 
     from sim.experiments.base import SurveyViews
 
     if path is None:
         raise ValueError("a lattice agent steps on a survey's nodes: give the study a lab_corridor survey file")
-    stat = Path(path).stat()
-    key = ("survey", str(path), stat.st_size, stat.st_mtime_ns)
+    key = _survey_key(path)
     if key not in _RESOURCES:
         for old in [k for k in _RESOURCES if k[0] == "survey"]:  # one survey at a time
             del _RESOURCES[old]
@@ -204,10 +204,15 @@ def _survey(path: str | None):
 def use_survey(survey, path: str) -> None:
     """Let this process's lattice cells use ``survey`` (a ``SurveyViews`` of ``path``'s lab nodes,
     already loaded) rather than load it again."""
+    _RESOURCES[_survey_key(path)] = survey
+
+
+def _survey_key(path) -> tuple:
+    """A survey file as this process keeps it: a file changed on disk is another one."""
     from pathlib import Path
 
     stat = Path(path).stat()
-    _RESOURCES[("survey", str(path), stat.st_size, stat.st_mtime_ns)] = survey
+    return ("survey", str(path), stat.st_size, stat.st_mtime_ns)
 
 
 def close_resources() -> None:
@@ -223,15 +228,3 @@ def json_key(record: dict) -> str:
     import json
 
     return json.dumps(record, sort_keys=True)
-
-
-def _one_thread_in_a_worker() -> None:
-    try:
-        from distributed import get_worker
-
-        get_worker()
-    except (ImportError, ValueError):
-        return
-    import numba
-
-    numba.set_num_threads(1)  # one core per task: the cluster, not numba, spreads the work
