@@ -86,22 +86,30 @@ def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():
         assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
 
 
-def test_the_design_doc_lists_every_live_sweep_column_as_the_schema_does():
-    from sim.sweep.live_cell import COLUMNS
-    from sim.sweep.live_table import DESCRIPTIONS
+@pytest.mark.parametrize("kind", ["live", "antroutes"])
+def test_the_design_doc_lists_every_route_sweep_column_as_the_schema_does(kind):
+    import importlib
 
+    columns = importlib.import_module(f"sim.sweep.{kind}_cell").COLUMNS
+    descriptions = importlib.import_module(f"sim.sweep.{kind}_table").DESCRIPTIONS
     text = (ROOT / "docs" / "DESIGN.md").read_text()
-    for column in COLUMNS:
-        meaning, unit, _ = DESCRIPTIONS[column]
+    for column in columns:
+        meaning, unit, _ = descriptions[column]
         assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
 
 
-def test_the_live_sweep_spec_in_the_docs_is_the_builtin_one():
-    from sim.sweep.live_spec import live_sweep_from_dict
+@pytest.mark.parametrize(
+    "heading, name, kind",
+    [("## A live sweep", "live-study", "live"), ("## An ant-route sweep", "antroutes-study", "antroutes")],
+)
+def test_the_route_sweep_specs_in_the_docs_are_the_builtin_ones(heading, name, kind):
+    import importlib
+
     from sim.sweep.spec import load_sweep
 
-    section = (ROOT / "docs" / "sweeps.md").read_text().split("## A live sweep")[1]
+    from_dict = getattr(importlib.import_module(f"sim.sweep.{kind}_spec"), f"{kind}_sweep_from_dict")
+    section = (ROOT / "docs" / "sweeps.md").read_text().split(heading)[1]
     spec = tomllib.loads(re.search(r"```toml\n(.*?)```", section, re.S).group(1))
     for quick in (False, True):
-        shown = live_sweep_from_dict(spec, source="sweeps.md", quick=quick)
-        assert shown.settings() == load_sweep("live-study", quick=quick).settings()
+        shown = from_dict(spec, source="sweeps.md", quick=quick)
+        assert shown.settings() == load_sweep(name, quick=quick).settings()

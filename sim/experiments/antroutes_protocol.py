@@ -8,13 +8,11 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
 from sim.codedigest import code_digest
-from sim.experiments.antroutes import DATA, route_files
 from sim.experiments.antroutes_cells import (
     CATCHMENT_COLUMNS,
     READINGS,
@@ -28,6 +26,7 @@ from sim.experiments.registry import Experiment, Row
 from sim.io.files import write_csv, write_json
 from sim.plots import pyplot
 from sim.render import RenderOptions
+from sim.sweep.antroutes_engine import DATA, data_folder, route_files
 from sim.sweep.cluster import SERIAL, connect, disconnect
 
 PROTOCOL_MODELS = ("perfect_memory", "infomax", "mushroom_body", "sequence_memory")
@@ -67,10 +66,7 @@ def run(
         raise ValueError(f"catchment_every_m={catchment_every_m!r} must be a positive length in metres")
     if camera_height is not None and not (isinstance(camera_height, (int, float)) and 0 < camera_height <= 2.0):
         raise ValueError(f"camera_height={camera_height!r} must be metres above the ground in (0, 2]")
-    folder = os.environ.get(DATA)
-    if not folder:
-        raise ValueError(f"the ant-route study reads BoB's ant-world data: set {DATA} to its folder")
-    files = route_files(folder)[:routes]
+    files = route_files(data_folder())[:routes]
     task = {
         "protocol": preset.name,
         "models": {name: model.to_dict() for name, model in models.items()},

@@ -206,11 +206,20 @@ def run_sweep(
     ``scheduler``: None for a Dask LocalCluster sized to the machine (``workers`` processes),
     a Dask scheduler's address (``tcp://host:8786``), or ``"serial"`` for this process alone.
     ``camera`` (a ``PanoramaCamera``, default the default one) renders the landscapes. A
-    ``LiveSweep`` runs on ``sim.sweep.live_engine``.
+    ``LiveSweep`` runs on ``sim.sweep.live_engine``, an ``AntRoutesSweep`` on
+    ``sim.sweep.antroutes_engine``.
     Returns a summary: cells done before, cells computed, the rows and the files written.
     """
+    from sim.sweep.antroutes_spec import AntRoutesSweep
     from sim.sweep.live_spec import LiveSweep
 
+    if isinstance(sweep, AntRoutesSweep):
+        from sim.sweep.antroutes_engine import run_antroutes_sweep
+
+        done = run_antroutes_sweep(
+            sweep, out_dir, scheduler=scheduler, workers=workers, gl=gl, camera=camera, progress=progress, log=log
+        )
+        return {**done, "rows": len(done["rows"])}
     if isinstance(sweep, LiveSweep):
         from sim.sweep.live_engine import run_live_sweep
 

@@ -11,16 +11,17 @@ computes only what is missing, and the table is the same, byte for byte, however
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
-import time
 from pathlib import Path
 
 from sim.codedigest import code_digest
 from sim.io.files import write_csv, write_json
+from sim.sweep import driven
 from sim.sweep.cluster import SERIAL, connect, disconnect
-from sim.sweep.live_cell import COLUMNS, WORLD, drive, random_routes, run_cell, starts_off
+from sim.sweep.live_cell import COLUMNS, WORLD, close_resources, drive, random_routes, run_cell, starts_off
 from sim.sweep.live_spec import LiveSweep
 from sim.sweep.live_table import write_live_results
 
@@ -114,78 +115,34 @@ def run_live_sweep(
     survey_id = _survey_id(survey_file) if lattice else None
     cells = live_cells(study, camera=camera, survey_id=survey_id)
     cells_dir = out / "cells"
-    todo = [c for c in cells if not (cells_dir / f"{c['key']}.json").exists()]  # written whole, by rename
+    todo = driven.missing(cells, cells_dir)
     client = connect(scheduler, workers, log) if todo and scheduler != SERIAL else None
     try:
         cells_dir.mkdir(parents=True, exist_ok=True)
         write_json(out / "sweep.json", study.to_dict())
         log(f"sweep {study.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
         survey = None if survey_file is None else str(survey_file)
-        args = (todo, study, camera, gl, survey)
-        done = _serial(*args) if client is None else _dask(client, *args)
-        _write_cells(done, cells_dir, study, len(todo), progress)
+        driven.compute(
+            todo,
+            cells_dir,
+            name=study.name,
+            drive=functools.partial(drive, camera=camera, gl=gl),
+            drive_input=lambda cell: cell["waypoints"],
+            run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl, survey_path=survey),
+            close=close_resources,
+            client=client,
+            progress=progress,
+        )
     finally:
         if client is not None:
             disconnect(client)
-    records = [json.loads((cells_dir / f"{c['key']}.json").read_text()) for c in cells]
+    records = driven.records(cells, cells_dir)
     rows = [r["row"] for r in records]
     files = write_live_results(out, study, rows)
     timings = [(c["route"], c["resolution"], c["agent"], c["start"], r.get("seconds")) for c, r in zip(cells, records)]
     write_csv(out / "timings.csv", ["route", "resolution", "agent", "start", "seconds"], timings)
     files.append("timings.csv")
     return {"cells": len(cells), "computed": len(todo), "rows": [dict(zip(COLUMNS, r)) for r in rows], "files": files}
-
-
-def _write_cells(done, cells_dir: Path, study: LiveSweep, total: int, progress: bool) -> None:
-    from tqdm import tqdm
-
-    with tqdm(total=total, desc=f"sweep {study.name}", unit="cell", disable=not progress or not total) as bar:
-        for cell, (row, seconds) in done:
-            write_json(cells_dir / f"{cell['key']}.json", {"key": cell["key"], "row": row, "seconds": seconds})
-            bar.update()
-
-
-def timed_cell(*args) -> tuple[list, float]:
-    """Task: ``run_cell``'s row and the seconds it took (kept beside the row, out of the table)."""
-    start = time.perf_counter()
-    row = run_cell(*args)
-    return row, round(time.perf_counter() - start, 3)
-
-
-def _by_route(todo: list[dict]) -> dict[str, list[dict]]:
-    routes: dict[str, list[dict]] = {}
-    for cell in todo:
-        routes.setdefault(cell["route"], []).append(cell)
-    return routes
-
-
-def _serial(todo, study, camera, gl, survey):
-    """(cell, (row, seconds)) for each cell of ``todo``, computed here, one route's drive at a time."""
-    from sim.sweep.live_cell import close_resources
-
-    try:
-        for cells in _by_route(todo).values():
-            driven = drive(cells[0]["waypoints"], camera, gl)
-            for cell in cells:
-                yield cell, timed_cell(cell, driven, study.settings(), camera, gl, survey)
-    finally:
-        close_resources()
-
-
-def _dask(client, todo, study, camera, gl, survey):
-    """(cell, (row, seconds)) for each cell of ``todo`` as it finishes on the cluster."""
-    from distributed import as_completed
-
-    futures = {}
-    for route, cells in _by_route(todo).items():
-        driven = client.submit(drive, cells[0]["waypoints"], camera, gl, key=f"drive-{cells[0]['key']}", pure=False)
-        for cell in cells:
-            future = client.submit(
-                timed_cell, cell, driven, study.settings(), camera, gl, survey, key=f"live-{cell['key']}", pure=False
-            )
-            futures[future] = cell
-    for future in as_completed(futures):
-        yield futures[future], future.result()  # raises the task's own error, with its traceback
 
 
 def _survey_camera(path: Path) -> dict:

@@ -114,8 +114,9 @@ def builtin_sweeps() -> tuple[str, ...]:
 
 def load_sweep(name_or_path, *, quick: bool = False):
     """A built-in sweep by name or a spec file by path; ``quick`` applies its ``[quick]`` table.
-    A spec's ``kind`` is ``"lattice"`` (the default: a ``Sweep``) or ``"live"`` (a
-    ``sim.sweep.live_spec.LiveSweep``)."""
+    A spec's ``kind`` is ``"lattice"`` (the default: a ``Sweep``), ``"live"`` (a
+    ``sim.sweep.live_spec.LiveSweep``) or ``"antroutes"`` (a
+    ``sim.sweep.antroutes_spec.AntRoutesSweep``)."""
     text = str(name_or_path)
     if text in builtin_sweeps():
         path, source = BUILTIN_DIR / f"{text}.toml", f"sim/sweeps/{text}.toml"
@@ -133,12 +134,17 @@ def load_sweep(name_or_path, *, quick: bool = False):
         raise SweepSpecError(source, "file", f"not valid UTF-8 TOML: {exc}") from None
     except RecursionError:
         raise SweepSpecError(source, "file", "nests arrays or tables too deeply to be a sweep spec") from None
-    if data.get("kind", "lattice") != "lattice":
+    kind = data.get("kind", "lattice")
+    if kind == "live":
         from sim.sweep.live_spec import live_sweep_from_dict
 
-        if data["kind"] != "live":
-            raise SweepSpecError(source, "kind", f"{data['kind']!r} is not a kind of sweep; allowed: lattice, live")
         return live_sweep_from_dict(data, source=source, quick=quick)
+    if kind == "antroutes":
+        from sim.sweep.antroutes_spec import antroutes_sweep_from_dict
+
+        return antroutes_sweep_from_dict(data, source=source, quick=quick)
+    if kind != "lattice":
+        raise SweepSpecError(source, "kind", f"{kind!r} is not a kind of sweep; allowed: lattice, live, antroutes")
     return sweep_from_dict({k: v for k, v in data.items() if k != "kind"}, source=source, quick=quick)
 
 
