@@ -24,16 +24,14 @@ EXPECTED_MINUTES = {False: 8, True: 2}
 
 
 def _job_key(name: str, quick: bool, options: dict, survey_file: Path) -> str:
-    from sim.io.survey_file import open_survey_file
+    from sim.io.survey_file import survey_id
 
-    with open_survey_file(survey_file) as land:
-        survey_id = land.metadata.get("job") or land.metadata.get("world_hash")
     blob = json.dumps(
         {
             "experiment": name,
             "quick": quick,
             "options": options,
-            "survey": survey_id,
+            "survey": survey_id(survey_file),
             "size": survey_file.stat().st_size,
             "code": _code_digest(),
         },

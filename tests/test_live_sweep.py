@@ -60,7 +60,9 @@ def test_a_bad_live_spec_is_refused_naming_its_field_value_and_what_is_allowed(d
 def test_a_sweep_of_an_unknown_kind_is_refused(tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text('kind = "orbit"\n')
-    with pytest.raises(SweepSpecError, match="kind: 'orbit' is not a kind of sweep; allowed: lattice, live, antroutes"):
+    with pytest.raises(
+        SweepSpecError, match="kind: 'orbit' is not a kind of sweep; allowed: lattice, live, antroutes, models"
+    ):
         load_sweep(spec)
 
 

@@ -86,7 +86,7 @@ def test_the_design_doc_lists_every_sweep_column_as_the_schema_does():
         assert f"| `{column}` | {meaning} | {unit or '-'} |" in text, column
 
 
-@pytest.mark.parametrize("kind", ["live", "antroutes"])
+@pytest.mark.parametrize("kind", ["live", "antroutes", "models"])
 def test_the_design_doc_lists_every_route_sweep_column_as_the_schema_does(kind):
     import importlib
 
@@ -100,7 +100,11 @@ def test_the_design_doc_lists_every_route_sweep_column_as_the_schema_does(kind):
 
 @pytest.mark.parametrize(
     "heading, name, kind",
-    [("## A live sweep", "live-study", "live"), ("## An ant-route sweep", "antroutes-study", "antroutes")],
+    [
+        ("## A live sweep", "live-study", "live"),
+        ("## An ant-route sweep", "antroutes-study", "antroutes"),
+        ("## A models sweep", "models-study", "models"),
+    ],
 )
 def test_the_route_sweep_specs_in_the_docs_are_the_builtin_ones(heading, name, kind):
     import importlib

@@ -121,8 +121,8 @@ def add_parsers(sub) -> None:
     exp.add_argument(
         "--scheduler",
         default=None,
-        help="a study that runs as cells (live, clutter_study, conditions_study, antroutes, with or without "
-        "--protocol): run them in this process (serial), on a local Dask cluster of the cores (local) or on "
+        help="a study that runs as cells (live, clutter_study, conditions_study, models, antroutes, with or "
+        "without --protocol): run them in this process (serial), on a local Dask cluster of the cores (local) or on "
         "the Dask scheduler at tcp://HOST:PORT (default: the study's own)",
     )
     exp.set_defaults(func=_cmd_experiment)

@@ -348,3 +348,10 @@ def survey_heights(path) -> tuple[float, ...]:
 def open_survey_file(path, *, height: float | None = None) -> SurveyFile:
     """Open a survey file (at camera ``height``, for a survey at several heights)."""
     return SurveyFile(path, height=height)
+
+
+def survey_id(path) -> str:
+    """What a survey file's panoramas are known by: the render job that wrote them, else (a file
+    imported, with no job) its world's spec hash."""
+    with open_survey_file(path) as land:
+        return str(land.metadata.get("job") or land.metadata.get("world_hash"))

@@ -207,12 +207,20 @@ def run_sweep(
     a Dask scheduler's address (``tcp://host:8786``), or ``"serial"`` for this process alone.
     ``camera`` (a ``PanoramaCamera``, default the default one) renders the landscapes. A
     ``LiveSweep`` runs on ``sim.sweep.live_engine``, an ``AntRoutesSweep`` on
-    ``sim.sweep.antroutes_engine``.
+    ``sim.sweep.antroutes_engine``, a ``ModelsSweep`` on ``sim.sweep.models_engine``.
     Returns a summary: cells done before, cells computed, the rows and the files written.
     """
     from sim.sweep.antroutes_spec import AntRoutesSweep
     from sim.sweep.live_spec import LiveSweep
+    from sim.sweep.models_spec import ModelsSweep
 
+    if isinstance(sweep, ModelsSweep):
+        from sim.sweep.models_engine import run_models_sweep
+
+        done = run_models_sweep(
+            sweep, out_dir, scheduler=scheduler, workers=workers, gl=gl, camera=camera, progress=progress, log=log
+        )
+        return {**done, "rows": len(done["rows"])}
     if isinstance(sweep, AntRoutesSweep):
         from sim.sweep.antroutes_engine import run_antroutes_sweep
 

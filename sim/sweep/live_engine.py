@@ -19,6 +19,7 @@ from pathlib import Path
 
 from sim.codedigest import code_digest
 from sim.io.files import write_csv, write_json
+from sim.io.survey_file import survey_id as file_id
 from sim.sweep import driven
 from sim.sweep.cluster import SERIAL, connect, disconnect
 from sim.sweep.live_cell import COLUMNS, WORLD, close_resources, drive, random_routes, run_cell, starts_off
@@ -112,7 +113,7 @@ def run_live_sweep(
     camera = camera or PanoramaCamera()
     if lattice and survey_file is None:
         survey_file = _render_survey(out / "landscapes", camera, gl, progress)
-    survey_id = _survey_id(survey_file) if lattice else None
+    survey_id = file_id(survey_file) if lattice else None
     cells = live_cells(study, camera=camera, survey_id=survey_id)
     cells_dir = out / "cells"
     todo = driven.missing(cells, cells_dir)
@@ -152,13 +153,6 @@ def _survey_camera(path: Path) -> dict:
     with open_survey_file(path) as land:
         _, height, width = land.panoramas.shape[:3]
         return {"face_size": 128, "width": width, "height": height, "elevation_deg": land.elevation_deg}
-
-
-def _survey_id(path: Path) -> str:
-    from sim.io.survey_file import open_survey_file
-
-    with open_survey_file(path) as land:
-        return str(land.metadata.get("job") or land.metadata.get("world_hash"))
 
 
 def _render_survey(folder: Path, camera, gl: str, progress: bool) -> Path:

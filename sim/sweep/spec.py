@@ -115,8 +115,9 @@ def builtin_sweeps() -> tuple[str, ...]:
 def load_sweep(name_or_path, *, quick: bool = False):
     """A built-in sweep by name or a spec file by path; ``quick`` applies its ``[quick]`` table.
     A spec's ``kind`` is ``"lattice"`` (the default: a ``Sweep``), ``"live"`` (a
-    ``sim.sweep.live_spec.LiveSweep``) or ``"antroutes"`` (a
-    ``sim.sweep.antroutes_spec.AntRoutesSweep``)."""
+    ``sim.sweep.live_spec.LiveSweep``), ``"antroutes"`` (a
+    ``sim.sweep.antroutes_spec.AntRoutesSweep``) or ``"models"`` (a
+    ``sim.sweep.models_spec.ModelsSweep``)."""
     text = str(name_or_path)
     if text in builtin_sweeps():
         path, source = BUILTIN_DIR / f"{text}.toml", f"sim/sweeps/{text}.toml"
@@ -143,8 +144,14 @@ def load_sweep(name_or_path, *, quick: bool = False):
         from sim.sweep.antroutes_spec import antroutes_sweep_from_dict
 
         return antroutes_sweep_from_dict(data, source=source, quick=quick)
+    if kind == "models":
+        from sim.sweep.models_spec import models_sweep_from_dict
+
+        return models_sweep_from_dict(data, source=source, quick=quick)
     if kind != "lattice":
-        raise SweepSpecError(source, "kind", f"{kind!r} is not a kind of sweep; allowed: lattice, live, antroutes")
+        raise SweepSpecError(
+            source, "kind", f"{kind!r} is not a kind of sweep; allowed: lattice, live, antroutes, models"
+        )
     return sweep_from_dict({k: v for k, v in data.items() if k != "kind"}, source=source, quick=quick)
 
 
