@@ -18,11 +18,10 @@ import os
 from pathlib import Path
 
 from sim.codedigest import code_digest
-from sim.io.files import write_csv, write_json
+from sim.io.files import write_csv
 from sim.sweep import driven
 from sim.sweep.antroutes_cell import COLUMNS, WORLD, close_resources, drive, run_cell, run_config
 from sim.sweep.antroutes_spec import AntRoutesSweep
-from sim.sweep.cluster import SERIAL, connect, disconnect
 from sim.sweep.spec import MAX_CELLS
 
 DATA = "SCENEFAM_ANTWORLD"
@@ -157,28 +156,19 @@ def run_antroutes_sweep(
     camera = camera or PanoramaCamera(**CAMERA)
     files = route_files(data_folder())[: study.routes or None]
     cells, routes = antroutes_cells(study, files, camera=camera)
-    cells_dir = out / "cells"
-    todo = driven.missing(cells, cells_dir)
-    client = connect(scheduler, workers, log) if todo and scheduler != SERIAL else None
-    try:
-        cells_dir.mkdir(parents=True, exist_ok=True)
-        write_json(out / "sweep.json", study.to_dict())
-        log(f"sweep {study.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
-        driven.compute(
-            todo,
-            cells_dir,
-            name=study.name,
-            drive=functools.partial(drive, camera=camera, gl=gl),
-            drive_input=lambda cell: routes[cell["route"]],
-            run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl),
-            close=close_resources,
-            client=client,
-            progress=progress,
-        )
-    finally:
-        if client is not None:
-            disconnect(client)
-    records = driven.records(cells, cells_dir)
+    records, computed = driven.run_cells(
+        cells,
+        out,
+        study=study,
+        drive=functools.partial(drive, camera=camera, gl=gl),
+        drive_input=lambda cell: routes[cell["route"]],
+        run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl),
+        close=close_resources,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        log=log,
+    )
     rows = [r["row"] for r in records]
     names = [p.stem for p in files]
     files_written = write_antroutes_results(out, study, rows, names)
@@ -189,7 +179,7 @@ def run_antroutes_sweep(
     write_csv(out / "timings.csv", ["route", "resolution", "model", "navigator", "start", "seconds"], timings)
     return {
         "cells": len(cells),
-        "computed": len(todo),
+        "computed": computed,
         "rows": [dict(zip(COLUMNS, r)) for r in rows],
         "routes": names,
         "files": [*files_written, "timings.csv"],

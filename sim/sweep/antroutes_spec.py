@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 
+from sim.sweep.flat_spec import distinct, divides_circle, number, read_table, sides, whole
 from sim.sweep.spec import MAX_CELLS, SweepSpecError
 
 NAVIGATORS = ("paper", "scan")  # the paper's agent, and the field's scanning agent
@@ -25,7 +25,6 @@ KEYS = (
     "max_steps",
     "invert",
 )
-TOP_KEYS = ("name", "kind", "description", *KEYS, "quick")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,42 +67,10 @@ class AntRoutesSweep:
 
 def antroutes_sweep_from_dict(data: dict, *, source: str, quick: bool = False) -> AntRoutesSweep:
     """A checked ``AntRoutesSweep`` from a spec's TOML table; ``quick`` applies its ``[quick]`` table."""
-    unknown = sorted(set(data) - set(TOP_KEYS))
-    if unknown:
-        raise SweepSpecError(source, unknown[0], f"unknown key in an antroutes sweep; allowed: {', '.join(TOP_KEYS)}")
-    values = {k: data[k] for k in KEYS if k in data}
-    if quick and "quick" in data:
-        q = data["quick"]
-        if not isinstance(q, dict):
-            raise SweepSpecError(source, "quick", f"must be a table, not {type(q).__name__}")
-        bad = sorted(set(q) - set(KEYS))
-        if bad:
-            raise SweepSpecError(source, f"quick.{bad[0]}", f"unknown key; allowed: {', '.join(KEYS)}")
-        values.update(q)
-    for name in ("name", "description"):
-        if name in data and not isinstance(data[name], str):
-            raise SweepSpecError(source, name, f"must be text, not {data[name]!r}")
-    for name in ("models", "navigators", "resolutions"):
-        if name in values:
-            if not isinstance(values[name], list) or not values[name]:
-                raise SweepSpecError(source, name, f"must be a non-empty list, not {values[name]!r}")
-            values[name] = tuple(values[name])
-    return AntRoutesSweep(
-        name=data.get("name", "antroutes-study"), description=data.get("description", ""), source=source, **values
+    values = read_table(
+        data, source=source, quick=quick, keys=KEYS, kind="antroutes", lists=("models", "navigators", "resolutions")
     )
-
-
-def _whole(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _distinct(values, allowed) -> bool:
-    values = tuple(values)
-    return bool(values) and all(isinstance(v, str) and v in allowed for v in values) and len(set(values)) == len(values)
+    return AntRoutesSweep(source=source, **values)
 
 
 def _check(source: str, v: dict) -> None:
@@ -112,28 +79,24 @@ def _check(source: str, v: dict) -> None:
     def bad(field, allowed):
         raise SweepSpecError(source, field, f"{v[field]!r} is not allowed; allowed: {allowed}")
 
-    if not (_whole(v["routes"]) and 0 <= v["routes"] <= MAX_ROUTES):
+    if not (whole(v["routes"]) and 0 <= v["routes"] <= MAX_ROUTES):
         bad("routes", f"a whole number of routes, 1 to {MAX_ROUTES}, or 0 for every route in the data")
-    if not (_whole(v["starts"]) and 1 <= v["starts"] <= 3):
+    if not (whole(v["starts"]) and 1 <= v["starts"] <= 3):
         bad("starts", "1, 2 or 3 starts a route (its own, then left and right of it)")
-    if not (_number(v["offset_m"]) and 0 < v["offset_m"] <= 2.0):
+    if not (number(v["offset_m"]) and 0 < v["offset_m"] <= 2.0):
         bad("offset_m", "the starts' distance beside the route's start, in metres, above 0 and at most 2")
-    if not _distinct(v["models"], MODELS):
+    if not distinct(v["models"], MODELS):
         bad("models", f"distinct names from {', '.join(MODELS)}")
-    if not _distinct(v["navigators"], NAVIGATORS):
+    if not distinct(v["navigators"], NAVIGATORS):
         bad("navigators", f"distinct names from {', '.join(NAVIGATORS)}")
     resolutions = tuple(v["resolutions"])
-    if (
-        not resolutions
-        or not all(_whole(n) and 2 <= n <= 400 for n in resolutions)
-        or len(set(resolutions)) != len(resolutions)
-    ):
+    if not sides(resolutions):
         bad("resolutions", "distinct sensor sides in pixels, 2 to 400")
-    if not (_number(v["interval_deg"]) and v["interval_deg"] > 0 and (360 / v["interval_deg"]).is_integer()):
+    if not divides_circle(v["interval_deg"]):
         bad("interval_deg", "a rotation interval in degrees that divides 360")
-    if not (_number(v["divisor"]) and v["divisor"] >= 2):
+    if not (number(v["divisor"]) and v["divisor"] >= 2):
         bad("divisor", "a threshold divisor >= 2")
-    if not (_whole(v["max_steps"]) and 1 <= v["max_steps"] <= MAX_STEPS):
+    if not (whole(v["max_steps"]) and 1 <= v["max_steps"] <= MAX_STEPS):
         bad("max_steps", f"a whole number of steps, 1 to {MAX_STEPS}")
     if not isinstance(v["invert"], bool):
         bad("invert", "true or false")

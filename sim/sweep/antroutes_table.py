@@ -3,13 +3,13 @@ resolution and start (from the route's start, or beside it), their text and thei
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
+from sim.io.files import save_figure, write_json, write_text
 from sim.sweep.antroutes_cell import COLUMNS, LEARN_EVERY_M, STEP_M
+from sim.sweep.typed_table import write_table
 
 #: The data dictionary: each column's meaning, unit and Arrow type name.
 DESCRIPTIONS = {
@@ -32,18 +32,7 @@ DESCRIPTIONS = {
 
 def write_antroutes_results(out: Path, study, rows: list[list], routes: list[str]) -> list[str]:
     """results.parquet and results.csv (one row per run), summary.json, summary.txt and sweep.png."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    fields = [
-        pa.field(c, getattr(pa, kind)(), metadata={"description": text, "unit": unit})
-        for c in COLUMNS
-        for text, unit, kind in [DESCRIPTIONS[c]]
-    ]
-    schema = pa.schema(fields, metadata={"scenefam.columns": json.dumps(DESCRIPTIONS)})
-    with atomic_path(out / "results.parquet") as tmp:
-        pq.write_table(pa.Table.from_pylist([dict(zip(COLUMNS, r)) for r in rows], schema=schema), tmp)
-    write_csv(out / "results.csv", list(COLUMNS), rows)
+    write_table(out, COLUMNS, DESCRIPTIONS, rows)
     table = [dict(zip(COLUMNS, r)) for r in rows]
     summary = tallies(table, study)
     write_json(out / "summary.json", {"sweep": study.name, "routes": routes, "navigators": summary})

@@ -18,10 +18,9 @@ import math
 from pathlib import Path
 
 from sim.codedigest import code_digest
-from sim.io.files import write_csv, write_json
+from sim.io.files import write_csv
 from sim.io.survey_file import survey_id as file_id
 from sim.sweep import driven
-from sim.sweep.cluster import SERIAL, connect, disconnect
 from sim.sweep.live_cell import COLUMNS, WORLD, close_resources, drive, random_routes, run_cell, starts_off
 from sim.sweep.live_spec import LiveSweep
 from sim.sweep.live_table import write_live_results
@@ -115,35 +114,26 @@ def run_live_sweep(
         survey_file = _render_survey(out / "landscapes", camera, gl, progress)
     survey_id = file_id(survey_file) if lattice else None
     cells = live_cells(study, camera=camera, survey_id=survey_id)
-    cells_dir = out / "cells"
-    todo = driven.missing(cells, cells_dir)
-    client = connect(scheduler, workers, log) if todo and scheduler != SERIAL else None
-    try:
-        cells_dir.mkdir(parents=True, exist_ok=True)
-        write_json(out / "sweep.json", study.to_dict())
-        log(f"sweep {study.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
-        survey = None if survey_file is None else str(survey_file)
-        driven.compute(
-            todo,
-            cells_dir,
-            name=study.name,
-            drive=functools.partial(drive, camera=camera, gl=gl),
-            drive_input=lambda cell: cell["waypoints"],
-            run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl, survey_path=survey),
-            close=close_resources,
-            client=client,
-            progress=progress,
-        )
-    finally:
-        if client is not None:
-            disconnect(client)
-    records = driven.records(cells, cells_dir)
+    survey = None if survey_file is None else str(survey_file)
+    records, computed = driven.run_cells(
+        cells,
+        out,
+        study=study,
+        drive=functools.partial(drive, camera=camera, gl=gl),
+        drive_input=lambda cell: cell["waypoints"],
+        run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl, survey_path=survey),
+        close=close_resources,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        log=log,
+    )
     rows = [r["row"] for r in records]
     files = write_live_results(out, study, rows)
     timings = [(c["route"], c["resolution"], c["agent"], c["start"], r.get("seconds")) for c, r in zip(cells, records)]
     write_csv(out / "timings.csv", ["route", "resolution", "agent", "start", "seconds"], timings)
     files.append("timings.csv")
-    return {"cells": len(cells), "computed": len(todo), "rows": [dict(zip(COLUMNS, r)) for r in rows], "files": files}
+    return {"cells": len(cells), "computed": computed, "rows": [dict(zip(COLUMNS, r)) for r in rows], "files": files}
 
 
 def _survey_camera(path: Path) -> dict:

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 
+from sim.sweep.flat_spec import distinct, divides_circle, number, read_table, sides, whole
 from sim.sweep.spec import MAX_CELLS, SweepSpecError
 
 #: live: the camera turns (the default of scenefam run); *_paper_rotation: the pixelated view is
@@ -24,7 +24,6 @@ KEYS = (
     "max_steps",
     "seed",
 )
-TOP_KEYS = ("name", "kind", "description", *KEYS, "quick")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,64 +64,31 @@ class LiveSweep:
 
 def live_sweep_from_dict(data: dict, *, source: str, quick: bool = False) -> LiveSweep:
     """A checked ``LiveSweep`` from a spec's TOML table; ``quick`` applies its ``[quick]`` table."""
-    unknown = sorted(set(data) - set(TOP_KEYS))
-    if unknown:
-        raise SweepSpecError(source, unknown[0], f"unknown key in a live sweep; allowed: {', '.join(TOP_KEYS)}")
-    values = {k: data[k] for k in KEYS if k in data}
-    if quick and "quick" in data:
-        q = data["quick"]
-        if not isinstance(q, dict):
-            raise SweepSpecError(source, "quick", f"must be a table, not {type(q).__name__}")
-        bad = sorted(set(q) - set(KEYS))
-        if bad:
-            raise SweepSpecError(source, f"quick.{bad[0]}", f"unknown key; allowed: {', '.join(KEYS)}")
-        values.update(q)
-    for name in ("name", "description"):
-        if name in data and not isinstance(data[name], str):
-            raise SweepSpecError(source, name, f"must be text, not {data[name]!r}")
-    for name in ("resolutions", "agents"):
-        if name in values:
-            if not isinstance(values[name], list) or not values[name]:
-                raise SweepSpecError(source, name, f"must be a non-empty list, not {values[name]!r}")
-            values[name] = tuple(values[name])
-    return LiveSweep(
-        name=data.get("name", "live-study"), description=data.get("description", ""), source=source, **values
-    )
-
-
-def _whole(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    values = read_table(data, source=source, quick=quick, keys=KEYS, kind="live", lists=("resolutions", "agents"))
+    return LiveSweep(source=source, **values)
 
 
 def _check(source: str, v: dict) -> None:
     def bad(field, allowed):
         raise SweepSpecError(source, field, f"{v[field]!r} is not allowed; allowed: {allowed}")
 
-    if not (_whole(v["routes"]) and 1 <= v["routes"] <= MAX_ROUTES):
+    if not (whole(v["routes"]) and 1 <= v["routes"] <= MAX_ROUTES):
         bad("routes", f"a whole number of routes, 1 to {MAX_ROUTES}")
-    if not (_whole(v["starts"]) and 1 <= v["starts"] <= 3):
+    if not (whole(v["starts"]) and 1 <= v["starts"] <= 3):
         bad("starts", "1, 2 or 3 starts a route (left, right, behind its start)")
     resolutions = tuple(v["resolutions"])
-    if (
-        not resolutions
-        or not all(_whole(n) and 2 <= n <= 400 for n in resolutions)
-        or len(set(resolutions)) != len(resolutions)
-    ):
+    if not sides(resolutions):
         bad("resolutions", "distinct sensor sides in pixels, 2 to 400")
     agents = tuple(v["agents"])
-    if not agents or not all(isinstance(a, str) and a in AGENTS for a in agents) or len(set(agents)) != len(agents):
+    if not distinct(agents, AGENTS):
         bad("agents", f"distinct names from {', '.join(AGENTS)}")
-    if not (_number(v["interval_deg"]) and v["interval_deg"] > 0 and (360 / v["interval_deg"]).is_integer()):
+    if not divides_circle(v["interval_deg"]):
         bad("interval_deg", "a rotation interval in degrees that divides 360")
-    if not (_number(v["divisor"]) and v["divisor"] >= 2):
+    if not (number(v["divisor"]) and v["divisor"] >= 2):
         bad("divisor", "a threshold divisor >= 2")
-    if not (_whole(v["max_steps"]) and 1 <= v["max_steps"] <= MAX_STEPS):
+    if not (whole(v["max_steps"]) and 1 <= v["max_steps"] <= MAX_STEPS):
         bad("max_steps", f"a whole number of steps, 1 to {MAX_STEPS}")
-    if not (_whole(v["seed"]) and 0 <= v["seed"] < 2**63):
+    if not (whole(v["seed"]) and 0 <= v["seed"] < 2**63):
         bad("seed", "a whole number from 0 to 2**63 - 1")
     runs = v["routes"] * v["starts"] * len(resolutions) * len(agents)
     if runs > MAX_CELLS:

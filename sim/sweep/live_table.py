@@ -3,12 +3,12 @@ resolution (with Wilson intervals), the failures by mode, their text and their p
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
+from sim.io.files import save_figure, write_json, write_text
 from sim.rates import wilson_interval
 from sim.sweep.live_cell import COLUMNS
+from sim.sweep.typed_table import write_table
 
 #: The data dictionary: each column's meaning, unit and Arrow type name.
 DESCRIPTIONS = {
@@ -36,18 +36,7 @@ AGENT_LABELS = {
 
 def write_live_results(out: Path, study, rows: list[list]) -> list[str]:
     """results.parquet and results.csv (one row per run), summary.json, summary.txt and sweep.png."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    fields = [
-        pa.field(c, getattr(pa, kind)(), metadata={"description": text, "unit": unit})
-        for c in COLUMNS
-        for text, unit, kind in [DESCRIPTIONS[c]]
-    ]
-    schema = pa.schema(fields, metadata={"scenefam.columns": json.dumps(DESCRIPTIONS)})
-    with atomic_path(out / "results.parquet") as tmp:
-        pq.write_table(pa.Table.from_pylist([dict(zip(COLUMNS, r)) for r in rows], schema=schema), tmp)
-    write_csv(out / "results.csv", list(COLUMNS), rows)
+    write_table(out, COLUMNS, DESCRIPTIONS, rows)
     table = [dict(zip(COLUMNS, r)) for r in rows]
     by_agent = rates(table, study.agents, study.resolutions)
     modes = failure_modes(table, study.agents)

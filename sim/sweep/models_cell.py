@@ -32,8 +32,9 @@ COLUMNS = (
 TIMING_COLUMNS = ("learn_s", "query_views_per_s")  # apart from the table: they differ from run to run
 
 
-def run_cell(cell: dict, inputs: dict, settings: dict) -> dict:
-    """Task: one model at one resolution: its row (``COLUMNS``) and its timings. Routes are
+def run_cell(cell: dict, inputs: dict, settings: dict) -> list:
+    """Task: one model at one resolution: its row (``COLUMNS``), then its timings
+    (``TIMING_COLUMNS``). Routes are
     learned from ``inputs["survey"]``'s lab views and followed there and on
     ``inputs["moved"]``'s (the lab rearranged); the cart memory is ``inputs["cart"]``'s frames,
     followed on the survey; aliasing is scored on each of ``inputs["corridors"]``."""
@@ -90,10 +91,7 @@ def run_cell(cell: dict, inputs: dict, settings: dict) -> dict:
         "fig10_D_m": round(cart_run.D, 3),
         **{f"{c}_{k}": v for c, a in aliasing.items() for k, v in a.items()},
     }
-    return {
-        "row": [record[c] for c in COLUMNS],
-        "timings": {"learn_s": round(learn_s, 4), "query_views_per_s": round(query, 1)},
-    }
+    return [*(record[c] for c in COLUMNS), round(learn_s, 4), round(query, 1)]
 
 
 def _runs(learned, lat, views, route, grid, interval, divisor, max_steps):

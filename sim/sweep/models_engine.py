@@ -11,15 +11,15 @@ table is the same, byte for byte, however it was run; the timings are kept besid
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
-import time
 from pathlib import Path
 
 from sim.codedigest import code_digest
-from sim.io.files import write_csv, write_json
+from sim.io.files import write_csv
 from sim.io.survey_file import survey_id
-from sim.sweep.cluster import SERIAL, connect, disconnect
+from sim.sweep import driven
 from sim.sweep.models_cell import COLUMNS, CORRIDORS, TIMING_COLUMNS, close_resources, run_cell
 from sim.sweep.models_spec import ModelsSweep
 
@@ -156,59 +156,24 @@ def run_models_sweep(
     folder.mkdir(parents=True, exist_ok=True)
     inputs = render_inputs(study, folder, render=render, camera=camera, survey_file=survey_file, progress=progress)
     cells = models_cells(study, inputs)
-    cells_dir = out / "cells"
-    todo = [c for c in cells if not (cells_dir / f"{c['key']}.json").exists()]  # written whole, by rename
-    client = connect(scheduler, workers, log) if todo and scheduler != SERIAL else None
-    try:
-        cells_dir.mkdir(parents=True, exist_ok=True)
-        write_json(out / "sweep.json", study.to_dict())
-        log(f"sweep {study.name}: {len(todo)} of {len(cells)} cells to compute ({len(cells) - len(todo)} done)")
-        _compute(todo, cells_dir, study, inputs, client, progress)
-    finally:
-        if client is not None:
-            disconnect(client)
-    records = [json.loads((cells_dir / f"{c['key']}.json").read_text()) for c in cells]
-    rows = [r["row"] for r in records]
-    files = write_models_results(out, study, rows)
-    timings = [
-        (c["model_label"], c["resolution"], *(r["timings"][k] for k in TIMING_COLUMNS), r["seconds"])
-        for c, r in zip(cells, records)
-    ]
+    records, computed = driven.run_cells(
+        cells,
+        out,
+        study=study,
+        run=functools.partial(run_cell, inputs=inputs, settings=study.settings()),
+        close=close_resources,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        log=log,
+    )
+    width = len(COLUMNS)
+    files = write_models_results(out, study, [r["row"][:width] for r in records])
+    timings = [(c["model_label"], c["resolution"], *r["row"][width:], r["seconds"]) for c, r in zip(cells, records)]
     write_csv(out / "timings.csv", ["model", "resolution", *TIMING_COLUMNS, "seconds"], timings)
     return {
         "cells": len(cells),
-        "computed": len(todo),
-        "rows": [{**dict(zip(COLUMNS, r["row"])), **r["timings"]} for r in records],
+        "computed": computed,
+        "rows": [dict(zip(COLUMNS + TIMING_COLUMNS, r["row"])) for r in records],
         "files": [*files, "timings.csv"],
     }
-
-
-def timed_cell(cell: dict, inputs: dict, settings: dict) -> dict:
-    """Task: ``run_cell``'s row and timings and the seconds the cell took."""
-    start = time.perf_counter()
-    done = run_cell(cell, inputs, settings)
-    return {**done, "seconds": round(time.perf_counter() - start, 3)}
-
-
-def _compute(todo, cells_dir: Path, study: ModelsSweep, inputs: dict, client, progress: bool) -> None:
-    from tqdm import tqdm
-
-    settings = study.settings()
-    if client is None:
-        done = ((cell, timed_cell(cell, inputs, settings)) for cell in todo)
-    else:
-        from distributed import as_completed
-
-        futures = {
-            client.submit(timed_cell, cell, inputs, settings, key=f"models-{cell['key']}", pure=False): cell
-            for cell in todo
-        }
-        done = ((futures[f], f.result()) for f in as_completed(futures))
-    try:
-        with tqdm(total=len(todo), desc=f"sweep {study.name}", unit="cell", disable=not progress or not todo) as bar:
-            for cell, record in done:
-                write_json(cells_dir / f"{cell['key']}.json", {"key": cell["key"], **record})
-                bar.update()
-    finally:
-        if client is None:
-            close_resources()

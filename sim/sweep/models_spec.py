@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 
+from sim.sweep.flat_spec import distinct, divides_circle, number, read_table, sides, whole
 from sim.sweep.spec import SweepSpecError
 
 MAX_STARTS = 500
@@ -24,7 +24,6 @@ KEYS = (
     "max_steps",
     "invert",
 )
-TOP_KEYS = ("name", "kind", "description", *KEYS, "quick")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,37 +66,8 @@ class ModelsSweep:
 
 def models_sweep_from_dict(data: dict, *, source: str, quick: bool = False) -> ModelsSweep:
     """A checked ``ModelsSweep`` from a spec's TOML table; ``quick`` applies its ``[quick]`` table."""
-    unknown = sorted(set(data) - set(TOP_KEYS))
-    if unknown:
-        raise SweepSpecError(source, unknown[0], f"unknown key in a models sweep; allowed: {', '.join(TOP_KEYS)}")
-    values = {k: data[k] for k in KEYS if k in data}
-    if quick and "quick" in data:
-        q = data["quick"]
-        if not isinstance(q, dict):
-            raise SweepSpecError(source, "quick", f"must be a table, not {type(q).__name__}")
-        bad = sorted(set(q) - set(KEYS))
-        if bad:
-            raise SweepSpecError(source, f"quick.{bad[0]}", f"unknown key; allowed: {', '.join(KEYS)}")
-        values.update(q)
-    for name in ("name", "description"):
-        if name in data and not isinstance(data[name], str):
-            raise SweepSpecError(source, name, f"must be text, not {data[name]!r}")
-    for name in ("models", "resolutions"):
-        if name in values:
-            if not isinstance(values[name], list) or not values[name]:
-                raise SweepSpecError(source, name, f"must be a non-empty list, not {values[name]!r}")
-            values[name] = tuple(values[name])
-    return ModelsSweep(
-        name=data.get("name", "models-study"), description=data.get("description", ""), source=source, **values
-    )
-
-
-def _whole(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    values = read_table(data, source=source, quick=quick, keys=KEYS, kind="models", lists=("models", "resolutions"))
+    return ModelsSweep(source=source, **values)
 
 
 def _check(source: str, v: dict) -> None:
@@ -106,26 +76,21 @@ def _check(source: str, v: dict) -> None:
     def bad(field, allowed):
         raise SweepSpecError(source, field, f"{v[field]!r} is not allowed; allowed: {allowed}")
 
-    models = tuple(v["models"])
-    if not models or not all(isinstance(m, str) and m in MODELS for m in models) or len(set(models)) != len(models):
+    if not distinct(v["models"], MODELS):
         bad("models", f"distinct names from {', '.join(MODELS)}")
     resolutions = tuple(v["resolutions"])
-    if (
-        not resolutions
-        or not all(_whole(n) and 2 <= n <= 400 for n in resolutions)
-        or len(set(resolutions)) != len(resolutions)
-    ):
+    if not sides(resolutions):
         bad("resolutions", "distinct sensor sides in pixels, 2 to 400")
-    if not (_whole(v["starts"]) and 1 <= v["starts"] <= MAX_STARTS):
+    if not (whole(v["starts"]) and 1 <= v["starts"] <= MAX_STARTS):
         bad("starts", f"a whole number of starts spread over the room, 1 to {MAX_STARTS}")
-    if not (_number(v["interval_deg"]) and v["interval_deg"] > 0 and (360 / v["interval_deg"]).is_integer()):
+    if not divides_circle(v["interval_deg"]):
         bad("interval_deg", "a rotation interval in degrees that divides 360")
-    if not (_number(v["divisor"]) and v["divisor"] >= 2):
+    if not (number(v["divisor"]) and v["divisor"] >= 2):
         bad("divisor", "a threshold divisor >= 2")
     for name in ("frames", "corridor_frames"):
-        if not (_whole(v[name]) and 2 <= v[name] <= MAX_FRAMES):
+        if not (whole(v[name]) and 2 <= v[name] <= MAX_FRAMES):
             bad(name, f"a whole number of frames, 2 to {MAX_FRAMES}")
-    if not (_whole(v["max_steps"]) and 1 <= v["max_steps"] <= MAX_STEPS):
+    if not (whole(v["max_steps"]) and 1 <= v["max_steps"] <= MAX_STEPS):
         bad("max_steps", f"a whole number of steps, 1 to {MAX_STEPS}")
     if not isinstance(v["invert"], bool):
         bad("invert", "true or false")

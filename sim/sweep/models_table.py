@@ -3,13 +3,13 @@ results by model, their text and their plot."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from sim.io.files import atomic_path, save_figure, write_csv, write_json, write_text
+from sim.io.files import save_figure, write_json, write_text
 from sim.sweep.models_cell import COLUMNS, CORRIDORS
+from sim.sweep.typed_table import write_table
 
 _ALIASING = {
     "aliasing_index": ("Fig 11's aliasing index of the model's nearest-25 curve along {c}", "score", "float64"),
@@ -41,18 +41,7 @@ DESCRIPTIONS = {
 def write_models_results(out: Path, study, rows: list[list]) -> list[str]:
     """results.parquet and results.csv (a row per model and resolution), summary.json,
     summary.txt and sweep.png."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    fields = [
-        pa.field(c, getattr(pa, kind)(), metadata={"description": text, "unit": unit})
-        for c in COLUMNS
-        for text, unit, kind in [DESCRIPTIONS[c]]
-    ]
-    schema = pa.schema(fields, metadata={"scenefam.columns": json.dumps(DESCRIPTIONS)})
-    with atomic_path(out / "results.parquet") as tmp:
-        pq.write_table(pa.Table.from_pylist([dict(zip(COLUMNS, r)) for r in rows], schema=schema), tmp)
-    write_csv(out / "results.csv", list(COLUMNS), rows)
+    write_table(out, COLUMNS, DESCRIPTIONS, rows)
     results = by_model([dict(zip(COLUMNS, r)) for r in rows])
     write_json(out / "summary.json", {"sweep": study.name, "models": results})
     write_text(out / "summary.txt", "\n".join(summary_lines(study, results)) + "\n")
