@@ -39,8 +39,8 @@ def run(
     of the render's workers) or a Dask scheduler's address), then its
     rows as results.csv, live.png and the rates: the table ``scenefam sweep live-study`` writes."""
     from sim.render.camera import PanoramaCamera
-    from sim.sweep.live_cell import use_survey
     from sim.sweep.live_engine import run_live_sweep
+    from sim.sweep.resources import use_survey
 
     study = LiveSweep(
         routes=routes,

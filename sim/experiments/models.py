@@ -58,8 +58,8 @@ def run(
     rows, with their timings, as results.csv and models.png: the table ``scenefam sweep
     models-study`` writes."""
     from sim.render.camera import PanoramaCamera
-    from sim.sweep.models_cell import use_survey
     from sim.sweep.models_engine import run_models_sweep
+    from sim.sweep.resources import use_survey
 
     study = ModelsSweep(
         models=tuple(models),

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from sim.sweep import resources
 from sim.sweep.cluster import one_core_in_a_worker
 
 WORLD = "antworld"
@@ -39,14 +40,12 @@ def run_config():
     return RunConfig(learn_every_m=LEARN_EVERY_M, step_m=STEP_M)
 
 
-def drive(route, camera, gl: str) -> dict:
-    """Task: the walk along ``route`` (a ``RecordedRoute``, as the ant walked it): where each view
-    was kept, its heading, and its panorama, rendered with this process's renderer."""
-    import worlds
-    from sim.agents.live_run import route_poses
-
-    xy, headings = route_poses(worlds.load_world(WORLD), route, run_config())
-    live = _live_world(camera, gl)
+def drive(walk, camera, gl: str) -> dict:
+    """Task: the walk of a route as the ant walked it (``walk``: where each view is kept and its
+    heading, ``route_poses`` with ``run_config``), with each view's panorama rendered by this
+    process's renderer."""
+    xy, headings = walk
+    live = resources.live_world(WORLD, camera, gl)
     panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
     return {"xy": xy, "headings": headings, "panoramas": panoramas}
 
@@ -75,8 +74,9 @@ def run_cell(cell: dict, driven: dict, settings: dict, camera, gl: str) -> list:
     )
     memory = _memory(cell["route_sha"], driven["panoramas"], n, invert, camera)
     learned = tracker.model.learn(memory, geometry=sensor.geometry)
-    threshold = familiarity_threshold(_reference_views(camera, gl, n, invert), learned, divisor=divisor)
-    live = _live_world(camera, gl)
+    reference = resources.reference_views(WORLD, camera, gl, seed=0, n=n, invert=invert)
+    threshold = familiarity_threshold(reference, learned, divisor=divisor)
+    live = resources.live_world(WORLD, camera, gl)
     source = LiveSource(live, learned, xy, config=sensor, interval_deg=interval, step_m=STEP_M)
     x, y, heading = cell["start_pose"]
     result = track(source, start=(x, y), heading_deg=heading, threshold=threshold, **tracker.agent())
@@ -99,64 +99,11 @@ def run_cell(cell: dict, driven: dict, settings: dict, camera, gl: str) -> list:
     ]
 
 
-def _views(panoramas, n: int, invert: bool, camera) -> np.ndarray:
-    import scenefam
-
-    sensor = scenefam.SensorConfig(resolution=n, levels=10, invert=invert)  # the rotation mode does not change a view
-    return scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
-
-
-# What one process keeps between its cells: its renderer, the reference views a threshold is
-# measured on, and the last route's learned views. A Dask worker is such a process, and so is the
-# one a serial study runs in (``close_resources`` ends it there).
-_RESOURCES: dict = {}
-
-
-def _live_world(camera, gl: str):
-    import json
-
-    import worlds
-    from sim.render.gl import in_process_gl
-    from sim.render.live import LiveWorld
-
-    key = ("live", json.dumps(camera.to_dict(), sort_keys=True), gl)
-    if key not in _RESOURCES:
-        _RESOURCES[key] = LiveWorld(worlds.load_world(WORLD), camera=camera, gl=in_process_gl(gl))
-    return _RESOURCES[key]
-
-
-def _reference_views(camera, gl: str, n: int, invert: bool) -> np.ndarray:
-    """The views at ``n`` of ``reference_panoramas`` (seed 0): the world's free places, facing north."""
-    from sim.agents.live_run import reference_panoramas
-    from sim.agents.sources import standing_room
-
-    live = _live_world(camera, gl)
-    key = ("reference", id(live))
-    if key not in _RESOURCES:
-        _RESOURCES[key] = (reference_panoramas(live, standing_room(live.world), seed=0)[1], {})
-    panoramas, by_sensor = _RESOURCES[key]
-    if (n, invert) not in by_sensor:
-        by_sensor[n, invert] = _views(panoramas, n, invert, camera)
-    return by_sensor[n, invert]
-
-
 def _memory(route_sha: str, panoramas, n: int, invert: bool, camera) -> np.ndarray:
     """The walk's views at ``n``, kept for the route's other cells (one route at a time)."""
-    import json
-
-    route = (route_sha, json.dumps(camera.to_dict(), sort_keys=True))
-    key = ("memory", route, n, invert)
-    if key not in _RESOURCES:
-        for old in [k for k in _RESOURCES if k[0] == "memory" and k[1] != route]:
-            del _RESOURCES[old]
-        _RESOURCES[key] = _views(panoramas, n, invert, camera)
-    return _RESOURCES[key]
-
-
-def close_resources() -> None:
-    """Close this process's renderers and forget what its cells kept."""
-    for value in _RESOURCES.values():
-        close = getattr(value, "close", None)
-        if close is not None:
-            close()
-    _RESOURCES.clear()
+    key = ("memory", route_sha, resources.camera_key(camera))
+    resources.forget("memory", keep=key)
+    by_sensor = resources.kept(key, dict)
+    if (n, invert) not in by_sensor:
+        by_sensor[n, invert] = resources.sensor_views(panoramas, n, camera, invert=invert)
+    return by_sensor[n, invert]

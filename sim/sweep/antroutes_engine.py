@@ -1,11 +1,11 @@
 """The ant-route sweep's engine: every (route, resolution, model, navigator, start) of an
 ``AntRoutesSweep`` a cell, run in this process or as Dask tasks (``sim.sweep.driven``), one table out.
 
-The parent reads the route files (from $SCENEFAM_ANTWORLD) and hands each route's walk to one
-task, so the workers need neither the data nor a shared folder. A cell is keyed by everything its
-row depends on (the study's settings, the route file's bytes, the start, the camera, the ant
-world's spec and the code), so a rerun computes only what is missing, and the table is the same,
-byte for byte, however it was run.
+The parent reads the route files (from $SCENEFAM_ANTWORLD) and hands each route's walk (its
+learned places and headings) to one task that renders them, so the workers need neither the data
+nor a shared folder. A cell is keyed by everything its row depends on (the study's settings, the
+route file's bytes, the start, the camera, the ant world's spec and the code), so a rerun computes
+only what is missing, and the table is the same, byte for byte, however it was run.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from pathlib import Path
 
 from sim.codedigest import code_digest
 from sim.io.files import write_csv
-from sim.sweep import driven
-from sim.sweep.antroutes_cell import COLUMNS, WORLD, close_resources, drive, run_cell, run_config
+from sim.sweep import driven, resources
+from sim.sweep.antroutes_cell import COLUMNS, WORLD, drive, run_cell, run_config
 from sim.sweep.antroutes_spec import AntRoutesSweep
 from sim.sweep.spec import MAX_CELLS
 
@@ -81,7 +81,7 @@ def starts_beside(xy, headings, count: int, offset_m: float, free) -> list[tuple
 
 def antroutes_cells(study: AntRoutesSweep, files: list[Path], *, camera) -> tuple[list[dict], dict]:
     """Every cell of ``study`` over the route ``files``, in the table's order (route, resolution,
-    model, navigator, start), and the routes read, by name."""
+    model, navigator, start), and each route's walk (its learned places and headings), by name."""
     import worlds
     from scenefam.models import make_model
     from sim.agents.live_run import route_poses
@@ -98,11 +98,11 @@ def antroutes_cells(study: AntRoutesSweep, files: list[Path], *, camera) -> tupl
         "world": world.spec_hash(),
         "code": {"cell": _code_version(), "render": render_code_digest()},
     }
-    cells, routes = [], {}
+    cells, walks = [], {}
     for path in files:
-        route = routes[path.stem] = read_route(path)
+        route = read_route(path)
         sha = hashlib.sha256(path.read_bytes()).hexdigest()
-        xy, headings = route_poses(world, route, run_config())
+        xy, headings = walks[path.stem] = route_poses(world, route, run_config())
         begins = starts_beside(xy, headings, study.starts, study.offset_m, free)
         for n in study.resolutions:
             for name in study.models:
@@ -127,7 +127,7 @@ def antroutes_cells(study: AntRoutesSweep, files: list[Path], *, camera) -> tupl
             f"{study.source}: {len(files)} routes make {len(cells):,} runs, above the limit {MAX_CELLS:,} "
             "(sim.sweep.spec.MAX_CELLS); give fewer routes"
         )
-    return cells, routes
+    return cells, walks
 
 
 def run_antroutes_sweep(
@@ -155,15 +155,15 @@ def run_antroutes_sweep(
     out = Path(out_dir)
     camera = camera or PanoramaCamera(**CAMERA)
     files = route_files(data_folder())[: study.routes or None]
-    cells, routes = antroutes_cells(study, files, camera=camera)
+    cells, walks = antroutes_cells(study, files, camera=camera)
     records, computed = driven.run_cells(
         cells,
         out,
         study=study,
         drive=functools.partial(drive, camera=camera, gl=gl),
-        drive_input=lambda cell: routes[cell["route"]],
+        drive_input=lambda cell: walks[cell["route"]],
         run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl),
-        close=close_resources,
+        close=resources.close,
         scheduler=scheduler,
         workers=workers,
         progress=progress,

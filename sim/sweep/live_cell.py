@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from sim.sweep import resources
 from sim.sweep.cluster import one_core_in_a_worker
 
 WORLD = "lab_corridor"  # the survey's world: the lab and the corridor beside it
@@ -90,7 +91,7 @@ def drive(waypoints, camera, gl: str) -> dict:
 
     world = worlds.load_world(WORLD)
     xy, headings = route_poses(world, waypoints, RunConfig())
-    live = _live_world(camera, gl)
+    live = resources.live_world(WORLD, camera, gl)
     panoramas = np.stack([live.panorama(x, y, h) for (x, y), h in zip(xy, headings)])
     return {"xy": xy, "headings": headings, "panoramas": panoramas}
 
@@ -109,7 +110,7 @@ def run_cell(cell: dict, driven: dict, settings: dict, camera, gl: str, survey_p
     n, agent, start = cell["resolution"], cell["agent"], tuple(cell["start_pose"])
     interval, divisor = settings["interval_deg"], settings["divisor"]
     xy = driven["xy"]
-    memory = _views(driven["panoramas"], n, camera)  # the rotation mode does not change a view
+    memory = resources.sensor_views(driven["panoramas"], n, camera)
     mode = "paper" if agent.endswith("paper_rotation") else "sensor"
     sensor = scenefam.SensorConfig(resolution=n, levels=10, rotation_mode=mode)
     tracker = scenefam.TrackerConfig(
@@ -128,9 +129,10 @@ def run_cell(cell: dict, driven: dict, settings: dict, camera, gl: str, survey_p
         nearest = int(np.argmin(np.hypot(lat.xy[:, 0] - start[0], lat.xy[:, 1] - start[1])))
         result = track(source, start=nearest, heading_deg=start[2], threshold=threshold, **tracker.agent())
     else:
-        live = _live_world(camera, gl)
+        live = resources.live_world(WORLD, camera, gl)
         source = LiveSource(live, learned, xy, config=sensor, interval_deg=interval, step_m=RunConfig().step_m)
-        threshold = familiarity_threshold(_reference_views(camera, gl, settings["seed"], n), learned, divisor=divisor)
+        reference = resources.reference_views(WORLD, camera, gl, seed=settings["seed"], n=n)
+        threshold = familiarity_threshold(reference, learned, divisor=divisor)
         result = track(source, start=start[:2], heading_deg=start[2], threshold=threshold, **tracker.agent())
     return [
         cell["route"],
@@ -149,82 +151,7 @@ def run_cell(cell: dict, driven: dict, settings: dict, camera, gl: str, survey_p
     ]
 
 
-def _views(panoramas, n: int, camera) -> np.ndarray:
-    import scenefam
-
-    sensor = scenefam.SensorConfig(resolution=n, levels=10)
-    return scenefam.views_from_panoramas(panoramas, sensor, elevation_deg=camera.elevation_deg)
-
-
-# What one process keeps between its cells: its renderer, the reference views a live threshold is
-# measured on, and the survey the lattice agents step on. A Dask worker is such a process, and so
-# is the one a serial study runs in (``close_resources`` ends it there).
-_RESOURCES: dict = {}
-
-
-def _live_world(camera, gl: str):
-    import worlds
-    from sim.render.gl import in_process_gl
-    from sim.render.live import LiveWorld
-
-    key = ("live", json_key(camera.to_dict()), gl)
-    if key not in _RESOURCES:
-        _RESOURCES[key] = LiveWorld(worlds.load_world(WORLD), camera=camera, gl=in_process_gl(gl))
-    return _RESOURCES[key]
-
-
-def _reference_views(camera, gl: str, seed: int, n: int) -> np.ndarray:
-    from sim.agents.live_run import reference_panoramas
-    from sim.agents.sources import standing_room
-
-    key = ("reference", json_key(camera.to_dict()), gl, seed)
-    if key not in _RESOURCES:
-        live = _live_world(camera, gl)
-        _RESOURCES[key] = (reference_panoramas(live, standing_room(live.world), seed=seed)[1], {})
-    panoramas, by_n = _RESOURCES[key]
-    if n not in by_n:
-        by_n[n] = _views(panoramas, n, camera)
-    return by_n[n]
-
-
 def _survey(path: str | None):
-
-    from sim.experiments.base import SurveyViews
-
     if path is None:
         raise ValueError("a lattice agent steps on a survey's nodes: give the study a lab_corridor survey file")
-    key = _survey_key(path)
-    if key not in _RESOURCES:
-        for old in [k for k in _RESOURCES if k[0] == "survey"]:  # one survey at a time
-            del _RESOURCES[old]
-        _RESOURCES[key] = SurveyViews.load(path, regions=REGIONS)
-    return _RESOURCES[key]
-
-
-def use_survey(survey, path: str) -> None:
-    """Let this process's lattice cells use ``survey`` (a ``SurveyViews`` of ``path``'s lab nodes,
-    already loaded) rather than load it again."""
-    _RESOURCES[_survey_key(path)] = survey
-
-
-def _survey_key(path) -> tuple:
-    """A survey file as this process keeps it: a file changed on disk is another one."""
-    from pathlib import Path
-
-    stat = Path(path).stat()
-    return ("survey", str(path), stat.st_size, stat.st_mtime_ns)
-
-
-def close_resources() -> None:
-    """Close this process's renderers and forget what its cells kept."""
-    for value in _RESOURCES.values():
-        close = getattr(value, "close", None)
-        if close is not None:
-            close()
-    _RESOURCES.clear()
-
-
-def json_key(record: dict) -> str:
-    import json
-
-    return json.dumps(record, sort_keys=True)
+    return resources.survey(path, REGIONS)

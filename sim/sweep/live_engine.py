@@ -20,8 +20,8 @@ from pathlib import Path
 from sim.codedigest import code_digest
 from sim.io.files import write_csv
 from sim.io.survey_file import survey_id as file_id
-from sim.sweep import driven
-from sim.sweep.live_cell import COLUMNS, WORLD, close_resources, drive, random_routes, run_cell, starts_off
+from sim.sweep import driven, resources
+from sim.sweep.live_cell import COLUMNS, WORLD, drive, random_routes, run_cell, starts_off
 from sim.sweep.live_spec import LiveSweep
 from sim.sweep.live_table import write_live_results
 
@@ -102,16 +102,18 @@ def run_live_sweep(
     (None: one is rendered with ``camera`` into ``out_dir/landscapes``). Returns a summary: the
     cells, those computed, the rows (in the table's order) and the files written.
     """
+    from sim.experiments.base import SurveyViews
     from sim.render.camera import PanoramaCamera
+    from sim.sweep.worlds import world_survey
 
     out = Path(out_dir)
     lattice = any(a.startswith("lattice") for a in study.agents)
     if survey_file is not None:
         survey_file = Path(survey_file)
-        camera = camera or PanoramaCamera(**_survey_camera(survey_file))
+        camera = camera or PanoramaCamera(**SurveyViews.load(survey_file, regions=()).camera())
     camera = camera or PanoramaCamera()
     if lattice and survey_file is None:
-        survey_file = _render_survey(out / "landscapes", camera, gl, progress)
+        survey_file = world_survey(WORLD, out / "landscapes", camera=camera, gl=gl, progress=progress)
     survey_id = file_id(survey_file) if lattice else None
     cells = live_cells(study, camera=camera, survey_id=survey_id)
     survey = None if survey_file is None else str(survey_file)
@@ -122,7 +124,7 @@ def run_live_sweep(
         drive=functools.partial(drive, camera=camera, gl=gl),
         drive_input=lambda cell: cell["waypoints"],
         run=functools.partial(run_cell, settings=study.settings(), camera=camera, gl=gl, survey_path=survey),
-        close=close_resources,
+        close=resources.close,
         scheduler=scheduler,
         workers=workers,
         progress=progress,
@@ -134,23 +136,3 @@ def run_live_sweep(
     write_csv(out / "timings.csv", ["route", "resolution", "agent", "start", "seconds"], timings)
     files.append("timings.csv")
     return {"cells": len(cells), "computed": computed, "rows": [dict(zip(COLUMNS, r)) for r in rows], "files": files}
-
-
-def _survey_camera(path: Path) -> dict:
-    """The camera whose panoramas match the survey file's (``SurveyViews.camera``)."""
-    from sim.io.survey_file import open_survey_file
-
-    with open_survey_file(path) as land:
-        _, height, width = land.panoramas.shape[:3]
-        return {"face_size": 128, "width": width, "height": height, "elevation_deg": land.elevation_deg}
-
-
-def _render_survey(folder: Path, camera, gl: str, progress: bool) -> Path:
-    """The lab_corridor survey the lattice agents step on, rendered (or resumed, or reused) here."""
-    import worlds
-    from sim.render.survey import survey
-
-    world = worlds.load_world(WORLD)
-    path = folder / f"{world.name}-{world.spec_hash()[:16]}.h5"
-    survey(world, path, camera=camera, gl=gl, progress=progress)
-    return path

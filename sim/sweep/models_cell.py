@@ -6,10 +6,10 @@ engine, the table and the plots, whose changes must not redo a study."""
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
+from sim.sweep import resources
 from sim.sweep.cluster import one_core_in_a_worker
 
 CORRIDORS = ("glc_f2", "brooks_walk")  # the paper's most alias-prone corridor, and its outdoor walkway
@@ -41,11 +41,13 @@ def run_cell(cell: dict, inputs: dict, settings: dict) -> list:
     import scenefam
     from scenefam.models import model_from_dict
     from scenefam.tracking import LandscapeSource, familiarity_threshold, route_from_frames, route_memory, track
+    from sim.agents.setup import same_lattice
 
     one_core_in_a_worker()
     n, invert = cell["resolution"], settings["invert"]
     interval, divisor, max_steps = settings["interval_deg"], settings["divisor"], settings["max_steps"]
-    survey, moved = _survey(inputs["survey"]), _survey(inputs["moved"])
+    survey, moved = resources.survey(inputs["survey"]), resources.survey(inputs["moved"])
+    same_lattice(survey.lattice, moved.lattice, "the lab survey", "the rearranged lab's survey")
     lat = survey.lattice
     route, grid = _route(survey, cell["route"], settings["starts"])
     frame_panos, frame_xy, frame_heading = _cart(inputs["cart"])
@@ -117,33 +119,6 @@ def _aliasing(model, scenes: np.ndarray) -> dict:
     }
 
 
-# What one process keeps between its cells: the surveys' views, the route and its starts, the cart
-# path's frames and the corridors' views. A Dask worker is such a process, and so is the one a
-# serial study runs in (``use_survey`` lends it a survey already loaded).
-_RESOURCES: dict = {}
-
-
-def _file_key(kind: str, path) -> tuple:
-    """A file as this process keeps it: a file changed on disk is another one."""
-    stat = Path(path).stat()
-    return (kind, str(path), stat.st_size, stat.st_mtime_ns)
-
-
-def _survey(path: str):
-    from sim.experiments.base import SurveyViews
-
-    key = _file_key("survey", path)
-    if key not in _RESOURCES:
-        _RESOURCES[key] = SurveyViews.load(path, regions=("lab",))
-    return _RESOURCES[key]
-
-
-def use_survey(survey, path: str) -> None:
-    """Let this process's cells use ``survey`` (a ``SurveyViews`` of ``path``'s lab nodes, already
-    loaded) rather than load it again."""
-    _RESOURCES[_file_key("survey", path)] = survey
-
-
 def _route(survey, waypoints, starts: int):
     """Fig 7's route on the survey's lattice and its ``starts`` starts outside the goal."""
     from scenefam.tracking import route_from_waypoints
@@ -154,28 +129,20 @@ def _route(survey, waypoints, starts: int):
 
 
 def _cart(path: str):
-    from sim.io.survey_file import open_survey_file
+    """The cart path's panoramas, places and headings."""
 
-    key = _file_key("cart", path)
-    if key not in _RESOURCES:
+    def read():
+        from sim.io.survey_file import open_survey_file
+
         with open_survey_file(path) as traj:
-            _RESOURCES[key] = (
-                traj.panoramas[()],
-                np.column_stack([traj.nodes["x"], traj.nodes["y"]]),
-                np.asarray(traj.nodes["heading"]),
-            )
-    return _RESOURCES[key]
+            xy = np.column_stack([traj.nodes["x"], traj.nodes["y"]])
+            return traj.panoramas[()], xy, np.asarray(traj.nodes["heading"])
+
+    return resources.kept(resources.file_key("cart", path), read)
 
 
 def _corridor_views(path: str, config) -> np.ndarray:
     from sim.experiments.corridors import file_views
 
-    key = (*_file_key("corridor", path), config.resolution, config.invert)
-    if key not in _RESOURCES:
-        _RESOURCES[key] = file_views(path, config)
-    return _RESOURCES[key]
-
-
-def close_resources() -> None:
-    """Forget what this process's cells kept."""
-    _RESOURCES.clear()
+    key = (*resources.file_key("corridor", path), config.resolution, config.invert)
+    return resources.kept(key, lambda: file_views(path, config))

@@ -19,8 +19,8 @@ from pathlib import Path
 from sim.codedigest import code_digest
 from sim.io.files import write_csv
 from sim.io.survey_file import survey_id
-from sim.sweep import driven
-from sim.sweep.models_cell import COLUMNS, CORRIDORS, TIMING_COLUMNS, close_resources, run_cell
+from sim.sweep import driven, resources
+from sim.sweep.models_cell import COLUMNS, CORRIDORS, TIMING_COLUMNS, run_cell
 from sim.sweep.models_spec import ModelsSweep
 
 WORLD = "lab_corridor"
@@ -56,24 +56,19 @@ def render_inputs(study: ModelsSweep, folder: Path, *, render, camera, survey_fi
     frames); with ``render``'s own camera, each corridor's centre line (``study.corridor_frames``).
     ``progress``: the surveys' progress bars. Paths as text, by role."""
     import worlds
-    from sim.agents.setup import same_lattice
-    from sim.experiments.base import SurveyViews, months_later
+    from sim.experiments.base import months_later
     from sim.experiments.corridors import render_path
     from sim.experiments.fig10 import cart_path
     from sim.paths import CORNER_RADIUS_M
     from sim.render.survey import survey
+    from sim.sweep.worlds import world_survey
 
     options = render.survey_options(camera)
     if survey_file is None:
-        world = worlds.load_world(WORLD)
-        survey_file = survey(world, folder / f"{world.name}-{world.spec_hash()[:16]}.h5", progress=progress, **options)
+        survey_file = world_survey(WORLD, folder, progress=progress, **options)
     rearranged = worlds.load_world("lab_rearranged")
     target = folder / f"lab_rearranged-{rearranged.spec_hash()[:10]}.h5"
     moved = survey(rearranged, target, regions=["lab"], progress=progress, **options)
-    lab = SurveyViews.load(survey_file, regions=("lab",)).lattice
-    same_lattice(
-        lab, SurveyViews.load(moved, regions=("lab",)).lattice, "the lab survey", "the rearranged lab's survey"
-    )
     later = months_later(worlds.load_world("lab"), seed=8)
     cart = folder / f"models-cart-{later.spec_hash()[:10]}-f{study.frames}.h5"
     cart_path(later, cart, frames=study.frames, corner_radius=CORNER_RADIUS_M, options=options)
@@ -161,7 +156,7 @@ def run_models_sweep(
         out,
         study=study,
         run=functools.partial(run_cell, inputs=inputs, settings=study.settings()),
-        close=close_resources,
+        close=resources.close,
         scheduler=scheduler,
         workers=workers,
         progress=progress,

@@ -1,6 +1,7 @@
 """The worlds a sweep renders: a world under a conditions-axis entry (its condition, its camera
-height) and with its survey cut to the sweep's region, how such an entry reads in tables, and
-whether every world of a spec holds its routes and starts."""
+height) and with its survey cut to the sweep's region, how such an entry reads in tables,
+whether every world of a spec holds its routes and starts, and a built-in world's survey kept in
+a sweep's folder."""
 
 from __future__ import annotations
 
@@ -99,3 +100,15 @@ def world_problem(sweep) -> tuple[str, str] | None:
                     in_region = " in its region" if sweep.region_of(name) else ""
                     return f"routes[{j}].starts[{i}]", f"{list(start)} is not a survey node of {name}{in_region}"
     return None
+
+
+def world_survey(name: str, folder, **options):
+    """The whole survey of the built-in world ``name`` in ``folder``, under its spec hash: rendered,
+    resumed or reused (``options``: ``sim.render.survey.survey``'s)."""
+    from pathlib import Path
+
+    import worlds
+    from sim.render.survey import survey
+
+    world = worlds.load_world(name)
+    return survey(world, Path(folder) / f"{world.name}-{world.spec_hash()[:16]}.h5", **options)
